@@ -1,0 +1,153 @@
+//! `dobscc simulate`: the native ACC closed loop from the command line.
+
+use std::io::Write;
+use std::process::ExitCode;
+
+use dobscc::params::{
+    AccControllerParams, AccVehicleParams, CONTROLLER_PARAMS, VEHICLE_PARAMS, find, set_by_name,
+};
+use dobscc::sim::{CSV_HEADER, simulate};
+
+const USAGE: &str = "usage: dobscc simulate [--mode scc|dobscc|dobscc-sampled] [--set NAME=VALUE]... \
+[--t-end SECONDS] [--csv FILE] [--json]\n       dobscc params\n\
+NAME is a controller or vehicle parameter (see `dobscc params`); a name both have sets both,\n\
+`ctrl.NAME` / `veh.NAME` set one only.";
+
+struct Args {
+    ctrl: AccControllerParams,
+    veh: AccVehicleParams,
+    t_end: f64,
+    csv: Option<String>,
+    json: bool,
+}
+
+fn parse_value(name: &str, text: &str) -> Result<f64, String> {
+    text.trim()
+        .parse::<f64>()
+        .map_err(|_| format!("value '{text}' of {name} is not a number"))
+}
+
+fn apply_set(args: &mut Args, assignment: &str) -> Result<(), String> {
+    let (name, text) = assignment
+        .split_once('=')
+        .ok_or_else(|| format!("--set expects NAME=VALUE, got '{assignment}'"))?;
+    let value = parse_value(name, text)?;
+    let (scope, bare) = match name.split_once('.') {
+        Some(("ctrl", n)) => (Some(true), n),
+        Some(("veh", n)) => (Some(false), n),
+        _ => (None, name),
+    };
+    let in_ctrl = find(CONTROLLER_PARAMS, bare).is_some();
+    let in_veh = find(VEHICLE_PARAMS, bare).is_some();
+    match scope {
+        Some(true) => set_by_name(CONTROLLER_PARAMS, &mut args.ctrl, bare, value),
+        Some(false) => set_by_name(VEHICLE_PARAMS, &mut args.veh, bare, value),
+        None if !in_ctrl && !in_veh => Err(format!("unknown parameter '{name}' (see `dobscc params`)")),
+        None => {
+            if in_ctrl {
+                set_by_name(CONTROLLER_PARAMS, &mut args.ctrl, bare, value)?;
+            }
+            if in_veh {
+                set_by_name(VEHICLE_PARAMS, &mut args.veh, bare, value)?;
+            }
+            Ok(())
+        }
+    }
+}
+
+fn parse(argv: &[String]) -> Result<Args, String> {
+    let mut args = Args {
+        ctrl: AccControllerParams::default(),
+        veh: AccVehicleParams::default(),
+        t_end: 20.0,
+        csv: None,
+        json: false,
+    };
+    let mut it = argv.iter();
+    let next = |flag: &str, it: &mut std::slice::Iter<String>| {
+        it.next().cloned().ok_or_else(|| format!("{flag} needs a value"))
+    };
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--mode" => {
+                let m = next(a, &mut it)?;
+                args.ctrl.mode = match m.as_str() {
+                    "scc" | "0" => 0.0,
+                    "dobscc" | "1" => 1.0,
+                    "dobscc-sampled" | "2" => 2.0,
+                    _ => return Err(format!("unknown mode '{m}' (scc, dobscc, dobscc-sampled)")),
+                }
+            }
+            "--set" => {
+                let s = next(a, &mut it)?;
+                apply_set(&mut args, &s)?;
+            }
+            "--t-end" => {
+                let s = next(a, &mut it)?;
+                args.t_end = parse_value("--t-end", &s)?;
+                if !(args.t_end.is_finite() && args.t_end > 0.0 && args.t_end <= 1e6) {
+                    return Err(format!("--t-end {s} must be in (0, 1e6]"));
+                }
+            }
+            "--csv" => args.csv = Some(next(a, &mut it)?),
+            "--json" => args.json = true,
+            other => return Err(format!("unknown argument '{other}'")),
+        }
+    }
+    Ok(args)
+}
+
+fn print_params() {
+    println!("controller (ctrl.):");
+    for p in CONTROLLER_PARAMS {
+        println!("  {:<12} {:>10} [{}]  {}", p.name, (p.get)(&AccControllerParams::default()), p.unit, p.description);
+    }
+    println!("vehicle (veh.):");
+    for p in VEHICLE_PARAMS {
+        println!("  {:<12} {:>10} [{}]  {}", p.name, (p.get)(&AccVehicleParams::default()), p.unit, p.description);
+    }
+}
+
+fn run(argv: &[String]) -> Result<(), String> {
+    match argv.first().map(String::as_str) {
+        Some("simulate") => {}
+        Some("params") => {
+            print_params();
+            return Ok(());
+        }
+        _ => return Err(USAGE.into()),
+    }
+    let args = parse(&argv[1..])?;
+    let result = simulate(&args.ctrl, &args.veh, args.t_end)?;
+    if let Some(path) = &args.csv {
+        let mut f = std::fs::File::create(path).map_err(|e| format!("cannot write {path}: {e}"))?;
+        let mut text = String::with_capacity(result.rows.len() * 200);
+        text.push_str(CSV_HEADER);
+        text.push('\n');
+        for r in &result.rows {
+            text.push_str(&r.csv());
+            text.push('\n');
+        }
+        f.write_all(text.as_bytes()).map_err(|e| format!("cannot write {path}: {e}"))?;
+    }
+    let s = &result.summary;
+    if args.json {
+        println!("{}", s.json());
+    } else {
+        println!("mode {} T_s {} s: min h {:.6} m at t = {:.3} s, final v {:.4} m/s, final z {:.3} m, u in [{:.1}, {:.1}] N, {} infeasible QP steps, h_e(x0, 0) = {:.3} ({})",
+            s.mode, s.period, s.min_h, s.t_min_h, s.final_v, s.final_z, s.u_min, s.u_max, s.qp_infeasible_steps, s.he0,
+            if s.precondition_holds { "Theorem 1 precondition holds" } else { "Theorem 1 precondition FAILS" });
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let argv: Vec<String> = std::env::args().skip(1).collect();
+    match run(&argv) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("dobscc: {e}");
+            ExitCode::from(2)
+        }
+    }
+}

@@ -1,0 +1,15 @@
+//! dobscc: disturbance-observer-based safety-critical control.
+//!
+//! The control math of "Safety-Critical Control With Control Barrier Function Based on Disturbance
+//! Observer": control-affine models (1), the nonlinear disturbance observer (8), the CBF-CLF quadratic
+//! programs (17)/(29), the three controllers (SCC, continuous DOBSCC, sampled-data DOBSCC with the
+//! margin phi of (21)) and a native closed-loop simulator. Nothing here knows about FMI or C.
+
+pub mod controller;
+pub mod model;
+pub mod observer;
+pub mod params;
+pub mod qp;
+pub mod sim;
+
+pub use controller::{Controller, ControllerConfig, Mode, StepOutput};
