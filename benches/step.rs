@@ -1,1 +1,55 @@
-fn main(){}
+//! One controller step (observer update + margin + QP) with the exact solver and with Clarabel,
+//! and the QP alone. Run: `cargo bench --bench step`.
+
+use criterion::{Criterion, black_box, criterion_group, criterion_main};
+use dobscc::params::AccControllerParams;
+use dobscc::qp::clarabel::ClarabelSolver;
+use dobscc::qp::exact::ExactSolver;
+use dobscc::qp::{CbfClfQp, QpSolver};
+use nalgebra::vector;
+
+fn controller_after_one_sample() -> dobscc::params::AccController {
+    let mut c = AccControllerParams::default().build().unwrap();
+    c.step(0.0, &vector![0.0, 20.0, 100.0], &14.0).unwrap();
+    c
+}
+
+fn bench(cr: &mut Criterion) {
+    let ctrl = controller_after_one_sample();
+    let x = vector![0.0, 19.9, 99.94];
+    let mut clarabel = ClarabelSolver::new(1650.0 * 9.81);
+    cr.bench_function("step/exact", |b| {
+        b.iter(|| {
+            ctrl.evaluate(black_box(0.01), black_box(&x), black_box(&14.0))
+                .unwrap()
+        })
+    });
+    cr.bench_function("step/clarabel", |b| {
+        b.iter(|| {
+            ctrl.evaluate_with(
+                &mut clarabel,
+                black_box(0.01),
+                black_box(&x),
+                black_box(&14.0),
+            )
+            .unwrap()
+        })
+    });
+    // A CBF-active instance from the paper scenario.
+    let qp = CbfClfQp {
+        h_weight: 2.0 / (1650.0f64 * 1650.0),
+        u_ref: 200.0,
+        mu: 0.02,
+        cbf_a: -0.0014,
+        cbf_b: 3.0,
+        clf_a: -0.006,
+        clf_b: -500.0,
+        u_lo: -16186.5,
+        u_hi: 16186.5,
+    };
+    cr.bench_function("qp/exact", |b| b.iter(|| ExactSolver.solve(black_box(&qp))));
+    cr.bench_function("qp/clarabel", |b| b.iter(|| clarabel.solve(black_box(&qp))));
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

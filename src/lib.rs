@@ -5,6 +5,9 @@
 //! programs (17)/(29), the three controllers (SCC, continuous DOBSCC, sampled-data DOBSCC with the
 //! margin phi of (21)) and a native closed-loop simulator. Nothing here knows about FMI or C.
 
+// `!(x > 0.0)` is how this crate rejects NaN together with out-of-range values.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod controller;
 pub mod model;
 pub mod observer;

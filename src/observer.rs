@@ -87,8 +87,14 @@ pub enum ObserverError {
 impl core::fmt::Display for ObserverError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
-            Self::NotObservable => write!(f, "the disturbance model is not observable through the integral of d over one period"),
-            Self::NotStable(r) => write!(f, "the observer error dynamics (9) are not exponentially stable (decay rate {r})"),
+            Self::NotObservable => write!(
+                f,
+                "the disturbance model is not observable through the integral of d over one period"
+            ),
+            Self::NotStable(r) => write!(
+                f,
+                "the observer error dynamics (9) are not exponentially stable (decay rate {r})"
+            ),
             Self::BadPeriod(t) => write!(f, "sampling period {t} must be finite and > 0"),
         }
     }
@@ -100,7 +106,11 @@ fn to_dmatrix<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> DMatrix
 
 impl<const Q: usize> ObserverDesign<Q> {
     /// Designs the sampled observer for `exo`, observer injection `l = s g2`, and `period`.
-    pub fn new(exo: &Exosystem<Q>, l: &SVector<f64, Q>, period: f64) -> Result<Self, ObserverError> {
+    pub fn new(
+        exo: &Exosystem<Q>,
+        l: &SVector<f64, Q>,
+        period: f64,
+    ) -> Result<Self, ObserverError> {
         if !(period.is_finite() && period > 0.0) {
             return Err(ObserverError::BadPeriod(period));
         }
@@ -115,7 +125,8 @@ impl<const Q: usize> ObserverDesign<Q> {
         }
         // Phi and Gamma from exp([[A, I], [0, 0]] T).
         let mut aug = DMatrix::<f64>::zeros(2 * Q, 2 * Q);
-        aug.view_mut((0, 0), (Q, Q)).copy_from(&to_dmatrix(&(exo.a * period)));
+        aug.view_mut((0, 0), (Q, Q))
+            .copy_from(&to_dmatrix(&(exo.a * period)));
         aug.view_mut((0, Q), (Q, Q)).fill_with_identity();
         aug.view_mut((0, Q), (Q, Q)).scale_mut(period);
         let e = aug.exp();
@@ -236,8 +247,7 @@ impl<const Q: usize> DisturbanceObserver<Q> {
         x: &SVector<f64, N>,
         w: &M::Exo,
         dt: f64,
-        d_max: f64,
-        dd_max: f64,
+        (d_max, dd_max): (f64, f64),
     ) -> f64
     where
         M: ControlAffine<N>,
@@ -263,7 +273,8 @@ impl<const Q: usize> DisturbanceObserver<Q> {
         M: ControlAffine<N>,
         G: ObserverGain<N, Q>,
     {
-        let drift = |x: &SVector<f64, N>, w: &M::Exo| gain.s(x) * (model.f(x, w) + model.g1(x) * u_held);
+        let drift =
+            |x: &SVector<f64, N>, w: &M::Exo| gain.s(x) * (model.f(x, w) + model.g1(x) * u_held);
         let known = (drift(x0, w0) + drift(x1, w1)) * (0.5 * dt);
         let dr = gain.r(x1) - gain.r(x0);
         self.l.dot(&(dr - known)) / self.l.norm_squared()
@@ -311,7 +322,11 @@ mod tests {
             assert!((d.rate - 10.0).abs() < 1e-3, "rate {}", d.rate);
             let eig = to_dmatrix(&d.f).complex_eigenvalues();
             for e in eig.iter() {
-                assert!((e.norm() - (-d.rate * t).exp()).abs() < 1e-9, "T={t}: |eig| {}", e.norm());
+                assert!(
+                    (e.norm() - (-d.rate * t).exp()).abs() < 1e-9,
+                    "T={t}: |eig| {}",
+                    e.norm()
+                );
             }
             assert!(d.kappa >= 1.0 && d.kappa < 10.0, "kappa {}", d.kappa);
         }

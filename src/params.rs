@@ -37,16 +37,16 @@ impl<S> ParamSpec<S> {
         if self.integer && value.fract() != 0.0 {
             return Err(format!("{} = {value} must be an integer", self.name));
         }
-        if let Some(min) = self.min {
-            if value < min || (self.strict_min && value == min) {
-                let op = if self.strict_min { ">" } else { ">=" };
-                return Err(format!("{} = {value} must be {op} {min}", self.name));
-            }
+        if let Some(min) = self.min
+            && (value < min || (self.strict_min && value == min))
+        {
+            let op = if self.strict_min { ">" } else { ">=" };
+            return Err(format!("{} = {value} must be {op} {min}", self.name));
         }
-        if let Some(max) = self.max {
-            if value > max {
-                return Err(format!("{} = {value} must be <= {max}", self.name));
-            }
+        if let Some(max) = self.max
+            && value > max
+        {
+            return Err(format!("{} = {value} must be <= {max}", self.name));
         }
         Ok(())
     }
@@ -75,7 +75,12 @@ pub fn find<'a, S>(table: &'a [ParamSpec<S>], name: &str) -> Option<&'a ParamSpe
 }
 
 /// Sets a parameter by name after checking its range.
-pub fn set_by_name<S>(table: &[ParamSpec<S>], s: &mut S, name: &str, value: f64) -> Result<(), String> {
+pub fn set_by_name<S>(
+    table: &[ParamSpec<S>],
+    s: &mut S,
+    name: &str,
+    value: f64,
+) -> Result<(), String> {
     let spec = find(table, name).ok_or_else(|| format!("unknown parameter '{name}'"))?;
     spec.check(value)?;
     (spec.set)(s, value);
@@ -167,30 +172,270 @@ pub static CONTROLLER_PARAMS: &[ParamSpec<AccControllerParams>] = &[
         get: |s| s.mode,
         set: |s, v| s.mode = v,
     },
-    param!(C, "T_s", t_s, "s", POS, Some(1.0), true, false, "Sampling period T: the hold covered by the margin phi; a communication step longer than T_s is refused"),
-    param!(C, "m", m, "kg", POS, None, true, false, "Vehicle mass used by the controller"),
-    param!(C, "g", g, "m/s2", POS, None, true, false, "Gravitational acceleration"),
-    param!(C, "f0", f0, "N", POS, None, false, false, "Rolling resistance constant of F_r = f0 + f1 v + f2 v^2"),
-    param!(C, "f1", f1, "N.s/m", POS, None, false, false, "Linear drag coefficient of F_r"),
-    param!(C, "f2", f2, "N.s2/m2", POS, None, false, false, "Quadratic drag coefficient of F_r"),
-    param!(C, "c_a", c_a, "1", POS, None, true, false, "Maximum traction as a fraction of m g: u <= c_a m g"),
-    param!(C, "c_d", c_d, "1", POS, None, true, false, "Maximum braking as a fraction of m g: u >= -c_d m g (also in h)"),
-    param!(C, "T_h", t_h, "s", POS, None, false, false, "Lookahead (time headway) in h = z - T_h v - (v - v_l)^2/(2 c_d g)"),
-    param!(C, "v_d", v_d, "m/s", POS, None, false, true, "Desired speed of the CLF V = (v - v_d)^2"),
-    param!(C, "beta_c", beta_c, "1/s", POS, None, true, false, "CBF rate beta_c; Theorem 1 needs 2 beta_e > beta_c > 0"),
-    param!(C, "sigma", sigma, "1/s", POS, None, true, true, "CLF rate sigma (mode 2: sigma_d = 1 - exp(-sigma T_s))"),
-    param!(C, "beta_e", beta_e, "1/s", POS, None, true, false, "Observer error decay rate beta_e of Lemma 1 (2 beta_e > beta_c)"),
-    param!(C, "beta", beta, "m/kg2", POS, None, true, false, "Weight beta of h_e = h - beta e^2/2 (12)"),
-    param!(C, "mu", mu, "s6/m4", POS, None, true, true, "Penalty mu of the CLF slack delta in the QP (17)"),
-    param!(C, "H", h_weight, "1/N2", POS, None, true, true, "Weight H of (u_bar - u_ref)^2 in the QP (17); paper: 2/m^2"),
-    param!(C, "omega", omega, "rad/s", POS, None, true, false, "Angular frequency of the harmonic disturbance model A = [0 1; -omega^2 0], C = [1 0] (31)"),
-    param!(C, "l_1", l_1, "kg.s/m", POS, None, true, false, "Observer gain: first coefficient of r(x) = [l_1 v; l_2 v]"),
-    param!(C, "l_2", l_2, "kg/m", POS, None, true, false, "Observer gain: second coefficient of r(x) = [l_1 v; l_2 v]"),
-    param!(C, "xi_hat0_1", xi_hat0_1, "kg", None, None, false, false, "Observer initial estimate of the disturbance dtheta(0)"),
-    param!(C, "xi_hat0_2", xi_hat0_2, "kg/s", None, None, false, false, "Observer initial estimate of the disturbance rate dtheta'(0)"),
-    param!(C, "xi_err0_max", xi_err0_max, "kg", POS, None, false, false, "Declared bound on the initial estimation error sqrt(e_d^2 + (e_d'/omega)^2), the start of the decaying error bound"),
-    param!(C, "d_max", d_max, "kg", POS, None, false, false, "Declared disturbance bound |dtheta| <= d_max (margin term l4)"),
-    param!(C, "dd_max", dd_max, "kg/s", POS, None, false, false, "Declared disturbance rate bound |dtheta'| <= dd_max (held-compensation term of phi; omega d_max for a harmonic)"),
+    param!(
+        C,
+        "T_s",
+        t_s,
+        "s",
+        POS,
+        Some(1.0),
+        true,
+        false,
+        "Sampling period T: the hold covered by the margin phi; a communication step longer than T_s is refused"
+    ),
+    param!(
+        C,
+        "m",
+        m,
+        "kg",
+        POS,
+        None,
+        true,
+        false,
+        "Vehicle mass used by the controller"
+    ),
+    param!(
+        C,
+        "g",
+        g,
+        "m/s2",
+        POS,
+        None,
+        true,
+        false,
+        "Gravitational acceleration"
+    ),
+    param!(
+        C,
+        "f0",
+        f0,
+        "N",
+        POS,
+        None,
+        false,
+        false,
+        "Rolling resistance constant of F_r = f0 + f1 v + f2 v^2"
+    ),
+    param!(
+        C,
+        "f1",
+        f1,
+        "N.s/m",
+        POS,
+        None,
+        false,
+        false,
+        "Linear drag coefficient of F_r"
+    ),
+    param!(
+        C,
+        "f2",
+        f2,
+        "N.s2/m2",
+        POS,
+        None,
+        false,
+        false,
+        "Quadratic drag coefficient of F_r"
+    ),
+    param!(
+        C,
+        "c_a",
+        c_a,
+        "1",
+        POS,
+        None,
+        true,
+        false,
+        "Maximum traction as a fraction of m g: u <= c_a m g"
+    ),
+    param!(
+        C,
+        "c_d",
+        c_d,
+        "1",
+        POS,
+        None,
+        true,
+        false,
+        "Maximum braking as a fraction of m g: u >= -c_d m g (also in h)"
+    ),
+    param!(
+        C,
+        "T_h",
+        t_h,
+        "s",
+        POS,
+        None,
+        false,
+        false,
+        "Lookahead (time headway) in h = z - T_h v - (v - v_l)^2/(2 c_d g)"
+    ),
+    param!(
+        C,
+        "v_d",
+        v_d,
+        "m/s",
+        POS,
+        None,
+        false,
+        true,
+        "Desired speed of the CLF V = (v - v_d)^2"
+    ),
+    param!(
+        C,
+        "beta_c",
+        beta_c,
+        "1/s",
+        POS,
+        None,
+        true,
+        false,
+        "CBF rate beta_c; Theorem 1 needs 2 beta_e > beta_c > 0"
+    ),
+    param!(
+        C,
+        "sigma",
+        sigma,
+        "1/s",
+        POS,
+        None,
+        true,
+        true,
+        "CLF rate sigma (mode 2: sigma_d = 1 - exp(-sigma T_s))"
+    ),
+    param!(
+        C,
+        "beta_e",
+        beta_e,
+        "1/s",
+        POS,
+        None,
+        true,
+        false,
+        "Observer error decay rate beta_e of Lemma 1 (2 beta_e > beta_c)"
+    ),
+    param!(
+        C,
+        "beta",
+        beta,
+        "m/kg2",
+        POS,
+        None,
+        true,
+        false,
+        "Weight beta of h_e = h - beta e^2/2 (12)"
+    ),
+    param!(
+        C,
+        "mu",
+        mu,
+        "s6/m4",
+        POS,
+        None,
+        true,
+        true,
+        "Penalty mu of the CLF slack delta in the QP (17)"
+    ),
+    param!(
+        C,
+        "H",
+        h_weight,
+        "1/N2",
+        POS,
+        None,
+        true,
+        true,
+        "Weight H of (u_bar - u_ref)^2 in the QP (17); paper: 2/m^2"
+    ),
+    param!(
+        C,
+        "omega",
+        omega,
+        "rad/s",
+        POS,
+        None,
+        true,
+        false,
+        "Angular frequency of the harmonic disturbance model A = [0 1; -omega^2 0], C = [1 0] (31)"
+    ),
+    param!(
+        C,
+        "l_1",
+        l_1,
+        "kg.s/m",
+        POS,
+        None,
+        true,
+        false,
+        "Observer gain: first coefficient of r(x) = [l_1 v; l_2 v]"
+    ),
+    param!(
+        C,
+        "l_2",
+        l_2,
+        "kg/m",
+        POS,
+        None,
+        true,
+        false,
+        "Observer gain: second coefficient of r(x) = [l_1 v; l_2 v]"
+    ),
+    param!(
+        C,
+        "xi_hat0_1",
+        xi_hat0_1,
+        "kg",
+        None,
+        None,
+        false,
+        false,
+        "Observer initial estimate of the disturbance dtheta(0)"
+    ),
+    param!(
+        C,
+        "xi_hat0_2",
+        xi_hat0_2,
+        "kg/s",
+        None,
+        None,
+        false,
+        false,
+        "Observer initial estimate of the disturbance rate dtheta'(0)"
+    ),
+    param!(
+        C,
+        "xi_err0_max",
+        xi_err0_max,
+        "kg",
+        POS,
+        None,
+        false,
+        false,
+        "Declared bound on the initial estimation error sqrt(e_d^2 + (e_d'/omega)^2), the start of the decaying error bound"
+    ),
+    param!(
+        C,
+        "d_max",
+        d_max,
+        "kg",
+        POS,
+        None,
+        false,
+        false,
+        "Declared disturbance bound |dtheta| <= d_max (margin term l4)"
+    ),
+    param!(
+        C,
+        "dd_max",
+        dd_max,
+        "kg/s",
+        POS,
+        None,
+        false,
+        false,
+        "Declared disturbance rate bound |dtheta'| <= dd_max (held-compensation term of phi; omega d_max for a harmonic)"
+    ),
 ];
 
 impl AccControllerParams {
@@ -313,16 +558,116 @@ type Veh = AccVehicleParams;
 /// The vehicle's parameter table.
 pub static VEHICLE_PARAMS: &[ParamSpec<AccVehicleParams>] = &[
     param!(Veh, "m", m, "kg", POS, None, true, false, "Vehicle mass"),
-    param!(Veh, "g", g, "m/s2", POS, None, true, false, "Gravitational acceleration"),
-    param!(Veh, "f0", f0, "N", POS, None, false, false, "Rolling resistance constant of F_r = f0 + f1 v + f2 v^2"),
-    param!(Veh, "f1", f1, "N.s/m", POS, None, false, false, "Linear drag coefficient of F_r"),
-    param!(Veh, "f2", f2, "N.s2/m2", POS, None, false, false, "Quadratic drag coefficient of F_r"),
-    param!(Veh, "T_h", t_h, "s", POS, None, false, false, "Lookahead in the safety function h reported by the plant"),
-    param!(Veh, "c_d", c_d, "1", POS, None, true, false, "Braking fraction of m g in the safety function h reported by the plant"),
-    param!(Veh, "p0", p0, "m", None, None, false, false, "Initial position of the follower"),
-    param!(Veh, "v0", v0, "m/s", POS, None, false, false, "Initial speed of the follower"),
-    param!(Veh, "z0", z0, "m", POS, None, false, false, "Initial gap to the lead vehicle"),
-    param!(Veh, "v_l0", v_l0, "m/s", POS, None, false, false, "Lead vehicle speed (constant, or before braking)"),
+    param!(
+        Veh,
+        "g",
+        g,
+        "m/s2",
+        POS,
+        None,
+        true,
+        false,
+        "Gravitational acceleration"
+    ),
+    param!(
+        Veh,
+        "f0",
+        f0,
+        "N",
+        POS,
+        None,
+        false,
+        false,
+        "Rolling resistance constant of F_r = f0 + f1 v + f2 v^2"
+    ),
+    param!(
+        Veh,
+        "f1",
+        f1,
+        "N.s/m",
+        POS,
+        None,
+        false,
+        false,
+        "Linear drag coefficient of F_r"
+    ),
+    param!(
+        Veh,
+        "f2",
+        f2,
+        "N.s2/m2",
+        POS,
+        None,
+        false,
+        false,
+        "Quadratic drag coefficient of F_r"
+    ),
+    param!(
+        Veh,
+        "T_h",
+        t_h,
+        "s",
+        POS,
+        None,
+        false,
+        false,
+        "Lookahead in the safety function h reported by the plant"
+    ),
+    param!(
+        Veh,
+        "c_d",
+        c_d,
+        "1",
+        POS,
+        None,
+        true,
+        false,
+        "Braking fraction of m g in the safety function h reported by the plant"
+    ),
+    param!(
+        Veh,
+        "p0",
+        p0,
+        "m",
+        None,
+        None,
+        false,
+        false,
+        "Initial position of the follower"
+    ),
+    param!(
+        Veh,
+        "v0",
+        v0,
+        "m/s",
+        POS,
+        None,
+        false,
+        false,
+        "Initial speed of the follower"
+    ),
+    param!(
+        Veh,
+        "z0",
+        z0,
+        "m",
+        POS,
+        None,
+        false,
+        false,
+        "Initial gap to the lead vehicle"
+    ),
+    param!(
+        Veh,
+        "v_l0",
+        v_l0,
+        "m/s",
+        POS,
+        None,
+        false,
+        false,
+        "Lead vehicle speed (constant, or before braking)"
+    ),
     ParamSpec {
         name: "lead_profile",
         unit: "1",
@@ -335,13 +680,83 @@ pub static VEHICLE_PARAMS: &[ParamSpec<AccVehicleParams>] = &[
         get: |s| s.lead_profile,
         set: |s, v| s.lead_profile = v,
     },
-    param!(Veh, "brake_t0", brake_t0, "s", POS, None, false, false, "Time the lead vehicle starts braking (lead_profile = 1)"),
-    param!(Veh, "brake_decel", brake_decel, "m/s2", POS, None, false, false, "Lead vehicle deceleration (lead_profile = 1)"),
-    param!(Veh, "v_l_min", v_l_min, "m/s", POS, None, false, false, "Lead speed at which braking stops (lead_profile = 1)"),
-    param!(Veh, "dist_amp", dist_amp, "kg", None, None, false, false, "Amplitude of the disturbance dtheta = dist_bias + dist_amp cos(2 pi dist_freq t)"),
-    param!(Veh, "dist_freq", dist_freq, "Hz", POS, None, false, false, "Frequency of the disturbance"),
-    param!(Veh, "dist_bias", dist_bias, "kg", None, None, false, false, "Constant part of the disturbance"),
-    param!(Veh, "max_substep", max_substep, "s", POS, Some(0.1), true, false, "Largest RK4 sub-step inside a communication step (h_min is taken over sub-step points)"),
+    param!(
+        Veh,
+        "brake_t0",
+        brake_t0,
+        "s",
+        POS,
+        None,
+        false,
+        false,
+        "Time the lead vehicle starts braking (lead_profile = 1)"
+    ),
+    param!(
+        Veh,
+        "brake_decel",
+        brake_decel,
+        "m/s2",
+        POS,
+        None,
+        false,
+        false,
+        "Lead vehicle deceleration (lead_profile = 1)"
+    ),
+    param!(
+        Veh,
+        "v_l_min",
+        v_l_min,
+        "m/s",
+        POS,
+        None,
+        false,
+        false,
+        "Lead speed at which braking stops (lead_profile = 1)"
+    ),
+    param!(
+        Veh,
+        "dist_amp",
+        dist_amp,
+        "kg",
+        None,
+        None,
+        false,
+        false,
+        "Amplitude of the disturbance dtheta = dist_bias + dist_amp cos(2 pi dist_freq t)"
+    ),
+    param!(
+        Veh,
+        "dist_freq",
+        dist_freq,
+        "Hz",
+        POS,
+        None,
+        false,
+        false,
+        "Frequency of the disturbance"
+    ),
+    param!(
+        Veh,
+        "dist_bias",
+        dist_bias,
+        "kg",
+        None,
+        None,
+        false,
+        false,
+        "Constant part of the disturbance"
+    ),
+    param!(
+        Veh,
+        "max_substep",
+        max_substep,
+        "s",
+        POS,
+        Some(0.1),
+        true,
+        false,
+        "Largest RK4 sub-step inside a communication step (h_min is taken over sub-step points)"
+    ),
 ];
 
 impl AccVehicleParams {

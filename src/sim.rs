@@ -53,7 +53,11 @@ impl AccVehicle {
     fn rhs(&self, t: f64, x: &AccState, u: f64) -> AccState {
         let p = &self.params;
         let drag = p.f0 + p.f1 * x[V] + p.f2 * x[V] * x[V];
-        vector![x[V], (-drag + u + p.g * self.disturbance(t)) / p.m, self.lead_speed(t) - x[V]]
+        vector![
+            x[V],
+            (-drag + u + p.g * self.disturbance(t)) / p.m,
+            self.lead_speed(t) - x[V]
+        ]
     }
 
     /// Integrates from `t` over `dt` with the input held at `u`; returns (min h, time of min h)
@@ -166,7 +170,13 @@ pub struct Summary {
 
 impl Summary {
     pub fn json(&self) -> String {
-        let num = |v: f64| if v.is_finite() { format!("{v}") } else { "null".into() };
+        let num = |v: f64| {
+            if v.is_finite() {
+                format!("{v}")
+            } else {
+                "null".into()
+            }
+        };
         format!(
             concat!(
                 "{{\"mode\":\"{}\",\"T_s\":{},\"min_h\":{},\"t_min_h\":{},\"final_v\":{},\"final_z\":{},",
@@ -199,7 +209,11 @@ pub struct SimResult {
 }
 
 /// Runs the closed loop for `t_end` seconds at the controller's period T_s.
-pub fn simulate(ctrl: &AccControllerParams, veh: &AccVehicleParams, t_end: f64) -> Result<SimResult, String> {
+pub fn simulate(
+    ctrl: &AccControllerParams,
+    veh: &AccVehicleParams,
+    t_end: f64,
+) -> Result<SimResult, String> {
     ctrl.validate()?;
     veh.validate()?;
     if !(t_end.is_finite() && t_end > 0.0) {
@@ -216,7 +230,9 @@ pub fn simulate(ctrl: &AccControllerParams, veh: &AccVehicleParams, t_end: f64) 
         let t_next = ((k + 1) as f64 * period).min(t_end);
         let v_l = plant.lead_speed(t);
         let x = plant.x;
-        let out = controller.step(t, &vector![0.0, x[V], x[Z]], &v_l).map_err(|e| e.to_string())?;
+        let out = controller
+            .step(t, &vector![0.0, x[V], x[Z]], &v_l)
+            .map_err(|e| e.to_string())?;
         let (h_min, t_h) = plant.advance(t, t_next - t, out.u);
         if h_min < min_h {
             (min_h, t_min_h) = (h_min, t_h);
@@ -253,7 +269,10 @@ pub fn simulate(ctrl: &AccControllerParams, veh: &AccVehicleParams, t_end: f64) 
         final_z: plant.x[Z],
         u_min: rows.iter().map(|r| r.u).fold(f64::INFINITY, f64::min),
         u_max: rows.iter().map(|r| r.u).fold(f64::NEG_INFINITY, f64::max),
-        qp_infeasible_steps: rows.iter().filter(|r| r.qp_status != QpStatus::Solved).count(),
+        qp_infeasible_steps: rows
+            .iter()
+            .filter(|r| r.qp_status != QpStatus::Solved)
+            .count(),
         he0: first.h_e,
         he0_paper: first.h - 0.5 * ctrl.beta * e0 * e0,
         precondition_holds: first.h_e > 0.0,

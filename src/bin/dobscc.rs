@@ -42,7 +42,9 @@ fn apply_set(args: &mut Args, assignment: &str) -> Result<(), String> {
     match scope {
         Some(true) => set_by_name(CONTROLLER_PARAMS, &mut args.ctrl, bare, value),
         Some(false) => set_by_name(VEHICLE_PARAMS, &mut args.veh, bare, value),
-        None if !in_ctrl && !in_veh => Err(format!("unknown parameter '{name}' (see `dobscc params`)")),
+        None if !in_ctrl && !in_veh => {
+            Err(format!("unknown parameter '{name}' (see `dobscc params`)"))
+        }
         None => {
             if in_ctrl {
                 set_by_name(CONTROLLER_PARAMS, &mut args.ctrl, bare, value)?;
@@ -65,7 +67,9 @@ fn parse(argv: &[String]) -> Result<Args, String> {
     };
     let mut it = argv.iter();
     let next = |flag: &str, it: &mut std::slice::Iter<String>| {
-        it.next().cloned().ok_or_else(|| format!("{flag} needs a value"))
+        it.next()
+            .cloned()
+            .ok_or_else(|| format!("{flag} needs a value"))
     };
     while let Some(a) = it.next() {
         match a.as_str() {
@@ -100,11 +104,23 @@ fn parse(argv: &[String]) -> Result<Args, String> {
 fn print_params() {
     println!("controller (ctrl.):");
     for p in CONTROLLER_PARAMS {
-        println!("  {:<12} {:>10} [{}]  {}", p.name, (p.get)(&AccControllerParams::default()), p.unit, p.description);
+        println!(
+            "  {:<12} {:>10} [{}]  {}",
+            p.name,
+            (p.get)(&AccControllerParams::default()),
+            p.unit,
+            p.description
+        );
     }
     println!("vehicle (veh.):");
     for p in VEHICLE_PARAMS {
-        println!("  {:<12} {:>10} [{}]  {}", p.name, (p.get)(&AccVehicleParams::default()), p.unit, p.description);
+        println!(
+            "  {:<12} {:>10} [{}]  {}",
+            p.name,
+            (p.get)(&AccVehicleParams::default()),
+            p.unit,
+            p.description
+        );
     }
 }
 
@@ -128,15 +144,31 @@ fn run(argv: &[String]) -> Result<(), String> {
             text.push_str(&r.csv());
             text.push('\n');
         }
-        f.write_all(text.as_bytes()).map_err(|e| format!("cannot write {path}: {e}"))?;
+        f.write_all(text.as_bytes())
+            .map_err(|e| format!("cannot write {path}: {e}"))?;
     }
     let s = &result.summary;
     if args.json {
         println!("{}", s.json());
     } else {
-        println!("mode {} T_s {} s: min h {:.6} m at t = {:.3} s, final v {:.4} m/s, final z {:.3} m, u in [{:.1}, {:.1}] N, {} infeasible QP steps, h_e(x0, 0) = {:.3} ({})",
-            s.mode, s.period, s.min_h, s.t_min_h, s.final_v, s.final_z, s.u_min, s.u_max, s.qp_infeasible_steps, s.he0,
-            if s.precondition_holds { "Theorem 1 precondition holds" } else { "Theorem 1 precondition FAILS" });
+        println!(
+            "mode {} T_s {} s: min h {:.6} m at t = {:.3} s, final v {:.4} m/s, final z {:.3} m, u in [{:.1}, {:.1}] N, {} infeasible QP steps, h_e(x0, 0) = {:.3} ({})",
+            s.mode,
+            s.period,
+            s.min_h,
+            s.t_min_h,
+            s.final_v,
+            s.final_z,
+            s.u_min,
+            s.u_max,
+            s.qp_infeasible_steps,
+            s.he0,
+            if s.precondition_holds {
+                "Theorem 1 precondition holds"
+            } else {
+                "Theorem 1 precondition FAILS"
+            }
+        );
     }
     Ok(())
 }

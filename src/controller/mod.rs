@@ -94,9 +94,14 @@ pub enum StepError {
 impl core::fmt::Display for StepError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
-            Self::NonFiniteInput => f.write_str("measured state or exogenous input is NaN or infinite"),
+            Self::NonFiniteInput => {
+                f.write_str("measured state or exogenous input is NaN or infinite")
+            }
             Self::TimeNotIncreasing { previous, now } => {
-                write!(f, "sample time {now} does not advance past the previous sample {previous}")
+                write!(
+                    f,
+                    "sample time {now} does not advance past the previous sample {previous}"
+                )
             }
             Self::Observer(e) => write!(f, "{e}"),
         }
@@ -185,7 +190,11 @@ where
                 return bad(format!("{name} = {value} must be finite and > 0"));
             }
         }
-        for (name, value) in [("d_max", c.d_max), ("dd_max", c.dd_max), ("xi_err0_max", c.xi_err0_max)] {
+        for (name, value) in [
+            ("d_max", c.d_max),
+            ("dd_max", c.dd_max),
+            ("xi_err0_max", c.xi_err0_max),
+        ] {
             if !(value.is_finite() && value >= 0.0) {
                 return bad(format!("{name} = {value} must be finite and >= 0"));
             }
@@ -225,7 +234,9 @@ where
 
     /// Decaying part of the certified bound on |d(t_k) - d_hat_k|, `elapsed` s after the first sample.
     pub fn error_bound_decaying(&self, elapsed: f64) -> f64 {
-        self.observer.design.kappa * self.config.xi_err0_max * (-self.envelope_rate() * elapsed.max(0.0)).exp()
+        self.observer.design.kappa
+            * self.config.xi_err0_max
+            * (-self.envelope_rate() * elapsed.max(0.0)).exp()
     }
 
     /// Current estimate xi_hat.
@@ -255,6 +266,20 @@ where
     where
         M::Exo: ExoFinite,
     {
+        self.evaluate_with(&mut ExactSolver, t, x, w)
+    }
+
+    /// [`Controller::evaluate`] with another QP solver.
+    pub fn evaluate_with(
+        &self,
+        solver: &mut impl QpSolver,
+        t: f64,
+        x: &SVector<f64, N>,
+        w: &M::Exo,
+    ) -> Result<(StepOutput, Pending<N, Q, M::Exo>), StepError>
+    where
+        M::Exo: ExoFinite,
+    {
         if !t.is_finite() || x.iter().any(|v| !v.is_finite()) || !w.is_finite() {
             return Err(StepError::NonFiniteInput);
         }
@@ -266,11 +291,21 @@ where
             Some(last) => {
                 let dt = t - last.t;
                 if !(dt > 0.0) {
-                    return Err(StepError::TimeNotIncreasing { previous: last.t, now: t });
+                    return Err(StepError::TimeNotIncreasing {
+                        previous: last.t,
+                        now: t,
+                    });
                 }
                 let mut obs = self.observer.clone();
-                obs.update(&self.model, &self.gain, (&last.x, &last.w), (x, w), last.u, dt)
-                    .map_err(StepError::Observer)?;
+                obs.update(
+                    &self.model,
+                    &self.gain,
+                    (&last.x, &last.w),
+                    (x, w),
+                    last.u,
+                    dt,
+                )
+                .map_err(StepError::Observer)?;
                 let xi = obs.xi_hat;
                 if obs.design != self.observer.design {
                     redesigned = Some(obs);
@@ -284,12 +319,21 @@ where
         let e_floor = self.observer.design.noise_gain * self.quad_max;
         let e_bound = e_decaying + e_floor;
         let quad = self.observer.quadrature_error_bound(
-            &self.model, &self.gain, x, w, c.period, c.d_max, c.dd_max,
+            &self.model,
+            &self.gain,
+            x,
+            w,
+            c.period,
+            (c.d_max, c.dd_max),
         );
         let lie = self.model.lie(x, w);
         let k_d = self.model.k_d(x);
         let (u_min, u_max) = self.model.input_bounds();
-        let compensation = if c.mode == Mode::Scc { 0.0 } else { k_d * d_hat };
+        let compensation = if c.mode == Mode::Scc {
+            0.0
+        } else {
+            k_d * d_hat
+        };
 
         // CBF right-hand side: (13), (21) or the nominal one.
         let gamma = self.envelope_rate();
@@ -337,7 +381,7 @@ where
             u_lo: u_min - compensation,
             u_hi: u_max - compensation,
         };
-        let mut sol = ExactSolver.solve(&qp);
+        let mut sol = solver.solve(&qp);
         if sol.status != QpStatus::Solved {
             // Fallback: the input in Omega that maximises h' (full braking for the ACC).
             let u = if lie.lg1_h < 0.0 {
@@ -418,8 +462,9 @@ where
     pub fn restore(&mut self, s: &ControllerSnapshot<N, Q, M::Exo>) -> Result<(), ConfigError> {
         if (s.observer_period - self.observer.design.period).abs() > 0.0 {
             let exo = self.observer.exo;
-            self.observer = DisturbanceObserver::new(exo, self.observer.l, s.observer_period, s.xi_hat)
-                .map_err(ConfigError::Observer)?;
+            self.observer =
+                DisturbanceObserver::new(exo, self.observer.l, s.observer_period, s.xi_hat)
+                    .map_err(ConfigError::Observer)?;
         }
         self.t0 = s.t0;
         self.last = s.last.map(|(t, x, w, u)| Sample { t, x, w, u });

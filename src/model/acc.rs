@@ -59,10 +59,11 @@ impl AccModel {
     /// Upper bound `a` on |v'| over one hold of `period`, found as a fixed point of
     /// `a >= (|u|max + g d_max + |F_r|max(|v_k| + a T)) / m`: once `a` satisfies it, |v - v_k| <= a T
     /// on the whole period, so the bound is self-consistent.
-    fn accel_bound(&self, v: f64, period: f64, d_max: f64) -> f64 {
+    pub fn accel_bound(&self, v: f64, period: f64, d_max: f64) -> f64 {
         let (u_min, u_max) = self.input_bounds();
         let u_abs = u_min.abs().max(u_max.abs());
-        let drag_max = |speed: f64| self.f0.abs() + self.f1.abs() * speed + self.f2.abs() * speed * speed;
+        let drag_max =
+            |speed: f64| self.f0.abs() + self.f1.abs() * speed + self.f2.abs() * speed * speed;
         let bound = |a: f64| (u_abs + self.g * d_max + drag_max(v.abs() + a * period)) / self.m;
         let mut a = bound(0.0);
         for _ in 0..64 {
@@ -116,7 +117,13 @@ impl ControlAffine<3> for AccModel {
     /// Bounds of Theorem 2 on the box R = {|v - v_k| <= a T, |z - z_k| <= z'max T}, which contains
     /// every state reachable in one period. p is left out of Pi: nothing in h, V or the Lie
     /// derivatives depends on it.
-    fn reachable_bounds(&self, x: &AccState, v_l: &f64, period: f64, d_max: f64) -> ReachableBounds {
+    fn reachable_bounds(
+        &self,
+        x: &AccState,
+        v_l: &f64,
+        period: f64,
+        d_max: f64,
+    ) -> ReachableBounds {
         let a = self.accel_bound(x[V], period, d_max);
         let (v_lo, v_hi) = (x[V] - a * period, x[V] + a * period);
         let z_rate = (v_l - x[V]).abs() + a * period;
@@ -130,7 +137,10 @@ impl ControlAffine<3> for AccModel {
             v_lo,
             v_hi,
         );
-        let dh_max = self.dh_dv(v_lo, *v_l).abs().max(self.dh_dv(v_hi, *v_l).abs());
+        let dh_max = self
+            .dh_dv(v_lo, *v_l)
+            .abs()
+            .max(self.dh_dv(v_hi, *v_l).abs());
         ReachableBounds {
             pi: a.hypot(z_rate),
             l1,
@@ -218,8 +228,14 @@ mod tests {
             let gh = m.grad_h(&x, &w);
             let gv = m.grad_clf(&x, &w);
             for i in 0..3 {
-                assert!((gh[i] - fd(|y| m.h(y, &w), &x, i)).abs() < 1e-6, "dh/dx{i} at {x:?}");
-                assert!((gv[i] - fd(|y| m.clf(y, &w), &x, i)).abs() < 1e-5, "dV/dx{i} at {x:?}");
+                assert!(
+                    (gh[i] - fd(|y| m.h(y, &w), &x, i)).abs() < 1e-6,
+                    "dh/dx{i} at {x:?}"
+                );
+                assert!(
+                    (gv[i] - fd(|y| m.clf(y, &w), &x, i)).abs() < 1e-5,
+                    "dV/dx{i} at {x:?}"
+                );
             }
         }
     }
@@ -236,8 +252,12 @@ mod tests {
             let hdot = (m.h(&(x + xdot * dt), &w) - m.h(&(x - xdot * dt), &w)) / (2.0 * dt);
             let vdot = (m.clf(&(x + xdot * dt), &w) - m.clf(&(x - xdot * dt), &w)) / (2.0 * dt);
             assert!((lie.lf_h + lie.lg1_h * u + lie.lg2_h * d - hdot).abs() < 1e-6);
-            assert!((lie.lf_v + lie.lg1_v * u - vdot).abs() < 1e-5);
-            assert!((m.g1(&x) * m.k_d(&x) + m.g2(&x)).norm() < 1e-15, "g1 k_d = -g2");
+            let lg2_v = m.grad_clf(&x, &w).dot(&m.g2(&x));
+            assert!((lie.lf_v + lie.lg1_v * u + lg2_v * d - vdot).abs() < 1e-5);
+            assert!(
+                (m.g1(&x) * m.k_d(&x) + m.g2(&x)).norm() < 1e-15,
+                "g1 k_d = -g2"
+            );
         }
     }
 
@@ -248,14 +268,20 @@ mod tests {
         for (x, w) in states() {
             for &period in &[0.001, 0.01, 0.1] {
                 let b = m.reachable_bounds(&x, &w, period, 200.0);
-                let a = (b.pi.powi(2) - (w.abs() + x[V].abs()).powi(2)).max(0.0).sqrt();
+                let a = m.accel_bound(x[V], period, 200.0);
+                assert!(b.pi >= a, "Pi covers the acceleration");
                 for j in 0..=20 {
                     let mut y = x;
                     y[V] = x[V] - a * period + 2.0 * a * period * j as f64 / 20.0;
                     let lf_h = |s: &AccState| m.lie(s, &w).lf_h;
                     let lg1_h = |s: &AccState| m.lie(s, &w).lg1_h;
                     let lg2_h = |s: &AccState| m.lie(s, &w).lg2_h;
-                    assert!(fd(lf_h, &y, V).abs() <= b.l1 * (1.0 + 1e-6) + 1e-9);
+                    assert!(
+                        fd(lf_h, &y, V).abs() <= b.l1 * (1.0 + 1e-6) + 1e-9,
+                        "{} > {} at {y:?} {w}",
+                        fd(lf_h, &y, V),
+                        b.l1
+                    );
                     assert!(fd(lg1_h, &y, V).abs() <= b.l2 * (1.0 + 1e-6) + 1e-12);
                     assert!(fd(lg2_h, &y, V).abs() * 200.0 <= b.l4 * (1.0 + 1e-6) + 1e-9);
                     let grad = fd(|s| m.h(s, &w), &y, V).hypot(fd(|s| m.h(s, &w), &y, Z));

@@ -58,7 +58,9 @@ impl QpSolver for ClarabelSolver {
         solver.solve();
         let status = match solver.solution.status {
             SolverStatus::Solved | SolverStatus::AlmostSolved => QpStatus::Solved,
-            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => QpStatus::Infeasible,
+            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+                QpStatus::Infeasible
+            }
             _ => QpStatus::Failed,
         };
         if status != QpStatus::Solved {

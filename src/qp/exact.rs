@@ -30,7 +30,8 @@ pub fn solve_exact(qp: &CbfClfQp) -> QpSolution {
     let free = if qp.clf_a * qp.u_ref - qp.clf_b <= 0.0 {
         qp.u_ref
     } else {
-        (qp.h_weight * qp.u_ref + qp.mu * qp.clf_a * qp.clf_b) / (qp.h_weight + qp.mu * qp.clf_a * qp.clf_a)
+        (qp.h_weight * qp.u_ref + qp.mu * qp.clf_a * qp.clf_b)
+            / (qp.h_weight + qp.mu * qp.clf_a * qp.clf_a)
     };
     let u = free.clamp(lo, hi);
     let cbf_active = qp.cbf_a != 0.0 && u != free && (u == qp.cbf_b / qp.cbf_a);

@@ -1,0 +1,206 @@
+//! The native closed loop reproduces what the paper and SPEC section 2 say about the ACC.
+
+use dobscc::model::ControlAffine;
+use dobscc::params::{AccControllerParams, AccVehicleParams};
+use dobscc::qp::QpStatus;
+use dobscc::sim::{SimResult, simulate};
+
+fn run(
+    mode: f64,
+    t_s: f64,
+    tweak: impl FnOnce(&mut AccControllerParams, &mut AccVehicleParams),
+) -> SimResult {
+    let mut c = AccControllerParams {
+        mode,
+        t_s,
+        ..Default::default()
+    };
+    let mut v = AccVehicleParams::default();
+    tweak(&mut c, &mut v);
+    simulate(&c, &v, 20.0).expect("simulation runs")
+}
+
+fn u_bounds() -> (f64, f64) {
+    AccControllerParams::default().model().input_bounds()
+}
+
+#[test]
+fn scc_leaves_the_safe_set_under_the_paper_disturbance() {
+    let r = run(0.0, 0.01, |_, _| {});
+    assert!(
+        r.summary.min_h < -0.3 && r.summary.min_h > -0.45,
+        "min h {}",
+        r.summary.min_h
+    );
+    assert!(
+        r.summary.t_min_h > 6.0,
+        "first violation once the follower closes in"
+    );
+}
+
+#[test]
+fn sampled_dobscc_stays_safe_between_samples() {
+    let (u_min, u_max) = u_bounds();
+    for t_s in [0.01, 0.05, 0.1] {
+        let r = run(2.0, t_s, |_, _| {});
+        let s = &r.summary;
+        // h_min is over every RK4 sub-step point of each hold, not only the samples.
+        assert!(
+            s.min_h >= 0.0,
+            "T_s = {t_s}: min h between samples {}",
+            s.min_h
+        );
+        assert!(r.rows.iter().all(|row| row.h_min >= 0.0));
+        assert!(
+            s.u_min >= u_min - 1e-9 && s.u_max <= u_max + 1e-9,
+            "T_s = {t_s}: u out of bounds"
+        );
+        assert!(
+            r.rows
+                .iter()
+                .all(|row| row.u.is_finite() && row.u_bar.is_finite() && row.phi.is_finite())
+        );
+        assert_eq!(
+            s.e_bound_violations, 0,
+            "T_s = {t_s}: observer error exceeded its certified bound"
+        );
+    }
+    let r = run(2.0, 0.01, |_, _| {});
+    assert!(
+        (r.summary.final_v - 14.0).abs() < 0.1,
+        "final v {}",
+        r.summary.final_v
+    );
+}
+
+#[test]
+fn continuous_constraint_dips_below_zero_without_the_margin() {
+    // The paper's continuous constraint (13) held by a sampler is not safe between samples.
+    for (t_s, lo) in [(0.01, -0.02), (0.001, -0.002)] {
+        let r = run(1.0, t_s, |_, _| {});
+        assert!(
+            r.summary.min_h < 0.0 && r.summary.min_h > lo,
+            "T_s = {t_s}: min h {}",
+            r.summary.min_h
+        );
+    }
+}
+
+#[test]
+fn theorem1_precondition_fails_at_zero_estimate_and_holds_with_a_good_one() {
+    let r = run(2.0, 0.01, |_, _| {});
+    // Paper's own numbers: h(x0) = 62.17, beta e(0)^2 / 2 = 66.67.
+    assert!(
+        (r.summary.he0_paper - (62.1651 - 66.6667)).abs() < 1e-3,
+        "{}",
+        r.summary.he0_paper
+    );
+    assert!(!r.summary.precondition_holds && r.summary.he0 < 0.0);
+    let r = run(2.0, 0.01, |c, _| {
+        c.xi_hat0_1 = 200.0;
+        c.xi_err0_max = 10.0;
+    });
+    assert!(
+        r.summary.precondition_holds && r.summary.he0 > 0.0,
+        "h_e(x0, 0) = {}",
+        r.summary.he0
+    );
+    assert!(r.summary.he0_paper > 62.0);
+    assert_eq!(r.summary.e_bound_violations, 0);
+    assert_eq!(
+        r.summary.qp_infeasible_steps, 0,
+        "a good initial estimate needs no fallback"
+    );
+    assert!(r.summary.min_h >= 0.0);
+}
+
+#[test]
+fn demo_configuration_matches_the_reference_numbers() {
+    // c_a = c_d = 0.3, no disturbance, SCC, T = 0.02 s (SPEC section 2).
+    let r = run(0.0, 0.02, |c, v| {
+        c.c_a = 0.3;
+        c.c_d = 0.3;
+        v.c_d = 0.3;
+        v.dist_amp = 0.0;
+    });
+    let s = &r.summary;
+    let first: Vec<f64> = r
+        .rows
+        .iter()
+        .take_while(|row| row.t < 0.2 - 1e-9)
+        .map(|row| row.u)
+        .collect();
+    assert_eq!(first.len(), 10);
+    assert!(
+        first.iter().all(|u| (u - 4855.95).abs() < 1e-6),
+        "u at the upper bound for 0.2 s: {first:?}"
+    );
+    assert!((s.final_v - 14.015).abs() < 2e-3, "final v {}", s.final_v);
+    assert!((s.final_z - 25.23).abs() < 1e-2, "final z {}", s.final_z);
+    assert!((s.u_min - -2627.5).abs() < 1.0, "min u {}", s.u_min);
+    let t_cbf = s.t_cbf_active.expect("CBF becomes active");
+    assert!((t_cbf - 5.18).abs() < 0.021, "CBF active from {t_cbf}");
+    assert!(s.min_h >= 0.0 && s.min_h < 1e-3, "min h {}", s.min_h);
+}
+
+#[test]
+fn infeasible_qp_applies_the_fallback_and_flags_it() {
+    // The leader brakes at 8 m/s^2 from t = 2 s while the follower may brake at only 0.5 g.
+    let (u_min, _) = u_bounds();
+    let r = run(2.0, 0.01, |c, v| {
+        v.lead_profile = 1.0;
+        v.brake_t0 = 2.0;
+        v.brake_decel = 8.0;
+        v.v_l_min = 0.0;
+        v.z0 = 40.0;
+        c.c_d = 0.5;
+        v.c_d = 0.5;
+    });
+    let infeasible: Vec<_> = r
+        .rows
+        .iter()
+        .filter(|row| row.qp_status == QpStatus::Infeasible)
+        .collect();
+    assert!(
+        !infeasible.is_empty(),
+        "the scenario must make the QP infeasible"
+    );
+    assert_eq!(r.summary.qp_infeasible_steps, infeasible.len());
+    for row in infeasible {
+        assert!(row.u.is_finite() && row.delta.is_finite());
+        // Fallback: the input that maximises h' is full braking of the applied input.
+        assert!(
+            (row.u - u_min * 0.5).abs() < 1e-6,
+            "fallback u {} at t = {}",
+            row.u,
+            row.t
+        );
+    }
+}
+
+#[test]
+fn observer_error_decays_at_the_rate_of_9() {
+    let r = run(2.0, 0.01, |_, _| {});
+    let env = |lo: f64, hi: f64| {
+        r.rows
+            .iter()
+            .filter(|row| row.t >= lo && row.t < hi)
+            .map(|row| (row.dtheta - row.d_hat).abs())
+            .fold(0.0, f64::max)
+    };
+    // Envelope over a 1 Hz period shrinks by exp(-beta_e * 0.5 s) = exp(-5) between windows.
+    let rate = (env(0.0, 0.3) / env(0.5, 0.8)).ln() / 0.5;
+    assert!((rate - 10.0).abs() < 1.5, "envelope decay rate {rate}");
+    assert!(
+        r.summary.max_abs_e_after_2s < 1e-3,
+        "error floor {}",
+        r.summary.max_abs_e_after_2s
+    );
+}
+
+#[test]
+fn model_mismatch_between_controller_and_vehicle_is_possible() {
+    // A heavier real vehicle than the controller assumes: the run still completes and reports.
+    let r = run(2.0, 0.01, |_, v| v.m = 1800.0);
+    assert!(r.summary.final_v.is_finite() && r.rows.len() == 2000);
+}
