@@ -15,4 +15,7 @@ pub mod params;
 pub mod qp;
 pub mod sim;
 
+/// The linear-algebra crate of the public API (state vectors), re-exported so users match versions.
+pub use nalgebra;
+
 pub use controller::{Controller, ControllerConfig, Mode, StepOutput};

@@ -227,13 +227,14 @@ pub fn simulate(
     let (mut min_h, mut t_min_h) = (f64::INFINITY, 0.0);
     for k in 0..steps {
         let t = k as f64 * period;
-        let t_next = ((k + 1) as f64 * period).min(t_end);
+        // The hold is exactly T_s (shorter only at the end), as an FMI master steps it.
+        let dt = period.min(t_end - t);
         let v_l = plant.lead_speed(t);
         let x = plant.x;
         let out = controller
             .step(t, &vector![0.0, x[V], x[Z]], &v_l)
             .map_err(|e| e.to_string())?;
-        let (h_min, t_h) = plant.advance(t, t_next - t, out.u);
+        let (h_min, t_h) = plant.advance(t, dt, out.u);
         if h_min < min_h {
             (min_h, t_min_h) = (h_min, t_h);
         }

@@ -1,1 +1,19 @@
+//! dobscc as FMI 2.0 co-simulation FMUs (`DobsccAcc`, `AccVehicle`) and a native C API.
+//!
+//! - [`fmi2`]: the generic FMI layer (no cruise-control code);
+//! - [`models`]: one file per FMU, its variable table and behaviour;
+//! - [`capi`]: the C API of `include/dobscc.h`.
+//!
+//! One shared library serves both FMUs; `fmi2Instantiate` picks the model by GUID.
 
+pub mod capi;
+pub mod fmi2;
+pub mod models;
+
+/// The models this library exports.
+pub fn registry() -> [fmi2::ModelEntry; 2] {
+    [
+        fmi2::entry::<models::dobscc_acc::DobsccAcc>(),
+        fmi2::entry::<models::acc_vehicle::AccVehicle>(),
+    ]
+}

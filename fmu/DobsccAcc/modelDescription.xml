@@ -1,0 +1,217 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="DobsccAcc" guid="{0b4dfceb-b5ef-59ac-41ad-dc003c728f73}" description="Disturbance-observer-based safety-critical adaptive cruise controller (CBF-CLF QP, nonlinear disturbance observer, sampled-data margin)" version="0.1.0" generationTool="dobscc-fmu 0.1.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="DobsccAcc" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="N">
+      <BaseUnit kg="1" m="1" s="-2"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="m2/s2">
+      <BaseUnit m="2" s="-2"/>
+    </Unit>
+    <Unit name="m2/s3">
+      <BaseUnit m="2" s="-3"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
+    <Unit name="N.s/m">
+      <BaseUnit kg="1" s="-1"/>
+    </Unit>
+    <Unit name="N.s2/m2">
+      <BaseUnit kg="1" m="-1"/>
+    </Unit>
+    <Unit name="1">
+      <BaseUnit/>
+    </Unit>
+    <Unit name="1/s">
+      <BaseUnit s="-1"/>
+    </Unit>
+    <Unit name="m/kg2">
+      <BaseUnit kg="-2" m="1"/>
+    </Unit>
+    <Unit name="s6/m4">
+      <BaseUnit m="-4" s="6"/>
+    </Unit>
+    <Unit name="1/N2">
+      <BaseUnit kg="-2" m="-2" s="4"/>
+    </Unit>
+    <Unit name="rad/s">
+      <BaseUnit s="-1" rad="1"/>
+    </Unit>
+    <Unit name="kg.s/m">
+      <BaseUnit kg="1" m="-1" s="1"/>
+    </Unit>
+    <Unit name="kg/m">
+      <BaseUnit kg="1" m="-1"/>
+    </Unit>
+    <Unit name="kg/s">
+      <BaseUnit kg="1" s="-1"/>
+    </Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Initialization, resets, parameter changes and other events"/>
+    <Category name="logStatusWarning" description="Warnings (e.g. a failed Theorem 1 precondition, an infeasible QP)"/>
+    <Category name="logStatusError" description="Errors: illegal call sequences, invalid values, refused steps"/>
+    <Category name="logAll" description="Everything, including per-step diagnostics"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="20" stepSize="0.01"/>
+  <ModelVariables>
+    <ScalarVariable name="v" valueReference="0" description="Measured follower speed" causality="input" variability="continuous">
+      <Real unit="m/s" start="20"/>
+    </ScalarVariable>
+    <ScalarVariable name="z" valueReference="1" description="Measured gap to the lead vehicle" causality="input" variability="continuous">
+      <Real unit="m" start="100"/>
+    </ScalarVariable>
+    <ScalarVariable name="v_l" valueReference="2" description="Measured lead vehicle speed" causality="input" variability="continuous">
+      <Real unit="m/s" start="14"/>
+    </ScalarVariable>
+    <ScalarVariable name="u" valueReference="3" description="Applied wheel force u = u_bar + k_d d_hat (10), held over the step" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="u_bar" valueReference="4" description="Nominal input from the QP (17)/(29)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="d_hat" valueReference="5" description="Disturbance estimate d_hat = C xi_hat of the observer (8), units of dtheta" causality="output" variability="continuous" initial="calculated">
+      <Real unit="kg"/>
+    </ScalarVariable>
+    <ScalarVariable name="h" valueReference="6" description="Barrier h(x) = z - T_h v - (v - v_l)^2 / (2 c_d g) at the sample" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="h_e" valueReference="7" description="h_e = h - beta e_bar^2 / 2 with the certified decaying error bound (12)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="V" valueReference="8" description="CLF V = (v - v_d)^2" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m2/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="delta" valueReference="9" description="CLF slack delta of the QP" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m2/s3"/>
+    </ScalarVariable>
+    <ScalarVariable name="phi" valueReference="10" description="Sampled-data margin phi(x_k, T) of (21) (mode 2; 0 otherwise)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="e_bound" valueReference="11" description="Certified bound on |dtheta - d_hat| at the sample" causality="output" variability="continuous" initial="calculated">
+      <Real unit="kg"/>
+    </ScalarVariable>
+    <ScalarVariable name="qp_status" valueReference="12" description="0 = QP solved, 1 = QP infeasible and fallback (full braking) applied" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="precondition_ok" valueReference="13" description="1 when Theorem 1&apos;s precondition h_e(x0, 0) &gt; 0 holds at the first sample, else 0" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="mode" valueReference="14" description="Controller: 0 = SCC (nominal CBF-CLF QP), 1 = DOBSCC with the continuous constraint (13), 2 = sampled-data DOBSCC (21) with margin phi" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" max="2" start="2"/>
+    </ScalarVariable>
+    <ScalarVariable name="T_s" valueReference="15" description="Sampling period T: the hold covered by the margin phi; a communication step longer than T_s is refused" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0" max="1" start="0.01"/>
+    </ScalarVariable>
+    <ScalarVariable name="m" valueReference="16" description="Vehicle mass used by the controller" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="0" start="1650"/>
+    </ScalarVariable>
+    <ScalarVariable name="g" valueReference="17" description="Gravitational acceleration" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s2" min="0" start="9.81"/>
+    </ScalarVariable>
+    <ScalarVariable name="f0" valueReference="18" description="Rolling resistance constant of F_r = f0 + f1 v + f2 v^2" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N" min="0" start="0.1"/>
+    </ScalarVariable>
+    <ScalarVariable name="f1" valueReference="19" description="Linear drag coefficient of F_r" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.s/m" min="0" start="5"/>
+    </ScalarVariable>
+    <ScalarVariable name="f2" valueReference="20" description="Quadratic drag coefficient of F_r" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.s2/m2" min="0" start="0.25"/>
+    </ScalarVariable>
+    <ScalarVariable name="c_a" valueReference="21" description="Maximum traction as a fraction of m g: u &lt;= c_a m g" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="c_d" valueReference="22" description="Maximum braking as a fraction of m g: u &gt;= -c_d m g (also in h)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="T_h" valueReference="23" description="Lookahead (time headway) in h = z - T_h v - (v - v_l)^2/(2 c_d g)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0" start="1.8"/>
+    </ScalarVariable>
+    <ScalarVariable name="v_d" valueReference="24" description="Desired speed of the CLF V = (v - v_d)^2" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="m/s" min="0" start="24"/>
+    </ScalarVariable>
+    <ScalarVariable name="beta_c" valueReference="25" description="CBF rate beta_c; Theorem 1 needs 2 beta_e &gt; beta_c &gt; 0" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" min="0" start="5"/>
+    </ScalarVariable>
+    <ScalarVariable name="sigma" valueReference="26" description="CLF rate sigma (mode 2: sigma_d = 1 - exp(-sigma T_s))" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="1/s" min="0" start="5"/>
+    </ScalarVariable>
+    <ScalarVariable name="beta_e" valueReference="27" description="Observer error decay rate beta_e of Lemma 1 (2 beta_e &gt; beta_c)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" min="0" start="10"/>
+    </ScalarVariable>
+    <ScalarVariable name="beta" valueReference="28" description="Weight beta of h_e = h - beta e^2/2 (12)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/kg2" min="0" start="0.0033333333333333335"/>
+    </ScalarVariable>
+    <ScalarVariable name="mu" valueReference="29" description="Penalty mu of the CLF slack delta in the QP (17)" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="s6/m4" min="0" start="0.02"/>
+    </ScalarVariable>
+    <ScalarVariable name="H" valueReference="30" description="Weight H of (u_bar - u_ref)^2 in the QP (17); paper: 2/m^2" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="1/N2" min="0" start="0.0000007346189164370983"/>
+    </ScalarVariable>
+    <ScalarVariable name="omega" valueReference="31" description="Angular frequency of the harmonic disturbance model A = [0 1; -omega^2 0], C = [1 0] (31)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" min="0" start="6.283185307179586"/>
+    </ScalarVariable>
+    <ScalarVariable name="l_1" valueReference="32" description="Observer gain: first coefficient of r(x) = [l_1 v; l_2 v]" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.s/m" min="0" start="3363.9"/>
+    </ScalarVariable>
+    <ScalarVariable name="l_2" valueReference="33" description="Observer gain: second coefficient of r(x) = [l_1 v; l_2 v]" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg/m" min="0" start="16819.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="xi_hat0_1" valueReference="34" description="Observer initial estimate of the disturbance dtheta(0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="xi_hat0_2" valueReference="35" description="Observer initial estimate of the disturbance rate dtheta&apos;(0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg/s" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="xi_err0_max" valueReference="36" description="Declared bound on the initial estimation error sqrt(e_d^2 + (e_d&apos;/omega)^2), the start of the decaying error bound" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="0" start="200"/>
+    </ScalarVariable>
+    <ScalarVariable name="d_max" valueReference="37" description="Declared disturbance bound |dtheta| &lt;= d_max (margin term l4)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="0" start="200"/>
+    </ScalarVariable>
+    <ScalarVariable name="dd_max" valueReference="38" description="Declared disturbance rate bound |dtheta&apos;| &lt;= dd_max (held-compensation term of phi; omega d_max for a harmonic)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg/s" min="0" start="1256.6370614359173"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="4" dependencies="1 2 3" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="5" dependencies="1 2 3" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="6" dependencies="1" dependenciesKind="dependent"/>
+      <Unknown index="7" dependencies="1 2 3" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="8" dependencies="1 2 3" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="9" dependencies="1" dependenciesKind="dependent"/>
+      <Unknown index="10" dependencies="1 2 3" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="11" dependencies="1 2 3" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="12" dependencies=""/>
+      <Unknown index="13" dependencies="1 2 3" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="14" dependencies="1 2 3" dependenciesKind="dependent dependent dependent"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="4"/>
+      <Unknown index="5"/>
+      <Unknown index="6"/>
+      <Unknown index="7"/>
+      <Unknown index="8"/>
+      <Unknown index="9"/>
+      <Unknown index="10"/>
+      <Unknown index="11"/>
+      <Unknown index="12"/>
+      <Unknown index="13"/>
+      <Unknown index="14"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>

@@ -1,0 +1,664 @@
+//! The 34 fmi2 C functions. Each converts pointers to slices, runs the call inside
+//! `catch_unwind`, and never lets a panic or a NULL pointer cross the boundary.
+
+use std::any::Any;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+
+use libc::{c_char, c_int, size_t};
+
+use super::instance::{Component, Ctx, allowed, c_str};
+use super::types::*;
+use super::{Kind, resource_path};
+
+/// What an fmi2Component points to.
+struct Handle {
+    component: Box<dyn Component>,
+}
+
+/// What an fmi2FMUstate points to.
+struct StateBox(Box<dyn Any + Send>);
+
+fn panic_text(p: Box<dyn Any + Send>) -> String {
+    p.downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| p.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".into())
+}
+
+/// Runs `f` on the instance behind `c`; NULL gives fmi2Error, a panic gives fmi2Error with a log.
+fn with(
+    c: Fmi2Component,
+    function: &str,
+    f: impl FnOnce(&mut dyn Component) -> Fmi2Status,
+) -> Fmi2Status {
+    if c.is_null() {
+        return FMI2_ERROR;
+    }
+    // SAFETY: a non-NULL component was returned by fmi2Instantiate and not yet freed (FMI 2.0
+    // section 2.1.5); one instance is called from one thread at a time.
+    let handle = unsafe { &mut *(c as *mut Handle) };
+    match catch_unwind(AssertUnwindSafe(|| f(handle.component.as_mut()))) {
+        Ok(status) => status,
+        Err(p) => {
+            let msg = panic_text(p);
+            catch_unwind(AssertUnwindSafe(|| {
+                handle.component.fail_panic(function, &msg)
+            }))
+            .unwrap_or(FMI2_ERROR)
+        }
+    }
+}
+
+/// A slice from a C array; None when the pointer is NULL but n > 0.
+///
+/// # Safety
+/// `p` is NULL or points to `n` valid elements.
+unsafe fn slice<'a, T>(p: *const T, n: size_t) -> Option<&'a [T]> {
+    if n == 0 {
+        Some(&[])
+    } else if p.is_null() {
+        None
+    } else {
+        // SAFETY: guaranteed by the caller.
+        Some(unsafe { std::slice::from_raw_parts(p, n) })
+    }
+}
+
+/// # Safety
+/// `p` is NULL or points to `n` writable elements.
+unsafe fn slice_mut<'a, T>(p: *mut T, n: size_t) -> Option<&'a mut [T]> {
+    if n == 0 {
+        Some(&mut [])
+    } else if p.is_null() {
+        None
+    } else {
+        // SAFETY: guaranteed by the caller.
+        Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
+    }
+}
+
+fn null_arg(comp: &mut dyn Component, function: &str, what: &str) -> Fmi2Status {
+    comp.ctx().error(&format!("{function}: {what} is NULL"));
+    comp.fail_panic(function, &format!("{what} is NULL"))
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+    c"default".as_ptr()
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetVersion() -> *const c_char {
+    c"2.0".as_ptr()
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2SetDebugLogging(
+    c: Fmi2Component,
+    logging_on: Fmi2Boolean,
+    n_categories: size_t,
+    categories: *const Fmi2String,
+) -> Fmi2Status {
+    with(c, "fmi2SetDebugLogging", |comp| {
+        // SAFETY: the master passes n_categories valid strings (or NULL with 0).
+        let Some(cats) = (unsafe { slice(categories, n_categories) }) else {
+            return null_arg(comp, "fmi2SetDebugLogging", "categories");
+        };
+        // SAFETY: each element is NULL or a NUL-terminated string.
+        let names: Vec<String> = cats.iter().filter_map(|p| unsafe { c_str(*p) }).collect();
+        comp.set_debug_logging(logging_on != 0, &names)
+    })
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2Instantiate(
+    instance_name: Fmi2String,
+    fmu_type: Fmi2Type,
+    fmu_guid: Fmi2String,
+    fmu_resource_location: Fmi2String,
+    functions: *const Fmi2CallbackFunctions,
+    _visible: Fmi2Boolean,
+    logging_on: Fmi2Boolean,
+) -> Fmi2Component {
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        if functions.is_null() {
+            return std::ptr::null_mut();
+        }
+        // SAFETY: non-NULL `functions` points to the master's callback struct, valid during this
+        // call; logger and environment are copied by value.
+        let (logger, env) = unsafe { ((*functions).logger, (*functions).component_environment) };
+        // SAFETY: the strings are NULL or NUL-terminated (FMI 2.0 section 2.1.5).
+        let (name, guid, resources) = unsafe {
+            (
+                c_str(instance_name),
+                c_str(fmu_guid),
+                c_str(fmu_resource_location),
+            )
+        };
+        let ctx = Ctx::new(logger, env, name.as_deref().unwrap_or("?"), logging_on != 0);
+        let Some(name) = name.filter(|n| !n.is_empty()) else {
+            ctx.error("fmi2Instantiate: instanceName is NULL or empty");
+            return std::ptr::null_mut();
+        };
+        if fmu_type != FMI2_CO_SIMULATION {
+            ctx.error(&format!(
+                "fmi2Instantiate: {name}: only co-simulation is supported (fmuType = {fmu_type})"
+            ));
+            return std::ptr::null_mut();
+        }
+        let Some(guid) = guid else {
+            ctx.error("fmi2Instantiate: fmuGUID is NULL");
+            return std::ptr::null_mut();
+        };
+        let Some(entry) = crate::registry().into_iter().find(|e| (e.guid)() == guid) else {
+            ctx.error(&format!(
+                "fmi2Instantiate: GUID {guid} does not match this FMU's modelDescription.xml"
+            ));
+            return std::ptr::null_mut();
+        };
+        if let Some(uri) = &resources {
+            ctx.debug(&format!("resources at {:?}", resource_path(uri)));
+        }
+        ctx.event(&format!("instantiated {} as '{name}'", entry.identifier));
+        let handle = Box::new(Handle {
+            component: (entry.create)(ctx, guid),
+        });
+        Box::into_raw(handle) as Fmi2Component
+    }));
+    result.unwrap_or(std::ptr::null_mut())
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
+    if c.is_null() {
+        return;
+    }
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: `c` came from Box::into_raw in fmi2Instantiate and is freed once (FMI contract).
+        drop(unsafe { Box::from_raw(c as *mut Handle) });
+    }));
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2SetupExperiment(
+    c: Fmi2Component,
+    _tolerance_defined: Fmi2Boolean,
+    _tolerance: Fmi2Real,
+    start_time: Fmi2Real,
+    stop_time_defined: Fmi2Boolean,
+    stop_time: Fmi2Real,
+) -> Fmi2Status {
+    with(c, "fmi2SetupExperiment", |comp| {
+        comp.setup_experiment(start_time, (stop_time_defined != 0).then_some(stop_time))
+    })
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Fmi2Status {
+    with(c, "fmi2EnterInitializationMode", |comp| {
+        comp.enter_initialization()
+    })
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Status {
+    with(c, "fmi2ExitInitializationMode", |comp| {
+        comp.exit_initialization()
+    })
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2Terminate(c: Fmi2Component) -> Fmi2Status {
+    with(c, "fmi2Terminate", |comp| comp.terminate())
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status {
+    with(c, "fmi2Reset", |comp| comp.reset())
+}
+
+fn get_values<T: Copy>(
+    c: Fmi2Component,
+    function: &str,
+    kind: Kind,
+    vr: *const Fmi2ValueReference,
+    nvr: size_t,
+    value: *mut T,
+    convert: fn(f64) -> T,
+) -> Fmi2Status {
+    with(c, function, |comp| {
+        // SAFETY: the master passes nvr value references and room for nvr values.
+        let (Some(vrs), Some(out)) = (unsafe { slice(vr, nvr) }, unsafe { slice_mut(value, nvr) })
+        else {
+            return null_arg(comp, function, "vr or value");
+        };
+        let mut tmp = vec![0.0; nvr];
+        let status = comp.get(function, kind, vrs, &mut tmp);
+        if status == FMI2_OK {
+            for (o, v) in out.iter_mut().zip(tmp) {
+                *o = convert(v);
+            }
+        }
+        status
+    })
+}
+
+fn set_values<T: Copy>(
+    c: Fmi2Component,
+    function: &str,
+    kind: Kind,
+    vr: *const Fmi2ValueReference,
+    nvr: size_t,
+    value: *const T,
+    convert: fn(T) -> f64,
+) -> Fmi2Status {
+    with(c, function, |comp| {
+        // SAFETY: the master passes nvr value references and nvr values.
+        let (Some(vrs), Some(vals)) = (unsafe { slice(vr, nvr) }, unsafe { slice(value, nvr) })
+        else {
+            return null_arg(comp, function, "vr or value");
+        };
+        let vals: Vec<f64> = vals.iter().map(|v| convert(*v)).collect();
+        comp.set(function, kind, vrs, &vals)
+    })
+}
+
+/// Boolean and String variables: none exist, so only empty requests succeed.
+fn no_variables(
+    c: Fmi2Component,
+    function: &str,
+    vr: *const Fmi2ValueReference,
+    nvr: size_t,
+    mask: u32,
+) -> Fmi2Status {
+    with(c, function, |comp| {
+        if let Err(s) = comp.check(function, mask) {
+            return s;
+        }
+        if nvr == 0 {
+            return FMI2_OK;
+        }
+        // SAFETY: the master passes nvr value references.
+        let first = unsafe { slice(vr, nvr) }.and_then(|s| s.first().copied());
+        comp.fail_panic(
+            function,
+            &format!("unknown value reference {first:?}: this FMU has no variables of this type"),
+        )
+    })
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetReal(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: size_t,
+    value: *mut Fmi2Real,
+) -> Fmi2Status {
+    get_values(c, "fmi2GetReal", Kind::Real, vr, nvr, value, |v| v)
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetInteger(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: size_t,
+    value: *mut Fmi2Integer,
+) -> Fmi2Status {
+    get_values(c, "fmi2GetInteger", Kind::Integer, vr, nvr, value, |v| {
+        v as c_int
+    })
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetBoolean(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: size_t,
+    _value: *mut Fmi2Boolean,
+) -> Fmi2Status {
+    no_variables(c, "fmi2GetBoolean", vr, nvr, allowed::GET)
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetString(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: size_t,
+    _value: *mut Fmi2String,
+) -> Fmi2Status {
+    no_variables(c, "fmi2GetString", vr, nvr, allowed::GET)
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2SetReal(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: size_t,
+    value: *const Fmi2Real,
+) -> Fmi2Status {
+    set_values(c, "fmi2SetReal", Kind::Real, vr, nvr, value, |v| v)
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2SetInteger(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: size_t,
+    value: *const Fmi2Integer,
+) -> Fmi2Status {
+    set_values(c, "fmi2SetInteger", Kind::Integer, vr, nvr, value, |v| {
+        v as f64
+    })
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2SetBoolean(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: size_t,
+    _value: *const Fmi2Boolean,
+) -> Fmi2Status {
+    no_variables(c, "fmi2SetBoolean", vr, nvr, allowed::SET)
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2SetString(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: size_t,
+    _value: *const Fmi2String,
+) -> Fmi2Status {
+    no_variables(c, "fmi2SetString", vr, nvr, allowed::SET)
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
+    with(c, "fmi2GetFMUstate", |comp| {
+        if state.is_null() {
+            return null_arg(comp, "fmi2GetFMUstate", "FMUstate");
+        }
+        match comp.get_fmu_state() {
+            Ok(snapshot) => {
+                // SAFETY: `state` is a valid pointer to an fmi2FMUstate slot, NULL or a state
+                // this FMU created; an existing state is overwritten in place.
+                unsafe {
+                    if (*state).is_null() {
+                        *state = Box::into_raw(Box::new(StateBox(snapshot))) as Fmi2FmuState;
+                    } else {
+                        (*((*state) as *mut StateBox)).0 = snapshot;
+                    }
+                }
+                FMI2_OK
+            }
+            Err(s) => s,
+        }
+    })
+}
+
+/// The state behind an fmi2FMUstate, or None for NULL.
+///
+/// # Safety
+/// `state` is NULL or was created by this library and not freed.
+unsafe fn state_ref<'a>(state: Fmi2FmuState) -> Option<&'a (dyn Any + Send)> {
+    if state.is_null() {
+        None
+    } else {
+        // SAFETY: guaranteed by the caller.
+        Some(unsafe { &*(*(state as *const StateBox)).0 })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FmuState) -> Fmi2Status {
+    with(c, "fmi2SetFMUstate", |comp| {
+        // SAFETY: `state` was returned by fmi2GetFMUstate or fmi2DeSerializeFMUstate.
+        match unsafe { state_ref(state) } {
+            Some(s) => comp.set_fmu_state(s),
+            None => null_arg(comp, "fmi2SetFMUstate", "FMUstate"),
+        }
+    })
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
+    with(c, "fmi2FreeFMUstate", |_| {
+        // SAFETY: `state` is NULL or points to NULL or to a state this library created.
+        unsafe {
+            if !state.is_null() && !(*state).is_null() {
+                drop(Box::from_raw((*state) as *mut StateBox));
+                *state = std::ptr::null_mut();
+            }
+        }
+        FMI2_OK
+    })
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2SerializedFMUstateSize(
+    c: Fmi2Component,
+    state: Fmi2FmuState,
+    size: *mut size_t,
+) -> Fmi2Status {
+    with(c, "fmi2SerializedFMUstateSize", |comp| {
+        // SAFETY: `state` was created by this library.
+        let Some(s) = (unsafe { state_ref(state) }) else {
+            return null_arg(comp, "fmi2SerializedFMUstateSize", "FMUstate");
+        };
+        if size.is_null() {
+            return null_arg(comp, "fmi2SerializedFMUstateSize", "size");
+        }
+        match comp.serialize(s) {
+            Ok(bytes) => {
+                // SAFETY: `size` is a valid, non-NULL pointer.
+                unsafe { *size = bytes.len() };
+                FMI2_OK
+            }
+            Err(st) => st,
+        }
+    })
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2SerializeFMUstate(
+    c: Fmi2Component,
+    state: Fmi2FmuState,
+    bytes: *mut Fmi2Byte,
+    size: size_t,
+) -> Fmi2Status {
+    with(c, "fmi2SerializeFMUstate", |comp| {
+        // SAFETY: `state` was created by this library.
+        let Some(s) = (unsafe { state_ref(state) }) else {
+            return null_arg(comp, "fmi2SerializeFMUstate", "FMUstate");
+        };
+        let data = match comp.serialize(s) {
+            Ok(d) => d,
+            Err(st) => return st,
+        };
+        if size < data.len() {
+            return comp.fail_panic(
+                "fmi2SerializeFMUstate",
+                &format!("buffer of {size} bytes, {} needed", data.len()),
+            );
+        }
+        // SAFETY: `bytes` has room for `size` bytes (checked >= data.len()).
+        let Some(out) = (unsafe { slice_mut(bytes as *mut u8, data.len()) }) else {
+            return null_arg(comp, "fmi2SerializeFMUstate", "serializedState");
+        };
+        out.copy_from_slice(&data);
+        FMI2_OK
+    })
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2DeSerializeFMUstate(
+    c: Fmi2Component,
+    bytes: *const Fmi2Byte,
+    size: size_t,
+    state: *mut Fmi2FmuState,
+) -> Fmi2Status {
+    with(c, "fmi2DeSerializeFMUstate", |comp| {
+        // SAFETY: `bytes` holds `size` bytes.
+        let Some(data) = (unsafe { slice(bytes as *const u8, size) }) else {
+            return null_arg(comp, "fmi2DeSerializeFMUstate", "serializedState");
+        };
+        if state.is_null() {
+            return null_arg(comp, "fmi2DeSerializeFMUstate", "FMUstate");
+        }
+        match comp.deserialize(data) {
+            Ok(snapshot) => {
+                // SAFETY: `state` is a valid slot holding NULL or a state this library created.
+                unsafe {
+                    if (*state).is_null() {
+                        *state = Box::into_raw(Box::new(StateBox(snapshot))) as Fmi2FmuState;
+                    } else {
+                        (*((*state) as *mut StateBox)).0 = snapshot;
+                    }
+                }
+                FMI2_OK
+            }
+            Err(s) => s,
+        }
+    })
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetDirectionalDerivative(
+    c: Fmi2Component,
+    _unknown: *const Fmi2ValueReference,
+    _n_unknown: size_t,
+    _known: *const Fmi2ValueReference,
+    _n_known: size_t,
+    _dv_known: *const Fmi2Real,
+    _dv_unknown: *mut Fmi2Real,
+) -> Fmi2Status {
+    with(c, "fmi2GetDirectionalDerivative", |comp| {
+        comp.unsupported("fmi2GetDirectionalDerivative", allowed::ANY)
+    })
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2SetRealInputDerivatives(
+    c: Fmi2Component,
+    _vr: *const Fmi2ValueReference,
+    _nvr: size_t,
+    _order: *const Fmi2Integer,
+    _value: *const Fmi2Real,
+) -> Fmi2Status {
+    with(c, "fmi2SetRealInputDerivatives", |comp| {
+        comp.unsupported("fmi2SetRealInputDerivatives", allowed::ANY)
+    })
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetRealOutputDerivatives(
+    c: Fmi2Component,
+    _vr: *const Fmi2ValueReference,
+    _nvr: size_t,
+    _order: *const Fmi2Integer,
+    _value: *mut Fmi2Real,
+) -> Fmi2Status {
+    with(c, "fmi2GetRealOutputDerivatives", |comp| {
+        comp.unsupported("fmi2GetRealOutputDerivatives", allowed::ANY)
+    })
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2DoStep(
+    c: Fmi2Component,
+    current_communication_point: Fmi2Real,
+    communication_step_size: Fmi2Real,
+    _no_set_fmu_state_prior: Fmi2Boolean,
+) -> Fmi2Status {
+    with(c, "fmi2DoStep", |comp| {
+        comp.do_step(current_communication_point, communication_step_size)
+    })
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2CancelStep(c: Fmi2Component) -> Fmi2Status {
+    // doStep never returns fmi2Pending, so there is never a step to cancel.
+    with(c, "fmi2CancelStep", |comp| {
+        comp.unsupported("fmi2CancelStep", allowed::NEVER)
+    })
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetStatus(
+    c: Fmi2Component,
+    _kind: Fmi2StatusKind,
+    _value: *mut Fmi2Status,
+) -> Fmi2Status {
+    with(c, "fmi2GetStatus", |comp| {
+        comp.unsupported("fmi2GetStatus", allowed::STATUS)
+    })
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetRealStatus(
+    c: Fmi2Component,
+    kind: Fmi2StatusKind,
+    value: *mut Fmi2Real,
+) -> Fmi2Status {
+    with(c, "fmi2GetRealStatus", |comp| {
+        if kind != FMI2_LAST_SUCCESSFUL_TIME {
+            return comp.unsupported("fmi2GetRealStatus", allowed::STATUS);
+        }
+        if value.is_null() {
+            return null_arg(comp, "fmi2GetRealStatus", "value");
+        }
+        match comp.last_successful_time() {
+            Ok(t) => {
+                // SAFETY: non-NULL pointer to an fmi2Real.
+                unsafe { *value = t };
+                FMI2_OK
+            }
+            Err(s) => s,
+        }
+    })
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetIntegerStatus(
+    c: Fmi2Component,
+    _kind: Fmi2StatusKind,
+    _value: *mut Fmi2Integer,
+) -> Fmi2Status {
+    with(c, "fmi2GetIntegerStatus", |comp| {
+        comp.unsupported("fmi2GetIntegerStatus", allowed::STATUS)
+    })
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetBooleanStatus(
+    c: Fmi2Component,
+    kind: Fmi2StatusKind,
+    value: *mut Fmi2Boolean,
+) -> Fmi2Status {
+    with(c, "fmi2GetBooleanStatus", |comp| {
+        if kind != FMI2_TERMINATED {
+            return comp.unsupported("fmi2GetBooleanStatus", allowed::STATUS);
+        }
+        if value.is_null() {
+            return null_arg(comp, "fmi2GetBooleanStatus", "value");
+        }
+        match comp.terminated() {
+            Ok(t) => {
+                // SAFETY: non-NULL pointer to an fmi2Boolean.
+                unsafe { *value = t as Fmi2Boolean };
+                FMI2_OK
+            }
+            Err(s) => s,
+        }
+    })
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetStringStatus(
+    c: Fmi2Component,
+    _kind: Fmi2StatusKind,
+    _value: *mut Fmi2String,
+) -> Fmi2Status {
+    with(c, "fmi2GetStringStatus", |comp| {
+        comp.unsupported("fmi2GetStringStatus", allowed::STATUS)
+    })
+}

@@ -1,0 +1,559 @@
+//! One FMU instance: the state machine (FMI 2.0 section 4.2.4), get/set dispatch over the
+//! variable table, logging, and FMU state. Every public method returns an fmi2Status; an error
+//! moves the instance to the Error state in one place ([`Instance::fail`]).
+
+use std::any::Any;
+use std::ffi::{CStr, CString};
+
+use super::serialize;
+use super::types::*;
+use super::xml::LOG_CATEGORIES;
+use super::{Causality, FmuModel, Kind, Variability, Variable};
+
+/// Instance states of FMI 2.0 co-simulation (StepInProgress never occurs: doStep is synchronous).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum State {
+    Instantiated = 1,
+    InitializationMode = 2,
+    StepComplete = 4,
+    StepFailed = 8,
+    Terminated = 16,
+    Error = 32,
+}
+
+/// States in which each function may be called: the whole state machine in one table.
+pub mod allowed {
+    use super::State::*;
+    const fn mask(states: &[super::State]) -> u32 {
+        let mut m = 0;
+        let mut i = 0;
+        while i < states.len() {
+            m |= states[i] as u32;
+            i += 1;
+        }
+        m
+    }
+    pub const ANY: u32 = mask(&[
+        Instantiated,
+        InitializationMode,
+        StepComplete,
+        StepFailed,
+        Terminated,
+        Error,
+    ]);
+    pub const SETUP_EXPERIMENT: u32 = mask(&[Instantiated]);
+    pub const ENTER_INIT: u32 = mask(&[Instantiated]);
+    pub const EXIT_INIT: u32 = mask(&[InitializationMode]);
+    pub const TERMINATE: u32 = mask(&[StepComplete, StepFailed]);
+    pub const GET: u32 = mask(&[
+        InitializationMode,
+        StepComplete,
+        StepFailed,
+        Terminated,
+        Error,
+    ]);
+    pub const SET: u32 = mask(&[Instantiated, InitializationMode, StepComplete]);
+    pub const GET_STATE: u32 = mask(&[
+        Instantiated,
+        InitializationMode,
+        StepComplete,
+        StepFailed,
+        Terminated,
+    ]);
+    pub const SET_STATE: u32 = mask(&[
+        Instantiated,
+        InitializationMode,
+        StepComplete,
+        StepFailed,
+        Terminated,
+        Error,
+    ]);
+    pub const DO_STEP: u32 = mask(&[StepComplete]);
+    pub const STATUS: u32 = mask(&[StepComplete, StepFailed, Terminated]);
+    pub const NEVER: u32 = 0;
+}
+
+/// Logging through the master's callback, honouring loggingOn and the enabled categories.
+/// Errors are always reported; everything else only with logging on.
+pub struct Ctx {
+    logger: Fmi2CallbackLogger,
+    env: Fmi2ComponentEnvironment,
+    name: CString,
+    logging_on: bool,
+    enabled: [bool; 4],
+}
+
+// SAFETY: the component environment is an opaque pointer owned by the master, only passed back
+// to its own logger; the FMI standard lets an instance be used from one thread at a time.
+unsafe impl Send for Ctx {}
+
+impl Ctx {
+    pub fn new(
+        logger: Fmi2CallbackLogger,
+        env: Fmi2ComponentEnvironment,
+        name: &str,
+        logging_on: bool,
+    ) -> Self {
+        Self {
+            logger,
+            env,
+            name: CString::new(name.replace('\0', "")).unwrap_or_default(),
+            logging_on,
+            enabled: [true; 4],
+        }
+    }
+
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Result<(), String> {
+        self.logging_on = on;
+        if categories.is_empty() {
+            self.enabled = [true; 4];
+            return Ok(());
+        }
+        let mut enabled = [false; 4];
+        for c in categories {
+            let i = LOG_CATEGORIES
+                .iter()
+                .position(|(n, _)| n == c)
+                .ok_or_else(|| format!("unknown log category '{c}'"))?;
+            enabled[i] = true;
+        }
+        self.enabled = enabled;
+        Ok(())
+    }
+
+    fn emit(&self, status: Fmi2Status, category: usize, msg: &str) {
+        let Some(logger) = self.logger else { return };
+        let forced = status >= FMI2_ERROR;
+        if !forced && !(self.logging_on && (self.enabled[category] || self.enabled[3])) {
+            return;
+        }
+        let cat = CString::new(LOG_CATEGORIES[category].0).unwrap_or_default();
+        let text = CString::new(msg.replace('\0', " ")).unwrap_or_default();
+        // SAFETY: the logger comes from the master's fmi2CallbackFunctions; every string is a
+        // valid NUL-terminated C string that outlives the call, and the message is passed as the
+        // argument of a "%s" format so the master never interprets it as a format.
+        unsafe {
+            logger(
+                self.env,
+                self.name.as_ptr(),
+                status,
+                cat.as_ptr(),
+                c"%s".as_ptr(),
+                text.as_ptr(),
+            );
+        }
+    }
+
+    pub fn event(&self, msg: &str) {
+        self.emit(FMI2_OK, 0, msg);
+    }
+    pub fn warning(&self, msg: &str) {
+        self.emit(FMI2_WARNING, 1, msg);
+    }
+    pub fn error(&self, msg: &str) {
+        self.emit(FMI2_ERROR, 2, msg);
+    }
+    pub fn debug(&self, msg: &str) {
+        self.emit(FMI2_OK, 3, msg);
+    }
+}
+
+/// What an FMU state (fmi2FMUstate) holds.
+#[derive(Clone)]
+pub struct Snapshot<M> {
+    pub model: M,
+    pub state: State,
+    pub time: f64,
+    pub stop_time: Option<f64>,
+    pub last_successful_time: f64,
+}
+
+/// Model-independent operations the C exports call.
+pub trait Component: Send {
+    fn ctx(&self) -> &Ctx;
+    fn fail_panic(&mut self, function: &str, msg: &str) -> Fmi2Status;
+    fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Fmi2Status;
+    fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Fmi2Status;
+    fn enter_initialization(&mut self) -> Fmi2Status;
+    fn exit_initialization(&mut self) -> Fmi2Status;
+    fn terminate(&mut self) -> Fmi2Status;
+    fn reset(&mut self) -> Fmi2Status;
+    fn get(&mut self, function: &str, kind: Kind, vrs: &[u32], out: &mut [f64]) -> Fmi2Status;
+    fn set(&mut self, function: &str, kind: Kind, vrs: &[u32], values: &[f64]) -> Fmi2Status;
+    fn do_step(&mut self, t: f64, h: f64) -> Fmi2Status;
+    fn unsupported(&mut self, function: &str, mask: u32) -> Fmi2Status;
+    fn check(&mut self, function: &str, mask: u32) -> Result<(), Fmi2Status>;
+    fn last_successful_time(&mut self) -> Result<f64, Fmi2Status>;
+    fn terminated(&mut self) -> Result<bool, Fmi2Status>;
+    fn get_fmu_state(&mut self) -> Result<Box<dyn Any + Send>, Fmi2Status>;
+    fn set_fmu_state(&mut self, state: &(dyn Any + Send)) -> Fmi2Status;
+    fn serialize(&mut self, state: &(dyn Any + Send)) -> Result<Vec<u8>, Fmi2Status>;
+    fn deserialize(&mut self, bytes: &[u8]) -> Result<Box<dyn Any + Send>, Fmi2Status>;
+}
+
+pub struct Instance<M: FmuModel> {
+    pub ctx: Ctx,
+    pub model: M,
+    pub vars: Vec<Variable<M>>,
+    pub state: State,
+    pub time: f64,
+    pub stop_time: Option<f64>,
+    pub last_successful_time: f64,
+    dirty: bool,
+    guid: String,
+}
+
+fn state_name(s: State) -> &'static str {
+    match s {
+        State::Instantiated => "Instantiated",
+        State::InitializationMode => "Initialization Mode",
+        State::StepComplete => "Step Complete",
+        State::StepFailed => "Step Failed",
+        State::Terminated => "Terminated",
+        State::Error => "Error",
+    }
+}
+
+impl<M: FmuModel> Instance<M> {
+    pub fn new(ctx: Ctx, guid: String) -> Self {
+        Self {
+            ctx,
+            model: M::new(),
+            vars: M::variables(),
+            state: State::Instantiated,
+            time: 0.0,
+            stop_time: None,
+            last_successful_time: 0.0,
+            dirty: true,
+            guid,
+        }
+    }
+
+    /// The one place an error is reported and the instance moves to Error.
+    fn fail(&mut self, function: &str, msg: &str) -> Fmi2Status {
+        self.ctx.error(&format!("{function}: {msg}"));
+        self.state = State::Error;
+        FMI2_ERROR
+    }
+
+    fn refresh(&mut self, function: &str) -> Result<(), Fmi2Status> {
+        if self.dirty {
+            let time = self.time;
+            if let Err(e) = self.model.update(time, &mut self.ctx) {
+                return Err(self.fail(function, &e));
+            }
+            self.dirty = false;
+        }
+        Ok(())
+    }
+
+    fn settable(&self, v: &Variable<M>) -> Result<(), String> {
+        let ok = match (v.causality, v.variability, self.state) {
+            (Causality::Input, _, _) => true,
+            (Causality::Parameter, Variability::Tunable, _) => true,
+            (Causality::Parameter, _, State::Instantiated | State::InitializationMode) => true,
+            _ => false,
+        };
+        if ok && v.set.is_some() {
+            Ok(())
+        } else if v.causality == Causality::Parameter {
+            Err(format!(
+                "fixed parameter '{}' cannot be set in {}",
+                v.name,
+                state_name(self.state)
+            ))
+        } else {
+            Err(format!("'{}' is an output and cannot be set", v.name))
+        }
+    }
+}
+
+impl<M: FmuModel> Component for Instance<M> {
+    fn ctx(&self) -> &Ctx {
+        &self.ctx
+    }
+
+    fn fail_panic(&mut self, function: &str, msg: &str) -> Fmi2Status {
+        self.fail(function, &format!("internal error (panic): {msg}"))
+    }
+
+    fn check(&mut self, function: &str, mask: u32) -> Result<(), Fmi2Status> {
+        if self.state as u32 & mask == 0 {
+            let msg = format!(
+                "illegal call sequence (called in {})",
+                state_name(self.state)
+            );
+            return Err(self.fail(function, &msg));
+        }
+        Ok(())
+    }
+
+    fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Fmi2Status {
+        match self.ctx.set_debug_logging(on, categories) {
+            Ok(()) => FMI2_OK,
+            Err(e) => self.fail("fmi2SetDebugLogging", &e),
+        }
+    }
+
+    fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Fmi2Status {
+        const F: &str = "fmi2SetupExperiment";
+        if let Err(s) = self.check(F, allowed::SETUP_EXPERIMENT) {
+            return s;
+        }
+        if !start.is_finite() || stop.is_some_and(|s| !s.is_finite() || s < start) {
+            return self.fail(
+                F,
+                &format!("invalid start time {start} or stop time {stop:?}"),
+            );
+        }
+        self.time = start;
+        self.last_successful_time = start;
+        self.stop_time = stop;
+        self.dirty = true;
+        FMI2_OK
+    }
+
+    fn enter_initialization(&mut self) -> Fmi2Status {
+        if let Err(s) = self.check("fmi2EnterInitializationMode", allowed::ENTER_INIT) {
+            return s;
+        }
+        self.state = State::InitializationMode;
+        self.dirty = true;
+        FMI2_OK
+    }
+
+    fn exit_initialization(&mut self) -> Fmi2Status {
+        const F: &str = "fmi2ExitInitializationMode";
+        if let Err(s) = self.check(F, allowed::EXIT_INIT) {
+            return s;
+        }
+        if let Err(e) = self.model.validate() {
+            return self.fail(F, &e);
+        }
+        let time = self.time;
+        if let Err(e) = self.model.exit_initialization(time, &mut self.ctx) {
+            return self.fail(F, &e);
+        }
+        self.dirty = true;
+        self.state = State::StepComplete;
+        self.ctx.event(&format!("initialized at t = {time}"));
+        FMI2_OK
+    }
+
+    fn terminate(&mut self) -> Fmi2Status {
+        if let Err(s) = self.check("fmi2Terminate", allowed::TERMINATE) {
+            return s;
+        }
+        self.state = State::Terminated;
+        FMI2_OK
+    }
+
+    fn reset(&mut self) -> Fmi2Status {
+        // Exactly what fmi2Instantiate built: fresh model, table, clock and state.
+        self.model = M::new();
+        self.vars = M::variables();
+        self.state = State::Instantiated;
+        self.time = 0.0;
+        self.stop_time = None;
+        self.last_successful_time = 0.0;
+        self.dirty = true;
+        self.ctx.event("reset");
+        FMI2_OK
+    }
+
+    fn get(&mut self, function: &str, kind: Kind, vrs: &[u32], out: &mut [f64]) -> Fmi2Status {
+        if let Err(s) = self.check(function, allowed::GET) {
+            return s;
+        }
+        if vrs.is_empty() {
+            return FMI2_OK;
+        }
+        if self.state != State::Error
+            && let Err(s) = self.refresh(function)
+        {
+            return s;
+        }
+        for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
+            match self.vars.get(*vr as usize) {
+                Some(v) if v.kind == kind => *slot = (v.get)(&self.model),
+                Some(v) => {
+                    let msg = format!(
+                        "value reference {vr} ('{}') is not of type {kind:?}",
+                        v.name
+                    );
+                    return self.fail(function, &msg);
+                }
+                None => return self.fail(function, &format!("unknown value reference {vr}")),
+            }
+        }
+        FMI2_OK
+    }
+
+    fn set(&mut self, function: &str, kind: Kind, vrs: &[u32], values: &[f64]) -> Fmi2Status {
+        if let Err(s) = self.check(function, allowed::SET) {
+            return s;
+        }
+        let mut tunable_changed = false;
+        for (vr, value) in vrs.iter().zip(values.iter()) {
+            let Some(v) = self.vars.get(*vr as usize) else {
+                return self.fail(function, &format!("unknown value reference {vr}"));
+            };
+            if v.kind != kind {
+                let msg = format!(
+                    "value reference {vr} ('{}') is not of type {kind:?}",
+                    v.name
+                );
+                return self.fail(function, &msg);
+            }
+            if let Err(e) = self.settable(v) {
+                return self.fail(function, &e);
+            }
+            let bad = if !value.is_finite() {
+                Some(format!("'{}' = {value} is not finite", v.name))
+            } else if v.min.is_some_and(|m| *value < m) || v.max.is_some_and(|m| *value > m) {
+                Some(format!(
+                    "'{}' = {value} is outside [{:?}, {:?}]",
+                    v.name, v.min, v.max
+                ))
+            } else {
+                None
+            };
+            if let Some(msg) = bad {
+                return self.fail(function, &msg);
+            }
+            if let Some(set) = &v.set {
+                set(&mut self.model, *value);
+            }
+            tunable_changed |=
+                v.causality == Causality::Parameter && self.state == State::StepComplete;
+            self.dirty = true;
+        }
+        if tunable_changed {
+            if let Err(e) = self.model.validate() {
+                return self.fail(function, &e);
+            }
+            if let Err(e) = self.model.tunables_changed(&mut self.ctx) {
+                return self.fail(function, &e);
+            }
+            self.ctx.event("tunable parameters changed");
+        }
+        FMI2_OK
+    }
+
+    fn do_step(&mut self, t: f64, h: f64) -> Fmi2Status {
+        const F: &str = "fmi2DoStep";
+        if let Err(s) = self.check(F, allowed::DO_STEP) {
+            return s;
+        }
+        if !(t.is_finite() && h.is_finite() && h > 0.0) {
+            return self.fail(
+                F,
+                &format!("invalid communication point {t} or step size {h}"),
+            );
+        }
+        let tol = 1e-9 * t.abs().max(1.0) + 1e-6 * h;
+        if (t - self.time).abs() > tol {
+            return self.fail(
+                F,
+                &format!(
+                    "communication point {t} differs from the FMU's time {}",
+                    self.time
+                ),
+            );
+        }
+        if let Some(stop) = self.stop_time
+            && t + h > stop + 1e-9 * stop.abs().max(1.0) + 1e-6 * h
+        {
+            return self.fail(F, &format!("step to {} passes the stop time {stop}", t + h));
+        }
+        if let Err(s) = self.refresh(F) {
+            return s;
+        }
+        if let Err(e) = self.model.do_step(t, h, &mut self.ctx) {
+            self.ctx.error(&format!("{F}: {e}"));
+            self.state = State::Error;
+            return FMI2_ERROR;
+        }
+        self.time = t + h;
+        self.last_successful_time = self.time;
+        self.dirty = true;
+        FMI2_OK
+    }
+
+    fn unsupported(&mut self, function: &str, mask: u32) -> Fmi2Status {
+        if let Err(s) = self.check(function, mask) {
+            return s;
+        }
+        self.fail(function, "not supported by this FMU")
+    }
+
+    fn last_successful_time(&mut self) -> Result<f64, Fmi2Status> {
+        self.check("fmi2GetRealStatus", allowed::STATUS)?;
+        Ok(self.last_successful_time)
+    }
+
+    fn terminated(&mut self) -> Result<bool, Fmi2Status> {
+        self.check("fmi2GetBooleanStatus", allowed::STATUS)?;
+        Ok(self.state == State::Terminated)
+    }
+
+    fn get_fmu_state(&mut self) -> Result<Box<dyn Any + Send>, Fmi2Status> {
+        self.check("fmi2GetFMUstate", allowed::GET_STATE)?;
+        Ok(Box::new(Snapshot {
+            model: self.model.clone(),
+            state: self.state,
+            time: self.time,
+            stop_time: self.stop_time,
+            last_successful_time: self.last_successful_time,
+        }))
+    }
+
+    fn set_fmu_state(&mut self, state: &(dyn Any + Send)) -> Fmi2Status {
+        const F: &str = "fmi2SetFMUstate";
+        if let Err(s) = self.check(F, allowed::SET_STATE) {
+            return s;
+        }
+        let Some(s) = state.downcast_ref::<Snapshot<M>>() else {
+            return self.fail(F, "the FMU state belongs to another model");
+        };
+        self.model = s.model.clone();
+        self.state = s.state;
+        self.time = s.time;
+        self.stop_time = s.stop_time;
+        self.last_successful_time = s.last_successful_time;
+        self.dirty = true;
+        FMI2_OK
+    }
+
+    fn serialize(&mut self, state: &(dyn Any + Send)) -> Result<Vec<u8>, Fmi2Status> {
+        const F: &str = "fmi2SerializeFMUstate";
+        self.check(F, allowed::SET_STATE)?;
+        let Some(s) = state.downcast_ref::<Snapshot<M>>() else {
+            return Err(self.fail(F, "the FMU state belongs to another model"));
+        };
+        Ok(serialize::encode(&self.guid, s))
+    }
+
+    fn deserialize(&mut self, bytes: &[u8]) -> Result<Box<dyn Any + Send>, Fmi2Status> {
+        const F: &str = "fmi2DeSerializeFMUstate";
+        self.check(F, allowed::SET_STATE)?;
+        let mut model = M::new();
+        match serialize::decode(&self.guid, bytes, &mut model) {
+            Ok(s) => Ok(Box::new(s)),
+            Err(e) => Err(self.fail(F, &e)),
+        }
+    }
+}
+
+/// Reads a C string, or None for NULL.
+///
+/// # Safety
+/// `p` is NULL or a valid NUL-terminated string.
+pub unsafe fn c_str(p: Fmi2String) -> Option<String> {
+    if p.is_null() {
+        None
+    } else {
+        // SAFETY: guaranteed by the caller.
+        Some(unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned())
+    }
+}

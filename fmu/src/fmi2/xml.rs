@@ -1,0 +1,333 @@
+//! `modelDescription.xml` and the variable documentation, generated from the variable table.
+
+use quick_xml::Writer;
+use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
+
+use super::{Causality, FmuModel, Initial, Kind, Variability, Variable, units};
+
+/// Fixed so that the same table always gives the same bytes (and GUID).
+pub const GENERATION_DATE: &str = "2026-01-01T00:00:00Z";
+
+/// Log categories every model declares.
+pub static LOG_CATEGORIES: &[(&str, &str)] = &[
+    (
+        "logEvents",
+        "Initialization, resets, parameter changes and other events",
+    ),
+    (
+        "logStatusWarning",
+        "Warnings (e.g. a failed Theorem 1 precondition, an infeasible QP)",
+    ),
+    (
+        "logStatusError",
+        "Errors: illegal call sequences, invalid values, refused steps",
+    ),
+    ("logAll", "Everything, including per-step diagnostics"),
+];
+
+fn num(v: f64) -> String {
+    format!("{v}")
+}
+
+fn causality(c: Causality) -> &'static str {
+    match c {
+        Causality::Parameter => "parameter",
+        Causality::Input => "input",
+        Causality::Output => "output",
+        Causality::Local => "local",
+    }
+}
+
+fn variability(v: Variability) -> &'static str {
+    match v {
+        Variability::Fixed => "fixed",
+        Variability::Tunable => "tunable",
+        Variability::Discrete => "discrete",
+        Variability::Continuous => "continuous",
+    }
+}
+
+fn elem<'a>(name: &'a str, attrs: &[(&str, String)]) -> BytesStart<'a> {
+    let mut e = BytesStart::new(name);
+    for (k, v) in attrs {
+        e.push_attribute((*k, v.as_str()));
+    }
+    e
+}
+
+fn write(w: &mut Writer<Vec<u8>>, ev: Event<'_>) {
+    w.write_event(ev).expect("writing to a Vec cannot fail");
+}
+
+/// Units used by the table, in table order, each once.
+fn used_units<M>(vars: &[Variable<M>]) -> Vec<&'static units::UnitDef> {
+    let mut out: Vec<&'static units::UnitDef> = Vec::new();
+    for v in vars.iter().filter(|v| v.kind == Kind::Real) {
+        let u = units::find(v.unit)
+            .unwrap_or_else(|| panic!("unit '{}' of {} is not in units::UNITS", v.unit, v.name));
+        if !out.iter().any(|o| o.0 == u.0) {
+            out.push(u);
+        }
+    }
+    out
+}
+
+/// The model description of `M` with the given guid.
+pub fn model_description<M: FmuModel>(guid: &str) -> String {
+    let info = M::info();
+    let vars = M::variables();
+    let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
+    write(
+        &mut w,
+        Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)),
+    );
+    write(
+        &mut w,
+        Event::Start(elem(
+            "fmiModelDescription",
+            &[
+                ("fmiVersion", "2.0".into()),
+                ("modelName", info.model_name.into()),
+                ("guid", guid.into()),
+                ("description", info.description.into()),
+                ("version", info.version.into()),
+                (
+                    "generationTool",
+                    format!("dobscc-fmu {}", env!("CARGO_PKG_VERSION")),
+                ),
+                ("generationDateAndTime", GENERATION_DATE.into()),
+                ("variableNamingConvention", "flat".into()),
+                ("numberOfEventIndicators", "0".into()),
+            ],
+        )),
+    );
+    write(
+        &mut w,
+        Event::Empty(elem(
+            "CoSimulation",
+            &[
+                ("modelIdentifier", info.identifier.into()),
+                ("needsExecutionTool", "false".into()),
+                ("canHandleVariableCommunicationStepSize", "true".into()),
+                ("canInterpolateInputs", "false".into()),
+                ("maxOutputDerivativeOrder", "0".into()),
+                ("canRunAsynchronuously", "false".into()),
+                ("canBeInstantiatedOnlyOncePerProcess", "false".into()),
+                ("canNotUseMemoryManagementFunctions", "true".into()),
+                ("canGetAndSetFMUstate", "true".into()),
+                ("canSerializeFMUstate", "true".into()),
+                ("providesDirectionalDerivative", "false".into()),
+            ],
+        )),
+    );
+    write(&mut w, Event::Start(BytesStart::new("UnitDefinitions")));
+    const BASE: [&str; 8] = ["kg", "m", "s", "A", "K", "mol", "cd", "rad"];
+    for (name, exps, factor) in used_units(&vars) {
+        let attrs: Vec<(&str, String)> = BASE
+            .iter()
+            .zip(exps.iter())
+            .filter(|(_, e)| **e != 0)
+            .map(|(b, e)| (*b, e.to_string()))
+            .chain((*factor != 1.0).then(|| ("factor", num(*factor))))
+            .collect();
+        write(
+            &mut w,
+            Event::Start(elem("Unit", &[("name", (*name).into())])),
+        );
+        write(&mut w, Event::Empty(elem("BaseUnit", &attrs)));
+        write(&mut w, Event::End(BytesEnd::new("Unit")));
+    }
+    write(&mut w, Event::End(BytesEnd::new("UnitDefinitions")));
+    write(&mut w, Event::Start(BytesStart::new("LogCategories")));
+    for (name, description) in LOG_CATEGORIES {
+        write(
+            &mut w,
+            Event::Empty(elem(
+                "Category",
+                &[
+                    ("name", (*name).into()),
+                    ("description", (*description).into()),
+                ],
+            )),
+        );
+    }
+    write(&mut w, Event::End(BytesEnd::new("LogCategories")));
+    write(
+        &mut w,
+        Event::Empty(elem(
+            "DefaultExperiment",
+            &[
+                ("startTime", num(info.default_start)),
+                ("stopTime", num(info.default_stop)),
+                ("stepSize", num(info.default_step)),
+            ],
+        )),
+    );
+    write(&mut w, Event::Start(BytesStart::new("ModelVariables")));
+    for (vr, v) in vars.iter().enumerate() {
+        let mut attrs = vec![
+            ("name", v.name.clone()),
+            ("valueReference", vr.to_string()),
+            ("description", v.description.clone()),
+            ("causality", causality(v.causality).into()),
+            ("variability", variability(v.variability).into()),
+        ];
+        if let Some(initial) = v.initial() {
+            attrs.push((
+                "initial",
+                if initial == Initial::Exact {
+                    "exact"
+                } else {
+                    "calculated"
+                }
+                .into(),
+            ));
+        }
+        write(&mut w, Event::Start(elem("ScalarVariable", &attrs)));
+        let mut typed: Vec<(&str, String)> = Vec::new();
+        if v.kind == Kind::Real {
+            typed.push(("unit", v.unit.into()));
+        }
+        let fmt = |x: f64| {
+            if v.kind == Kind::Integer {
+                format!("{}", x as i64)
+            } else {
+                num(x)
+            }
+        };
+        if let Some(min) = v.min {
+            typed.push(("min", fmt(min)));
+        }
+        if let Some(max) = v.max {
+            typed.push(("max", fmt(max)));
+        }
+        if v.initial() != Some(Initial::Calculated)
+            && let Some(start) = v.start
+        {
+            typed.push(("start", fmt(start)));
+        }
+        let tag = if v.kind == Kind::Real {
+            "Real"
+        } else {
+            "Integer"
+        };
+        write(&mut w, Event::Empty(elem(tag, &typed)));
+        write(&mut w, Event::End(BytesEnd::new("ScalarVariable")));
+    }
+    write(&mut w, Event::End(BytesEnd::new("ModelVariables")));
+    write(&mut w, Event::Start(BytesStart::new("ModelStructure")));
+    let index_of = |name: &str| {
+        vars.iter()
+            .position(|v| v.name == name)
+            .unwrap_or_else(|| panic!("dependency '{name}' is not a variable"))
+            + 1
+    };
+    write(&mut w, Event::Start(BytesStart::new("Outputs")));
+    for (i, v) in vars
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Output)
+    {
+        let deps: Vec<String> = v
+            .depends_on
+            .iter()
+            .map(|n| index_of(n).to_string())
+            .collect();
+        let kinds: Vec<&str> = v.depends_on.iter().map(|_| "dependent").collect();
+        let mut attrs = vec![
+            ("index", (i + 1).to_string()),
+            ("dependencies", deps.join(" ")),
+        ];
+        if !kinds.is_empty() {
+            attrs.push(("dependenciesKind", kinds.join(" ")));
+        }
+        write(&mut w, Event::Empty(elem("Unknown", &attrs)));
+    }
+    write(&mut w, Event::End(BytesEnd::new("Outputs")));
+    write(&mut w, Event::Start(BytesStart::new("InitialUnknowns")));
+    for (i, _) in vars
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Output)
+    {
+        write(
+            &mut w,
+            Event::Empty(elem("Unknown", &[("index", (i + 1).to_string())])),
+        );
+    }
+    write(&mut w, Event::End(BytesEnd::new("InitialUnknowns")));
+    write(&mut w, Event::End(BytesEnd::new("ModelStructure")));
+    write(&mut w, Event::End(BytesEnd::new("fmiModelDescription")));
+    let mut text = String::from_utf8(w.into_inner()).expect("quick-xml writes UTF-8");
+    text.push('\n');
+    text
+}
+
+/// A Markdown table of the variables (for the README and the FMU's documentation).
+pub fn variables_markdown<M: FmuModel>() -> String {
+    let mut s = String::from(
+        "| name | vr | causality | variability | type | unit | start | min | max | description |\n|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    let opt = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v}"));
+    for (vr, v) in M::variables().iter().enumerate() {
+        let start = if v.initial() == Some(Initial::Calculated) {
+            None
+        } else {
+            v.start
+        };
+        s.push_str(&format!(
+            "| `{}` | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+            v.name,
+            vr,
+            causality(v.causality),
+            variability(v.variability),
+            if v.kind == Kind::Real {
+                "Real"
+            } else {
+                "Integer"
+            },
+            if v.kind == Kind::Real { v.unit } else { "1" },
+            opt(start),
+            opt(v.min),
+            opt(v.max),
+            v.description.replace('|', "\\|")
+        ));
+    }
+    s
+}
+
+/// The FMU's `documentation/index.html`.
+pub fn documentation_html<M: FmuModel>() -> String {
+    let esc = |s: &str| {
+        s.replace('&', "&amp;")
+            .replace('<', "&lt;")
+            .replace('>', "&gt;")
+    };
+    let info = M::info();
+    let mut s = format!(
+        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{0}</title></head><body>\n<h1>{0}</h1>\n<p>{1}</p>\n<table border=\"1\">\n<tr><th>name</th><th>vr</th><th>causality</th><th>variability</th><th>unit</th><th>start</th><th>min</th><th>max</th><th>description</th></tr>\n",
+        esc(info.model_name),
+        esc(info.description)
+    );
+    let opt = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v}"));
+    for (vr, v) in M::variables().iter().enumerate() {
+        let start = if v.initial() == Some(Initial::Calculated) {
+            None
+        } else {
+            v.start
+        };
+        s.push_str(&format!(
+            "<tr><td>{}</td><td>{vr}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+            esc(&v.name),
+            causality(v.causality),
+            variability(v.variability),
+            if v.kind == Kind::Real { v.unit } else { "1" },
+            opt(start),
+            opt(v.min),
+            opt(v.max),
+            esc(&v.description)
+        ));
+    }
+    s.push_str("</table>\n</body></html>\n");
+    s
+}

@@ -1,0 +1,98 @@
+//! The two FMUs. Each file holds one model's variable table and its FMI behaviour; the control
+//! math comes from the `dobscc` crate.
+
+pub mod acc_vehicle;
+pub mod dobscc_acc;
+
+use dobscc::params::ParamSpec;
+
+use crate::fmi2::{Causality, Kind, Variability, Variable};
+
+/// An FMI parameter from a `dobscc` parameter spec; `on_set` marks the model for rebuilding.
+pub fn parameter<M: 'static, S: 'static>(
+    spec: &'static ParamSpec<S>,
+    defaults: &S,
+    params: fn(&M) -> &S,
+    params_mut: fn(&mut M) -> &mut S,
+    on_set: fn(&mut M),
+) -> Variable<M> {
+    Variable {
+        name: spec.name.to_string(),
+        kind: if spec.integer {
+            Kind::Integer
+        } else {
+            Kind::Real
+        },
+        causality: Causality::Parameter,
+        variability: if spec.tunable {
+            Variability::Tunable
+        } else {
+            Variability::Fixed
+        },
+        unit: spec.unit,
+        description: spec.description.to_string(),
+        min: spec.min,
+        max: spec.max,
+        start: Some((spec.get)(defaults)),
+        depends_on: &[],
+        get: Box::new(move |m| (spec.get)(params(m))),
+        set: Some(Box::new(move |m, v| {
+            (spec.set)(params_mut(m), v);
+            on_set(m);
+        })),
+    }
+}
+
+/// An output (continuous Real or discrete Integer) read with `get`.
+pub fn output<M: 'static>(
+    name: &str,
+    kind: Kind,
+    unit: &'static str,
+    description: &str,
+    depends_on: &'static [&'static str],
+    get: fn(&M) -> f64,
+) -> Variable<M> {
+    Variable {
+        name: name.to_string(),
+        kind,
+        causality: Causality::Output,
+        variability: if kind == Kind::Real {
+            Variability::Continuous
+        } else {
+            Variability::Discrete
+        },
+        unit,
+        description: description.to_string(),
+        min: None,
+        max: None,
+        start: None,
+        depends_on,
+        get: Box::new(get),
+        set: None,
+    }
+}
+
+/// A continuous Real input.
+pub fn input<M: 'static>(
+    name: &str,
+    unit: &'static str,
+    description: &str,
+    start: f64,
+    get: fn(&M) -> f64,
+    set: fn(&mut M, f64),
+) -> Variable<M> {
+    Variable {
+        name: name.to_string(),
+        kind: Kind::Real,
+        causality: Causality::Input,
+        variability: Variability::Continuous,
+        unit,
+        description: description.to_string(),
+        min: None,
+        max: None,
+        start: Some(start),
+        depends_on: &[],
+        get: Box::new(get),
+        set: Some(Box::new(set)),
+    }
+}

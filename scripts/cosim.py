@@ -1,0 +1,190 @@
+#!/usr/bin/env python3
+"""Closed-loop co-simulation of AccVehicle.fmu and DobsccAcc.fmu with fmpy's FMU2Slave.
+
+Per communication point t_k = k T: read the plant outputs, set the controller inputs, read the
+controller output u (direct feedthrough: u_k from x(t_k)), set the plant input, step both FMUs
+from t_k over T. Neither the controller nor the plant is re-implemented here.
+
+    python3 scripts/cosim.py --mode dobscc-sampled --T 0.01 --stop 20 --set c_a=0.3 \
+        --csv out/dobscc.csv --summary out/dobscc.json
+"""
+
+import argparse
+import csv
+import json
+import os
+import shutil
+import sys
+
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+FMU_DIR = os.path.join(ROOT, "target", "fmu")
+MODES = {"scc": 0, "dobscc": 1, "dobscc-sampled": 2}
+PLANT_OUT = ["p", "v", "z", "v_l", "dtheta", "h", "h_min"]
+CTRL_OUT = ["u", "u_bar", "d_hat", "h", "h_e", "V", "delta", "phi", "e_bound"]
+CTRL_INT = ["qp_status", "precondition_ok"]
+COLUMNS = ["t", "p", "v", "z", "v_l", "dtheta", "u", "u_bar", "d_hat", "h", "h_min", "h_e",
+           "V", "delta", "phi", "e_bound", "qp_status", "precondition_ok"]
+
+
+class Fmu:
+    """One FMU instance with variables addressed by name."""
+
+    def __init__(self, path, name):
+        self.md = read_model_description(path)
+        self.dir = extract(path)
+        self.vars = {v.name: v for v in self.md.modelVariables}
+        self.slave = FMU2Slave(guid=self.md.guid, unzipDirectory=self.dir,
+                               modelIdentifier=self.md.coSimulation.modelIdentifier,
+                               instanceName=name)
+
+    def has(self, name):
+        return name in self.vars
+
+    def set(self, name, value):
+        v = self.vars[name]
+        if v.type == "Integer":
+            if float(value) != int(float(value)):
+                raise ValueError(f"{name} is an Integer, got {value}")
+            self.slave.setInteger([v.valueReference], [int(float(value))])
+        else:
+            self.slave.setReal([v.valueReference], [float(value)])
+
+    def get_reals(self, names):
+        return self.slave.getReal([self.vars[n].valueReference for n in names])
+
+    def get_ints(self, names):
+        return self.slave.getInteger([self.vars[n].valueReference for n in names])
+
+    def close(self):
+        self.slave.terminate()
+        self.slave.freeInstance()
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+
+def split_overrides(overrides, ctrl, plant):
+    """NAME=VALUE with NAME bare (both FMUs that have it), ctrl.NAME or veh.NAME."""
+    out = {"ctrl": {}, "veh": {}}
+    for name, value in overrides.items():
+        scope, _, bare = name.partition(".")
+        if bare and scope in out:
+            target = ctrl if scope == "ctrl" else plant
+            if not target.has(bare):
+                raise KeyError(f"{scope} has no variable '{bare}'")
+            out[scope][bare] = value
+            continue
+        if not (ctrl.has(name) or plant.has(name)):
+            raise KeyError(f"no FMU variable '{name}'")
+        if ctrl.has(name):
+            out["ctrl"][name] = value
+        if plant.has(name):
+            out["veh"][name] = value
+    return out
+
+
+def run(mode="dobscc-sampled", T=0.01, stop=20.0, overrides=None, fmu_dir=FMU_DIR):
+    """Runs the closed loop; returns (rows, summary)."""
+    overrides = dict(overrides or {})
+    ctrl = Fmu(os.path.join(fmu_dir, "DobsccAcc.fmu"), "controller")
+    plant = Fmu(os.path.join(fmu_dir, "AccVehicle.fmu"), "vehicle")
+    try:
+        sets = split_overrides(overrides, ctrl, plant)
+        for f in (ctrl, plant):
+            f.slave.instantiate()
+        ctrl.set("mode", MODES[mode] if mode in MODES else int(mode))
+        ctrl.set("T_s", T)
+        for fmu, key in ((ctrl, "ctrl"), (plant, "veh")):
+            for name, value in sets[key].items():
+                fmu.set(name, value)
+        steps = int(round(stop / T))
+        for f in (ctrl, plant):
+            f.slave.setupExperiment(startTime=0.0, stopTime=steps * T + T)
+            f.slave.enterInitializationMode()
+        rows = []
+        for f in (ctrl, plant):
+            f.slave.exitInitializationMode()
+        x = dict(zip(PLANT_OUT, plant.get_reals(PLANT_OUT)))
+        for k in range(steps):
+            t = k * T
+            ctrl.slave.setReal([ctrl.vars[n].valueReference for n in ("v", "z", "v_l")],
+                               [x["v"], x["z"], x["v_l"]])
+            c = dict(zip(CTRL_OUT, ctrl.get_reals(CTRL_OUT)))
+            c.update(zip(CTRL_INT, ctrl.get_ints(CTRL_INT)))
+            plant.set("u", c["u"])
+            ctrl.slave.doStep(t, T)
+            plant.slave.doStep(t, T)
+            nxt = dict(zip(PLANT_OUT, plant.get_reals(PLANT_OUT)))
+            row = {"t": t, **{n: x[n] for n in ("p", "v", "z", "v_l", "dtheta", "h")},
+                   **c, "h": x["h"], "h_min": nxt["h_min"]}
+            rows.append(row)
+            x = nxt
+        u_bounds = [r["u"] for r in rows]
+        worst = min(rows, key=lambda r: r["h_min"])
+        summary = {
+            "mode": mode, "T": T, "stop": stop,
+            "min_h": worst["h_min"], "t_min_h": worst["t"],
+            "final_v": x["v"], "final_z": x["z"],
+            "u_min": min(u_bounds), "u_max": max(u_bounds),
+            "qp_infeasible_steps": sum(r["qp_status"] for r in rows),
+            "he0": rows[0]["h_e"],
+            "precondition_holds": bool(rows[0]["precondition_ok"]),
+            "max_abs_e_after_2s": max(abs(r["dtheta"] - r["d_hat"]) for r in rows if r["t"] >= 2.0)
+            if stop > 2.0 else None,
+        }
+        return rows, summary
+    finally:
+        ctrl.close()
+        plant.close()
+
+
+def write_csv(rows, path):
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=COLUMNS, extrasaction="ignore")
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: repr(v) if isinstance(v, float) else v for k, v in r.items()})
+
+
+def parse_set(items):
+    out = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        if not sep:
+            raise SystemExit(f"--set expects NAME=VALUE, got '{item}'")
+        try:
+            out[name] = float(value)
+        except ValueError:
+            raise SystemExit(f"--set {name}: '{value}' is not a number")
+    return out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--mode", default="dobscc-sampled", choices=sorted(MODES))
+    ap.add_argument("--T", type=float, default=0.01, help="communication step = controller T_s (s)")
+    ap.add_argument("--stop", type=float, default=20.0, help="stop time (s)")
+    ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                    help="FMI variable override (bare, ctrl.NAME or veh.NAME)")
+    ap.add_argument("--fmu-dir", default=FMU_DIR)
+    ap.add_argument("--csv", help="CSV of every communication point")
+    ap.add_argument("--summary", help="JSON summary")
+    a = ap.parse_args(argv)
+    try:
+        rows, summary = run(a.mode, a.T, a.stop, parse_set(a.set), a.fmu_dir)
+    except (KeyError, ValueError) as e:
+        print(f"cosim: {e}", file=sys.stderr)
+        return 2
+    if a.csv:
+        write_csv(rows, a.csv)
+    if a.summary:
+        with open(a.summary, "w") as f:
+            json.dump(summary, f, indent=2)
+    print(json.dumps(summary))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
