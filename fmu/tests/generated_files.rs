@@ -1,0 +1,126 @@
+//! Files generated from the code (modelDescription.xml, the C header, the README's variable
+//! tables) are committed; these tests fail when a committed copy differs from a fresh
+//! generation. `DOBSCC_UPDATE_GENERATED=1` rewrites them instead.
+
+use std::path::{Path, PathBuf};
+
+use dobscc_fmu::fmi2::{Causality, FmuModel, Kind, guid, xml};
+use dobscc_fmu::models::{acc_vehicle::AccVehicle, dobscc_acc::DobsccAcc};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
+}
+
+fn updating() -> bool {
+    std::env::var_os("DOBSCC_UPDATE_GENERATED").is_some()
+}
+
+fn check_file(path: &Path, fresh: &str) {
+    if updating() {
+        std::fs::write(path, fresh).unwrap();
+        return;
+    }
+    let committed = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert!(
+        committed == fresh,
+        "{} differs from what the code generates; run DOBSCC_UPDATE_GENERATED=1 cargo test -p dobscc-fmu --test generated_files",
+        path.display()
+    );
+}
+
+fn model_description_is_current<M: FmuModel>() {
+    let id = M::info().identifier;
+    let fresh = xml::model_description::<M>(&guid::<M>());
+    check_file(&root().join("fmu").join(id).join("modelDescription.xml"), &fresh);
+}
+
+#[test]
+fn committed_model_descriptions_match_the_variable_tables() {
+    model_description_is_current::<DobsccAcc>();
+    model_description_is_current::<AccVehicle>();
+}
+
+fn table_is_complete<M: FmuModel>() {
+    let vars = M::variables();
+    let mut names = std::collections::HashSet::new();
+    for v in &vars {
+        assert!(names.insert(v.name.clone()), "duplicate variable {}", v.name);
+        assert!(!v.description.trim().is_empty(), "{} has no description", v.name);
+        if v.kind == Kind::Real {
+            assert!(dobscc_fmu::fmi2::units::find(v.unit).is_some(), "{} has undeclared unit {}", v.name, v.unit);
+        }
+        match v.causality {
+            Causality::Parameter | Causality::Input => {
+                let start = v.start.unwrap_or_else(|| panic!("{} needs a start value", v.name));
+                assert!(v.min.is_none_or(|m| start >= m) && v.max.is_none_or(|m| start <= m), "{} start out of range", v.name);
+                assert!(v.set.is_some());
+            }
+            _ => assert!(v.set.is_none() && v.start.is_none()),
+        }
+        for d in v.depends_on {
+            assert!(vars.iter().any(|w| w.name == *d && w.causality == Causality::Input), "{}: {d} is not an input", v.name);
+        }
+    }
+}
+
+#[test]
+fn every_variable_has_a_unit_a_description_and_a_consistent_start() {
+    table_is_complete::<DobsccAcc>();
+    table_is_complete::<AccVehicle>();
+}
+
+#[test]
+fn controller_output_u_declares_direct_feedthrough() {
+    let vars = DobsccAcc::variables();
+    let u = vars.iter().find(|v| v.name == "u").unwrap();
+    assert_eq!(u.depends_on, &["v", "z", "v_l"]);
+    let text = xml::model_description::<DobsccAcc>("g");
+    let index = |n: &str| vars.iter().position(|v| v.name == n).unwrap() + 1;
+    let expected = format!(
+        "<Unknown index=\"{}\" dependencies=\"{} {} {}\" dependenciesKind=\"dependent dependent dependent\"/>",
+        index("u"),
+        index("v"),
+        index("z"),
+        index("v_l")
+    );
+    assert!(text.contains(&expected), "ModelStructure lacks {expected}");
+}
+
+#[test]
+fn guid_changes_with_the_interface() {
+    assert_ne!(guid::<DobsccAcc>(), guid::<AccVehicle>());
+    assert_eq!(guid::<DobsccAcc>(), guid::<DobsccAcc>());
+}
+
+fn replace_section(text: &str, name: &str, body: &str) -> String {
+    let begin = format!("<!-- BEGIN GENERATED {name} -->\n");
+    let end = format!("<!-- END GENERATED {name} -->");
+    let a = text.find(&begin).unwrap_or_else(|| panic!("README lacks marker {begin}")) + begin.len();
+    let b = text[a..].find(&end).unwrap_or_else(|| panic!("README lacks marker {end}")) + a;
+    format!("{}{}{}", &text[..a], body, &text[b..])
+}
+
+#[test]
+fn readme_variable_tables_match_the_variable_tables() {
+    let path = root().join("README.md");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let fresh = replace_section(&text, "DobsccAcc", &xml::variables_markdown::<DobsccAcc>());
+    let fresh = replace_section(&fresh, "AccVehicle", &xml::variables_markdown::<AccVehicle>());
+    check_file(&path, &fresh);
+}
+
+#[test]
+fn committed_c_header_matches_cbindgen() {
+    let crate_dir = env!("CARGO_MANIFEST_DIR");
+    let config = cbindgen::Config::from_file(Path::new(crate_dir).join("cbindgen.toml")).unwrap();
+    let mut out = Vec::new();
+    cbindgen::Builder::new()
+        .with_crate(crate_dir)
+        .with_config(config)
+        .generate()
+        .expect("cbindgen generates the header")
+        .write(&mut out);
+    let fresh = String::from_utf8(out).unwrap();
+    assert!(fresh.contains("dobscc_controller_step") && !fresh.contains("fmi2DoStep"));
+    check_file(&root().join("include").join("dobscc.h"), &fresh);
+}

@@ -1,0 +1,78 @@
+//! The shared library as C sees it: the 34 fmi2 symbols, and a C99 program using the generated
+//! header (compiled with -Wall -Wextra -Werror) that runs the ACC closed loop and its error paths.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The cdylib of this profile, rebuilt first: `cargo test` links the rlib and leaves the cdylib
+/// as it was.
+fn library() -> PathBuf {
+    static BUILD: std::sync::Once = std::sync::Once::new();
+    // target/<profile>/deps/<this test> -> target/<profile>/libdobscc_fmu.so
+    let exe = std::env::current_exe().unwrap();
+    let dir = exe.parent().unwrap().parent().unwrap();
+    BUILD.call_once(|| {
+        let mut cmd = Command::new(env!("CARGO"));
+        cmd.args(["build", "--quiet", "-p", "dobscc-fmu", "--lib"]);
+        if dir.ends_with("release") {
+            cmd.arg("--release");
+        }
+        assert!(cmd.status().expect("cargo runs").success(), "building the cdylib failed");
+    });
+    let lib = dir.join("libdobscc_fmu.so");
+    assert!(lib.exists(), "{} not built", lib.display());
+    lib
+}
+
+const FMI2_FUNCTIONS: [&str; 34] = [
+    "fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2SetDebugLogging", "fmi2Instantiate",
+    "fmi2FreeInstance", "fmi2SetupExperiment", "fmi2EnterInitializationMode",
+    "fmi2ExitInitializationMode", "fmi2Terminate", "fmi2Reset", "fmi2GetReal", "fmi2GetInteger",
+    "fmi2GetBoolean", "fmi2GetString", "fmi2SetReal", "fmi2SetInteger", "fmi2SetBoolean",
+    "fmi2SetString", "fmi2GetFMUstate", "fmi2SetFMUstate", "fmi2FreeFMUstate",
+    "fmi2SerializedFMUstateSize", "fmi2SerializeFMUstate", "fmi2DeSerializeFMUstate",
+    "fmi2GetDirectionalDerivative", "fmi2SetRealInputDerivatives", "fmi2GetRealOutputDerivatives",
+    "fmi2DoStep", "fmi2CancelStep", "fmi2GetStatus", "fmi2GetRealStatus", "fmi2GetIntegerStatus",
+    "fmi2GetBooleanStatus", "fmi2GetStringStatus",
+];
+
+#[test]
+fn library_exports_all_34_fmi2_functions() {
+    let out = Command::new("nm").args(["-D", "--defined-only"]).arg(library()).output().expect("nm runs");
+    let text = String::from_utf8_lossy(&out.stdout);
+    let exported: Vec<&str> = text.lines().filter_map(|l| l.split_whitespace().nth(2)).collect();
+    for f in FMI2_FUNCTIONS {
+        assert!(exported.contains(&f), "{f} is not exported");
+    }
+    for f in ["dobscc_controller_new", "dobscc_controller_step", "dobscc_controller_free"] {
+        assert!(exported.contains(&f), "{f} is not exported");
+    }
+}
+
+#[test]
+fn c99_program_runs_the_closed_loop_through_the_header() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
+    let lib = library();
+    let exe = std::env::temp_dir().join(format!("dobscc-c-test-{}", std::process::id()));
+    let status = Command::new("gcc")
+        .args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2", "-I"])
+        .arg(root.join("include"))
+        .arg(root.join("tests/c/acc_closed_loop.c"))
+        .arg("-o")
+        .arg(&exe)
+        .arg("-L")
+        .arg(lib.parent().unwrap())
+        .args(["-ldobscc_fmu", "-lm"])
+        .status()
+        .expect("gcc runs");
+    assert!(status.success(), "gcc failed");
+    let out = Command::new(&exe)
+        .env("LD_LIBRARY_PATH", lib.parent().unwrap())
+        .output()
+        .expect("program runs");
+    std::fs::remove_file(&exe).ok();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "C program failed:\n{stdout}\n{stderr}");
+    assert!(stdout.contains("0 failures"), "{stdout}");
+}
