@@ -39,6 +39,7 @@ class Fmu:
         self.slave = FMU2Slave(guid=self.md.guid, unzipDirectory=self.dir,
                                modelIdentifier=self.md.coSimulation.modelIdentifier,
                                instanceName=name)
+        self.initialized = False
 
     def has(self, name):
         return name in self.vars
@@ -59,8 +60,10 @@ class Fmu:
         return self.slave.getInteger([self.vars[n].valueReference for n in names])
 
     def close(self):
-        self.slave.terminate()
-        self.slave.freeInstance()
+        if self.initialized:
+            self.slave.terminate()
+        if self.slave.component is not None:
+            self.slave.freeInstance()
         shutil.rmtree(self.dir, ignore_errors=True)
 
 
@@ -105,9 +108,10 @@ def run(mode="dobscc-sampled", T=0.01, stop=20.0, overrides=None, fmu_dir=FMU_DI
         rows = []
         for f in (ctrl, plant):
             f.slave.exitInitializationMode()
+            f.initialized = True
         x = dict(zip(PLANT_OUT, plant.get_reals(PLANT_OUT)))
-        for k in range(steps):
-            t = k * T
+        t = 0.0
+        for _ in range(steps):
             ctrl.slave.setReal([ctrl.vars[n].valueReference for n in ("v", "z", "v_l")],
                                [x["v"], x["z"], x["v_l"]])
             c = dict(zip(CTRL_OUT, ctrl.get_reals(CTRL_OUT)))
@@ -120,6 +124,7 @@ def run(mode="dobscc-sampled", T=0.01, stop=20.0, overrides=None, fmu_dir=FMU_DI
                    **c, "h": x["h"], "h_min": nxt["h_min"]}
             rows.append(row)
             x = nxt
+            t += T  # the FMUs end each step at exactly t + T
         u_bounds = [r["u"] for r in rows]
         worst = min(rows, key=lambda r: r["h_min"])
         summary = {

@@ -225,9 +225,10 @@ pub fn simulate(
     let steps = (t_end / period - 1e-9).ceil().max(1.0) as usize;
     let mut rows = Vec::with_capacity(steps);
     let (mut min_h, mut t_min_h) = (f64::INFINITY, 0.0);
-    for k in 0..steps {
-        let t = k as f64 * period;
-        // The hold is exactly T_s (shorter only at the end), as an FMI master steps it.
+    let mut t = 0.0;
+    for _ in 0..steps {
+        // The hold is exactly T_s (shorter only at the end) and the clock advances by t + dt, as
+        // an FMI master steps an FMU (which ends each step at exactly t + h).
         let dt = period.min(t_end - t);
         let v_l = plant.lead_speed(t);
         let x = plant.x;
@@ -258,6 +259,7 @@ pub fn simulate(
             qp_status: out.qp_status,
             cbf_active: out.cbf_active,
         });
+        t += dt;
     }
     let first = rows[0];
     let e0 = first.dtheta - first.d_hat;

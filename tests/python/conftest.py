@@ -1,0 +1,23 @@
+"""Shared fixtures: the packaged FMUs (built once per session) and the native CLI."""
+
+import os
+import subprocess
+import sys
+
+import pytest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.join(ROOT, "scripts"))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+
+@pytest.fixture(scope="session")
+def fmu_dir():
+    subprocess.run([os.path.join(ROOT, "scripts", "build-fmu")], check=True, stdout=subprocess.DEVNULL)
+    return os.path.join(ROOT, "target", "fmu")
+
+
+@pytest.fixture(scope="session")
+def dobscc_cli():
+    subprocess.run(["cargo", "build", "--release", "--quiet", "--bin", "dobscc"], cwd=ROOT, check=True)
+    return os.path.join(ROOT, "target", "release", "dobscc")
