@@ -8,7 +8,10 @@ use dobscc_fmu::fmi2::{Causality, FmuModel, Kind, guid, xml};
 use dobscc_fmu::models::{acc_vehicle::AccVehicle, dobscc_acc::DobsccAcc};
 
 fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
 }
 
 fn updating() -> bool {
@@ -20,7 +23,8 @@ fn check_file(path: &Path, fresh: &str) {
         std::fs::write(path, fresh).unwrap();
         return;
     }
-    let committed = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let committed =
+        std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     assert!(
         committed == fresh,
         "{} differs from what the code generates; run DOBSCC_UPDATE_GENERATED=1 cargo test -p dobscc-fmu --test generated_files",
@@ -31,7 +35,10 @@ fn check_file(path: &Path, fresh: &str) {
 fn model_description_is_current<M: FmuModel>() {
     let id = M::info().identifier;
     let fresh = xml::model_description::<M>(&guid::<M>());
-    check_file(&root().join("fmu").join(id).join("modelDescription.xml"), &fresh);
+    check_file(
+        &root().join("fmu").join(id).join("modelDescription.xml"),
+        &fresh,
+    );
 }
 
 #[test]
@@ -44,21 +51,45 @@ fn table_is_complete<M: FmuModel>() {
     let vars = M::variables();
     let mut names = std::collections::HashSet::new();
     for v in &vars {
-        assert!(names.insert(v.name.clone()), "duplicate variable {}", v.name);
-        assert!(!v.description.trim().is_empty(), "{} has no description", v.name);
+        assert!(
+            names.insert(v.name.clone()),
+            "duplicate variable {}",
+            v.name
+        );
+        assert!(
+            !v.description.trim().is_empty(),
+            "{} has no description",
+            v.name
+        );
         if v.kind == Kind::Real {
-            assert!(dobscc_fmu::fmi2::units::find(v.unit).is_some(), "{} has undeclared unit {}", v.name, v.unit);
+            assert!(
+                dobscc_fmu::fmi2::units::find(v.unit).is_some(),
+                "{} has undeclared unit {}",
+                v.name,
+                v.unit
+            );
         }
         match v.causality {
             Causality::Parameter | Causality::Input => {
-                let start = v.start.unwrap_or_else(|| panic!("{} needs a start value", v.name));
-                assert!(v.min.is_none_or(|m| start >= m) && v.max.is_none_or(|m| start <= m), "{} start out of range", v.name);
+                let start = v
+                    .start
+                    .unwrap_or_else(|| panic!("{} needs a start value", v.name));
+                assert!(
+                    v.min.is_none_or(|m| start >= m) && v.max.is_none_or(|m| start <= m),
+                    "{} start out of range",
+                    v.name
+                );
                 assert!(v.set.is_some());
             }
             _ => assert!(v.set.is_none() && v.start.is_none()),
         }
         for d in v.depends_on {
-            assert!(vars.iter().any(|w| w.name == *d && w.causality == Causality::Input), "{}: {d} is not an input", v.name);
+            assert!(
+                vars.iter()
+                    .any(|w| w.name == *d && w.causality == Causality::Input),
+                "{}: {d} is not an input",
+                v.name
+            );
         }
     }
 }
@@ -95,8 +126,14 @@ fn guid_changes_with_the_interface() {
 fn replace_section(text: &str, name: &str, body: &str) -> String {
     let begin = format!("<!-- BEGIN GENERATED {name} -->\n");
     let end = format!("<!-- END GENERATED {name} -->");
-    let a = text.find(&begin).unwrap_or_else(|| panic!("README lacks marker {begin}")) + begin.len();
-    let b = text[a..].find(&end).unwrap_or_else(|| panic!("README lacks marker {end}")) + a;
+    let a = text
+        .find(&begin)
+        .unwrap_or_else(|| panic!("README lacks marker {begin}"))
+        + begin.len();
+    let b = text[a..]
+        .find(&end)
+        .unwrap_or_else(|| panic!("README lacks marker {end}"))
+        + a;
     format!("{}{}{}", &text[..a], body, &text[b..])
 }
 
@@ -105,7 +142,11 @@ fn readme_variable_tables_match_the_variable_tables() {
     let path = root().join("README.md");
     let text = std::fs::read_to_string(&path).unwrap();
     let fresh = replace_section(&text, "DobsccAcc", &xml::variables_markdown::<DobsccAcc>());
-    let fresh = replace_section(&fresh, "AccVehicle", &xml::variables_markdown::<AccVehicle>());
+    let fresh = replace_section(
+        &fresh,
+        "AccVehicle",
+        &xml::variables_markdown::<AccVehicle>(),
+    );
     check_file(&path, &fresh);
 }
 

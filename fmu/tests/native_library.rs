@@ -17,7 +17,10 @@ fn library() -> PathBuf {
         if dir.ends_with("release") {
             cmd.arg("--release");
         }
-        assert!(cmd.status().expect("cargo runs").success(), "building the cdylib failed");
+        assert!(
+            cmd.status().expect("cargo runs").success(),
+            "building the cdylib failed"
+        );
     });
     let lib = dir.join("libdobscc_fmu.so");
     assert!(lib.exists(), "{} not built", lib.display());
@@ -25,26 +28,62 @@ fn library() -> PathBuf {
 }
 
 const FMI2_FUNCTIONS: [&str; 34] = [
-    "fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2SetDebugLogging", "fmi2Instantiate",
-    "fmi2FreeInstance", "fmi2SetupExperiment", "fmi2EnterInitializationMode",
-    "fmi2ExitInitializationMode", "fmi2Terminate", "fmi2Reset", "fmi2GetReal", "fmi2GetInteger",
-    "fmi2GetBoolean", "fmi2GetString", "fmi2SetReal", "fmi2SetInteger", "fmi2SetBoolean",
-    "fmi2SetString", "fmi2GetFMUstate", "fmi2SetFMUstate", "fmi2FreeFMUstate",
-    "fmi2SerializedFMUstateSize", "fmi2SerializeFMUstate", "fmi2DeSerializeFMUstate",
-    "fmi2GetDirectionalDerivative", "fmi2SetRealInputDerivatives", "fmi2GetRealOutputDerivatives",
-    "fmi2DoStep", "fmi2CancelStep", "fmi2GetStatus", "fmi2GetRealStatus", "fmi2GetIntegerStatus",
-    "fmi2GetBooleanStatus", "fmi2GetStringStatus",
+    "fmi2GetTypesPlatform",
+    "fmi2GetVersion",
+    "fmi2SetDebugLogging",
+    "fmi2Instantiate",
+    "fmi2FreeInstance",
+    "fmi2SetupExperiment",
+    "fmi2EnterInitializationMode",
+    "fmi2ExitInitializationMode",
+    "fmi2Terminate",
+    "fmi2Reset",
+    "fmi2GetReal",
+    "fmi2GetInteger",
+    "fmi2GetBoolean",
+    "fmi2GetString",
+    "fmi2SetReal",
+    "fmi2SetInteger",
+    "fmi2SetBoolean",
+    "fmi2SetString",
+    "fmi2GetFMUstate",
+    "fmi2SetFMUstate",
+    "fmi2FreeFMUstate",
+    "fmi2SerializedFMUstateSize",
+    "fmi2SerializeFMUstate",
+    "fmi2DeSerializeFMUstate",
+    "fmi2GetDirectionalDerivative",
+    "fmi2SetRealInputDerivatives",
+    "fmi2GetRealOutputDerivatives",
+    "fmi2DoStep",
+    "fmi2CancelStep",
+    "fmi2GetStatus",
+    "fmi2GetRealStatus",
+    "fmi2GetIntegerStatus",
+    "fmi2GetBooleanStatus",
+    "fmi2GetStringStatus",
 ];
 
 #[test]
 fn library_exports_all_34_fmi2_functions() {
-    let out = Command::new("nm").args(["-D", "--defined-only"]).arg(library()).output().expect("nm runs");
+    let out = Command::new("nm")
+        .args(["-D", "--defined-only"])
+        .arg(library())
+        .output()
+        .expect("nm runs");
     let text = String::from_utf8_lossy(&out.stdout);
-    let exported: Vec<&str> = text.lines().filter_map(|l| l.split_whitespace().nth(2)).collect();
+    let exported: Vec<&str> = text
+        .lines()
+        .filter_map(|l| l.split_whitespace().nth(2))
+        .collect();
     for f in FMI2_FUNCTIONS {
         assert!(exported.contains(&f), "{f} is not exported");
     }
-    for f in ["dobscc_controller_new", "dobscc_controller_step", "dobscc_controller_free"] {
+    for f in [
+        "dobscc_controller_new",
+        "dobscc_controller_step",
+        "dobscc_controller_free",
+    ] {
         assert!(exported.contains(&f), "{f} is not exported");
     }
 }
@@ -55,7 +94,15 @@ fn c99_program_runs_the_closed_loop_through_the_header() {
     let lib = library();
     let exe = std::env::temp_dir().join(format!("dobscc-c-test-{}", std::process::id()));
     let status = Command::new("gcc")
-        .args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2", "-I"])
+        .args([
+            "-std=c99",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            "-pedantic",
+            "-O2",
+            "-I",
+        ])
         .arg(root.join("include"))
         .arg(root.join("tests/c/acc_closed_loop.c"))
         .arg("-o")
@@ -73,6 +120,9 @@ fn c99_program_runs_the_closed_loop_through_the_header() {
     std::fs::remove_file(&exe).ok();
     let stdout = String::from_utf8_lossy(&out.stdout);
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "C program failed:\n{stdout}\n{stderr}");
+    assert!(
+        out.status.success(),
+        "C program failed:\n{stdout}\n{stderr}"
+    );
     assert!(stdout.contains("0 failures"), "{stdout}");
 }

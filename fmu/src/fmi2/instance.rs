@@ -416,7 +416,7 @@ impl<M: FmuModel> Component for Instance<M> {
                     v.name, v.min, v.max
                 ))
             } else {
-                None
+                v.check.as_ref().and_then(|c| c(*value).err())
             };
             if let Some(msg) = bad {
                 return self.fail(function, &msg);

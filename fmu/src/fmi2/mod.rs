@@ -44,6 +44,8 @@ pub enum Initial {
 /// Read and write access of one variable on a model `M`.
 pub type Getter<M> = Box<dyn Fn(&M) -> f64 + Send + Sync>;
 pub type Setter<M> = Box<dyn Fn(&mut M, f64) + Send + Sync>;
+/// A per-value check beyond min/max (e.g. a strict bound), with the message to log.
+pub type Check = Box<dyn Fn(f64) -> Result<(), String> + Send + Sync>;
 
 /// One row of a model's variable table: everything the XML, the docs and get/set need.
 pub struct Variable<M> {
@@ -61,6 +63,7 @@ pub struct Variable<M> {
     pub depends_on: &'static [&'static str],
     pub get: Getter<M>,
     pub set: Option<Setter<M>>,
+    pub check: Option<Check>,
 }
 
 impl<M> Variable<M> {

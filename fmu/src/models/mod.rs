@@ -40,6 +40,7 @@ pub fn parameter<M: 'static, S: 'static>(
             (spec.set)(params_mut(m), v);
             on_set(m);
         })),
+        check: Some(Box::new(move |v| spec.check(v))),
     }
 }
 
@@ -69,6 +70,7 @@ pub fn output<M: 'static>(
         depends_on,
         get: Box::new(get),
         set: None,
+        check: None,
     }
 }
 
@@ -94,5 +96,6 @@ pub fn input<M: 'static>(
         depends_on: &[],
         get: Box::new(get),
         set: Some(Box::new(set)),
+        check: None,
     }
 }
