@@ -6,6 +6,9 @@
 //!
 //! One shared library serves both FMUs; `fmi2Instantiate` picks the model by GUID.
 
+// `!(x > 0.0)` is how this crate rejects NaN together with out-of-range values.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod capi;
 pub mod fmi2;
 pub mod models;

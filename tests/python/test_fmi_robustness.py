@@ -321,3 +321,47 @@ def test_random_call_sequences_never_crash(models, name):
         calls += 1
     s.freeInstance()
     assert calls == 4000
+
+
+def test_tunable_parameter_changes_between_steps_and_fixed_one_is_refused(models):
+    m = models["DobsccAcc"]
+    log = Log()
+    c = Inst(m, start(m, log))
+    p = Inst(models["AccVehicle"], start(models["AccVehicle"]))
+    _, t = closed_loop((c, p), 200)  # 2 s: cruising, CBF inactive
+    v, z, v_l = p.slave.getReal(p.model.vr("v", "z", "v_l"))
+    c.slave.setReal(m.vr("v", "z", "v_l"), [v, z, v_l])
+    u_before = c.slave.getReal(m.vr("u"))[0]
+    c.slave.setReal(m.vr("v_d"), [16.0])
+    u_after = c.slave.getReal(m.vr("u"))[0]
+    assert u_after < u_before - 100.0, (u_before, u_after)
+    assert "tuned" in log.text()
+    assert fails(c.slave.setReal, m.vr("beta_c"), [4.0])
+    assert "fixed parameter 'beta_c'" in log.text()
+    c.slave.freeInstance()
+    free(p)
+
+
+def test_debug_logging_categories_filter_messages(models):
+    m = models["DobsccAcc"]
+    log = Log()
+    s = m.slave()
+    s.instantiate(callbacks=log.callbacks, loggingOn=True)
+    s.setDebugLogging(True, ["logStatusWarning"])
+    log.messages.clear()
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.exitInitializationMode()  # logs the failed Theorem 1 precondition (warning) and an event
+    cats = {c for _, c, _ in log.messages}
+    assert cats == {"logStatusWarning"}, log.messages
+    assert "Theorem 1 precondition fails" in log.text()
+    assert fails(s.setDebugLogging, True, ["noSuchCategory"])
+    s.freeInstance()
+    quiet = Log()
+    s = m.slave()
+    s.instantiate(callbacks=quiet.callbacks, loggingOn=False)
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    assert quiet.messages == [], "logging off: no warnings or events"
+    s.freeInstance()

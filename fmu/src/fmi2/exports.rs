@@ -1,5 +1,10 @@
 //! The 34 fmi2 C functions. Each converts pointers to slices, runs the call inside
 //! `catch_unwind`, and never lets a panic or a NULL pointer cross the boundary.
+//!
+//! They are safe `extern "C"` functions with raw-pointer arguments because their contract is the
+//! FMI standard's (valid component, arrays of the stated length), which no Rust caller sees; every
+//! pointer is checked for NULL before use.
+#![allow(clippy::not_unsafe_ptr_arg_deref)]
 
 use std::any::Any;
 use std::panic::{AssertUnwindSafe, catch_unwind};

@@ -248,12 +248,16 @@ impl<M: FmuModel> Instance<M> {
     }
 
     fn settable(&self, v: &Variable<M>) -> Result<(), String> {
-        let ok = match (v.causality, v.variability, self.state) {
-            (Causality::Input, _, _) => true,
-            (Causality::Parameter, Variability::Tunable, _) => true,
-            (Causality::Parameter, _, State::Instantiated | State::InitializationMode) => true,
-            _ => false,
-        };
+        let ok = matches!(
+            (v.causality, v.variability, self.state),
+            (Causality::Input, _, _)
+                | (Causality::Parameter, Variability::Tunable, _)
+                | (
+                    Causality::Parameter,
+                    _,
+                    State::Instantiated | State::InitializationMode
+                )
+        );
         if ok && v.set.is_some() {
             Ok(())
         } else if v.causality == Causality::Parameter {
