@@ -96,6 +96,7 @@ fn check_all<S>(table: &[ParamSpec<S>], s: &S) -> Result<(), String> {
 pub struct AccControllerParams {
     pub mode: f64,
     pub t_s: f64,
+    pub latency_steps: f64,
     pub m: f64,
     pub g: f64,
     pub f0: f64,
@@ -128,6 +129,7 @@ impl Default for AccControllerParams {
         Self {
             mode: 2.0,
             t_s: 0.01,
+            latency_steps: 0.0,
             m,
             g: 9.81,
             f0: 0.1,
@@ -171,6 +173,18 @@ pub static CONTROLLER_PARAMS: &[ParamSpec<AccControllerParams>] = &[
         tunable: false,
         get: |s| s.mode,
         set: |s, v| s.mode = v,
+    },
+    ParamSpec {
+        name: "latency_steps",
+        unit: "1",
+        description: "Steps between a sample and the application of its input: 0 = u applied in the step it was computed for (masters that set inputs, then read u), 1 = applied one step late (Jacobi masters such as libcosim read u after the step); the margin covers (1 + latency_steps) T_s and the observer uses the input actually applied",
+        min: Some(0.0),
+        max: Some(crate::controller::MAX_LATENCY as f64),
+        strict_min: false,
+        integer: true,
+        tunable: false,
+        get: |s| s.latency_steps,
+        set: |s, v| s.latency_steps = v,
     },
     param!(
         C,
@@ -461,6 +475,7 @@ impl AccControllerParams {
         ControllerConfig {
             mode: self.mode(),
             period: self.t_s,
+            latency_steps: self.latency_steps as usize,
             beta_c: self.beta_c,
             sigma: self.sigma,
             beta_e: self.beta_e,

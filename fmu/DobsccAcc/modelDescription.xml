@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="DobsccAcc" guid="{0b4dfceb-b5ef-59ac-41ad-dc003c728f73}" description="Disturbance-observer-based safety-critical adaptive cruise controller (CBF-CLF QP, nonlinear disturbance observer, sampled-data margin)" version="0.1.0" generationTool="dobscc-fmu 0.1.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="DobsccAcc" guid="{2877cbdd-2eea-be17-544f-b24f8f13f2ba}" description="Disturbance-observer-based safety-critical adaptive cruise controller (CBF-CLF QP, nonlinear disturbance observer, sampled-data margin)" version="0.1.0" generationTool="dobscc-fmu 0.1.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="DobsccAcc" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m/s">
@@ -77,7 +77,7 @@
     <ScalarVariable name="v_l" valueReference="2" description="Measured lead vehicle speed" causality="input" variability="continuous">
       <Real unit="m/s" start="14"/>
     </ScalarVariable>
-    <ScalarVariable name="u" valueReference="3" description="Applied wheel force u = u_bar + k_d d_hat (10), held over the step" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="u" valueReference="3" description="Wheel force to apply over the next step: u = u_bar + k_d d_hat (10) of this sample, or of latency_steps samples ago; held when no input arrived since the last step" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
     <ScalarVariable name="u_bar" valueReference="4" description="Nominal input from the QP (17)/(29)" causality="output" variability="continuous" initial="calculated">
@@ -113,76 +113,79 @@
     <ScalarVariable name="mode" valueReference="14" description="Controller: 0 = SCC (nominal CBF-CLF QP), 1 = DOBSCC with the continuous constraint (13), 2 = sampled-data DOBSCC (21) with margin phi" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="2" start="2"/>
     </ScalarVariable>
-    <ScalarVariable name="T_s" valueReference="15" description="Sampling period T: the hold covered by the margin phi; a communication step longer than T_s is refused" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="latency_steps" valueReference="15" description="Steps between a sample and the application of its input: 0 = u applied in the step it was computed for (masters that set inputs, then read u), 1 = applied one step late (Jacobi masters such as libcosim read u after the step); the margin covers (1 + latency_steps) T_s and the observer uses the input actually applied" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" max="4" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="T_s" valueReference="16" description="Sampling period T: the hold covered by the margin phi; a communication step longer than T_s is refused" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" max="1" start="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="m" valueReference="16" description="Vehicle mass used by the controller" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="m" valueReference="17" description="Vehicle mass used by the controller" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="0" start="1650"/>
     </ScalarVariable>
-    <ScalarVariable name="g" valueReference="17" description="Gravitational acceleration" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="g" valueReference="18" description="Gravitational acceleration" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s2" min="0" start="9.81"/>
     </ScalarVariable>
-    <ScalarVariable name="f0" valueReference="18" description="Rolling resistance constant of F_r = f0 + f1 v + f2 v^2" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="f0" valueReference="19" description="Rolling resistance constant of F_r = f0 + f1 v + f2 v^2" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N" min="0" start="0.1"/>
     </ScalarVariable>
-    <ScalarVariable name="f1" valueReference="19" description="Linear drag coefficient of F_r" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="f1" valueReference="20" description="Linear drag coefficient of F_r" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.s/m" min="0" start="5"/>
     </ScalarVariable>
-    <ScalarVariable name="f2" valueReference="20" description="Quadratic drag coefficient of F_r" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="f2" valueReference="21" description="Quadratic drag coefficient of F_r" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.s2/m2" min="0" start="0.25"/>
     </ScalarVariable>
-    <ScalarVariable name="c_a" valueReference="21" description="Maximum traction as a fraction of m g: u &lt;= c_a m g" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="c_a" valueReference="22" description="Maximum traction as a fraction of m g: u &lt;= c_a m g" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="c_d" valueReference="22" description="Maximum braking as a fraction of m g: u &gt;= -c_d m g (also in h)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="c_d" valueReference="23" description="Maximum braking as a fraction of m g: u &gt;= -c_d m g (also in h)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="T_h" valueReference="23" description="Lookahead (time headway) in h = z - T_h v - (v - v_l)^2/(2 c_d g)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="T_h" valueReference="24" description="Lookahead (time headway) in h = z - T_h v - (v - v_l)^2/(2 c_d g)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" start="1.8"/>
     </ScalarVariable>
-    <ScalarVariable name="v_d" valueReference="24" description="Desired speed of the CLF V = (v - v_d)^2" causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="v_d" valueReference="25" description="Desired speed of the CLF V = (v - v_d)^2" causality="parameter" variability="tunable" initial="exact">
       <Real unit="m/s" min="0" start="24"/>
     </ScalarVariable>
-    <ScalarVariable name="beta_c" valueReference="25" description="CBF rate beta_c; Theorem 1 needs 2 beta_e &gt; beta_c &gt; 0" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="beta_c" valueReference="26" description="CBF rate beta_c; Theorem 1 needs 2 beta_e &gt; beta_c &gt; 0" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" min="0" start="5"/>
     </ScalarVariable>
-    <ScalarVariable name="sigma" valueReference="26" description="CLF rate sigma (mode 2: sigma_d = 1 - exp(-sigma T_s))" causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="sigma" valueReference="27" description="CLF rate sigma (mode 2: sigma_d = 1 - exp(-sigma T_s))" causality="parameter" variability="tunable" initial="exact">
       <Real unit="1/s" min="0" start="5"/>
     </ScalarVariable>
-    <ScalarVariable name="beta_e" valueReference="27" description="Observer error decay rate beta_e of Lemma 1 (2 beta_e &gt; beta_c)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="beta_e" valueReference="28" description="Observer error decay rate beta_e of Lemma 1 (2 beta_e &gt; beta_c)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" min="0" start="10"/>
     </ScalarVariable>
-    <ScalarVariable name="beta" valueReference="28" description="Weight beta of h_e = h - beta e^2/2 (12)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="beta" valueReference="29" description="Weight beta of h_e = h - beta e^2/2 (12)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/kg2" min="0" start="0.0033333333333333335"/>
     </ScalarVariable>
-    <ScalarVariable name="mu" valueReference="29" description="Penalty mu of the CLF slack delta in the QP (17)" causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="mu" valueReference="30" description="Penalty mu of the CLF slack delta in the QP (17)" causality="parameter" variability="tunable" initial="exact">
       <Real unit="s6/m4" min="0" start="0.02"/>
     </ScalarVariable>
-    <ScalarVariable name="H" valueReference="30" description="Weight H of (u_bar - u_ref)^2 in the QP (17); paper: 2/m^2" causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="H" valueReference="31" description="Weight H of (u_bar - u_ref)^2 in the QP (17); paper: 2/m^2" causality="parameter" variability="tunable" initial="exact">
       <Real unit="1/N2" min="0" start="0.0000007346189164370983"/>
     </ScalarVariable>
-    <ScalarVariable name="omega" valueReference="31" description="Angular frequency of the harmonic disturbance model A = [0 1; -omega^2 0], C = [1 0] (31)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="omega" valueReference="32" description="Angular frequency of the harmonic disturbance model A = [0 1; -omega^2 0], C = [1 0] (31)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" min="0" start="6.283185307179586"/>
     </ScalarVariable>
-    <ScalarVariable name="l_1" valueReference="32" description="Observer gain: first coefficient of r(x) = [l_1 v; l_2 v]" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="l_1" valueReference="33" description="Observer gain: first coefficient of r(x) = [l_1 v; l_2 v]" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg.s/m" min="0" start="3363.9"/>
     </ScalarVariable>
-    <ScalarVariable name="l_2" valueReference="33" description="Observer gain: second coefficient of r(x) = [l_1 v; l_2 v]" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="l_2" valueReference="34" description="Observer gain: second coefficient of r(x) = [l_1 v; l_2 v]" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg/m" min="0" start="16819.5"/>
     </ScalarVariable>
-    <ScalarVariable name="xi_hat0_1" valueReference="34" description="Observer initial estimate of the disturbance dtheta(0)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="xi_hat0_1" valueReference="35" description="Observer initial estimate of the disturbance dtheta(0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="xi_hat0_2" valueReference="35" description="Observer initial estimate of the disturbance rate dtheta&apos;(0)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="xi_hat0_2" valueReference="36" description="Observer initial estimate of the disturbance rate dtheta&apos;(0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg/s" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="xi_err0_max" valueReference="36" description="Declared bound on the initial estimation error sqrt(e_d^2 + (e_d&apos;/omega)^2), the start of the decaying error bound" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="xi_err0_max" valueReference="37" description="Declared bound on the initial estimation error sqrt(e_d^2 + (e_d&apos;/omega)^2), the start of the decaying error bound" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="0" start="200"/>
     </ScalarVariable>
-    <ScalarVariable name="d_max" valueReference="37" description="Declared disturbance bound |dtheta| &lt;= d_max (margin term l4)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="d_max" valueReference="38" description="Declared disturbance bound |dtheta| &lt;= d_max (margin term l4)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="0" start="200"/>
     </ScalarVariable>
-    <ScalarVariable name="dd_max" valueReference="38" description="Declared disturbance rate bound |dtheta&apos;| &lt;= dd_max (held-compensation term of phi; omega d_max for a harmonic)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="dd_max" valueReference="39" description="Declared disturbance rate bound |dtheta&apos;| &lt;= dd_max (held-compensation term of phi; omega d_max for a harmonic)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg/s" min="0" start="1256.6370614359173"/>
     </ScalarVariable>
   </ModelVariables>

@@ -45,8 +45,12 @@ impl Mode {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ControllerConfig<const Q: usize> {
     pub mode: Mode,
-    /// Sampling period T (s): the hold the margin covers.
+    /// Sampling period T (s).
     pub period: f64,
+    /// Samples between computing an input and its application (0: applied at once, as in (18);
+    /// 1: a master that reads outputs after the step applies it one period late). The margin
+    /// then covers `(1 + latency_steps) T` and the observer uses the input actually applied.
+    pub latency_steps: usize,
     /// CBF rate beta_c (13).
     pub beta_c: f64,
     /// CLF rate sigma (17); mode 2 uses sigma_d = 1 - exp(-sigma T).
@@ -108,11 +112,18 @@ impl core::fmt::Display for StepError {
     }
 }
 
+/// Largest supported `latency_steps`.
+pub const MAX_LATENCY: usize = 4;
+const RING: usize = MAX_LATENCY + 1;
+
 /// Everything one sample computes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepOutput {
-    /// Applied input (10): u_bar + k_d d_hat (held until the next sample).
+    /// Input applied from this sample to the next: the command of `latency_steps` samples ago
+    /// (this sample's command when the latency is 0).
     pub u: f64,
+    /// This sample's composite input (10), u_bar + k_d d_hat.
+    pub u_command: f64,
     pub u_bar: f64,
     pub d_hat: f64,
     pub h: f64,
@@ -135,6 +146,7 @@ struct Sample<const N: usize, W> {
     t: f64,
     x: SVector<f64, N>,
     w: W,
+    /// Input applied over the hold that starts at this sample.
     u: f64,
 }
 
@@ -145,6 +157,7 @@ pub struct Pending<const N: usize, const Q: usize, W> {
     xi_hat: SVector<f64, Q>,
     observer: Option<DisturbanceObserver<Q>>,
     quad_max: f64,
+    command: f64,
 }
 
 /// A DOBSCC controller for model `M` with observer gain `G`.
@@ -158,6 +171,9 @@ pub struct Controller<M: ControlAffine<N>, G, const N: usize, const Q: usize> {
     last: Option<Sample<N, M::Exo>>,
     /// Largest quadrature error bound of the holds so far.
     quad_max: f64,
+    /// Commands of the last samples (ring indexed by sample count) and how many were committed.
+    commands: [f64; RING],
+    count: usize,
 }
 
 impl<M, G, const N: usize, const Q: usize> Controller<M, G, N, Q>
@@ -199,6 +215,12 @@ where
                 return bad(format!("{name} = {value} must be finite and >= 0"));
             }
         }
+        if c.latency_steps > MAX_LATENCY {
+            return bad(format!(
+                "latency_steps = {} must be <= {MAX_LATENCY}",
+                c.latency_steps
+            ));
+        }
         if !(2.0 * c.beta_e > c.beta_c) {
             return bad(format!(
                 "Theorem 1 needs 2 beta_e > beta_c > 0, got beta_e = {}, beta_c = {}",
@@ -219,6 +241,8 @@ where
             t0: None,
             last: None,
             quad_max: 0.0,
+            commands: [0.0; RING],
+            count: 0,
         })
     }
 
@@ -250,6 +274,30 @@ where
         self.t0 = None;
         self.last = None;
         self.quad_max = 0.0;
+        self.commands = [0.0; RING];
+        self.count = 0;
+    }
+
+    /// The input a sample with this command applies now: the command of `latency_steps`
+    /// samples ago, the first command before that many exist.
+    fn applied(&self, command: f64) -> f64 {
+        let lat = self.config.latency_steps;
+        if lat == 0 || self.count == 0 {
+            command
+        } else {
+            self.commands[self.count.saturating_sub(lat) % RING]
+        }
+    }
+
+    /// The input applied over the next hold when no new sample is taken: the already decided
+    /// command for it when `latency_steps >= 1`, else the last command held.
+    pub fn applied_next(&self) -> f64 {
+        let lat = self.config.latency_steps.max(1);
+        if self.count == 0 {
+            0.0
+        } else {
+            self.commands[self.count.saturating_sub(lat) % RING]
+        }
     }
 
     /// Computes the sample at time `t` with measured state `x` and exogenous input `w`, without
@@ -318,6 +366,8 @@ where
         let e_decaying = self.error_bound_decaying(elapsed);
         let e_floor = self.observer.design.noise_gain * self.quad_max;
         let e_bound = e_decaying + e_floor;
+        // The input computed now is applied from t + L T to t + (L + 1) T.
+        let horizon = c.period * (1 + c.latency_steps) as f64;
         let quad = self.observer.quadrature_error_bound(
             &self.model,
             &self.gain,
@@ -347,11 +397,11 @@ where
             }
             Mode::DobsccSampled => {
                 cbf_b += lie.lg2_h.powi(2) / (2.0 * c.beta * (2.0 * gamma - c.beta_c));
-                let bounds = self.model.reachable_bounds(x, w, c.period, c.d_max);
+                let bounds = self.model.reachable_bounds(x, w, horizon, c.d_max);
                 margin = sampled_margin(
                     &bounds,
                     &MarginInputs {
-                        period: c.period,
+                        period: horizon,
                         u_abs_max: u_min.abs().max(u_max.abs()),
                         beta_c: c.beta_c,
                         beta: c.beta,
@@ -395,13 +445,15 @@ where
             sol.delta = qp.slack_for(u);
             sol.cbf_active = true;
         }
-        let u = (sol.u + compensation).clamp(u_min, u_max);
+        let u_command = (sol.u + compensation).clamp(u_min, u_max);
+        let u = self.applied(u_command);
         let h_e = match c.mode {
             Mode::Scc => lie.h,
             _ => lie.h - 0.5 * c.beta * e_decaying * e_decaying,
         };
         let out = StepOutput {
             u,
+            u_command,
             u_bar: sol.u,
             d_hat,
             h: lie.h,
@@ -422,6 +474,7 @@ where
                 xi_hat,
                 observer: redesigned,
                 quad_max: self.quad_max.max(quad),
+                command: u_command,
             },
         ))
     }
@@ -433,6 +486,8 @@ where
         }
         self.observer.xi_hat = pending.xi_hat;
         self.quad_max = pending.quad_max;
+        self.commands[self.count % RING] = pending.command;
+        self.count += 1;
         self.t0.get_or_insert(pending.sample.t);
         self.last = Some(pending.sample);
     }
@@ -455,6 +510,8 @@ where
             xi_hat: self.observer.xi_hat,
             observer_period: self.observer.design.period,
             quad_max: self.quad_max,
+            commands: self.commands,
+            count: self.count,
         }
     }
 
@@ -470,6 +527,8 @@ where
         self.last = s.last.map(|(t, x, w, u)| Sample { t, x, w, u });
         self.observer.xi_hat = s.xi_hat;
         self.quad_max = s.quad_max;
+        self.commands = s.commands;
+        self.count = s.count;
         Ok(())
     }
 }
@@ -482,6 +541,8 @@ pub struct ControllerSnapshot<const N: usize, const Q: usize, W> {
     pub xi_hat: SVector<f64, Q>,
     pub observer_period: f64,
     pub quad_max: f64,
+    pub commands: [f64; RING],
+    pub count: usize,
 }
 
 /// Exogenous inputs that can be checked for NaN and infinity.

@@ -33,6 +33,10 @@ pub struct DobsccAcc {
     initialized: bool,
     out: Option<StepOutput>,
     pending: Option<Pending<3, 2, f64>>,
+    /// An input was set since the last step: reading outputs takes a new sample.
+    inputs_fresh: bool,
+    /// Outputs of the last committed sample, reported (held) until new inputs arrive.
+    committed: Option<StepOutput>,
     /// h_e(x0, 0) of the first committed sample (Theorem 1 precondition).
     he0: Option<f64>,
 }
@@ -41,6 +45,7 @@ impl DobsccAcc {
     fn out(&self) -> StepOutput {
         self.out.unwrap_or(StepOutput {
             u: 0.0,
+            u_command: 0.0,
             u_bar: 0.0,
             d_hat: 0.0,
             h: 0.0,
@@ -68,6 +73,12 @@ impl DobsccAcc {
         self.he0.unwrap_or(self.out().h_e)
     }
 
+    fn sample(&self, time: f64) -> Result<(StepOutput, Pending<3, 2, f64>), String> {
+        let c = self.controller.as_ref().ok_or("controller not built")?;
+        c.evaluate(time, &Vector3::new(0.0, self.v, self.z), &self.v_l)
+            .map_err(|e| e.to_string())
+    }
+
     fn build(&mut self) -> Result<&mut AccController, String> {
         if self.controller.is_none() || self.stale {
             self.controller = Some(self.params.build().map_err(|e| e.to_string())?);
@@ -91,7 +102,10 @@ impl FmuModel for DobsccAcc {
                 "Measured follower speed",
                 20.0,
                 |m: &Self| m.v,
-                |m, x| m.v = x,
+                |m, x| {
+                    m.v = x;
+                    m.inputs_fresh = true;
+                },
             ),
             input(
                 "z",
@@ -99,7 +113,10 @@ impl FmuModel for DobsccAcc {
                 "Measured gap to the lead vehicle",
                 100.0,
                 |m: &Self| m.z,
-                |m, x| m.z = x,
+                |m, x| {
+                    m.z = x;
+                    m.inputs_fresh = true;
+                },
             ),
             input(
                 "v_l",
@@ -107,13 +124,16 @@ impl FmuModel for DobsccAcc {
                 "Measured lead vehicle speed",
                 14.0,
                 |m: &Self| m.v_l,
-                |m, x| m.v_l = x,
+                |m, x| {
+                    m.v_l = x;
+                    m.inputs_fresh = true;
+                },
             ),
             output(
                 "u",
                 Kind::Real,
                 "N",
-                "Applied wheel force u = u_bar + k_d d_hat (10), held over the step",
+                "Wheel force to apply over the next step: u = u_bar + k_d d_hat (10) of this sample, or of latency_steps samples ago; held when no input arrived since the last step",
                 FEEDTHROUGH,
                 |m: &Self| m.out().u,
             ),
@@ -221,6 +241,8 @@ impl FmuModel for DobsccAcc {
             initialized: false,
             out: None,
             pending: None,
+            inputs_fresh: false,
+            committed: None,
             he0: None,
         }
     }
@@ -247,14 +269,21 @@ impl FmuModel for DobsccAcc {
     }
 
     fn update(&mut self, time: f64, _ctx: &mut Ctx) -> Result<(), String> {
-        let (v, z, v_l) = (self.v, self.z, self.v_l);
         if !self.initialized {
             self.build()?;
         }
         let c = self.controller.as_ref().ok_or("controller not built")?;
-        let (out, pending) = c
-            .evaluate(time, &Vector3::new(0.0, v, z), &v_l)
-            .map_err(|e| e.to_string())?;
+        if let (false, Some(held)) = (self.inputs_fresh, self.committed) {
+            // No new measurement since the last step (a Jacobi master reading after doStep):
+            // report the last sample, with the input already decided for the next hold.
+            self.out = Some(StepOutput {
+                u: c.applied_next(),
+                ..held
+            });
+            self.pending = None;
+            return Ok(());
+        }
+        let (out, pending) = self.sample(time)?;
         self.out = Some(out);
         self.pending = Some(pending);
         Ok(())
@@ -286,11 +315,12 @@ impl FmuModel for DobsccAcc {
                 "communication step {step} s exceeds T_s = {t_s} s: the sampled-data margin phi only covers holds up to T_s"
             ));
         }
-        let pending = self
-            .pending
-            .take()
-            .ok_or("no sample evaluated for this step")?;
-        let out = self.out();
+        // The sample of this communication point: evaluated at the first read after the inputs
+        // were set, or now (no read, or held outputs read without new inputs).
+        let (out, pending) = match self.pending.take() {
+            Some(p) => (self.out(), p),
+            None => self.sample(time)?,
+        };
         if out.qp_status != QpStatus::Solved {
             ctx.warning(&format!(
                 "t = {time}: QP infeasible, fallback u = {:.1} N applied",
@@ -302,6 +332,8 @@ impl FmuModel for DobsccAcc {
             .as_mut()
             .ok_or("controller not built")?
             .commit(pending);
+        self.committed = Some(out);
+        self.inputs_fresh = false;
         ctx.debug(&format!(
             "t = {time}: u = {:.3} N, h = {:.4} m, phi = {:.4}",
             out.u, out.h, out.phi
@@ -322,6 +354,29 @@ impl FmuModel for DobsccAcc {
                     .unwrap_or((0.0, Vector3::new(0.0, 0.0, 0.0), 0.0, 0.0));
                 out.extend([s.last.is_some() as u8 as f64, t, x[0], x[1], x[2], w, u]);
                 out.extend([s.xi_hat[0], s.xi_hat[1], s.observer_period, s.quad_max]);
+                out.extend(s.commands);
+                out.push(s.count as f64);
+                let held = self.committed.unwrap_or(self.out());
+                out.extend([
+                    self.committed.is_some() as u8 as f64,
+                    self.inputs_fresh as u8 as f64,
+                ]);
+                out.extend([
+                    held.u,
+                    held.u_command,
+                    held.u_bar,
+                    held.d_hat,
+                    held.h,
+                    held.h_e,
+                    held.clf,
+                ]);
+                out.extend([
+                    held.delta,
+                    held.phi,
+                    held.e_bound,
+                    (held.qp_status != QpStatus::Solved) as u8 as f64,
+                ]);
+                out.push(held.cbf_active as u8 as f64);
             }
             _ => out.push(0.0),
         }
@@ -346,7 +401,7 @@ impl FmuModel for DobsccAcc {
         fresh.he0 = (rest[4] != 0.0).then_some(rest[5]);
         if rest[6] != 0.0 {
             let c = &rest[7..];
-            if c.len() != 13 {
+            if c.len() != 13 + 6 + 2 + 12 {
                 return Err("serialized DobsccAcc controller state has the wrong length".into());
             }
             let mut ctrl = params.build().map_err(|e| e.to_string())?;
@@ -356,10 +411,35 @@ impl FmuModel for DobsccAcc {
                 xi_hat: Vector2::new(c[9], c[10]),
                 observer_period: c[11],
                 quad_max: c[12],
+                commands: [c[13], c[14], c[15], c[16], c[17]],
+                count: c[18] as usize,
             };
-            if c.iter().any(|v| !v.is_finite()) || !(snapshot.observer_period > 0.0) {
+            if c.iter().any(|v| !v.is_finite()) || !(snapshot.observer_period > 0.0) || c[18] < 0.0
+            {
                 return Err("serialized DobsccAcc controller state holds invalid numbers".into());
             }
+            let h = &c[21..];
+            fresh.inputs_fresh = c[20] != 0.0;
+            fresh.committed = (c[19] != 0.0).then_some(StepOutput {
+                u: h[0],
+                u_command: h[1],
+                u_bar: h[2],
+                d_hat: h[3],
+                h: h[4],
+                h_e: h[5],
+                clf: h[6],
+                delta: h[7],
+                phi: h[8],
+                margin: Default::default(),
+                e_bound: h[9],
+                qp_status: if h[10] != 0.0 {
+                    QpStatus::Infeasible
+                } else {
+                    QpStatus::Solved
+                },
+                cbf_active: h[11] != 0.0,
+                lie: Self::new().out().lie,
+            });
             ctrl.restore(&snapshot).map_err(|e| e.to_string())?;
             fresh.controller = Some(ctrl);
             fresh.stale = false;
