@@ -11,10 +11,17 @@ from fmpy.fmi1 import calloc, free
 from fmpy.logging import addLoggerProxy
 
 
+# fmpy's native logger proxy keeps the last Python logger it was given in a global: a Log that
+# was garbage-collected would leave it dangling for every later FMU in the process (seen as a
+# segfault inside another FMU's logging). Every Log therefore lives as long as the process.
+_ALIVE = []
+
+
 class Log:
     """Collects (status, category, message) from the FMU's logger."""
 
     def __init__(self):
+        _ALIVE.append(self)
         self.messages = []
         self.callbacks = fmi2CallbackFunctions()
         self._logger = fmi2CallbackLoggerTYPE(self._log)
