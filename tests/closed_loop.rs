@@ -204,3 +204,29 @@ fn model_mismatch_between_controller_and_vehicle_is_possible() {
     let r = run(2.0, 0.01, |_, v| v.m = 1800.0);
     assert!(r.summary.final_v.is_finite() && r.rows.len() == 2000);
 }
+
+#[test]
+fn min_h_between_samples_is_resolved_by_the_plant_substeps() {
+    // h_min comes from RK4 sub-step points; a 25x finer grid finds the same minimum, so the
+    // safety claim is about the continuous trajectory, not the grid.
+    let coarse = run(2.0, 0.01, |_, _| {});
+    let fine = run(2.0, 0.01, |_, v| v.max_substep = 2e-5);
+    assert!(fine.summary.min_h >= 0.0);
+    assert!(
+        (coarse.summary.min_h - fine.summary.min_h).abs() < 1e-6,
+        "{} vs {}",
+        coarse.summary.min_h,
+        fine.summary.min_h
+    );
+}
+
+#[test]
+fn latency_one_covers_an_input_applied_one_step_late() {
+    // latency_steps = 1: the native loop applies each command one period late (as a Jacobi
+    // master does); the margin over 2 T keeps h >= 0 between samples, up to T = 0.1 s.
+    for t_s in [0.01, 0.05, 0.1] {
+        let r = run(2.0, t_s, |c, _| c.latency_steps = 1.0);
+        assert!(r.summary.min_h >= 0.0, "T_s = {t_s}: {}", r.summary.min_h);
+        assert_eq!(r.summary.e_bound_violations, 0);
+    }
+}
