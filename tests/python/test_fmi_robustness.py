@@ -365,3 +365,22 @@ def test_debug_logging_categories_filter_messages(models):
     s.exitInitializationMode()
     assert quiet.messages == [], "logging off: no warnings or events"
     s.freeInstance()
+
+
+def test_after_an_error_a_saved_state_restores_the_instance(models):
+    """FMI 2.0 recovery: after fmi2Error, fmi2SetFMUstate of a state taken before continues."""
+    m = models["DobsccAcc"]
+    s = start(m, Log())
+    s.setReal(m.vr("v", "z", "v_l"), [20.0, 100.0, 14.0])
+    s.doStep(0.0, 0.01)
+    saved = s.getFMUstate()
+    s.setReal(m.vr("v", "z", "v_l"), [20.0, 99.9, 14.0])
+    u_ref = s.getReal(m.vr("u"))[0]
+    assert fails(s.doStep, 0.01, 0.5)  # refused: longer than T_s, the instance is in Error
+    assert fails(s.doStep, 0.01, 0.01)
+    s.setFMUstate(saved)
+    s.setReal(m.vr("v", "z", "v_l"), [20.0, 99.9, 14.0])
+    assert s.getReal(m.vr("u"))[0] == u_ref
+    s.doStep(0.01, 0.01)
+    s.freeFMUstate(saved)
+    s.freeInstance()
