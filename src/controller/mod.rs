@@ -117,7 +117,7 @@ pub const MAX_LATENCY: usize = 4;
 const RING: usize = MAX_LATENCY + 1;
 
 /// Everything one sample computes.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StepOutput {
     /// Input applied from this sample to the next: the command of `latency_steps` samples ago
     /// (this sample's command when the latency is 0).

@@ -8,7 +8,7 @@ pub mod acc;
 use nalgebra::{SMatrix, SVector};
 
 /// Lie derivatives of `h` and `V` at one state (Section III).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct LieDerivatives {
     pub h: f64,
     pub lf_h: f64,

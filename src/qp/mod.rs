@@ -21,9 +21,10 @@ pub struct CbfClfQp {
 }
 
 /// Why a solve ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum QpStatus {
     /// Optimal point found.
+    #[default]
     Solved,
     /// The CBF constraint and the input bounds cannot both hold.
     Infeasible,

@@ -47,7 +47,9 @@ fn with(
         Err(p) => {
             let msg = panic_text(p);
             catch_unwind(AssertUnwindSafe(|| {
-                handle.component.fail_panic(function, &msg)
+                handle
+                    .component
+                    .fail(function, &format!("internal error (panic): {msg}"))
             }))
             .unwrap_or(FMI2_ERROR)
         }
@@ -83,8 +85,7 @@ unsafe fn slice_mut<'a, T>(p: *mut T, n: size_t) -> Option<&'a mut [T]> {
 }
 
 fn null_arg(comp: &mut dyn Component, function: &str, what: &str) -> Fmi2Status {
-    comp.ctx().error(&format!("{function}: {what} is NULL"));
-    comp.fail_panic(function, &format!("{what} is NULL"))
+    comp.fail(function, &format!("{what} is NULL"))
 }
 
 #[unsafe(no_mangle)]
@@ -285,7 +286,7 @@ fn no_variables(
         }
         // SAFETY: the master passes nvr value references.
         let first = unsafe { slice(vr, nvr) }.and_then(|s| s.first().copied());
-        comp.fail_panic(
+        comp.fail(
             function,
             &format!("unknown value reference {first:?}: this FMU has no variables of this type"),
         )
@@ -384,20 +385,30 @@ pub extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) ->
         }
         match comp.get_fmu_state() {
             Ok(snapshot) => {
-                // SAFETY: `state` is a valid pointer to an fmi2FMUstate slot, NULL or a state
-                // this FMU created; an existing state is overwritten in place.
-                unsafe {
-                    if (*state).is_null() {
-                        *state = Box::into_raw(Box::new(StateBox(snapshot))) as Fmi2FmuState;
-                    } else {
-                        (*((*state) as *mut StateBox)).0 = snapshot;
-                    }
-                }
+                // SAFETY: checked non-NULL; the master passes a slot holding NULL or a state
+                // this library created (FMI 2.0 section 2.1.8).
+                unsafe { store_state(state, snapshot) };
                 FMI2_OK
             }
             Err(s) => s,
         }
     })
+}
+
+/// Puts `snapshot` into the slot `*state`: a new state when it holds NULL, else the existing
+/// one is overwritten in place (fmi2GetFMUstate / fmi2DeSerializeFMUstate semantics).
+///
+/// # Safety
+/// `state` is a valid pointer whose target is NULL or a state created by this library.
+unsafe fn store_state(state: *mut Fmi2FmuState, snapshot: Box<dyn Any + Send>) {
+    // SAFETY: guaranteed by the caller.
+    unsafe {
+        if (*state).is_null() {
+            *state = Box::into_raw(Box::new(StateBox(snapshot))) as Fmi2FmuState;
+        } else {
+            (*((*state) as *mut StateBox)).0 = snapshot;
+        }
+    }
 }
 
 /// The state behind an fmi2FMUstate, or None for NULL.
@@ -480,7 +491,7 @@ pub extern "C" fn fmi2SerializeFMUstate(
             Err(st) => return st,
         };
         if size < data.len() {
-            return comp.fail_panic(
+            return comp.fail(
                 "fmi2SerializeFMUstate",
                 &format!("buffer of {size} bytes, {} needed", data.len()),
             );
@@ -511,14 +522,9 @@ pub extern "C" fn fmi2DeSerializeFMUstate(
         }
         match comp.deserialize(data) {
             Ok(snapshot) => {
-                // SAFETY: `state` is a valid slot holding NULL or a state this library created.
-                unsafe {
-                    if (*state).is_null() {
-                        *state = Box::into_raw(Box::new(StateBox(snapshot))) as Fmi2FmuState;
-                    } else {
-                        (*((*state) as *mut StateBox)).0 = snapshot;
-                    }
-                }
+                // SAFETY: checked non-NULL; the master passes a slot holding NULL or a state
+                // this library created (FMI 2.0 section 2.1.8).
+                unsafe { store_state(state, snapshot) };
                 FMI2_OK
             }
             Err(s) => s,

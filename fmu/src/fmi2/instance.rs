@@ -171,7 +171,8 @@ pub struct Snapshot<M> {
 /// Model-independent operations the C exports call.
 pub trait Component: Send {
     fn ctx(&self) -> &Ctx;
-    fn fail_panic(&mut self, function: &str, msg: &str) -> Fmi2Status;
+    /// Logs `function: msg` and moves the instance to Error (the one escalation path).
+    fn fail(&mut self, function: &str, msg: &str) -> Fmi2Status;
     fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Fmi2Status;
     fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Fmi2Status;
     fn enter_initialization(&mut self) -> Fmi2Status;
@@ -229,13 +230,6 @@ impl<M: FmuModel> Instance<M> {
         }
     }
 
-    /// The one place an error is reported and the instance moves to Error.
-    fn fail(&mut self, function: &str, msg: &str) -> Fmi2Status {
-        self.ctx.error(&format!("{function}: {msg}"));
-        self.state = State::Error;
-        FMI2_ERROR
-    }
-
     fn refresh(&mut self, function: &str) -> Result<(), Fmi2Status> {
         if self.dirty {
             let time = self.time;
@@ -277,8 +271,10 @@ impl<M: FmuModel> Component for Instance<M> {
         &self.ctx
     }
 
-    fn fail_panic(&mut self, function: &str, msg: &str) -> Fmi2Status {
-        self.fail(function, &format!("internal error (panic): {msg}"))
+    fn fail(&mut self, function: &str, msg: &str) -> Fmi2Status {
+        self.ctx.error(&format!("{function}: {msg}"));
+        self.state = State::Error;
+        FMI2_ERROR
     }
 
     fn check(&mut self, function: &str, mask: u32) -> Result<(), Fmi2Status> {
@@ -474,9 +470,7 @@ impl<M: FmuModel> Component for Instance<M> {
             return s;
         }
         if let Err(e) = self.model.do_step(t, h, &mut self.ctx) {
-            self.ctx.error(&format!("{F}: {e}"));
-            self.state = State::Error;
-            return FMI2_ERROR;
+            return self.fail(F, &e);
         }
         self.time = t + h;
         self.last_successful_time = self.time;

@@ -43,30 +43,7 @@ pub struct DobsccAcc {
 
 impl DobsccAcc {
     fn out(&self) -> StepOutput {
-        self.out.unwrap_or(StepOutput {
-            u: 0.0,
-            u_command: 0.0,
-            u_bar: 0.0,
-            d_hat: 0.0,
-            h: 0.0,
-            h_e: 0.0,
-            clf: 0.0,
-            delta: 0.0,
-            phi: 0.0,
-            margin: Default::default(),
-            e_bound: 0.0,
-            qp_status: QpStatus::Solved,
-            cbf_active: false,
-            lie: dobscc::model::LieDerivatives {
-                h: 0.0,
-                lf_h: 0.0,
-                lg1_h: 0.0,
-                lg2_h: 0.0,
-                v: 0.0,
-                lf_v: 0.0,
-                lg1_v: 0.0,
-            },
-        })
+        self.out.unwrap_or_default()
     }
 
     fn precondition(&self) -> f64 {
@@ -88,6 +65,21 @@ impl DobsccAcc {
     }
 }
 
+/// A measurement input: setting it marks the inputs fresh, so the next read takes a new sample.
+fn measured(
+    name: &str,
+    unit: &'static str,
+    description: &str,
+    start: f64,
+    get: fn(&DobsccAcc) -> f64,
+    field: fn(&mut DobsccAcc) -> &mut f64,
+) -> Variable<DobsccAcc> {
+    input(name, unit, description, start, get, move |m, x| {
+        *field(m) = x;
+        m.inputs_fresh = true;
+    })
+}
+
 impl FmuModel for DobsccAcc {
     fn info() -> &'static ModelInfo {
         &INFO
@@ -96,38 +88,29 @@ impl FmuModel for DobsccAcc {
     fn variables() -> Vec<Variable<Self>> {
         let d = AccControllerParams::default();
         let mut vars = vec![
-            input(
+            measured(
                 "v",
                 "m/s",
                 "Measured follower speed",
                 20.0,
-                |m: &Self| m.v,
-                |m, x| {
-                    m.v = x;
-                    m.inputs_fresh = true;
-                },
+                |m| m.v,
+                |m| &mut m.v,
             ),
-            input(
+            measured(
                 "z",
                 "m",
                 "Measured gap to the lead vehicle",
                 100.0,
-                |m: &Self| m.z,
-                |m, x| {
-                    m.z = x;
-                    m.inputs_fresh = true;
-                },
+                |m| m.z,
+                |m| &mut m.z,
             ),
-            input(
+            measured(
                 "v_l",
                 "m/s",
                 "Measured lead vehicle speed",
                 14.0,
-                |m: &Self| m.v_l,
-                |m, x| {
-                    m.v_l = x;
-                    m.inputs_fresh = true;
-                },
+                |m| m.v_l,
+                |m| &mut m.v_l,
             ),
             output(
                 "u",
@@ -430,7 +413,6 @@ impl FmuModel for DobsccAcc {
                 clf: h[6],
                 delta: h[7],
                 phi: h[8],
-                margin: Default::default(),
                 e_bound: h[9],
                 qp_status: if h[10] != 0.0 {
                     QpStatus::Infeasible
@@ -438,7 +420,7 @@ impl FmuModel for DobsccAcc {
                     QpStatus::Solved
                 },
                 cbf_active: h[11] != 0.0,
-                lie: Self::new().out().lie,
+                ..Default::default()
             });
             ctrl.restore(&snapshot).map_err(|e| e.to_string())?;
             fresh.controller = Some(ctrl);

@@ -81,7 +81,7 @@ pub fn input<M: 'static>(
     description: &str,
     start: f64,
     get: fn(&M) -> f64,
-    set: fn(&mut M, f64),
+    set: impl Fn(&mut M, f64) + Send + Sync + 'static,
 ) -> Variable<M> {
     Variable {
         name: name.to_string(),
