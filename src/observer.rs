@@ -1,37 +1,49 @@
-//! The nonlinear disturbance observer (8) and its sampled-data implementation.
+//! The nonlinear disturbance observer (8), its sampled-data implementation and its certified
+//! error envelope.
 //!
 //! Continuous form (8): `z' = (A - s g2 C) z + A r(x) - s (g2 C r(x) + f + g1 u)`, `xi_hat = z + r(x)`,
 //! whose error obeys (9): `e_xi' = (A - s g2 C) e_xi`. In `xi_hat` coordinates (8) reads
 //! `xi_hat' = A xi_hat + L (d - C xi_hat)`, `L = s g2`, and the disturbance enters only through
 //! `s x' = s (f + g1 u) + L d`.
 //!
-//! Sampled scheme (a controller sees x only at samples). Over one hold `[t_k, t_k + T]`:
-//! - the increment of r gives the integral of the disturbance exactly:
+//! Sampled scheme (a controller sees x only at samples). Over one hold `[t_k, t_k + dt]`:
+//! - the increment of r gives the integral of the disturbance:
 //!   `L y_k = r(x_{k+1}) - r(x_k) - int s (f + g1 u_k) dt`, `y_k = int d dt = C Gamma xi_k`,
-//!   with `Gamma = int_0^T exp(A s) ds`; the drag integral is taken by the trapezoidal rule, the
-//!   scheme's only approximation (local error O(T^3), a floor far below the disturbance);
-//! - the exosystem (7) is propagated exactly: `xi_{k+1} = Phi xi_k`, `Phi = exp(A T)`;
+//!   with `Gamma = int_0^dt exp(A s) ds`; the drift integral is taken by the trapezoidal rule, the
+//!   scheme's only approximation (local error O(dt^3), bounded by [`quadrature_error_bound`]);
+//! - the exosystem (7) is propagated exactly: `xi_{k+1} = Phi xi_k`, `Phi = exp(A dt)`;
 //! - the correction `xi_hat_{k+1} = Phi xi_hat_k + K (y_k - C Gamma xi_hat_k)` uses the gain K that
-//!   places the poles of the error map `F = Phi - K C Gamma` at `exp(lambda_i T)`, lambda_i the
-//!   eigenvalues of (9). So the sampled error decays exactly at the rate (9) predicts, at every T
-//!   (an Euler or sub-stepped integration of (8) with the paper's gains does not: it diverges near
-//!   T = 0.1 s).
+//!   places the poles of the error map `F = Phi - K C Gamma` at `exp(lambda_i dt)`, lambda_i the
+//!   continuous poles (those of (9) for the harmonic). The sampled error then decays at the rate
+//!   (9) predicts at every dt (an Euler or sub-stepped integration of (8) with the paper's gains
+//!   diverges near T = 0.1 s).
+//! - when the plant left its model during the hold (the ACC held at standstill by its brakes), y_k
+//!   is not the integral of d; the hold is a pure prediction `xi_hat_{k+1} = Phi xi_hat_k` (K = 0).
 //!
-//! Error bound (replaces the paper's constant e_max, SPEC section 2): at samples,
-//! `|e_k| <= kappa * eps0 * exp(-beta_e t_k)`, with `eps0` a declared bound on the initial error
-//! in the exosystem's invariant norm `|W e_xi(0)|` and `kappa = sup_j |C F^j W^-1| exp(beta_e j T)`.
+//! Error envelope ([`ErrorEnvelope`]), valid for any sequence of steps and of predictions: the
+//! error obeys `e_{k+1} = F_k e_k - K_k n_k` with |n_k| <= q_k, so
+//! `|C e_k| <= sum_b |(C M_k W^-1)_b| r_b + sum_j |C M_k M_{j+1}^-1 K_j| q_j`, `M_k = F_{k-1}..F_0`,
+//! r_b the declared bound on block b of the initial error. M_k is tracked online, renormalised.
+//!
+//! [`quadrature_error_bound`]: DisturbanceObserver::quadrature_error_bound
 
-use nalgebra::{DMatrix, RowSVector, SMatrix, SVector};
+use nalgebra::{Complex, DMatrix, RowSVector, SMatrix, SVector};
 
 use crate::model::{ControlAffine, ObserverGain};
 
-/// Disturbance model (7): `xi' = A xi`, `d = C xi`, and a weight W such that |W xi| is invariant
-/// (or non-increasing) along (7), so that "|d| <= d_max" reads "|W xi| <= d_max".
+/// Largest number of independently bounded blocks of an exosystem state.
+pub const MAX_BLOCKS: usize = 4;
+
+/// Disturbance model (7): `xi' = A xi`, `d = C xi`, and a weight W such that |W_b xi_b| is
+/// invariant along (7) on each block b (bias, harmonic, ...), so that a declared class
+/// "|b| <= d_bias_max, amplitude <= d_max" reads "|W_b xi_b| <= r_b".
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Exosystem<const Q: usize> {
     pub a: SMatrix<f64, Q, Q>,
     pub c: RowSVector<f64, Q>,
     pub weight: SMatrix<f64, Q, Q>,
+    /// (first coordinate, length) of every block.
+    pub blocks: &'static [(usize, usize)],
 }
 
 impl Exosystem<2> {
@@ -42,6 +54,30 @@ impl Exosystem<2> {
             a: SMatrix::<f64, 2, 2>::new(0.0, 1.0, -omega * omega, 0.0),
             c: RowSVector::<f64, 2>::new(1.0, 0.0),
             weight: SMatrix::<f64, 2, 2>::new(1.0, 0.0, 0.0, 1.0 / omega),
+            blocks: &[(0, 2)],
+        }
+    }
+}
+
+impl Exosystem<3> {
+    /// Bias plus harmonic: `xi = [b, a, a']`, `d = b + a`, `b' = 0`, `a'' = -omega^2 a`. Two blocks:
+    /// |b| and the amplitude of a.
+    pub fn bias_harmonic(omega: f64) -> Self {
+        #[rustfmt::skip]
+        let a = SMatrix::<f64, 3, 3>::new(
+            0.0, 0.0, 0.0,
+            0.0, 0.0, 1.0,
+            0.0, -omega * omega, 0.0,
+        );
+        Self {
+            a,
+            c: RowSVector::<f64, 3>::new(1.0, 1.0, 0.0),
+            weight: SMatrix::<f64, 3, 3>::from_diagonal(&SVector::<f64, 3>::new(
+                1.0,
+                1.0,
+                1.0 / omega,
+            )),
+            blocks: &[(0, 1), (1, 2)],
         }
     }
 }
@@ -53,11 +89,12 @@ impl Exosystem<1> {
             a: SMatrix::<f64, 1, 1>::zeros(),
             c: RowSVector::<f64, 1>::new(1.0),
             weight: SMatrix::<f64, 1, 1>::identity(),
+            blocks: &[(0, 1)],
         }
     }
 }
 
-/// The discrete observer for one sampling period.
+/// The discrete observer for one hold length.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ObserverDesign<const Q: usize> {
     pub period: f64,
@@ -69,33 +106,31 @@ pub struct ObserverDesign<const Q: usize> {
     pub k: SVector<f64, Q>,
     /// Error transition `F = Phi - K C Gamma`.
     pub f: SMatrix<f64, Q, Q>,
-    /// Decay rate of (9): `-max Re eig(A - L C)` (the paper's beta_e when chosen consistently).
+    /// Decay rate of the error: `-max Re lambda_i`.
     pub rate: f64,
-    /// Transient constant of the error bound (module docs).
-    pub kappa: f64,
-    /// `sum_j |C F^j K|`: gain from a per-hold error in the disturbance integral to |e|.
-    pub noise_gain: f64,
 }
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum ObserverError {
-    NotObservable,
+    NotObservable(String),
     NotStable(f64),
     BadPeriod(f64),
+    Numerical(String),
 }
 
 impl core::fmt::Display for ObserverError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
-            Self::NotObservable => write!(
+            Self::NotObservable(why) => write!(
                 f,
-                "the disturbance model is not observable through the integral of d over one period"
+                "the disturbance model is not observable from the samples: {why}"
             ),
             Self::NotStable(r) => write!(
                 f,
                 "the observer error dynamics (9) are not exponentially stable (decay rate {r})"
             ),
             Self::BadPeriod(t) => write!(f, "sampling period {t} must be finite and > 0"),
+            Self::Numerical(why) => write!(f, "observer design failed: {why}"),
         }
     }
 }
@@ -104,25 +139,25 @@ fn to_dmatrix<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> DMatrix
     DMatrix::from_fn(R, C, |i, j| m[(i, j)])
 }
 
+/// Relative distance below which two sampled modes count as aliased: 1% of the spacing.
+pub const ALIAS_TOLERANCE: f64 = 0.01;
+
 impl<const Q: usize> ObserverDesign<Q> {
-    /// Designs the sampled observer for `exo`, observer injection `l = s g2`, and `period`.
+    /// Designs the sampled observer for `exo`, continuous poles `poles` (Q of them, closed under
+    /// conjugation, negative real parts) and hold length `period`.
     pub fn new(
         exo: &Exosystem<Q>,
-        l: &SVector<f64, Q>,
+        poles: &[Complex<f64>; Q],
         period: f64,
     ) -> Result<Self, ObserverError> {
         if !(period.is_finite() && period > 0.0) {
             return Err(ObserverError::BadPeriod(period));
         }
-        let m = exo.a - l * exo.c;
-        let rate = -to_dmatrix(&m)
-            .complex_eigenvalues()
-            .iter()
-            .map(|e| e.re)
-            .fold(f64::NEG_INFINITY, f64::max);
+        let rate = -poles.iter().map(|p| p.re).fold(f64::NEG_INFINITY, f64::max);
         if !(rate > 0.0) {
             return Err(ObserverError::NotStable(rate));
         }
+        check_sampled_observability(exo, period)?;
         // Phi and Gamma from exp([[A, I], [0, 0]] T).
         let mut aug = DMatrix::<f64>::zeros(2 * Q, 2 * Q);
         aug.view_mut((0, 0), (Q, Q))
@@ -133,10 +168,7 @@ impl<const Q: usize> ObserverDesign<Q> {
         let phi = SMatrix::<f64, Q, Q>::from_fn(|i, j| e[(i, j)]);
         let gamma = SMatrix::<f64, Q, Q>::from_fn(|i, j| e[(i, Q + j)]);
         let c_gamma = exo.c * gamma;
-        // Desired characteristic polynomial: that of exp(M T) (Faddeev-LeVerrier).
-        let target = to_dmatrix(&(m * period)).exp();
-        let target = SMatrix::<f64, Q, Q>::from_fn(|i, j| target[(i, j)]);
-        let coeffs = char_poly(&target);
+        let coeffs = poly_from_roots(poles, period);
         // Ackermann: K = p(Phi) O^-1 e_Q, O = [H; H Phi; ...], H = C Gamma.
         let mut obs = SMatrix::<f64, Q, Q>::zeros();
         let mut row = c_gamma;
@@ -144,7 +176,17 @@ impl<const Q: usize> ObserverDesign<Q> {
             obs.set_row(i, &row);
             row *= phi;
         }
-        let obs_inv = obs.try_inverse().ok_or(ObserverError::NotObservable)?;
+        let sv = to_dmatrix(&obs).singular_values();
+        let (smax, smin) = (sv.max(), sv.min());
+        if !(smin > 1e-10 * smax) {
+            return Err(ObserverError::NotObservable(format!(
+                "observability matrix of (Phi, C Gamma) at T = {period} s has condition number {:.3e}",
+                smax / smin
+            )));
+        }
+        let obs_inv = obs
+            .try_inverse()
+            .ok_or_else(|| ObserverError::NotObservable("singular observability matrix".into()))?;
         let mut p_phi = SMatrix::<f64, Q, Q>::zeros();
         let mut power = SMatrix::<f64, Q, Q>::identity();
         for c in coeffs.iter() {
@@ -155,7 +197,11 @@ impl<const Q: usize> ObserverDesign<Q> {
         e_q[Q - 1] = 1.0;
         let k = p_phi * obs_inv * e_q;
         let f = phi - k * c_gamma;
-        let (kappa, noise_gain) = transient_constant(&f, &k, &exo.c, &exo.weight, rate, period);
+        if f.iter().chain(k.iter()).any(|v| !v.is_finite()) {
+            return Err(ObserverError::Numerical(format!(
+                "non-finite gain at T = {period} s"
+            )));
+        }
         Ok(Self {
             period,
             phi,
@@ -163,72 +209,114 @@ impl<const Q: usize> ObserverDesign<Q> {
             k,
             f,
             rate,
-            kappa,
-            noise_gain,
         })
     }
-}
 
-/// Coefficients `[c_0, ..., c_{Q-1}, 1]` of det(lambda I - E) (Faddeev-LeVerrier).
-fn char_poly<const Q: usize>(e: &SMatrix<f64, Q, Q>) -> Vec<f64> {
-    let mut c = vec![0.0; Q + 1];
-    c[Q] = 1.0;
-    let mut mk = SMatrix::<f64, Q, Q>::zeros();
-    for k in 1..=Q {
-        mk = e * mk + SMatrix::<f64, Q, Q>::identity() * c[Q - k + 1];
-        c[Q - k] = -(e * mk).trace() / k as f64;
+    /// `kappa = sup_j |C F^j W^-1| exp(rate j T)` over a horizon of at least 10 s and 1000 samples:
+    /// the transient constant of the envelope under constant steps (a design figure; the
+    /// certified envelope is tracked online). The sequence `C F^j exp(rate j T)` is propagated
+    /// directly, so it neither underflows nor overflows: F exp(rate T) has eigenvalues on the
+    /// unit circle.
+    pub fn kappa(&self, exo: &Exosystem<Q>) -> f64 {
+        let w_inv = exo.weight.try_inverse().unwrap_or_else(SMatrix::identity);
+        let growth = (self.rate * self.period).exp();
+        let normalised = self.f * growth;
+        let steps = ((10.0 / self.period).ceil() as usize).clamp(1000, 1_000_000);
+        let mut row = exo.c * w_inv; // C F^j W^-1 exp(rate j T), with W^-1 applied on the right
+        let w = exo.weight;
+        let mut kappa = row.norm();
+        for _ in 0..steps {
+            // C F^{j+1} W^-1 = (C F^j W^-1) (W F W^-1)
+            row = row * (w * normalised * w_inv);
+            kappa = kappa.max(row.norm());
+        }
+        kappa
     }
-    c
 }
 
-/// `(sup_j |C F^j W^-1| exp(rate j T), sum_j |C F^j K|)` over a horizon of at least 10 s and 1000
-/// samples. For the designed F (eigenvalues of modulus exp(-rate T)) the normalised sequence is
-/// bounded and almost periodic, so the horizon covers its supremum, and the sum's tail is below
-/// exp(-10 rate) of its head.
-fn transient_constant<const Q: usize>(
-    f: &SMatrix<f64, Q, Q>,
-    k: &SVector<f64, Q>,
-    c: &RowSVector<f64, Q>,
-    weight: &SMatrix<f64, Q, Q>,
-    rate: f64,
+/// Refuses hold lengths at which two modes of the exosystem alias (their sampled images
+/// `exp(lambda T)` coincide: for a harmonic of frequency omega, omega T a multiple of pi) or a mode
+/// integrates to zero over the hold (omega T a multiple of 2 pi), within [`ALIAS_TOLERANCE`].
+fn check_sampled_observability<const Q: usize>(
+    exo: &Exosystem<Q>,
     period: f64,
-) -> (f64, f64) {
-    let w_inv = weight.try_inverse().unwrap_or_else(SMatrix::identity);
-    let decay = (-rate * period).exp();
-    let steps = ((10.0 / period).ceil() as usize).clamp(1000, 1_000_000);
-    let mut cf = *c; // C F^j
-    let mut scale = 1.0; // exp(rate j T)
-    let mut kappa: f64 = (c * w_inv).norm();
-    let mut noise_gain = 0.0;
-    for _ in 0..steps {
-        noise_gain += (cf * k)[0].abs();
-        cf *= f;
-        scale /= decay;
-        kappa = kappa.max((cf * w_inv).norm() * scale);
+) -> Result<(), ObserverError> {
+    let eig = to_dmatrix(&exo.a).complex_eigenvalues();
+    for i in 0..Q {
+        for j in 0..Q {
+            let d_im = (eig[i].im - eig[j].im).abs();
+            let d_re = (eig[i].re - eig[j].re).abs();
+            if d_im == 0.0 || d_re > 1e-9 * d_im {
+                continue;
+            }
+            let turns = d_im * period / (2.0 * core::f64::consts::PI);
+            let k = turns.round();
+            if k >= 1.0 && (turns - k).abs() < ALIAS_TOLERANCE * k.max(1.0) {
+                return Err(ObserverError::NotObservable(format!(
+                    "modes at {:.4} and {:.4} rad/s alias at T = {period} s (frequency difference x T = {:.4} x 2 pi, within {}% of a multiple of 2 pi; for a harmonic of frequency omega: omega T near a multiple of pi)",
+                    eig[i].im,
+                    eig[j].im,
+                    turns,
+                    ALIAS_TOLERANCE * 100.0
+                )));
+            }
+        }
     }
-    (kappa, noise_gain)
+    Ok(())
 }
+
+/// Real coefficients `[c_0, ..., c_{Q-1}, 1]` of prod_i (z - exp(lambda_i T)).
+fn poly_from_roots<const Q: usize>(poles: &[Complex<f64>; Q], period: f64) -> Vec<f64> {
+    let mut c = vec![Complex::new(1.0, 0.0)];
+    for p in poles {
+        let root = (p * period).exp();
+        let mut next = vec![Complex::new(0.0, 0.0); c.len() + 1];
+        for (i, ci) in c.iter().enumerate() {
+            next[i + 1] += ci;
+            next[i] -= ci * root;
+        }
+        c = next;
+    }
+    c.iter().map(|z| z.re).collect()
+}
+
+/// Continuous poles of (9) for an exosystem and an injection `l`: the eigenvalues of `A - l C`.
+pub fn injection_poles<const Q: usize>(
+    exo: &Exosystem<Q>,
+    l: &SVector<f64, Q>,
+) -> [Complex<f64>; Q] {
+    let eig = to_dmatrix(&(exo.a - l * exo.c)).complex_eigenvalues();
+    core::array::from_fn(|i| eig[i])
+}
+
+/// Designs for hold lengths other than the nominal one, kept so that a master with variable
+/// steps pays the design (a matrix exponential, microseconds) once per distinct step.
+pub const DESIGN_CACHE: usize = 8;
 
 /// The sampled disturbance observer: an estimate `xi_hat_k` updated once per sample.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DisturbanceObserver<const Q: usize> {
     pub exo: Exosystem<Q>,
-    pub l: SVector<f64, Q>,
+    pub poles: [Complex<f64>; Q],
+    /// Design for the nominal hold T_s.
     pub design: ObserverDesign<Q>,
+    /// Designs for other hold lengths, most recent first.
+    cache: [Option<ObserverDesign<Q>>; DESIGN_CACHE],
     pub xi_hat: SVector<f64, Q>,
 }
 
 impl<const Q: usize> DisturbanceObserver<Q> {
     pub fn new(
         exo: Exosystem<Q>,
-        l: SVector<f64, Q>,
+        poles: [Complex<f64>; Q],
         period: f64,
         xi_hat0: SVector<f64, Q>,
     ) -> Result<Self, ObserverError> {
         Ok(Self {
-            design: ObserverDesign::new(&exo, &l, period)?,
+            design: ObserverDesign::new(&exo, &poles, period)?,
             exo,
-            l,
+            poles,
+            cache: [None; DESIGN_CACHE],
             xi_hat: xi_hat0,
         })
     }
@@ -238,10 +326,28 @@ impl<const Q: usize> DisturbanceObserver<Q> {
         (self.exo.c * self.xi_hat)[0]
     }
 
+    /// The design for a hold of `dt`: the nominal one, a cached one, or a new one (returned as
+    /// `Err`-free `(design, true)` when it should be cached by [`Self::remember`]).
+    pub fn design_for(&self, dt: f64) -> Result<(ObserverDesign<Q>, bool), ObserverError> {
+        let same = |p: f64| (dt - p).abs() <= 1e-12 * p;
+        if same(self.design.period) {
+            return Ok((self.design, false));
+        }
+        if let Some(d) = self.cache.iter().flatten().find(|d| same(d.period)) {
+            return Ok((*d, false));
+        }
+        Ok((ObserverDesign::new(&self.exo, &self.poles, dt)?, true))
+    }
+
+    /// Keeps a design made by [`Self::design_for`].
+    pub fn remember(&mut self, design: ObserverDesign<Q>) {
+        self.cache.rotate_right(1);
+        self.cache[0] = Some(design);
+    }
+
     /// Bound on the error of [`Self::disturbance_integral`] over a hold of `dt` from `x`: the
     /// trapezoidal rule's `dt^3 / 12 |s (f + g1 u)''|`, mapped through `L^T / |L|^2`.
-    pub fn quadrature_error_bound<const N: usize, M, G>(
-        &self,
+    pub fn quadrature_error_bound<const N: usize, const P: usize, M, G>(
         model: &M,
         gain: &G,
         x: &SVector<f64, N>,
@@ -251,17 +357,17 @@ impl<const Q: usize> DisturbanceObserver<Q> {
     ) -> f64
     where
         M: ControlAffine<N>,
-        G: ObserverGain<N, Q>,
+        G: ObserverGain<N, P>,
     {
         let curv = model.drift_curvature_bound(x, w, dt, d_max, dd_max);
         let s = gain.s(x);
+        let l = s * model.g2(x);
         let weighted: f64 = (0..N).map(|i| s.column(i).norm() * curv[i]).sum();
-        dt.powi(3) / 12.0 * weighted / self.l.norm()
+        dt.powi(3) / 12.0 * weighted / l.norm()
     }
 
     /// Integral of d over a hold, recovered from two samples and the held input (module docs).
-    pub fn disturbance_integral<const N: usize, M, G>(
-        &self,
+    pub fn disturbance_integral<const N: usize, const P: usize, M, G>(
         model: &M,
         gain: &G,
         (x0, w0): (&SVector<f64, N>, &M::Exo),
@@ -271,37 +377,106 @@ impl<const Q: usize> DisturbanceObserver<Q> {
     ) -> f64
     where
         M: ControlAffine<N>,
-        G: ObserverGain<N, Q>,
+        G: ObserverGain<N, P>,
     {
         let drift =
             |x: &SVector<f64, N>, w: &M::Exo| gain.s(x) * (model.f(x, w) + model.g1(x) * u_held);
         let known = (drift(x0, w0) + drift(x1, w1)) * (0.5 * dt);
         let dr = gain.r(x1) - gain.r(x0);
-        self.l.dot(&(dr - known)) / self.l.norm_squared()
+        let l = gain.s(x0) * model.g2(x0);
+        l.dot(&(dr - known)) / l.norm_squared()
     }
 
-    /// Advances the estimate over one hold of `dt` seconds from sample `0` to sample `1`.
-    pub fn update<const N: usize, M, G>(
-        &mut self,
-        model: &M,
-        gain: &G,
-        sample0: (&SVector<f64, N>, &M::Exo),
-        sample1: (&SVector<f64, N>, &M::Exo),
-        u_held: f64,
-        dt: f64,
-    ) -> Result<(), ObserverError>
-    where
-        M: ControlAffine<N>,
-        G: ObserverGain<N, Q>,
-    {
-        if (dt - self.design.period).abs() > 1e-9 * self.design.period {
-            self.design = ObserverDesign::new(&self.exo, &self.l, dt)?;
+    /// The estimate after a hold with design `d`: corrected with the measured integral `y`, or
+    /// predicted only (`y = None`).
+    pub fn advanced(&self, d: &ObserverDesign<Q>, y: Option<f64>) -> SVector<f64, Q> {
+        match y {
+            Some(y) => {
+                let innovation = y - (d.c_gamma * self.xi_hat)[0];
+                d.phi * self.xi_hat + d.k * innovation
+            }
+            None => d.phi * self.xi_hat,
         }
-        let y = self.disturbance_integral(model, gain, sample0, sample1, u_held, dt);
-        let d = &self.design;
-        let innovation = y - (d.c_gamma * self.xi_hat)[0];
-        self.xi_hat = d.phi * self.xi_hat + d.k * innovation;
-        Ok(())
+    }
+}
+
+/// The certified bound on |d - d_hat| at the samples, tracked online (module docs):
+/// `M_k = m_hat exp(log_scale)` with |m_hat| = 1, and `noise` the renormalised sum of the
+/// quadrature-error responses.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ErrorEnvelope<const Q: usize> {
+    pub m_hat: SMatrix<f64, Q, Q>,
+    pub log_scale: f64,
+    pub noise: f64,
+}
+
+impl<const Q: usize> Default for ErrorEnvelope<Q> {
+    fn default() -> Self {
+        Self {
+            m_hat: SMatrix::identity(),
+            log_scale: 0.0,
+            noise: 0.0,
+        }
+    }
+}
+
+impl<const Q: usize> ErrorEnvelope<Q> {
+    /// After one hold with error transition `f`, gain `k` and quadrature bound `q` (K = 0, q = 0
+    /// for a prediction-only hold).
+    pub fn advanced(
+        &self,
+        f: &SMatrix<f64, Q, Q>,
+        k: &SVector<f64, Q>,
+        q: f64,
+    ) -> Result<Self, ObserverError> {
+        let p = f * self.m_hat;
+        let n = p.norm();
+        if !(n.is_finite() && n > 0.0) {
+            return Err(ObserverError::Numerical(
+                "error transition degenerated".into(),
+            ));
+        }
+        let m_hat = p / n;
+        let inv = m_hat
+            .try_inverse()
+            .ok_or_else(|| ObserverError::Numerical("error transition not invertible".into()))?;
+        let noise = self.noise * n + (inv * k).norm() * q;
+        let out = Self {
+            m_hat,
+            log_scale: self.log_scale + n.ln(),
+            noise,
+        };
+        if out.is_valid() {
+            Ok(out)
+        } else {
+            Err(ObserverError::Numerical("error envelope not finite".into()))
+        }
+    }
+
+    /// `|d - d_hat| <=` this, with `radii[b]` the declared bound on block b of `W (xi(0) - xi_hat(0))`.
+    pub fn bound(&self, exo: &Exosystem<Q>, radii: &[f64; MAX_BLOCKS]) -> f64 {
+        let cm = exo.c * self.m_hat;
+        let w_inv = exo.weight.try_inverse().unwrap_or_else(SMatrix::identity);
+        let cmw = cm * w_inv;
+        let decaying: f64 = exo
+            .blocks
+            .iter()
+            .zip(radii)
+            .map(|(&(start, len), r)| cmw.columns(start, len).norm() * r)
+            .sum::<f64>()
+            * self.log_scale.exp();
+        let floor = cm.norm() * self.noise;
+        // Rounding of the tracked products: a relative 1e-9 and an absolute 1e-12.
+        (decaying + floor) * (1.0 + 1e-9) + 1e-12
+    }
+
+    /// Every number finite (a deserialized envelope is checked with this).
+    pub fn is_valid(&self) -> bool {
+        self.m_hat.iter().all(|v| v.is_finite())
+            && self.log_scale.is_finite()
+            && self.noise.is_finite()
+            && self.noise >= 0.0
+            && (self.m_hat.norm() - 1.0).abs() < 1e-6
     }
 }
 
@@ -314,11 +489,18 @@ mod tests {
         vector![3363.9, 16819.5] * (9.81 / 1650.0)
     }
 
+    fn paper_poles() -> [Complex<f64>; 2] {
+        injection_poles(
+            &Exosystem::harmonic(2.0 * core::f64::consts::PI),
+            &paper_l(),
+        )
+    }
+
     #[test]
     fn error_map_has_the_continuous_poles_at_every_period() {
-        let exo = Exosystem::harmonic(2.0 * std::f64::consts::PI);
+        let exo = Exosystem::harmonic(2.0 * core::f64::consts::PI);
         for &t in &[0.001, 0.01, 0.05, 0.1, 0.2] {
-            let d = ObserverDesign::new(&exo, &paper_l(), t).unwrap();
+            let d = ObserverDesign::new(&exo, &paper_poles(), t).unwrap();
             assert!((d.rate - 10.0).abs() < 1e-3, "rate {}", d.rate);
             let eig = to_dmatrix(&d.f).complex_eigenvalues();
             for e in eig.iter() {
@@ -328,31 +510,70 @@ mod tests {
                     e.norm()
                 );
             }
-            assert!(d.kappa >= 1.0 && d.kappa < 10.0, "kappa {}", d.kappa);
+            let kappa = d.kappa(&exo);
+            assert!((1.0..10.0).contains(&kappa), "kappa {kappa}");
         }
     }
 
     #[test]
-    fn sampled_error_decays_at_the_rate_of_9_and_within_the_bound() {
-        // Exact exosystem trajectory fed as the disturbance integral: the error follows F^k.
-        let exo = Exosystem::harmonic(2.0 * std::f64::consts::PI);
-        let t = 0.01;
-        let d = ObserverDesign::new(&exo, &paper_l(), t).unwrap();
-        let mut xi = vector![200.0, 0.0];
-        let mut xi_hat = vector![0.0, 0.0];
-        let eps0 = (exo.weight * (xi - xi_hat)).norm();
-        let mut errs = Vec::new();
-        for k in 0..200 {
-            let e = (exo.c * (xi - xi_hat))[0].abs();
-            let bound = d.kappa * eps0 * (-d.rate * t * k as f64).exp();
-            assert!(e <= bound * (1.0 + 1e-9), "k={k}: |e|={e} > bound {bound}");
-            errs.push((xi - xi_hat).norm());
-            let y = (d.c_gamma * xi)[0];
-            xi_hat = d.phi * xi_hat + d.k * (y - (d.c_gamma * xi_hat)[0]);
+    fn bias_harmonic_design_places_three_poles() {
+        let omega = 2.0 * core::f64::consts::PI;
+        let exo = Exosystem::bias_harmonic(omega);
+        let h = paper_poles();
+        let poles = [h[0], h[1], Complex::new(h[0].re, 0.0)];
+        for &t in &[0.001, 0.01, 0.1] {
+            let d = ObserverDesign::new(&exo, &poles, t).unwrap();
+            for e in to_dmatrix(&d.f).complex_eigenvalues().iter() {
+                assert!((e.norm() - (-10.0 * t).exp()).abs() < 1e-7, "T={t}: {e}");
+            }
+        }
+    }
+
+    #[test]
+    fn aliased_sampling_is_refused() {
+        let omega = 2.0 * core::f64::consts::PI;
+        let exo = Exosystem::harmonic(omega);
+        for t in [0.5, 0.5 * 1.009, 0.5 * 0.991, 1.0] {
+            let e = ObserverDesign::new(&exo, &paper_poles(), t).unwrap_err();
+            assert!(e.to_string().contains("not observable"), "{e}");
+        }
+        assert!(ObserverDesign::new(&exo, &paper_poles(), 0.5 * 1.02).is_ok());
+    }
+
+    #[test]
+    fn envelope_bounds_the_error_under_mixed_steps_and_predictions() {
+        // Exact disturbance integrals, steps in [0.3, 1] T, every fifth hold prediction-only.
+        let omega = 2.0 * core::f64::consts::PI;
+        let exo = Exosystem::bias_harmonic(omega);
+        let h = paper_poles();
+        let poles = [h[0], h[1], Complex::new(h[0].re, 0.0)];
+        let mut obs = DisturbanceObserver::new(exo, poles, 0.1, SVector::zeros()).unwrap();
+        let mut xi = vector![80.0, 150.0, -300.0];
+        let radii = [100.0, 200.0, 0.0, 0.0];
+        let mut env = ErrorEnvelope::<3>::default();
+        let mut seed = 7u64;
+        for k in 0..400 {
+            let e = (exo.c * (xi - obs.xi_hat))[0].abs();
+            let b = env.bound(&exo, &radii);
+            assert!(e <= b, "k={k}: |e| = {e} > bound {b}");
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let dt = 0.1 * (0.3 + 0.7 * ((seed >> 11) as f64 / (1u64 << 53) as f64));
+            let (d, new) = obs.design_for(dt).unwrap();
+            if new {
+                obs.remember(d);
+            }
+            let predict = k % 5 == 4;
+            let y = (!predict).then(|| (d.c_gamma * xi)[0]);
+            obs.xi_hat = obs.advanced(&d, y);
+            env = if predict {
+                env.advanced(&d.phi, &SVector::zeros(), 0.0).unwrap()
+            } else {
+                env.advanced(&d.f, &d.k, 0.0).unwrap()
+            };
             xi = d.phi * xi;
         }
-        // Envelope rate: over 1 s (100 samples) the error vector shrinks by about exp(-10).
-        let ratio = errs[150] / errs[50];
-        assert!((ratio.ln() + 10.0).abs() < 1.0, "ln ratio {}", ratio.ln());
+        assert!(env.bound(&exo, &radii) < 1e-3, "the envelope decays");
     }
 }

@@ -2,14 +2,14 @@
 //! tuning value, with accessors. The CLI and the FMUs both read these tables, so a name means the
 //! same thing everywhere.
 
-use nalgebra::vector;
+use nalgebra::{Complex, SVector, vector};
 
-use crate::controller::{ConfigError, Controller, ControllerConfig, Mode};
-use crate::model::acc::{AccModel, AccObserverGain};
-use crate::observer::Exosystem;
-
-/// The ACC controller type: model (30), observer gain r(x), 3 states, 2 exosystem states.
-pub type AccController = Controller<AccModel, AccObserverGain, 3, 2>;
+use crate::controller::{
+    ConfigError, Controller, ControllerConfig, ControllerSnapshot, Mode, Pending, StepError,
+    StepOutput,
+};
+use crate::model::acc::{AccModel, AccObserverGain, Barrier};
+use crate::observer::{Exosystem, MAX_BLOCKS, injection_poles};
 
 /// One parameter of a parameter struct `S`.
 pub struct ParamSpec<S> {
@@ -41,14 +41,39 @@ impl<S> ParamSpec<S> {
             && (value < min || (self.strict_min && value == min))
         {
             let op = if self.strict_min { ">" } else { ">=" };
-            return Err(format!("{} = {value} must be {op} {min}", self.name));
+            return Err(format!(
+                "{} = {value} must be {op} {min}{}",
+                self.name,
+                self.range_text()
+            ));
         }
         if let Some(max) = self.max
             && value > max
         {
-            return Err(format!("{} = {value} must be <= {max}", self.name));
+            return Err(format!(
+                "{} = {value} must be <= {max}{}",
+                self.name,
+                self.range_text()
+            ));
         }
         Ok(())
+    }
+
+    /// " (valid: lo <= NAME <= hi)" with the bounds as numbers, or "" when unbounded.
+    pub fn range_text(&self) -> String {
+        let lo = self
+            .min
+            .map(|m| format!("{m} {} ", if self.strict_min { "<" } else { "<=" }));
+        let hi = self.max.map(|m| format!(" <= {m}"));
+        if lo.is_none() && hi.is_none() {
+            return String::new();
+        }
+        format!(
+            " (valid: {}{}{})",
+            lo.unwrap_or_default(),
+            self.name,
+            hi.unwrap_or_default()
+        )
     }
 }
 
@@ -90,13 +115,31 @@ pub fn set_by_name<S>(
 fn check_all<S>(table: &[ParamSpec<S>], s: &S) -> Result<(), String> {
     table.iter().try_for_each(|p| p.check((p.get)(s)))
 }
+macro_rules! int_param {
+    ($s:ty, $name:literal, $field:ident, $min:expr, $max:expr, $tun:expr, $desc:literal) => {
+        ParamSpec::<$s> {
+            name: $name,
+            unit: "1",
+            description: $desc,
+            min: Some($min),
+            max: Some($max),
+            strict_min: false,
+            integer: true,
+            tunable: $tun,
+            get: |s| s.$field,
+            set: |s, v| s.$field = v,
+        }
+    };
+}
 
-/// Every tuning value of the ACC controller (SPEC section 4).
+/// Every tuning value of the ACC controller.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AccControllerParams {
     pub mode: f64,
     pub t_s: f64,
     pub latency_steps: f64,
+    pub barrier: f64,
+    pub exo_bias: f64,
     pub m: f64,
     pub g: f64,
     pub f0: f64,
@@ -105,6 +148,8 @@ pub struct AccControllerParams {
     pub c_a: f64,
     pub c_d: f64,
     pub t_h: f64,
+    pub d_standstill: f64,
+    pub a_lead_max: f64,
     pub v_d: f64,
     pub beta_c: f64,
     pub sigma: f64,
@@ -119,17 +164,21 @@ pub struct AccControllerParams {
     pub xi_hat0_2: f64,
     pub xi_err0_max: f64,
     pub d_max: f64,
+    pub d_bias_max: f64,
     pub dd_max: f64,
 }
 
 impl Default for AccControllerParams {
-    /// Section V of the paper, sampled-data DOBSCC at T_s = 0.01 s.
+    /// Section V of the paper, sampled-data DOBSCC at T_s = 0.01 s, with the braking-distance
+    /// barrier (lead braking at up to 9 m/s^2) and a bias of up to 100 kg in the disturbance model.
     fn default() -> Self {
         let m = 1650.0;
         Self {
             mode: 2.0,
             t_s: 0.01,
             latency_steps: 0.0,
+            barrier: 1.0,
+            exo_bias: 1.0,
             m,
             g: 9.81,
             f0: 0.1,
@@ -138,6 +187,8 @@ impl Default for AccControllerParams {
             c_a: 1.0,
             c_d: 1.0,
             t_h: 1.8,
+            d_standstill: 2.0,
+            a_lead_max: 9.0,
             v_d: 24.0,
             beta_c: 5.0,
             sigma: 5.0,
@@ -152,7 +203,21 @@ impl Default for AccControllerParams {
             xi_hat0_2: 0.0,
             xi_err0_max: 200.0,
             d_max: 200.0,
+            d_bias_max: 100.0,
             dd_max: 400.0 * std::f64::consts::PI,
+        }
+    }
+}
+
+impl AccControllerParams {
+    /// The paper's Section V as published: its barrier (30), the harmonic disturbance model, a
+    /// lead at constant speed (a_lead_max only enters mode 2).
+    pub fn paper() -> Self {
+        Self {
+            barrier: 0.0,
+            exo_bias: 0.0,
+            a_lead_max: 3.0,
+            ..Self::default()
         }
     }
 }
@@ -162,49 +227,43 @@ const POS: Option<f64> = Some(0.0);
 
 /// The controller's parameter table.
 pub static CONTROLLER_PARAMS: &[ParamSpec<AccControllerParams>] = &[
-    ParamSpec {
-        name: "mode",
-        unit: "1",
-        description: "Controller: 0 = SCC (nominal CBF-CLF QP), 1 = DOBSCC with the continuous constraint (13), 2 = sampled-data DOBSCC (21) with margin phi",
-        min: Some(0.0),
-        max: Some(2.0),
-        strict_min: false,
-        integer: true,
-        tunable: false,
-        get: |s| s.mode,
-        set: |s, v| s.mode = v,
-    },
-    ParamSpec {
-        name: "latency_steps",
-        unit: "1",
-        description: "Steps between a sample and the application of its input: 0 = u applied in the step it was computed for (masters that set inputs, then read u), 1 = applied one step late (Jacobi masters such as libcosim read u after the step); the margin covers (1 + latency_steps) T_s and the observer uses the input actually applied",
-        min: Some(0.0),
-        max: Some(crate::controller::MAX_LATENCY as f64),
-        strict_min: false,
-        integer: true,
-        tunable: false,
-        get: |s| s.latency_steps,
-        set: |s, v| s.latency_steps = v,
-    },
+    int_param!(
+        C,
+        "mode",
+        mode,
+        0.0,
+        2.0,
+        false,
+        "Controller: 0 = SCC (nominal CBF-CLF QP), 1 = DOBSCC with the continuous constraint (13) as published, 2 = sampled-data DOBSCC (21) certified over the whole hold"
+    ),
+    int_param!(
+        C,
+        "latency_steps",
+        latency_steps,
+        0.0,
+        crate::controller::MAX_LATENCY as f64,
+        false,
+        "Steps between a sample and the application of its input: 0 = u applied in the step it was computed for (masters that set inputs, then read u), 1 = applied one step late (Jacobi masters such as libcosim read u after the step); the certificate covers the inputs already decided and the observer uses the input actually applied"
+    ),
     param!(
         C,
         "T_s",
         t_s,
         "s",
-        POS,
+        Some(1e-5),
         Some(1.0),
-        true,
         false,
-        "Sampling period T: the hold covered by the margin phi; a communication step longer than T_s is refused"
+        false,
+        "Sampling period T: the longest hold covered by the certificate; a communication step longer than T_s is refused"
     ),
     param!(
         C,
         "m",
         m,
         "kg",
-        POS,
-        None,
-        true,
+        Some(1.0),
+        Some(1e6),
+        false,
         false,
         "Vehicle mass used by the controller"
     ),
@@ -213,9 +272,9 @@ pub static CONTROLLER_PARAMS: &[ParamSpec<AccControllerParams>] = &[
         "g",
         g,
         "m/s2",
-        POS,
-        None,
-        true,
+        Some(0.1),
+        Some(100.0),
+        false,
         false,
         "Gravitational acceleration"
     ),
@@ -225,7 +284,7 @@ pub static CONTROLLER_PARAMS: &[ParamSpec<AccControllerParams>] = &[
         f0,
         "N",
         POS,
-        None,
+        Some(1e5),
         false,
         false,
         "Rolling resistance constant of F_r = f0 + f1 v + f2 v^2"
@@ -236,7 +295,7 @@ pub static CONTROLLER_PARAMS: &[ParamSpec<AccControllerParams>] = &[
         f1,
         "N.s/m",
         POS,
-        None,
+        Some(1e4),
         false,
         false,
         "Linear drag coefficient of F_r"
@@ -247,7 +306,7 @@ pub static CONTROLLER_PARAMS: &[ParamSpec<AccControllerParams>] = &[
         f2,
         "N.s2/m2",
         POS,
-        None,
+        Some(1e3),
         false,
         false,
         "Quadratic drag coefficient of F_r"
@@ -257,9 +316,9 @@ pub static CONTROLLER_PARAMS: &[ParamSpec<AccControllerParams>] = &[
         "c_a",
         c_a,
         "1",
-        POS,
-        None,
-        true,
+        Some(1e-3),
+        Some(10.0),
+        false,
         false,
         "Maximum traction as a fraction of m g: u <= c_a m g"
     ),
@@ -268,9 +327,9 @@ pub static CONTROLLER_PARAMS: &[ParamSpec<AccControllerParams>] = &[
         "c_d",
         c_d,
         "1",
-        POS,
-        None,
-        true,
+        Some(1e-3),
+        Some(10.0),
+        false,
         false,
         "Maximum braking as a fraction of m g: u >= -c_d m g (also in h)"
     ),
@@ -280,10 +339,10 @@ pub static CONTROLLER_PARAMS: &[ParamSpec<AccControllerParams>] = &[
         t_h,
         "s",
         POS,
-        None,
+        Some(100.0),
         false,
         false,
-        "Lookahead (time headway) in h = z - T_h v - (v - v_l)^2/(2 c_d g)"
+        "Lookahead (time headway) T_h in h"
     ),
     param!(
         C,
@@ -291,7 +350,7 @@ pub static CONTROLLER_PARAMS: &[ParamSpec<AccControllerParams>] = &[
         v_d,
         "m/s",
         POS,
-        None,
+        Some(200.0),
         false,
         true,
         "Desired speed of the CLF V = (v - v_d)^2"
@@ -302,7 +361,7 @@ pub static CONTROLLER_PARAMS: &[ParamSpec<AccControllerParams>] = &[
         beta_c,
         "1/s",
         POS,
-        None,
+        Some(1e4),
         true,
         false,
         "CBF rate beta_c; Theorem 1 needs 2 beta_e > beta_c > 0"
@@ -313,7 +372,7 @@ pub static CONTROLLER_PARAMS: &[ParamSpec<AccControllerParams>] = &[
         sigma,
         "1/s",
         POS,
-        None,
+        Some(1e4),
         true,
         true,
         "CLF rate sigma (mode 2: sigma_d = 1 - exp(-sigma T_s))"
@@ -324,10 +383,10 @@ pub static CONTROLLER_PARAMS: &[ParamSpec<AccControllerParams>] = &[
         beta_e,
         "1/s",
         POS,
-        None,
+        Some(1e4),
         true,
         false,
-        "Observer error decay rate beta_e of Lemma 1 (2 beta_e > beta_c)"
+        "Observer error decay rate beta_e of Lemma 1 used by mode 1 (2 beta_e > beta_c)"
     ),
     param!(
         C,
@@ -335,19 +394,19 @@ pub static CONTROLLER_PARAMS: &[ParamSpec<AccControllerParams>] = &[
         beta,
         "m/kg2",
         POS,
-        None,
+        Some(1e6),
         true,
         false,
-        "Weight beta of h_e = h - beta e^2/2 (12)"
+        "Weight beta of h_e = h - beta e^2/2 (12), used by mode 1"
     ),
     param!(
         C,
         "mu",
         mu,
         "s6/m4",
-        POS,
-        None,
-        true,
+        Some(1e-12),
+        Some(1e12),
+        false,
         true,
         "Penalty mu of the CLF slack delta in the QP (17)"
     ),
@@ -356,9 +415,9 @@ pub static CONTROLLER_PARAMS: &[ParamSpec<AccControllerParams>] = &[
         "H",
         h_weight,
         "1/N2",
-        POS,
-        None,
-        true,
+        Some(1e-20),
+        Some(1e6),
+        false,
         true,
         "Weight H of (u_bar - u_ref)^2 in the QP (17); paper: 2/m^2"
     ),
@@ -367,9 +426,9 @@ pub static CONTROLLER_PARAMS: &[ParamSpec<AccControllerParams>] = &[
         "omega",
         omega,
         "rad/s",
-        POS,
-        None,
-        true,
+        Some(1e-3),
+        Some(1e4),
+        false,
         false,
         "Angular frequency of the harmonic disturbance model A = [0 1; -omega^2 0], C = [1 0] (31)"
     ),
@@ -379,7 +438,7 @@ pub static CONTROLLER_PARAMS: &[ParamSpec<AccControllerParams>] = &[
         l_1,
         "kg.s/m",
         POS,
-        None,
+        Some(1e9),
         true,
         false,
         "Observer gain: first coefficient of r(x) = [l_1 v; l_2 v]"
@@ -390,7 +449,7 @@ pub static CONTROLLER_PARAMS: &[ParamSpec<AccControllerParams>] = &[
         l_2,
         "kg/m",
         POS,
-        None,
+        Some(1e9),
         true,
         false,
         "Observer gain: second coefficient of r(x) = [l_1 v; l_2 v]"
@@ -400,19 +459,19 @@ pub static CONTROLLER_PARAMS: &[ParamSpec<AccControllerParams>] = &[
         "xi_hat0_1",
         xi_hat0_1,
         "kg",
-        None,
-        None,
+        Some(-1e6),
+        Some(1e6),
         false,
         false,
-        "Observer initial estimate of the disturbance dtheta(0)"
+        "Observer initial estimate of the harmonic part of dtheta(0)"
     ),
     param!(
         C,
         "xi_hat0_2",
         xi_hat0_2,
         "kg/s",
-        None,
-        None,
+        Some(-1e9),
+        Some(1e9),
         false,
         false,
         "Observer initial estimate of the disturbance rate dtheta'(0)"
@@ -423,10 +482,10 @@ pub static CONTROLLER_PARAMS: &[ParamSpec<AccControllerParams>] = &[
         xi_err0_max,
         "kg",
         POS,
-        None,
+        Some(1e6),
         false,
         false,
-        "Declared bound on the initial estimation error sqrt(e_d^2 + (e_d'/omega)^2), the start of the decaying error bound"
+        "Declared bound on the initial error of the harmonic estimate, sqrt(e^2 + (e'/omega)^2) (the bias estimate starts at 0, its error within d_bias_max)"
     ),
     param!(
         C,
@@ -434,10 +493,10 @@ pub static CONTROLLER_PARAMS: &[ParamSpec<AccControllerParams>] = &[
         d_max,
         "kg",
         POS,
-        None,
+        Some(1e6),
         false,
         false,
-        "Declared disturbance bound |dtheta| <= d_max (margin term l4)"
+        "Declared bound on the amplitude of the harmonic disturbance"
     ),
     param!(
         C,
@@ -445,16 +504,253 @@ pub static CONTROLLER_PARAMS: &[ParamSpec<AccControllerParams>] = &[
         dd_max,
         "kg/s",
         POS,
-        None,
+        Some(1e9),
         false,
         false,
-        "Declared disturbance rate bound |dtheta'| <= dd_max (held-compensation term of phi; omega d_max for a harmonic)"
+        "Declared disturbance rate bound |dtheta'| <= dd_max (at least omega d_max for the harmonic class)"
+    ),
+    int_param!(
+        C,
+        "barrier",
+        barrier,
+        0.0,
+        1.0,
+        false,
+        "Safe set: 0 = the paper's h = z - T_h v - (v - v_l)^2/(2 c_d g) (30); 1 = braking distance h = z - d_standstill - T_h v - v^2/(2 b_e) + v_l^2/(2 a_lead_max), b_e = c_d g - g (d_max + d_bias_max)/m"
+    ),
+    int_param!(
+        C,
+        "exo_bias",
+        exo_bias,
+        0.0,
+        1.0,
+        false,
+        "Disturbance model: 0 = harmonic of frequency omega (31); 1 = constant bias plus that harmonic, |bias| <= d_bias_max"
+    ),
+    param!(
+        C,
+        "d_standstill",
+        d_standstill,
+        "m",
+        POS,
+        Some(1e3),
+        false,
+        false,
+        "Gap kept at standstill (braking-distance barrier)"
+    ),
+    param!(
+        C,
+        "a_lead_max",
+        a_lead_max,
+        "m/s2",
+        Some(1e-3),
+        Some(100.0),
+        false,
+        false,
+        "Strongest braking (and acceleration) of the lead vehicle, |v_l'| <= a_lead_max, to a standstill: in the braking-distance barrier, and as the rate bound of v_l in mode 2"
+    ),
+    param!(
+        C,
+        "d_bias_max",
+        d_bias_max,
+        "kg",
+        POS,
+        Some(1e6),
+        false,
+        false,
+        "Declared bound on the constant part of the disturbance (road grade, mass or drag error); also in b_e"
     ),
 ];
+
+/// A measured input of the controller, with its physically meaningful range.
+pub struct InputSpec {
+    pub name: &'static str,
+    pub unit: &'static str,
+    pub description: &'static str,
+    pub start: f64,
+    pub min: f64,
+    pub max: f64,
+}
+
+/// The controller's measurements (speed, gap, lead speed), in this order.
+pub static CONTROLLER_INPUTS: [InputSpec; 3] = [
+    InputSpec {
+        name: "v",
+        unit: "m/s",
+        description: "Measured follower speed",
+        start: 20.0,
+        min: -50.0,
+        max: 150.0,
+    },
+    InputSpec {
+        name: "z",
+        unit: "m",
+        description: "Measured gap to the lead vehicle",
+        start: 100.0,
+        min: -1e4,
+        max: 1e6,
+    },
+    InputSpec {
+        name: "v_l",
+        unit: "m/s",
+        description: "Measured lead vehicle speed",
+        start: 14.0,
+        min: -50.0,
+        max: 150.0,
+    },
+];
+
+/// Checks a measurement (v, z, v_l) against [`CONTROLLER_INPUTS`].
+pub fn check_measurements(values: [f64; 3]) -> Result<(), String> {
+    for (spec, v) in CONTROLLER_INPUTS.iter().zip(values) {
+        if !(spec.min <= v && v <= spec.max) {
+            return Err(format!(
+                "measured {} = {v} {} is outside its range [{}, {}]",
+                spec.name, spec.unit, spec.min, spec.max
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The ACC controller with either disturbance model: harmonic (31) or bias plus harmonic.
+#[derive(Clone, Debug)]
+pub enum AccController {
+    Harmonic(Controller<AccModel, AccObserverGain, 3, 2, 2>),
+    BiasHarmonic(Controller<AccModel, AccObserverGain, 3, 2, 3>),
+}
+
+/// What [`AccController::evaluate`] leaves to commit.
+#[derive(Clone, Debug, PartialEq)]
+pub enum AccPending {
+    Harmonic(Pending<3, 2, f64>),
+    BiasHarmonic(Pending<3, 3, f64>),
+}
+
+macro_rules! both {
+    ($self:expr, $c:ident => $e:expr) => {
+        match $self {
+            AccController::Harmonic($c) => $e,
+            AccController::BiasHarmonic($c) => $e,
+        }
+    };
+}
+
+impl AccController {
+    /// The sample at `t` from the measured speed, gap and lead speed, not yet committed.
+    pub fn evaluate(
+        &self,
+        t: f64,
+        v: f64,
+        z: f64,
+        v_l: f64,
+    ) -> Result<(StepOutput, AccPending), StepError> {
+        let x = vector![0.0, v, z];
+        match self {
+            Self::Harmonic(c) => c
+                .evaluate(t, &x, &v_l)
+                .map(|(o, p)| (o, AccPending::Harmonic(p))),
+            Self::BiasHarmonic(c) => c
+                .evaluate(t, &x, &v_l)
+                .map(|(o, p)| (o, AccPending::BiasHarmonic(p))),
+        }
+    }
+
+    pub fn commit(&mut self, pending: AccPending) {
+        match (self, pending) {
+            (Self::Harmonic(c), AccPending::Harmonic(p)) => c.commit(p),
+            (Self::BiasHarmonic(c), AccPending::BiasHarmonic(p)) => c.commit(p),
+            _ => {}
+        }
+    }
+
+    pub fn step(&mut self, t: f64, v: f64, z: f64, v_l: f64) -> Result<StepOutput, StepError> {
+        let (out, pending) = self.evaluate(t, v, z, v_l)?;
+        self.commit(pending);
+        Ok(out)
+    }
+
+    pub fn model(&self) -> &AccModel {
+        both!(self, c => &c.model)
+    }
+    pub fn model_mut(&mut self) -> &mut AccModel {
+        both!(self, c => &mut c.model)
+    }
+    /// Updates the QP tunables (v_d, sigma, mu, H); the observer and its history stay.
+    pub fn tune(&mut self, p: &AccControllerParams) {
+        both!(self, c => {
+            c.model.v_d = p.v_d;
+            c.config.sigma = p.sigma;
+            c.config.mu = p.mu;
+            c.config.h_weight = p.h_weight;
+        })
+    }
+    pub fn applied_next(&self) -> f64 {
+        both!(self, c => c.applied_next())
+    }
+    pub fn certified(&self) -> bool {
+        both!(self, c => c.certified())
+    }
+    pub fn first_sample(&self) -> Option<(f64, f64)> {
+        both!(self, c => c.first_sample())
+    }
+    pub fn envelope_kappa(&self) -> f64 {
+        both!(self, c => c.envelope_kappa())
+    }
+    pub fn error_bound(&self) -> f64 {
+        both!(self, c => c.error_bound())
+    }
+    pub fn reset(&mut self) {
+        both!(self, c => c.reset())
+    }
+
+    /// The dynamic state as numbers (for FMU state serialization).
+    pub fn save(&self, out: &mut Vec<f64>) {
+        both!(self, c => c.snapshot().encode(out))
+    }
+
+    /// Restores what [`Self::save`] wrote; every number is checked.
+    pub fn load(&mut self, data: &[f64]) -> Result<(), String> {
+        match self {
+            Self::Harmonic(c) => {
+                let s = ControllerSnapshot::decode(data)?;
+                c.restore(&s).map_err(|e| e.to_string())
+            }
+            Self::BiasHarmonic(c) => {
+                let s = ControllerSnapshot::decode(data)?;
+                c.restore(&s).map_err(|e| e.to_string())
+            }
+        }
+    }
+}
 
 impl AccControllerParams {
     pub fn mode(&self) -> Mode {
         Mode::from_index(self.mode as i64).unwrap_or(Mode::DobsccSampled)
+    }
+
+    pub fn barrier(&self) -> Barrier {
+        if self.barrier == 0.0 {
+            Barrier::Paper
+        } else {
+            Barrier::BrakingDistance
+        }
+    }
+
+    /// b_e = c_d g - g (d_max + d_bias_max) / m, the braking deceleration guaranteed under the
+    /// declared disturbance.
+    pub fn braking_decel(&self) -> f64 {
+        self.c_d * self.g - self.g * (self.d_max + self.d_bias_max) / self.m
+    }
+
+    /// The declared bound on the whole disturbance |dtheta|.
+    pub fn disturbance_bound(&self) -> f64 {
+        self.d_max
+            + if self.exo_bias != 0.0 {
+                self.d_bias_max
+            } else {
+                0.0
+            }
     }
 
     pub fn model(&self) -> AccModel {
@@ -468,10 +764,21 @@ impl AccControllerParams {
             c_d: self.c_d,
             t_h: self.t_h,
             v_d: self.v_d,
+            barrier: self.barrier(),
+            d_standstill: self.d_standstill,
+            a_lead_max: self.a_lead_max,
+            b_e: self.braking_decel(),
         }
     }
 
-    pub fn config(&self) -> ControllerConfig<2> {
+    pub fn config<const Q: usize>(&self, xi_hat0: SVector<f64, Q>) -> ControllerConfig<Q> {
+        let mut xi_err0 = [0.0; MAX_BLOCKS];
+        if Q == 3 {
+            xi_err0[0] = self.d_bias_max;
+            xi_err0[1] = self.xi_err0_max;
+        } else {
+            xi_err0[0] = self.xi_err0_max;
+        }
         ControllerConfig {
             mode: self.mode(),
             period: self.t_s,
@@ -482,14 +789,15 @@ impl AccControllerParams {
             beta: self.beta,
             mu: self.mu,
             h_weight: self.h_weight,
-            d_max: self.d_max,
+            d_max: self.disturbance_bound(),
             dd_max: self.dd_max,
-            xi_err0_max: self.xi_err0_max,
-            xi_hat0: vector![self.xi_hat0_1, self.xi_hat0_2],
+            xi_err0,
+            xi_hat0,
         }
     }
 
-    /// Ranges of every parameter, then the conditions that tie them together.
+    /// Ranges of every parameter, then the conditions that tie them together: configurations the
+    /// safety argument cannot cover are refused with the reason.
     pub fn validate(&self) -> Result<(), String> {
         check_all(CONTROLLER_PARAMS, self)?;
         if !(2.0 * self.beta_e > self.beta_c) {
@@ -498,26 +806,91 @@ impl AccControllerParams {
                 self.beta_e, self.beta_c
             ));
         }
+        let g_d = self.g * (self.d_max + self.d_bias_max) / self.m;
+        let authority = self.c_d * self.g;
+        if self.barrier() == Barrier::BrakingDistance && !(self.braking_decel() > 0.0) {
+            return Err(format!(
+                "barrier = 1: the braking authority c_d g = {authority:.4} m/s2 cannot dominate the declared disturbance g (d_max + d_bias_max) / m = {g_d:.4} m/s2 (b_e = {:.4} m/s2 <= 0)",
+                self.braking_decel()
+            ));
+        }
+        if self.mode() == Mode::DobsccSampled {
+            if self.barrier() == Barrier::Paper && !(g_d + self.a_lead_max < authority) {
+                return Err(format!(
+                    "barrier = 0: the braking authority c_d g = {authority:.4} m/s2 cannot dominate the declared disturbance g (d_max + d_bias_max) / m = {g_d:.4} m/s2 plus the lead's braking a_lead_max = {} m/s2",
+                    self.a_lead_max
+                ));
+            }
+            if self.dd_max < self.omega * self.d_max * (1.0 - 1e-12) {
+                return Err(format!(
+                    "dd_max = {} kg/s is below omega d_max = {:.6} kg/s, the largest rate of a harmonic within the declared amplitude",
+                    self.dd_max,
+                    self.omega * self.d_max
+                ));
+            }
+        }
         Ok(())
+    }
+
+    /// Legal configurations whose margin will be large, as messages for the log.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        let per_period = 2.0 * std::f64::consts::PI / (self.omega * self.t_s);
+        if per_period < 8.0 {
+            out.push(format!(
+                "T_s = {} s gives {per_period:.1} samples per disturbance period: the held compensation leaves dd_max T_s = {:.1} kg of disturbance uncompensated per hold, a large margin",
+                self.t_s,
+                self.dd_max * self.t_s
+            ));
+        }
+        if self.mode() == Mode::DobsccSampled && self.xi_err0_max > 2.0 * self.d_max {
+            out.push(format!(
+                "xi_err0_max = {} kg exceeds twice d_max: the initial error bound makes the first samples conservative",
+                self.xi_err0_max
+            ));
+        }
+        out
+    }
+
+    /// The continuous poles of the observer error (9): those of the harmonic injection
+    /// `L = [l_1, l_2] g / m`, plus (bias model) a real pole at their decay rate.
+    fn harmonic_poles(&self) -> [Complex<f64>; 2] {
+        let l = vector![self.l_1, self.l_2] * (self.g / self.m);
+        injection_poles(&Exosystem::harmonic(self.omega), &l)
     }
 
     /// Builds the controller (validating first).
     pub fn build(&self) -> Result<AccController, ConfigError> {
         self.validate().map_err(ConfigError::Invalid)?;
-        Controller::new(
-            self.model(),
-            AccObserverGain {
-                l_1: self.l_1,
-                l_2: self.l_2,
-            },
-            Exosystem::harmonic(self.omega),
-            self.config(),
-            &vector![0.0, 0.0, 0.0],
-        )
+        let gain = AccObserverGain {
+            l_1: self.l_1,
+            l_2: self.l_2,
+        };
+        let poles = self.harmonic_poles();
+        if self.exo_bias == 0.0 {
+            Controller::new(
+                self.model(),
+                gain,
+                Exosystem::harmonic(self.omega),
+                poles,
+                self.config(vector![self.xi_hat0_1, self.xi_hat0_2]),
+            )
+            .map(AccController::Harmonic)
+        } else {
+            let rate = -poles[0].re.max(poles[1].re);
+            Controller::new(
+                self.model(),
+                gain,
+                Exosystem::bias_harmonic(self.omega),
+                [poles[0], poles[1], Complex::new(-rate, 0.0)],
+                self.config(vector![0.0, self.xi_hat0_1, self.xi_hat0_2]),
+            )
+            .map(AccController::BiasHarmonic)
+        }
     }
 }
 
-/// Every parameter of the ACC vehicle plant (SPEC section 4).
+/// Every parameter of the ACC vehicle plant.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AccVehicleParams {
     pub m: f64,
@@ -525,8 +898,13 @@ pub struct AccVehicleParams {
     pub f0: f64,
     pub f1: f64,
     pub f2: f64,
+    pub barrier: f64,
     pub t_h: f64,
     pub c_d: f64,
+    pub d_standstill: f64,
+    pub a_lead_max: f64,
+    pub d_max: f64,
+    pub d_bias_max: f64,
     pub p0: f64,
     pub v0: f64,
     pub z0: f64,
@@ -535,14 +913,18 @@ pub struct AccVehicleParams {
     pub brake_t0: f64,
     pub brake_decel: f64,
     pub v_l_min: f64,
+    pub lead_accel: f64,
+    pub lead_hold: f64,
     pub dist_amp: f64,
     pub dist_freq: f64,
+    pub dist_phase: f64,
     pub dist_bias: f64,
     pub max_substep: f64,
 }
 
 impl Default for AccVehicleParams {
-    /// Section V of the paper with x0 = [0, 20, 100] and dtheta = 200 cos(2 pi t).
+    /// Section V of the paper with x0 = [0, 20, 100] and dtheta = 200 cos(2 pi t); h reported
+    /// with the braking-distance barrier (the controller's default).
     fn default() -> Self {
         Self {
             m: 1650.0,
@@ -550,8 +932,13 @@ impl Default for AccVehicleParams {
             f0: 0.1,
             f1: 5.0,
             f2: 0.25,
+            barrier: 1.0,
             t_h: 1.8,
             c_d: 1.0,
+            d_standstill: 2.0,
+            a_lead_max: 9.0,
+            d_max: 200.0,
+            d_bias_max: 100.0,
             p0: 0.0,
             v0: 20.0,
             z0: 100.0,
@@ -560,10 +947,23 @@ impl Default for AccVehicleParams {
             brake_t0: 5.0,
             brake_decel: 3.0,
             v_l_min: 0.0,
+            lead_accel: 1.5,
+            lead_hold: 2.0,
             dist_amp: 200.0,
             dist_freq: 1.0,
+            dist_phase: 0.0,
             dist_bias: 0.0,
             max_substep: 5e-4,
+        }
+    }
+}
+
+impl AccVehicleParams {
+    /// The paper's plant, reporting the paper's h (30).
+    pub fn paper() -> Self {
+        Self {
+            barrier: 0.0,
+            ..Self::default()
         }
     }
 }
@@ -572,15 +972,25 @@ type Veh = AccVehicleParams;
 
 /// The vehicle's parameter table.
 pub static VEHICLE_PARAMS: &[ParamSpec<AccVehicleParams>] = &[
-    param!(Veh, "m", m, "kg", POS, None, true, false, "Vehicle mass"),
+    param!(
+        Veh,
+        "m",
+        m,
+        "kg",
+        Some(1.0),
+        Some(1e6),
+        false,
+        false,
+        "Vehicle mass"
+    ),
     param!(
         Veh,
         "g",
         g,
         "m/s2",
-        POS,
-        None,
-        true,
+        Some(0.1),
+        Some(100.0),
+        false,
         false,
         "Gravitational acceleration"
     ),
@@ -590,7 +1000,7 @@ pub static VEHICLE_PARAMS: &[ParamSpec<AccVehicleParams>] = &[
         f0,
         "N",
         POS,
-        None,
+        Some(1e5),
         false,
         false,
         "Rolling resistance constant of F_r = f0 + f1 v + f2 v^2"
@@ -601,7 +1011,7 @@ pub static VEHICLE_PARAMS: &[ParamSpec<AccVehicleParams>] = &[
         f1,
         "N.s/m",
         POS,
-        None,
+        Some(1e4),
         false,
         false,
         "Linear drag coefficient of F_r"
@@ -612,7 +1022,7 @@ pub static VEHICLE_PARAMS: &[ParamSpec<AccVehicleParams>] = &[
         f2,
         "N.s2/m2",
         POS,
-        None,
+        Some(1e3),
         false,
         false,
         "Quadratic drag coefficient of F_r"
@@ -623,7 +1033,7 @@ pub static VEHICLE_PARAMS: &[ParamSpec<AccVehicleParams>] = &[
         t_h,
         "s",
         POS,
-        None,
+        Some(100.0),
         false,
         false,
         "Lookahead in the safety function h reported by the plant"
@@ -633,9 +1043,9 @@ pub static VEHICLE_PARAMS: &[ParamSpec<AccVehicleParams>] = &[
         "c_d",
         c_d,
         "1",
-        POS,
-        None,
-        true,
+        Some(1e-3),
+        Some(10.0),
+        false,
         false,
         "Braking fraction of m g in the safety function h reported by the plant"
     ),
@@ -644,8 +1054,8 @@ pub static VEHICLE_PARAMS: &[ParamSpec<AccVehicleParams>] = &[
         "p0",
         p0,
         "m",
-        None,
-        None,
+        Some(-1e9),
+        Some(1e9),
         false,
         false,
         "Initial position of the follower"
@@ -656,7 +1066,7 @@ pub static VEHICLE_PARAMS: &[ParamSpec<AccVehicleParams>] = &[
         v0,
         "m/s",
         POS,
-        None,
+        Some(150.0),
         false,
         false,
         "Initial speed of the follower"
@@ -667,7 +1077,7 @@ pub static VEHICLE_PARAMS: &[ParamSpec<AccVehicleParams>] = &[
         z0,
         "m",
         POS,
-        None,
+        Some(1e5),
         false,
         false,
         "Initial gap to the lead vehicle"
@@ -678,44 +1088,41 @@ pub static VEHICLE_PARAMS: &[ParamSpec<AccVehicleParams>] = &[
         v_l0,
         "m/s",
         POS,
-        None,
+        Some(150.0),
         false,
         false,
         "Lead vehicle speed (constant, or before braking)"
     ),
-    ParamSpec {
-        name: "lead_profile",
-        unit: "1",
-        description: "Lead speed profile: 0 = constant v_l0, 1 = brakes at brake_decel from t = brake_t0 down to v_l_min",
-        min: Some(0.0),
-        max: Some(1.0),
-        strict_min: false,
-        integer: true,
-        tunable: false,
-        get: |s| s.lead_profile,
-        set: |s, v| s.lead_profile = v,
-    },
+    int_param!(
+        Veh,
+        "lead_profile",
+        lead_profile,
+        0.0,
+        2.0,
+        false,
+        "Lead speed profile: 0 = constant v_l0; 1 = brakes at brake_decel from t = brake_t0 down to v_l_min and stays (an emergency stop with v_l_min = 0); 2 = stop-and-go from brake_t0: brake at brake_decel to v_l_min, hold lead_hold, accelerate at lead_accel to v_l0, hold lead_hold, repeat"
+    ),
     param!(
         Veh,
         "brake_t0",
         brake_t0,
         "s",
         POS,
-        None,
+        Some(1e6),
         false,
         false,
-        "Time the lead vehicle starts braking (lead_profile = 1)"
+        "Time the lead vehicle starts braking (lead_profile 1, 2)"
     ),
     param!(
         Veh,
         "brake_decel",
         brake_decel,
         "m/s2",
-        POS,
-        None,
+        Some(1e-3),
+        Some(100.0),
         false,
         false,
-        "Lead vehicle deceleration (lead_profile = 1)"
+        "Lead vehicle deceleration (lead_profile 1, 2)"
     ),
     param!(
         Veh,
@@ -723,21 +1130,21 @@ pub static VEHICLE_PARAMS: &[ParamSpec<AccVehicleParams>] = &[
         v_l_min,
         "m/s",
         POS,
-        None,
+        Some(150.0),
         false,
         false,
-        "Lead speed at which braking stops (lead_profile = 1)"
+        "Lead speed at which braking stops (lead_profile 1, 2)"
     ),
     param!(
         Veh,
         "dist_amp",
         dist_amp,
         "kg",
-        None,
-        None,
+        Some(-1e6),
+        Some(1e6),
         false,
         false,
-        "Amplitude of the disturbance dtheta = dist_bias + dist_amp cos(2 pi dist_freq t)"
+        "Amplitude of the disturbance dtheta = dist_bias + dist_amp cos(2 pi dist_freq t + dist_phase)"
     ),
     param!(
         Veh,
@@ -745,7 +1152,7 @@ pub static VEHICLE_PARAMS: &[ParamSpec<AccVehicleParams>] = &[
         dist_freq,
         "Hz",
         POS,
-        None,
+        Some(1e3),
         false,
         false,
         "Frequency of the disturbance"
@@ -755,8 +1162,8 @@ pub static VEHICLE_PARAMS: &[ParamSpec<AccVehicleParams>] = &[
         "dist_bias",
         dist_bias,
         "kg",
-        None,
-        None,
+        Some(-1e6),
+        Some(1e6),
         false,
         false,
         "Constant part of the disturbance"
@@ -766,16 +1173,114 @@ pub static VEHICLE_PARAMS: &[ParamSpec<AccVehicleParams>] = &[
         "max_substep",
         max_substep,
         "s",
-        POS,
+        Some(1e-6),
         Some(0.1),
-        true,
+        false,
         false,
         "Largest RK4 sub-step inside a communication step (h_min is taken over sub-step points)"
+    ),
+    int_param!(
+        Veh,
+        "barrier",
+        barrier,
+        0.0,
+        1.0,
+        false,
+        "Safety function h reported: 0 = z - T_h v - (v - v_l)^2/(2 c_d g); 1 = z - d_standstill - T_h v - v^2/(2 b_e) + v_l^2/(2 a_lead_max), b_e = c_d g - g (d_max + d_bias_max)/m"
+    ),
+    param!(
+        Veh,
+        "d_standstill",
+        d_standstill,
+        "m",
+        POS,
+        Some(1e3),
+        false,
+        false,
+        "Standstill gap in h (barrier = 1)"
+    ),
+    param!(
+        Veh,
+        "a_lead_max",
+        a_lead_max,
+        "m/s2",
+        Some(1e-3),
+        Some(100.0),
+        false,
+        false,
+        "Lead braking bound in h (barrier = 1)"
+    ),
+    param!(
+        Veh,
+        "d_max",
+        d_max,
+        "kg",
+        POS,
+        Some(1e6),
+        false,
+        false,
+        "Declared harmonic disturbance bound in b_e of h (barrier = 1)"
+    ),
+    param!(
+        Veh,
+        "d_bias_max",
+        d_bias_max,
+        "kg",
+        POS,
+        Some(1e6),
+        false,
+        false,
+        "Declared bias bound in b_e of h (barrier = 1)"
+    ),
+    param!(
+        Veh,
+        "lead_accel",
+        lead_accel,
+        "m/s2",
+        Some(1e-3),
+        Some(100.0),
+        false,
+        false,
+        "Lead vehicle acceleration back to v_l0 (lead_profile 2)"
+    ),
+    param!(
+        Veh,
+        "lead_hold",
+        lead_hold,
+        "s",
+        POS,
+        Some(1e6),
+        false,
+        false,
+        "Time the lead holds its low and its high speed (lead_profile 2)"
+    ),
+    param!(
+        Veh,
+        "dist_phase",
+        dist_phase,
+        "rad",
+        Some(-1e3),
+        Some(1e3),
+        false,
+        false,
+        "Phase of the disturbance"
     ),
 ];
 
 impl AccVehicleParams {
     pub fn validate(&self) -> Result<(), String> {
-        check_all(VEHICLE_PARAMS, self)
+        check_all(VEHICLE_PARAMS, self)?;
+        if self.barrier != 0.0 && !(self.braking_decel() > 0.0) {
+            return Err(format!(
+                "barrier = 1: b_e = c_d g - g (d_max + d_bias_max) / m = {:.4} m/s2 must be > 0",
+                self.braking_decel()
+            ));
+        }
+        Ok(())
+    }
+
+    /// b_e of the braking-distance barrier.
+    pub fn braking_decel(&self) -> f64 {
+        self.c_d * self.g - self.g * (self.d_max + self.d_bias_max) / self.m
     }
 }

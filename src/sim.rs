@@ -9,7 +9,15 @@ use crate::model::acc::{AccState, P, V, Z};
 use crate::params::{AccControllerParams, AccVehicleParams};
 use crate::qp::QpStatus;
 
-/// The plant: x = [p, v, z] under `v' = (-F_r + u + g dtheta) / m`, `z' = v_l(t) - v`.
+/// Largest number of RK4 sub-steps in one call of [`AccVehicle::advance`]: a step that would need
+/// more is refused (bounded work per call, whatever the step and `max_substep`).
+pub const MAX_SUBSTEPS: f64 = 2e6;
+
+/// Largest speed (m/s) the plant integrates; beyond it the input was beyond reason.
+pub const MAX_SPEED: f64 = 1e4;
+
+/// The plant: x = [p, v, z] under `v' = (-F_r + u + g dtheta) / m`, `z' = v_l(t) - v`, with the
+/// follower held by its brakes at v = 0 while the net force pushes it backwards.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AccVehicle {
     pub params: AccVehicleParams,
@@ -22,28 +30,49 @@ impl AccVehicle {
         Self { params, x }
     }
 
-    /// Lead vehicle speed at time t: constant, or braking at `brake_decel` from `brake_t0` down to
-    /// `v_l_min`.
+    /// Lead vehicle speed at time t (the profiles of `lead_profile`).
     pub fn lead_speed(&self, t: f64) -> f64 {
         let p = &self.params;
-        if p.lead_profile == 1.0 && t > p.brake_t0 {
-            (p.v_l0 - p.brake_decel * (t - p.brake_t0)).max(p.v_l_min.min(p.v_l0))
-        } else {
-            p.v_l0
+        let low = p.v_l_min.min(p.v_l0);
+        match p.lead_profile as i64 {
+            1 if t > p.brake_t0 => (p.v_l0 - p.brake_decel * (t - p.brake_t0)).max(low),
+            2 if t > p.brake_t0 => {
+                let drop = p.v_l0 - low;
+                let (t_b, t_a) = (drop / p.brake_decel, drop / p.lead_accel);
+                let cycle = t_b + t_a + 2.0 * p.lead_hold;
+                let s = (t - p.brake_t0) % cycle.max(1e-9);
+                if s < t_b {
+                    p.v_l0 - p.brake_decel * s
+                } else if s < t_b + p.lead_hold {
+                    low
+                } else if s < t_b + p.lead_hold + t_a {
+                    low + p.lead_accel * (s - t_b - p.lead_hold)
+                } else {
+                    p.v_l0
+                }
+            }
+            _ => p.v_l0,
         }
     }
 
-    /// The true disturbance dtheta(t) = dist_bias + dist_amp cos(2 pi dist_freq t).
+    /// The true disturbance dtheta(t) = dist_bias + dist_amp cos(2 pi dist_freq t + dist_phase).
     pub fn disturbance(&self, t: f64) -> f64 {
         let p = &self.params;
-        p.dist_bias + p.dist_amp * (2.0 * std::f64::consts::PI * p.dist_freq * t).cos()
+        p.dist_bias
+            + p.dist_amp * (2.0 * std::f64::consts::PI * p.dist_freq * t + p.dist_phase).cos()
     }
 
-    /// Safety function h with the vehicle's own T_h and c_d.
+    /// Safety function h with the vehicle's own constants (`barrier` selects the formula).
     pub fn barrier(&self, x: &AccState, t: f64) -> f64 {
         let p = &self.params;
-        let dv = x[V] - self.lead_speed(t);
-        x[Z] - p.t_h * x[V] - dv * dv / (2.0 * p.c_d * p.g)
+        let v_l = self.lead_speed(t);
+        if p.barrier == 0.0 {
+            let dv = x[V] - v_l;
+            x[Z] - p.t_h * x[V] - dv * dv / (2.0 * p.c_d * p.g)
+        } else {
+            x[Z] - p.d_standstill - p.t_h * x[V] - x[V] * x[V] / (2.0 * p.braking_decel())
+                + v_l * v_l / (2.0 * p.a_lead_max)
+        }
     }
 
     pub fn h(&self, t: f64) -> f64 {
@@ -52,22 +81,44 @@ impl AccVehicle {
 
     fn rhs(&self, t: f64, x: &AccState, u: f64) -> AccState {
         let p = &self.params;
-        let drag = p.f0 + p.f1 * x[V] + p.f2 * x[V] * x[V];
-        vector![
-            x[V],
-            (-drag + u + p.g * self.disturbance(t)) / p.m,
-            self.lead_speed(t) - x[V]
-        ]
+        let v = x[V].max(0.0);
+        let drag = p.f0 + p.f1 * v + p.f2 * v * v;
+        let mut accel = (-drag + u + p.g * self.disturbance(t)) / p.m;
+        if x[V] <= 0.0 && accel < 0.0 {
+            // Held by the brakes: standstill is not the model (30) any more.
+            accel = 0.0;
+        }
+        vector![v, accel, self.lead_speed(t) - v]
     }
 
-    /// Integrates from `t` over `dt` with the input held at `u`; returns (min h, time of min h)
-    /// over the sub-step points, the start included.
-    pub fn advance(&mut self, t: f64, dt: f64, u: f64) -> (f64, f64) {
-        let mut best = (self.h(t), t);
+    /// Integrates from `t` over `dt` with the input held at `u`; returns what the hold showed
+    /// over the sub-step points, the start included. Refuses (leaving the state unchanged) a
+    /// step that needs more than [`MAX_SUBSTEPS`] sub-steps or leaves the numeric range.
+    pub fn advance(&mut self, t: f64, dt: f64, u: f64) -> Result<HoldReport, String> {
+        let mut best = HoldReport {
+            h_min: self.h(t),
+            t_h_min: t,
+            z_min: self.x[Z],
+            z_min_stopped: if self.x[V] <= 0.0 {
+                self.x[Z]
+            } else {
+                f64::INFINITY
+            },
+        };
         if !(dt > 0.0) {
-            return best;
+            return Ok(best);
         }
-        let n = (dt / self.params.max_substep).ceil().max(1.0) as usize;
+        if !u.is_finite() || !t.is_finite() || !dt.is_finite() {
+            return Err(format!("input u = {u} or step {t} + {dt} is not finite"));
+        }
+        let count = (dt / self.params.max_substep).ceil().max(1.0);
+        if !(count <= MAX_SUBSTEPS) {
+            return Err(format!(
+                "step of {dt} s needs {count:.3e} RK4 sub-steps of at most max_substep = {} s, more than {MAX_SUBSTEPS:.0e}",
+                self.params.max_substep
+            ));
+        }
+        let n = count as usize;
         let hs = dt / n as f64;
         let mut x = self.x;
         for i in 0..n {
@@ -77,15 +128,37 @@ impl AccVehicle {
             let k3 = self.rhs(ti + 0.5 * hs, &(x + k2 * (0.5 * hs)), u);
             let k4 = self.rhs(ti + hs, &(x + k3 * hs), u);
             x += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (hs / 6.0);
+            x[V] = x[V].max(0.0);
+            if !(x.iter().all(|v| v.is_finite()) && x[V] <= MAX_SPEED) {
+                return Err(format!(
+                    "the vehicle state left the numeric range (v = {}) under u = {u} N",
+                    x[V]
+                ));
+            }
             let t_end = if i + 1 == n { t + dt } else { ti + hs };
             let h = self.barrier(&x, t_end);
-            if h < best.0 {
-                best = (h, t_end);
+            if h < best.h_min {
+                (best.h_min, best.t_h_min) = (h, t_end);
+            }
+            best.z_min = best.z_min.min(x[Z]);
+            if x[V] <= 0.0 {
+                best.z_min_stopped = best.z_min_stopped.min(x[Z]);
             }
         }
         self.x = x;
-        best
+        Ok(best)
     }
+}
+
+/// What one hold of the plant showed at its sub-step points.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HoldReport {
+    pub h_min: f64,
+    pub t_h_min: f64,
+    /// Smallest gap.
+    pub z_min: f64,
+    /// Smallest gap while the follower stood still (infinite if it never did).
+    pub z_min_stopped: f64,
 }
 
 /// One sample of the closed loop; `h_min` is over the hold that starts at `t`.
@@ -106,13 +179,14 @@ pub struct Row {
     pub clf: f64,
     pub delta: f64,
     pub phi: f64,
+    pub psi: f64,
     pub e_bound: f64,
     pub qp_status: QpStatus,
     pub cbf_active: bool,
+    pub certified: bool,
 }
 
-pub const CSV_HEADER: &str =
-    "t,p,v,z,v_l,u,u_bar,dtheta,d_hat,h,h_min,h_e,V,delta,phi,e_bound,qp_status,cbf_active";
+pub const CSV_HEADER: &str = "t,p,v,z,v_l,u,u_bar,dtheta,d_hat,h,h_min,h_e,V,delta,phi,psi,e_bound,qp_status,cbf_active,certified";
 
 impl Row {
     pub fn csv(&self) -> String {
@@ -121,7 +195,7 @@ impl Row {
             _ => 1,
         };
         format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             self.t,
             self.p,
             self.v,
@@ -137,9 +211,11 @@ impl Row {
             self.clf,
             self.delta,
             self.phi,
+            self.psi,
             self.e_bound,
             status,
-            self.cbf_active as u8
+            self.cbf_active as u8,
+            self.certified as u8
         )
     }
 }
@@ -156,11 +232,19 @@ pub struct Summary {
     pub u_min: f64,
     pub u_max: f64,
     pub qp_infeasible_steps: usize,
+    /// h(x0) at the first sample.
+    pub h0: f64,
     /// h_e(x0, 0) with the controller's certified error bound (Theorem 1 precondition).
     pub he0: f64,
     /// h(x0) - beta e(0)^2 / 2 with the true initial error, the paper's V_e.
     pub he0_paper: f64,
-    pub precondition_holds: bool,
+    /// The whole run is covered by the safety argument (`Controller::certified` at the end).
+    pub certified: bool,
+    /// Start of the first hold from which h stays >= 0 to the end (0 when h(x0) >= 0).
+    pub t_recovered: Option<f64>,
+    /// Smallest gap at any sub-step point, and while the follower stood still.
+    pub min_z: f64,
+    pub min_z_stopped: f64,
     pub max_abs_e_after_2s: f64,
     /// Samples where |d - d_hat| exceeded the certified bound e_bar.
     pub e_bound_violations: usize,
@@ -180,8 +264,9 @@ impl Summary {
         format!(
             concat!(
                 "{{\"mode\":\"{}\",\"T_s\":{},\"min_h\":{},\"t_min_h\":{},\"final_v\":{},\"final_z\":{},",
-                "\"u_min\":{},\"u_max\":{},\"qp_infeasible_steps\":{},\"he0\":{},\"he0_paper\":{},",
-                "\"precondition_holds\":{},\"max_abs_e_after_2s\":{},\"e_bound_violations\":{},\"t_cbf_active\":{}}}"
+                "\"u_min\":{},\"u_max\":{},\"qp_infeasible_steps\":{},\"h0\":{},\"he0\":{},\"he0_paper\":{},",
+                "\"certified\":{},\"t_recovered\":{},\"min_z\":{},\"min_z_stopped\":{},",
+                "\"max_abs_e_after_2s\":{},\"e_bound_violations\":{},\"t_cbf_active\":{}}}"
             ),
             self.mode,
             num(self.period),
@@ -192,9 +277,13 @@ impl Summary {
             num(self.u_min),
             num(self.u_max),
             self.qp_infeasible_steps,
+            num(self.h0),
             num(self.he0),
             num(self.he0_paper),
-            self.precondition_holds,
+            self.certified,
+            self.t_recovered.map_or("null".into(), num),
+            num(self.min_z),
+            num(self.min_z_stopped),
             num(self.max_abs_e_after_2s),
             self.e_bound_violations,
             self.t_cbf_active.map_or("null".into(), num),
@@ -214,6 +303,18 @@ pub fn simulate(
     veh: &AccVehicleParams,
     t_end: f64,
 ) -> Result<SimResult, String> {
+    let period = ctrl.t_s;
+    simulate_with_steps(ctrl, veh, t_end, |_| period)
+}
+
+/// The closed loop with the communication step of sample k given by `step(k)` (at most T_s; the
+/// last step ends at `t_end`), as a master with variable steps drives the FMUs.
+pub fn simulate_with_steps(
+    ctrl: &AccControllerParams,
+    veh: &AccVehicleParams,
+    t_end: f64,
+    mut step: impl FnMut(usize) -> f64,
+) -> Result<SimResult, String> {
     ctrl.validate()?;
     veh.validate()?;
     if !(t_end.is_finite() && t_end > 0.0) {
@@ -222,23 +323,31 @@ pub fn simulate(
     let mut controller = ctrl.build().map_err(|e| e.to_string())?;
     let mut plant = AccVehicle::new(*veh);
     let period = ctrl.t_s;
-    let steps = (t_end / period - 1e-9).ceil().max(1.0) as usize;
-    let mut rows = Vec::with_capacity(steps);
+    let mut rows = Vec::with_capacity((t_end / period).ceil().min(1e7) as usize + 1);
     let (mut min_h, mut t_min_h) = (f64::INFINITY, 0.0);
+    let (mut min_z, mut min_z_stopped) = (f64::INFINITY, f64::INFINITY);
     let mut t = 0.0;
-    for _ in 0..steps {
-        // The hold is exactly T_s (shorter only at the end) and the clock advances by t + dt, as
-        // an FMI master steps an FMU (which ends each step at exactly t + h).
-        let dt = period.min(t_end - t);
+    let mut k = 0;
+    while t < t_end - 1e-9 * period {
+        // The hold is step(k) <= T_s (shorter at the end) and the clock advances by t + dt, as an
+        // FMI master steps an FMU (which ends each step at exactly t + h).
+        let dt = step(k).min(period).min(t_end - t);
+        if !(dt > 0.0) {
+            return Err(format!("step {k} of {dt} s must be > 0"));
+        }
+        k += 1;
         let v_l = plant.lead_speed(t);
         let x = plant.x;
         let out = controller
-            .step(t, &vector![0.0, x[V], x[Z]], &v_l)
-            .map_err(|e| e.to_string())?;
-        let (h_min, t_h) = plant.advance(t, dt, out.u);
+            .step(t, x[V], x[Z], v_l)
+            .map_err(|e| format!("t = {t}: {e}"))?;
+        let hold = plant.advance(t, dt, out.u)?;
+        let h_min = hold.h_min;
         if h_min < min_h {
-            (min_h, t_min_h) = (h_min, t_h);
+            (min_h, t_min_h) = (h_min, hold.t_h_min);
         }
+        min_z = min_z.min(hold.z_min);
+        min_z_stopped = min_z_stopped.min(hold.z_min_stopped);
         rows.push(Row {
             t,
             p: x[P],
@@ -255,14 +364,25 @@ pub fn simulate(
             clf: out.clf,
             delta: out.delta,
             phi: out.phi,
+            psi: out.psi,
             e_bound: out.e_bound,
             qp_status: out.qp_status,
             cbf_active: out.cbf_active,
+            certified: out.certified,
         });
         t += dt;
     }
     let first = rows[0];
     let e0 = first.dtheta - first.d_hat;
+    // Recovery from a start outside the safe set: the first hold from which h stays >= 0.
+    let t_recovered = if first.h >= 0.0 {
+        Some(0.0)
+    } else {
+        rows.iter()
+            .rposition(|r| r.h_min < 0.0)
+            .and_then(|i| rows.get(i + 1))
+            .map(|r| r.t)
+    };
     let summary = Summary {
         mode: ctrl.mode().name(),
         period,
@@ -276,9 +396,13 @@ pub fn simulate(
             .iter()
             .filter(|r| r.qp_status != QpStatus::Solved)
             .count(),
+        h0: first.h,
         he0: first.h_e,
         he0_paper: first.h - 0.5 * ctrl.beta * e0 * e0,
-        precondition_holds: first.h_e > 0.0,
+        certified: controller.certified(),
+        t_recovered,
+        min_z,
+        min_z_stopped,
         max_abs_e_after_2s: rows
             .iter()
             .filter(|r| r.t >= 2.0)

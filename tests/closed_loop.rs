@@ -1,4 +1,5 @@
-//! The native closed loop reproduces what the paper and SPEC section 2 say about the ACC.
+//! The native closed loop reproduces what the paper says about its ACC example (Section V): these
+//! runs use the paper's barrier (30) and harmonic disturbance model.
 
 use dobscc::model::ControlAffine;
 use dobscc::params::{AccControllerParams, AccVehicleParams};
@@ -13,9 +14,9 @@ fn run(
     let mut c = AccControllerParams {
         mode,
         t_s,
-        ..Default::default()
+        ..AccControllerParams::paper()
     };
-    let mut v = AccVehicleParams::default();
+    let mut v = AccVehicleParams::paper();
     tweak(&mut c, &mut v);
     simulate(&c, &v, 20.0).expect("simulation runs")
 }
@@ -88,30 +89,34 @@ fn continuous_constraint_dips_below_zero_without_the_margin() {
 
 #[test]
 fn theorem1_precondition_fails_at_zero_estimate_and_holds_with_a_good_one() {
-    let r = run(2.0, 0.01, |_, _| {});
-    // Paper's own numbers: h(x0) = 62.17, beta e(0)^2 / 2 = 66.67.
+    // Mode 1, the paper as published: h(x0) = 62.17, beta e(0)^2 / 2 = 66.67.
+    let r = run(1.0, 0.01, |_, _| {});
     assert!(
         (r.summary.he0_paper - (62.1651 - 66.6667)).abs() < 1e-3,
         "{}",
         r.summary.he0_paper
     );
-    assert!(!r.summary.precondition_holds && r.summary.he0 < 0.0);
-    let r = run(2.0, 0.01, |c, _| {
+    assert!(!r.summary.certified && r.summary.he0 < 0.0);
+    let r = run(1.0, 0.01, |c, _| {
         c.xi_hat0_1 = 200.0;
         c.xi_err0_max = 10.0;
     });
     assert!(
-        r.summary.precondition_holds && r.summary.he0 > 0.0,
+        r.summary.certified && r.summary.he0 > 0.0,
         "h_e(x0, 0) = {}",
         r.summary.he0
     );
     assert!(r.summary.he0_paper > 62.0);
     assert_eq!(r.summary.e_bound_violations, 0);
-    assert_eq!(
-        r.summary.qp_infeasible_steps, 0,
-        "a good initial estimate needs no fallback"
-    );
-    assert!(r.summary.min_h >= 0.0);
+}
+
+#[test]
+fn sampled_dobscc_needs_no_precondition_on_h_e() {
+    // Mode 2's linear certificate: h(x0) >= 0 and a feasible QP suffice, with e(0) = 200.
+    let r = run(2.0, 0.01, |_, _| {});
+    assert!(r.summary.he0 < 0.0, "h_e(x0, 0) = {}", r.summary.he0);
+    assert!(r.summary.certified);
+    assert_eq!(r.summary.qp_infeasible_steps, 0);
 }
 
 #[test]
@@ -145,7 +150,8 @@ fn demo_configuration_matches_the_reference_numbers() {
 
 #[test]
 fn infeasible_qp_applies_the_fallback_and_flags_it() {
-    // The leader brakes at 8 m/s^2 from t = 2 s while the follower may brake at only 0.5 g.
+    // The leader brakes at 8 m/s^2 from t = 2 s (beyond a_lead_max = 3) while the follower may
+    // brake at only 0.5 g.
     let (u_min, _) = u_bounds();
     let r = run(2.0, 0.01, |c, v| {
         v.lead_profile = 1.0;
@@ -199,10 +205,20 @@ fn observer_error_decays_at_the_rate_of_9() {
 }
 
 #[test]
-fn model_mismatch_between_controller_and_vehicle_is_possible() {
-    // A heavier real vehicle than the controller assumes: the run still completes and reports.
-    let r = run(2.0, 0.01, |_, v| v.m = 1800.0);
-    assert!(r.summary.final_v.is_finite() && r.rows.len() == 2000);
+fn model_mismatch_shows_in_the_estimate_and_stays_safe_here() {
+    // A vehicle 9% heavier than the controller assumes: the mismatch m v' enters as a
+    // disturbance the harmonic model does not contain, so the estimate no longer converges
+    // to dtheta, yet min h stays >= 0 in this scenario (outside the certified class).
+    let nominal = run(2.0, 0.01, |_, _| {});
+    let heavy = run(2.0, 0.01, |_, v| v.m = 1800.0);
+    assert_eq!(heavy.rows.len(), 2000);
+    assert!(heavy.summary.min_h >= 0.0, "min h {}", heavy.summary.min_h);
+    assert!(
+        heavy.summary.max_abs_e_after_2s > 100.0 * nominal.summary.max_abs_e_after_2s,
+        "mismatch visible in the estimation error: {} vs {}",
+        heavy.summary.max_abs_e_after_2s,
+        nominal.summary.max_abs_e_after_2s
+    );
 }
 
 #[test]

@@ -6,8 +6,9 @@
 use std::ffi::{CStr, CString, c_char, c_double, c_int};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
-use dobscc::nalgebra::Vector3;
-use dobscc::params::{AccController, AccControllerParams, CONTROLLER_PARAMS, set_by_name};
+use dobscc::params::{
+    AccController, AccControllerParams, CONTROLLER_PARAMS, check_measurements, set_by_name,
+};
 use dobscc::qp::QpStatus;
 
 /// Status codes of the C API.
@@ -43,12 +44,16 @@ pub struct DobsccStepResult {
     pub clf: c_double,
     /// CLF slack.
     pub delta: c_double,
-    /// Sampled-data margin phi (m/s).
+    /// Mode 2: effective margin phi of (21) at the chosen input (m/s).
     pub phi: c_double,
     /// Certified bound on |d - d_hat|.
     pub e_bound: c_double,
-    /// 0 = QP solved, 1 = infeasible and fallback applied.
+    /// 0 = QP solved, 1 = no certified input and fallback applied.
     pub qp_status: c_int,
+    /// Mode 2: psi, the certified lower bound on h' + beta_c h over the hold (m/s).
+    pub psi: c_double,
+    /// 1 while the run is certified from its first sample (as the FMU's precondition_ok).
+    pub certified: c_int,
 }
 
 /// An ACC controller (opaque).
@@ -152,7 +157,9 @@ pub unsafe extern "C" fn dobscc_controller_step(
         }
         // SAFETY: non-NULL pointers from dobscc_controller_new and the caller.
         let (c, result) = unsafe { (&mut *controller, &mut *result) };
-        match c.controller.step(t, &Vector3::new(0.0, v, z), &v_l) {
+        let stepped = check_measurements([v, z, v_l])
+            .and_then(|()| c.controller.step(t, v, z, v_l).map_err(|e| e.to_string()));
+        match stepped {
             Ok(o) => {
                 *result = DobsccStepResult {
                     u: o.u,
@@ -165,11 +172,13 @@ pub unsafe extern "C" fn dobscc_controller_step(
                     phi: o.phi,
                     e_bound: o.e_bound,
                     qp_status: (o.qp_status != QpStatus::Solved) as c_int,
+                    psi: o.psi,
+                    certified: o.certified as c_int,
                 };
                 DobsccStatus::DobsccOk
             }
             Err(e) => {
-                c.last_error = CString::new(e.to_string()).unwrap_or_default();
+                c.last_error = CString::new(e).unwrap_or_default();
                 DobsccStatus::DobsccInvalidInput
             }
         }

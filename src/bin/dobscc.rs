@@ -152,7 +152,7 @@ fn run(argv: &[String]) -> Result<(), String> {
         println!("{}", s.json());
     } else {
         println!(
-            "mode {} T_s {} s: min h {:.6} m at t = {:.3} s, final v {:.4} m/s, final z {:.3} m, u in [{:.1}, {:.1}] N, {} infeasible QP steps, h_e(x0, 0) = {:.3} ({})",
+            "mode {} T_s {} s: min h {:.6} m at t = {:.3} s, final v {:.4} m/s, final z {:.3} m, u in [{:.1}, {:.1}] N, {} infeasible QP steps, h(x0) = {:.3} m ({})",
             s.mode,
             s.period,
             s.min_h,
@@ -162,11 +162,11 @@ fn run(argv: &[String]) -> Result<(), String> {
             s.u_min,
             s.u_max,
             s.qp_infeasible_steps,
-            s.he0,
-            if s.precondition_holds {
-                "Theorem 1 precondition holds"
+            s.h0,
+            if s.certified {
+                "certified from the first sample"
             } else {
-                "Theorem 1 precondition FAILS"
+                "NOT certified"
             }
         );
     }

@@ -1,74 +1,186 @@
-//! The sampled-data margin phi(x_k, T) of (21), with every term derived for the implementation.
+//! The sampled-data CBF constraint (21) as a certificate over the whole hold.
 //!
-//! Over a hold `t in [t_k, t_k + T)` with `u_k = u_bar_k + k_d d_hat_k` and `|x - x_k| <= T Pi` (20),
-//! `h'(x) = Lf h(x) + Lg1 h(x) u_k + Lg2 h(x) d(t)` differs from
-//! `Lf h(x_k) + Lg1 h(x_k) u_bar_k + Lg2 h(x_k) (e_k + d(t) - d_k)` by at most
-//! `(l1 + l2 u_max + l4) Pi T` (Theorem 2, with `g1 k_d = -g2`), and `-beta_c h(x_k)` exceeds
-//! `-beta_c h(x)` by at most `l3 Pi T`. Two terms complete the paper's phi:
-//! - `l5 T`, the change of the error envelope over the hold (25), with the decaying bound
-//!   `e_bar(t) = kappa eps0 exp(-beta_e t)` in place of the constant e_max:
-//!   `beta (beta_e - beta_c / 2) e_bar_k^2 (1 - exp(-2 beta_e T))`;
-//! - `|Lg2 h(x_k)| e_floor`: the sampled observer's error is `e_k = C F^k e_xi(0)` (decaying, taken
-//!   through Young's inequality as in Theorem 1) plus the response to its quadrature error
-//!   (bounded by e_floor, taken linearly);
-//! - the term Theorem 2's proof drops: the compensation `k_d d_hat_k` is held while d moves, leaving
-//!   `Lg2 h(x_k) (d(t) - d_k)`, bounded by `|Lg2 h(x_k)| dd_max T`.
+//! The paper's (21) asks `Lf h(x_k) + Lg1 h(x_k) u_bar >= -beta_c h(x_k) + phi(x_k, T)` with a
+//! margin phi made of Lipschitz constants over the reachable set. This module bounds the same
+//! quantity directly, for the input actually chosen. Over the hold `t in [t_k, t_k + T]` the
+//! applied input `u_k = u_bar + k_d d_hat_k` is constant, and with `g1 k_d = -g2`
+//! `g1 u_k + g2 d(t) = g1 u_bar + g2 (d(t) - d_hat_k)`, where
+//! `|d(t) - d_hat_k| <= e_bar_k + dd_max T` (the certified observer envelope at the sample plus the
+//! disturbance moving under the held compensation, the term Theorem 2's proof drops), and
+//! |d| <= d_max. Let `I(u_bar)` be the model's lower bound on h' over the hold (interval
+//! arithmetic over the reachable box, the lead moving at up to its rate bound). Then
+//! `h(t) >= h_k + T min(I, 0)` and
 //!
-//! With `h_e = h - beta e_bar^2 / 2` and Young's inequality on `Lg2 h(x_k) e_k` (|e_k| <= e_bar_k),
-//! constraint (21) with this phi gives `h_e' >= -beta_c h_e` on the whole hold, hence h >= h_e >= 0
-//! between samples once `h_e(x_0, 0) > 0`.
+//!   `h'(t) + beta_c h(t) >= I(u_bar) + beta_c (h_k + T min(I(u_bar), 0)) =: psi(u_bar)`.
+//!
+//! `psi(u_bar) >= 0` gives `h(t) >= h_k exp(-beta_c (t - t_k))` on the whole hold: safety between
+//! samples needs only h(x_0) >= 0 and a feasible QP at every sample (the linear form: the
+//! estimation error enters through the envelope, not through Young's inequality and h_e, so no
+//! precondition on h_e(x_0, 0) is needed). With a latency of L samples the command applies over
+//! `[t_k + L T, t_k + (L + 1) T]`: the box first sweeps L T under the inputs already decided.
+//!
+//! `psi` is evaluated per candidate input; the QP's feasible set `{psi >= 0}` is found by
+//! bisection from a certified point ([`feasible_input`]), so the QP stays a clamp of its
+//! unconstrained optimum and every returned input is checked, not assumed.
 
-use crate::model::ReachableBounds;
+use crate::interval::Interval;
+use crate::model::ControlAffine;
+use nalgebra::SVector;
 
-/// The terms of phi(x_k, T), each in units of h' (m/s for the ACC).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct MarginTerms {
-    /// `(l1 + l2 u_max + l3 + l4) Pi T`.
-    pub lipschitz: f64,
-    /// `l5 T`: decay of the error envelope over the hold.
-    pub error_decay: f64,
-    /// `|Lg2 h(x_k)| dd_max T`: the disturbance moving under the held compensation.
-    pub held_disturbance: f64,
-    /// `|Lg2 h(x_k)| e_floor`: the non-decaying part of the error bound (observer quadrature).
-    pub observer_floor: f64,
+/// The hold certificate psi of one sample.
+pub struct HoldCertificate<'a, M: ControlAffine<N>, const N: usize> {
+    pub model: &'a M,
+    pub start: M::Region,
+    /// h(x_k).
+    pub h: f64,
+    pub beta_c: f64,
+    /// The part of the horizon under inputs already decided (latency), with those inputs and the
+    /// whole declared disturbance range.
+    pub pre: Option<(f64, Interval, Interval)>,
+    /// Length of the hold the chosen input is applied over.
+    pub window: f64,
+    /// k_d d_hat_k, added to u_bar to give the applied input.
+    pub compensation: f64,
+    /// Where d lies during the window.
+    pub d_window: Interval,
 }
 
-impl MarginTerms {
-    pub fn total(&self) -> f64 {
-        self.lipschitz + self.error_decay + self.held_disturbance + self.observer_floor
+impl<M: ControlAffine<N>, const N: usize> HoldCertificate<'_, M, N> {
+    pub fn new<'a>(
+        model: &'a M,
+        x: &SVector<f64, N>,
+        w: &M::Exo,
+        h: f64,
+        beta_c: f64,
+    ) -> HoldCertificate<'a, M, N> {
+        HoldCertificate {
+            model,
+            start: model.region_at(x, w),
+            h,
+            beta_c,
+            pre: None,
+            window: 0.0,
+            compensation: 0.0,
+            d_window: Interval::point(0.0),
+        }
+    }
+
+    /// psi(u_bar): a lower bound on `h' + beta_c h` over the window (module docs).
+    pub fn psi(&self, u_bar: f64) -> f64 {
+        let (h_pre, region) = match self.pre {
+            Some((duration, u, d)) => {
+                let seg = self.model.hold_segment(&self.start, duration, u, d);
+                (duration * seg.hdot_min.min(0.0), seg.reached)
+            }
+            None => (0.0, self.start),
+        };
+        let u = Interval::point(u_bar + self.compensation);
+        let seg = self
+            .model
+            .hold_segment(&region, self.window, u, self.d_window);
+        let h_low = self.h + h_pre + self.window * seg.hdot_min.min(0.0);
+        let psi = seg.hdot_min + self.beta_c * h_low;
+        if psi.is_nan() { f64::NEG_INFINITY } else { psi }
     }
 }
 
-/// Inputs of phi besides the reachable-set bounds.
+/// Where the search ended.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct MarginInputs {
-    pub period: f64,
-    pub u_abs_max: f64,
-    pub beta_c: f64,
-    pub beta: f64,
-    /// Decay rate of the error envelope (beta_e).
-    pub beta_e: f64,
-    /// Decaying part of the error bound at the sample, kappa eps0 exp(-beta_e t_k).
-    pub e_decaying: f64,
-    /// Non-decaying part of the error bound (observer quadrature floor).
-    pub e_floor: f64,
-    /// Lg2 h(x_k).
-    pub lg2_h: f64,
-    /// Bound on |d'|.
-    pub dd_max: f64,
+pub enum Search {
+    /// `preferred` itself satisfies the certificate.
+    Preferred,
+    /// The certified input nearest to `preferred` found by bisection.
+    Boundary(f64),
+    /// No input in `[lo, hi]` satisfies it: the input with the largest psi found.
+    Infeasible(f64),
 }
 
-/// phi(x_k, T) of (21), term by term.
-pub fn sampled_margin(b: &ReachableBounds, p: &MarginInputs) -> MarginTerms {
-    let l3 = p.beta_c * b.lip_h;
-    MarginTerms {
-        lipschitz: (b.l1 + b.l2 * p.u_abs_max + l3 + b.l4) * b.pi * p.period,
-        error_decay: p.beta
-            * (p.beta_e - 0.5 * p.beta_c)
-            * p.e_decaying
-            * p.e_decaying
-            * (1.0 - (-2.0 * p.beta_e * p.period).exp()),
-        held_disturbance: p.lg2_h.abs() * p.dd_max * p.period,
-        observer_floor: p.lg2_h.abs() * p.e_floor,
+/// The input of `[lo, hi]` nearest to `preferred` with `psi >= 0` (module docs). For psi
+/// unimodal (as for the ACC) this is the exact optimum of the QP restricted to the certified
+/// interval; in every case the returned input satisfies `psi >= 0` unless `Infeasible`.
+pub fn feasible_input(psi: impl Fn(f64) -> f64, preferred: f64, lo: f64, hi: f64) -> Search {
+    if psi(preferred) >= 0.0 {
+        return Search::Preferred;
+    }
+    let anchor = if psi(lo) >= 0.0 {
+        lo
+    } else if psi(hi) >= 0.0 {
+        hi
+    } else {
+        // Golden-section search for the largest psi.
+        let r = 0.5 * (5f64.sqrt() - 1.0);
+        let (mut a, mut b) = (lo, hi);
+        let mut c = b - r * (b - a);
+        let mut d = a + r * (b - a);
+        let (mut fc, mut fd) = (psi(c), psi(d));
+        for _ in 0..80 {
+            if fc >= 0.0 || fd >= 0.0 || b - a <= 1e-12 * (hi - lo).max(1e-300) {
+                break;
+            }
+            if fc > fd {
+                b = d;
+                d = c;
+                fd = fc;
+                c = b - r * (b - a);
+                fc = psi(c);
+            } else {
+                a = c;
+                c = d;
+                fc = fd;
+                d = a + r * (b - a);
+                fd = psi(d);
+            }
+        }
+        let best = [c, d, lo, hi]
+            .into_iter()
+            .fold((lo, f64::NEG_INFINITY), |(u, p), x| {
+                let px = psi(x);
+                if px > p { (x, px) } else { (u, p) }
+            })
+            .0;
+        if psi(best) < 0.0 {
+            return Search::Infeasible(best);
+        }
+        best
+    };
+    // Bisection between the uncertified preferred input and the certified anchor.
+    let (mut bad, mut good) = (preferred, anchor);
+    for _ in 0..200 {
+        let mid = 0.5 * (bad + good);
+        if mid == bad || mid == good {
+            break;
+        }
+        if psi(mid) >= 0.0 {
+            good = mid;
+        } else {
+            bad = mid;
+        }
+    }
+    Search::Boundary(good)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn search_returns_a_certified_input_nearest_the_preferred_one() {
+        let psi = |u: f64| 3.0 - u;
+        assert_eq!(feasible_input(psi, 1.0, -5.0, 5.0), Search::Preferred);
+        let Search::Boundary(u) = feasible_input(psi, 4.0, -5.0, 5.0) else {
+            panic!()
+        };
+        assert!(psi(u) >= 0.0 && (u - 3.0).abs() < 1e-12);
+        // A concave psi with its feasible set inside the interval.
+        let psi = |u: f64| 1.0 - (u - 2.0) * (u - 2.0);
+        let Search::Boundary(u) = feasible_input(psi, -4.0, -5.0, 5.0) else {
+            panic!()
+        };
+        assert!(psi(u) >= 0.0 && (u - 1.0).abs() < 1e-9, "{u}");
+        let psi = |u: f64| -1.0 - (u - 2.0) * (u - 2.0);
+        let Search::Infeasible(u) = feasible_input(psi, -4.0, -5.0, 5.0) else {
+            panic!()
+        };
+        assert!((u - 2.0).abs() < 1e-6);
     }
 }

@@ -4,13 +4,16 @@
 
 pub mod margin;
 
-use nalgebra::SVector;
+use nalgebra::{Complex, SVector};
 
+use crate::interval::Interval;
 use crate::model::{ControlAffine, LieDerivatives, ObserverGain};
-use crate::observer::{DisturbanceObserver, Exosystem, ObserverError};
+use crate::observer::{
+    DisturbanceObserver, ErrorEnvelope, Exosystem, MAX_BLOCKS, ObserverDesign, ObserverError,
+};
 use crate::qp::exact::ExactSolver;
 use crate::qp::{CbfClfQp, QpSolver, QpStatus};
-use margin::{MarginInputs, MarginTerms, sampled_margin};
+use margin::{HoldCertificate, Search, feasible_input};
 
 /// Which controller runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -19,7 +22,8 @@ pub enum Mode {
     Scc = 0,
     /// DOBSCC with the continuous CBF constraint (13) in (17), the paper's constants as published.
     DobsccContinuous = 1,
-    /// Sampled-data DOBSCC: constraint (21) with the margin phi, discrete CLF of (29) (the default).
+    /// Sampled-data DOBSCC: constraint (21) certified over the whole hold ([`margin`]), discrete
+    /// CLF of (29) (the default).
     DobsccSampled = 2,
 }
 
@@ -63,12 +67,12 @@ pub struct ControllerConfig<const Q: usize> {
     pub mu: f64,
     /// Input weight H (17).
     pub h_weight: f64,
-    /// Declared disturbance bound |d| <= d_max (l4 of (21)).
+    /// Declared bound on the whole disturbance, |d| <= d_max (bias and harmonic together).
     pub d_max: f64,
-    /// Declared rate bound |d'| <= dd_max (held-compensation term of the margin).
+    /// Declared rate bound |d'| <= dd_max (the disturbance moving under the held compensation).
     pub dd_max: f64,
-    /// Declared bound on the initial estimation error |W (xi(0) - xi_hat(0))|.
-    pub xi_err0_max: f64,
+    /// Declared bound on each block of the initial estimation error |W_b (xi(0) - xi_hat(0))_b|.
+    pub xi_err0: [f64; MAX_BLOCKS],
     /// Observer initial estimate xi_hat(0).
     pub xi_hat0: SVector<f64, Q>,
 }
@@ -91,7 +95,12 @@ impl core::fmt::Display for ConfigError {
 #[derive(Clone, Debug, PartialEq)]
 pub enum StepError {
     NonFiniteInput,
-    TimeNotIncreasing { previous: f64, now: f64 },
+    /// A result was NaN or infinite (the sample is not committed).
+    NonFiniteOutput(&'static str),
+    TimeNotIncreasing {
+        previous: f64,
+        now: f64,
+    },
     Observer(ObserverError),
 }
 
@@ -101,6 +110,10 @@ impl core::fmt::Display for StepError {
             Self::NonFiniteInput => {
                 f.write_str("measured state or exogenous input is NaN or infinite")
             }
+            Self::NonFiniteOutput(what) => write!(
+                f,
+                "the sample produced a non-finite {what}; measurements or parameters are beyond the model's numeric range"
+            ),
             Self::TimeNotIncreasing { previous, now } => {
                 write!(
                     f,
@@ -131,13 +144,19 @@ pub struct StepOutput {
     pub h_e: f64,
     pub clf: f64,
     pub delta: f64,
-    /// phi(x_k, T) (mode 2; 0 otherwise).
+    /// Mode 2: what the hold certificate subtracts from the continuous constraint at the chosen
+    /// input, `Lf h + Lg1 h u_bar + beta_c h - psi(u_bar)` (the effective phi of (21)); 0 otherwise.
     pub phi: f64,
-    pub margin: MarginTerms,
-    /// Certified bound on |d_k - d_hat_k| (decaying part plus quadrature floor).
+    /// Mode 2: psi(u_bar), the certified lower bound on h' + beta_c h over the hold (>= 0 when
+    /// solved); 0 otherwise.
+    pub psi: f64,
+    /// Certified bound on |d_k - d_hat_k| (online envelope).
     pub e_bound: f64,
     pub qp_status: QpStatus,
     pub cbf_active: bool,
+    /// Whether the run is covered by the safety argument up to and including this sample (see
+    /// [`Controller::certified`]).
+    pub certified: bool,
     pub lie: LieDerivatives,
 }
 
@@ -155,40 +174,43 @@ struct Sample<const N: usize, W> {
 pub struct Pending<const N: usize, const Q: usize, W> {
     sample: Sample<N, W>,
     xi_hat: SVector<f64, Q>,
-    observer: Option<DisturbanceObserver<Q>>,
-    quad_max: f64,
+    envelope: ErrorEnvelope<Q>,
+    new_design: Option<ObserverDesign<Q>>,
     command: f64,
+    h: f64,
+    certified: bool,
 }
 
 /// A DOBSCC controller for model `M` with observer gain `G`.
 #[derive(Clone, Debug)]
-pub struct Controller<M: ControlAffine<N>, G, const N: usize, const Q: usize> {
+pub struct Controller<M: ControlAffine<N>, G, const N: usize, const P: usize, const Q: usize> {
     pub model: M,
     pub gain: G,
     pub config: ControllerConfig<Q>,
     observer: DisturbanceObserver<Q>,
-    t0: Option<f64>,
+    envelope: ErrorEnvelope<Q>,
     last: Option<Sample<N, M::Exo>>,
-    /// Largest quadrature error bound of the holds so far.
-    quad_max: f64,
     /// Commands of the last samples (ring indexed by sample count) and how many were committed.
     commands: [f64; RING],
     count: usize,
+    /// h(x_0) and h_e(x_0, 0) of the first sample.
+    first: Option<(f64, f64)>,
+    certified: bool,
 }
 
-impl<M, G, const N: usize, const Q: usize> Controller<M, G, N, Q>
+impl<M, G, const N: usize, const P: usize, const Q: usize> Controller<M, G, N, P, Q>
 where
     M: ControlAffine<N>,
-    G: ObserverGain<N, Q>,
+    G: ObserverGain<N, P>,
 {
-    /// Validates the configuration and designs the observer. `x_design` fixes the observer
-    /// injection `L = s(x) g2(x)` (constant for the ACC).
+    /// Validates the configuration and designs the observer for the continuous error poles
+    /// `poles` (those of (9) for the paper's harmonic), placed at `exp(pole T)` per hold.
     pub fn new(
         model: M,
         gain: G,
         exo: Exosystem<Q>,
+        poles: [Complex<f64>; Q],
         config: ControllerConfig<Q>,
-        x_design: &SVector<f64, N>,
     ) -> Result<Self, ConfigError> {
         let c = &config;
         let bad = |s: String| Err(ConfigError::Invalid(s));
@@ -209,7 +231,7 @@ where
         for (name, value) in [
             ("d_max", c.d_max),
             ("dd_max", c.dd_max),
-            ("xi_err0_max", c.xi_err0_max),
+            ("xi_err0", c.xi_err0.iter().copied().fold(0.0, f64::max)),
         ] {
             if !(value.is_finite() && value >= 0.0) {
                 return bad(format!("{name} = {value} must be finite and >= 0"));
@@ -230,37 +252,58 @@ where
         if c.xi_hat0.iter().any(|v| !v.is_finite()) {
             return bad("observer initial estimate must be finite".into());
         }
-        let l = gain.s(x_design) * model.g2(x_design);
-        let observer =
-            DisturbanceObserver::new(exo, l, c.period, c.xi_hat0).map_err(ConfigError::Observer)?;
+        if c.xi_err0.iter().any(|v| !(v.is_finite() && *v >= 0.0)) {
+            return bad("initial error bounds must be finite and >= 0".into());
+        }
+        let observer = DisturbanceObserver::new(exo, poles, c.period, c.xi_hat0)
+            .map_err(ConfigError::Observer)?;
         Ok(Self {
             model,
             gain,
             config,
             observer,
-            t0: None,
+            envelope: ErrorEnvelope::default(),
             last: None,
-            quad_max: 0.0,
             commands: [0.0; RING],
             count: 0,
+            first: None,
+            certified: true,
         })
     }
 
-    /// The certified decay rate used for the error envelope: min(beta_e, rate of (9)).
+    /// The decay rate of the observer error: `-max Re` of the continuous poles.
     pub fn envelope_rate(&self) -> f64 {
-        self.config.beta_e.min(self.observer.design.rate)
+        self.observer.design.rate
     }
 
-    /// kappa of the error bound (observer module docs).
+    /// kappa of the nominal design (a figure of the transient under constant steps).
     pub fn envelope_kappa(&self) -> f64 {
-        self.observer.design.kappa
+        self.observer.design.kappa(&self.observer.exo)
     }
 
-    /// Decaying part of the certified bound on |d(t_k) - d_hat_k|, `elapsed` s after the first sample.
-    pub fn error_bound_decaying(&self, elapsed: f64) -> f64 {
-        self.observer.design.kappa
-            * self.config.xi_err0_max
-            * (-self.envelope_rate() * elapsed.max(0.0)).exp()
+    /// The certified bound on |d - d_hat| at the last committed sample (at the first, the
+    /// declared initial error).
+    pub fn error_bound(&self) -> f64 {
+        self.envelope
+            .bound(&self.observer.exo, &self.config.xi_err0)
+    }
+
+    /// The observer's nominal design.
+    pub fn observer_design(&self) -> &ObserverDesign<Q> {
+        &self.observer.design
+    }
+
+    /// Mode 2: h(x_0) >= 0 and every sample so far had a certified input (no fallback), so h >= 0
+    /// at every instant up to the next sample for any plant in the declared class. Mode 1: the
+    /// paper's Theorem 1 precondition h_e(x_0, 0) > 0 with the certified error bound. Mode 0:
+    /// h(x_0) >= 0 (SCC has no disturbance argument). True before the first sample.
+    pub fn certified(&self) -> bool {
+        self.certified
+    }
+
+    /// h(x_0) and h_e(x_0, 0), once the first sample is committed.
+    pub fn first_sample(&self) -> Option<(f64, f64)> {
+        self.first
     }
 
     /// Current estimate xi_hat.
@@ -271,11 +314,12 @@ where
     /// Back to the state before the first sample.
     pub fn reset(&mut self) {
         self.observer.xi_hat = self.config.xi_hat0;
-        self.t0 = None;
+        self.envelope = ErrorEnvelope::default();
         self.last = None;
-        self.quad_max = 0.0;
         self.commands = [0.0; RING];
         self.count = 0;
+        self.first = None;
+        self.certified = true;
     }
 
     /// The input a sample with this command applies now: the command of `latency_steps`
@@ -332,10 +376,11 @@ where
             return Err(StepError::NonFiniteInput);
         }
         let c = &self.config;
-        // Observer (8), sampled: advance over the last hold.
-        let mut redesigned = None;
-        let xi_hat = match &self.last {
-            None => c.xi_hat0,
+        // Observer (8), sampled: advance over the last hold, or only predict when the plant may
+        // have left its model during it.
+        let mut new_design = None;
+        let (xi_hat, envelope) = match &self.last {
+            None => (c.xi_hat0, self.envelope),
             Some(last) => {
                 let dt = t - last.t;
                 if !(dt > 0.0) {
@@ -344,38 +389,41 @@ where
                         now: t,
                     });
                 }
-                let mut obs = self.observer.clone();
-                obs.update(
-                    &self.model,
-                    &self.gain,
-                    (&last.x, &last.w),
-                    (x, w),
-                    last.u,
-                    dt,
-                )
-                .map_err(StepError::Observer)?;
-                let xi = obs.xi_hat;
-                if obs.design != self.observer.design {
-                    redesigned = Some(obs);
+                let (design, is_new) = self.observer.design_for(dt).map_err(StepError::Observer)?;
+                if is_new {
+                    new_design = Some(design);
                 }
-                xi
+                let in_model = self.model.follows_model((&last.x, &last.w), (x, w));
+                let (y, f, k, q) = if in_model {
+                    let y = DisturbanceObserver::<Q>::disturbance_integral(
+                        &self.model,
+                        &self.gain,
+                        (&last.x, &last.w),
+                        (x, w),
+                        last.u,
+                        dt,
+                    );
+                    let q = DisturbanceObserver::<Q>::quadrature_error_bound(
+                        &self.model,
+                        &self.gain,
+                        &last.x,
+                        &last.w,
+                        dt,
+                        (c.d_max, c.dd_max),
+                    );
+                    (Some(y), design.f, design.k, q)
+                } else {
+                    (None, design.phi, SVector::zeros(), 0.0)
+                };
+                let env = self
+                    .envelope
+                    .advanced(&f, &k, q)
+                    .map_err(StepError::Observer)?;
+                (self.observer.advanced(&design, y), env)
             }
         };
         let d_hat = (self.observer.exo.c * xi_hat)[0];
-        let elapsed = t - self.t0.unwrap_or(t);
-        let e_decaying = self.error_bound_decaying(elapsed);
-        let e_floor = self.observer.design.noise_gain * self.quad_max;
-        let e_bound = e_decaying + e_floor;
-        // The input computed now is applied from t + L T to t + (L + 1) T.
-        let horizon = c.period * (1 + c.latency_steps) as f64;
-        let quad = self.observer.quadrature_error_bound(
-            &self.model,
-            &self.gain,
-            x,
-            w,
-            c.period,
-            (c.d_max, c.dd_max),
-        );
+        let e_bound = envelope.bound(&self.observer.exo, &c.xi_err0);
         let lie = self.model.lie(x, w);
         let k_d = self.model.k_d(x);
         let (u_min, u_max) = self.model.input_bounds();
@@ -385,10 +433,9 @@ where
             k_d * d_hat
         };
 
-        // CBF right-hand side: (13), (21) or the nominal one.
-        let gamma = self.envelope_rate();
+        // CBF right-hand side: (13) or the nominal one; mode 2 certifies the hold instead.
         let mut cbf_b = -c.beta_c * lie.h - lie.lf_h;
-        let mut margin = MarginTerms::default();
+        let mut cbf_a = lie.lg1_h;
         let mut sigma = c.sigma;
         match c.mode {
             Mode::Scc => {}
@@ -396,23 +443,7 @@ where
                 cbf_b += lie.lg2_h.powi(2) / (2.0 * c.beta * (2.0 * c.beta_e - c.beta_c));
             }
             Mode::DobsccSampled => {
-                cbf_b += lie.lg2_h.powi(2) / (2.0 * c.beta * (2.0 * gamma - c.beta_c));
-                let bounds = self.model.reachable_bounds(x, w, horizon, c.d_max);
-                margin = sampled_margin(
-                    &bounds,
-                    &MarginInputs {
-                        period: horizon,
-                        u_abs_max: u_min.abs().max(u_max.abs()),
-                        beta_c: c.beta_c,
-                        beta: c.beta,
-                        beta_e: gamma,
-                        e_decaying,
-                        e_floor,
-                        lg2_h: lie.lg2_h,
-                        dd_max: c.dd_max,
-                    },
-                );
-                cbf_b += margin.total();
+                (cbf_a, cbf_b) = (0.0, f64::NEG_INFINITY);
                 // Discrete CLF of (29), V(x_{k+1}) - V(x_k) <= -sigma_d V(x_k) + delta, with the
                 // first-order prediction V(x_{k+1}) ~ V + T (Lf V + Lg1 V u_bar) and
                 // sigma_d = 1 - exp(-sigma T), slack per unit time.
@@ -424,7 +455,7 @@ where
             h_weight: c.h_weight,
             u_ref: self.model.u_ref(x, w),
             mu: c.mu,
-            cbf_a: lie.lg1_h,
+            cbf_a,
             cbf_b,
             clf_a: lie.lg1_v,
             clf_b: -sigma * lie.v - lie.lf_v,
@@ -432,7 +463,35 @@ where
             u_hi: u_max - compensation,
         };
         let mut sol = solver.solve(&qp);
-        if sol.status != QpStatus::Solved {
+        let (mut phi, mut psi) = (0.0, 0.0);
+        if c.mode == Mode::DobsccSampled {
+            let cert = self.hold_certificate(x, w, lie.h, compensation, d_hat, e_bound);
+            let preferred = if sol.status == QpStatus::Solved && sol.u.is_finite() {
+                sol.u
+            } else {
+                qp.u_ref.clamp(qp.u_lo, qp.u_hi)
+            };
+            let u = match feasible_input(|u| cert.psi(u), preferred, qp.u_lo, qp.u_hi) {
+                Search::Preferred => preferred,
+                Search::Boundary(u) => {
+                    sol.cbf_active = true;
+                    u
+                }
+                Search::Infeasible(u) => {
+                    // Fallback: the input with the largest certificate (full braking for the ACC).
+                    sol.status = QpStatus::Infeasible;
+                    sol.cbf_active = true;
+                    u
+                }
+            };
+            if sol.status != QpStatus::Infeasible {
+                sol.status = QpStatus::Solved;
+            }
+            sol.u = u;
+            sol.delta = qp.slack_for(u);
+            psi = cert.psi(u);
+            phi = lie.lf_h + lie.lg1_h * u + c.beta_c * lie.h - psi;
+        } else if sol.status != QpStatus::Solved {
             // Fallback: the input in Omega that maximises h' (full braking for the ACC).
             let u = if lie.lg1_h < 0.0 {
                 qp.u_lo
@@ -449,7 +508,16 @@ where
         let u = self.applied(u_command);
         let h_e = match c.mode {
             Mode::Scc => lie.h,
-            _ => lie.h - 0.5 * c.beta * e_decaying * e_decaying,
+            _ => lie.h - 0.5 * c.beta * e_bound * e_bound,
+        };
+        let solved = sol.status == QpStatus::Solved;
+        let certified = match (c.mode, self.first) {
+            (Mode::DobsccContinuous, None) => h_e > 0.0,
+            (Mode::DobsccContinuous, Some(_)) => self.certified,
+            (Mode::Scc, None) => lie.h >= 0.0,
+            (Mode::Scc, Some(_)) => self.certified,
+            (Mode::DobsccSampled, None) => lie.h >= 0.0 && solved,
+            (Mode::DobsccSampled, Some(_)) => self.certified && solved,
         };
         let out = StepOutput {
             u,
@@ -460,35 +528,93 @@ where
             h_e,
             clf: lie.v,
             delta: sol.delta,
-            phi: margin.total(),
-            margin,
+            phi,
+            psi,
             e_bound,
             qp_status: sol.status,
             cbf_active: sol.cbf_active,
+            certified,
             lie,
         };
+        for (what, v) in [
+            ("input u", out.u),
+            ("nominal input u_bar", out.u_bar),
+            ("disturbance estimate d_hat", out.d_hat),
+            ("barrier h", out.h),
+            ("CLF V", out.clf),
+            ("slack delta", out.delta),
+            ("margin phi", out.phi),
+            ("error bound e_bound", out.e_bound),
+        ] {
+            if !v.is_finite() {
+                return Err(StepError::NonFiniteOutput(what));
+            }
+        }
+        if xi_hat.iter().any(|v| !v.is_finite()) {
+            return Err(StepError::NonFiniteOutput("observer state"));
+        }
         Ok((
             out,
             Pending {
                 sample: Sample { t, x: *x, w: *w, u },
                 xi_hat,
-                observer: redesigned,
-                quad_max: self.quad_max.max(quad),
+                envelope,
+                new_design,
                 command: u_command,
+                h: lie.h,
+                certified,
             },
         ))
     }
 
+    /// The hold certificate of the sample (see [`margin`]): the window the command applies over,
+    /// after the inputs already decided when `latency_steps > 0`.
+    fn hold_certificate<'a>(
+        &'a self,
+        x: &SVector<f64, N>,
+        w: &M::Exo,
+        h: f64,
+        compensation: f64,
+        d_hat: f64,
+        e_bound: f64,
+    ) -> HoldCertificate<'a, M, N> {
+        let c = &self.config;
+        let lat = c.latency_steps;
+        let d_class = Interval::new(-c.d_max, c.d_max);
+        let mut cert = HoldCertificate::new(&self.model, x, w, h, c.beta_c);
+        let horizon = c.period * (1 + lat) as f64;
+        if lat == 0 || self.count == 0 {
+            // The command applies from now (or, at the first sample, for every hold up to
+            // L + 1 periods).
+            cert.window = horizon;
+        } else {
+            let decided = (self.count..self.count + lat)
+                .map(|j| self.commands[j.saturating_sub(lat) % RING])
+                .fold(Interval::new(f64::INFINITY, f64::NEG_INFINITY), |acc, u| {
+                    acc.hull(Interval::point(u))
+                });
+            cert.pre = Some((c.period * lat as f64, decided, d_class));
+            cert.window = c.period;
+        }
+        cert.compensation = compensation;
+        cert.d_window = Interval::around(d_hat, e_bound + c.dd_max * horizon).clip(d_class);
+        cert
+    }
+
     /// Makes an evaluated sample part of the controller's history.
     pub fn commit(&mut self, pending: Pending<N, Q, M::Exo>) {
-        if let Some(obs) = pending.observer {
-            self.observer = obs;
+        if let Some(design) = pending.new_design {
+            self.observer.remember(design);
         }
         self.observer.xi_hat = pending.xi_hat;
-        self.quad_max = pending.quad_max;
+        self.envelope = pending.envelope;
         self.commands[self.count % RING] = pending.command;
         self.count += 1;
-        self.t0.get_or_insert(pending.sample.t);
+        if self.first.is_none() {
+            let e0 = self.error_bound();
+            self.first = Some((pending.h, pending.h - 0.5 * self.config.beta * e0 * e0));
+        }
+        self.certified = pending.certified;
         self.last = Some(pending.sample);
     }
 
@@ -502,33 +628,61 @@ where
         Ok(out)
     }
 
-    /// The serializable dynamic state: (t0, last sample (t, x, w, u), xi_hat).
+    /// The serializable dynamic state.
     pub fn snapshot(&self) -> ControllerSnapshot<N, Q, M::Exo> {
         ControllerSnapshot {
-            t0: self.t0,
             last: self.last.map(|s| (s.t, s.x, s.w, s.u)),
             xi_hat: self.observer.xi_hat,
-            observer_period: self.observer.design.period,
-            quad_max: self.quad_max,
+            envelope: self.envelope,
             commands: self.commands,
             count: self.count,
+            first: self.first,
+            certified: self.certified,
         }
     }
 
-    /// Restores a snapshot taken from a controller with the same configuration.
-    pub fn restore(&mut self, s: &ControllerSnapshot<N, Q, M::Exo>) -> Result<(), ConfigError> {
-        if (s.observer_period - self.observer.design.period).abs() > 0.0 {
-            let exo = self.observer.exo;
-            self.observer =
-                DisturbanceObserver::new(exo, self.observer.l, s.observer_period, s.xi_hat)
-                    .map_err(ConfigError::Observer)?;
+    /// Restores a snapshot taken from a controller with the same configuration. The snapshot is
+    /// untrusted input: every number is checked.
+    pub fn restore(&mut self, s: &ControllerSnapshot<N, Q, M::Exo>) -> Result<(), ConfigError>
+    where
+        M::Exo: ExoFinite,
+    {
+        let bad = |what: &str| Err(ConfigError::Invalid(format!("controller state: {what}")));
+        if let Some((t, x, w, u)) = s.last {
+            if !(t.is_finite() && u.is_finite() && w.is_finite() && x.iter().all(|v| v.is_finite()))
+            {
+                return bad("last sample is not finite");
+            }
+            let (u_min, u_max) = self.model.input_bounds();
+            if !(u_min <= u && u <= u_max) {
+                return bad("held input outside the input bounds");
+            }
         }
-        self.t0 = s.t0;
+        if s.xi_hat.iter().any(|v| !v.is_finite()) {
+            return bad("observer estimate is not finite");
+        }
+        if !s.envelope.is_valid() {
+            return bad("error envelope is not valid");
+        }
+        let (u_min, u_max) = self.model.input_bounds();
+        if s.commands.iter().any(|u| !(u_min <= *u && *u <= u_max)) {
+            return bad("a decided command is outside the input bounds");
+        }
+        if (s.count == 0) != s.last.is_none() || (s.count == 0) != s.first.is_none() {
+            return bad("sample count inconsistent with the history");
+        }
+        if let Some((h, h_e)) = s.first
+            && !(h.is_finite() && h_e.is_finite())
+        {
+            return bad("first sample is not finite");
+        }
         self.last = s.last.map(|(t, x, w, u)| Sample { t, x, w, u });
         self.observer.xi_hat = s.xi_hat;
-        self.quad_max = s.quad_max;
+        self.envelope = s.envelope;
         self.commands = s.commands;
         self.count = s.count;
+        self.first = s.first;
+        self.certified = s.certified;
         Ok(())
     }
 }
@@ -536,13 +690,88 @@ where
 /// The dynamic state of a controller, for FMU state save/restore.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ControllerSnapshot<const N: usize, const Q: usize, W> {
-    pub t0: Option<f64>,
     pub last: Option<(f64, SVector<f64, N>, W, f64)>,
     pub xi_hat: SVector<f64, Q>,
-    pub observer_period: f64,
-    pub quad_max: f64,
+    pub envelope: ErrorEnvelope<Q>,
     pub commands: [f64; RING],
     pub count: usize,
+    pub first: Option<(f64, f64)>,
+    pub certified: bool,
+}
+
+impl<const N: usize, const Q: usize> ControllerSnapshot<N, Q, f64> {
+    /// Numbers written by [`Self::encode`].
+    pub const LEN: usize = 1 + N + 3 + Q + Q * Q + 2 + RING + 1 + 3 + 1;
+
+    /// The snapshot as a flat list of numbers (flags as 0/1).
+    pub fn encode(&self, out: &mut Vec<f64>) {
+        let (t, x, w, u) = self.last.unwrap_or((0.0, SVector::zeros(), 0.0, 0.0));
+        out.push(self.last.is_some() as u8 as f64);
+        out.extend(x.iter());
+        out.extend([t, w, u]);
+        out.extend(self.xi_hat.iter());
+        out.extend(self.envelope.m_hat.iter());
+        out.extend([self.envelope.log_scale, self.envelope.noise]);
+        out.extend(self.commands);
+        out.push(self.count as f64);
+        let (h0, he0) = self.first.unwrap_or((0.0, 0.0));
+        out.extend([self.first.is_some() as u8 as f64, h0, he0]);
+        out.push(self.certified as u8 as f64);
+    }
+
+    /// Reads what [`Self::encode`] wrote; flags must be 0 or 1 and the count a small integer.
+    /// The values themselves are checked by [`Controller::restore`].
+    pub fn decode(data: &[f64]) -> Result<Self, String> {
+        if data.len() != Self::LEN {
+            return Err(format!(
+                "controller state has {} numbers, expected {}",
+                data.len(),
+                Self::LEN
+            ));
+        }
+        let flag = |v: f64| -> Result<bool, String> {
+            match v {
+                0.0 => Ok(false),
+                1.0 => Ok(true),
+                _ => Err(format!("controller state flag {v} is not 0 or 1")),
+            }
+        };
+        let mut i = 0;
+        let mut take = |n: usize| {
+            let s = &data[i..i + n];
+            i += n;
+            s
+        };
+        let has_last = flag(take(1)[0])?;
+        let x = SVector::<f64, N>::from_column_slice(take(N));
+        let twu = take(3);
+        let xi_hat = SVector::<f64, Q>::from_column_slice(take(Q));
+        let m_hat = nalgebra::SMatrix::<f64, Q, Q>::from_column_slice(take(Q * Q));
+        let ls = take(2);
+        let commands: [f64; RING] = take(RING).try_into().expect("RING numbers");
+        let count = take(1)[0];
+        if !(count >= 0.0 && count <= 1e15 && count.fract() == 0.0) {
+            return Err(format!(
+                "controller state sample count {count} is not a count"
+            ));
+        }
+        let first = take(3);
+        let has_first = flag(first[0])?;
+        let certified = flag(take(1)[0])?;
+        Ok(Self {
+            last: has_last.then_some((twu[0], x, twu[1], twu[2])),
+            xi_hat,
+            envelope: ErrorEnvelope {
+                m_hat,
+                log_scale: ls[0],
+                noise: ls[1],
+            },
+            commands,
+            count: count as usize,
+            first: has_first.then_some((first[1], first[2])),
+            certified,
+        })
+    }
 }
 
 /// Exogenous inputs that can be checked for NaN and infinity.

@@ -1,11 +1,23 @@
 //! Adaptive cruise control, Section V (30): `x = [p, v, z]`,
 //! `p' = v`, `v' = (-F_r + u + g dtheta) / m`, `z' = v_l - v`, `F_r = f0 + f1 v + f2 v^2`,
-//! `h = z - T_h v - (v - v_l)^2 / (2 c_d g)`, `V = (v - v_d)^2`, `u_ref = F_r`,
-//! `-c_d m g <= u <= c_a m g`. The lead speed `v_l` is a measured exogenous signal.
+//! `V = (v - v_d)^2`, `u_ref = F_r`, `-c_d m g <= u <= c_a m g`. The lead speed `v_l` is a
+//! measured exogenous signal with |v_l'| <= a_lead_max, and v, v_l >= 0 (a stopped car is held
+//! by its brakes, where (30) no longer describes it).
+//!
+//! Two safe sets:
+//! - [`Barrier::Paper`], (30): `h = z - T_h v - (v - v_l)^2 / (2 c_d g)`, which assumes a lead at
+//!   constant speed; here the lead's rate bound enters the hold bound through `dh/dv_l v_l'`.
+//! - [`Barrier::BrakingDistance`] (the default): `h = z - d_0 - T_h v - v^2 / (2 b_e) +
+//!   v_l^2 / (2 a_lead_max)`, a Responsibility-Sensitive-Safety style distance: if the lead brakes
+//!   at up to a_lead_max to a standstill and the follower brakes at b_e, the guaranteed
+//!   deceleration `b_e = c_d g - g (d_max + d_bias_max) / m` under the declared disturbance, the
+//!   gap never falls below d_0. Its lead terms `v_l - ... + v_l v_l' / a_lead_max` sum to
+//!   `v_l (1 + v_l' / a_lead_max) >= 0`, so `h' >= -v - (T_h + v / b_e) v'` whatever the lead does.
 
 use nalgebra::{SMatrix, SVector, Vector3, vector};
 
-use super::{ControlAffine, ObserverGain, ReachableBounds, max_abs_quadratic};
+use super::{ControlAffine, HoldSegment, ObserverGain};
+use crate::interval::Interval;
 
 pub type AccState = Vector3<f64>;
 
@@ -13,6 +25,18 @@ pub type AccState = Vector3<f64>;
 pub const P: usize = 0;
 pub const V: usize = 1;
 pub const Z: usize = 2;
+
+/// Which safe set h the controller keeps.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Barrier {
+    /// The paper's (30).
+    Paper = 0,
+    /// The braking-distance barrier with a standstill gap (module docs).
+    BrakingDistance = 1,
+}
+
+/// Below this speed (m/s) at either end of a hold the car may have been held at standstill.
+pub const STANDSTILL_SPEED: f64 = 0.05;
 
 /// Physical and design constants of the ACC (Section V), as the controller knows them.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -26,10 +50,17 @@ pub struct AccModel {
     pub c_d: f64,
     pub t_h: f64,
     pub v_d: f64,
+    pub barrier: Barrier,
+    /// Gap kept at standstill, d_0 (braking-distance barrier).
+    pub d_standstill: f64,
+    /// Strongest lead acceleration or braking |v_l'| (m/s2).
+    pub a_lead_max: f64,
+    /// Guaranteed braking deceleration b_e of the follower (braking-distance barrier).
+    pub b_e: f64,
 }
 
 impl Default for AccModel {
-    /// The paper's Section V numbers.
+    /// The paper's Section V numbers, with its barrier (30) and a lead at constant speed.
     fn default() -> Self {
         Self {
             m: 1650.0,
@@ -41,6 +72,10 @@ impl Default for AccModel {
             c_d: 1.0,
             t_h: 1.8,
             v_d: 24.0,
+            barrier: Barrier::Paper,
+            d_standstill: 2.0,
+            a_lead_max: 0.0,
+            b_e: 9.81,
         }
     }
 }
@@ -51,9 +86,39 @@ impl AccModel {
         self.f0 + self.f1 * v + self.f2 * v * v
     }
 
-    /// `dh/dv = -(T_h + (v - v_l) / (c_d g))`.
+    /// dh/dv.
     fn dh_dv(&self, v: f64, v_l: f64) -> f64 {
-        -(self.t_h + (v - v_l) / (self.c_d * self.g))
+        match self.barrier {
+            Barrier::Paper => -(self.t_h + (v - v_l) / (self.c_d * self.g)),
+            Barrier::BrakingDistance => -(self.t_h + v / self.b_e),
+        }
+    }
+
+    /// Speeds reached over `duration` from `v0` with input in `u` and disturbance in `d`, and the
+    /// accelerations on the way (0 included where the car may stand still).
+    fn speed_sweep(
+        &self,
+        v0: Interval,
+        duration: f64,
+        u: Interval,
+        d: Interval,
+    ) -> (Interval, Interval) {
+        let force = u + d.scale(self.g);
+        let accel = |v: Interval| {
+            (force - v.max_with(0.0).quadratic(self.f0, self.f1, self.f2)).scale(1.0 / self.m)
+        };
+        // F_r >= f0 for v >= 0 bounds the acceleration from above, so this box holds every speed.
+        let a_up = (force.hi - self.f0) / self.m;
+        let mut v =
+            Interval::new(0.0, v0.hi.max(0.0) + duration * a_up.max(0.0)).hull(v0.max_with(0.0));
+        for _ in 0..2 {
+            v = v0.sweep(accel(v), duration).max_with(0.0).clip(v);
+        }
+        let mut a = accel(v);
+        if v.lo <= 0.0 {
+            a = a.hull(Interval::point(0.0));
+        }
+        (v, a)
     }
 
     /// Upper bound `a` on |v'| over one hold of `period`, found as a fixed point of
@@ -91,8 +156,16 @@ impl ControlAffine<3> for AccModel {
         vector![0.0, self.g / self.m, 0.0]
     }
     fn h(&self, x: &AccState, v_l: &f64) -> f64 {
-        let dv = x[V] - v_l;
-        x[Z] - self.t_h * x[V] - dv * dv / (2.0 * self.c_d * self.g)
+        match self.barrier {
+            Barrier::Paper => {
+                let dv = x[V] - v_l;
+                x[Z] - self.t_h * x[V] - dv * dv / (2.0 * self.c_d * self.g)
+            }
+            Barrier::BrakingDistance => {
+                x[Z] - self.d_standstill - self.t_h * x[V] - x[V] * x[V] / (2.0 * self.b_e)
+                    + v_l * v_l / (2.0 * self.a_lead_max)
+            }
+        }
     }
     fn grad_h(&self, x: &AccState, v_l: &f64) -> AccState {
         vector![0.0, self.dh_dv(x[V], *v_l), 1.0]
@@ -114,42 +187,54 @@ impl ControlAffine<3> for AccModel {
         -self.g
     }
 
-    /// Bounds of Theorem 2 on the box R = {|v - v_k| <= a T, |z - z_k| <= z'max T}, which contains
-    /// every state reachable in one period. p is left out of Pi: nothing in h, V or the Lie
-    /// derivatives depends on it.
-    fn reachable_bounds(
-        &self,
-        x: &AccState,
-        v_l: &f64,
-        period: f64,
-        d_max: f64,
-    ) -> ReachableBounds {
-        let a = self.accel_bound(x[V], period, d_max);
-        let (v_lo, v_hi) = (x[V] - a * period, x[V] + a * period);
-        let z_rate = (v_l - x[V]).abs() + a * period;
-        let k = 1.0 / (self.c_d * self.g);
-        let alpha = self.t_h - v_l * k;
-        // d(Lf h)/dv = ((alpha f1 + k f0) + 2 (alpha f2 + k f1) v + 3 k f2 v^2) / m - 1
-        let l1 = max_abs_quadratic(
-            (alpha * self.f1 + k * self.f0) / self.m - 1.0,
-            2.0 * (alpha * self.f2 + k * self.f1) / self.m,
-            3.0 * k * self.f2 / self.m,
-            v_lo,
-            v_hi,
-        );
-        let dh_max = self
-            .dh_dv(v_lo, *v_l)
-            .abs()
-            .max(self.dh_dv(v_hi, *v_l).abs());
-        ReachableBounds {
-            pi: a.hypot(z_rate),
-            l1,
-            // d(Lg1 h)/dv = -k / m
-            l2: k / self.m,
-            lip_h: dh_max.hypot(1.0),
-            // d(Lg2 h)/dv = -g k / m, times |d| <= d_max
-            l4: d_max * self.g * k / self.m,
+    fn exo_rate_bound(&self) -> f64 {
+        self.a_lead_max
+    }
+
+    type Region = AccRegion;
+
+    fn region_at(&self, x: &AccState, v_l: &f64) -> AccRegion {
+        AccRegion {
+            v: Interval::point(x[V]),
+            v_l: Interval::point(*v_l),
         }
+    }
+
+    /// h' over the box of speeds (v, v_l) reachable in the segment, by interval arithmetic on
+    /// `h' = (v_l - v) + dh/dv v' + dh/dv_l v_l'`; p and z do not enter h'.
+    fn hold_segment(
+        &self,
+        start: &AccRegion,
+        duration: f64,
+        u: Interval,
+        d: Interval,
+    ) -> HoldSegment<AccRegion> {
+        let (v, a) = self.speed_sweep(start.v, duration, u, d);
+        let lead = self.a_lead_max;
+        let v_l = start
+            .v_l
+            .sweep(Interval::new(-lead, lead), duration)
+            .max_with(0.0);
+        let hdot_min = match self.barrier {
+            Barrier::BrakingDistance => {
+                let slope = v.scale(1.0 / self.b_e) + self.t_h;
+                -v.hi - (slope * a).hi
+            }
+            Barrier::Paper => {
+                let k = 1.0 / (self.c_d * self.g);
+                let rel = v - v_l;
+                let slope = rel.scale(k) + self.t_h;
+                -rel.hi - (slope * a).hi - k * lead * rel.mag()
+            }
+        };
+        HoldSegment {
+            hdot_min,
+            reached: AccRegion { v, v_l },
+        }
+    }
+
+    fn follows_model(&self, (x0, _): (&AccState, &f64), (x1, _): (&AccState, &f64)) -> bool {
+        x0[V].min(x1[V]) > STANDSTILL_SPEED
     }
 
     /// Along a hold with u constant: `f_v'' = -F_r''(t) / m`, `F_r'' = F_r'(v) v'' + 2 f2 v'^2`,
@@ -169,6 +254,13 @@ impl ControlAffine<3> for AccModel {
         let drag_curv = drag_slope * jerk + 2.0 * self.f2.abs() * a * a;
         vector![jerk, drag_curv / self.m, jerk]
     }
+}
+
+/// The reachable box of the coordinates h' depends on: follower and lead speed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AccRegion {
+    pub v: Interval,
+    pub v_l: Interval,
 }
 
 /// The paper's observer gain function r(x) = [l_1 v; l_2 v], so s(x) g2 = [l_1; l_2] g / m.
@@ -261,41 +353,83 @@ mod tests {
         }
     }
 
+    /// The paper's model with a lead that brakes at up to 9 m/s^2, in both barriers.
+    fn models() -> [AccModel; 2] {
+        let base = AccModel {
+            a_lead_max: 9.0,
+            b_e: 9.81 - 9.81 * 300.0 / 1650.0,
+            ..AccModel::default()
+        };
+        [
+            base,
+            AccModel {
+                barrier: Barrier::BrakingDistance,
+                ..base
+            },
+        ]
+    }
+
     #[test]
-    fn reachable_bounds_dominate_finite_difference_slopes() {
-        // Every Lipschitz constant must dominate the slope of its function on the reachable box.
-        let m = AccModel::default();
-        for (x, w) in states() {
-            for &period in &[0.001, 0.01, 0.1] {
-                let b = m.reachable_bounds(&x, &w, period, 200.0);
-                let a = m.accel_bound(x[V], period, 200.0);
-                assert!(b.pi >= a, "Pi covers the acceleration");
-                for j in 0..=20 {
-                    let mut y = x;
-                    y[V] = x[V] - a * period + 2.0 * a * period * j as f64 / 20.0;
-                    let lf_h = |s: &AccState| m.lie(s, &w).lf_h;
-                    let lg1_h = |s: &AccState| m.lie(s, &w).lg1_h;
-                    let lg2_h = |s: &AccState| m.lie(s, &w).lg2_h;
-                    assert!(
-                        fd(lf_h, &y, V).abs() <= b.l1 * (1.0 + 1e-6) + 1e-9,
-                        "{} > {} at {y:?} {w}",
-                        fd(lf_h, &y, V),
-                        b.l1
-                    );
-                    assert!(fd(lg1_h, &y, V).abs() <= b.l2 * (1.0 + 1e-6) + 1e-12);
-                    assert!(fd(lg2_h, &y, V).abs() * 200.0 <= b.l4 * (1.0 + 1e-6) + 1e-9);
-                    let grad = fd(|s| m.h(s, &w), &y, V).hypot(fd(|s| m.h(s, &w), &y, Z));
-                    assert!(grad <= b.lip_h * (1.0 + 1e-6));
-                }
-                // |v'| over the box never exceeds the acceleration part of Pi.
-                let (u_min, u_max) = m.input_bounds();
-                for &(u, d) in &[(u_min, -200.0), (u_max, 200.0)] {
-                    for &vv in &[x[V] - a * period, x[V] + a * period] {
-                        let acc = (-m.drag(vv) + u + m.g * d) / m.m;
-                        assert!(acc.abs() <= a * (1.0 + 1e-9), "accel {acc} > bound {a}");
+    fn hold_bound_is_below_h_dot_on_sampled_trajectories() {
+        // Euler-integrated trajectories with a disturbance and a lead acceleration drawn inside
+        // the declared intervals; h' along them never falls below the segment's bound.
+        let mut seed = 11u64;
+        let mut rand = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for m in models() {
+            let (u_min, u_max) = m.input_bounds();
+            for (x, w) in states() {
+                for &period in &[0.001, 0.01, 0.1] {
+                    for _ in 0..6 {
+                        let u = u_min + (u_max - u_min) * rand();
+                        let d = Interval::new(-300.0 + 100.0 * rand(), 100.0 + 200.0 * rand());
+                        let seg =
+                            m.hold_segment(&m.region_at(&x, &w), period, Interval::point(u), d);
+                        let (mut v, mut v_l) = (x[V], w);
+                        let n = 200;
+                        let dt = period / n as f64;
+                        let dist = d.lo + d.width() * rand();
+                        let lead_acc = m.a_lead_max * (2.0 * rand() - 1.0);
+                        for _ in 0..=n {
+                            let mut acc = (-m.drag(v) + u + m.g * dist) / m.m;
+                            if v <= 0.0 && acc < 0.0 {
+                                acc = 0.0;
+                            }
+                            let la = if v_l <= 0.0 {
+                                lead_acc.max(0.0)
+                            } else {
+                                lead_acc
+                            };
+                            let grad_wl = match m.barrier {
+                                Barrier::Paper => (v - v_l) / (m.c_d * m.g),
+                                Barrier::BrakingDistance => v_l / m.a_lead_max,
+                            };
+                            let hdot = (v_l - v) + m.dh_dv(v, v_l) * acc + grad_wl * la;
+                            assert!(
+                                hdot >= seg.hdot_min - 1e-9,
+                                "{:?} T={period}: h' = {hdot} < bound {}",
+                                m.barrier,
+                                seg.hdot_min
+                            );
+                            assert!(seg.reached.v.contains(v) && seg.reached.v_l.contains(v_l));
+                            v = (v + acc * dt).max(0.0);
+                            v_l = (v_l + la * dt).max(0.0);
+                        }
                     }
                 }
             }
         }
+    }
+
+    #[test]
+    fn braking_distance_barrier_is_the_declared_formula() {
+        let m = models()[1];
+        let x = vector![0.0, 20.0, 100.0];
+        let want = 100.0 - 2.0 - 1.8 * 20.0 - 400.0 / (2.0 * m.b_e) + 196.0 / 18.0;
+        assert!((m.h(&x, &14.0) - want).abs() < 1e-12);
     }
 }

@@ -1,11 +1,14 @@
 //! Control-affine systems (1): `x' = f(x) + g1(x) u + g2(x) d`, with a barrier `h` (2) and a CLF `V`.
 //!
-//! A model is declared once; the Lie derivatives used by every controller follow from it. A second
-//! plant is a second file implementing [`ControlAffine`] and [`ObserverGain`].
+//! A model is declared once; the Lie derivatives used by every controller follow from it, and
+//! the model bounds h' over one hold for the sampled-data certificate (21). A second plant is a
+//! second file implementing [`ControlAffine`] and [`ObserverGain`].
 
 pub mod acc;
 
 use nalgebra::{SMatrix, SVector};
+
+use crate::interval::Interval;
 
 /// Lie derivatives of `h` and `V` at one state (Section III).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -17,25 +20,6 @@ pub struct LieDerivatives {
     pub v: f64,
     pub lf_v: f64,
     pub lg1_v: f64,
-}
-
-/// Bounds over the set R(x_k, T) reachable in one sampling period (Theorem 2, (20)).
-///
-/// `lip_h` is the Lipschitz constant of `h` itself; the controller multiplies it by `beta_c` to get
-/// the paper's `l3`. `pi` is the paper's Pi(x_k) over the coordinates that h, V and the Lie
-/// derivatives depend on.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ReachableBounds {
-    /// Pi(x_k) (20): sup of |f + g1 u + g2 d| over R(x_k, T), U and D.
-    pub pi: f64,
-    /// l1: Lipschitz constant of `Lf h` on R(x_k, T).
-    pub l1: f64,
-    /// l2: Lipschitz constant of `Lg1 h` on R(x_k, T).
-    pub l2: f64,
-    /// Lipschitz constant of `h` on R(x_k, T) (l3 = beta_c * lip_h).
-    pub lip_h: f64,
-    /// l4: Lipschitz constant of `Lg1 h k_d d = -Lg2 h d` on R(x_k, T) for |d| <= d_max.
-    pub l4: f64,
 }
 
 /// A control-affine system (1) with scalar input and scalar disturbance, a safe set (2) and a CLF.
@@ -60,15 +44,37 @@ pub trait ControlAffine<const N: usize> {
     fn input_bounds(&self) -> (f64, f64);
     /// Compensation gain of (10), with g1 k_d = -g2.
     fn k_d(&self, x: &SVector<f64, N>) -> f64;
-    /// Lipschitz and reachable-set bounds of Theorem 2 for a hold of `period` seconds from `x`,
-    /// any applied input in `input_bounds()` and any |d| <= `d_max`.
-    fn reachable_bounds(
+    /// Componentwise bound on |w'|, the rate of every exogenous signal (for the ACC, the lead's
+    /// strongest acceleration or braking). It enters the hold bounds below.
+    fn exo_rate_bound(&self) -> Self::Exo;
+
+    /// The set reachable over a hold, as the model chooses to represent it (a box of the
+    /// coordinates h depends on), starting from one sample.
+    type Region: Copy + core::fmt::Debug;
+    fn region_at(&self, x: &SVector<f64, N>, w: &Self::Exo) -> Self::Region;
+
+    /// One segment of a hold (Theorem 2, (19)-(21)): from anywhere in `start`, for `duration`
+    /// seconds, with the applied input in `u`, the disturbance in `d` and the exogenous signals
+    /// moving at most at [`ControlAffine::exo_rate_bound`]. Returns a lower bound on h' over the
+    /// segment and a region containing every state reached.
+    /// It must stay sound where the plant leaves (1) in a way the model declares (standstill).
+    fn hold_segment(
         &self,
-        x: &SVector<f64, N>,
-        w: &Self::Exo,
-        period: f64,
-        d_max: f64,
-    ) -> ReachableBounds;
+        start: &Self::Region,
+        duration: f64,
+        u: Interval,
+        d: Interval,
+    ) -> HoldSegment<Self::Region>;
+
+    /// False when the plant may have left the model (1) during the hold from sample 0 to sample 1
+    /// (for the ACC: held at standstill by its brakes); the observer then only predicts.
+    fn follows_model(
+        &self,
+        _sample0: (&SVector<f64, N>, &Self::Exo),
+        _sample1: (&SVector<f64, N>, &Self::Exo),
+    ) -> bool {
+        true
+    }
 
     /// Componentwise bound on |d^2/dt^2 (f(x(t)) + g1(x(t)) u)| along a hold from `x` with u
     /// constant, |d| <= d_max, |d'| <= dd_max: the curvature that limits the observer's quadrature.
@@ -104,15 +110,11 @@ pub trait ObserverGain<const N: usize, const Q: usize> {
     fn s(&self, x: &SVector<f64, N>) -> SMatrix<f64, Q, N>;
 }
 
-/// Largest |a + b t + c t^2| over t in [lo, hi].
-pub fn max_abs_quadratic(a: f64, b: f64, c: f64, lo: f64, hi: f64) -> f64 {
-    let p = |t: f64| (a + b * t + c * t * t).abs();
-    let mut m = p(lo).max(p(hi));
-    if c != 0.0 {
-        let t = -b / (2.0 * c);
-        if t > lo && t < hi {
-            m = m.max(p(t));
-        }
-    }
-    m
+/// What [`ControlAffine::hold_segment`] returns.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HoldSegment<R> {
+    /// Lower bound on h' over the segment.
+    pub hdot_min: f64,
+    /// Every state reached during the segment.
+    pub reached: R,
 }

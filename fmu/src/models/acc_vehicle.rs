@@ -8,6 +8,9 @@ use dobscc::sim::AccVehicle as Plant;
 use super::{input, output, parameter};
 use crate::fmi2::{Ctx, FmuModel, Kind, ModelInfo, Variable};
 
+/// Largest |u| accepted (N): far beyond any vehicle, small enough to stay in the numeric range.
+const U_LIMIT: f64 = 1e8;
+
 static INFO: ModelInfo = ModelInfo {
     model_name: "AccVehicle",
     identifier: "AccVehicle",
@@ -42,14 +45,18 @@ impl FmuModel for AccVehicle {
     fn variables() -> Vec<Variable<Self>> {
         let d = AccVehicleParams::default();
         let mut vars = vec![
-            input(
-                "u",
-                "N",
-                "Wheel force applied to the follower",
-                0.0,
-                |m: &Self| m.u,
-                |m, x| m.u = x,
-            ),
+            {
+                let mut u = input(
+                    "u",
+                    "N",
+                    "Wheel force applied to the follower",
+                    0.0,
+                    |m: &Self| m.u,
+                    |m, x| m.u = x,
+                );
+                (u.min, u.max) = (Some(-U_LIMIT), Some(U_LIMIT));
+                u
+            },
             output(
                 "p",
                 Kind::Real,
@@ -89,7 +96,7 @@ impl FmuModel for AccVehicle {
                 "h",
                 Kind::Real,
                 "m",
-                "Safety function h = z - T_h v - (v - v_l)^2 / (2 c_d g)",
+                "Safety function h (formula chosen by barrier)",
                 &[],
                 |m: &Self| m.plant.h(m.time),
             ),
@@ -154,7 +161,8 @@ impl FmuModel for AccVehicle {
     }
 
     fn do_step(&mut self, time: f64, step: f64, ctx: &mut Ctx) -> Result<(), String> {
-        let (h_min, t_min) = self.plant.advance(time, step, self.u);
+        let report = self.plant.advance(time, step, self.u)?;
+        let (h_min, t_min) = (report.h_min, report.t_h_min);
         self.h_min = h_min;
         self.time = time + step;
         if h_min < 0.0 {
@@ -189,9 +197,17 @@ impl FmuModel for AccVehicle {
             spec.check(*v)?;
             (spec.set)(&mut params, *v);
         }
+        params.validate()?;
         let r = &data[n..];
         if r.iter().any(|v| !v.is_finite()) {
             return Err("serialized AccVehicle state holds non-finite numbers".into());
+        }
+        if !(r[0].abs() <= U_LIMIT) || !(r[1] == 0.0 || r[1] == 1.0) {
+            return Err("serialized AccVehicle state: input or flag out of range".into());
+        }
+        if !(0.0..=dobscc::sim::MAX_SPEED).contains(&r[5]) || r[4].abs() > 1e12 || r[6].abs() > 1e12
+        {
+            return Err("serialized AccVehicle state: vehicle state out of range".into());
         }
         let mut plant = Plant::new(params);
         plant.x = dobscc::nalgebra::Vector3::new(r[4], r[5], r[6]);

@@ -1,10 +1,12 @@
 //! DobsccAcc: the ACC controller as an FMU. Inputs v, z, v_l at each communication point;
 //! output u depends on them directly (the sample at t_k gives u_k, SPEC section 3).
 
-use dobscc::nalgebra::{Vector2, Vector3};
-use dobscc::params::{AccController, AccControllerParams, CONTROLLER_PARAMS};
+use dobscc::StepOutput;
+use dobscc::params::{
+    AccController, AccControllerParams, AccPending, CONTROLLER_INPUTS, CONTROLLER_PARAMS,
+    check_measurements,
+};
 use dobscc::qp::QpStatus;
-use dobscc::{StepOutput, controller::Pending};
 
 use super::{input, output, parameter};
 use crate::fmi2::{Ctx, FmuModel, Kind, ModelInfo, Variable};
@@ -32,13 +34,11 @@ pub struct DobsccAcc {
     stale: bool,
     initialized: bool,
     out: Option<StepOutput>,
-    pending: Option<Pending<3, 2, f64>>,
+    pending: Option<AccPending>,
     /// An input was set since the last step: reading outputs takes a new sample.
     inputs_fresh: bool,
     /// Outputs of the last committed sample, reported (held) until new inputs arrive.
     committed: Option<StepOutput>,
-    /// h_e(x0, 0) of the first committed sample (Theorem 1 precondition).
-    he0: Option<f64>,
 }
 
 impl DobsccAcc {
@@ -46,14 +46,20 @@ impl DobsccAcc {
         self.out.unwrap_or_default()
     }
 
-    fn precondition(&self) -> f64 {
-        self.he0.unwrap_or(self.out().h_e)
+    /// Whether the run is certified up to the sample reported now.
+    fn certified(&self) -> bool {
+        match (&self.out, &self.controller) {
+            (Some(o), _) => o.certified,
+            (None, Some(c)) => c.certified(),
+            (None, None) => true,
+        }
     }
 
-    fn sample(&self, time: f64) -> Result<(StepOutput, Pending<3, 2, f64>), String> {
+    fn sample(&self, time: f64) -> Result<(StepOutput, AccPending), String> {
         let c = self.controller.as_ref().ok_or("controller not built")?;
-        c.evaluate(time, &Vector3::new(0.0, self.v, self.z), &self.v_l)
-            .map_err(|e| e.to_string())
+        check_measurements([self.v, self.z, self.v_l])?;
+        c.evaluate(time, self.v, self.z, self.v_l)
+            .map_err(|e| format!("t = {time}: {e}"))
     }
 
     fn build(&mut self) -> Result<&mut AccController, String> {
@@ -87,31 +93,25 @@ impl FmuModel for DobsccAcc {
 
     fn variables() -> Vec<Variable<Self>> {
         let d = AccControllerParams::default();
-        let mut vars = vec![
-            measured(
-                "v",
-                "m/s",
-                "Measured follower speed",
-                20.0,
-                |m| m.v,
-                |m| &mut m.v,
-            ),
-            measured(
-                "z",
-                "m",
-                "Measured gap to the lead vehicle",
-                100.0,
-                |m| m.z,
-                |m| &mut m.z,
-            ),
-            measured(
-                "v_l",
-                "m/s",
-                "Measured lead vehicle speed",
-                14.0,
-                |m| m.v_l,
-                |m| &mut m.v_l,
-            ),
+        let fields: [fn(&mut Self) -> &mut f64; 3] = [|m| &mut m.v, |m| &mut m.z, |m| &mut m.v_l];
+        let getters: [fn(&Self) -> f64; 3] = [|m| m.v, |m| m.z, |m| m.v_l];
+        let mut vars: Vec<Variable<Self>> = CONTROLLER_INPUTS
+            .iter()
+            .zip(fields.into_iter().zip(getters))
+            .map(|(spec, (field, get))| {
+                let mut var = measured(
+                    spec.name,
+                    spec.unit,
+                    spec.description,
+                    spec.start,
+                    get,
+                    field,
+                );
+                (var.min, var.max) = (Some(spec.min), Some(spec.max));
+                var
+            })
+            .collect();
+        vars.extend([
             output(
                 "u",
                 Kind::Real,
@@ -140,7 +140,7 @@ impl FmuModel for DobsccAcc {
                 "h",
                 Kind::Real,
                 "m",
-                "Barrier h(x) = z - T_h v - (v - v_l)^2 / (2 c_d g) at the sample",
+                "Barrier h at the sample (the formula chosen by barrier)",
                 FEEDTHROUGH,
                 |m: &Self| m.out().h,
             ),
@@ -148,7 +148,7 @@ impl FmuModel for DobsccAcc {
                 "h_e",
                 Kind::Real,
                 "m",
-                "h_e = h - beta e_bar^2 / 2 with the certified decaying error bound (12)",
+                "h_e = h - beta e_bar^2 / 2 (12) with the certified error bound e_bar = e_bound (Theorem 1's quantity; mode 2 does not need it)",
                 FEEDTHROUGH,
                 |m: &Self| m.out().h_e,
             ),
@@ -172,7 +172,7 @@ impl FmuModel for DobsccAcc {
                 "phi",
                 Kind::Real,
                 "m/s",
-                "Sampled-data margin phi(x_k, T) of (21) (mode 2; 0 otherwise)",
+                "Mode 2: the effective margin phi of (21) at the chosen input, Lf h + Lg1 h u_bar + beta_c h - psi; 0 otherwise",
                 FEEDTHROUGH,
                 |m: &Self| m.out().phi,
             ),
@@ -188,7 +188,7 @@ impl FmuModel for DobsccAcc {
                 "qp_status",
                 Kind::Integer,
                 "1",
-                "0 = QP solved, 1 = QP infeasible and fallback (full braking) applied",
+                "0 = QP solved, 1 = no certified input: fallback applied (mode 2: the input with the largest certificate, full braking for the ACC)",
                 FEEDTHROUGH,
                 |m: &Self| (m.out().qp_status != QpStatus::Solved) as i32 as f64,
             ),
@@ -196,11 +196,11 @@ impl FmuModel for DobsccAcc {
                 "precondition_ok",
                 Kind::Integer,
                 "1",
-                "1 when Theorem 1's precondition h_e(x0, 0) > 0 holds at the first sample, else 0",
+                "1 while the run is certified from its first sample: mode 2, h(x0) >= 0 and every sample so far had a certified input (no fallback); mode 1, Theorem 1's precondition h_e(x0, 0) > 0; mode 0, h(x0) >= 0",
                 FEEDTHROUGH,
-                |m: &Self| (m.precondition() > 0.0) as i32 as f64,
+                |m: &Self| m.certified() as i32 as f64,
             ),
-        ];
+        ]);
         for spec in CONTROLLER_PARAMS {
             vars.push(parameter(
                 spec,
@@ -210,6 +210,14 @@ impl FmuModel for DobsccAcc {
                 |m| m.stale = true,
             ));
         }
+        vars.push(output(
+            "psi",
+            Kind::Real,
+            "m/s",
+            "Mode 2: psi(u_bar), the certified lower bound on h' + beta_c h over the hold (>= 0 when qp_status = 0); 0 otherwise",
+            FEEDTHROUGH,
+            |m: &Self| m.out().psi,
+        ));
         vars
     }
 
@@ -226,7 +234,6 @@ impl FmuModel for DobsccAcc {
             pending: None,
             inputs_fresh: false,
             committed: None,
-            he0: None,
         }
     }
 
@@ -238,10 +245,7 @@ impl FmuModel for DobsccAcc {
         // v_d, sigma, mu and H change the QP only; the observer and its history stay.
         let p = self.params;
         if let Some(c) = self.controller.as_mut() {
-            c.model.v_d = p.v_d;
-            c.config.sigma = p.sigma;
-            c.config.mu = p.mu;
-            c.config.h_weight = p.h_weight;
+            c.tune(&p);
             ctx.event(&format!(
                 "tuned: v_d = {}, sigma = {}, mu = {}, H = {}",
                 p.v_d, p.sigma, p.mu, p.h_weight
@@ -275,17 +279,18 @@ impl FmuModel for DobsccAcc {
     fn exit_initialization(&mut self, time: f64, ctx: &mut Ctx) -> Result<(), String> {
         self.stale = true;
         self.build()?;
+        for w in self.params.warnings() {
+            ctx.warning(&w);
+        }
         self.initialized = true;
         self.update(time, ctx)?;
-        let c = self.controller.as_ref().expect("built");
-        let h_e = self.out().h_e;
-        if self.params.mode() != dobscc::Mode::Scc && h_e <= 0.0 {
+        let out = self.out();
+        if !out.certified {
             ctx.warning(&format!(
-                "Theorem 1 precondition fails: h_e(x0, 0) = {h_e:.4} m <= 0 (h = {:.4} m, certified error bound {:.2} = kappa {:.3} x xi_err0_max {}); set xi_hat0_1/xi_hat0_2 and xi_err0_max to a better initial estimate, or a smaller beta",
-                self.out().h,
-                self.out().e_bound,
-                c.envelope_kappa(),
-                self.params.xi_err0_max
+                "the run is not certified from its first sample: h(x0) = {:.4} m, h_e(x0, 0) = {:.4} m, qp_status = {} (mode 2 needs h(x0) >= 0 and a certified input; mode 1 needs h_e(x0, 0) > 0: set xi_hat0_1/xi_hat0_2 and xi_err0_max to a better initial estimate, or a smaller beta)",
+                out.h,
+                out.h_e,
+                (out.qp_status != QpStatus::Solved) as u8
             ));
         }
         Ok(())
@@ -295,22 +300,25 @@ impl FmuModel for DobsccAcc {
         let t_s = self.params.t_s;
         if step > t_s * (1.0 + 1e-6) {
             return Err(format!(
-                "communication step {step} s exceeds T_s = {t_s} s: the sampled-data margin phi only covers holds up to T_s"
+                "communication step {step} s exceeds T_s = {t_s} s: the sampled-data certificate only covers holds up to T_s"
             ));
         }
         // The sample of this communication point: evaluated at the first read after the inputs
         // were set, or now (no read, or held outputs read without new inputs).
         let (out, pending) = match self.pending.take() {
             Some(p) => (self.out(), p),
-            None => self.sample(time)?,
+            None => {
+                let (o, p) = self.sample(time)?;
+                self.out = Some(o);
+                (o, p)
+            }
         };
         if out.qp_status != QpStatus::Solved {
             ctx.warning(&format!(
-                "t = {time}: QP infeasible, fallback u = {:.1} N applied",
-                out.u
+                "t = {time}: no certified input, fallback u = {:.1} N applied (h = {:.4} m)",
+                out.u, out.h
             ));
         }
-        self.he0.get_or_insert(out.h_e);
         self.controller
             .as_mut()
             .ok_or("controller not built")?
@@ -318,8 +326,8 @@ impl FmuModel for DobsccAcc {
         self.committed = Some(out);
         self.inputs_fresh = false;
         ctx.debug(&format!(
-            "t = {time}: u = {:.3} N, h = {:.4} m, phi = {:.4}",
-            out.u, out.h, out.phi
+            "t = {time}: u = {:.3} N, h = {:.4} m, psi = {:.4} m/s",
+            out.u, out.h, out.psi
         ));
         Ok(())
     }
@@ -327,47 +335,27 @@ impl FmuModel for DobsccAcc {
     fn save(&self, out: &mut Vec<f64>) {
         out.extend(CONTROLLER_PARAMS.iter().map(|p| (p.get)(&self.params)));
         out.extend([self.v, self.z, self.v_l, self.initialized as u8 as f64]);
-        out.extend([self.he0.is_some() as u8 as f64, self.he0.unwrap_or(0.0)]);
         match &self.controller {
             Some(c) if self.initialized => {
-                let s = c.snapshot();
-                out.extend([1.0, s.t0.is_some() as u8 as f64, s.t0.unwrap_or(0.0)]);
-                let (t, x, w, u) = s
-                    .last
-                    .unwrap_or((0.0, Vector3::new(0.0, 0.0, 0.0), 0.0, 0.0));
-                out.extend([s.last.is_some() as u8 as f64, t, x[0], x[1], x[2], w, u]);
-                out.extend([s.xi_hat[0], s.xi_hat[1], s.observer_period, s.quad_max]);
-                out.extend(s.commands);
-                out.push(s.count as f64);
-                let held = self.committed.unwrap_or(self.out());
+                out.push(1.0);
+                c.save(out);
                 out.extend([
                     self.committed.is_some() as u8 as f64,
                     self.inputs_fresh as u8 as f64,
                 ]);
-                out.extend([
-                    held.u,
-                    held.u_command,
-                    held.u_bar,
-                    held.d_hat,
-                    held.h,
-                    held.h_e,
-                    held.clf,
-                ]);
-                out.extend([
-                    held.delta,
-                    held.phi,
-                    held.e_bound,
-                    (held.qp_status != QpStatus::Solved) as u8 as f64,
-                ]);
-                out.push(held.cbf_active as u8 as f64);
+                let held = self.committed.unwrap_or(self.out());
+                out.extend(held_numbers(&held));
             }
             _ => out.push(0.0),
         }
     }
 
+    /// A state blob is untrusted: parameters are checked like `fmi2SetReal`, the measurements
+    /// against their ranges, the controller state by `Controller::restore`, the held outputs for
+    /// finiteness and bounds.
     fn load(&mut self, data: &[f64]) -> Result<(), String> {
         let n = CONTROLLER_PARAMS.len();
-        if data.len() < n + 7 {
+        if data.len() < n + 5 {
             return Err("serialized DobsccAcc state too short".into());
         }
         let mut params = AccControllerParams::default();
@@ -377,58 +365,102 @@ impl FmuModel for DobsccAcc {
         }
         params.validate()?;
         let rest = &data[n..];
+        let flag = |v: f64, what: &str| match v {
+            0.0 => Ok(false),
+            1.0 => Ok(true),
+            _ => Err(format!(
+                "serialized DobsccAcc state: {what} flag {v} is not 0 or 1"
+            )),
+        };
         let mut fresh = Self::new();
         fresh.params = params;
         (fresh.v, fresh.z, fresh.v_l) = (rest[0], rest[1], rest[2]);
-        fresh.initialized = rest[3] != 0.0;
-        fresh.he0 = (rest[4] != 0.0).then_some(rest[5]);
-        if rest[6] != 0.0 {
-            let c = &rest[7..];
-            if c.len() != 13 + 6 + 2 + 12 {
-                return Err("serialized DobsccAcc controller state has the wrong length".into());
+        for (spec, v) in CONTROLLER_INPUTS.iter().zip(&rest[..3]) {
+            if !(spec.min <= *v && *v <= spec.max) {
+                return Err(format!(
+                    "serialized DobsccAcc state: input {} = {v} outside [{}, {}]",
+                    spec.name, spec.min, spec.max
+                ));
             }
+        }
+        fresh.initialized = flag(rest[3], "initialized")?;
+        if flag(rest[4], "controller")? {
             let mut ctrl = params.build().map_err(|e| e.to_string())?;
-            let snapshot = dobscc::controller::ControllerSnapshot {
-                t0: (c[0] != 0.0).then_some(c[1]),
-                last: (c[2] != 0.0).then_some((c[3], Vector3::new(c[4], c[5], c[6]), c[7], c[8])),
-                xi_hat: Vector2::new(c[9], c[10]),
-                observer_period: c[11],
-                quad_max: c[12],
-                commands: [c[13], c[14], c[15], c[16], c[17]],
-                count: c[18] as usize,
-            };
-            if c.iter().any(|v| !v.is_finite()) || !(snapshot.observer_period > 0.0) || c[18] < 0.0
-            {
-                return Err("serialized DobsccAcc controller state holds invalid numbers".into());
+            let body = &rest[5..];
+            let held_len = HELD_LEN + 2;
+            if body.len() < held_len {
+                return Err("serialized DobsccAcc controller state too short".into());
             }
-            let h = &c[21..];
-            fresh.inputs_fresh = c[20] != 0.0;
-            fresh.committed = (c[19] != 0.0).then_some(StepOutput {
-                u: h[0],
-                u_command: h[1],
-                u_bar: h[2],
-                d_hat: h[3],
-                h: h[4],
-                h_e: h[5],
-                clf: h[6],
-                delta: h[7],
-                phi: h[8],
-                e_bound: h[9],
-                qp_status: if h[10] != 0.0 {
-                    QpStatus::Infeasible
-                } else {
-                    QpStatus::Solved
-                },
-                cbf_active: h[11] != 0.0,
-                ..Default::default()
-            });
-            ctrl.restore(&snapshot).map_err(|e| e.to_string())?;
+            let (ctrl_data, tail) = body.split_at(body.len() - held_len);
+            ctrl.load(ctrl_data)?;
+            let committed = flag(tail[0], "committed")?;
+            fresh.inputs_fresh = flag(tail[1], "inputs")?;
+            let held = held_from(&tail[2..], &params)?;
+            fresh.committed = committed.then_some(held);
             fresh.controller = Some(ctrl);
             fresh.stale = false;
-        } else if rest.len() != 7 {
+        } else if rest.len() != 5 {
             return Err("serialized DobsccAcc state has the wrong length".into());
         }
         *self = fresh;
         Ok(())
     }
+}
+
+/// Outputs of a held sample, as saved.
+const HELD_LEN: usize = 13;
+
+fn held_numbers(o: &StepOutput) -> [f64; HELD_LEN] {
+    [
+        o.u,
+        o.u_command,
+        o.u_bar,
+        o.d_hat,
+        o.h,
+        o.h_e,
+        o.clf,
+        o.delta,
+        o.phi,
+        o.psi,
+        o.e_bound,
+        (o.qp_status != QpStatus::Solved) as u8 as f64 + 2.0 * o.cbf_active as u8 as f64,
+        o.certified as u8 as f64,
+    ]
+}
+
+fn held_from(h: &[f64], params: &AccControllerParams) -> Result<StepOutput, String> {
+    if h.len() != HELD_LEN || h.iter().any(|v| !v.is_finite()) {
+        return Err("serialized DobsccAcc held outputs are invalid".into());
+    }
+    let (u_min, u_max) = dobscc::model::ControlAffine::<3>::input_bounds(&params.model());
+    if !(u_min <= h[0] && h[0] <= u_max && u_min <= h[1] && h[1] <= u_max) {
+        return Err("serialized DobsccAcc held input outside the input bounds".into());
+    }
+    let flags = h[11];
+    if !(flags == 0.0 || flags == 1.0 || flags == 2.0 || flags == 3.0)
+        || !(h[12] == 0.0 || h[12] == 1.0)
+    {
+        return Err("serialized DobsccAcc held flags are invalid".into());
+    }
+    Ok(StepOutput {
+        u: h[0],
+        u_command: h[1],
+        u_bar: h[2],
+        d_hat: h[3],
+        h: h[4],
+        h_e: h[5],
+        clf: h[6],
+        delta: h[7],
+        phi: h[8],
+        psi: h[9],
+        e_bound: h[10],
+        qp_status: if flags as u8 & 1 != 0 {
+            QpStatus::Infeasible
+        } else {
+            QpStatus::Solved
+        },
+        cbf_active: flags as u8 & 2 != 0,
+        certified: h[12] != 0.0,
+        ..Default::default()
+    })
 }
