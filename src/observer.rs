@@ -400,31 +400,42 @@ impl<const Q: usize> DisturbanceObserver<Q> {
     }
 }
 
-/// The certified bound on |d - d_hat| at the samples, tracked online (module docs):
-/// `M_k = m_hat exp(log_scale)` with |m_hat| = 1, and `noise` the renormalised sum of the
-/// quadrature-error responses.
+/// The certified bound on |d - d_hat| at the samples, tracked online (module docs): the error is
+/// in `{M xi + nu : |W_b xi_b| <= radii_b, nu a sum of quadrature responses}` with
+/// `M = m_hat exp(log_scale)`, |m_hat| = 1, and `noise` the renormalised bound on nu.
+///
+/// When m_hat becomes ill-conditioned (variable steps shape the error maps differently, so the
+/// product's directions decay at different rates), the set is rebased: its block radii in the
+/// current coordinates become the new `radii` and M restarts at the identity. Constant steps
+/// never rebase (the product stays as well-conditioned as the eigenvectors of F).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ErrorEnvelope<const Q: usize> {
     pub m_hat: SMatrix<f64, Q, Q>,
     pub log_scale: f64,
     pub noise: f64,
+    pub radii: [f64; MAX_BLOCKS],
 }
 
-impl<const Q: usize> Default for ErrorEnvelope<Q> {
-    fn default() -> Self {
-        Self {
-            m_hat: SMatrix::identity(),
-            log_scale: 0.0,
-            noise: 0.0,
-        }
-    }
-}
+/// Largest |m_hat^-1| (Frobenius, |m_hat| = 1) before the envelope is rebased.
+pub const REBASE_CONDITION: f64 = 1e7;
 
 impl<const Q: usize> ErrorEnvelope<Q> {
+    /// The envelope at the first sample: `radii[b]` bounds block b of `W (xi(0) - xi_hat(0))`.
+    pub fn new(radii: [f64; MAX_BLOCKS]) -> Self {
+        let norm = (Q as f64).sqrt();
+        Self {
+            m_hat: SMatrix::identity() / norm,
+            log_scale: norm.ln(),
+            noise: 0.0,
+            radii,
+        }
+    }
+
     /// After one hold with error transition `f`, gain `k` and quadrature bound `q` (K = 0, q = 0
     /// for a prediction-only hold).
     pub fn advanced(
         &self,
+        exo: &Exosystem<Q>,
         f: &SMatrix<f64, Q, Q>,
         k: &SVector<f64, Q>,
         q: f64,
@@ -436,16 +447,29 @@ impl<const Q: usize> ErrorEnvelope<Q> {
                 "error transition degenerated".into(),
             ));
         }
-        let m_hat = p / n;
-        let inv = m_hat
-            .try_inverse()
-            .ok_or_else(|| ObserverError::Numerical("error transition not invertible".into()))?;
-        let noise = self.noise * n + (inv * k).norm() * q;
-        let out = Self {
-            m_hat,
+        let moved = Self {
+            m_hat: p / n,
             log_scale: self.log_scale + n.ln(),
-            noise,
+            noise: self.noise * n,
+            radii: self.radii,
         };
+        let mut out = match moved.m_hat.try_inverse() {
+            Some(inv) if inv.norm() <= REBASE_CONDITION => Self {
+                noise: moved.noise + (inv * k).norm() * q,
+                ..moved
+            },
+            _ => Self {
+                noise: k.norm() * q,
+                ..moved.rebased(exo)
+            },
+        };
+        if out.log_scale < -700.0 {
+            // Below e^-700 the decaying part no longer matters next to the floor.
+            out = Self {
+                noise: out.noise,
+                ..out.rebased(exo)
+            };
+        }
         if out.is_valid() {
             Ok(out)
         } else {
@@ -453,15 +477,36 @@ impl<const Q: usize> ErrorEnvelope<Q> {
         }
     }
 
-    /// `|d - d_hat| <=` this, with `radii[b]` the declared bound on block b of `W (xi(0) - xi_hat(0))`.
-    pub fn bound(&self, exo: &Exosystem<Q>, radii: &[f64; MAX_BLOCKS]) -> f64 {
+    /// The same set bounded by block radii in the current coordinates, with M = I, noise = 0.
+    fn rebased(&self, exo: &Exosystem<Q>) -> Self {
+        let w = exo.weight;
+        let w_inv = w.try_inverse().unwrap_or_else(SMatrix::identity);
+        let wm = w * self.m_hat;
+        let wmw = wm * w_inv;
+        let scale = self.log_scale.exp();
+        let mut radii = [0.0; MAX_BLOCKS];
+        for (b, &(rs, rl)) in exo.blocks.iter().enumerate() {
+            let from_initial: f64 = exo
+                .blocks
+                .iter()
+                .zip(&self.radii)
+                .map(|(&(cs, cl), r)| wmw.view((rs, cs), (rl, cl)).norm() * r)
+                .sum();
+            let from_noise = wm.rows(rs, rl).norm() * self.noise;
+            radii[b] = (from_initial * scale + from_noise) * (1.0 + 1e-12);
+        }
+        Self::new(radii)
+    }
+
+    /// `|d - d_hat| <=` this.
+    pub fn bound(&self, exo: &Exosystem<Q>) -> f64 {
         let cm = exo.c * self.m_hat;
         let w_inv = exo.weight.try_inverse().unwrap_or_else(SMatrix::identity);
         let cmw = cm * w_inv;
         let decaying: f64 = exo
             .blocks
             .iter()
-            .zip(radii)
+            .zip(&self.radii)
             .map(|(&(start, len), r)| cmw.columns(start, len).norm() * r)
             .sum::<f64>()
             * self.log_scale.exp();
@@ -470,12 +515,14 @@ impl<const Q: usize> ErrorEnvelope<Q> {
         (decaying + floor) * (1.0 + 1e-9) + 1e-12
     }
 
-    /// Every number finite (a deserialized envelope is checked with this).
+    /// Every number finite and in range (a deserialized envelope is checked with this).
     pub fn is_valid(&self) -> bool {
         self.m_hat.iter().all(|v| v.is_finite())
             && self.log_scale.is_finite()
+            && self.log_scale.abs() <= 1e4
             && self.noise.is_finite()
             && self.noise >= 0.0
+            && self.radii.iter().all(|r| r.is_finite() && *r >= 0.0)
             && (self.m_hat.norm() - 1.0).abs() < 1e-6
     }
 }
@@ -515,6 +562,62 @@ mod tests {
         }
     }
 
+    /// sup_j |C F^j W^-1| exp(rate j T) from the eigendecomposition F = V D V^-1: with D scaled
+    /// by exp(rate T) its entries have modulus 1, so nothing under- or overflows.
+    fn kappa_reference(d: &ObserverDesign<2>, exo: &Exosystem<2>) -> f64 {
+        let f = d.f;
+        let (tr, det) = (f.trace(), f.determinant());
+        let disc = Complex::new(tr * tr / 4.0 - det, 0.0).sqrt();
+        let mu = [
+            Complex::new(tr / 2.0, 0.0) + disc,
+            Complex::new(tr / 2.0, 0.0) - disc,
+        ];
+        let scale = (d.rate * d.period).exp();
+        // Eigenvectors [f12, mu - f11].
+        let v = |m: Complex<f64>| [Complex::new(f[(0, 1)], 0.0), m - f[(0, 0)]];
+        let (v0, v1) = (v(mu[0]), v(mu[1]));
+        let det_v = v0[0] * v1[1] - v1[0] * v0[1];
+        let w_inv = exo.weight.try_inverse().unwrap();
+        let steps = ((10.0 / d.period).ceil() as usize).clamp(1000, 1_000_000);
+        let mut kappa: f64 = 0.0;
+        for j in 0..=steps {
+            let p = [
+                (mu[0] * scale).powu(j as u32),
+                (mu[1] * scale).powu(j as u32),
+            ];
+            // F^j = V diag(p) V^-1, V = [v0 v1], V^-1 = [v1[1] -v1[0]; -v0[1] v0[0]] / det_v.
+            let inv = [
+                [v1[1] / det_v, -v1[0] / det_v],
+                [-v0[1] / det_v, v0[0] / det_v],
+            ];
+            let vm = [[v0[0], v1[0]], [v0[1], v1[1]]];
+            let mut row = [Complex::new(0.0, 0.0); 2];
+            for (c, r) in row.iter_mut().enumerate() {
+                // (C F^j)_c with C = [1 0]: sum_k vm[0][k] p[k] inv[k][c].
+                *r = vm[0][0] * p[0] * inv[0][c] + vm[0][1] * p[1] * inv[1][c];
+            }
+            let cw = [
+                row[0].re * w_inv[(0, 0)] + row[1].re * w_inv[(1, 0)],
+                row[0].re * w_inv[(0, 1)] + row[1].re * w_inv[(1, 1)],
+            ];
+            kappa = kappa.max(cw[0].hypot(cw[1]));
+        }
+        kappa
+    }
+
+    #[test]
+    fn kappa_matches_a_renormalised_reference() {
+        let exo = Exosystem::harmonic(2.0 * core::f64::consts::PI);
+        for t in [0.01, 0.04, 0.05, 0.06, 0.1, 0.15] {
+            let d = ObserverDesign::new(&exo, &paper_poles(), t).unwrap();
+            let (k, r) = (d.kappa(&exo), kappa_reference(&d, &exo));
+            assert!(
+                (k - r).abs() <= 1e-9 * r,
+                "T = {t}: kappa {k} vs reference {r}"
+            );
+        }
+    }
+
     #[test]
     fn bias_harmonic_design_places_three_poles() {
         let omega = 2.0 * core::f64::consts::PI;
@@ -524,7 +627,7 @@ mod tests {
         for &t in &[0.001, 0.01, 0.1] {
             let d = ObserverDesign::new(&exo, &poles, t).unwrap();
             for e in to_dmatrix(&d.f).complex_eigenvalues().iter() {
-                assert!((e.norm() - (-10.0 * t).exp()).abs() < 1e-7, "T={t}: {e}");
+                assert!((e.norm() - (-d.rate * t).exp()).abs() < 1e-7, "T={t}: {e}");
             }
         }
     }
@@ -549,12 +652,11 @@ mod tests {
         let poles = [h[0], h[1], Complex::new(h[0].re, 0.0)];
         let mut obs = DisturbanceObserver::new(exo, poles, 0.1, SVector::zeros()).unwrap();
         let mut xi = vector![80.0, 150.0, -300.0];
-        let radii = [100.0, 200.0, 0.0, 0.0];
-        let mut env = ErrorEnvelope::<3>::default();
+        let mut env = ErrorEnvelope::<3>::new([100.0, 200.0, 0.0, 0.0]);
         let mut seed = 7u64;
         for k in 0..400 {
             let e = (exo.c * (xi - obs.xi_hat))[0].abs();
-            let b = env.bound(&exo, &radii);
+            let b = env.bound(&exo);
             assert!(e <= b, "k={k}: |e| = {e} > bound {b}");
             seed = seed
                 .wrapping_mul(6364136223846793005)
@@ -568,12 +670,16 @@ mod tests {
             let y = (!predict).then(|| (d.c_gamma * xi)[0]);
             obs.xi_hat = obs.advanced(&d, y);
             env = if predict {
-                env.advanced(&d.phi, &SVector::zeros(), 0.0).unwrap()
+                env.advanced(&exo, &d.phi, &SVector::zeros(), 0.0).unwrap()
             } else {
-                env.advanced(&d.f, &d.k, 0.0).unwrap()
+                env.advanced(&exo, &d.f, &d.k, 0.0).unwrap()
             };
             xi = d.phi * xi;
         }
-        assert!(env.bound(&exo, &radii) < 1e-3, "the envelope decays");
+        assert!(
+            env.bound(&exo) < 1e-3,
+            "the envelope decays: {}",
+            env.bound(&exo)
+        );
     }
 }

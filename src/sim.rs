@@ -13,6 +13,9 @@ use crate::qp::QpStatus;
 /// more is refused (bounded work per call, whatever the step and `max_substep`).
 pub const MAX_SUBSTEPS: f64 = 2e6;
 
+/// Speed (m/s) below which the follower counts as stopped in [`HoldReport::z_min_stopped`].
+pub const STOPPED: f64 = 0.1;
+
 /// Largest speed (m/s) the plant integrates; beyond it the input was beyond reason.
 pub const MAX_SPEED: f64 = 1e4;
 
@@ -141,7 +144,7 @@ impl AccVehicle {
                 (best.h_min, best.t_h_min) = (h, t_end);
             }
             best.z_min = best.z_min.min(x[Z]);
-            if x[V] <= 0.0 {
+            if x[V] <= STOPPED && self.lead_speed(t_end) <= 0.0 {
                 best.z_min_stopped = best.z_min_stopped.min(x[Z]);
             }
         }
@@ -157,7 +160,8 @@ pub struct HoldReport {
     pub t_h_min: f64,
     /// Smallest gap.
     pub z_min: f64,
-    /// Smallest gap while the follower stood still (infinite if it never did).
+    /// Smallest gap while both cars stood still (follower below [`STOPPED`], lead at rest;
+    /// infinite if they never did).
     pub z_min_stopped: f64,
 }
 
@@ -242,7 +246,7 @@ pub struct Summary {
     pub certified: bool,
     /// Start of the first hold from which h stays >= 0 to the end (0 when h(x0) >= 0).
     pub t_recovered: Option<f64>,
-    /// Smallest gap at any sub-step point, and while the follower stood still.
+    /// Smallest gap at any sub-step point, and while both cars stood still.
     pub min_z: f64,
     pub min_z_stopped: f64,
     pub max_abs_e_after_2s: f64,

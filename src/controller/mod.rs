@@ -262,7 +262,7 @@ where
             gain,
             config,
             observer,
-            envelope: ErrorEnvelope::default(),
+            envelope: ErrorEnvelope::new(config.xi_err0),
             last: None,
             commands: [0.0; RING],
             count: 0,
@@ -284,8 +284,7 @@ where
     /// The certified bound on |d - d_hat| at the last committed sample (at the first, the
     /// declared initial error).
     pub fn error_bound(&self) -> f64 {
-        self.envelope
-            .bound(&self.observer.exo, &self.config.xi_err0)
+        self.envelope.bound(&self.observer.exo)
     }
 
     /// The observer's nominal design.
@@ -314,7 +313,7 @@ where
     /// Back to the state before the first sample.
     pub fn reset(&mut self) {
         self.observer.xi_hat = self.config.xi_hat0;
-        self.envelope = ErrorEnvelope::default();
+        self.envelope = ErrorEnvelope::new(self.config.xi_err0);
         self.last = None;
         self.commands = [0.0; RING];
         self.count = 0;
@@ -417,13 +416,13 @@ where
                 };
                 let env = self
                     .envelope
-                    .advanced(&f, &k, q)
+                    .advanced(&self.observer.exo, &f, &k, q)
                     .map_err(StepError::Observer)?;
                 (self.observer.advanced(&design, y), env)
             }
         };
         let d_hat = (self.observer.exo.c * xi_hat)[0];
-        let e_bound = envelope.bound(&self.observer.exo, &c.xi_err0);
+        let e_bound = envelope.bound(&self.observer.exo);
         let lie = self.model.lie(x, w);
         let k_d = self.model.k_d(x);
         let (u_min, u_max) = self.model.input_bounds();
@@ -701,7 +700,7 @@ pub struct ControllerSnapshot<const N: usize, const Q: usize, W> {
 
 impl<const N: usize, const Q: usize> ControllerSnapshot<N, Q, f64> {
     /// Numbers written by [`Self::encode`].
-    pub const LEN: usize = 1 + N + 3 + Q + Q * Q + 2 + RING + 1 + 3 + 1;
+    pub const LEN: usize = 1 + N + 3 + Q + Q * Q + 2 + MAX_BLOCKS + RING + 1 + 3 + 1;
 
     /// The snapshot as a flat list of numbers (flags as 0/1).
     pub fn encode(&self, out: &mut Vec<f64>) {
@@ -712,6 +711,7 @@ impl<const N: usize, const Q: usize> ControllerSnapshot<N, Q, f64> {
         out.extend(self.xi_hat.iter());
         out.extend(self.envelope.m_hat.iter());
         out.extend([self.envelope.log_scale, self.envelope.noise]);
+        out.extend(self.envelope.radii);
         out.extend(self.commands);
         out.push(self.count as f64);
         let (h0, he0) = self.first.unwrap_or((0.0, 0.0));
@@ -748,6 +748,7 @@ impl<const N: usize, const Q: usize> ControllerSnapshot<N, Q, f64> {
         let xi_hat = SVector::<f64, Q>::from_column_slice(take(Q));
         let m_hat = nalgebra::SMatrix::<f64, Q, Q>::from_column_slice(take(Q * Q));
         let ls = take(2);
+        let radii: [f64; MAX_BLOCKS] = take(MAX_BLOCKS).try_into().expect("MAX_BLOCKS numbers");
         let commands: [f64; RING] = take(RING).try_into().expect("RING numbers");
         let count = take(1)[0];
         if !(count >= 0.0 && count <= 1e15 && count.fract() == 0.0) {
@@ -765,6 +766,7 @@ impl<const N: usize, const Q: usize> ControllerSnapshot<N, Q, f64> {
                 m_hat,
                 log_scale: ls[0],
                 noise: ls[1],
+                radii,
             },
             commands,
             count: count as usize,
