@@ -39,12 +39,16 @@ typedef struct DobsccStepResult {
   double clf;
   // CLF slack.
   double delta;
-  // Sampled-data margin phi (m/s).
+  // Mode 2: effective margin phi of (21) at the chosen input (m/s).
   double phi;
   // Certified bound on |d - d_hat|.
   double e_bound;
-  // 0 = QP solved, 1 = infeasible and fallback applied.
+  // 0 = QP solved, 1 = no certified input and fallback applied.
   int qp_status;
+  // Mode 2: psi, the certified lower bound on h' + beta_c h over the hold (m/s).
+  double psi;
+  // 1 while the run is certified from its first sample (as the FMU's precondition_ok).
+  int certified;
 } DobsccStepResult;
 
 #ifdef __cplusplus

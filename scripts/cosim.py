@@ -22,11 +22,14 @@ from fmpy.fmi2 import FMU2Slave
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 FMU_DIR = os.path.join(ROOT, "target", "fmu")
 MODES = {"scc": 0, "dobscc": 1, "dobscc-sampled": 2}
+# The paper's Section V as published: its barrier (30), the harmonic disturbance model, a lead
+# at constant speed assumed to brake at most at 3 m/s^2 (mode 2 only).
+PAPER = {"barrier": 0, "exo_bias": 0, "a_lead_max": 3.0}
 PLANT_OUT = ["p", "v", "z", "v_l", "dtheta", "h", "h_min"]
-CTRL_OUT = ["u", "u_bar", "d_hat", "h", "h_e", "V", "delta", "phi", "e_bound"]
+CTRL_OUT = ["u", "u_bar", "d_hat", "h", "h_e", "V", "delta", "phi", "psi", "e_bound"]
 CTRL_INT = ["qp_status", "precondition_ok"]
 COLUMNS = ["t", "p", "v", "z", "v_l", "dtheta", "u", "u_bar", "d_hat", "h", "h_min", "h_e",
-           "V", "delta", "phi", "e_bound", "qp_status", "precondition_ok"]
+           "V", "delta", "phi", "psi", "e_bound", "qp_status", "precondition_ok"]
 
 
 class Fmu:
@@ -133,8 +136,11 @@ def run(mode="dobscc-sampled", T=0.01, stop=20.0, overrides=None, fmu_dir=FMU_DI
             "final_v": x["v"], "final_z": x["z"],
             "u_min": min(u_bounds), "u_max": max(u_bounds),
             "qp_infeasible_steps": sum(r["qp_status"] for r in rows),
+            "h0": rows[0]["h"],
             "he0": rows[0]["h_e"],
-            "precondition_holds": bool(rows[0]["precondition_ok"]),
+            "certified": bool(rows[-1]["precondition_ok"]),
+            "e_bound_violations": sum(abs(r["dtheta"] - r["d_hat"]) > r["e_bound"] * (1 + 1e-9) + 1e-9
+                                      for r in rows),
             "max_abs_e_after_2s": max(abs(r["dtheta"] - r["d_hat"]) for r in rows if r["t"] >= 2.0)
             if stop > 2.0 else None,
         }
@@ -173,12 +179,15 @@ def main(argv=None):
     ap.add_argument("--stop", type=float, default=20.0, help="stop time (s)")
     ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                     help="FMI variable override (bare, ctrl.NAME or veh.NAME)")
+    ap.add_argument("--paper", action="store_true",
+                    help="the paper's Section V as published (barrier 0, harmonic model)")
     ap.add_argument("--fmu-dir", default=FMU_DIR)
     ap.add_argument("--csv", help="CSV of every communication point")
     ap.add_argument("--summary", help="JSON summary")
     a = ap.parse_args(argv)
     try:
-        rows, summary = run(a.mode, a.T, a.stop, parse_set(a.set), a.fmu_dir)
+        overrides = {**(PAPER if a.paper else {}), **parse_set(a.set)}
+        rows, summary = run(a.mode, a.T, a.stop, overrides, a.fmu_dir)
     except (KeyError, ValueError) as e:
         print(f"cosim: {e}", file=sys.stderr)
         return 2

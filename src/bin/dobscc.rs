@@ -8,10 +8,11 @@ use dobscc::params::{
 };
 use dobscc::sim::{CSV_HEADER, simulate};
 
-const USAGE: &str = "usage: dobscc simulate [--mode scc|dobscc|dobscc-sampled] [--set NAME=VALUE]... \
-[--t-end SECONDS] [--csv FILE] [--json]\n       dobscc params\n\
+const USAGE: &str = "usage: dobscc simulate [--paper] [--mode scc|dobscc|dobscc-sampled] [--set NAME=VALUE]... \
+[--t-end SECONDS] [--csv FILE] [--json]\n       dobscc params\n       dobscc --help | --version\n\
 NAME is a controller or vehicle parameter (see `dobscc params`); a name both have sets both,\n\
-`ctrl.NAME` / `veh.NAME` set one only.";
+`ctrl.NAME` / `veh.NAME` set one only. --paper starts from the paper's Section V as published\n\
+(barrier = 0, exo_bias = 0, a_lead_max = 3) instead of the product defaults.";
 
 struct Args {
     ctrl: AccControllerParams,
@@ -58,9 +59,18 @@ fn apply_set(args: &mut Args, assignment: &str) -> Result<(), String> {
 }
 
 fn parse(argv: &[String]) -> Result<Args, String> {
+    let paper = argv.iter().any(|a| a == "--paper");
     let mut args = Args {
-        ctrl: AccControllerParams::default(),
-        veh: AccVehicleParams::default(),
+        ctrl: if paper {
+            AccControllerParams::paper()
+        } else {
+            AccControllerParams::default()
+        },
+        veh: if paper {
+            AccVehicleParams::paper()
+        } else {
+            AccVehicleParams::default()
+        },
         t_end: 20.0,
         csv: None,
         json: false,
@@ -93,6 +103,7 @@ fn parse(argv: &[String]) -> Result<Args, String> {
                     return Err(format!("--t-end {s} must be in (0, 1e6]"));
                 }
             }
+            "--paper" => {}
             "--csv" => args.csv = Some(next(a, &mut it)?),
             "--json" => args.json = true,
             other => return Err(format!("unknown argument '{other}'")),
@@ -126,6 +137,18 @@ fn print_params() {
 
 fn run(argv: &[String]) -> Result<(), String> {
     match argv.first().map(String::as_str) {
+        Some("--help" | "-h" | "help") => {
+            println!("{USAGE}");
+            return Ok(());
+        }
+        Some("--version" | "-V") => {
+            println!("dobscc {}", env!("CARGO_PKG_VERSION"));
+            return Ok(());
+        }
+        Some("simulate") if argv.iter().any(|a| a == "--help" || a == "-h") => {
+            println!("{USAGE}");
+            return Ok(());
+        }
         Some("simulate") => {}
         Some("params") => {
             print_params();

@@ -18,7 +18,8 @@ U_MIN = -1650 * 9.81
 
 @pytest.fixture(scope="module")
 def paper(fmu_dir):
-    return {mode: cosim.run(mode, 0.01, 20.0, fmu_dir=fmu_dir) for mode in ("scc", "dobscc-sampled")}
+    return {mode: cosim.run(mode, 0.01, 20.0, cosim.PAPER, fmu_dir=fmu_dir)
+            for mode in ("scc", "dobscc-sampled")}
 
 
 def test_scc_leaves_the_safe_set(paper):
@@ -31,6 +32,7 @@ def test_sampled_dobscc_is_safe_at_every_step_and_tracks_the_leader(paper):
     rows, s = paper["dobscc-sampled"]
     assert all(r["h_min"] >= 0.0 for r in rows), min(r["h_min"] for r in rows)
     assert abs(s["final_v"] - 14.0) < 0.1
+    assert s["certified"] and s["qp_infeasible_steps"] == 0 and s["e_bound_violations"] == 0
     assert all(U_MIN - 1e-9 <= r["u"] <= U_MAX + 1e-9 for r in rows)
     assert all(np.isfinite([r["u"], r["phi"], r["d_hat"]]).all() for r in rows)
 
@@ -45,7 +47,7 @@ def test_sampled_dobscc_is_safe_at_coarse_sampling(fmu_dir, T):
 def test_continuous_constraint_at_coarse_sampling_is_recorded(fmu_dir):
     """Mode 1 (the paper's continuous constraint, no margin) held at T = 0.1 s: whatever it gives
     is written to out/ and explained in the README; the run itself must complete sanely."""
-    rows, s = cosim.run("dobscc", 0.1, 20.0, fmu_dir=fmu_dir)
+    rows, s = cosim.run("dobscc", 0.1, 20.0, cosim.PAPER, fmu_dir=fmu_dir)
     os.makedirs(os.path.join(ROOT, "out"), exist_ok=True)
     with open(os.path.join(ROOT, "out", "continuous_T0.1.json"), "w") as f:
         json.dump(s, f, indent=2)
@@ -118,7 +120,8 @@ def test_fmu_controller_reproduces_native_u_from_recorded_inputs(fmu_dir, dobscc
 
 
 def test_overrides_reproduce_the_demo_configuration(fmu_dir):
-    rows, s = cosim.run("scc", 0.02, 20.0, {"c_a": 0.3, "c_d": 0.3, "dist_amp": 0.0}, fmu_dir=fmu_dir)
+    rows, s = cosim.run("scc", 0.02, 20.0, {**cosim.PAPER, "c_a": 0.3, "c_d": 0.3, "dist_amp": 0.0},
+                        fmu_dir=fmu_dir)
     assert s["final_v"] == pytest.approx(14.015, abs=2e-3)
     assert s["final_z"] == pytest.approx(25.23, abs=1e-2)
     assert s["u_min"] == pytest.approx(-2627.5, abs=1.0)

@@ -349,13 +349,13 @@ def test_debug_logging_categories_filter_messages(models):
     s.instantiate(callbacks=log.callbacks, loggingOn=True)
     s.setDebugLogging(True, ["logStatusWarning"])
     log.messages.clear()
+    s.setInteger(m.vr("mode"), [1])  # mode 1 at the paper's estimate: Theorem 1 fails
     s.setupExperiment(startTime=0.0)
     s.enterInitializationMode()
-    s.exitInitializationMode()  # logs the failed Theorem 1 precondition (warning) and an event
+    s.exitInitializationMode()  # logs the failed precondition (warning) and an event
     cats = {c for _, c, _ in log.messages}
     assert cats == {"logStatusWarning"}, log.messages
-    assert "Theorem 1 precondition fails" in log.text()
-    assert fails(s.setDebugLogging, True, ["noSuchCategory"])
+    assert "not certified from its first sample" in log.text()
     s.freeInstance()
     quiet = Log()
     s = m.slave()

@@ -7,7 +7,9 @@
 #![allow(clippy::not_unsafe_ptr_arg_deref)]
 
 use std::any::Any;
+use std::cell::UnsafeCell;
 use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use libc::{c_char, c_int, size_t};
 
@@ -15,9 +17,25 @@ use super::instance::{Component, Ctx, allowed, c_str};
 use super::types::*;
 use super::{Kind, resource_path};
 
-/// What an fmi2Component points to.
+/// What an fmi2Component points to. Only shared references to it are ever made: the component
+/// is reached through the `UnsafeCell` by the one call that holds `busy`, so a call re-entering
+/// from the master's logger is refused instead of aliasing the instance.
 struct Handle {
-    component: Box<dyn Component>,
+    busy: AtomicBool,
+    /// A copy of the instance's logger, for refusing re-entrant calls.
+    log: Ctx,
+    component: UnsafeCell<Box<dyn Component>>,
+}
+
+/// Largest element count accepted for any array argument (value references, categories, bytes
+/// of a serialized state): nothing is allocated or sliced for more.
+pub const MAX_COUNT: usize = 1 << 24;
+
+/// Panics are caught and reported through the logger; the default hook would also print them
+/// on the host's stderr.
+pub fn quiet_panics() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| std::panic::set_hook(Box::new(|_| {})));
 }
 
 /// What an fmi2FMUstate points to.
@@ -40,20 +58,29 @@ fn with(
         return FMI2_ERROR;
     }
     // SAFETY: a non-NULL component was returned by fmi2Instantiate and not yet freed (FMI 2.0
-    // section 2.1.5); one instance is called from one thread at a time.
-    let handle = unsafe { &mut *(c as *mut Handle) };
-    match catch_unwind(AssertUnwindSafe(|| f(handle.component.as_mut()))) {
+    // section 2.1.5); only shared references to the Handle exist.
+    let handle = unsafe { &*(c as *const Handle) };
+    if handle.busy.swap(true, Ordering::Acquire) {
+        handle.log.error(&format!(
+            "{function}: refused, called while another call on this instance is running (from the logger callback?)"
+        ));
+        return FMI2_ERROR;
+    }
+    // SAFETY: `busy` was false and is now ours: no other reference to the component exists
+    // until it is released below.
+    let component = unsafe { &mut *handle.component.get() };
+    let status = match catch_unwind(AssertUnwindSafe(|| f(component.as_mut()))) {
         Ok(status) => status,
         Err(p) => {
             let msg = panic_text(p);
             catch_unwind(AssertUnwindSafe(|| {
-                handle
-                    .component
-                    .fail(function, &format!("internal error (panic): {msg}"))
+                component.fail(function, &format!("internal error (panic): {msg}"))
             }))
             .unwrap_or(FMI2_ERROR)
         }
-    }
+    };
+    handle.busy.store(false, Ordering::Release);
+    status
 }
 
 /// A slice from a C array; None when the pointer is NULL but n > 0.
@@ -63,7 +90,7 @@ fn with(
 unsafe fn slice<'a, T>(p: *const T, n: size_t) -> Option<&'a [T]> {
     if n == 0 {
         Some(&[])
-    } else if p.is_null() {
+    } else if p.is_null() || n > MAX_COUNT {
         None
     } else {
         // SAFETY: guaranteed by the caller.
@@ -76,7 +103,7 @@ unsafe fn slice<'a, T>(p: *const T, n: size_t) -> Option<&'a [T]> {
 unsafe fn slice_mut<'a, T>(p: *mut T, n: size_t) -> Option<&'a mut [T]> {
     if n == 0 {
         Some(&mut [])
-    } else if p.is_null() {
+    } else if p.is_null() || n > MAX_COUNT {
         None
     } else {
         // SAFETY: guaranteed by the caller.
@@ -86,6 +113,11 @@ unsafe fn slice_mut<'a, T>(p: *mut T, n: size_t) -> Option<&'a mut [T]> {
 
 fn null_arg(comp: &mut dyn Component, function: &str, what: &str) -> Fmi2Status {
     comp.fail(function, &format!("{what} is NULL"))
+}
+
+/// Refuses an element count beyond [`MAX_COUNT`] before anything is sliced or allocated.
+fn too_many(comp: &mut dyn Component, function: &str, what: &str, n: size_t) -> Option<Fmi2Status> {
+    (n > MAX_COUNT).then(|| comp.fail(function, &format!("{what} = {n} exceeds the limit {MAX_COUNT}")))
 }
 
 #[unsafe(no_mangle)]
@@ -106,6 +138,9 @@ pub extern "C" fn fmi2SetDebugLogging(
     categories: *const Fmi2String,
 ) -> Fmi2Status {
     with(c, "fmi2SetDebugLogging", |comp| {
+        if let Some(s) = too_many(comp, "fmi2SetDebugLogging", "nCategories", n_categories) {
+            return s;
+        }
         // SAFETY: the master passes n_categories valid strings (or NULL with 0).
         let Some(cats) = (unsafe { slice(categories, n_categories) }) else {
             return null_arg(comp, "fmi2SetDebugLogging", "categories");
@@ -166,8 +201,11 @@ pub extern "C" fn fmi2Instantiate(
             ctx.debug(&format!("resources at {:?}", resource_path(uri)));
         }
         ctx.event(&format!("instantiated {} as '{name}'", entry.identifier));
+        quiet_panics();
         let handle = Box::new(Handle {
-            component: (entry.create)(ctx, guid),
+            busy: AtomicBool::new(false),
+            log: ctx.clone(),
+            component: UnsafeCell::new((entry.create)(ctx, guid)),
         });
         Box::into_raw(handle) as Fmi2Component
     }));
@@ -179,8 +217,17 @@ pub extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
     if c.is_null() {
         return;
     }
+    // SAFETY: a non-NULL component came from fmi2Instantiate and is not yet freed.
+    let handle = unsafe { &*(c as *const Handle) };
+    if handle.busy.swap(true, Ordering::Acquire) {
+        handle
+            .log
+            .error("fmi2FreeInstance: refused, called while another call on this instance is running");
+        return;
+    }
     let _ = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: `c` came from Box::into_raw in fmi2Instantiate and is freed once (FMI contract).
+        // SAFETY: `c` came from Box::into_raw in fmi2Instantiate and is freed once (FMI contract);
+        // no other call is running on it (busy was false).
         drop(unsafe { Box::from_raw(c as *mut Handle) });
     }));
 }
@@ -233,6 +280,9 @@ fn get_values<T: Copy>(
     convert: fn(f64) -> T,
 ) -> Fmi2Status {
     with(c, function, |comp| {
+        if let Some(s) = too_many(comp, function, "nvr", nvr) {
+            return s;
+        }
         // SAFETY: the master passes nvr value references and room for nvr values.
         let (Some(vrs), Some(out)) = (unsafe { slice(vr, nvr) }, unsafe { slice_mut(value, nvr) })
         else {
@@ -259,6 +309,9 @@ fn set_values<T: Copy>(
     convert: fn(T) -> f64,
 ) -> Fmi2Status {
     with(c, function, |comp| {
+        if let Some(s) = too_many(comp, function, "nvr", nvr) {
+            return s;
+        }
         // SAFETY: the master passes nvr value references and nvr values.
         let (Some(vrs), Some(vals)) = (unsafe { slice(vr, nvr) }, unsafe { slice(value, nvr) })
         else {
@@ -513,6 +566,9 @@ pub extern "C" fn fmi2DeSerializeFMUstate(
     state: *mut Fmi2FmuState,
 ) -> Fmi2Status {
     with(c, "fmi2DeSerializeFMUstate", |comp| {
+        if let Some(s) = too_many(comp, "fmi2DeSerializeFMUstate", "size", size) {
+            return s;
+        }
         // SAFETY: `bytes` holds `size` bytes.
         let Some(data) = (unsafe { slice(bytes as *const u8, size) }) else {
             return null_arg(comp, "fmi2DeSerializeFMUstate", "serializedState");

@@ -75,6 +75,7 @@ pub mod allowed {
 
 /// Logging through the master's callback, honouring loggingOn and the enabled categories.
 /// Errors are always reported; everything else only with logging on.
+#[derive(Clone)]
 pub struct Ctx {
     logger: Fmi2CallbackLogger,
     env: Fmi2ComponentEnvironment,
@@ -103,27 +104,38 @@ impl Ctx {
         }
     }
 
-    pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Result<(), String> {
+    /// Enables the named categories (all when empty); returns the names it does not know, which
+    /// are ignored.
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Vec<String> {
         self.logging_on = on;
         if categories.is_empty() {
             self.enabled = [true; 4];
-            return Ok(());
+            return Vec::new();
         }
         let mut enabled = [false; 4];
+        let mut unknown = Vec::new();
         for c in categories {
-            let i = LOG_CATEGORIES
-                .iter()
-                .position(|(n, _)| n == c)
-                .ok_or_else(|| format!("unknown log category '{c}'"))?;
-            enabled[i] = true;
+            match LOG_CATEGORIES.iter().position(|(n, _)| n == c) {
+                Some(i) => enabled[i] = true,
+                None => unknown.push(c.clone()),
+            }
         }
         self.enabled = enabled;
-        Ok(())
+        unknown
+    }
+
+    /// Logs whatever the logging settings (for a warning the master must see).
+    pub fn emit_forced(&self, status: Fmi2Status, category: usize, msg: &str) {
+        self.emit_with(status, category, msg, true);
     }
 
     fn emit(&self, status: Fmi2Status, category: usize, msg: &str) {
+        self.emit_with(status, category, msg, false);
+    }
+
+    fn emit_with(&self, status: Fmi2Status, category: usize, msg: &str, force: bool) {
         let Some(logger) = self.logger else { return };
-        let forced = status >= FMI2_ERROR;
+        let forced = force || status >= FMI2_ERROR;
         if !forced && !(self.logging_on && (self.enabled[category] || self.enabled[3])) {
             return;
         }
@@ -272,7 +284,8 @@ impl<M: FmuModel> Component for Instance<M> {
     }
 
     fn fail(&mut self, function: &str, msg: &str) -> Fmi2Status {
-        self.ctx.error(&format!("{function}: {msg}"));
+        self.ctx
+            .error(&format!("{} {function}: {msg}", M::info().identifier));
         self.state = State::Error;
         FMI2_ERROR
     }
@@ -289,10 +302,21 @@ impl<M: FmuModel> Component for Instance<M> {
     }
 
     fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Fmi2Status {
-        match self.ctx.set_debug_logging(on, categories) {
-            Ok(()) => FMI2_OK,
-            Err(e) => self.fail("fmi2SetDebugLogging", &e),
+        let unknown = self.ctx.set_debug_logging(on, categories);
+        if unknown.is_empty() {
+            return FMI2_OK;
         }
+        let known: Vec<&str> = LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
+        self.ctx.emit_forced(
+            FMI2_WARNING,
+            1,
+            &format!(
+                "{} fmi2SetDebugLogging: unknown log categories {unknown:?} ignored (known: {})",
+                M::info().identifier,
+                known.join(", ")
+            ),
+        );
+        FMI2_WARNING
     }
 
     fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Fmi2Status {
@@ -375,7 +399,14 @@ impl<M: FmuModel> Component for Instance<M> {
         }
         for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
             match self.vars.get(*vr as usize) {
-                Some(v) if v.kind == kind => *slot = (v.get)(&self.model),
+                Some(v) if v.kind == kind => {
+                    let value = (v.get)(&self.model);
+                    if !value.is_finite() && self.state != State::Error {
+                        let msg = format!("'{}' evaluated to {value}, not a finite number", v.name);
+                        return self.fail(function, &msg);
+                    }
+                    *slot = value;
+                }
                 Some(v) => {
                     let msg = format!(
                         "value reference {vr} ('{}') is not of type {kind:?}",
@@ -411,9 +442,13 @@ impl<M: FmuModel> Component for Instance<M> {
             let bad = if !value.is_finite() {
                 Some(format!("'{}' = {value} is not finite", v.name))
             } else if v.min.is_some_and(|m| *value < m) || v.max.is_some_and(|m| *value > m) {
+                let bound = |b: Option<f64>, inf: &str| b.map_or(inf.to_string(), |x| x.to_string());
                 Some(format!(
-                    "'{}' = {value} is outside [{:?}, {:?}]",
-                    v.name, v.min, v.max
+                    "'{}' = {value} is outside its range [{}, {}] {}",
+                    v.name,
+                    bound(v.min, "-inf"),
+                    bound(v.max, "inf"),
+                    v.unit
                 ))
             } else {
                 v.check.as_ref().and_then(|c| c(*value).err())
@@ -469,9 +504,22 @@ impl<M: FmuModel> Component for Instance<M> {
         if let Err(s) = self.refresh(F) {
             return s;
         }
-        if let Err(e) = self.model.do_step(t, h, &mut self.ctx) {
+        // A failed step never becomes the model's state: work on a copy, check every output, then
+        // commit. (The copy also keeps a re-entrant call from the logger, refused by the exports,
+        // from ever seeing half a step.)
+        let mut next = self.model.clone();
+        if let Err(e) = next.do_step(t, h, &mut self.ctx) {
             return self.fail(F, &e);
         }
+        if let Some(v) = self
+            .vars
+            .iter()
+            .find(|v| v.causality == Causality::Output && !(v.get)(&next).is_finite())
+        {
+            let msg = format!("the step left output '{}' non-finite; state not committed", v.name);
+            return self.fail(F, &msg);
+        }
+        self.model = next;
         self.time = t + h;
         self.last_successful_time = self.time;
         self.dirty = true;

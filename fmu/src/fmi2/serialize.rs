@@ -88,6 +88,14 @@ pub fn decode<M: FmuModel>(guid: &str, bytes: &[u8], model: &mut M) -> Result<Sn
         return Err("serialized state payload too short".into());
     }
     let state = state_from(payload[0]).ok_or("serialized state has an invalid instance state")?;
+    let (time, stop_flag, stop, last) = (payload[1], payload[2], payload[3], payload[4]);
+    if !(time.is_finite() && last.is_finite() && stop.is_finite())
+        || !(stop_flag == 0.0 || stop_flag == 1.0)
+        || (stop_flag == 1.0 && stop < time)
+        || last > time
+    {
+        return Err("serialized state has an invalid clock (time, stop time)".into());
+    }
     model.load(&payload[5..])?;
     Ok(Snapshot {
         model: model.clone(),

@@ -244,16 +244,33 @@ pub fn model_description<M: FmuModel>(guid: &str) -> String {
         write(&mut w, Event::Empty(elem("Unknown", &attrs)));
     }
     write(&mut w, Event::End(BytesEnd::new("Outputs")));
+    // In Initialization Mode an output depends on the inputs it feeds through and on the
+    // parameters (initial = exact), never on an input it does not list.
     write(&mut w, Event::Start(BytesStart::new("InitialUnknowns")));
-    for (i, _) in vars
+    let parameters: Vec<usize> = vars
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Parameter)
+        .map(|(i, _)| i + 1)
+        .collect();
+    for (i, v) in vars
         .iter()
         .enumerate()
         .filter(|(_, v)| v.causality == Causality::Output)
     {
-        write(
-            &mut w,
-            Event::Empty(elem("Unknown", &[("index", (i + 1).to_string())])),
-        );
+        let mut deps: Vec<usize> = v.depends_on.iter().map(|n| index_of(n)).collect();
+        deps.extend(&parameters);
+        deps.sort_unstable();
+        let text: Vec<String> = deps.iter().map(|d| d.to_string()).collect();
+        let kinds: Vec<&str> = deps.iter().map(|_| "dependent").collect();
+        let mut attrs = vec![
+            ("index", (i + 1).to_string()),
+            ("dependencies", text.join(" ")),
+        ];
+        if !kinds.is_empty() {
+            attrs.push(("dependenciesKind", kinds.join(" ")));
+        }
+        write(&mut w, Event::Empty(elem("Unknown", &attrs)));
     }
     write(&mut w, Event::End(BytesEnd::new("InitialUnknowns")));
     write(&mut w, Event::End(BytesEnd::new("ModelStructure")));
