@@ -15,12 +15,18 @@ import masters
 from conftest import ROOT
 
 
+# Scale of each signal: v and z relative to themselves (at least 1), u relative to the force
+# scale m g (u crosses zero, where the observer's differentiation of the measured speed turns
+# 1e-14 m/s of master time-base noise into nanonewtons).
+SCALE = {"v": 1.0, "z": 1.0, "u": 1650 * 9.81}
+
+
 def same_trajectory(a, b, tol):
     for key in ("v", "z", "u"):
         # the last u of the fmpy loop is not read from the FMU (the run ends)
         x, y = a["trace"][key][:-1], b["trace"][key][:-1]
         assert len(x) == len(y)
-        rel = np.max(np.abs(x - y) / np.maximum(np.abs(y), 1.0))
+        rel = np.max(np.abs(x - y) / np.maximum(np.abs(y), SCALE[key]))
         assert rel < tol, f"{a['master']} vs {b['master']}: {key} differs by {rel}"
 
 
