@@ -126,3 +126,49 @@ fn c99_program_runs_the_closed_loop_through_the_header() {
     );
     assert!(stdout.contains("0 failures"), "{stdout}");
 }
+
+/// Calls per model of the seeded fuzz run (`DOBSCC_FUZZ_CALLS` overrides; `scripts/fuzz` runs
+/// a million under AddressSanitizer where the toolchain allows).
+fn fuzz_calls() -> String {
+    std::env::var("DOBSCC_FUZZ_CALLS").unwrap_or_else(|_| "100000".into())
+}
+
+#[test]
+fn random_fmi_call_sequences_for_every_registered_model() {
+    let lib = library();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
+    let out = std::env::temp_dir().join(format!("dobscc-fmi-fuzz-{}", std::process::id()));
+    let status = Command::new("gcc")
+        .args(["-std=c99", "-O1", "-g", "-Wall", "-Wextra", "-Werror"])
+        .arg(root.join("tests/c/fmi_fuzz.c"))
+        .arg("-o")
+        .arg(&out)
+        .args(["-ldl", "-lm"])
+        .status()
+        .expect("gcc runs");
+    assert!(status.success(), "fmi_fuzz.c does not compile");
+    for entry in dobscc_fmu::registry() {
+        for seed in ["1", "2"] {
+            let run = Command::new(&out)
+                .arg(&lib)
+                .arg((entry.guid)())
+                .arg((entry.signature)())
+                .arg(fuzz_calls())
+                .arg(seed)
+                .output()
+                .expect("fmi_fuzz runs");
+            let text = String::from_utf8_lossy(&run.stdout);
+            let err = String::from_utf8_lossy(&run.stderr);
+            assert!(
+                run.status.success(),
+                "{} seed {seed}: {:?}\n{text}{err}",
+                entry.identifier,
+                run.status
+            );
+            assert!(text.contains("calls"), "{text}");
+            assert!(err.is_empty(), "{}: nothing on stderr: {err}", entry.identifier);
+            println!("{} seed {seed}: {text}", entry.identifier);
+        }
+    }
+    let _ = std::fs::remove_file(out);
+}

@@ -1,5 +1,5 @@
 //! Writes the files an FMU is built from, generated from the variable tables:
-//! `fmu-files <DobsccAcc|AccVehicle> <xml|md|html|guid>`.
+//! `fmu-files <DobsccAcc|AccVehicle> <xml|md|html|guid|signature>`, `fmu-files --list`.
 
 use std::process::ExitCode;
 
@@ -18,10 +18,31 @@ fn emit<M: FmuModel>(what: &str) -> Option<String> {
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.first().map(String::as_str) == Some("--list") {
+        for e in dobscc_fmu::registry() {
+            println!("{}", e.identifier);
+        }
+        return ExitCode::SUCCESS;
+    }
     let (Some(model), Some(what)) = (args.first(), args.get(1)) else {
-        eprintln!("usage: fmu-files <DobsccAcc|AccVehicle> <xml|md|html|guid>");
+        eprintln!("usage: fmu-files <DobsccAcc|AccVehicle> <xml|md|html|guid|signature> | --list");
         return ExitCode::from(2);
     };
+    if what == "signature" {
+        return match dobscc_fmu::registry()
+            .into_iter()
+            .find(|e| e.identifier == model)
+        {
+            Some(e) => {
+                println!("{}", (e.signature)());
+                ExitCode::SUCCESS
+            }
+            None => {
+                eprintln!("fmu-files: unknown model '{model}'");
+                ExitCode::from(2)
+            }
+        };
+    }
     let text = match model.as_str() {
         "DobsccAcc" => emit::<DobsccAcc>(what),
         "AccVehicle" => emit::<AccVehicle>(what),

@@ -140,6 +140,9 @@ pub struct ModelEntry {
     pub identifier: &'static str,
     pub guid: fn() -> String,
     pub create: fn(Ctx, String) -> Box<dyn instance::Component>,
+    /// One code per value reference: type (`R`eal, `I`nteger) then causality (`p`arameter,
+    /// `i`nput, `o`utput, `l`ocal), e.g. "RiRoIp" (for test drivers such as the fuzzer).
+    pub signature: fn() -> String,
 }
 
 /// The registry entry of model `M`.
@@ -148,6 +151,21 @@ pub fn entry<M: FmuModel>() -> ModelEntry {
         identifier: M::info().identifier,
         guid: guid::<M>,
         create: |ctx, guid| Box::new(instance::Instance::<M>::new(ctx, guid)),
+        signature: || {
+            M::variables()
+                .iter()
+                .map(|v| {
+                    let t = if v.kind == Kind::Real { 'R' } else { 'I' };
+                    let c = match v.causality {
+                        Causality::Parameter => 'p',
+                        Causality::Input => 'i',
+                        Causality::Output => 'o',
+                        Causality::Local => 'l',
+                    };
+                    format!("{t}{c}")
+                })
+                .collect()
+        },
     }
 }
 

@@ -1,0 +1,362 @@
+/* Random FMI 2.0 call sequences against one model of a co-simulation library, as a hostile
+ * master would make them: valid sequences most of the time (so the run gets deep into stepping),
+ * interleaved with calls in the wrong state, bad value references, huge counts, extreme and
+ * non-finite values, absurd step sizes, FMU states restored across instances, mutated serialized
+ * states, unknown log categories, resets and re-instantiation.
+ *
+ *   fmi_fuzz LIBRARY GUID SIGNATURE CALLS SEED
+ *
+ * SIGNATURE has two letters per value reference: type (R, I) and causality (p, i, o, l).
+ * Exits 0 after CALLS calls; 3 when a call runs longer than 2 s (a hang); 4 when a call returned
+ * fmi2OK with a non-finite Real; a crash is the process dying. Prints the call count and the
+ * status histogram. */
+#define _POSIX_C_SOURCE 200809L
+#include <dlfcn.h>
+#include <math.h>
+#include <signal.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+typedef void *comp_t;
+typedef void *state_t;
+typedef int status_t;
+typedef void (*logger_t)(void *, const char *, status_t, const char *, const char *, ...);
+typedef struct {
+    logger_t logger;
+    void *(*allocate)(size_t, size_t);
+    void (*free_memory)(void *);
+    void *step_finished;
+    void *env;
+} callbacks_t;
+
+static comp_t (*instantiate)(const char *, int, const char *, const char *, const callbacks_t *,
+                             int, int);
+static void (*free_instance)(comp_t);
+static status_t (*set_debug_logging)(comp_t, int, size_t, const char *const *);
+static status_t (*setup_experiment)(comp_t, int, double, double, int, double);
+static status_t (*enter_init)(comp_t), (*exit_init)(comp_t), (*terminate)(comp_t),
+    (*reset)(comp_t);
+static status_t (*get_real)(comp_t, const unsigned *, size_t, double *);
+static status_t (*set_real)(comp_t, const unsigned *, size_t, const double *);
+static status_t (*get_integer)(comp_t, const unsigned *, size_t, int *);
+static status_t (*set_integer)(comp_t, const unsigned *, size_t, const int *);
+static status_t (*get_boolean)(comp_t, const unsigned *, size_t, int *);
+static status_t (*do_step)(comp_t, double, double, int);
+static status_t (*get_state)(comp_t, state_t *), (*set_state)(comp_t, state_t),
+    (*free_state)(comp_t, state_t *);
+static status_t (*state_size)(comp_t, state_t, size_t *);
+static status_t (*serialize)(comp_t, state_t, unsigned char *, size_t);
+static status_t (*deserialize)(comp_t, const unsigned char *, size_t, state_t *);
+static status_t (*get_real_status)(comp_t, int, double *);
+
+static uint64_t rng;
+static uint64_t next_u64(void) {
+    rng ^= rng << 13;
+    rng ^= rng >> 7;
+    rng ^= rng << 17;
+    return rng;
+}
+static unsigned below(unsigned n) { return (unsigned)(next_u64() % n); }
+static double unit(void) { return (double)(next_u64() >> 11) / 9007199254740992.0; }
+
+static const char *current = "start";
+static void on_alarm(int sig) {
+    (void)sig;
+    static const char msg[] = "fmi_fuzz: HANG (a call ran longer than 2 s)\n";
+    if (write(2, msg, sizeof msg - 1) < 0) _exit(5);
+    _exit(3);
+}
+
+static long messages = 0;
+static void logger(void *env, const char *name, status_t status, const char *category,
+                   const char *format, ...) {
+    (void)env;
+    (void)name;
+    (void)status;
+    (void)category;
+    char buf[4096];
+    va_list ap;
+    va_start(ap, format);
+    vsnprintf(buf, sizeof buf, format, ap);
+    va_end(ap);
+    messages++;
+}
+
+static void *sym(void *lib, const char *name) {
+    void *p = dlsym(lib, name);
+    if (!p) {
+        fprintf(stderr, "fmi_fuzz: missing symbol %s\n", name);
+        exit(2);
+    }
+    return p;
+}
+
+static double pick_value(void) {
+    static const double pool[] = {0.0, 1.0, -1.0, 2.0, 20.0, 100.0, 14.0, 0.01, 0.1, 1650.0,
+                                  1e-12, 1e12, 1e300, -1e300, 5e-324, 1e-300, 0.5, 9.0};
+    switch (below(8)) {
+    case 0: return NAN;
+    case 1: return below(2) ? INFINITY : -INFINITY;
+    case 2: return (unit() - 0.5) * 200.0;
+    default: return pool[below(sizeof pool / sizeof pool[0])];
+    }
+}
+
+#define INSTANCES 3
+#define BLOB 65536
+
+int main(int argc, char **argv) {
+    if (argc != 6) {
+        fprintf(stderr, "usage: fmi_fuzz LIBRARY GUID SIGNATURE CALLS SEED\n");
+        return 2;
+    }
+    void *lib = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
+    if (!lib) {
+        fprintf(stderr, "fmi_fuzz: %s\n", dlerror());
+        return 2;
+    }
+    const char *guid = argv[2], *sig = argv[3];
+    long calls = atol(argv[4]);
+    rng = strtoull(argv[5], NULL, 10) * 2654435761u + 88172645463325252ull;
+    size_t nvars = strlen(sig) / 2;
+    if (nvars == 0) {
+        fprintf(stderr, "fmi_fuzz: empty signature\n");
+        return 2;
+    }
+    unsigned inputs[64], outputs_r[64], params[128];
+    size_t ni = 0, no = 0, np = 0;
+    for (size_t i = 0; i < nvars && i < 128; i++) {
+        char t = sig[2 * i], c = sig[2 * i + 1];
+        if (c == 'i' && ni < 64) inputs[ni++] = (unsigned)i;
+        if (c == 'o' && t == 'R' && no < 64) outputs_r[no++] = (unsigned)i;
+        if (c == 'p') params[np++] = (unsigned)i;
+    }
+    if (np == 0) params[np++] = 0;
+    *(void **)&instantiate = sym(lib, "fmi2Instantiate");
+    *(void **)&free_instance = sym(lib, "fmi2FreeInstance");
+    *(void **)&set_debug_logging = sym(lib, "fmi2SetDebugLogging");
+    *(void **)&setup_experiment = sym(lib, "fmi2SetupExperiment");
+    *(void **)&enter_init = sym(lib, "fmi2EnterInitializationMode");
+    *(void **)&exit_init = sym(lib, "fmi2ExitInitializationMode");
+    *(void **)&terminate = sym(lib, "fmi2Terminate");
+    *(void **)&reset = sym(lib, "fmi2Reset");
+    *(void **)&get_real = sym(lib, "fmi2GetReal");
+    *(void **)&set_real = sym(lib, "fmi2SetReal");
+    *(void **)&get_integer = sym(lib, "fmi2GetInteger");
+    *(void **)&set_integer = sym(lib, "fmi2SetInteger");
+    *(void **)&get_boolean = sym(lib, "fmi2GetBoolean");
+    *(void **)&do_step = sym(lib, "fmi2DoStep");
+    *(void **)&get_state = sym(lib, "fmi2GetFMUstate");
+    *(void **)&set_state = sym(lib, "fmi2SetFMUstate");
+    *(void **)&free_state = sym(lib, "fmi2FreeFMUstate");
+    *(void **)&state_size = sym(lib, "fmi2SerializedFMUstateSize");
+    *(void **)&serialize = sym(lib, "fmi2SerializeFMUstate");
+    *(void **)&deserialize = sym(lib, "fmi2DeSerializeFMUstate");
+    *(void **)&get_real_status = sym(lib, "fmi2GetRealStatus");
+    signal(SIGALRM, on_alarm);
+
+    callbacks_t cb = {logger, calloc, free, NULL, NULL};
+    comp_t inst[INSTANCES] = {0};
+    state_t states[INSTANCES] = {0};
+    double clock[INSTANCES] = {0};
+    status_t last[INSTANCES] = {0};
+    static unsigned char blob[BLOB];
+    size_t blob_len = 0;
+    long histogram[5] = {0};
+    long done = 0;
+
+    while (done < calls) {
+        int k = (int)below(INSTANCES);
+        comp_t c = inst[k];
+        status_t st = 0;
+        unsigned op = below(100);
+        alarm(2);
+        if (c && last[k] >= 3 && below(3)) {
+            /* a master recovers from fmi2Error by resetting (or restoring a state) */
+            current = "recover";
+            if (states[k] && below(2)) {
+                last[k] = set_state(c, states[k]);
+            } else {
+                reset(c);
+                clock[k] = 0.0;
+                setup_experiment(c, 0, 0.0, 0.0, 0, 0.0);
+                enter_init(c);
+                last[k] = exit_init(c);
+            }
+            done++;
+            alarm(0);
+            continue;
+        }
+        if (!c) {
+            current = "instantiate";
+            const char *g = below(20) ? guid : "{bad-guid}";
+            inst[k] = instantiate(below(30) ? "fuzz" : "", below(30) ? 1 : 0, g, "file:///tmp",
+                                  below(50) ? &cb : NULL, 0, (int)below(2));
+            clock[k] = 0.0;
+            if (inst[k] && below(2)) {
+                setup_experiment(inst[k], 0, 0.0, 0.0, (int)below(2), 1e3);
+                enter_init(inst[k]);
+                if (below(4)) {
+                    unsigned vr = params[below((unsigned)np)];
+                    if (sig[2 * vr] == 'R') {
+                        double v = below(3) ? 0.0 : pick_value();
+                        if (v != 0.0) set_real(inst[k], &vr, 1, &v);
+                    }
+                }
+                exit_init(inst[k]);
+            }
+            done++;
+            alarm(0);
+            continue;
+        }
+        if (op < 30 && ni > 0) {
+            /* the normal loop: inputs, outputs, a step of 0.01 at the FMU's clock */
+            current = "set inputs";
+            double vals[64];
+            for (size_t i = 0; i < ni; i++)
+                vals[i] = below(20) ? 14.0 + 10.0 * unit() + (i == 1 ? 60.0 : 0.0) : pick_value();
+            st = set_real(c, inputs, ni, vals);
+        } else if (op < 45 && no > 0) {
+            current = "get outputs";
+            double out[64];
+            st = get_real(c, outputs_r, no, out);
+            if (st == 0)
+                for (size_t i = 0; i < no; i++)
+                    if (!isfinite(out[i])) {
+                        fprintf(stderr, "fmi_fuzz: output vr %u = %g with fmi2OK\n", outputs_r[i],
+                                out[i]);
+                        return 4;
+                    }
+        } else if (op < 60) {
+            current = "doStep";
+            static const double steps[] = {0.01, 0.01, 0.01, 0.005, 0.003, 1e-5, 0.02, 1e4,
+                                           1e300, -1.0, 0.0};
+            double h = below(4) ? steps[below(3)] : steps[below(sizeof steps / sizeof steps[0])];
+            if (!below(10)) h = unit() * 0.012;
+            double t = below(10) ? clock[k] : pick_value();
+            st = do_step(c, t, h, 1);
+            if (st == 0) clock[k] = t + h;
+            if (st == 0 && below(4) == 0) get_real_status(c, 2, &clock[k]);
+        } else if (op < 66) {
+            current = "set parameter";
+            unsigned vr = below(5) ? params[below((unsigned)np)] : (unsigned)below((unsigned)nvars + 4);
+            if (sig[2 * (vr % nvars)] == 'I') {
+                int v = (int)below(6) - 1;
+                st = set_integer(c, &vr, 1, &v);
+            } else {
+                double v = pick_value();
+                st = set_real(c, &vr, 1, &v);
+            }
+        } else if (op < 70) {
+            current = "get any";
+            unsigned vrs[4];
+            double out[4];
+            int iout[4];
+            for (int i = 0; i < 4; i++) vrs[i] = below((unsigned)nvars + 2);
+            st = below(2) ? get_real(c, vrs, 1 + below(4), out) : get_integer(c, vrs, 1 + below(4), iout);
+        } else if (op < 72) {
+            current = "huge count";
+            unsigned vr = 0;
+            double v = 0;
+            size_t n = below(2) ? ((size_t)1 << 33) : (SIZE_MAX / 4);
+            st = below(2) ? get_real(c, &vr, n, &v) : set_real(c, &vr, n, &v);
+            if (st == 0) {
+                fprintf(stderr, "fmi_fuzz: huge count accepted\n");
+                return 4;
+            }
+        } else if (op < 74) {
+            current = "NULL arrays";
+            st = below(2) ? get_real(c, NULL, 1 + below(3), NULL) : set_real(c, NULL, 2, NULL);
+            get_boolean(c, NULL, 0, NULL);
+        } else if (op < 79) {
+            current = "get/set FMU state";
+            int j = (int)below(INSTANCES);
+            if (below(2)) {
+                st = get_state(c, &states[k]);
+            } else if (states[j] && inst[j]) {
+                /* a state of another instance: fine if same model, refused otherwise */
+                st = set_state(c, states[j]);
+            }
+        } else if (op < 84) {
+            current = "serialize";
+            if (states[k]) {
+                size_t n = 0;
+                st = state_size(c, states[k], &n);
+                if (st == 0 && n <= BLOB) {
+                    st = serialize(c, states[k], blob, below(10) ? n : n / 2);
+                    if (st == 0) blob_len = n;
+                }
+            }
+        } else if (op < 89) {
+            current = "deserialize mutated";
+            if (blob_len > 0) {
+                static unsigned char mutated[BLOB];
+                memcpy(mutated, blob, blob_len);
+                size_t len = blob_len;
+                switch (below(4)) {
+                case 0: break;
+                case 1: mutated[below((unsigned)len)] ^= (unsigned char)(1u << below(8)); break;
+                case 2: len = below((unsigned)len); break;
+                default: {
+                    /* overwrite one payload double and leave the checksum stale */
+                    if (len < 48) break;
+                    size_t at = 24 + 8 * below((unsigned)((len - 32) / 8));
+                    double v = pick_value();
+                    memcpy(mutated + at, &v, 8);
+                }
+                }
+                state_t s = NULL;
+                st = deserialize(c, mutated, len, &s);
+                if (st == 0 && s) {
+                    st = set_state(c, s);
+                    free_state(c, &s);
+                }
+            }
+        } else if (op < 92) {
+            current = "debug logging";
+            const char *cats[] = {"logEvents", "logVerbose", "logAll", "logStatusError", "?"};
+            st = set_debug_logging(c, (int)below(2), below(4), cats + below(2));
+        } else if (op < 94) {
+            current = "reset";
+            st = reset(c);
+            clock[k] = 0.0;
+            if (below(2)) {
+                setup_experiment(c, 0, 0.0, 0.0, 0, 0.0);
+                enter_init(c);
+                exit_init(c);
+            }
+        } else if (op < 96) {
+            current = "terminate";
+            st = terminate(c);
+            double t;
+            get_real_status(c, 2, &t);
+        } else if (op < 98) {
+            current = "setup/init out of order";
+            st = below(2) ? setup_experiment(c, 0, 0.0, pick_value(), 1, pick_value())
+                          : (below(2) ? enter_init(c) : exit_init(c));
+        } else {
+            current = "free";
+            if (states[k]) free_state(c, &states[k]);
+            free_instance(c);
+            inst[k] = NULL;
+            states[k] = NULL;
+        }
+        alarm(0);
+        last[k] = st;
+        if (st >= 0 && st <= 4) histogram[st]++;
+        done++;
+    }
+    for (int k = 0; k < INSTANCES; k++)
+        if (inst[k]) {
+            if (states[k]) free_state(inst[k], &states[k]);
+            free_instance(inst[k]);
+        }
+    printf("fmi_fuzz: %ld calls, status ok %ld warning %ld discard %ld error %ld fatal %ld, %ld log messages\n",
+           done, histogram[0], histogram[1], histogram[2], histogram[3], histogram[4], messages);
+    (void)current;
+    return 0;
+}
