@@ -2,39 +2,73 @@
 //! and the QP alone. Run: `cargo bench --bench step`.
 
 use criterion::{Criterion, black_box, criterion_group, criterion_main};
+use dobscc::params::AccController;
 use dobscc::params::AccControllerParams;
 use dobscc::qp::clarabel::ClarabelSolver;
 use dobscc::qp::exact::ExactSolver;
 use dobscc::qp::{CbfClfQp, QpSolver};
-use nalgebra::vector;
 
-fn controller_after_one_sample() -> dobscc::params::AccController {
-    let mut c = AccControllerParams::default().build().unwrap();
-    c.step(0.0, &vector![0.0, 20.0, 100.0], &14.0).unwrap();
+fn controller_after_one_sample(p: AccControllerParams) -> AccController {
+    let mut c = p.build().unwrap();
+    c.step(0.0, 20.0, 100.0, 14.0).unwrap();
     c
 }
 
 fn bench(cr: &mut Criterion) {
-    let ctrl = controller_after_one_sample();
-    let x = vector![0.0, 19.9, 99.94];
+    let ctrl = controller_after_one_sample(AccControllerParams::default());
     let mut clarabel = ClarabelSolver::new(1650.0 * 9.81);
     cr.bench_function("step/exact", |b| {
         b.iter(|| {
-            ctrl.evaluate(black_box(0.01), black_box(&x), black_box(&14.0))
-                .unwrap()
-        })
-    });
-    cr.bench_function("step/clarabel", |b| {
-        b.iter(|| {
-            ctrl.evaluate_with(
-                &mut clarabel,
+            ctrl.evaluate(
                 black_box(0.01),
-                black_box(&x),
-                black_box(&14.0),
+                black_box(19.9),
+                black_box(99.94),
+                black_box(14.0),
             )
             .unwrap()
         })
     });
+    // The hold certificate active (close behind the lead): the bisection of the QP's interval.
+    cr.bench_function("step/exact-cbf-active", |b| {
+        b.iter(|| {
+            ctrl.evaluate(
+                black_box(0.01),
+                black_box(19.9),
+                black_box(40.0),
+                black_box(14.0),
+            )
+            .unwrap()
+        })
+    });
+    // A step shorter than T_s: the observer design for that step comes from the cache.
+    let mut varied = controller_after_one_sample(AccControllerParams::default());
+    varied.step(0.003, 19.98, 99.98, 14.0).unwrap();
+    cr.bench_function("step/exact-short-step-cached", |b| {
+        b.iter(|| {
+            varied
+                .evaluate(
+                    black_box(0.006),
+                    black_box(19.96),
+                    black_box(99.96),
+                    black_box(14.0),
+                )
+                .unwrap()
+        })
+    });
+    if let AccController::BiasHarmonic(c) = &ctrl {
+        let x = dobscc::nalgebra::vector![0.0, 19.9, 99.94];
+        cr.bench_function("step/clarabel", |b| {
+            b.iter(|| {
+                c.evaluate_with(
+                    &mut clarabel,
+                    black_box(0.01),
+                    black_box(&x),
+                    black_box(&14.0),
+                )
+                .unwrap()
+            })
+        });
+    }
     // A CBF-active instance from the paper scenario.
     let qp = CbfClfQp {
         h_weight: 2.0 / (1650.0f64 * 1650.0),

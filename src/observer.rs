@@ -227,7 +227,7 @@ impl<const Q: usize> ObserverDesign<Q> {
         let mut kappa = row.norm();
         for _ in 0..steps {
             // C F^{j+1} W^-1 = (C F^j W^-1) (W F W^-1)
-            row = row * (w * normalised * w_inv);
+            row *= w * normalised * w_inv;
             kappa = kappa.max(row.norm());
         }
         kappa

@@ -614,6 +614,8 @@ pub fn check_measurements(values: [f64; 3]) -> Result<(), String> {
 }
 
 /// The ACC controller with either disturbance model: harmonic (31) or bias plus harmonic.
+// One value per controller instance, stepped in place: the variants differ by a 3x3 block.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug)]
 pub enum AccController {
     Harmonic(Controller<AccModel, AccObserverGain, 3, 2, 2>),

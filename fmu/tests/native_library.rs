@@ -166,7 +166,11 @@ fn random_fmi_call_sequences_for_every_registered_model() {
                 run.status
             );
             assert!(text.contains("calls"), "{text}");
-            assert!(err.is_empty(), "{}: nothing on stderr: {err}", entry.identifier);
+            assert!(
+                err.is_empty(),
+                "{}: nothing on stderr: {err}",
+                entry.identifier
+            );
             println!("{} seed {seed}: {text}", entry.identifier);
         }
     }

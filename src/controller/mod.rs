@@ -751,7 +751,7 @@ impl<const N: usize, const Q: usize> ControllerSnapshot<N, Q, f64> {
         let radii: [f64; MAX_BLOCKS] = take(MAX_BLOCKS).try_into().expect("MAX_BLOCKS numbers");
         let commands: [f64; RING] = take(RING).try_into().expect("RING numbers");
         let count = take(1)[0];
-        if !(count >= 0.0 && count <= 1e15 && count.fract() == 0.0) {
+        if !((0.0..=1e15).contains(&count) && count.fract() == 0.0) {
             return Err(format!(
                 "controller state sample count {count} is not a count"
             ));

@@ -117,7 +117,12 @@ fn null_arg(comp: &mut dyn Component, function: &str, what: &str) -> Fmi2Status 
 
 /// Refuses an element count beyond [`MAX_COUNT`] before anything is sliced or allocated.
 fn too_many(comp: &mut dyn Component, function: &str, what: &str, n: size_t) -> Option<Fmi2Status> {
-    (n > MAX_COUNT).then(|| comp.fail(function, &format!("{what} = {n} exceeds the limit {MAX_COUNT}")))
+    (n > MAX_COUNT).then(|| {
+        comp.fail(
+            function,
+            &format!("{what} = {n} exceeds the limit {MAX_COUNT}"),
+        )
+    })
 }
 
 #[unsafe(no_mangle)]
@@ -220,9 +225,9 @@ pub extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
     // SAFETY: a non-NULL component came from fmi2Instantiate and is not yet freed.
     let handle = unsafe { &*(c as *const Handle) };
     if handle.busy.swap(true, Ordering::Acquire) {
-        handle
-            .log
-            .error("fmi2FreeInstance: refused, called while another call on this instance is running");
+        handle.log.error(
+            "fmi2FreeInstance: refused, called while another call on this instance is running",
+        );
         return;
     }
     let _ = catch_unwind(AssertUnwindSafe(|| {

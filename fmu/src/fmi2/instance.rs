@@ -442,7 +442,8 @@ impl<M: FmuModel> Component for Instance<M> {
             let bad = if !value.is_finite() {
                 Some(format!("'{}' = {value} is not finite", v.name))
             } else if v.min.is_some_and(|m| *value < m) || v.max.is_some_and(|m| *value > m) {
-                let bound = |b: Option<f64>, inf: &str| b.map_or(inf.to_string(), |x| x.to_string());
+                let bound =
+                    |b: Option<f64>, inf: &str| b.map_or(inf.to_string(), |x| x.to_string());
                 Some(format!(
                     "'{}' = {value} is outside its range [{}, {}] {}",
                     v.name,
@@ -516,7 +517,10 @@ impl<M: FmuModel> Component for Instance<M> {
             .iter()
             .find(|v| v.causality == Causality::Output && !(v.get)(&next).is_finite())
         {
-            let msg = format!("the step left output '{}' non-finite; state not committed", v.name);
+            let msg = format!(
+                "the step left output '{}' non-finite; state not committed",
+                v.name
+            );
             return self.fail(F, &msg);
         }
         self.model = next;
