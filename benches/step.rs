@@ -33,8 +33,8 @@ fn bench(cr: &mut Criterion) {
         b.iter(|| {
             ctrl.evaluate(
                 black_box(0.01),
-                black_box(19.9),
-                black_box(40.0),
+                black_box(15.0),
+                black_box(33.0),
                 black_box(14.0),
             )
             .unwrap()

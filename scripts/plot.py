@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
-"""The paper's Figs. 2-4 from co-simulation CSVs (scripts/cosim.py), SCC against DOBSCC:
-fig2 v, z, u, delta; fig3 h and V; fig4 the estimation error dtheta - d_hat.
+"""Figures from the demo's co-simulation CSVs (scripts/results.py): the paper's Figs. 2-4 for
+its Section V as published (SCC, DOBSCC with (13), sampled-data DOBSCC), and Fig. 5, an
+emergency stop of the lead with the product defaults.
 
-    python3 scripts/plot.py out/scc.csv out/dobscc-sampled.csv --out out
+    python3 scripts/plot.py --runs out --out out
 """
 
 import argparse
@@ -15,6 +16,14 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+# No timestamps or version strings in the PNGs: a fresh run gives the same bytes.
+SAVE = {"dpi": 110, "metadata": {"Software": None}}
+STYLE = {
+    "SCC": dict(color="tab:red", ls="--"),
+    "DOBSCC (13)": dict(color="tab:orange", ls="-."),
+    "sampled-data DOBSCC (21)": dict(color="tab:blue"),
+}
+
 
 def load(path):
     with open(path) as f:
@@ -22,62 +31,113 @@ def load(path):
     return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("scc")
-    ap.add_argument("dobscc")
-    ap.add_argument("--out", default="out")
-    ap.add_argument("--label", default="sampled-data DOBSCC")
-    a = ap.parse_args(argv)
-    scc, dob = load(a.scc), load(a.dobscc)
-    os.makedirs(a.out, exist_ok=True)
-    style = {"SCC": dict(color="tab:red", ls="--"), a.label: dict(color="tab:blue")}
-    runs = {"SCC": scc, a.label: dob}
+def figures(runs_dir, out):
+    plt.rcParams.update({"font.size": 9, "svg.hashsalt": "dobscc"})
+    runs = {
+        "SCC": load(os.path.join(runs_dir, "paper-scc.csv")),
+        "DOBSCC (13)": load(os.path.join(runs_dir, "paper-dobscc.csv")),
+        "sampled-data DOBSCC (21)": load(os.path.join(runs_dir, "paper-dobscc-sampled.csv")),
+    }
+    os.makedirs(out, exist_ok=True)
 
-    fig, axes = plt.subplots(4, 1, figsize=(8, 10), sharex=True)
-    for ax, key, ylabel in zip(axes, ["v", "z", "u", "delta"], ["v (m/s)", "z (m)", "u (N)", "delta"]):
-        for name, r in runs.items():
-            ax.plot(r["t"], r[key], label=name, **style[name])
-        ax.set_ylabel(ylabel)
-        ax.grid(True, alpha=0.3)
-    axes[0].legend()
-    axes[-1].set_xlabel("t (s)")
-    fig.suptitle("Fig. 2: speed, gap, wheel force and CLF slack")
-    fig.tight_layout()
-    fig.savefig(os.path.join(a.out, "fig2_v_z_u_delta.png"), dpi=110)
-
-    fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    # Fig. 2: speeds (with the lead), gap, force, slack.
+    fig, axes = plt.subplots(4, 1, figsize=(8, 9.5), sharex=True)
+    first = next(iter(runs.values()))
+    axes[0].plot(first["t"], first["v_l"], color="k", lw=0.8, label="lead v_l")
     for name, r in runs.items():
-        axes[0].plot(r["t"], r["h_min"], label=f"{name}: min h over each step", **style[name])
-        axes[1].plot(r["t"], r["V"], label=name, **style[name])
-    axes[0].axhline(0.0, color="k", lw=0.8)
-    axes[0].set_ylabel("h (m)")
-    axes[0].set_ylim(min(-1.0, 1.2 * scc["h_min"].min()), 10.0)
-    axes[1].set_ylabel("V (m2/s2)")
-    axes[1].set_yscale("log")
-    axes[1].set_xlabel("t (s)")
+        axes[0].plot(r["t"], r["v"], label=name, **STYLE[name])
+        axes[1].plot(r["t"], r["z"], **STYLE[name])
+        axes[2].plot(r["t"], r["u"], **STYLE[name])
+        axes[3].plot(r["t"], r["delta"], **STYLE[name])
+    axes[0].set_ylabel("speed (m/s)")
+    axes[1].set_ylabel("gap z (m)")
+    axes[2].set_ylabel("u (N)")
+    # The first samples brake or accelerate at the input bounds; the scale shows the rest.
+    settled = np.concatenate([r["u"][r["t"] > 0.5] for r in runs.values()])
+    pad = 0.1 * (settled.max() - settled.min())
+    axes[2].set_ylim(settled.min() - pad, settled.max() + pad)
+    axes[3].set_ylabel("delta (m2/s3)")
+    axes[3].set_yscale("symlog", linthresh=1.0)
+    axes[0].legend(loc="upper right")
+    axes[-1].set_xlabel("t (s)")
     for ax in axes:
         ax.grid(True, alpha=0.3)
-        ax.legend()
-    fig.suptitle("Fig. 3: barrier h (minimum between samples) and CLF V")
+    fig.suptitle("Fig. 2 (paper scenario): speed, gap, wheel force and CLF slack")
     fig.tight_layout()
-    fig.savefig(os.path.join(a.out, "fig3_h_V.png"), dpi=110)
+    fig.savefig(os.path.join(out, "fig2_v_z_u_delta.png"), **SAVE)
+    plt.close(fig)
 
-    fig, ax = plt.subplots(figsize=(8, 3.5))
-    e = dob["dtheta"] - dob["d_hat"]
-    ax.plot(dob["t"], e, label="dtheta - d_hat", color="tab:blue")
-    ax.plot(dob["t"], dob["e_bound"], color="tab:gray", ls=":", label="certified bound")
-    ax.plot(dob["t"], -dob["e_bound"], color="tab:gray", ls=":")
-    ax.set_xlim(0, 2)
-    ax.set_ylim(-1.1 * np.abs(e).max(), 1.1 * np.abs(e).max())
+    # Fig. 3: h between samples, with a zoom on the approach to h = 0, and V.
+    fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
+    for name, r in runs.items():
+        axes[0].plot(r["t"], r["h_min"], label=name, **STYLE[name])
+        axes[1].plot(r["t"], r["h_min"], label=name, **STYLE[name])
+        axes[2].plot(r["t"], np.maximum(r["V"], 1e-6), label=name, **STYLE[name])
+    for ax in axes[:2]:
+        ax.axhline(0.0, color="k", lw=0.8)
+    axes[0].set_ylabel("min h over each step (m)")
+    axes[1].set_ylabel("zoom (m)")
+    axes[1].set_ylim(-0.5, 0.5)
+    axes[1].fill_between([0, 20], -0.5, 0, color="tab:red", alpha=0.08, label="unsafe")
+    axes[2].set_ylabel("V (m2/s2)")
+    axes[2].set_yscale("log")
+    axes[2].set_xlabel("t (s)")
+    axes[0].legend(loc="upper right")
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+    fig.suptitle("Fig. 3 (paper scenario): barrier h, minimum between samples, and CLF V")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "fig3_h_V.png"), **SAVE)
+    plt.close(fig)
+
+    # Fig. 4: estimation error and its certified bound, log scale, the whole run.
+    dob = runs["sampled-data DOBSCC (21)"]
+    fig, ax = plt.subplots(figsize=(8, 3.8))
+    ax.semilogy(dob["t"], np.maximum(np.abs(dob["dtheta"] - dob["d_hat"]), 1e-12),
+                label="|dtheta - d_hat|", color="tab:blue", lw=0.8)
+    ax.semilogy(dob["t"], dob["e_bound"], color="k", ls=":", label="certified bound e_bound")
     ax.set_xlabel("t (s)")
     ax.set_ylabel("estimation error (kg)")
-    ax.grid(True, alpha=0.3)
-    ax.legend()
-    fig.suptitle("Fig. 4: disturbance estimation error of the sampled observer")
+    ax.grid(True, alpha=0.3, which="both")
+    ax.legend(loc="upper right")
+    fig.suptitle("Fig. 4 (paper scenario): error of the sampled observer and its envelope")
     fig.tight_layout()
-    fig.savefig(os.path.join(a.out, "fig4_estimation_error.png"), dpi=110)
-    print(f"wrote {a.out}/fig2_v_z_u_delta.png, fig3_h_V.png, fig4_estimation_error.png")
+    fig.savefig(os.path.join(out, "fig4_estimation_error.png"), **SAVE)
+    plt.close(fig)
+
+    # Fig. 5: the lead stops at 9 m/s^2 from 30 m/s, product defaults.
+    em = load(os.path.join(runs_dir, "emergency.csv"))
+    fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+    axes[0].plot(em["t"], em["v_l"], color="k", lw=0.8, label="lead v_l")
+    axes[0].plot(em["t"], em["v"], color="tab:blue", label="follower v")
+    axes[0].set_ylabel("speed (m/s)")
+    axes[0].legend(loc="upper right")
+    axes[1].plot(em["t"], em["z"], color="tab:blue")
+    axes[1].axhline(2.0, color="tab:red", ls="--", lw=0.8, label="d_standstill = 2 m")
+    axes[1].set_ylabel("gap z (m)")
+    axes[1].legend(loc="upper right")
+    axes[2].plot(em["t"], em["h_min"], color="tab:blue")
+    axes[2].axhline(0.0, color="k", lw=0.8)
+    axes[2].set_yscale("symlog", linthresh=0.1)
+    axes[2].set_ylabel("min h over each step (m)")
+    axes[2].set_xlabel("t (s)")
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+    fig.suptitle("Fig. 5: emergency stop of the lead (braking-distance barrier, defaults)")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "fig5_emergency_stop.png"), **SAVE)
+    plt.close(fig)
+    return [os.path.join(out, f) for f in ("fig2_v_z_u_delta.png", "fig3_h_V.png",
+                                           "fig4_estimation_error.png", "fig5_emergency_stop.png")]
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", default="out", help="folder with the results.py CSVs")
+    ap.add_argument("--out", default="out")
+    a = ap.parse_args(argv)
+    for p in figures(a.runs, a.out):
+        print(f"wrote {p}")
 
 
 if __name__ == "__main__":

@@ -1,4 +1,4 @@
-//! Files generated from the code (modelDescription.xml, the C header, the README's variable
+//! Files generated from the code (modelDescription.xml, the C header, docs/variables.md's variable
 //! tables) are committed; these tests fail when a committed copy differs from a fresh
 //! generation. `DOBSCC_UPDATE_GENERATED=1` rewrites them instead.
 
@@ -128,18 +128,18 @@ fn replace_section(text: &str, name: &str, body: &str) -> String {
     let end = format!("<!-- END GENERATED {name} -->");
     let a = text
         .find(&begin)
-        .unwrap_or_else(|| panic!("README lacks marker {begin}"))
+        .unwrap_or_else(|| panic!("docs/variables.md lacks marker {begin}"))
         + begin.len();
     let b = text[a..]
         .find(&end)
-        .unwrap_or_else(|| panic!("README lacks marker {end}"))
+        .unwrap_or_else(|| panic!("docs/variables.md lacks marker {end}"))
         + a;
     format!("{}{}{}", &text[..a], body, &text[b..])
 }
 
 #[test]
-fn readme_variable_tables_match_the_variable_tables() {
-    let path = root().join("README.md");
+fn documented_variable_tables_match_the_variable_tables() {
+    let path = root().join("docs").join("variables.md");
     let text = std::fs::read_to_string(&path).unwrap();
     let fresh = replace_section(&text, "DobsccAcc", &xml::variables_markdown::<DobsccAcc>());
     let fresh = replace_section(

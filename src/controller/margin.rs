@@ -20,7 +20,7 @@
 //! `[t_k + L T, t_k + (L + 1) T]`: the box first sweeps L T under the inputs already decided.
 //!
 //! `psi` is evaluated per candidate input; the QP's feasible set `{psi >= 0}` is found by
-//! bisection from a certified point ([`feasible_input`]), so the QP stays a clamp of its
+//! regula falsi from a certified point ([`feasible_input`]), so the QP stays a clamp of its
 //! unconstrained optimum and every returned input is checked, not assumed.
 
 use crate::interval::Interval;
@@ -89,7 +89,7 @@ impl<M: ControlAffine<N>, const N: usize> HoldCertificate<'_, M, N> {
 pub enum Search {
     /// `preferred` itself satisfies the certificate.
     Preferred,
-    /// The certified input nearest to `preferred` found by bisection.
+    /// The certified input nearest to `preferred` found by regula falsi.
     Boundary(f64),
     /// No input in `[lo, hi]` satisfies it: the input with the largest psi found.
     Infeasible(f64),
@@ -143,17 +143,32 @@ pub fn feasible_input(psi: impl Fn(f64) -> f64, preferred: f64, lo: f64, hi: f64
         }
         best
     };
-    // Bisection between the uncertified preferred input and the certified anchor.
-    let (mut bad, mut good) = (preferred, anchor);
+    // Illinois regula falsi between the uncertified preferred input and the certified anchor
+    // (psi is close to linear in u, so a few evaluations suffice); the certified end is kept.
+    let (mut bad, mut f_bad) = (preferred, psi(preferred));
+    let (mut good, mut f_good) = (anchor, psi(anchor));
+    let mut kept_good_side = 0i8;
     for _ in 0..200 {
-        let mid = 0.5 * (bad + good);
-        if mid == bad || mid == good {
+        if (good - bad).abs() <= 1e-10 * good.abs().max(1.0) {
             break;
         }
-        if psi(mid) >= 0.0 {
-            good = mid;
+        let mut x = good - f_good * (good - bad) / (f_good - f_bad);
+        if !(x > bad.min(good) && x < bad.max(good)) {
+            x = 0.5 * (bad + good);
+        }
+        let fx = psi(x);
+        if fx >= 0.0 {
+            (good, f_good) = (x, fx);
+            if kept_good_side == 1 {
+                f_bad *= 0.5;
+            }
+            kept_good_side = 1;
         } else {
-            bad = mid;
+            (bad, f_bad) = (x, fx);
+            if kept_good_side == -1 {
+                f_good *= 0.5;
+            }
+            kept_good_side = -1;
         }
     }
     Search::Boundary(good)
@@ -170,7 +185,7 @@ mod tests {
         let Search::Boundary(u) = feasible_input(psi, 4.0, -5.0, 5.0) else {
             panic!()
         };
-        assert!(psi(u) >= 0.0 && (u - 3.0).abs() < 1e-12);
+        assert!(psi(u) >= 0.0 && (u - 3.0).abs() < 1e-9);
         // A concave psi with its feasible set inside the interval.
         let psi = |u: f64| 1.0 - (u - 2.0) * (u - 2.0);
         let Search::Boundary(u) = feasible_input(psi, -4.0, -5.0, 5.0) else {

@@ -295,7 +295,7 @@ where
     /// Mode 2: h(x_0) >= 0 and every sample so far had a certified input (no fallback), so h >= 0
     /// at every instant up to the next sample for any plant in the declared class. Mode 1: the
     /// paper's Theorem 1 precondition h_e(x_0, 0) > 0 with the certified error bound. Mode 0:
-    /// h(x_0) >= 0 (SCC has no disturbance argument). True before the first sample.
+    /// never (SCC makes no claim under a disturbance). True before the first sample.
     pub fn certified(&self) -> bool {
         self.certified
     }
@@ -513,8 +513,8 @@ where
         let certified = match (c.mode, self.first) {
             (Mode::DobsccContinuous, None) => h_e > 0.0,
             (Mode::DobsccContinuous, Some(_)) => self.certified,
-            (Mode::Scc, None) => lie.h >= 0.0,
-            (Mode::Scc, Some(_)) => self.certified,
+            // SCC ignores the disturbance: it makes no safety claim under one.
+            (Mode::Scc, _) => false,
             (Mode::DobsccSampled, None) => lie.h >= 0.0 && solved,
             (Mode::DobsccSampled, Some(_)) => self.certified && solved,
         };

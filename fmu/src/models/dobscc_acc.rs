@@ -196,7 +196,7 @@ impl FmuModel for DobsccAcc {
                 "precondition_ok",
                 Kind::Integer,
                 "1",
-                "1 while the run is certified from its first sample: mode 2, h(x0) >= 0 and every sample so far had a certified input (no fallback); mode 1, Theorem 1's precondition h_e(x0, 0) > 0; mode 0, h(x0) >= 0",
+                "1 while the run is certified from its first sample: mode 2, h(x0) >= 0 and every sample so far had a certified input (no fallback); mode 1, Theorem 1's precondition h_e(x0, 0) > 0; mode 0, always 0 (SCC makes no claim under a disturbance)",
                 FEEDTHROUGH,
                 |m: &Self| m.certified() as i32 as f64,
             ),
@@ -285,7 +285,7 @@ impl FmuModel for DobsccAcc {
         self.initialized = true;
         self.update(time, ctx)?;
         let out = self.out();
-        if !out.certified {
+        if !out.certified && self.params.mode() != dobscc::Mode::Scc {
             ctx.warning(&format!(
                 "the run is not certified from its first sample: h(x0) = {:.4} m, h_e(x0, 0) = {:.4} m, qp_status = {} (mode 2 needs h(x0) >= 0 and a certified input; mode 1 needs h_e(x0, 0) > 0: set xi_hat0_1/xi_hat0_2 and xi_err0_max to a better initial estimate, or a smaller beta)",
                 out.h,
