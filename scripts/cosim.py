@@ -16,8 +16,22 @@ import os
 import shutil
 import sys
 
-from fmpy import extract, read_model_description
-from fmpy.fmi2 import FMU2Slave
+try:
+    from fmpy import extract, read_model_description
+    from fmpy.fmi1 import FMICallException
+    from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
+    from fmpy.fmi2 import fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE
+    from fmpy.fmi1 import calloc, free
+    from fmpy.logging import addLoggerProxy
+except ImportError:  # started with a python that lacks fmpy: use the project's venv
+    _venv = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), ".venv")
+    _python = os.path.join(_venv, "bin", "python")
+    if os.path.exists(_python) and os.path.abspath(sys.prefix) != os.path.abspath(_venv):
+        os.execv(_python, [_python, *sys.argv])
+    print("cosim: fmpy is not installed; run scripts/venv first (or ./scripts/demo)",
+          file=sys.stderr)
+    sys.exit(2)
+from ctypes import byref  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 FMU_DIR = os.path.join(ROOT, "target", "fmu")
@@ -28,8 +42,45 @@ PAPER = {"barrier": 0, "exo_bias": 0, "a_lead_max": 3.0}
 PLANT_OUT = ["p", "v", "z", "v_l", "dtheta", "h", "h_min"]
 CTRL_OUT = ["u", "u_bar", "d_hat", "h", "h_e", "V", "delta", "phi", "psi", "e_bound"]
 CTRL_INT = ["qp_status", "precondition_ok"]
+# The same columns as `dobscc simulate --csv` (src/sim.rs CSV_HEADER).
 COLUMNS = ["t", "p", "v", "z", "v_l", "dtheta", "u", "u_bar", "d_hat", "h", "h_min", "h_e",
-           "V", "delta", "phi", "psi", "e_bound", "qp_status", "precondition_ok"]
+           "V", "delta", "phi", "psi", "e_bound", "qp_status", "certified"]
+
+# fmpy's logger proxy keeps one Python logger in a global (the last one registered), so every
+# FMU of this process shares one Messages, created once and kept alive.
+_MESSAGES = []
+
+
+class FmuError(Exception):
+    """An FMU refused a call; the message is the FMU's own (from its logger)."""
+
+
+def time_value(t):
+    """A time as results write it: rounded to the nanosecond (as src/sim.rs time_text)."""
+    return round(t, 9)
+
+
+class Messages:
+    """The FMU's log, kept to turn a failed call into one line naming the FMU and the reason."""
+
+    def __init__(self):
+        self.errors = []
+        self.callbacks = fmi2CallbackFunctions()
+        self._logger = fmi2CallbackLoggerTYPE(self._log)
+        self.callbacks.logger = self._logger
+        self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        addLoggerProxy(byref(self.callbacks))
+
+    @staticmethod
+    def shared():
+        if not _MESSAGES:
+            _MESSAGES.append(Messages())
+        return _MESSAGES[0]
+
+    def _log(self, env, name, status, category, message):
+        if status >= 3:
+            self.errors.append(message.decode(errors="replace"))
 
 
 class Fmu:
@@ -43,6 +94,18 @@ class Fmu:
                                modelIdentifier=self.md.coSimulation.modelIdentifier,
                                instanceName=name)
         self.initialized = False
+        self.messages = Messages.shared()
+
+    def instantiate(self):
+        self.slave.instantiate(callbacks=self.messages.callbacks)
+
+    def call(self, fn, *args):
+        seen = len(self.messages.errors)
+        try:
+            return fn(*args)
+        except FMICallException as e:
+            new = self.messages.errors[seen:]
+            raise FmuError(new[-1] if new else f"{self.md.modelName}: {e}") from None
 
     def has(self, name):
         return name in self.vars
@@ -51,20 +114,23 @@ class Fmu:
         v = self.vars[name]
         if v.type == "Integer":
             if float(value) != int(float(value)):
-                raise ValueError(f"{name} is an Integer, got {value}")
-            self.slave.setInteger([v.valueReference], [int(float(value))])
+                raise ValueError(f"{self.md.modelName}: {name} is an Integer, got {value}")
+            self.call(self.slave.setInteger, [v.valueReference], [int(float(value))])
         else:
-            self.slave.setReal([v.valueReference], [float(value)])
+            self.call(self.slave.setReal, [v.valueReference], [float(value)])
 
     def get_reals(self, names):
-        return self.slave.getReal([self.vars[n].valueReference for n in names])
+        return self.call(self.slave.getReal, [self.vars[n].valueReference for n in names])
 
     def get_ints(self, names):
-        return self.slave.getInteger([self.vars[n].valueReference for n in names])
+        return self.call(self.slave.getInteger, [self.vars[n].valueReference for n in names])
 
     def close(self):
-        if self.initialized:
-            self.slave.terminate()
+        try:
+            if self.initialized:
+                self.slave.terminate()
+        except FMICallException:
+            pass  # an instance in the Error state cannot terminate; freeing it is enough
         if self.slave.component is not None:
             self.slave.freeInstance()
         shutil.rmtree(self.dir, ignore_errors=True)
@@ -78,11 +144,13 @@ def split_overrides(overrides, ctrl, plant):
         if bare and scope in out:
             target = ctrl if scope == "ctrl" else plant
             if not target.has(bare):
-                raise KeyError(f"{scope} has no variable '{bare}'")
+                raise KeyError(f"{target.md.modelName} has no variable '{bare}'; its variables: "
+                               + ", ".join(target.vars))
             out[scope][bare] = value
             continue
         if not (ctrl.has(name) or plant.has(name)):
-            raise KeyError(f"no FMU variable '{name}'")
+            names = list(ctrl.vars) + [n for n in plant.vars if n not in ctrl.vars]
+            raise KeyError(f"no FMU variable '{name}'; variables: " + ", ".join(names))
         if ctrl.has(name):
             out["ctrl"][name] = value
         if plant.has(name):
@@ -93,12 +161,20 @@ def split_overrides(overrides, ctrl, plant):
 def run(mode="dobscc-sampled", T=0.01, stop=20.0, overrides=None, fmu_dir=FMU_DIR):
     """Runs the closed loop; returns (rows, summary)."""
     overrides = dict(overrides or {})
+    if not (T > 0 and stop > 0):
+        raise ValueError(f"--T {T} and --stop {stop} must be > 0")
+    if stop < T:
+        raise ValueError(f"--stop {stop} is shorter than one step --T {T}")
+    for key in ("T_s", "ctrl.T_s"):
+        if key in overrides and float(overrides[key]) != T:
+            raise ValueError(f"--set {key}={overrides[key]} conflicts with --T {T}: the "
+                             f"controller's period is the communication step, set --T instead")
     ctrl = Fmu(os.path.join(fmu_dir, "DobsccAcc.fmu"), "controller")
     plant = Fmu(os.path.join(fmu_dir, "AccVehicle.fmu"), "vehicle")
     try:
         sets = split_overrides(overrides, ctrl, plant)
         for f in (ctrl, plant):
-            f.slave.instantiate()
+            f.instantiate()
         ctrl.set("mode", MODES[mode] if mode in MODES else int(mode))
         ctrl.set("T_s", T)
         for fmu, key in ((ctrl, "ctrl"), (plant, "veh")):
@@ -106,11 +182,11 @@ def run(mode="dobscc-sampled", T=0.01, stop=20.0, overrides=None, fmu_dir=FMU_DI
                 fmu.set(name, value)
         steps = int(round(stop / T))
         for f in (ctrl, plant):
-            f.slave.setupExperiment(startTime=0.0, stopTime=steps * T + T)
-            f.slave.enterInitializationMode()
+            f.call(lambda s=f.slave: s.setupExperiment(startTime=0.0, stopTime=steps * T + T))
+            f.call(f.slave.enterInitializationMode)
         rows = []
         for f in (ctrl, plant):
-            f.slave.exitInitializationMode()
+            f.call(f.slave.exitInitializationMode)
             f.initialized = True
         x = dict(zip(PLANT_OUT, plant.get_reals(PLANT_OUT)))
         t = 0.0
@@ -120,18 +196,18 @@ def run(mode="dobscc-sampled", T=0.01, stop=20.0, overrides=None, fmu_dir=FMU_DI
             c = dict(zip(CTRL_OUT, ctrl.get_reals(CTRL_OUT)))
             c.update(zip(CTRL_INT, ctrl.get_ints(CTRL_INT)))
             plant.set("u", c["u"])
-            ctrl.slave.doStep(t, T)
-            plant.slave.doStep(t, T)
+            ctrl.call(ctrl.slave.doStep, t, T)
+            plant.call(plant.slave.doStep, t, T)
             nxt = dict(zip(PLANT_OUT, plant.get_reals(PLANT_OUT)))
-            row = {"t": t, **{n: x[n] for n in ("p", "v", "z", "v_l", "dtheta", "h")},
-                   **c, "h": x["h"], "h_min": nxt["h_min"]}
+            row = {"t": time_value(t), **{n: x[n] for n in ("p", "v", "z", "v_l", "dtheta", "h")},
+                   **c, "h": x["h"], "h_min": nxt["h_min"], "certified": c["precondition_ok"]}
             rows.append(row)
             x = nxt
             t += T  # the FMUs end each step at exactly t + T
         u_bounds = [r["u"] for r in rows]
         worst = min(rows, key=lambda r: r["h_min"])
         summary = {
-            "mode": mode, "T": T, "stop": stop,
+            "mode": mode, "T_s": T, "t_end": stop,
             "min_h": worst["h_min"], "t_min_h": worst["t"],
             "final_v": x["v"], "final_z": x["z"],
             "u_min": min(u_bounds), "u_max": max(u_bounds),
@@ -188,8 +264,8 @@ def main(argv=None):
     try:
         overrides = {**(PAPER if a.paper else {}), **parse_set(a.set)}
         rows, summary = run(a.mode, a.T, a.stop, overrides, a.fmu_dir)
-    except (KeyError, ValueError) as e:
-        print(f"cosim: {e}", file=sys.stderr)
+    except (KeyError, ValueError, FmuError) as e:
+        print(f"cosim: {e.args[0] if e.args else e}", file=sys.stderr)
         return 2
     if a.csv:
         write_csv(rows, a.csv)

@@ -132,9 +132,11 @@ def run_container(path, T=0.01, stop=20.0, latency=1):
     return _summary("fmucontainer 2.0 (in fmpy)", r["time"], r["v"], r["z"], r["u"], r["h_min"], latency=latency)
 
 
-def write_ssp(dest, mode="dobscc-sampled", T=0.01, latency=0, fmu_dir=FMU_DIR):
+def write_ssp(dest, mode="dobscc-sampled", T=0.01, latency=1, fmu_dir=FMU_DIR):
     """An SSP 1.0 archive of the closed loop: SystemStructure.ssd (components, connectors,
-    connections, parameter values) and the two FMUs under resources/."""
+    connections, parameter values, OMSimulator's annotation choosing a weakly coupled system
+    with a fixed-step master) and the two FMUs under resources/. OMSimulator's weakly coupled
+    master is Jacobi, hence latency_steps = 1 by default."""
     from fmpy import read_model_description
     mds = {n: read_model_description(os.path.join(fmu_dir, n + ".fmu")) for n in ("AccVehicle", "DobsccAcc")}
     kinds = {"input": "input", "output": "output", "parameter": "parameter"}
@@ -158,6 +160,7 @@ def write_ssp(dest, mode="dobscc-sampled", T=0.01, latency=0, fmu_dir=FMU_DIR):
 <ssd:SystemStructureDescription xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"
     xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
     xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues"
+    xmlns:oms="https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"
     version="1.0" name="AccClosedLoop">
   <ssd:System name="AccClosedLoop" description="Adaptive cruise control: DobsccAcc controlling AccVehicle (paper Section V)">
     <ssd:Elements>
@@ -189,8 +192,25 @@ def write_ssp(dest, mode="dobscc-sampled", T=0.01, latency=0, fmu_dir=FMU_DIR):
       <ssd:Connection startElement="vehicle" startConnector="v_l" endElement="controller" endConnector="v_l"/>
       <ssd:Connection startElement="controller" startConnector="u" endElement="vehicle" endConnector="u"/>
     </ssd:Connections>
+    <ssd:Annotations>
+      <ssc:Annotation type="org.openmodelica">
+        <oms:Annotations>
+          <oms:SimulationInformation>
+            <oms:FixedStepMaster description="oms-ma" stepSize="{T!r}" absoluteTolerance="0.0001" relativeTolerance="0.0001"/>
+          </oms:SimulationInformation>
+        </oms:Annotations>
+      </ssc:Annotation>
+    </ssd:Annotations>
   </ssd:System>
-  <ssd:DefaultExperiment startTime="0" stopTime="20"/>
+  <ssd:DefaultExperiment startTime="0" stopTime="20">
+    <ssd:Annotations>
+      <ssc:Annotation type="org.openmodelica">
+        <oms:Annotations>
+          <oms:SimulationInformation resultFile="AccClosedLoop_res.mat" loggingInterval="0" bufferSize="10" signalFilter="resultFile"/>
+        </oms:Annotations>
+      </ssc:Annotation>
+    </ssd:Annotations>
+  </ssd:DefaultExperiment>
 </ssd:SystemStructureDescription>
 """
     os.makedirs(os.path.dirname(os.path.abspath(dest)), exist_ok=True)

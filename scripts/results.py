@@ -61,7 +61,7 @@ def summary_table(summaries):
     for name, s in summaries.items():
         label, scenario = RUNS[name][0], RUNS[name][1]
         lines.append(
-            f"| {scenario} | {label} | {s['T']} | {s['min_h']:+.4f} | {s['t_min_h']:.2f} "
+            f"| {scenario} | {label} | {s['T_s']} | {s['min_h']:+.4f} | {s['t_min_h']:.2f} "
             f"| {s['final_v']:.3f} | {s['final_z']:.2f} | [{s['u_min']:.0f}, {s['u_max']:.0f}] "
             f"| {s['qp_infeasible_steps']} | {'yes' if s['certified'] else 'no'} |")
     return "\n".join(lines) + "\n"

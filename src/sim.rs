@@ -190,7 +190,15 @@ pub struct Row {
     pub certified: bool,
 }
 
-pub const CSV_HEADER: &str = "t,p,v,z,v_l,u,u_bar,dtheta,d_hat,h,h_min,h_e,V,delta,phi,psi,e_bound,qp_status,cbf_active,certified";
+/// The columns of a run, shared with `scripts/cosim.py` (the FMU loop writes the same file).
+pub const CSV_HEADER: &str =
+    "t,p,v,z,v_l,dtheta,u,u_bar,d_hat,h,h_min,h_e,V,delta,phi,psi,e_bound,qp_status,certified";
+
+/// A time as written in results: rounded to the nanosecond, so that `t + T` accumulations
+/// print as the communication points they are (19.88, not 19.880000000000308).
+pub fn time_text(t: f64) -> String {
+    format!("{}", (t * 1e9).round() / 1e9)
+}
 
 impl Row {
     pub fn csv(&self) -> String {
@@ -199,15 +207,15 @@ impl Row {
             _ => 1,
         };
         format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            self.t,
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            time_text(self.t),
             self.p,
             self.v,
             self.z,
             self.v_l,
+            self.dtheta,
             self.u,
             self.u_bar,
-            self.dtheta,
             self.d_hat,
             self.h,
             self.h_min,
@@ -218,7 +226,6 @@ impl Row {
             self.psi,
             self.e_bound,
             status,
-            self.cbf_active as u8,
             self.certified as u8
         )
     }
@@ -229,7 +236,9 @@ impl Row {
 pub struct Summary {
     pub mode: &'static str,
     pub period: f64,
+    pub t_end: f64,
     pub min_h: f64,
+    /// Start of the hold in which min h occurs (a communication point, as a master reports it).
     pub t_min_h: f64,
     pub final_v: f64,
     pub final_z: f64,
@@ -267,15 +276,16 @@ impl Summary {
         };
         format!(
             concat!(
-                "{{\"mode\":\"{}\",\"T_s\":{},\"min_h\":{},\"t_min_h\":{},\"final_v\":{},\"final_z\":{},",
+                "{{\"mode\":\"{}\",\"T_s\":{},\"t_end\":{},\"min_h\":{},\"t_min_h\":{},\"final_v\":{},\"final_z\":{},",
                 "\"u_min\":{},\"u_max\":{},\"qp_infeasible_steps\":{},\"h0\":{},\"he0\":{},\"he0_paper\":{},",
                 "\"certified\":{},\"t_recovered\":{},\"min_z\":{},\"min_z_stopped\":{},",
                 "\"max_abs_e_after_2s\":{},\"e_bound_violations\":{},\"t_cbf_active\":{}}}"
             ),
             self.mode,
             num(self.period),
+            num(self.t_end),
             num(self.min_h),
-            num(self.t_min_h),
+            time_text(self.t_min_h),
             num(self.final_v),
             num(self.final_z),
             num(self.u_min),
@@ -285,12 +295,12 @@ impl Summary {
             num(self.he0),
             num(self.he0_paper),
             self.certified,
-            self.t_recovered.map_or("null".into(), num),
+            self.t_recovered.map_or("null".into(), time_text),
             num(self.min_z),
             num(self.min_z_stopped),
             num(self.max_abs_e_after_2s),
             self.e_bound_violations,
-            self.t_cbf_active.map_or("null".into(), num),
+            self.t_cbf_active.map_or("null".into(), time_text),
         )
     }
 }
@@ -348,7 +358,8 @@ pub fn simulate_with_steps(
         let hold = plant.advance(t, dt, out.u)?;
         let h_min = hold.h_min;
         if h_min < min_h {
-            (min_h, t_min_h) = (h_min, hold.t_h_min);
+            // Reported as the start of the hold where it occurs, as an FMU master sees it.
+            (min_h, t_min_h) = (h_min, t);
         }
         min_z = min_z.min(hold.z_min);
         min_z_stopped = min_z_stopped.min(hold.z_min_stopped);
@@ -390,6 +401,7 @@ pub fn simulate_with_steps(
     let summary = Summary {
         mode: ctrl.mode().name(),
         period,
+        t_end,
         min_h,
         t_min_h,
         final_v: plant.x[V],

@@ -69,6 +69,7 @@ fn csv_has_one_row_per_sample_and_the_documented_columns() {
     std::fs::remove_file(&path).ok();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header.join(","), dobscc::sim::CSV_HEADER);
     for col in [
         "t",
         "p",
@@ -84,7 +85,9 @@ fn csv_has_one_row_per_sample_and_the_documented_columns() {
         "V",
         "delta",
         "phi",
+        "psi",
         "qp_status",
+        "certified",
     ] {
         assert!(header.contains(&col), "column {col} missing");
     }
@@ -126,4 +129,44 @@ fn bad_input_is_refused_with_a_message() {
         assert!(err.contains(needle), "{args:?}: '{err}' lacks '{needle}'");
         assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
     }
+}
+
+#[test]
+fn help_and_version_exit_zero() {
+    for args in [&["--help"][..], &["simulate", "--help"], &["--version"]] {
+        let (code, out, err) = dobscc(args);
+        assert_eq!(code, 0, "{args:?}: {err}");
+        assert!(out.contains("dobscc"), "{args:?}: {out}");
+    }
+    let (_, out, _) = dobscc(&["--version"]);
+    assert_eq!(out.trim(), format!("dobscc {}", env!("CARGO_PKG_VERSION")));
+}
+
+#[test]
+fn errors_are_one_line_with_exit_code_2() {
+    for (args, needle) in [
+        (&["simulate", "--set", "mas=1"][..], "parameters: mode"),
+        (&["simulate", "--set", "m=-5"], "valid: 1 <= m <= 1000000"),
+        (&["simulate", "--set", "T_s=0.5"], "observable"),
+        (&["simulate", "--t-end", "0"], "--t-end"),
+        (&["simulate", "--mode", "fast"], "unknown mode"),
+    ] {
+        let (code, out, err) = dobscc(args);
+        assert_eq!(code, 2, "{args:?}");
+        assert!(out.is_empty(), "{args:?}: {out}");
+        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn times_are_written_without_float_noise() {
+    let (code, out, _) = dobscc(&["simulate", "--paper", "--mode", "scc", "--json"]);
+    assert_eq!(code, 0);
+    let t = json_number(&out, "t_min_h");
+    assert_eq!(
+        t,
+        (t * 100.0).round() / 100.0,
+        "t_min_h {t} is a communication point"
+    );
 }

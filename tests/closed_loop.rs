@@ -121,7 +121,7 @@ fn sampled_dobscc_needs_no_precondition_on_h_e() {
 
 #[test]
 fn demo_configuration_matches_the_reference_numbers() {
-    // c_a = c_d = 0.3, no disturbance, SCC, T = 0.02 s (SPEC section 2).
+    // c_a = c_d = 0.3, no disturbance, SCC, T = 0.02 s (the widely used MATLAB ACC demo configuration).
     let r = run(0.0, 0.02, |c, v| {
         c.c_a = 0.3;
         c.c_d = 0.3;

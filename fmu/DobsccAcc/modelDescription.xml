@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="DobsccAcc" guid="{7cc52e06-5009-8f3a-70e7-c3e5fb00f76b}" description="Disturbance-observer-based safety-critical adaptive cruise controller (CBF-CLF QP, nonlinear disturbance observer, sampled-data margin)" version="0.1.0" generationTool="dobscc-fmu 0.1.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="DobsccAcc" guid="{e98b87e6-e7ea-f0dd-f513-3c91efa1cecc}" description="Disturbance-observer-based safety-critical adaptive cruise controller (CBF-CLF QP, nonlinear disturbance observer, sampled-data margin)" version="0.2.0" generationTool="dobscc-fmu 0.2.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="DobsccAcc" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m/s">
@@ -66,7 +66,7 @@
     <Category name="logStatusError" description="Errors: illegal call sequences, invalid values, refused steps"/>
     <Category name="logAll" description="Everything, including per-step diagnostics"/>
   </LogCategories>
-  <DefaultExperiment startTime="0" stopTime="20" stepSize="0.01"/>
+  <DefaultExperiment startTime="0" stopTime="10" stepSize="0.01"/>
   <ModelVariables>
     <ScalarVariable name="v" valueReference="0" description="Measured follower speed" causality="input" variability="continuous">
       <Real unit="m/s" min="-50" max="150" start="20"/>

@@ -44,7 +44,16 @@ fn apply_set(args: &mut Args, assignment: &str) -> Result<(), String> {
         Some(true) => set_by_name(CONTROLLER_PARAMS, &mut args.ctrl, bare, value),
         Some(false) => set_by_name(VEHICLE_PARAMS, &mut args.veh, bare, value),
         None if !in_ctrl && !in_veh => {
-            Err(format!("unknown parameter '{name}' (see `dobscc params`)"))
+            let mut names: Vec<&str> = CONTROLLER_PARAMS.iter().map(|p| p.name).collect();
+            for p in VEHICLE_PARAMS {
+                if !names.contains(&p.name) {
+                    names.push(p.name);
+                }
+            }
+            Err(format!(
+                "unknown parameter '{name}'; parameters: {}",
+                names.join(", ")
+            ))
         }
         None => {
             if in_ctrl {
@@ -113,26 +122,29 @@ fn parse(argv: &[String]) -> Result<Args, String> {
 }
 
 fn print_params() {
-    println!("controller (ctrl.):");
-    for p in CONTROLLER_PARAMS {
-        println!(
-            "  {:<12} {:>10} [{}]  {}",
-            p.name,
-            (p.get)(&AccControllerParams::default()),
-            p.unit,
-            p.description
-        );
+    fn table<S>(title: &str, specs: &[dobscc::params::ParamSpec<S>], defaults: &S) {
+        println!("{title}");
+        println!("  {:<14} {:>14}  {:<9} meaning", "NAME", "default", "unit");
+        for p in specs {
+            println!(
+                "  {:<14} {:>14}  {:<9} {}",
+                p.name,
+                format!("{}", (p.get)(defaults)),
+                p.unit,
+                p.description
+            );
+        }
     }
-    println!("vehicle (veh.):");
-    for p in VEHICLE_PARAMS {
-        println!(
-            "  {:<12} {:>10} [{}]  {}",
-            p.name,
-            (p.get)(&AccVehicleParams::default()),
-            p.unit,
-            p.description
-        );
-    }
+    table(
+        "controller (ctrl.NAME):",
+        CONTROLLER_PARAMS,
+        &AccControllerParams::default(),
+    );
+    table(
+        "vehicle (veh.NAME):",
+        VEHICLE_PARAMS,
+        &AccVehicleParams::default(),
+    );
 }
 
 fn run(argv: &[String]) -> Result<(), String> {

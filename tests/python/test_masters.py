@@ -73,6 +73,20 @@ def test_ssp_validates_against_the_schema_and_runs(fmu_dir, fmpy_runs, tmp_path)
     ssd = read_ssd(path, validate=True)  # SSP 1.0 XSD shipped with fmpy
     assert {c.name for c in ssd.system.elements} == {"vehicle", "controller"}
     assert len(ssd.system.connections) == 4
+    # OMSimulator needs its annotation to import the system (weakly coupled, fixed-step master
+    # at T_s) and a Jacobi master needs latency_steps = 1, which the SSD sets.
+    import xml.etree.ElementTree as ET
+    import zipfile
+    with zipfile.ZipFile(path) as z:
+        root = ET.fromstring(z.read("SystemStructure.ssd"))
+    oms = "{https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd}"
+    ssd_ns = "{http://ssp-standard.org/SSP1/SystemStructureDescription}"
+    master = root.find(f"{ssd_ns}System/{ssd_ns}Annotations//{oms}FixedStepMaster")
+    assert master is not None and float(master.get("stepSize")) == 0.01
+    assert root.find(f"{ssd_ns}DefaultExperiment//{oms}SimulationInformation") is not None
+    latency = [p for p in root.iter("{http://ssp-standard.org/SSP1/SystemStructureParameterValues}Parameter")
+               if p.get("name") == "latency_steps"]
+    assert latency and latency[0][0].get("value") == "1"
     s = masters.run_ssp(path, latency=1)
     assert s["min_h"] >= 0.0
     # fmpy's SSP runner steps the vehicle before the controller reads it: a coupling between

@@ -444,12 +444,12 @@ impl<M: FmuModel> Component for Instance<M> {
             } else if v.min.is_some_and(|m| *value < m) || v.max.is_some_and(|m| *value > m) {
                 let bound =
                     |b: Option<f64>, inf: &str| b.map_or(inf.to_string(), |x| x.to_string());
+                let unit = if v.unit == "1" { "" } else { v.unit };
                 Some(format!(
-                    "'{}' = {value} is outside its range [{}, {}] {}",
+                    "'{}' = {value} is outside its range [{}, {}] {unit}",
                     v.name,
                     bound(v.min, "-inf"),
                     bound(v.max, "inf"),
-                    v.unit
                 ))
             } else {
                 v.check.as_ref().and_then(|c| c(*value).err())

@@ -1,5 +1,5 @@
 //! DobsccAcc: the ACC controller as an FMU. Inputs v, z, v_l at each communication point;
-//! output u depends on them directly (the sample at t_k gives u_k, SPEC section 3).
+//! output u depends on them directly (the sample at t_k gives u_k, the zero-order hold (18)).
 
 use dobscc::StepOutput;
 use dobscc::params::{
@@ -17,7 +17,9 @@ static INFO: ModelInfo = ModelInfo {
     description: "Disturbance-observer-based safety-critical adaptive cruise controller (CBF-CLF QP, nonlinear disturbance observer, sampled-data margin)",
     version: env!("CARGO_PKG_VERSION"),
     default_start: 0.0,
-    default_stop: 20.0,
+    // 1000 steps of T_s: fmpy doubles its output interval (the communication step) above 1000
+    // points, and a step longer than T_s is refused, so `fmpy simulate` runs the FMU as is.
+    default_stop: 10.0,
     default_step: 0.01,
 };
 
