@@ -127,7 +127,17 @@ def build_container(dest, mode="dobscc-sampled", T=0.01, latency=1, fmu_dir=FMU_
 
 def run_container(path, T=0.01, stop=20.0, latency=1):
     from fmpy import simulate_fmu
-    r = simulate_fmu(path, stop_time=stop, output_interval=T, output=["v", "z", "h_min", "u", "qp_status"])
+    # The container's own log (it reports "[ERROR] Solver configure" on every successful run) is
+    # kept and shown only when the run fails.
+    log = []
+
+    def keep(component, instance, status, category, message):
+        log.append(message.decode(errors="replace") if isinstance(message, bytes) else message)
+    try:
+        r = simulate_fmu(path, stop_time=stop, output_interval=T, logger=keep,
+                         output=["v", "z", "h_min", "u", "qp_status"])
+    except Exception as e:
+        raise RuntimeError(f"the container run failed: {e}\n" + "\n".join(log)) from None
     r = r[1:]  # drop the initial point: h_min there is before any step
     return _summary("fmucontainer 2.0 (in fmpy)", r["time"], r["v"], r["z"], r["u"], r["h_min"], latency=latency)
 

@@ -117,10 +117,69 @@ fn controller_output_u_declares_direct_feedthrough() {
     assert!(text.contains(&expected), "ModelStructure lacks {expected}");
 }
 
+/// A one-variable model whose interface differs only by the output's name (or its unit).
+#[derive(Clone)]
+struct Probe<const VARIANT: u8>;
+
+static PROBE_INFO: dobscc_fmu::fmi2::ModelInfo = dobscc_fmu::fmi2::ModelInfo {
+    model_name: "Probe",
+    identifier: "Probe",
+    description: "interface probe",
+    version: "0",
+    default_start: 0.0,
+    default_stop: 1.0,
+    default_step: 0.1,
+};
+
+impl<const VARIANT: u8> FmuModel for Probe<VARIANT> {
+    fn info() -> &'static dobscc_fmu::fmi2::ModelInfo {
+        &PROBE_INFO
+    }
+    fn variables() -> Vec<dobscc_fmu::fmi2::Variable<Self>> {
+        let (name, unit) = match VARIANT {
+            0 => ("x", "m"),
+            1 => ("y", "m"),
+            _ => ("x", "s"),
+        };
+        vec![dobscc_fmu::models::output(
+            name,
+            dobscc_fmu::fmi2::Kind::Real,
+            unit,
+            "probe",
+            &[],
+            |_| 0.0,
+        )]
+    }
+    fn new() -> Self {
+        Self
+    }
+    fn validate(&self) -> Result<(), String> {
+        Ok(())
+    }
+    fn tunables_changed(&mut self, _: &mut dobscc_fmu::fmi2::Ctx) -> Result<(), String> {
+        Ok(())
+    }
+    fn update(&mut self, _: f64, _: &mut dobscc_fmu::fmi2::Ctx) -> Result<(), String> {
+        Ok(())
+    }
+    fn exit_initialization(&mut self, _: f64, _: &mut dobscc_fmu::fmi2::Ctx) -> Result<(), String> {
+        Ok(())
+    }
+    fn do_step(&mut self, _: f64, _: f64, _: &mut dobscc_fmu::fmi2::Ctx) -> Result<(), String> {
+        Ok(())
+    }
+    fn save(&self, _: &mut Vec<f64>) {}
+    fn load(&mut self, _: &[f64]) -> Result<(), String> {
+        Ok(())
+    }
+}
+
 #[test]
 fn guid_changes_with_the_interface() {
     assert_ne!(guid::<DobsccAcc>(), guid::<AccVehicle>());
-    assert_eq!(guid::<DobsccAcc>(), guid::<DobsccAcc>());
+    assert_eq!(guid::<Probe<0>>(), guid::<Probe<0>>(), "deterministic");
+    assert_ne!(guid::<Probe<0>>(), guid::<Probe<1>>(), "a renamed variable");
+    assert_ne!(guid::<Probe<0>>(), guid::<Probe<2>>(), "a changed unit");
 }
 
 fn replace_section(text: &str, name: &str, body: &str) -> String {

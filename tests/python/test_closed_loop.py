@@ -44,12 +44,10 @@ def test_sampled_dobscc_is_safe_at_coarse_sampling(fmu_dir, T):
     assert all(U_MIN - 1e-9 <= r["u"] <= U_MAX + 1e-9 for r in rows)
 
 
-def test_continuous_constraint_at_coarse_sampling_is_recorded(fmu_dir):
-    """Mode 1 (the paper's continuous constraint, no margin) held at T = 0.1 s: whatever it gives
-    is written to out/ and explained in the README; the run itself must complete sanely."""
+def test_continuous_constraint_at_coarse_sampling_is_unsafe(fmu_dir, tmp_path):
+    """Mode 1 (the paper's continuous constraint, no margin) held at T = 0.1 s."""
     rows, s = cosim.run("dobscc", 0.1, 20.0, cosim.PAPER, fmu_dir=fmu_dir)
-    os.makedirs(os.path.join(ROOT, "out"), exist_ok=True)
-    with open(os.path.join(ROOT, "out", "continuous_T0.1.json"), "w") as f:
+    with open(tmp_path / "continuous_T0.1.json", "w") as f:
         json.dump(s, f, indent=2)
     assert len(rows) == 200 and np.isfinite(s["min_h"])
     # Without the margin the continuous constraint is not safe between samples at T = 0.1 s.

@@ -1,10 +1,12 @@
 """FMI 2.0 behaviour of both FMUs under fmpy's FMU2Slave: GUID, state machine, invalid values,
 instances, FMU state and serialization, reset, load cycles and random call sequences."""
 
+import math
 import os
 import random
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -275,8 +277,10 @@ def test_random_call_sequences_never_crash(models, name):
            "exit", "terminate", "reset", "getState", "setState", "serialize", "status"]
     saved = None
     t = 0.0
+    statuses = {"ok": 0, "error": 0}
     for _ in range(4000):
         op = rng.choice(ops)
+        started = time.perf_counter()
         vr = [rng.randrange(n_vars + 3) for _ in range(rng.randrange(1, 4))]
         try:
             if op == "setReal":
@@ -314,13 +318,19 @@ def test_random_call_sequences_never_crash(models, name):
                 s.setFMUstate(s.deSerializeFMUstate(blob[: rng.randrange(len(blob) + 1)]))
             elif op == "status":
                 s.getRealStatus(2)
+            statuses["ok"] += 1
+            if op == "getReal":
+                # fmi2OK means finite numbers, whatever came before.
+                assert all(math.isfinite(x) for x in s.getReal(vr)), (op, vr)
         except FMICallException:
+            statuses["error"] += 1
             if rng.random() < 0.5:
                 s.reset()
                 t = 0.0
-        calls += 1
+        assert time.perf_counter() - started < 1.0, f"{op} took over 1 s"
     s.freeInstance()
-    assert calls == 4000
+    # The sequence reached both outcomes often (a generator stuck in one state tests little).
+    assert statuses["ok"] > 500 and statuses["error"] > 500, statuses
 
 
 def test_tunable_parameter_changes_between_steps_and_fixed_one_is_refused(models):

@@ -49,9 +49,7 @@ def test_libcosim_without_latency_reports_the_one_step_delay(fmu_dir, fmpy_runs)
     s = masters.run_libcosim(latency=0, fmu_dir=fmu_dir)
     coarse = masters.run_libcosim(T=0.1, latency=0, fmu_dir=fmu_dir)
     covered = masters.run_libcosim(T=0.1, latency=1, fmu_dir=fmu_dir)
-    os.makedirs(os.path.join(ROOT, "out"), exist_ok=True)
-    with open(os.path.join(ROOT, "out", "libcosim_latency0.json"), "w") as f:
-        json.dump({"T=0.01": s["min_h"], "T=0.1": coarse["min_h"], "T=0.1 latency 1": covered["min_h"]}, f)
+    print("libcosim min h:", json.dumps({"T=0.01": s["min_h"], "T=0.1": coarse["min_h"], "T=0.1 latency 1": covered["min_h"]}))
     assert len(s["trace"]["t"]) == 2000
     # The delay changes the trajectory a little at T = 0.01 s (explained by one step of delay)...
     dv = np.abs(s["trace"]["v"] - fmpy_runs[0]["trace"]["v"])

@@ -64,3 +64,9 @@ def test_every_variable_has_unit_description_and_declared_units(fmu_dir, model):
     assert (float(ex.startTime), float(ex.stopTime), float(ex.stepSize)) == (0.0, 20.0, 0.01)
     cs = md.coSimulation
     assert cs.canGetAndSetFMUstate and cs.canSerializeFMUstate and cs.canHandleVariableCommunicationStepSize
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_fmu_is_small(fmu_dir, model):
+    """Release binaries ship without debug info."""
+    assert os.path.getsize(os.path.join(fmu_dir, model + ".fmu")) < 1.5e6
