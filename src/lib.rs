@@ -15,6 +15,7 @@ pub mod observer;
 pub mod params;
 pub mod qp;
 pub mod sim;
+pub mod sweep;
 
 /// The linear-algebra crate of the public API (state vectors), re-exported so users match versions.
 pub use nalgebra;

@@ -170,3 +170,121 @@ fn times_are_written_without_float_noise() {
         "t_min_h {t} is a communication point"
     );
 }
+
+/// Result rows without the wall-time column.
+fn rows_without_wall_time(table: &str) -> Vec<Vec<String>> {
+    let mut r = csv::Reader::from_reader(table.as_bytes());
+    let wall = r
+        .headers()
+        .unwrap()
+        .iter()
+        .position(|h| h == "wall_time_s")
+        .unwrap();
+    r.records()
+        .map(|rec| {
+            let rec = rec.unwrap();
+            rec.iter()
+                .enumerate()
+                .filter(|(i, _)| *i != wall)
+                .map(|(_, c)| c.to_string())
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn sweep_rows_equal_simulate_and_do_not_depend_on_the_job_count() {
+    let dir = std::env::temp_dir().join(format!("dobscc-sweep-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scenarios = dir.join("in.csv");
+    let rows = [
+        ("dobscc-sampled", "0.01", "200", "0", "", "8"),
+        ("scc", "0.01", "150", "0", "", "8"),
+        ("dobscc", "0.05", "0", "1", "6", "8"),
+        ("dobscc-sampled", "0.1", "100", "1", "9", "12"),
+        ("dobscc-sampled", "0.5", "100", "0", "", "5"),
+    ];
+    let mut text =
+        String::from("id,mode,ctrl.T_s,veh.dist_amp,veh.lead_profile,veh.brake_decel,t_end\n");
+    for (i, r) in rows.iter().enumerate() {
+        text += &format!("s{i},{},{},{},{},{},{}\n", r.0, r.1, r.2, r.3, r.4, r.5);
+    }
+    std::fs::write(&scenarios, &text).unwrap();
+    let mut tables = Vec::new();
+    for jobs in ["1", "2"] {
+        let out = dir.join(format!("out{jobs}.csv"));
+        let (code, _, err) = dobscc(&[
+            "sweep",
+            "--scenarios",
+            scenarios.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--jobs",
+            jobs,
+        ]);
+        assert_eq!(code, 0, "{err}");
+        tables.push(std::fs::read_to_string(&out).unwrap());
+    }
+    assert_eq!(
+        rows_without_wall_time(&tables[0]),
+        rows_without_wall_time(&tables[1])
+    );
+    let mut reader = csv::Reader::from_reader(tables[0].as_bytes());
+    let header = reader.headers().unwrap().clone();
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    for (rec, r) in reader.records().map(Result::unwrap).zip(rows) {
+        let mut args = vec!["simulate", "--mode", r.0, "--t-end", r.5, "--json"];
+        let sets = [
+            format!("ctrl.T_s={}", r.1),
+            format!("veh.dist_amp={}", r.2),
+            format!("veh.lead_profile={}", r.3),
+        ];
+        for s in &sets {
+            args.extend(["--set", s.as_str()]);
+        }
+        let decel = format!("veh.brake_decel={}", r.4);
+        if !r.4.is_empty() {
+            args.extend(["--set", decel.as_str()]);
+        }
+        let (code, out, err) = dobscc(&args);
+        if r.1 == "0.5" {
+            assert_eq!(code, 2);
+            assert_eq!(&rec[col("status")], "error");
+            assert!(
+                rec[col("error")].contains("observable"),
+                "{}",
+                &rec[col("error")]
+            );
+            assert!(err.contains("observable"));
+            continue;
+        }
+        assert_eq!(code, 0, "{err}");
+        assert_eq!(&rec[col("status")], "ok");
+        let swept: f64 = rec[col("min_h")].parse().unwrap();
+        let single = json_number(&out, "min_h");
+        assert!(
+            (swept - single).abs() <= 1e-9 * single.abs().max(1.0),
+            "{swept} vs {single}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn sweep_refuses_an_unknown_column() {
+    let dir = std::env::temp_dir().join(format!("dobscc-sweep-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let input = dir.join("in.csv");
+    std::fs::write(&input, "mode,ctrl.mas\ndobscc,1\n").unwrap();
+    let out = dir.join("out.csv");
+    let (code, _, err) = dobscc(&[
+        "sweep",
+        "--scenarios",
+        input.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("unknown column 'ctrl.mas'"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -9,7 +9,8 @@ use dobscc::params::{
 use dobscc::sim::{CSV_HEADER, simulate};
 
 const USAGE: &str = "usage: dobscc simulate [--paper] [--mode scc|dobscc|dobscc-sampled] [--set NAME=VALUE]... \
-[--t-end SECONDS] [--csv FILE] [--json]\n       dobscc params\n       dobscc --help | --version\n\
+[--t-end SECONDS] [--csv FILE] [--json]\n       dobscc sweep --scenarios IN.csv --out OUT.csv [--jobs N]\n\
+       dobscc params\n       dobscc --help | --version\n\
 NAME is a controller or vehicle parameter (see `dobscc params`); a name both have sets both,\n\
 `ctrl.NAME` / `veh.NAME` set one only. --paper starts from the paper's Section V as published\n\
 (barrier = 0, exo_bias = 0, a_lead_max = 3) instead of the product defaults.";
@@ -162,6 +163,7 @@ fn run(argv: &[String]) -> Result<(), String> {
             return Ok(());
         }
         Some("simulate") => {}
+        Some("sweep") => return sweep(&argv[1..]),
         Some("params") => {
             print_params();
             return Ok(());
@@ -205,6 +207,40 @@ fn run(argv: &[String]) -> Result<(), String> {
             }
         );
     }
+    Ok(())
+}
+
+/// `dobscc sweep`: one native run per scenario row, in parallel, results in input order.
+fn sweep(argv: &[String]) -> Result<(), String> {
+    let (mut input, mut output, mut jobs) = (None, None, 0usize);
+    let mut it = argv.iter();
+    while let Some(a) = it.next() {
+        let mut value = || {
+            it.next()
+                .cloned()
+                .ok_or_else(|| format!("{a} needs a value"))
+        };
+        match a.as_str() {
+            "--scenarios" => input = Some(value()?),
+            "--out" => output = Some(value()?),
+            "--jobs" => {
+                let v = value()?;
+                jobs = v
+                    .parse()
+                    .map_err(|_| format!("--jobs {v} is not a count"))?;
+            }
+            "--help" | "-h" => {
+                println!("{USAGE}");
+                return Ok(());
+            }
+            other => return Err(format!("unknown argument '{other}'")),
+        }
+    }
+    let input = input.ok_or("sweep needs --scenarios IN.csv")?;
+    let output = output.ok_or("sweep needs --out OUT.csv")?;
+    let text = std::fs::read_to_string(&input).map_err(|e| format!("cannot read {input}: {e}"))?;
+    let table = dobscc::sweep::sweep(&text, jobs)?;
+    std::fs::write(&output, table).map_err(|e| format!("cannot write {output}: {e}"))?;
     Ok(())
 }
 
