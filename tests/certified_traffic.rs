@@ -52,12 +52,20 @@ fn draw(rng: &mut Rng, base: &AccControllerParams, t_s: f64, latency: f64) -> Sc
     let h_at = |z: f64| model.h(&dobscc::nalgebra::vector![0.0, veh.v0, z], &veh.v_l0);
     let z_zero = veh.v0 * 5.0 + 200.0 - h_at(veh.v0 * 5.0 + 200.0);
     veh.z0 = (z_zero + rng.uniform(0.01, 40.0)).max(0.1);
-    let constant_lead = rng.uniform(0.0, 1.0) < 0.5;
+    let lead = rng.uniform(0.0, 1.0);
+    let constant_lead = lead < 0.4;
     if !constant_lead {
-        veh.lead_profile = 1.0;
+        // A braking lead to a standstill, or a stop-and-go cycle, within +-a_lead_max.
+        veh.lead_profile = if lead < 0.75 { 1.0 } else { 2.0 };
         veh.brake_t0 = rng.uniform(0.0, 6.0);
         veh.brake_decel = rng.uniform(0.5, ctrl.a_lead_max);
-        veh.v_l_min = 0.0;
+        veh.lead_accel = rng.uniform(0.5, ctrl.a_lead_max);
+        veh.lead_hold = rng.uniform(0.0, 3.0);
+        veh.v_l_min = if veh.lead_profile == 1.0 {
+            0.0
+        } else {
+            rng.uniform(0.0, veh.v_l0)
+        };
     }
     Scenario {
         ctrl,

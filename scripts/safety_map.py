@@ -1,0 +1,307 @@
+#!/usr/bin/env python3
+"""Safety maps: a scenario grid or Monte Carlo sample, split into chunks, run on Dask
+distributed with the native batch runner (`dobscc sweep`), or through the FMUs with fmpy
+(`--engine fmu`, the cross-check). Writes OUT/results.csv, heat maps of min h between samples
+over two axes per mode (h < 0 hatched) and of the conservativeness (final gap over the gap at
+h = 0), and OUT/summary.md. A rerun with the same spec and output folder skips finished chunks.
+
+    scripts/safety-map --preset smoke --out out/map-smoke --workers 2
+    scripts/safety-map --spec my.json --out out/map --scheduler tcp://HOST:8786
+
+A spec (JSON): {"modes": [...], "t_end": 10, "chunk": 50, "x": "ctrl.T_s", "y": "veh.dist_amp",
+"grid": {"ctrl.T_s": [0.01, 0.05], "veh.dist_amp": [0, 100, 200]}, "fixed": {"veh.v0": 20},
+"sample": {"n": 100, "seed": 1, "uniform": {"veh.dist_phase": [0, 6.283]}}}
+"""
+
+import argparse
+import csv
+import hashlib
+import io
+import itertools
+import json
+import math
+import os
+import random
+import subprocess
+import sys
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+MODES = ["scc", "dobscc", "dobscc-sampled"]
+PAPER = {"barrier": 0, "exo_bias": 0, "ctrl.a_lead_max": 3.0}
+
+PRESETS = {
+    # A few hundred short runs, under a minute on two workers.
+    "smoke": {
+        "modes": MODES, "t_end": 5.0, "chunk": 40, "fixed": {**PAPER, "veh.z0": 45.0},
+        "x": "ctrl.T_s", "y": "veh.dist_amp",
+        "grid": {"ctrl.T_s": [0.01, 0.02, 0.05, 0.1], "veh.dist_amp": [0, 50, 100, 150, 200],
+                 "veh.dist_phase": [0.0, 1.6, 3.1, 4.7]},
+    },
+    # The paper scenario over T_s x amplitude, then over initial gap x initial speed.
+    "paper": {
+        "modes": MODES, "t_end": 20.0, "chunk": 60, "fixed": PAPER,
+        "x": "ctrl.T_s", "y": "veh.dist_amp",
+        "grid": {"ctrl.T_s": [0.001, 0.005, 0.01, 0.02, 0.05, 0.1],
+                 "veh.dist_amp": [0, 25, 50, 75, 100, 125, 150, 175, 200]},
+    },
+    "paper-start": {
+        "modes": MODES, "t_end": 20.0, "chunk": 60, "fixed": PAPER,
+        "x": "veh.z0", "y": "veh.v0",
+        "grid": {"veh.z0": [40, 50, 60, 70, 80, 90, 100, 110, 120],
+                 "veh.v0": [10, 14, 18, 22, 26, 30]},
+    },
+}
+
+
+def scenarios(spec):
+    """The spec's rows: the grid (every combination) times the Monte Carlo sample."""
+    grid = spec.get("grid", {})
+    names = list(grid)
+    combos = list(itertools.product(*(grid[n] for n in names))) or [()]
+    sample = spec.get("sample")
+    draws = [{}]
+    if sample:
+        rng = random.Random(sample.get("seed", 0))
+        draws = [{k: rng.uniform(*v) for k, v in sample.get("uniform", {}).items()}
+                 for _ in range(sample["n"])]
+    rows = []
+    for mode in spec.get("modes", ["dobscc-sampled"]):
+        for combo in combos:
+            for draw in draws:
+                row = {"mode": mode, "t_end": spec.get("t_end", 20.0), **spec.get("fixed", {}),
+                       **dict(zip(names, combo)), **draw}
+                row["id"] = len(rows)
+                rows.append(row)
+    return rows
+
+
+def to_csv(rows):
+    cols = ["id"] + sorted({k for r in rows for k in r if k != "id"})
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=cols, lineterminator="\n")
+    w.writeheader()
+    for r in rows:
+        w.writerow(r)
+    return buf.getvalue()
+
+
+def run_chunk_native(binary, text):
+    """One chunk through `dobscc sweep` on the worker (the binary's bytes or its path)."""
+    import tempfile
+    if isinstance(binary, bytes):
+        path = os.path.join(tempfile.gettempdir(), f"dobscc-{hashlib.sha256(binary).hexdigest()[:16]}")
+        if not os.path.exists(path):
+            with open(path + ".tmp", "wb") as f:
+                f.write(binary)
+            os.chmod(path + ".tmp", 0o755)
+            os.replace(path + ".tmp", path)
+        binary = path
+    with tempfile.TemporaryDirectory() as d:
+        src, dst = os.path.join(d, "in.csv"), os.path.join(d, "out.csv")
+        with open(src, "w") as f:
+            f.write(text)
+        r = subprocess.run([binary, "sweep", "--scenarios", src, "--out", dst, "--jobs", "1"],
+                           capture_output=True, text=True)
+        if r.returncode != 0:
+            raise RuntimeError(r.stderr.strip())
+        with open(dst) as f:
+            return f.read()
+
+
+def run_chunk_fmu(fmu_dir, text):
+    """One chunk through both FMUs with fmpy (scripts/cosim.py), in the native result schema."""
+    import cosim
+    rows = list(csv.DictReader(io.StringIO(text)))
+    out = []
+    for r in rows:
+        overrides = {k: float(v) for k, v in r.items() if k not in ("id", "mode", "t_end") and v != ""}
+        T = overrides.pop("ctrl.T_s", 0.01)
+        started = time.perf_counter()
+        try:
+            _, s = cosim.run(r["mode"], T, float(r["t_end"]), overrides, fmu_dir=fmu_dir)
+            res = {"status": "ok", "error": "", "min_h": s["min_h"], "t_min_h": s["t_min_h"],
+                   "final_v": s["final_v"], "final_z": s["final_z"],
+                   "qp_infeasible_steps": s["qp_infeasible_steps"],
+                   "e_bound_violations": s["e_bound_violations"], "certified": int(s["certified"]),
+                   "h0": s["h0"]}
+        except Exception as e:  # a refused configuration keeps its message
+            res = {"status": "error", "error": str(e)}
+        res["wall_time_s"] = time.perf_counter() - started
+        out.append({**r, "ctrl.T_s": T, **res})
+    buf = io.StringIO()
+    cols = list(out[0].keys()) if out else []
+    for row in out:
+        cols += [k for k in row if k not in cols]
+    w = csv.DictWriter(buf, fieldnames=cols, lineterminator="\n")
+    w.writeheader()
+    for row in out:
+        w.writerow(row)
+    return buf.getvalue()
+
+
+def gap_at_zero(row):
+    """The gap at which h = 0 for the final speeds (the conservativeness reference)."""
+    v, v_l = float(row["final_v"]), 14.0
+    t_h, g, c_d = 1.8, 9.81, 1.0
+    if float(row.get("barrier") or 1) == 0:
+        return t_h * v + (v - v_l) ** 2 / (2 * c_d * g)
+    b_e = c_d * g - g * 300.0 / 1650.0
+    return 2.0 + t_h * v + v * v / (2 * b_e) - v_l * v_l / (2 * 9.0)
+
+
+def heat_maps(results, spec, out):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.patches  # noqa: F401
+    import matplotlib.pyplot as plt
+    import numpy as np
+    xk, yk = spec["x"], spec["y"]
+    ok = [r for r in results if r["status"] == "ok"]
+    xs = sorted({float(r[xk]) for r in ok})
+    ys = sorted({float(r[yk]) for r in ok})
+    modes = [m for m in spec["modes"] if any(r["mode"] == m for r in ok)]
+    for metric, title, fname in (("min_h", "min h between samples (m), worst over the other axes",
+                                  "heatmap_min_h.png"),
+                                 ("ratio", "final gap / gap at h = 0", "heatmap_conservativeness.png")):
+        fig, axes = plt.subplots(1, len(modes), figsize=(4.2 * len(modes), 3.6), squeeze=False)
+        for ax, mode in zip(axes[0], modes):
+            grid = np.full((len(ys), len(xs)), np.nan)
+            for r in ok:
+                if r["mode"] != mode:
+                    continue
+                i, j = ys.index(float(r[yk])), xs.index(float(r[xk]))
+                value = float(r["min_h"]) if metric == "min_h" else float(r["final_z"]) / gap_at_zero(r)
+                grid[i, j] = value if math.isnan(grid[i, j]) else min(grid[i, j], value)
+            if metric == "min_h":
+                lim = max(1e-3, np.nanmax(np.abs(grid)))
+                im = ax.imshow(grid, origin="lower", aspect="auto", cmap="RdBu",
+                               norm=matplotlib.colors.SymLogNorm(1e-2, vmin=-lim, vmax=lim))
+                for i, j in zip(*np.nonzero(grid < 0)):
+                    ax.add_patch(matplotlib.patches.Rectangle((j - 0.5, i - 0.5), 1, 1, fill=False,
+                                                              hatch="xx", lw=0, color="k"))
+            else:
+                im = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis")
+            ax.set_xticks(range(len(xs)), [f"{x:g}" for x in xs], rotation=45)
+            ax.set_yticks(range(len(ys)), [f"{y:g}" for y in ys])
+            ax.set_xlabel(xk)
+            ax.set_ylabel(yk)
+            ax.set_title(mode)
+            fig.colorbar(im, ax=ax)
+        fig.suptitle(title + " (hatched: h < 0)" if metric == "min_h" else title)
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, fname), dpi=100, metadata={"Software": None})
+        plt.close(fig)
+
+
+def summary(results, spec):
+    lines = ["| mode | runs | refused | unsafe (min h < 0) | with fallback | not certified | worst min h (m) |",
+             "|---|---|---|---|---|---|---|"]
+    worst_rows = []
+    for mode in spec["modes"]:
+        rs = [r for r in results if r["mode"] == mode]
+        ok = [r for r in rs if r["status"] == "ok"]
+        if not rs:
+            continue
+        worst = min(ok, key=lambda r: float(r["min_h"])) if ok else None
+        lines.append(f"| {mode} | {len(rs)} | {len(rs) - len(ok)} "
+                     f"| {sum(float(r['min_h']) < 0 for r in ok)} "
+                     f"| {sum(int(r['qp_infeasible_steps']) > 0 for r in ok)} "
+                     f"| {sum(r['certified'] in ('0', 0) for r in ok)} "
+                     f"| {float(worst['min_h']):+.4f} |" if worst else "| - |")
+        if worst:
+            params = {k: v for k, v in worst.items() if k not in RESULT_KEYS and k != "id" and v != ""}
+            worst_rows.append(f"- {mode}: `{json.dumps(params)}`")
+    return "\n".join(lines) + "\n\nWorst scenario per mode (a row to rerun with `dobscc sweep`):\n\n" + \
+        "\n".join(worst_rows) + "\n"
+
+
+RESULT_KEYS = {"status", "error", "min_h", "t_min_h", "final_v", "final_z", "min_z", "min_z_stopped",
+               "qp_infeasible_steps", "e_bound_violations", "certified", "h0", "max_abs_e_after_2s",
+               "t_recovered", "wall_time_s"}
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--preset", choices=sorted(PRESETS))
+    ap.add_argument("--spec", help="JSON spec file (see the module docs)")
+    ap.add_argument("--out", required=True, help="output folder")
+    ap.add_argument("--workers", type=int, default=2, help="LocalCluster workers (default 2)")
+    ap.add_argument("--scheduler", help="tcp://HOST:PORT of an existing Dask scheduler")
+    ap.add_argument("--engine", choices=["native", "fmu"], default="native")
+    ap.add_argument("--fmu-dir", default=os.path.join(ROOT, "target", "fmu"))
+    ap.add_argument("--binary", default=os.path.join(ROOT, "target", "release", "dobscc"))
+    a = ap.parse_args(argv)
+    if bool(a.preset) == bool(a.spec):
+        ap.error("give exactly one of --preset or --spec")
+    spec = PRESETS[a.preset] if a.preset else json.load(open(a.spec))
+    rows = scenarios(spec)
+    size = int(spec.get("chunk", 50))
+    chunks = [rows[i:i + size] for i in range(0, len(rows), size)]
+    key = hashlib.sha256(json.dumps([spec, a.engine], sort_keys=True).encode()).hexdigest()[:12]
+    cdir = os.path.join(a.out, "chunks", key)
+    os.makedirs(cdir, exist_ok=True)
+    todo = [(i, c) for i, c in enumerate(chunks) if not os.path.exists(os.path.join(cdir, f"{i:05d}.csv"))]
+    print(f"safety-map: {len(rows)} scenarios in {len(chunks)} chunks, {len(chunks) - len(todo)} "
+          f"already done ({a.engine} engine)", file=sys.stderr, flush=True)
+    if todo:
+        from dask.distributed import Client, LocalCluster, as_completed
+        cluster = None
+        if a.scheduler:
+            client = Client(a.scheduler)
+        else:
+            cluster = LocalCluster(n_workers=a.workers, threads_per_worker=1, processes=True,
+                                   dashboard_address=None, silence_logs=40)
+            client = Client(cluster)
+        try:
+            if a.engine == "native":
+                with open(a.binary, "rb") as f:
+                    binary = f.read() if a.scheduler else a.binary
+                shipped = client.scatter(binary, broadcast=True) if a.scheduler else binary
+                futures = {client.submit(run_chunk_native, shipped, to_csv(c), pure=False): i
+                           for i, c in todo}
+            else:
+                if not a.scheduler:
+                    client.run(sys.path.insert, 0, os.path.dirname(os.path.abspath(__file__)))
+                futures = {client.submit(run_chunk_fmu, a.fmu_dir, to_csv(c), pure=False): i
+                           for i, c in todo}
+            done = 0
+            for fut in as_completed(futures):
+                text = fut.result()
+                i = futures[fut]
+                with open(os.path.join(cdir, f"{i:05d}.csv.tmp"), "w") as f:
+                    f.write(text)
+                os.replace(os.path.join(cdir, f"{i:05d}.csv.tmp"), os.path.join(cdir, f"{i:05d}.csv"))
+                done += 1
+                bar = "#" * (30 * done // len(todo))
+                print(f"\rsafety-map: [{bar:<30}] {done}/{len(todo)} chunks", end="", file=sys.stderr,
+                      flush=True)
+            print(file=sys.stderr)
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    results = []
+    for i in range(len(chunks)):
+        with open(os.path.join(cdir, f"{i:05d}.csv")) as f:
+            results.extend(csv.DictReader(f))
+    results.sort(key=lambda r: int(r["id"]))
+    cols = []
+    for r in results:
+        cols += [k for k in r if k not in cols]
+    with open(os.path.join(a.out, "results.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=cols, lineterminator="\n")
+        w.writeheader()
+        w.writerows(results)
+    heat_maps(results, spec, a.out)
+    text = summary(results, spec)
+    with open(os.path.join(a.out, "summary.md"), "w") as f:
+        f.write(text)
+    print(text, end="")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

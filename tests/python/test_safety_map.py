@@ -1,0 +1,56 @@
+"""Safety maps on Dask: the smoke preset on a LocalCluster with 2 workers, natively and through
+the FMUs (the cross-check), and a rerun that skips finished chunks. Asserts files and contents,
+never a time."""
+
+import csv
+import os
+import subprocess
+import sys
+
+import pytest
+
+from conftest import ROOT
+
+SCRIPT = os.path.join(ROOT, "scripts", "safety_map.py")
+
+
+def run_map(out, *extra):
+    r = subprocess.run([sys.executable, SCRIPT, "--preset", "smoke", "--out", str(out),
+                        "--workers", "2", *extra], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stdout + r.stderr
+    return r
+
+
+@pytest.fixture(scope="module")
+def native_map(dobscc_cli, tmp_path_factory):
+    out = tmp_path_factory.mktemp("map")
+    run_map(out, "--binary", dobscc_cli)
+    with open(out / "results.csv") as f:
+        return out, list(csv.DictReader(f))
+
+
+def test_smoke_map_writes_results_maps_and_summary(native_map, dobscc_cli):
+    out, rows = native_map
+    assert len(rows) == 240 and all(r["status"] == "ok" for r in rows)
+    assert [int(r["id"]) for r in rows] == list(range(240))
+    for png in ("heatmap_min_h.png", "heatmap_conservativeness.png"):
+        assert os.path.getsize(out / png) > 10_000
+    unsafe = {m: sum(float(r["min_h"]) < 0 for r in rows if r["mode"] == m)
+              for m in ("scc", "dobscc", "dobscc-sampled")}
+    assert unsafe["scc"] > 0 and unsafe["dobscc-sampled"] == 0, unsafe
+    summary = (out / "summary.md").read_text()
+    assert f"| scc | 80 | 0 | {unsafe['scc']} |" in summary, summary
+    assert "| dobscc-sampled | 80 | 0 | 0 | 0 | 0 |" in summary, summary
+    rerun = run_map(out, "--binary", dobscc_cli)
+    assert "6 already done" in rerun.stderr
+
+
+def test_fmu_engine_agrees_with_the_native_engine(native_map, fmu_dir, tmp_path):
+    _, native = native_map
+    run_map(tmp_path, "--engine", "fmu", "--fmu-dir", fmu_dir)
+    with open(tmp_path / "results.csv") as f:
+        fmu = {r["id"]: r for r in csv.DictReader(f)}
+    for r in native:
+        a, b = float(r["min_h"]), float(fmu[r["id"]]["min_h"])
+        assert abs(a - b) <= 1e-6 * max(1.0, abs(a)), (r, fmu[r["id"]])
+        assert r["qp_infeasible_steps"] == fmu[r["id"]]["qp_infeasible_steps"]
