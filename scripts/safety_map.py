@@ -182,6 +182,10 @@ def heat_maps(results, spec, out):
                 for i, j in zip(*np.nonzero(grid < 0)):
                     ax.add_patch(matplotlib.patches.Rectangle((j - 0.5, i - 0.5), 1, 1, fill=False,
                                                               hatch="xx", lw=0, color="k"))
+                for r in ok:
+                    if r["mode"] == mode and float(r["h0"]) < 0:
+                        ax.plot(xs.index(float(r[xk])), ys.index(float(r[yk])), "o", color="0.5",
+                                ms=4)
             else:
                 im = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis")
             ax.set_xticks(range(len(xs)), [f"{x:g}" for x in xs], rotation=45)
@@ -190,27 +194,30 @@ def heat_maps(results, spec, out):
             ax.set_ylabel(yk)
             ax.set_title(mode)
             fig.colorbar(im, ax=ax)
-        fig.suptitle(title + " (hatched: h < 0)" if metric == "min_h" else title)
+        fig.suptitle(title + " (hatched: h < 0; dot: h(x0) < 0, outside the class)"
+                     if metric == "min_h" else title)
         fig.tight_layout()
         fig.savefig(os.path.join(out, fname), dpi=100, metadata={"Software": None})
         plt.close(fig)
 
 
 def summary(results, spec):
-    lines = ["| mode | runs | refused | unsafe (min h < 0) | with fallback | not certified | worst min h (m) |",
-             "|---|---|---|---|---|---|---|"]
+    lines = ["| mode | runs | refused | start outside the safe set (h(x0) < 0) | unsafe from h(x0) >= 0 "
+             "| with fallback | not certified | worst min h from h(x0) >= 0 (m) |",
+             "|---|---|---|---|---|---|---|---|"]
     worst_rows = []
     for mode in spec["modes"]:
         rs = [r for r in results if r["mode"] == mode]
-        ok = [r for r in rs if r["status"] == "ok"]
+        ran = [r for r in rs if r["status"] == "ok"]
+        ok = [r for r in ran if float(r["h0"]) >= 0]
         if not rs:
             continue
         worst = min(ok, key=lambda r: float(r["min_h"])) if ok else None
-        lines.append(f"| {mode} | {len(rs)} | {len(rs) - len(ok)} "
+        lines.append(f"| {mode} | {len(rs)} | {len(rs) - len(ran)} | {len(ran) - len(ok)} "
                      f"| {sum(float(r['min_h']) < 0 for r in ok)} "
                      f"| {sum(int(r['qp_infeasible_steps']) > 0 for r in ok)} "
                      f"| {sum(r['certified'] in ('0', 0) for r in ok)} "
-                     f"| {float(worst['min_h']):+.4f} |" if worst else "| - |")
+                     f"| {float(worst['min_h']):+.4f} |" if worst else f"| {mode} | - |")
         if worst:
             params = {k: v for k, v in worst.items() if k not in RESULT_KEYS and k != "id" and v != ""}
             worst_rows.append(f"- {mode}: `{json.dumps(params)}`")

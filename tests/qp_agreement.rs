@@ -2,7 +2,7 @@
 
 use dobscc::model::ControlAffine;
 use dobscc::model::acc::AccModel;
-use dobscc::qp::clarabel::ClarabelSolver;
+use dobscc::qp::clarabel::{ClarabelPersistent, ClarabelSolver};
 use dobscc::qp::exact::ExactSolver;
 use dobscc::qp::{CbfClfQp, QpSolver, QpStatus};
 use nalgebra::vector;
@@ -53,8 +53,18 @@ fn instance(rng: &mut Rng, model: &AccModel) -> CbfClfQp {
 #[test]
 fn exact_and_clarabel_agree_on_5000_random_acc_instances() {
     let model = AccModel::default();
+    agree_on_5000(&mut ClarabelSolver::new(model.m * model.g));
+}
+
+#[test]
+fn exact_and_clarabel_set_up_once_and_updated_agree_on_5000_instances() {
+    let model = AccModel::default();
+    agree_on_5000(&mut ClarabelPersistent::new(model.m * model.g));
+}
+
+fn agree_on_5000(clarabel: &mut impl QpSolver) {
+    let model = AccModel::default();
     let mut rng = Rng(0x5EED_0001);
-    let mut clarabel = ClarabelSolver::new(model.m * model.g);
     let (mut inactive, mut cbf, mut bound, mut infeasible) = (0, 0, 0, 0);
     let mut checked = 0;
     while checked < 5000 {

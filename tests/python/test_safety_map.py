@@ -39,8 +39,8 @@ def test_smoke_map_writes_results_maps_and_summary(native_map, dobscc_cli):
               for m in ("scc", "dobscc", "dobscc-sampled")}
     assert unsafe["scc"] > 0 and unsafe["dobscc-sampled"] == 0, unsafe
     summary = (out / "summary.md").read_text()
-    assert f"| scc | 80 | 0 | {unsafe['scc']} |" in summary, summary
-    assert "| dobscc-sampled | 80 | 0 | 0 | 0 | 0 |" in summary, summary
+    assert f"| scc | 80 | 0 | 0 | {unsafe['scc']} |" in summary, summary
+    assert "| dobscc-sampled | 80 | 0 | 0 | 0 | 0 | 0 |" in summary, summary
     rerun = run_map(out, "--binary", dobscc_cli)
     assert "6 already done" in rerun.stderr
 
@@ -54,3 +54,21 @@ def test_fmu_engine_agrees_with_the_native_engine(native_map, fmu_dir, tmp_path)
         a, b = float(r["min_h"]), float(fmu[r["id"]]["min_h"])
         assert abs(a - b) <= 1e-6 * max(1.0, abs(a)), (r, fmu[r["id"]])
         assert r["qp_infeasible_steps"] == fmu[r["id"]]["qp_infeasible_steps"]
+
+
+@pytest.mark.parametrize("preset,figure", [("paper", "map_paper_min_h.png"),
+                                           ("paper-start", "map_paper_start_min_h.png")])
+def test_readme_safety_maps_equal_a_fresh_run(dobscc_cli, tmp_path, preset, figure):
+    r = subprocess.run([sys.executable, SCRIPT, "--preset", preset, "--out", str(tmp_path),
+                        "--workers", "2", "--binary", dobscc_cli], capture_output=True, text=True,
+                       timeout=600)
+    assert r.returncode == 0, r.stderr
+    import filecmp
+    shipped = os.path.join(ROOT, "docs", "figures", figure)
+    assert filecmp.cmp(tmp_path / "heatmap_min_h.png", shipped, shallow=False), figure
+    # Inside the declared class (h(x0) >= 0) the sampled-data controller never leaves the safe set.
+    with open(tmp_path / "results.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert not [r for r in rows if r["mode"] == "dobscc-sampled" and float(r["h0"]) >= 0
+                and float(r["min_h"]) < 0]
+    assert any(float(r["min_h"]) < 0 for r in rows if r["mode"] == "scc")
