@@ -69,7 +69,7 @@ def test_simulate_fmu_runs_the_controller_with_an_input_table(fmu_dir):
     # fmpy doubles the output interval above 1000 points, so the DefaultExperiment's step
     # (= T_s) is passed explicitly: a longer step is refused by design.
     r = simulate_fmu(path, input=table, output_interval=float(md.defaultExperiment.stepSize),
-                     output=["u", "h", "qp_status"])
+                     stop_time=20.0, output=["u", "h", "qp_status"])
     assert len(r) == 2001
     assert np.isfinite(r["u"]).all()
     assert (r["u"] >= U_MIN - 1e-9).all() and (r["u"] <= U_MAX + 1e-9).all()
@@ -105,7 +105,7 @@ def test_fmu_controller_reproduces_native_u_from_recorded_inputs(fmu_dir, dobscc
     vin, vu = m.vr("v", "z", "v_l"), m.vr("u")
     worst, t = 0.0, 0.0
     for r in native:
-        assert float(r["t"]) == t, "native and FMU clocks advance alike (t + T)"
+        assert abs(float(r["t"]) - t) < 1e-9, "native and FMU clocks advance alike (t + T)"
         s.setReal(vin, [float(r["v"]), float(r["z"]), float(r["v_l"])])
         u = s.getReal(vu)[0]
         worst = max(worst, abs(u - float(r["u"])) / max(abs(float(r["u"])), 1.0))

@@ -61,7 +61,10 @@ def test_every_variable_has_unit_description_and_declared_units(fmu_dir, model):
         if v.type == "Real":
             assert v.unit in declared, f"{v.name}: unit {v.unit!r} not declared"
     ex = md.defaultExperiment
-    assert (float(ex.startTime), float(ex.stopTime), float(ex.stepSize)) == (0.0, 20.0, 0.01)
+    # The controller's default run is 1000 steps of T_s: fmpy keeps the 0.01 s step up to 1000
+    # output points, and a longer step is refused by design.
+    stop = 10.0 if model == "DobsccAcc" else 20.0
+    assert (float(ex.startTime), float(ex.stopTime), float(ex.stepSize)) == (0.0, stop, 0.01)
     cs = md.coSimulation
     assert cs.canGetAndSetFMUstate and cs.canSerializeFMUstate and cs.canHandleVariableCommunicationStepSize
 
