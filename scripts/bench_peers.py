@@ -225,6 +225,32 @@ def sweep_throughput():
     return out[1], out[2], fmu / native, len(rows)
 
 
+def dask_throughput():
+    """Scenarios per second of scripts/safety-map (Dask LocalCluster, native runner, cluster
+    start included) with 1 and 2 workers on the same spec, run with the test venv's python."""
+    import tempfile
+    py = os.path.join(ROOT, ".venv", "bin", "python")
+    if not os.path.exists(py):
+        return None
+    spec = {"modes": ["dobscc-sampled"], "t_end": 20.0, "chunk": 12,
+            "fixed": {"barrier": 0, "exo_bias": 0, "ctrl.a_lead_max": 3.0},
+            "x": "ctrl.T_s", "y": "veh.dist_amp",
+            "grid": {"ctrl.T_s": [0.005, 0.01, 0.02, 0.05], "veh.dist_amp": list(range(0, 201, 25)),
+                     "veh.dist_phase": [0.0, 0.8, 1.6, 2.4, 3.1, 3.9, 4.7, 5.5]}}
+    rates = {}
+    with tempfile.TemporaryDirectory() as d:
+        path = os.path.join(d, "spec.json")
+        with open(path, "w") as f:
+            json.dump(spec, f)
+        for workers in (1, 2):
+            r = subprocess.run([py, os.path.join(ROOT, "scripts", "safety_map.py"), "--spec", path,
+                                "--out", os.path.join(d, f"w{workers}"), "--workers", str(workers)],
+                               check=True, capture_output=True, text=True)
+            line = [x for x in r.stderr.splitlines() if "scenarios/s" in x][-1]
+            rates[workers] = float(line.rsplit("(", 1)[1].split()[0])
+    return rates[1], rates[2]
+
+
 def main():
     with open(os.path.join(OUT, "qp_rust.json")) as f:
         rust = json.load(f)
@@ -262,6 +288,11 @@ def main():
               f"| `dobscc sweep`, {n} paper-preset scenarios, 1 job | {one:.1f} scenarios/s |",
               f"| same, 2 jobs | {two:.1f} scenarios/s ({two / one:.2f}x) |",
               f"| FMU engine (fmpy) over native, smoke scenarios | {fmu_ratio:.0f}x slower |"]
+    dask = dask_throughput()
+    if dask:
+        lines.append(f"| scripts/safety-map (Dask LocalCluster, 288 scenarios, chunk phase), 1 worker "
+                     f"| {dask[0]:.1f} scenarios/s |")
+        lines.append(f"| same, 2 workers | {dask[1]:.1f} scenarios/s ({dask[1] / dask[0]:.2f}x) |")
     text = "\n".join(lines) + "\n"
     with open(os.path.join(OUT, "peers.md"), "w") as f:
         f.write(text)

@@ -243,8 +243,11 @@ def run_ssp(path, T=0.01, stop=20.0, latency=0):
                     r["vehicle.h_min"], latency=latency)
 
 
-def main():
-    out = os.path.join(ROOT, "out")
+def main(argv=None):
+    import argparse
+    ap = argparse.ArgumentParser(description="Runs the closed loop in every master tried and prints the table.")
+    ap.add_argument("--out", default=os.path.join(ROOT, "out"), help="where the container FMU and the SSP go")
+    out = ap.parse_args(argv).out
     runs = [
         (run_fmpy(latency=0), "sets inputs, reads u, steps (Gauss-Seidel from plant to controller)", "nothing"),
         (run_libcosim(latency=0), "Jacobi, integer-ns time", "nothing (u arrives one step late, uncovered)"),

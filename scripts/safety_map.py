@@ -275,6 +275,7 @@ def main(argv=None):
                 futures = {client.submit(run_chunk_fmu, a.fmu_dir, to_csv(c), pure=False): i
                            for i, c in todo}
             done = 0
+            started = time.perf_counter()
             for fut in as_completed(futures):
                 text = fut.result()
                 i = futures[fut]
@@ -285,7 +286,10 @@ def main(argv=None):
                 bar = "#" * (30 * done // len(todo))
                 print(f"\rsafety-map: [{bar:<30}] {done}/{len(todo)} chunks", end="", file=sys.stderr,
                       flush=True)
-            print(file=sys.stderr)
+            elapsed = time.perf_counter() - started
+            n_run = sum(len(c) for _, c in todo)
+            print(f"\nsafety-map: {n_run} scenarios in {elapsed:.2f} s on the cluster "
+                  f"({n_run / elapsed:.1f} scenarios/s)", file=sys.stderr)
         finally:
             client.close()
             if cluster is not None:

@@ -92,8 +92,13 @@ def test_ssp_validates_against_the_schema_and_runs(fmu_dir, fmpy_runs, tmp_path)
     assert abs(s["final_v"] - fmpy_runs[1]["final_v"]) < 0.01
 
 
-def test_masters_table_script_runs(fmu_dir):
-    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "masters.py")],
-                       capture_output=True, text=True, check=True)
+def test_masters_table_script_runs(fmu_dir, tmp_path):
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "masters.py"), "--out",
+                        str(tmp_path)], capture_output=True, text=True, check=True)
     rows = [line for line in r.stdout.splitlines() if line.startswith("| ") and "master" not in line]
     assert len(rows) == 5
+    assert "ERROR" not in r.stdout + r.stderr, "a successful run prints no error"
+    for row in rows:
+        cells = [c.strip() for c in row.strip("|").split("|")]
+        assert float(cells[4]) >= 0.0, row  # min h between samples, every master
+    assert os.path.exists(tmp_path / "AccClosedLoop.ssp") and os.path.exists(tmp_path / "AccClosedLoop.fmu")
