@@ -392,7 +392,9 @@ where
                 if is_new {
                     new_design = Some(design);
                 }
-                let in_model = self.model.follows_model((&last.x, &last.w), (x, w));
+                let in_model = self
+                    .model
+                    .follows_model((&last.x, &last.w), (x, w), last.u, dt);
                 let (y, f, k, q) = if in_model {
                     let y = DisturbanceObserver::<Q>::disturbance_integral(
                         &self.model,

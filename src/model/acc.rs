@@ -233,8 +233,19 @@ impl ControlAffine<3> for AccModel {
         }
     }
 
-    fn follows_model(&self, (x0, _): (&AccState, &f64), (x1, _): (&AccState, &f64)) -> bool {
-        x0[V].min(x1[V]) > STANDSTILL_SPEED
+    /// The car may have stopped during the hold if either sample is slow, or if the strongest
+    /// deceleration the hold allows (the input, drag, and the declared disturbance, whose
+    /// g d_max / m is c_d g - b_e) could have brought it to rest between them.
+    fn follows_model(
+        &self,
+        (x0, _): (&AccState, &f64),
+        (x1, _): (&AccState, &f64),
+        u: f64,
+        dt: f64,
+    ) -> bool {
+        let decel = ((self.drag(x0[V].max(0.0)) - u) / self.m).max(0.0)
+            + (self.c_d * self.g - self.b_e).max(0.0);
+        x0[V].min(x1[V]) > STANDSTILL_SPEED && x0[V] - decel * dt > STANDSTILL_SPEED
     }
 
     /// Along a hold with u constant: `f_v'' = -F_r''(t) / m`, `F_r'' = F_r'(v) v'' + 2 f2 v'^2`,

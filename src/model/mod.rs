@@ -66,12 +66,15 @@ pub trait ControlAffine<const N: usize> {
         d: Interval,
     ) -> HoldSegment<Self::Region>;
 
-    /// False when the plant may have left the model (1) during the hold from sample 0 to sample 1
-    /// (for the ACC: held at standstill by its brakes); the observer then only predicts.
+    /// False when the plant may have left the model (1) at any instant of the hold of `dt` from
+    /// sample 0 to sample 1 with the input `u` held (for the ACC: held at standstill by its
+    /// brakes); the observer then only predicts.
     fn follows_model(
         &self,
         _sample0: (&SVector<f64, N>, &Self::Exo),
         _sample1: (&SVector<f64, N>, &Self::Exo),
+        _u: f64,
+        _dt: f64,
     ) -> bool {
         true
     }
