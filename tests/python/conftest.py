@@ -21,3 +21,13 @@ def fmu_dir():
 def dobscc_cli():
     subprocess.run(["cargo", "build", "--release", "--quiet", "--bin", "dobscc"], cwd=ROOT, check=True)
     return os.path.join(ROOT, "target", "release", "dobscc")
+
+
+@pytest.fixture(scope="module")
+def models(fmu_dir):
+    """Both packaged FMUs, unzipped once per test module."""
+    from fmu_helpers import Model, fmu_path
+    ms = {name: Model(fmu_path(fmu_dir, name)) for name in ("DobsccAcc", "AccVehicle")}
+    yield ms
+    for m in ms.values():
+        m.close()

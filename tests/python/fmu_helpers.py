@@ -5,6 +5,7 @@ import shutil
 from ctypes import byref
 
 from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 from fmpy.fmi1 import calloc, free
@@ -75,3 +76,12 @@ def start(model, log=None, name="instance", params=None, start_time=0.0, stop_ti
 
 def fmu_path(fmu_dir, name):
     return os.path.join(fmu_dir, name + ".fmu")
+
+
+def fails(fn, *args, **kw):
+    """True when the FMI call returns fmi2Error or worse (fmpy raises)."""
+    try:
+        fn(*args, **kw)
+    except FMICallException:
+        return True
+    return False

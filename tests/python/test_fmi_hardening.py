@@ -11,26 +11,12 @@ import pytest
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import fmi2CallbackLoggerTYPE
 
-from fmu_helpers import Log, Model, fmu_path, start
+from fmu_helpers import Log, fails, start
 
 MODELS = ["DobsccAcc", "AccVehicle"]
 EXTREMES = [5e-324, 1e-300, 1e-12, 1e12, 1e300, -1e300]
 
 
-@pytest.fixture(scope="module")
-def models(fmu_dir):
-    ms = {name: Model(fmu_path(fmu_dir, name)) for name in MODELS}
-    yield ms
-    for m in ms.values():
-        m.close()
-
-
-def fails(fn, *args, **kw):
-    try:
-        fn(*args, **kw)
-    except FMICallException:
-        return True
-    return False
 
 
 def timed(fn, *args):

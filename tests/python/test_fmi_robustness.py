@@ -12,25 +12,11 @@ import numpy as np
 import pytest
 from fmpy.fmi1 import FMICallException
 
-from fmu_helpers import Log, Model, fmu_path, start
+from fmu_helpers import Log, Model, fails, fmu_path, start
 
 MODELS = ["DobsccAcc", "AccVehicle"]
 
 
-@pytest.fixture(scope="module")
-def models(fmu_dir):
-    ms = {name: Model(fmu_path(fmu_dir, name)) for name in MODELS}
-    yield ms
-    for m in ms.values():
-        m.close()
-
-
-def fails(fn, *args, **kw):
-    try:
-        fn(*args, **kw)
-    except FMICallException:
-        return True
-    return False
 
 
 def closed_loop(pair_, steps, t0=0.0, T=0.01):
