@@ -500,7 +500,13 @@ impl<const Q: usize> ErrorEnvelope<Q> {
 
     /// `|d - d_hat| <=` this.
     pub fn bound(&self, exo: &Exosystem<Q>) -> f64 {
-        let cm = exo.c * self.m_hat;
+        self.bound_row(exo, &exo.c)
+    }
+
+    /// `|row e_xi| <=` this, for any linear functional of the error (`C` gives |d - d_hat|,
+    /// `C Gamma` the innovation's part due to the error).
+    pub fn bound_row(&self, exo: &Exosystem<Q>, row: &RowSVector<f64, Q>) -> f64 {
+        let cm = row * self.m_hat;
         let w_inv = exo.weight.try_inverse().unwrap_or_else(SMatrix::identity);
         let cmw = cm * w_inv;
         let decaying: f64 = exo
@@ -513,6 +519,20 @@ impl<const Q: usize> ErrorEnvelope<Q> {
         let floor = cm.norm() * self.noise;
         // Rounding of the tracked products: a relative 1e-9 and an absolute 1e-12.
         (decaying + floor) * (1.0 + 1e-9) + 1e-12
+    }
+
+    /// Whether a measured innovation `y - C Gamma xi_hat` is consistent with the declared class:
+    /// in class it is `C Gamma e + n` with |n| <= q, bounded by this envelope. An inconsistent
+    /// innovation proves the disturbance (or the plant) left the declared class.
+    pub fn innovation_consistent(
+        &self,
+        exo: &Exosystem<Q>,
+        design: &ObserverDesign<Q>,
+        innovation: f64,
+        q: f64,
+    ) -> bool {
+        let bound = self.bound_row(exo, &design.c_gamma) + q;
+        innovation.abs() <= bound * (1.0 + 1e-6) + 1e-9 * design.period
     }
 
     /// Every number finite and in range (a deserialized envelope is checked with this).

@@ -325,3 +325,30 @@ fn configurations_without_braking_authority_are_refused() {
     .to_string();
     assert!(e.contains("cannot dominate"), "{e}");
 }
+
+#[test]
+fn a_disturbance_outside_the_class_is_detected_online() {
+    // In class: certified. Another frequency, a larger amplitude, a heavier car: the innovation
+    // leaves its certified envelope and the run is no longer reported as certified.
+    let ctrl = AccControllerParams::default();
+    let base = AccVehicleParams::default();
+    assert!(simulate(&ctrl, &base, 10.0).unwrap().summary.certified);
+    for veh in [
+        AccVehicleParams {
+            dist_freq: 2.0,
+            ..base
+        },
+        AccVehicleParams {
+            dist_amp: 400.0,
+            ..base
+        },
+        AccVehicleParams { m: 1800.0, ..base },
+    ] {
+        let r = simulate(&ctrl, &veh, 10.0).unwrap();
+        assert!(!r.summary.certified, "{veh:?}");
+        assert!(
+            r.summary.e_bound_violations > 0,
+            "the envelope was indeed violated"
+        );
+    }
+}

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="DobsccAcc" guid="{e98b87e6-e7ea-f0dd-f513-3c91efa1cecc}" description="Disturbance-observer-based safety-critical adaptive cruise controller (CBF-CLF QP, nonlinear disturbance observer, sampled-data margin)" version="0.2.0" generationTool="dobscc-fmu 0.2.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="DobsccAcc" guid="{1028f7a2-3ee0-7dc2-598a-892e15b6b4db}" description="Disturbance-observer-based safety-critical adaptive cruise controller (CBF-CLF QP, nonlinear disturbance observer, sampled-data margin)" version="0.2.0" generationTool="dobscc-fmu 0.2.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="DobsccAcc" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m/s">
@@ -107,7 +107,7 @@
     <ScalarVariable name="qp_status" valueReference="12" description="0 = QP solved, 1 = no certified input: fallback applied (mode 2: the input with the largest certificate, full braking for the ACC)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <ScalarVariable name="precondition_ok" valueReference="13" description="1 while the run is certified from its first sample: mode 2, h(x0) &gt;= 0 and every sample so far had a certified input (no fallback); mode 1, Theorem 1&apos;s precondition h_e(x0, 0) &gt; 0; mode 0, always 0 (SCC makes no claim under a disturbance)" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="precondition_ok" valueReference="13" description="1 while the run is certified from its first sample: mode 2, h(x0) &gt;= 0, every sample so far had a certified input (no fallback) and every measured disturbance integral was consistent with the declared class; mode 1, Theorem 1&apos;s precondition h_e(x0, 0) &gt; 0; mode 0, always 0 (SCC makes no claim under a disturbance)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
     <ScalarVariable name="mode" valueReference="14" description="Controller: 0 = SCC (nominal CBF-CLF QP), 1 = DOBSCC with the continuous constraint (13) as published, 2 = sampled-data DOBSCC (21) certified over the whole hold" causality="parameter" variability="fixed" initial="exact">

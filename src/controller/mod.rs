@@ -157,6 +157,9 @@ pub struct StepOutput {
     /// Whether the run is covered by the safety argument up to and including this sample (see
     /// [`Controller::certified`]).
     pub certified: bool,
+    /// The last hold's innovation was inconsistent with the certified envelope: the disturbance
+    /// or the plant is outside the declared class (the run is then no longer certified).
+    pub class_violation: bool,
     pub lie: LieDerivatives,
 }
 
@@ -292,8 +295,9 @@ where
         &self.observer.design
     }
 
-    /// Mode 2: h(x_0) >= 0 and every sample so far had a certified input (no fallback), so h >= 0
-    /// at every instant up to the next sample for any plant in the declared class. Mode 1: the
+    /// Mode 2: h(x_0) >= 0, every sample so far had a certified input (no fallback) and every
+    /// innovation was consistent with the declared class, so h >= 0 at every instant up to the
+    /// next sample for any plant in the declared class. Mode 1: the
     /// paper's Theorem 1 precondition h_e(x_0, 0) > 0 with the certified error bound. Mode 0:
     /// never (SCC makes no claim under a disturbance). True before the first sample.
     pub fn certified(&self) -> bool {
@@ -378,6 +382,7 @@ where
         // Observer (8), sampled: advance over the last hold, or only predict when the plant may
         // have left its model during it.
         let mut new_design = None;
+        let mut class_violation = false;
         let (xi_hat, envelope) = match &self.last {
             None => (c.xi_hat0, self.envelope),
             Some(last) => {
@@ -412,6 +417,15 @@ where
                         dt,
                         (c.d_max, c.dd_max),
                     );
+                    let innovation = y - (design.c_gamma * self.observer.xi_hat)[0];
+                    if !self.envelope.innovation_consistent(
+                        &self.observer.exo,
+                        &design,
+                        innovation,
+                        q,
+                    ) {
+                        class_violation = true;
+                    }
                     (Some(y), design.f, design.k, q)
                 } else {
                     (None, design.phi, SVector::zeros(), 0.0)
@@ -512,14 +526,15 @@ where
             _ => lie.h - 0.5 * c.beta * e_bound * e_bound,
         };
         let solved = sol.status == QpStatus::Solved;
-        let certified = match (c.mode, self.first) {
-            (Mode::DobsccContinuous, None) => h_e > 0.0,
-            (Mode::DobsccContinuous, Some(_)) => self.certified,
-            // SCC ignores the disturbance: it makes no safety claim under one.
-            (Mode::Scc, _) => false,
-            (Mode::DobsccSampled, None) => lie.h >= 0.0 && solved,
-            (Mode::DobsccSampled, Some(_)) => self.certified && solved,
-        };
+        let certified = !class_violation
+            && match (c.mode, self.first) {
+                (Mode::DobsccContinuous, None) => h_e > 0.0,
+                (Mode::DobsccContinuous, Some(_)) => self.certified,
+                // SCC ignores the disturbance: it makes no safety claim under one.
+                (Mode::Scc, _) => false,
+                (Mode::DobsccSampled, None) => lie.h >= 0.0 && solved,
+                (Mode::DobsccSampled, Some(_)) => self.certified && solved,
+            };
         let out = StepOutput {
             u,
             u_command,
@@ -535,6 +550,7 @@ where
             qp_status: sol.status,
             cbf_active: sol.cbf_active,
             certified,
+            class_violation,
             lie,
         };
         for (what, v) in [

@@ -198,7 +198,7 @@ impl FmuModel for DobsccAcc {
                 "precondition_ok",
                 Kind::Integer,
                 "1",
-                "1 while the run is certified from its first sample: mode 2, h(x0) >= 0 and every sample so far had a certified input (no fallback); mode 1, Theorem 1's precondition h_e(x0, 0) > 0; mode 0, always 0 (SCC makes no claim under a disturbance)",
+                "1 while the run is certified from its first sample: mode 2, h(x0) >= 0, every sample so far had a certified input (no fallback) and every measured disturbance integral was consistent with the declared class; mode 1, Theorem 1's precondition h_e(x0, 0) > 0; mode 0, always 0 (SCC makes no claim under a disturbance)",
                 FEEDTHROUGH,
                 |m: &Self| m.certified() as i32 as f64,
             ),
@@ -321,10 +321,13 @@ impl FmuModel for DobsccAcc {
                 out.u, out.h
             ));
         }
-        self.controller
-            .as_mut()
-            .ok_or("controller not built")?
-            .commit(pending);
+        let controller = self.controller.as_mut().ok_or("controller not built")?;
+        if out.class_violation && controller.certified() {
+            ctx.warning(&format!(
+                "t = {time}: the measured disturbance integral is inconsistent with the declared class (bias + harmonic of omega within d_bias_max, d_max): the run is no longer certified"
+            ));
+        }
+        controller.commit(pending);
         self.committed = Some(out);
         self.inputs_fresh = false;
         ctx.debug(&format!(
