@@ -400,6 +400,9 @@ where
                 let in_model = self
                     .model
                     .follows_model((&last.x, &last.w), (x, w), last.u, dt);
+                if c.mode == Mode::DobsccSampled && !self.model.exo_consistent(&last.w, w, dt) {
+                    class_violation = true;
+                }
                 let (y, f, k, q) = if in_model {
                     let y = DisturbanceObserver::<Q>::disturbance_integral(
                         &self.model,

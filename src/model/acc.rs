@@ -233,6 +233,12 @@ impl ControlAffine<3> for AccModel {
         }
     }
 
+    /// The lead's speed may change by at most a_lead_max dt between samples, and is never negative.
+    fn exo_consistent(&self, v_l0: &f64, v_l1: &f64, dt: f64) -> bool {
+        let tol = 1e-9 * (1.0 + v_l0.abs());
+        *v_l1 >= -tol && (v_l1 - v_l0).abs() <= self.a_lead_max * dt * (1.0 + 1e-9) + tol
+    }
+
     /// The car may have stopped during the hold if either sample is slow, or if the strongest
     /// deceleration the hold allows (the input, drag, and the declared disturbance, whose
     /// g d_max / m is c_d g - b_e) could have brought it to rest between them.

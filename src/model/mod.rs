@@ -66,6 +66,12 @@ pub trait ControlAffine<const N: usize> {
         d: Interval,
     ) -> HoldSegment<Self::Region>;
 
+    /// False when two successive measurements of the exogenous signals contradict their declared
+    /// rate bound (the signals left the class the certificate assumes).
+    fn exo_consistent(&self, _w0: &Self::Exo, _w1: &Self::Exo, _dt: f64) -> bool {
+        true
+    }
+
     /// False when the plant may have left the model (1) at any instant of the hold of `dt` from
     /// sample 0 to sample 1 with the input `u` held (for the ACC: held at standstill by its
     /// brakes); the observer then only predicts.
