@@ -5,6 +5,7 @@
 //! second file implementing [`ControlAffine`] and [`ObserverGain`].
 
 pub mod acc;
+pub mod servo;
 
 use nalgebra::{SMatrix, SVector};
 
