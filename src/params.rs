@@ -693,15 +693,6 @@ impl AccController {
     pub fn certified(&self) -> bool {
         both!(self, c => c.certified())
     }
-    pub fn first_sample(&self) -> Option<(f64, f64)> {
-        both!(self, c => c.first_sample())
-    }
-    pub fn envelope_kappa(&self) -> f64 {
-        both!(self, c => c.envelope_kappa())
-    }
-    pub fn error_bound(&self) -> f64 {
-        both!(self, c => c.error_bound())
-    }
     pub fn reset(&mut self) {
         both!(self, c => c.reset())
     }

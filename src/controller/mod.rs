@@ -180,7 +180,6 @@ pub struct Pending<const N: usize, const Q: usize, W> {
     envelope: ErrorEnvelope<Q>,
     new_design: Option<ObserverDesign<Q>>,
     command: f64,
-    h: f64,
     certified: bool,
 }
 
@@ -196,8 +195,6 @@ pub struct Controller<M: ControlAffine<N>, G, const N: usize, const P: usize, co
     /// Commands of the last samples (ring indexed by sample count) and how many were committed.
     commands: [f64; RING],
     count: usize,
-    /// h(x_0) and h_e(x_0, 0) of the first sample.
-    first: Option<(f64, f64)>,
     certified: bool,
 }
 
@@ -231,11 +228,7 @@ where
                 return bad(format!("{name} = {value} must be finite and > 0"));
             }
         }
-        for (name, value) in [
-            ("d_max", c.d_max),
-            ("dd_max", c.dd_max),
-            ("xi_err0", c.xi_err0.iter().copied().fold(0.0, f64::max)),
-        ] {
+        for (name, value) in [("d_max", c.d_max), ("dd_max", c.dd_max)] {
             if !(value.is_finite() && value >= 0.0) {
                 return bad(format!("{name} = {value} must be finite and >= 0"));
             }
@@ -269,14 +262,8 @@ where
             last: None,
             commands: [0.0; RING],
             count: 0,
-            first: None,
             certified: true,
         })
-    }
-
-    /// The decay rate of the observer error: `-max Re` of the continuous poles.
-    pub fn envelope_rate(&self) -> f64 {
-        self.observer.design.rate
     }
 
     /// kappa of the nominal design (a figure of the transient under constant steps).
@@ -290,11 +277,6 @@ where
         self.envelope.bound(&self.observer.exo)
     }
 
-    /// The observer's nominal design.
-    pub fn observer_design(&self) -> &ObserverDesign<Q> {
-        &self.observer.design
-    }
-
     /// Mode 2: h(x_0) >= 0, every sample so far had a certified input (no fallback) and every
     /// innovation was consistent with the declared class, so h >= 0 at every instant up to the
     /// next sample for any plant in the declared class. Mode 1: the
@@ -302,11 +284,6 @@ where
     /// never (SCC makes no claim under a disturbance). True before the first sample.
     pub fn certified(&self) -> bool {
         self.certified
-    }
-
-    /// h(x_0) and h_e(x_0, 0), once the first sample is committed.
-    pub fn first_sample(&self) -> Option<(f64, f64)> {
-        self.first
     }
 
     /// Current estimate xi_hat.
@@ -321,7 +298,6 @@ where
         self.last = None;
         self.commands = [0.0; RING];
         self.count = 0;
-        self.first = None;
         self.certified = true;
     }
 
@@ -530,13 +506,13 @@ where
         };
         let solved = sol.status == QpStatus::Solved;
         let certified = !class_violation
-            && match (c.mode, self.first) {
-                (Mode::DobsccContinuous, None) => h_e > 0.0,
-                (Mode::DobsccContinuous, Some(_)) => self.certified,
+            && match (c.mode, self.count == 0) {
+                (Mode::DobsccContinuous, true) => h_e > 0.0,
+                (Mode::DobsccContinuous, false) => self.certified,
                 // SCC ignores the disturbance: it makes no safety claim under one.
                 (Mode::Scc, _) => false,
-                (Mode::DobsccSampled, None) => lie.h >= 0.0 && solved,
-                (Mode::DobsccSampled, Some(_)) => self.certified && solved,
+                (Mode::DobsccSampled, true) => lie.h >= 0.0 && solved,
+                (Mode::DobsccSampled, false) => self.certified && solved,
             };
         let out = StepOutput {
             u,
@@ -581,7 +557,6 @@ where
                 envelope,
                 new_design,
                 command: u_command,
-                h: lie.h,
                 certified,
             },
         ))
@@ -630,10 +605,6 @@ where
         self.envelope = pending.envelope;
         self.commands[self.count % RING] = pending.command;
         self.count += 1;
-        if self.first.is_none() {
-            let e0 = self.error_bound();
-            self.first = Some((pending.h, pending.h - 0.5 * self.config.beta * e0 * e0));
-        }
         self.certified = pending.certified;
         self.last = Some(pending.sample);
     }
@@ -656,7 +627,6 @@ where
             envelope: self.envelope,
             commands: self.commands,
             count: self.count,
-            first: self.first,
             certified: self.certified,
         }
     }
@@ -688,20 +658,14 @@ where
         if s.commands.iter().any(|u| !(u_min <= *u && *u <= u_max)) {
             return bad("a decided command is outside the input bounds");
         }
-        if (s.count == 0) != s.last.is_none() || (s.count == 0) != s.first.is_none() {
+        if (s.count == 0) != s.last.is_none() {
             return bad("sample count inconsistent with the history");
-        }
-        if let Some((h, h_e)) = s.first
-            && !(h.is_finite() && h_e.is_finite())
-        {
-            return bad("first sample is not finite");
         }
         self.last = s.last.map(|(t, x, w, u)| Sample { t, x, w, u });
         self.observer.xi_hat = s.xi_hat;
         self.envelope = s.envelope;
         self.commands = s.commands;
         self.count = s.count;
-        self.first = s.first;
         self.certified = s.certified;
         Ok(())
     }
@@ -715,13 +679,12 @@ pub struct ControllerSnapshot<const N: usize, const Q: usize, W> {
     pub envelope: ErrorEnvelope<Q>,
     pub commands: [f64; RING],
     pub count: usize,
-    pub first: Option<(f64, f64)>,
     pub certified: bool,
 }
 
 impl<const N: usize, const Q: usize> ControllerSnapshot<N, Q, f64> {
     /// Numbers written by [`Self::encode`].
-    pub const LEN: usize = 1 + N + 3 + Q + Q * Q + 2 + MAX_BLOCKS + RING + 1 + 3 + 1;
+    pub const LEN: usize = 1 + N + 3 + Q + Q * Q + 2 + MAX_BLOCKS + RING + 1 + 1;
 
     /// The snapshot as a flat list of numbers (flags as 0/1).
     pub fn encode(&self, out: &mut Vec<f64>) {
@@ -735,8 +698,6 @@ impl<const N: usize, const Q: usize> ControllerSnapshot<N, Q, f64> {
         out.extend(self.envelope.radii);
         out.extend(self.commands);
         out.push(self.count as f64);
-        let (h0, he0) = self.first.unwrap_or((0.0, 0.0));
-        out.extend([self.first.is_some() as u8 as f64, h0, he0]);
         out.push(self.certified as u8 as f64);
     }
 
@@ -777,8 +738,6 @@ impl<const N: usize, const Q: usize> ControllerSnapshot<N, Q, f64> {
                 "controller state sample count {count} is not a count"
             ));
         }
-        let first = take(3);
-        let has_first = flag(first[0])?;
         let certified = flag(take(1)[0])?;
         Ok(Self {
             last: has_last.then_some((twu[0], x, twu[1], twu[2])),
@@ -791,7 +750,6 @@ impl<const N: usize, const Q: usize> ControllerSnapshot<N, Q, f64> {
             },
             commands,
             count: count as usize,
-            first: has_first.then_some((first[1], first[2])),
             certified,
         })
     }
