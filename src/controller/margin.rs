@@ -30,13 +30,11 @@ use nalgebra::SVector;
 /// The hold certificate psi of one sample.
 pub struct HoldCertificate<'a, M: ControlAffine<N>, const N: usize> {
     pub model: &'a M,
-    pub start: M::Region,
-    /// h(x_k).
-    pub h: f64,
+    /// Where the window can start: the sample's state, swept over the inputs already decided.
+    pub window_start: M::Region,
+    /// Lower bound on h at the start of the window.
+    pub h_start: f64,
     pub beta_c: f64,
-    /// The part of the horizon under inputs already decided (latency), with those inputs and the
-    /// whole declared disturbance range.
-    pub pre: Option<(f64, Interval, Interval)>,
     /// Length of the hold the chosen input is applied over.
     pub window: f64,
     /// k_d d_hat_k, added to u_bar to give the applied input.
@@ -45,40 +43,46 @@ pub struct HoldCertificate<'a, M: ControlAffine<N>, const N: usize> {
     pub d_window: Interval,
 }
 
-impl<M: ControlAffine<N>, const N: usize> HoldCertificate<'_, M, N> {
-    pub fn new<'a>(
+impl<'a, M: ControlAffine<N>, const N: usize> HoldCertificate<'a, M, N> {
+    /// The certificate of the window that starts at the sample `(x, w)` with `h = h(x)`.
+    pub fn new(
         model: &'a M,
-        x: &SVector<f64, N>,
-        w: &M::Exo,
+        (x, w): (&SVector<f64, N>, &M::Exo),
         h: f64,
         beta_c: f64,
-    ) -> HoldCertificate<'a, M, N> {
-        HoldCertificate {
+        window: f64,
+        compensation: f64,
+        d_window: Interval,
+    ) -> Self {
+        Self {
             model,
-            start: model.region_at(x, w),
-            h,
+            window_start: model.region_at(x, w),
+            h_start: h,
             beta_c,
-            pre: None,
-            window: 0.0,
-            compensation: 0.0,
-            d_window: Interval::point(0.0),
+            window,
+            compensation,
+            d_window,
+        }
+    }
+
+    /// The window starts only after `duration` under inputs already decided (in `u`, with the
+    /// disturbance in `d`): swept once, whatever input the search then tries.
+    pub fn after_decided(self, duration: f64, u: Interval, d: Interval) -> Self {
+        let seg = self.model.hold_segment(&self.window_start, duration, u, d);
+        Self {
+            window_start: seg.reached,
+            h_start: self.h_start + duration * seg.hdot_min.min(0.0),
+            ..self
         }
     }
 
     /// psi(u_bar): a lower bound on `h' + beta_c h` over the window (module docs).
     pub fn psi(&self, u_bar: f64) -> f64 {
-        let (h_pre, region) = match self.pre {
-            Some((duration, u, d)) => {
-                let seg = self.model.hold_segment(&self.start, duration, u, d);
-                (duration * seg.hdot_min.min(0.0), seg.reached)
-            }
-            None => (0.0, self.start),
-        };
         let u = Interval::point(u_bar + self.compensation);
         let seg = self
             .model
-            .hold_segment(&region, self.window, u, self.d_window);
-        let h_low = self.h + h_pre + self.window * seg.hdot_min.min(0.0);
+            .hold_segment(&self.window_start, self.window, u, self.d_window);
+        let h_low = self.h_start + self.window * seg.hdot_min.min(0.0);
         let psi = seg.hdot_min + self.beta_c * h_low;
         if psi.is_nan() { f64::NEG_INFINITY } else { psi }
     }

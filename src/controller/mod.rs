@@ -576,24 +576,31 @@ where
         let c = &self.config;
         let lat = c.latency_steps;
         let d_class = Interval::new(-c.d_max, c.d_max);
-        let mut cert = HoldCertificate::new(&self.model, x, w, h, c.beta_c);
         let horizon = c.period * (1 + lat) as f64;
+        let d_window = Interval::around(d_hat, e_bound + c.dd_max * horizon).clip(d_class);
+        let cert = |window| {
+            HoldCertificate::new(
+                &self.model,
+                (x, w),
+                h,
+                c.beta_c,
+                window,
+                compensation,
+                d_window,
+            )
+        };
         if lat == 0 || self.count == 0 {
             // The command applies from now (or, at the first sample, for every hold up to
             // L + 1 periods).
-            cert.window = horizon;
+            cert(horizon)
         } else {
             let decided = (self.count..self.count + lat)
                 .map(|j| self.commands[j.saturating_sub(lat) % RING])
                 .fold(Interval::new(f64::INFINITY, f64::NEG_INFINITY), |acc, u| {
                     acc.hull(Interval::point(u))
                 });
-            cert.pre = Some((c.period * lat as f64, decided, d_class));
-            cert.window = c.period;
+            cert(c.period).after_decided(c.period * lat as f64, decided, d_class)
         }
-        cert.compensation = compensation;
-        cert.d_window = Interval::around(d_hat, e_bound + c.dd_max * horizon).clip(d_class);
-        cert
     }
 
     /// Makes an evaluated sample part of the controller's history.
