@@ -42,6 +42,8 @@ pub struct Exosystem<const Q: usize> {
     pub a: SMatrix<f64, Q, Q>,
     pub c: RowSVector<f64, Q>,
     pub weight: SMatrix<f64, Q, Q>,
+    /// W^-1, kept with W: the envelope applies it at every sample.
+    pub weight_inv: SMatrix<f64, Q, Q>,
     /// (first coordinate, length) of every block.
     pub blocks: &'static [(usize, usize)],
 }
@@ -54,6 +56,7 @@ impl Exosystem<2> {
             a: SMatrix::<f64, 2, 2>::new(0.0, 1.0, -omega * omega, 0.0),
             c: RowSVector::<f64, 2>::new(1.0, 0.0),
             weight: SMatrix::<f64, 2, 2>::new(1.0, 0.0, 0.0, 1.0 / omega),
+            weight_inv: SMatrix::<f64, 2, 2>::new(1.0, 0.0, 0.0, omega),
             blocks: &[(0, 2)],
         }
     }
@@ -77,6 +80,9 @@ impl Exosystem<3> {
                 1.0,
                 1.0 / omega,
             )),
+            weight_inv: SMatrix::<f64, 3, 3>::from_diagonal(&SVector::<f64, 3>::new(
+                1.0, 1.0, omega,
+            )),
             blocks: &[(0, 1), (1, 2)],
         }
     }
@@ -89,6 +95,7 @@ impl Exosystem<1> {
             a: SMatrix::<f64, 1, 1>::zeros(),
             c: RowSVector::<f64, 1>::new(1.0),
             weight: SMatrix::<f64, 1, 1>::identity(),
+            weight_inv: SMatrix::<f64, 1, 1>::identity(),
             blocks: &[(0, 1)],
         }
     }
@@ -218,7 +225,7 @@ impl<const Q: usize> ObserverDesign<Q> {
     /// directly, so it neither underflows nor overflows: F exp(rate T) has eigenvalues on the
     /// unit circle.
     pub fn kappa(&self, exo: &Exosystem<Q>) -> f64 {
-        let w_inv = exo.weight.try_inverse().unwrap_or_else(SMatrix::identity);
+        let w_inv = exo.weight_inv;
         let growth = (self.rate * self.period).exp();
         let normalised = self.f * growth;
         let steps = ((10.0 / self.period).ceil() as usize).clamp(1000, 1_000_000);
@@ -480,7 +487,7 @@ impl<const Q: usize> ErrorEnvelope<Q> {
     /// The same set bounded by block radii in the current coordinates, with M = I, noise = 0.
     fn rebased(&self, exo: &Exosystem<Q>) -> Self {
         let w = exo.weight;
-        let w_inv = w.try_inverse().unwrap_or_else(SMatrix::identity);
+        let w_inv = exo.weight_inv;
         let wm = w * self.m_hat;
         let wmw = wm * w_inv;
         let scale = self.log_scale.exp();
@@ -507,8 +514,7 @@ impl<const Q: usize> ErrorEnvelope<Q> {
     /// `C Gamma` the innovation's part due to the error).
     pub fn bound_row(&self, exo: &Exosystem<Q>, row: &RowSVector<f64, Q>) -> f64 {
         let cm = row * self.m_hat;
-        let w_inv = exo.weight.try_inverse().unwrap_or_else(SMatrix::identity);
-        let cmw = cm * w_inv;
+        let cmw = cm * exo.weight_inv;
         let decaying: f64 = exo
             .blocks
             .iter()
@@ -650,6 +656,17 @@ mod tests {
                 assert!((e.norm() - (-d.rate * t).exp()).abs() < 1e-7, "T={t}: {e}");
             }
         }
+    }
+
+    #[test]
+    fn each_exosystem_keeps_the_inverse_of_its_weight() {
+        let omega = 3.0;
+        let h = Exosystem::harmonic(omega);
+        let b = Exosystem::bias_harmonic(omega);
+        let c = Exosystem::constant();
+        assert!((h.weight * h.weight_inv - SMatrix::<f64, 2, 2>::identity()).norm() < 1e-15);
+        assert!((b.weight * b.weight_inv - SMatrix::<f64, 3, 3>::identity()).norm() < 1e-15);
+        assert!((c.weight * c.weight_inv - SMatrix::<f64, 1, 1>::identity()).norm() < 1e-15);
     }
 
     #[test]
