@@ -210,7 +210,7 @@ impl ControlAffine<3> for AccModel {
         d: Interval,
     ) -> HoldSegment<AccRegion> {
         let (v, a) = self.speed_sweep(start.v, duration, u, d);
-        let lead = self.a_lead_max;
+        let lead = self.exo_rate_bound();
         let v_l = start
             .v_l
             .sweep(Interval::new(-lead, lead), duration)
@@ -236,7 +236,7 @@ impl ControlAffine<3> for AccModel {
     /// The lead's speed may change by at most a_lead_max dt between samples, and is never negative.
     fn exo_consistent(&self, v_l0: &f64, v_l1: &f64, dt: f64) -> bool {
         let tol = 1e-9 * (1.0 + v_l0.abs());
-        *v_l1 >= -tol && (v_l1 - v_l0).abs() <= self.a_lead_max * dt * (1.0 + 1e-9) + tol
+        *v_l1 >= -tol && (v_l1 - v_l0).abs() <= self.exo_rate_bound() * dt * (1.0 + 1e-9) + tol
     }
 
     /// The car may have stopped during the hold if either sample is slow, or if the strongest
