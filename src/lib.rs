@@ -14,6 +14,7 @@ pub mod model;
 pub mod observer;
 pub mod params;
 pub mod qp;
+pub mod setup;
 pub mod sim;
 pub mod sweep;
 

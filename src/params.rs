@@ -10,6 +10,7 @@ use crate::controller::{
 };
 use crate::model::acc::{AccModel, AccObserverGain, Barrier};
 use crate::observer::{Exosystem, MAX_BLOCKS, injection_poles};
+use crate::setup::{ControllerSetup, OutputUnits, SampledController, SetupInfo};
 
 /// One parameter of a parameter struct `S`.
 pub struct ParamSpec<S> {
@@ -602,15 +603,7 @@ pub static CONTROLLER_INPUTS: [InputSpec; 3] = [
 
 /// Checks a measurement (v, z, v_l) against [`CONTROLLER_INPUTS`].
 pub fn check_measurements(values: [f64; 3]) -> Result<(), String> {
-    for (spec, v) in CONTROLLER_INPUTS.iter().zip(values) {
-        if !(spec.min <= v && v <= spec.max) {
-            return Err(format!(
-                "measured {} = {v} {} is outside its range [{}, {}]",
-                spec.name, spec.unit, spec.min, spec.max
-            ));
-        }
-    }
-    Ok(())
+    crate::setup::check_inputs(&CONTROLLER_INPUTS, &values)
 }
 
 /// The ACC controller with either disturbance model: harmonic (31) or bias plus harmonic.
@@ -1275,5 +1268,91 @@ impl AccVehicleParams {
     /// b_e of the braking-distance barrier.
     pub fn braking_decel(&self) -> f64 {
         self.c_d * self.g - self.g * (self.d_max + self.d_bias_max) / self.m
+    }
+}
+
+/// The ACC controller for the generic front ends (the `DobsccAcc` FMU, the C API).
+pub struct AccSetup;
+
+static ACC_INFO: SetupInfo = SetupInfo {
+    name: "DobsccAcc",
+    description: "Disturbance-observer-based safety-critical adaptive cruise controller (CBF-CLF QP, nonlinear disturbance observer, sampled-data margin)",
+    // 1000 steps of T_s: fmpy doubles its output interval (the communication step) above 1000
+    // points, and a step longer than T_s is refused, so `fmpy simulate` runs the FMU as is.
+    default_stop: 10.0,
+    default_step: 0.01,
+};
+
+static ACC_UNITS: OutputUnits = OutputUnits {
+    input: "N",
+    disturbance: "kg",
+    barrier: "m",
+    barrier_rate: "m/s",
+    clf: "m2/s2",
+    clf_rate: "m2/s3",
+};
+
+impl SampledController for AccController {
+    type Pending = AccPending;
+
+    fn evaluate(&self, t: f64, y: &[f64]) -> Result<(StepOutput, AccPending), StepError> {
+        AccController::evaluate(self, t, y[0], y[1], y[2])
+    }
+    fn commit(&mut self, pending: AccPending) {
+        AccController::commit(self, pending)
+    }
+    fn applied_next(&self) -> f64 {
+        AccController::applied_next(self)
+    }
+    fn certified(&self) -> bool {
+        AccController::certified(self)
+    }
+    fn input_bounds(&self) -> (f64, f64) {
+        crate::model::ControlAffine::<3>::input_bounds(self.model())
+    }
+    fn reset(&mut self) {
+        AccController::reset(self)
+    }
+    fn save(&self, out: &mut Vec<f64>) {
+        AccController::save(self, out)
+    }
+    fn load(&mut self, data: &[f64]) -> Result<(), String> {
+        AccController::load(self, data)
+    }
+}
+
+impl ControllerSetup for AccSetup {
+    type Params = AccControllerParams;
+    type Controller = AccController;
+
+    fn info() -> &'static SetupInfo {
+        &ACC_INFO
+    }
+    fn params() -> &'static [ParamSpec<AccControllerParams>] {
+        CONTROLLER_PARAMS
+    }
+    fn inputs() -> &'static [InputSpec] {
+        &CONTROLLER_INPUTS
+    }
+    fn units() -> &'static OutputUnits {
+        &ACC_UNITS
+    }
+    fn validate(p: &AccControllerParams) -> Result<(), String> {
+        p.validate()
+    }
+    fn warnings(p: &AccControllerParams) -> Vec<String> {
+        p.warnings()
+    }
+    fn build(p: &AccControllerParams) -> Result<AccController, ConfigError> {
+        p.build()
+    }
+    fn tune(c: &mut AccController, p: &AccControllerParams) {
+        c.tune(p)
+    }
+    fn mode(p: &AccControllerParams) -> Mode {
+        p.mode()
+    }
+    fn period(p: &AccControllerParams) -> f64 {
+        p.t_s
     }
 }

@@ -6,8 +6,9 @@
 use nalgebra::vector;
 
 use crate::model::acc::{AccState, P, V, Z};
-use crate::params::{AccControllerParams, AccVehicleParams};
+use crate::params::{AccControllerParams, AccVehicleParams, InputSpec, ParamSpec, VEHICLE_PARAMS};
 use crate::qp::QpStatus;
+use crate::setup::{PlantOutput, PlantSetup, SetupInfo};
 
 /// Largest number of RK4 sub-steps in one call of [`AccVehicle::advance`]: a step that would need
 /// more is refused (bounded work per call, whatever the step and `max_substep`).
@@ -431,4 +432,147 @@ pub fn simulate_with_steps(
         t_cbf_active: rows.iter().find(|r| r.cbf_active).map(|r| r.t),
     };
     Ok(SimResult { rows, summary })
+}
+
+/// The ACC vehicle for the generic plant front end (the `AccVehicle` FMU): the vehicle, its
+/// clock and what the last step showed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AccPlant {
+    pub vehicle: AccVehicle,
+    pub time: f64,
+    pub last: HoldReport,
+}
+
+/// Largest |u| the plant accepts (N): far beyond any vehicle, small enough to stay in the
+/// numeric range.
+pub const U_LIMIT: f64 = 1e8;
+
+static ACC_PLANT_INFO: SetupInfo = SetupInfo {
+    name: "AccVehicle",
+    description: "Follower vehicle of adaptive cruise control with a lead vehicle and a road/aerodynamic disturbance, integrated with RK4 sub-steps",
+    default_stop: 20.0,
+    default_step: 0.01,
+};
+
+static ACC_PLANT_INPUT: InputSpec = InputSpec {
+    name: "u",
+    unit: "N",
+    description: "Wheel force applied to the follower",
+    start: 0.0,
+    min: -U_LIMIT,
+    max: U_LIMIT,
+};
+
+static ACC_PLANT_OUTPUTS: &[PlantOutput<AccPlant>] = &[
+    PlantOutput {
+        name: "p",
+        unit: "m",
+        description: "Follower position",
+        get: |m| m.vehicle.x[P],
+    },
+    PlantOutput {
+        name: "v",
+        unit: "m/s",
+        description: "Follower speed",
+        get: |m| m.vehicle.x[V],
+    },
+    PlantOutput {
+        name: "z",
+        unit: "m",
+        description: "Gap to the lead vehicle",
+        get: |m| m.vehicle.x[Z],
+    },
+    PlantOutput {
+        name: "v_l",
+        unit: "m/s",
+        description: "Lead vehicle speed",
+        get: |m| m.vehicle.lead_speed(m.time),
+    },
+    PlantOutput {
+        name: "dtheta",
+        unit: "kg",
+        description: "True disturbance dtheta (force g dtheta on the follower)",
+        get: |m| m.vehicle.disturbance(m.time),
+    },
+    PlantOutput {
+        name: "h",
+        unit: "m",
+        description: "Safety function h (formula chosen by barrier)",
+        get: |m| m.vehicle.h(m.time),
+    },
+    PlantOutput {
+        name: "h_min",
+        unit: "m",
+        description: "Minimum of h over the last communication step (RK4 sub-step points)",
+        get: |m| m.last.h_min,
+    },
+];
+
+impl PlantSetup for AccPlant {
+    type Params = AccVehicleParams;
+
+    fn info() -> &'static SetupInfo {
+        &ACC_PLANT_INFO
+    }
+    fn params() -> &'static [ParamSpec<AccVehicleParams>] {
+        VEHICLE_PARAMS
+    }
+    fn input() -> &'static InputSpec {
+        &ACC_PLANT_INPUT
+    }
+    fn outputs() -> &'static [PlantOutput<Self>] {
+        ACC_PLANT_OUTPUTS
+    }
+    fn validate(p: &AccVehicleParams) -> Result<(), String> {
+        p.validate()
+    }
+    fn start(p: &AccVehicleParams, t0: f64) -> Self {
+        let vehicle = AccVehicle::new(*p);
+        let h = vehicle.h(t0);
+        Self {
+            last: HoldReport {
+                h_min: h,
+                t_h_min: t0,
+                z_min: vehicle.x[Z],
+                z_min_stopped: f64::INFINITY,
+            },
+            vehicle,
+            time: t0,
+        }
+    }
+    fn parameters(&self) -> &AccVehicleParams {
+        &self.vehicle.params
+    }
+    fn advance(&mut self, t: f64, dt: f64, u: f64) -> Result<(), String> {
+        self.last = self.vehicle.advance(t, dt, u)?;
+        self.time = t + dt;
+        Ok(())
+    }
+    fn after_step(&self) -> Option<String> {
+        (self.last.h_min < 0.0).then(|| {
+            format!(
+                "h = {:.6} m < 0 at t = {}: outside the safe set",
+                self.last.h_min, self.last.t_h_min
+            )
+        })
+    }
+    fn save(&self, out: &mut Vec<f64>) {
+        let x = self.vehicle.x;
+        out.extend([self.time, self.last.h_min, x[P], x[V], x[Z]]);
+    }
+    fn load(&mut self, r: &[f64]) -> Result<(), String> {
+        if r.len() != 5 || r.iter().any(|v| !v.is_finite()) {
+            return Err(
+                "serialized AccVehicle state has the wrong length or non-finite numbers".into(),
+            );
+        }
+        if !(0.0..=MAX_SPEED).contains(&r[3]) || r[2].abs() > 1e12 || r[4].abs() > 1e12 {
+            return Err("serialized AccVehicle state: vehicle state out of range".into());
+        }
+        self.time = r[0];
+        self.last.h_min = r[1];
+        self.last.t_h_min = r[0];
+        self.vehicle.x = vector![r[2], r[3], r[4]];
+        Ok(())
+    }
 }

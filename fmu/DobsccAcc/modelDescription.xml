@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="DobsccAcc" guid="{1028f7a2-3ee0-7dc2-598a-892e15b6b4db}" description="Disturbance-observer-based safety-critical adaptive cruise controller (CBF-CLF QP, nonlinear disturbance observer, sampled-data margin)" version="0.2.0" generationTool="dobscc-fmu 0.2.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="DobsccAcc" guid="{56e62f63-d758-1bcb-2408-8fc49447656e}" description="Disturbance-observer-based safety-critical adaptive cruise controller (CBF-CLF QP, nonlinear disturbance observer, sampled-data margin)" version="0.2.0" generationTool="dobscc-fmu 0.2.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="DobsccAcc" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m/s">
@@ -77,22 +77,22 @@
     <ScalarVariable name="v_l" valueReference="2" description="Measured lead vehicle speed" causality="input" variability="continuous">
       <Real unit="m/s" min="-50" max="150" start="14"/>
     </ScalarVariable>
-    <ScalarVariable name="u" valueReference="3" description="Wheel force to apply over the next step: u = u_bar + k_d d_hat (10) of this sample, or of latency_steps samples ago; held when no input arrived since the last step" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="u" valueReference="3" description="Input to apply over the next step: u = u_bar + k_d d_hat (10) of this sample, or of latency_steps samples ago; held when no input arrived since the last step" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
     <ScalarVariable name="u_bar" valueReference="4" description="Nominal input from the QP (17)/(29)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="d_hat" valueReference="5" description="Disturbance estimate d_hat = C xi_hat of the observer (8), units of dtheta" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="d_hat" valueReference="5" description="Disturbance estimate d_hat = C xi_hat of the observer (8)" causality="output" variability="continuous" initial="calculated">
       <Real unit="kg"/>
     </ScalarVariable>
-    <ScalarVariable name="h" valueReference="6" description="Barrier h at the sample (the formula chosen by barrier)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="h" valueReference="6" description="Barrier h (2) at the sample" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <ScalarVariable name="h_e" valueReference="7" description="h_e = h - beta e_bar^2 / 2 (12) with the certified error bound e_bar = e_bound (Theorem 1&apos;s quantity; mode 2 does not need it)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="V" valueReference="8" description="CLF V = (v - v_d)^2" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="V" valueReference="8" description="CLF V at the sample" causality="output" variability="continuous" initial="calculated">
       <Real unit="m2/s2"/>
     </ScalarVariable>
     <ScalarVariable name="delta" valueReference="9" description="CLF slack delta of the QP" causality="output" variability="continuous" initial="calculated">
@@ -101,10 +101,10 @@
     <ScalarVariable name="phi" valueReference="10" description="Mode 2: the effective margin phi of (21) at the chosen input, Lf h + Lg1 h u_bar + beta_c h - psi; 0 otherwise" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="e_bound" valueReference="11" description="Certified bound on |dtheta - d_hat| at the sample" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="e_bound" valueReference="11" description="Certified bound on |d - d_hat| at the sample" causality="output" variability="continuous" initial="calculated">
       <Real unit="kg"/>
     </ScalarVariable>
-    <ScalarVariable name="qp_status" valueReference="12" description="0 = QP solved, 1 = no certified input: fallback applied (mode 2: the input with the largest certificate, full braking for the ACC)" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="qp_status" valueReference="12" description="0 = QP solved, 1 = no certified input: fallback applied (mode 2: the input with the largest certificate)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
     <ScalarVariable name="precondition_ok" valueReference="13" description="1 while the run is certified from its first sample: mode 2, h(x0) &gt;= 0, every sample so far had a certified input (no fallback) and every measured disturbance integral was consistent with the declared class; mode 1, Theorem 1&apos;s precondition h_e(x0, 0) &gt; 0; mode 0, always 0 (SCC makes no claim under a disturbance)" causality="output" variability="discrete" initial="calculated">
@@ -211,10 +211,10 @@
     <Outputs>
       <Unknown index="4" dependencies="1 2 3" dependenciesKind="dependent dependent dependent"/>
       <Unknown index="5" dependencies="1 2 3" dependenciesKind="dependent dependent dependent"/>
-      <Unknown index="6" dependencies="1" dependenciesKind="dependent"/>
+      <Unknown index="6" dependencies="1 2 3" dependenciesKind="dependent dependent dependent"/>
       <Unknown index="7" dependencies="1 2 3" dependenciesKind="dependent dependent dependent"/>
       <Unknown index="8" dependencies="1 2 3" dependenciesKind="dependent dependent dependent"/>
-      <Unknown index="9" dependencies="1" dependenciesKind="dependent"/>
+      <Unknown index="9" dependencies="1 2 3" dependenciesKind="dependent dependent dependent"/>
       <Unknown index="10" dependencies="1 2 3" dependenciesKind="dependent dependent dependent"/>
       <Unknown index="11" dependencies="1 2 3" dependenciesKind="dependent dependent dependent"/>
       <Unknown index="12" dependencies=""/>
@@ -225,10 +225,10 @@
     <InitialUnknowns>
       <Unknown index="4" dependencies="1 2 3 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="5" dependencies="1 2 3 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="6" dependencies="1 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="6" dependencies="1 2 3 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="7" dependencies="1 2 3 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="8" dependencies="1 2 3 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="9" dependencies="1 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="9" dependencies="1 2 3 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="10" dependencies="1 2 3 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="11" dependencies="1 2 3 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="12" dependencies="15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>

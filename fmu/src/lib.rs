@@ -13,10 +13,16 @@ pub mod capi;
 pub mod fmi2;
 pub mod models;
 
+use dobscc::params::AccSetup;
+use dobscc::sim::AccPlant;
+use models::{controller::ControllerFmu, plant::PlantFmu};
+
+/// The ACC controller FMU.
+pub type DobsccAcc = ControllerFmu<AccSetup>;
+/// The ACC vehicle FMU.
+pub type AccVehicle = PlantFmu<AccPlant>;
+
 /// The models this library exports.
 pub fn registry() -> [fmi2::ModelEntry; 2] {
-    [
-        fmi2::entry::<models::dobscc_acc::DobsccAcc>(),
-        fmi2::entry::<models::acc_vehicle::AccVehicle>(),
-    ]
+    [fmi2::entry::<DobsccAcc>(), fmi2::entry::<AccVehicle>()]
 }

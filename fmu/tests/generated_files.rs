@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use dobscc_fmu::fmi2::{Causality, FmuModel, Kind, guid, xml};
-use dobscc_fmu::models::{acc_vehicle::AccVehicle, dobscc_acc::DobsccAcc};
+use dobscc_fmu::{AccVehicle, DobsccAcc};
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -132,8 +132,8 @@ static PROBE_INFO: dobscc_fmu::fmi2::ModelInfo = dobscc_fmu::fmi2::ModelInfo {
 };
 
 impl<const VARIANT: u8> FmuModel for Probe<VARIANT> {
-    fn info() -> &'static dobscc_fmu::fmi2::ModelInfo {
-        &PROBE_INFO
+    fn info() -> dobscc_fmu::fmi2::ModelInfo {
+        PROBE_INFO
     }
     fn variables() -> Vec<dobscc_fmu::fmi2::Variable<Self>> {
         let (name, unit) = match VARIANT {

@@ -77,6 +77,7 @@ impl<M> Variable<M> {
 }
 
 /// Identity and capabilities of a model.
+#[derive(Clone, Copy, Debug)]
 pub struct ModelInfo {
     pub model_name: &'static str,
     /// modelIdentifier: the shared library's name inside the FMU.
@@ -91,7 +92,7 @@ pub struct ModelInfo {
 /// A co-simulation model. All methods run inside `catch_unwind`; errors are messages the layer
 /// logs and turns into fmi2Error.
 pub trait FmuModel: Clone + Send + 'static {
-    fn info() -> &'static ModelInfo;
+    fn info() -> ModelInfo;
     /// The variable table; value reference = position.
     fn variables() -> Vec<Variable<Self>>;
     /// A fresh model with every variable at its start value.
@@ -143,6 +144,10 @@ pub struct ModelEntry {
     /// One code per value reference: type (`R`eal, `I`nteger) then causality (`p`arameter,
     /// `i`nput, `o`utput, `l`ocal), e.g. "RiRoIp" (for test drivers such as the fuzzer).
     pub signature: fn() -> String,
+    /// modelDescription.xml, the variable table as Markdown, documentation/index.html.
+    pub model_description: fn() -> String,
+    pub variables_markdown: fn() -> String,
+    pub documentation_html: fn() -> String,
 }
 
 /// The registry entry of model `M`.
@@ -151,6 +156,9 @@ pub fn entry<M: FmuModel>() -> ModelEntry {
         identifier: M::info().identifier,
         guid: guid::<M>,
         create: |ctx, guid| Box::new(instance::Instance::<M>::new(ctx, guid)),
+        model_description: || xml::model_description::<M>(&guid::<M>()),
+        variables_markdown: xml::variables_markdown::<M>,
+        documentation_html: xml::documentation_html::<M>,
         signature: || {
             M::variables()
                 .iter()

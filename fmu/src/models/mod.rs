@@ -1,8 +1,8 @@
-//! The two FMUs. Each file holds one model's variable table and its FMI behaviour; the control
-//! math comes from the `dobscc` crate.
+//! The two generic FMUs: [`controller::ControllerFmu`] over any controller setup and
+//! [`plant::PlantFmu`] over any plant; the control math and the models come from `dobscc`.
 
-pub mod acc_vehicle;
-pub mod dobscc_acc;
+pub mod controller;
+pub mod plant;
 
 use dobscc::params::ParamSpec;
 
@@ -51,7 +51,7 @@ pub fn output<M: 'static>(
     unit: &'static str,
     description: &str,
     depends_on: &'static [&'static str],
-    get: fn(&M) -> f64,
+    get: impl Fn(&M) -> f64 + Send + Sync + 'static,
 ) -> Variable<M> {
     Variable {
         name: name.to_string(),
@@ -80,7 +80,7 @@ pub fn input<M: 'static>(
     unit: &'static str,
     description: &str,
     start: f64,
-    get: fn(&M) -> f64,
+    get: impl Fn(&M) -> f64 + Send + Sync + 'static,
     set: impl Fn(&mut M, f64) + Send + Sync + 'static,
 ) -> Variable<M> {
     Variable {

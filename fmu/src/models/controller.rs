@@ -1,0 +1,404 @@
+//! The controller FMU of any [`ControllerSetup`]: measurements in, the input u and the sample's
+//! outputs out. Written once: the lazy sample at the first read after new inputs, the output
+//! hold when no input arrived, the latency, tuning between steps and the state serialization.
+
+use std::marker::PhantomData;
+
+use dobscc::qp::QpStatus;
+use dobscc::setup::{ControllerSetup, OUTPUTS, SampledController, check_inputs};
+use dobscc::{Mode, StepOutput};
+
+use super::{input, output, parameter};
+use crate::fmi2::{Ctx, FmuModel, Kind, ModelInfo, Variable};
+
+/// The controller FMU of setup `S`.
+pub struct ControllerFmu<S: ControllerSetup> {
+    pub params: S::Params,
+    /// The measurements, in the order of `S::inputs()`.
+    pub measured: Vec<f64>,
+    controller: Option<S::Controller>,
+    /// Parameters changed since the controller was built (Instantiated / Initialization Mode).
+    stale: bool,
+    initialized: bool,
+    out: Option<StepOutput>,
+    pending: Option<<S::Controller as SampledController>::Pending>,
+    /// An input was set since the last step: reading outputs takes a new sample.
+    inputs_fresh: bool,
+    /// Outputs of the last committed sample, reported (held) until new inputs arrive.
+    committed: Option<StepOutput>,
+    setup: PhantomData<fn() -> S>,
+}
+
+impl<S: ControllerSetup> Clone for ControllerFmu<S> {
+    fn clone(&self) -> Self {
+        Self {
+            params: self.params,
+            measured: self.measured.clone(),
+            controller: self.controller.clone(),
+            stale: self.stale,
+            initialized: self.initialized,
+            out: self.out,
+            pending: self.pending.clone(),
+            inputs_fresh: self.inputs_fresh,
+            committed: self.committed,
+            setup: PhantomData,
+        }
+    }
+}
+
+impl<S: ControllerSetup> ControllerFmu<S> {
+    fn out(&self) -> StepOutput {
+        self.out.unwrap_or_default()
+    }
+
+    /// The outputs reported now (before the first sample: zeros, certified as the controller).
+    fn reported(&self) -> StepOutput {
+        StepOutput {
+            certified: self.certified(),
+            ..self.out()
+        }
+    }
+
+    /// Whether the run is certified up to the sample reported now.
+    fn certified(&self) -> bool {
+        match (&self.out, &self.controller) {
+            (Some(o), _) => o.certified,
+            (None, Some(c)) => c.certified(),
+            (None, None) => true,
+        }
+    }
+
+    fn sample(
+        &self,
+        time: f64,
+    ) -> Result<(StepOutput, <S::Controller as SampledController>::Pending), String> {
+        let c = self.controller.as_ref().ok_or("controller not built")?;
+        check_inputs(S::inputs(), &self.measured)?;
+        c.evaluate(time, &self.measured)
+            .map_err(|e| format!("t = {time}: {e}"))
+    }
+
+    fn build(&mut self) -> Result<&mut S::Controller, String> {
+        if self.controller.is_none() || self.stale {
+            self.controller = Some(S::build(&self.params).map_err(|e| e.to_string())?);
+            self.stale = false;
+        }
+        Ok(self.controller.as_mut().expect("just built"))
+    }
+}
+
+impl<S: ControllerSetup> FmuModel for ControllerFmu<S> {
+    fn info() -> ModelInfo {
+        let i = S::info();
+        ModelInfo {
+            model_name: i.name,
+            identifier: i.name,
+            description: i.description,
+            version: env!("CARGO_PKG_VERSION"),
+            default_start: 0.0,
+            default_stop: i.default_stop,
+            default_step: i.default_step,
+        }
+    }
+
+    fn variables() -> Vec<Variable<Self>> {
+        let defaults = S::Params::default();
+        let units = S::units();
+        let names: &'static [&'static str] = Box::leak(
+            S::inputs()
+                .iter()
+                .map(|i| i.name)
+                .collect::<Vec<_>>()
+                .into_boxed_slice(),
+        );
+        let mut vars: Vec<Variable<Self>> = Vec::new();
+        for (k, spec) in S::inputs().iter().enumerate() {
+            let mut var = input(
+                spec.name,
+                spec.unit,
+                spec.description,
+                spec.start,
+                move |m: &Self| m.measured[k],
+                move |m: &mut Self, x| {
+                    m.measured[k] = x;
+                    m.inputs_fresh = true;
+                },
+            );
+            (var.min, var.max) = (Some(spec.min), Some(spec.max));
+            vars.push(var);
+        }
+        let out_var = |o: &'static dobscc::setup::OutputSpec| {
+            output(
+                o.name,
+                if o.is_flag() {
+                    Kind::Integer
+                } else {
+                    Kind::Real
+                },
+                o.quantity.unit(units),
+                o.description,
+                if o.feedthrough { names } else { &[] },
+                move |m: &Self| (o.get)(&m.reported()),
+            )
+        };
+        vars.extend(OUTPUTS.iter().filter(|o| !o.after_parameters).map(out_var));
+        for spec in S::params() {
+            vars.push(parameter(
+                spec,
+                &defaults,
+                |m: &Self| &m.params,
+                |m| &mut m.params,
+                |m| m.stale = true,
+            ));
+        }
+        vars.extend(OUTPUTS.iter().filter(|o| o.after_parameters).map(out_var));
+        vars
+    }
+
+    fn new() -> Self {
+        Self {
+            params: S::Params::default(),
+            measured: S::inputs().iter().map(|i| i.start).collect(),
+            controller: None,
+            stale: true,
+            initialized: false,
+            out: None,
+            pending: None,
+            inputs_fresh: false,
+            committed: None,
+            setup: PhantomData,
+        }
+    }
+
+    fn validate(&self) -> Result<(), String> {
+        S::validate(&self.params)
+    }
+
+    fn tunables_changed(&mut self, ctx: &mut Ctx) -> Result<(), String> {
+        // Tunable parameters change the QP only; the observer and its history stay.
+        let p = self.params;
+        if let Some(c) = self.controller.as_mut() {
+            S::tune(c, &p);
+            let tuned: Vec<String> = S::params()
+                .iter()
+                .filter(|s| s.tunable)
+                .map(|s| format!("{} = {}", s.name, (s.get)(&p)))
+                .collect();
+            ctx.event(&format!("tuned: {}", tuned.join(", ")));
+        }
+        self.stale = false;
+        Ok(())
+    }
+
+    fn update(&mut self, time: f64, _ctx: &mut Ctx) -> Result<(), String> {
+        if !self.initialized {
+            self.build()?;
+        }
+        let c = self.controller.as_ref().ok_or("controller not built")?;
+        if let (false, Some(held)) = (self.inputs_fresh, self.committed) {
+            // No new measurement since the last step (a Jacobi master reading after doStep):
+            // report the last sample, with the input already decided for the next hold.
+            self.out = Some(StepOutput {
+                u: c.applied_next(),
+                ..held
+            });
+            self.pending = None;
+            return Ok(());
+        }
+        let (out, pending) = self.sample(time)?;
+        self.out = Some(out);
+        self.pending = Some(pending);
+        Ok(())
+    }
+
+    fn exit_initialization(&mut self, time: f64, ctx: &mut Ctx) -> Result<(), String> {
+        self.stale = true;
+        self.build()?;
+        for w in S::warnings(&self.params) {
+            ctx.warning(&w);
+        }
+        self.initialized = true;
+        self.update(time, ctx)?;
+        let out = self.out();
+        if !out.certified && S::mode(&self.params) != Mode::Scc {
+            let hu = S::units().barrier;
+            ctx.warning(&format!(
+                "the run is not certified from its first sample: h(x0) = {:.4} {hu}, h_e(x0, 0) = {:.4} {hu}, qp_status = {} (mode 2 needs h(x0) >= 0 and a certified input; mode 1 needs h_e(x0, 0) > 0: start the observer from a better initial estimate with a smaller initial error bound, or use a smaller beta)",
+                out.h,
+                out.h_e,
+                (out.qp_status != QpStatus::Solved) as u8
+            ));
+        }
+        Ok(())
+    }
+
+    fn do_step(&mut self, time: f64, step: f64, ctx: &mut Ctx) -> Result<(), String> {
+        let t_s = S::period(&self.params);
+        if step > t_s * (1.0 + 1e-6) {
+            return Err(format!(
+                "communication step {step} s exceeds T_s = {t_s} s: the sampled-data certificate only covers holds up to T_s"
+            ));
+        }
+        // The sample of this communication point: evaluated at the first read after the inputs
+        // were set, or now (no read, or held outputs read without new inputs).
+        let (out, pending) = match self.pending.take() {
+            Some(p) => (self.out(), p),
+            None => {
+                let (o, p) = self.sample(time)?;
+                self.out = Some(o);
+                (o, p)
+            }
+        };
+        let units = S::units();
+        if out.qp_status != QpStatus::Solved {
+            ctx.warning(&format!(
+                "t = {time}: no certified input, fallback u = {:.4} {} applied (h = {:.4} {})",
+                out.u, units.input, out.h, units.barrier
+            ));
+        }
+        let controller = self.controller.as_mut().ok_or("controller not built")?;
+        if out.class_violation && controller.certified() {
+            ctx.warning(&format!(
+                "t = {time}: the measured disturbance integral is inconsistent with the declared disturbance class (its exosystem, d_max, dd_max): the run is no longer certified"
+            ));
+        }
+        controller.commit(pending);
+        self.committed = Some(out);
+        self.inputs_fresh = false;
+        ctx.debug(&format!(
+            "t = {time}: u = {:.4} {}, h = {:.4} {}, psi = {:.4} {}",
+            out.u, units.input, out.h, units.barrier, out.psi, units.barrier_rate
+        ));
+        Ok(())
+    }
+
+    fn save(&self, out: &mut Vec<f64>) {
+        out.extend(S::params().iter().map(|p| (p.get)(&self.params)));
+        out.extend(&self.measured);
+        out.push(self.initialized as u8 as f64);
+        match &self.controller {
+            Some(c) if self.initialized => {
+                out.push(1.0);
+                c.save(out);
+                out.extend([
+                    self.committed.is_some() as u8 as f64,
+                    self.inputs_fresh as u8 as f64,
+                ]);
+                let held = self.committed.unwrap_or(self.out());
+                out.extend(held_numbers(&held));
+            }
+            _ => out.push(0.0),
+        }
+    }
+
+    /// A state blob is untrusted: parameters are checked like `fmi2SetReal`, the measurements
+    /// against their ranges, the controller state by the controller, the held outputs for
+    /// finiteness and bounds.
+    fn load(&mut self, data: &[f64]) -> Result<(), String> {
+        let name = S::info().name;
+        let n = S::params().len();
+        let n_in = S::inputs().len();
+        if data.len() < n + n_in + 2 {
+            return Err(format!("serialized {name} state too short"));
+        }
+        let mut params = S::Params::default();
+        for (spec, v) in S::params().iter().zip(&data[..n]) {
+            spec.check(*v)?;
+            (spec.set)(&mut params, *v);
+        }
+        S::validate(&params)?;
+        let rest = &data[n..];
+        let flag = |v: f64, what: &str| match v {
+            0.0 => Ok(false),
+            1.0 => Ok(true),
+            _ => Err(format!(
+                "serialized {name} state: {what} flag {v} is not 0 or 1"
+            )),
+        };
+        let mut fresh = Self::new();
+        fresh.params = params;
+        fresh.measured = rest[..n_in].to_vec();
+        check_inputs(S::inputs(), &fresh.measured)
+            .map_err(|e| format!("serialized {name} state: {e}"))?;
+        let rest = &rest[n_in..];
+        fresh.initialized = flag(rest[0], "initialized")?;
+        if flag(rest[1], "controller")? {
+            let mut ctrl = S::build(&params).map_err(|e| e.to_string())?;
+            let body = &rest[2..];
+            let held_len = HELD_LEN + 2;
+            if body.len() < held_len {
+                return Err(format!("serialized {name} controller state too short"));
+            }
+            let (ctrl_data, tail) = body.split_at(body.len() - held_len);
+            ctrl.load(ctrl_data)?;
+            let committed = flag(tail[0], "committed")?;
+            fresh.inputs_fresh = flag(tail[1], "inputs")?;
+            let held = held_from(&tail[2..], ctrl.input_bounds())
+                .map_err(|e| format!("serialized {name} state: {e}"))?;
+            fresh.committed = committed.then_some(held);
+            fresh.controller = Some(ctrl);
+            fresh.stale = false;
+        } else if rest.len() != 2 {
+            return Err(format!("serialized {name} state has the wrong length"));
+        }
+        *self = fresh;
+        Ok(())
+    }
+}
+
+/// Outputs of a held sample, as saved.
+const HELD_LEN: usize = 13;
+
+fn held_numbers(o: &StepOutput) -> [f64; HELD_LEN] {
+    [
+        o.u,
+        o.u_command,
+        o.u_bar,
+        o.d_hat,
+        o.h,
+        o.h_e,
+        o.clf,
+        o.delta,
+        o.phi,
+        o.psi,
+        o.e_bound,
+        (o.qp_status != QpStatus::Solved) as u8 as f64 + 2.0 * o.cbf_active as u8 as f64,
+        o.certified as u8 as f64,
+    ]
+}
+
+fn held_from(h: &[f64], (u_min, u_max): (f64, f64)) -> Result<StepOutput, String> {
+    if h.len() != HELD_LEN || h.iter().any(|v| !v.is_finite()) {
+        return Err("held outputs are invalid".into());
+    }
+    if !(u_min <= h[0] && h[0] <= u_max && u_min <= h[1] && h[1] <= u_max) {
+        return Err("held input outside the input bounds".into());
+    }
+    let flags = h[11];
+    if !(flags == 0.0 || flags == 1.0 || flags == 2.0 || flags == 3.0)
+        || !(h[12] == 0.0 || h[12] == 1.0)
+    {
+        return Err("held flags are invalid".into());
+    }
+    Ok(StepOutput {
+        u: h[0],
+        u_command: h[1],
+        u_bar: h[2],
+        d_hat: h[3],
+        h: h[4],
+        h_e: h[5],
+        clf: h[6],
+        delta: h[7],
+        phi: h[8],
+        psi: h[9],
+        e_bound: h[10],
+        qp_status: if flags as u8 & 1 != 0 {
+            QpStatus::Infeasible
+        } else {
+            QpStatus::Solved
+        },
+        cbf_active: flags as u8 & 2 != 0,
+        certified: h[12] != 0.0,
+        ..Default::default()
+    })
+}

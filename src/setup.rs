@@ -1,0 +1,332 @@
+//! What a controlled plant hands to the generic front ends (the FMUs, the CLI, the C API): its
+//! controller parameter table and measurements ([`ControllerSetup`]), and a plant to test it
+//! against ([`PlantSetup`]). The outputs of every controller are declared once, in [`OUTPUTS`].
+//!
+//! A new plant implements these two traits next to its [`crate::model::ControlAffine`] model;
+//! nothing else changes.
+
+use nalgebra::SVector;
+
+use crate::controller::{
+    ConfigError, Controller, ControllerSnapshot, Mode, Pending, StepError, StepOutput,
+};
+use crate::model::{ControlAffine, ObserverGain};
+use crate::params::{InputSpec, ParamSpec};
+use crate::qp::QpStatus;
+
+/// Units of a controller's outputs (symbols its front ends declare, e.g. in UnitDefinitions).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct OutputUnits {
+    /// Input u.
+    pub input: &'static str,
+    /// Disturbance d (and its estimate and error bound).
+    pub disturbance: &'static str,
+    /// Barrier h.
+    pub barrier: &'static str,
+    /// h' (phi, psi).
+    pub barrier_rate: &'static str,
+    /// CLF V.
+    pub clf: &'static str,
+    /// V' (the slack delta).
+    pub clf_rate: &'static str,
+}
+
+/// Which unit of [`OutputUnits`] an output carries.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Quantity {
+    Input,
+    Disturbance,
+    Barrier,
+    BarrierRate,
+    Clf,
+    ClfRate,
+    /// A 0/1 flag.
+    Flag,
+}
+
+impl Quantity {
+    pub fn unit(self, u: &OutputUnits) -> &'static str {
+        match self {
+            Self::Input => u.input,
+            Self::Disturbance => u.disturbance,
+            Self::Barrier => u.barrier,
+            Self::BarrierRate => u.barrier_rate,
+            Self::Clf => u.clf,
+            Self::ClfRate => u.clf_rate,
+            Self::Flag => "1",
+        }
+    }
+}
+
+/// One output of every controller: its name, meaning and where it comes from in a
+/// [`StepOutput`]. The FMU variable table, the CSV columns and the C API read this table.
+pub struct OutputSpec {
+    pub name: &'static str,
+    pub quantity: Quantity,
+    pub description: &'static str,
+    /// Depends directly on the measurements of the sample (else on none).
+    pub feedthrough: bool,
+    /// Listed after the parameters in the FMU (added later; value references stay stable).
+    pub after_parameters: bool,
+    pub get: fn(&StepOutput) -> f64,
+}
+
+impl OutputSpec {
+    pub fn is_flag(&self) -> bool {
+        self.quantity == Quantity::Flag
+    }
+}
+
+/// Every output of a sample, in FMU order.
+pub static OUTPUTS: &[OutputSpec] = &[
+    OutputSpec {
+        name: "u",
+        quantity: Quantity::Input,
+        description: "Input to apply over the next step: u = u_bar + k_d d_hat (10) of this sample, or of latency_steps samples ago; held when no input arrived since the last step",
+        feedthrough: true,
+        after_parameters: false,
+        get: |o| o.u,
+    },
+    OutputSpec {
+        name: "u_bar",
+        quantity: Quantity::Input,
+        description: "Nominal input from the QP (17)/(29)",
+        feedthrough: true,
+        after_parameters: false,
+        get: |o| o.u_bar,
+    },
+    OutputSpec {
+        name: "d_hat",
+        quantity: Quantity::Disturbance,
+        description: "Disturbance estimate d_hat = C xi_hat of the observer (8)",
+        feedthrough: true,
+        after_parameters: false,
+        get: |o| o.d_hat,
+    },
+    OutputSpec {
+        name: "h",
+        quantity: Quantity::Barrier,
+        description: "Barrier h (2) at the sample",
+        feedthrough: true,
+        after_parameters: false,
+        get: |o| o.h,
+    },
+    OutputSpec {
+        name: "h_e",
+        quantity: Quantity::Barrier,
+        description: "h_e = h - beta e_bar^2 / 2 (12) with the certified error bound e_bar = e_bound (Theorem 1's quantity; mode 2 does not need it)",
+        feedthrough: true,
+        after_parameters: false,
+        get: |o| o.h_e,
+    },
+    OutputSpec {
+        name: "V",
+        quantity: Quantity::Clf,
+        description: "CLF V at the sample",
+        feedthrough: true,
+        after_parameters: false,
+        get: |o| o.clf,
+    },
+    OutputSpec {
+        name: "delta",
+        quantity: Quantity::ClfRate,
+        description: "CLF slack delta of the QP",
+        feedthrough: true,
+        after_parameters: false,
+        get: |o| o.delta,
+    },
+    OutputSpec {
+        name: "phi",
+        quantity: Quantity::BarrierRate,
+        description: "Mode 2: the effective margin phi of (21) at the chosen input, Lf h + Lg1 h u_bar + beta_c h - psi; 0 otherwise",
+        feedthrough: true,
+        after_parameters: false,
+        get: |o| o.phi,
+    },
+    OutputSpec {
+        name: "e_bound",
+        quantity: Quantity::Disturbance,
+        description: "Certified bound on |d - d_hat| at the sample",
+        feedthrough: false,
+        after_parameters: false,
+        get: |o| o.e_bound,
+    },
+    OutputSpec {
+        name: "qp_status",
+        quantity: Quantity::Flag,
+        description: "0 = QP solved, 1 = no certified input: fallback applied (mode 2: the input with the largest certificate)",
+        feedthrough: true,
+        after_parameters: false,
+        get: |o| (o.qp_status != QpStatus::Solved) as u8 as f64,
+    },
+    OutputSpec {
+        name: "precondition_ok",
+        quantity: Quantity::Flag,
+        description: "1 while the run is certified from its first sample: mode 2, h(x0) >= 0, every sample so far had a certified input (no fallback) and every measured disturbance integral was consistent with the declared class; mode 1, Theorem 1's precondition h_e(x0, 0) > 0; mode 0, always 0 (SCC makes no claim under a disturbance)",
+        feedthrough: true,
+        after_parameters: false,
+        get: |o| o.certified as u8 as f64,
+    },
+    OutputSpec {
+        name: "psi",
+        quantity: Quantity::BarrierRate,
+        description: "Mode 2: psi(u_bar), the certified lower bound on h' + beta_c h over the hold (>= 0 when qp_status = 0); 0 otherwise",
+        feedthrough: true,
+        after_parameters: true,
+        get: |o| o.psi,
+    },
+];
+
+/// A sampled controller as the front ends drive it: evaluate a sample from the measurements,
+/// commit it, save and restore its history.
+pub trait SampledController: Clone + Send + 'static {
+    type Pending: Clone + Send + 'static;
+    /// The sample at `t` from the measurements (in the order of the setup's inputs), not yet
+    /// committed.
+    fn evaluate(&self, t: f64, measured: &[f64]) -> Result<(StepOutput, Self::Pending), StepError>;
+    fn commit(&mut self, pending: Self::Pending);
+    /// The input applied over the next hold when no new sample is taken.
+    fn applied_next(&self) -> f64;
+    fn certified(&self) -> bool;
+    fn input_bounds(&self) -> (f64, f64);
+    fn reset(&mut self);
+    /// The dynamic state as numbers.
+    fn save(&self, out: &mut Vec<f64>);
+    /// Restores what `save` wrote; every number is checked.
+    fn load(&mut self, data: &[f64]) -> Result<(), String>;
+
+    fn step(&mut self, t: f64, measured: &[f64]) -> Result<StepOutput, StepError> {
+        let (out, pending) = self.evaluate(t, measured)?;
+        self.commit(pending);
+        Ok(out)
+    }
+}
+
+/// How a model's state and exogenous signal come from the measured inputs.
+pub trait Measurement<const N: usize> {
+    fn split(measured: &[f64]) -> (SVector<f64, N>, f64);
+}
+
+impl<M, G, const N: usize, const P: usize, const Q: usize> SampledController
+    for Controller<M, G, N, P, Q>
+where
+    M: ControlAffine<N, Exo = f64> + Measurement<N> + Clone + Send + 'static,
+    M::Region: Send,
+    G: ObserverGain<N, P> + Clone + Send + 'static,
+{
+    type Pending = Pending<N, Q, f64>;
+
+    fn evaluate(&self, t: f64, measured: &[f64]) -> Result<(StepOutput, Self::Pending), StepError> {
+        let (x, w) = M::split(measured);
+        Controller::evaluate(self, t, &x, &w)
+    }
+    fn commit(&mut self, pending: Self::Pending) {
+        Controller::commit(self, pending)
+    }
+    fn applied_next(&self) -> f64 {
+        Controller::applied_next(self)
+    }
+    fn certified(&self) -> bool {
+        Controller::certified(self)
+    }
+    fn input_bounds(&self) -> (f64, f64) {
+        self.model.input_bounds()
+    }
+    fn reset(&mut self) {
+        Controller::reset(self)
+    }
+    fn save(&self, out: &mut Vec<f64>) {
+        self.snapshot().encode(out)
+    }
+    fn load(&mut self, data: &[f64]) -> Result<(), String> {
+        let s = ControllerSnapshot::decode(data)?;
+        self.restore(&s).map_err(|e| e.to_string())
+    }
+}
+
+/// Name, description and default experiment of a front end (an FMU's model name).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SetupInfo {
+    pub name: &'static str,
+    pub description: &'static str,
+    pub default_stop: f64,
+    pub default_step: f64,
+}
+
+/// A controller for one plant with its parameter table and measurements.
+pub trait ControllerSetup: 'static {
+    type Params: Copy + Default + PartialEq + core::fmt::Debug + Send + Sync + 'static;
+    type Controller: SampledController;
+
+    fn info() -> &'static SetupInfo;
+    /// Every tuning value.
+    fn params() -> &'static [ParamSpec<Self::Params>];
+    /// The measurements of one sample, in order, with their physical ranges.
+    fn inputs() -> &'static [InputSpec];
+    fn units() -> &'static OutputUnits;
+    /// The ranges of every parameter, then the conditions that tie them together.
+    fn validate(p: &Self::Params) -> Result<(), String>;
+    /// Legal configurations worth a log message.
+    fn warnings(_p: &Self::Params) -> Vec<String> {
+        Vec::new()
+    }
+    fn build(p: &Self::Params) -> Result<Self::Controller, ConfigError>;
+    /// Applies the tunable parameters to a running controller (its history stays).
+    fn tune(c: &mut Self::Controller, p: &Self::Params);
+    fn mode(p: &Self::Params) -> Mode;
+    /// Sampling period T_s.
+    fn period(p: &Self::Params) -> f64;
+}
+
+/// Checks measurements against the setup's input ranges; the message names the input.
+pub fn check_inputs(specs: &[InputSpec], values: &[f64]) -> Result<(), String> {
+    if specs.len() != values.len() {
+        return Err(format!(
+            "{} measurements given, {} expected",
+            values.len(),
+            specs.len()
+        ));
+    }
+    for (spec, v) in specs.iter().zip(values) {
+        if !(spec.min <= *v && *v <= spec.max) {
+            return Err(format!(
+                "measured {} = {v} {} is outside its range [{}, {}]",
+                spec.name, spec.unit, spec.min, spec.max
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// A plant output: name, unit, meaning and its value now.
+pub struct PlantOutput<P> {
+    pub name: &'static str,
+    pub unit: &'static str,
+    pub description: &'static str,
+    pub get: fn(&P) -> f64,
+}
+
+/// A plant the controller is tested against: integrates one hold with the input held and
+/// reports what happened between samples.
+pub trait PlantSetup: Clone + Send + Sized + 'static {
+    type Params: Copy + Default + PartialEq + core::fmt::Debug + Send + Sync + 'static;
+
+    fn info() -> &'static SetupInfo;
+    fn params() -> &'static [ParamSpec<Self::Params>];
+    /// The applied input, with the range the plant accepts.
+    fn input() -> &'static InputSpec;
+    /// Outputs after each step, in order (the measurements first).
+    fn outputs() -> &'static [PlantOutput<Self>];
+    fn validate(p: &Self::Params) -> Result<(), String>;
+    /// The plant at its initial state at `t0`.
+    fn start(p: &Self::Params, t0: f64) -> Self;
+    fn parameters(&self) -> &Self::Params;
+    /// Integrates from `t` over `dt` with the input `u` held; on error the state is unchanged.
+    fn advance(&mut self, t: f64, dt: f64, u: f64) -> Result<(), String>;
+    /// A note for the debug log about the last step (e.g. that it left the safe set).
+    fn after_step(&self) -> Option<String>;
+    /// The dynamic state as numbers.
+    fn save(&self, out: &mut Vec<f64>);
+    /// Restores what `save` wrote, for a plant built from the same parameters.
+    fn load(&mut self, data: &[f64]) -> Result<(), String>;
+}
