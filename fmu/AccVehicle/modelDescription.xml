@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AccVehicle" guid="{8964dcce-43e2-5b2d-993e-8b74c86fac82}" description="Follower vehicle of adaptive cruise control with a lead vehicle and a road/aerodynamic disturbance, integrated with RK4 sub-steps" version="0.2.0" generationTool="dobscc-fmu 0.2.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="AccVehicle" guid="{68cf83d7-90db-4fbb-e01e-2f7ccb95f27e}" description="Follower vehicle of adaptive cruise control with a lead vehicle and a road/aerodynamic disturbance, integrated with RK4 sub-steps" version="0.2.0" generationTool="fmi2-export 0.2.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="AccVehicle" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="N">
@@ -38,7 +38,7 @@
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Initialization, resets, parameter changes and other events"/>
-    <Category name="logStatusWarning" description="Warnings (e.g. a failed Theorem 1 precondition, an infeasible QP)"/>
+    <Category name="logStatusWarning" description="Warnings: results outside what the model guarantees"/>
     <Category name="logStatusError" description="Errors: illegal call sequences, invalid values, refused steps"/>
     <Category name="logAll" description="Everything, including per-step diagnostics"/>
   </LogCategories>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="DobsccAcc" guid="{56e62f63-d758-1bcb-2408-8fc49447656e}" description="Disturbance-observer-based safety-critical adaptive cruise controller (CBF-CLF QP, nonlinear disturbance observer, sampled-data margin)" version="0.2.0" generationTool="dobscc-fmu 0.2.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="DobsccAcc" guid="{fdd93e75-c7b6-2b6e-338c-85ec67c626c1}" description="Disturbance-observer-based safety-critical adaptive cruise controller (CBF-CLF QP, nonlinear disturbance observer, sampled-data margin)" version="0.2.0" generationTool="fmi2-export 0.2.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="DobsccAcc" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m/s">
@@ -62,7 +62,7 @@
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Initialization, resets, parameter changes and other events"/>
-    <Category name="logStatusWarning" description="Warnings (e.g. a failed Theorem 1 precondition, an infeasible QP)"/>
+    <Category name="logStatusWarning" description="Warnings: a run that is not or no longer certified, a sample with no certified input (fallback applied)"/>
     <Category name="logStatusError" description="Errors: illegal call sequences, invalid values, refused steps"/>
     <Category name="logAll" description="Everything, including per-step diagnostics"/>
   </LogCategories>

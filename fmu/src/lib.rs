@@ -1,6 +1,6 @@
 //! dobscc as FMI 2.0 co-simulation FMUs (`DobsccAcc`, `AccVehicle`) and a native C API.
 //!
-//! - [`fmi2`]: the generic FMI layer (no cruise-control code);
+//! - `fmi2` (crate `fmi2-export`): the generic FMI layer;
 //! - [`models`]: one file per FMU, its variable table and behaviour;
 //! - [`capi`]: the C API of `include/dobscc.h`.
 //!
@@ -10,8 +10,10 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod capi;
-pub mod fmi2;
 pub mod models;
+
+/// The FMI layer, re-exported for tests and tools that drive it.
+pub use fmi2;
 
 use dobscc::params::AccSetup;
 use dobscc::sim::AccPlant;
@@ -22,7 +24,9 @@ pub type DobsccAcc = ControllerFmu<AccSetup>;
 /// The ACC vehicle FMU.
 pub type AccVehicle = PlantFmu<AccPlant>;
 
+fmi2::export_models!(DobsccAcc, AccVehicle);
+
 /// The models this library exports.
-pub fn registry() -> [fmi2::ModelEntry; 2] {
-    [fmi2::entry::<DobsccAcc>(), fmi2::entry::<AccVehicle>()]
+pub fn registry() -> Vec<fmi2::ModelEntry> {
+    fmi2::registry()
 }

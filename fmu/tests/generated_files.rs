@@ -63,7 +63,7 @@ fn table_is_complete<M: FmuModel>() {
         );
         if v.kind == Kind::Real {
             assert!(
-                dobscc_fmu::fmi2::units::find(v.unit).is_some(),
+                dobscc_fmu::fmi2::units::exponents(v.unit).is_some(),
                 "{} has undeclared unit {}",
                 v.name,
                 v.unit
@@ -129,6 +129,8 @@ static PROBE_INFO: dobscc_fmu::fmi2::ModelInfo = dobscc_fmu::fmi2::ModelInfo {
     default_start: 0.0,
     default_stop: 1.0,
     default_step: 0.1,
+    log_categories: dobscc_fmu::fmi2::ModelInfo::LOG_CATEGORIES,
+    can_handle_variable_step: true,
 };
 
 impl<const VARIANT: u8> FmuModel for Probe<VARIANT> {

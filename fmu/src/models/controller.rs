@@ -9,7 +9,7 @@ use dobscc::setup::{ControllerSetup, OUTPUTS, SampledController, check_inputs};
 use dobscc::{Mode, StepOutput};
 
 use super::{input, output, parameter};
-use crate::fmi2::{Ctx, FmuModel, Kind, ModelInfo, Variable};
+use fmi2::{Ctx, FmuModel, Kind, ModelInfo, Variable};
 
 /// The controller FMU of setup `S`.
 pub struct ControllerFmu<S: ControllerSetup> {
@@ -98,6 +98,13 @@ impl<S: ControllerSetup> FmuModel for ControllerFmu<S> {
             default_start: 0.0,
             default_stop: i.default_stop,
             default_step: i.default_step,
+            log_categories: [
+                ModelInfo::LOG_CATEGORIES[0],
+                "Warnings: a run that is not or no longer certified, a sample with no certified input (fallback applied)",
+                ModelInfo::LOG_CATEGORIES[2],
+                ModelInfo::LOG_CATEGORIES[3],
+            ],
+            can_handle_variable_step: true,
         }
     }
 

@@ -6,7 +6,7 @@ pub mod plant;
 
 use dobscc::params::ParamSpec;
 
-use crate::fmi2::{Causality, Kind, Variability, Variable};
+use fmi2::{Causality, Kind, Variability, Variable};
 
 /// An FMI parameter from a `dobscc` parameter spec; `on_set` marks the model for rebuilding.
 pub fn parameter<M: 'static, S: 'static>(

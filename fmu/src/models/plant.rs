@@ -3,7 +3,7 @@
 use dobscc::setup::PlantSetup;
 
 use super::{input, output, parameter};
-use crate::fmi2::{Ctx, FmuModel, Kind, ModelInfo, Variable};
+use fmi2::{Ctx, FmuModel, Kind, ModelInfo, Variable};
 
 /// The plant FMU of `P`.
 #[derive(Clone)]
@@ -25,6 +25,8 @@ impl<P: PlantSetup> FmuModel for PlantFmu<P> {
             default_start: 0.0,
             default_stop: i.default_stop,
             default_step: i.default_step,
+            log_categories: ModelInfo::LOG_CATEGORIES,
+            can_handle_variable_step: true,
         }
     }
 

@@ -1,7 +1,7 @@
 //! Self-contained, versioned serialization of an FMU state: no pointers, so a state saved in one
 //! process restores in another.
 //!
-//! Layout (little endian): magic `b"DOBSCCS\0"`, format version u32, FNV-1a hash of the GUID u64,
+//! Layout (little endian): magic `b"FMI2STA\0"`, format version u32, FNV-1a hash of the GUID u64,
 //! payload length u32 (count of f64), payload, FNV-1a checksum u64 of everything before it.
 //! The payload is `[state, time, stop_time_defined, stop_time, last_successful_time, model...]`.
 
@@ -9,8 +9,8 @@ use super::FmuModel;
 use super::fnv1a;
 use super::instance::{Snapshot, State};
 
-const MAGIC: &[u8; 8] = b"DOBSCCS\0";
-const VERSION: u32 = 1;
+const MAGIC: &[u8; 8] = b"FMI2STA\0";
+const VERSION: u32 = 2;
 const SEED: u64 = 0xcbf2_9ce4_8422_2325;
 
 fn state_code(s: State) -> f64 {
@@ -61,7 +61,7 @@ pub fn decode<M: FmuModel>(guid: &str, bytes: &[u8], model: &mut M) -> Result<Sn
         ));
     }
     if &bytes[..8] != MAGIC {
-        return Err("not a dobscc FMU state (bad magic)".into());
+        return Err("not a serialized FMU state of this layer (bad magic)".into());
     }
     let version = u32::from_le_bytes(bytes[8..12].try_into().unwrap());
     if version != VERSION {

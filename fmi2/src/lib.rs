@@ -10,7 +10,34 @@ pub mod types;
 pub mod units;
 pub mod xml;
 
+#[cfg(test)]
+mod state_machine_tests;
+
 pub use instance::Ctx;
+
+unsafe extern "Rust" {
+    /// The models of the shared library, defined by [`export_models!`] in the crate that builds
+    /// it. The macro writes exactly this signature.
+    safe fn __fmi2_export_registry() -> Vec<ModelEntry>;
+}
+
+/// The models registered with [`export_models!`].
+pub fn registry() -> Vec<ModelEntry> {
+    __fmi2_export_registry()
+}
+
+/// Registers the models a cdylib exports (once per library): `fmi2::export_models!(A, B);`.
+/// `fmi2Instantiate` then creates the model whose GUID the master passes.
+#[macro_export]
+macro_rules! export_models {
+    ($($model:ty),+ $(,)?) => {
+        /// The models this library exports (read by fmi2Instantiate).
+        #[unsafe(no_mangle)]
+        pub fn __fmi2_export_registry() -> ::std::vec::Vec<$crate::ModelEntry> {
+            ::std::vec![$($crate::entry::<$model>()),+]
+        }
+    };
+}
 
 /// FMI variable type (only the ones this layer supports).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -87,6 +114,20 @@ pub struct ModelInfo {
     pub default_start: f64,
     pub default_stop: f64,
     pub default_step: f64,
+    /// What each of the layer's log categories ([`xml::LOG_CATEGORIES`]) reports for this model.
+    pub log_categories: [&'static str; 4],
+    /// canHandleVariableCommunicationStepSize.
+    pub can_handle_variable_step: bool,
+}
+
+impl ModelInfo {
+    /// Descriptions of the log categories that fit any model.
+    pub const LOG_CATEGORIES: [&'static str; 4] = [
+        "Initialization, resets, parameter changes and other events",
+        "Warnings: results outside what the model guarantees",
+        "Errors: illegal call sequences, invalid values, refused steps",
+        "Everything, including per-step diagnostics",
+    ];
 }
 
 /// A co-simulation model. All methods run inside `catch_unwind`; errors are messages the layer

@@ -115,7 +115,7 @@ impl Ctx {
         let mut enabled = [false; 4];
         let mut unknown = Vec::new();
         for c in categories {
-            match LOG_CATEGORIES.iter().position(|(n, _)| n == c) {
+            match LOG_CATEGORIES.iter().position(|n| n == c) {
                 Some(i) => enabled[i] = true,
                 None => unknown.push(c.clone()),
             }
@@ -139,7 +139,7 @@ impl Ctx {
         if !forced && !(self.logging_on && (self.enabled[category] || self.enabled[3])) {
             return;
         }
-        let cat = CString::new(LOG_CATEGORIES[category].0).unwrap_or_default();
+        let cat = CString::new(LOG_CATEGORIES[category]).unwrap_or_default();
         let text = CString::new(msg.replace('\0', " ")).unwrap_or_default();
         // SAFETY: the logger comes from the master's fmi2CallbackFunctions; every string is a
         // valid NUL-terminated C string that outlives the call, and the message is passed as the
@@ -194,7 +194,7 @@ pub trait Component: Send {
     fn get(&mut self, function: &str, kind: Kind, vrs: &[u32], out: &mut [f64]) -> Fmi2Status;
     fn set(&mut self, function: &str, kind: Kind, vrs: &[u32], values: &[f64]) -> Fmi2Status;
     fn do_step(&mut self, t: f64, h: f64) -> Fmi2Status;
-    fn unsupported(&mut self, function: &str, mask: u32) -> Fmi2Status;
+    fn unsupported(&mut self, function: &str) -> Fmi2Status;
     fn check(&mut self, function: &str, mask: u32) -> Result<(), Fmi2Status>;
     fn last_successful_time(&mut self) -> Result<f64, Fmi2Status>;
     fn terminated(&mut self) -> Result<bool, Fmi2Status>;
@@ -306,7 +306,7 @@ impl<M: FmuModel> Component for Instance<M> {
         if unknown.is_empty() {
             return FMI2_OK;
         }
-        let known: Vec<&str> = LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
+        let known: Vec<&str> = LOG_CATEGORIES.to_vec();
         self.ctx.emit_forced(
             FMI2_WARNING,
             1,
@@ -321,9 +321,6 @@ impl<M: FmuModel> Component for Instance<M> {
 
     fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Fmi2Status {
         const F: &str = "fmi2SetupExperiment";
-        if let Err(s) = self.check(F, allowed::SETUP_EXPERIMENT) {
-            return s;
-        }
         if !start.is_finite() || stop.is_some_and(|s| !s.is_finite() || s < start) {
             return self.fail(
                 F,
@@ -338,9 +335,6 @@ impl<M: FmuModel> Component for Instance<M> {
     }
 
     fn enter_initialization(&mut self) -> Fmi2Status {
-        if let Err(s) = self.check("fmi2EnterInitializationMode", allowed::ENTER_INIT) {
-            return s;
-        }
         self.state = State::InitializationMode;
         self.dirty = true;
         FMI2_OK
@@ -348,9 +342,6 @@ impl<M: FmuModel> Component for Instance<M> {
 
     fn exit_initialization(&mut self) -> Fmi2Status {
         const F: &str = "fmi2ExitInitializationMode";
-        if let Err(s) = self.check(F, allowed::EXIT_INIT) {
-            return s;
-        }
         if let Err(e) = self.model.validate() {
             return self.fail(F, &e);
         }
@@ -365,9 +356,6 @@ impl<M: FmuModel> Component for Instance<M> {
     }
 
     fn terminate(&mut self) -> Fmi2Status {
-        if let Err(s) = self.check("fmi2Terminate", allowed::TERMINATE) {
-            return s;
-        }
         self.state = State::Terminated;
         FMI2_OK
     }
@@ -386,9 +374,6 @@ impl<M: FmuModel> Component for Instance<M> {
     }
 
     fn get(&mut self, function: &str, kind: Kind, vrs: &[u32], out: &mut [f64]) -> Fmi2Status {
-        if let Err(s) = self.check(function, allowed::GET) {
-            return s;
-        }
         if vrs.is_empty() {
             return FMI2_OK;
         }
@@ -421,9 +406,6 @@ impl<M: FmuModel> Component for Instance<M> {
     }
 
     fn set(&mut self, function: &str, kind: Kind, vrs: &[u32], values: &[f64]) -> Fmi2Status {
-        if let Err(s) = self.check(function, allowed::SET) {
-            return s;
-        }
         let mut tunable_changed = false;
         for (vr, value) in vrs.iter().zip(values.iter()) {
             let Some(v) = self.vars.get(*vr as usize) else {
@@ -478,9 +460,6 @@ impl<M: FmuModel> Component for Instance<M> {
 
     fn do_step(&mut self, t: f64, h: f64) -> Fmi2Status {
         const F: &str = "fmi2DoStep";
-        if let Err(s) = self.check(F, allowed::DO_STEP) {
-            return s;
-        }
         if !(t.is_finite() && h.is_finite() && h > 0.0) {
             return self.fail(
                 F,
@@ -530,25 +509,19 @@ impl<M: FmuModel> Component for Instance<M> {
         FMI2_OK
     }
 
-    fn unsupported(&mut self, function: &str, mask: u32) -> Fmi2Status {
-        if let Err(s) = self.check(function, mask) {
-            return s;
-        }
+    fn unsupported(&mut self, function: &str) -> Fmi2Status {
         self.fail(function, "not supported by this FMU")
     }
 
     fn last_successful_time(&mut self) -> Result<f64, Fmi2Status> {
-        self.check("fmi2GetRealStatus", allowed::STATUS)?;
         Ok(self.last_successful_time)
     }
 
     fn terminated(&mut self) -> Result<bool, Fmi2Status> {
-        self.check("fmi2GetBooleanStatus", allowed::STATUS)?;
         Ok(self.state == State::Terminated)
     }
 
     fn get_fmu_state(&mut self) -> Result<Box<dyn Any + Send>, Fmi2Status> {
-        self.check("fmi2GetFMUstate", allowed::GET_STATE)?;
         Ok(Box::new(Snapshot {
             model: self.model.clone(),
             state: self.state,
@@ -560,9 +533,6 @@ impl<M: FmuModel> Component for Instance<M> {
 
     fn set_fmu_state(&mut self, state: &(dyn Any + Send)) -> Fmi2Status {
         const F: &str = "fmi2SetFMUstate";
-        if let Err(s) = self.check(F, allowed::SET_STATE) {
-            return s;
-        }
         let Some(s) = state.downcast_ref::<Snapshot<M>>() else {
             return self.fail(F, "the FMU state belongs to another model");
         };
@@ -577,7 +547,6 @@ impl<M: FmuModel> Component for Instance<M> {
 
     fn serialize(&mut self, state: &(dyn Any + Send)) -> Result<Vec<u8>, Fmi2Status> {
         const F: &str = "fmi2SerializeFMUstate";
-        self.check(F, allowed::SET_STATE)?;
         let Some(s) = state.downcast_ref::<Snapshot<M>>() else {
             return Err(self.fail(F, "the FMU state belongs to another model"));
         };
@@ -586,7 +555,6 @@ impl<M: FmuModel> Component for Instance<M> {
 
     fn deserialize(&mut self, bytes: &[u8]) -> Result<Box<dyn Any + Send>, Fmi2Status> {
         const F: &str = "fmi2DeSerializeFMUstate";
-        self.check(F, allowed::SET_STATE)?;
         let mut model = M::new();
         match serialize::decode(&self.guid, bytes, &mut model) {
             Ok(s) => Ok(Box::new(s)),

@@ -8,22 +8,10 @@ use super::{Causality, FmuModel, Initial, Kind, Variability, Variable, units};
 /// Fixed so that the same table always gives the same bytes (and GUID).
 pub const GENERATION_DATE: &str = "2026-01-01T00:00:00Z";
 
-/// Log categories every model declares.
-pub static LOG_CATEGORIES: &[(&str, &str)] = &[
-    (
-        "logEvents",
-        "Initialization, resets, parameter changes and other events",
-    ),
-    (
-        "logStatusWarning",
-        "Warnings (e.g. a failed Theorem 1 precondition, an infeasible QP)",
-    ),
-    (
-        "logStatusError",
-        "Errors: illegal call sequences, invalid values, refused steps",
-    ),
-    ("logAll", "Everything, including per-step diagnostics"),
-];
+/// The log categories of every model, in the order of [`crate::ModelInfo::log_categories`]
+/// (which describes them for one model).
+pub static LOG_CATEGORIES: [&str; 4] =
+    ["logEvents", "logStatusWarning", "logStatusError", "logAll"];
 
 fn num(v: f64) -> String {
     format!("{v}")
@@ -59,14 +47,14 @@ fn write(w: &mut Writer<Vec<u8>>, ev: Event<'_>) {
     w.write_event(ev).expect("writing to a Vec cannot fail");
 }
 
-/// Units used by the table, in table order, each once.
-fn used_units<M>(vars: &[Variable<M>]) -> Vec<&'static units::UnitDef> {
-    let mut out: Vec<&'static units::UnitDef> = Vec::new();
+/// Units used by the table, in table order, each once, with their base exponents.
+fn used_units<M>(vars: &[Variable<M>]) -> Vec<(&'static str, units::Exponents)> {
+    let mut out: Vec<(&'static str, units::Exponents)> = Vec::new();
     for v in vars.iter().filter(|v| v.kind == Kind::Real) {
-        let u = units::find(v.unit)
-            .unwrap_or_else(|| panic!("unit '{}' of {} is not in units::UNITS", v.unit, v.name));
-        if !out.iter().any(|o| o.0 == u.0) {
-            out.push(u);
+        let e = units::exponents(v.unit)
+            .unwrap_or_else(|| panic!("unit '{}' of {} is not a unit symbol", v.unit, v.name));
+        if !out.iter().any(|o| o.0 == v.unit) {
+            out.push((v.unit, e));
         }
     }
     out
@@ -93,7 +81,7 @@ pub fn model_description<M: FmuModel>(guid: &str) -> String {
                 ("version", info.version.into()),
                 (
                     "generationTool",
-                    format!("dobscc-fmu {}", env!("CARGO_PKG_VERSION")),
+                    format!("{} {}", env!("CARGO_PKG_NAME"), env!("CARGO_PKG_VERSION")),
                 ),
                 ("generationDateAndTime", GENERATION_DATE.into()),
                 ("variableNamingConvention", "flat".into()),
@@ -108,7 +96,10 @@ pub fn model_description<M: FmuModel>(guid: &str) -> String {
             &[
                 ("modelIdentifier", info.identifier.into()),
                 ("needsExecutionTool", "false".into()),
-                ("canHandleVariableCommunicationStepSize", "true".into()),
+                (
+                    "canHandleVariableCommunicationStepSize",
+                    info.can_handle_variable_step.to_string(),
+                ),
                 ("canInterpolateInputs", "false".into()),
                 ("maxOutputDerivativeOrder", "0".into()),
                 ("canRunAsynchronuously", "false".into()),
@@ -121,25 +112,20 @@ pub fn model_description<M: FmuModel>(guid: &str) -> String {
         )),
     );
     write(&mut w, Event::Start(BytesStart::new("UnitDefinitions")));
-    const BASE: [&str; 8] = ["kg", "m", "s", "A", "K", "mol", "cd", "rad"];
-    for (name, exps, factor) in used_units(&vars) {
-        let attrs: Vec<(&str, String)> = BASE
+    for (name, exps) in used_units(&vars) {
+        let attrs: Vec<(&str, String)> = units::BASE
             .iter()
             .zip(exps.iter())
             .filter(|(_, e)| **e != 0)
             .map(|(b, e)| (*b, e.to_string()))
-            .chain((*factor != 1.0).then(|| ("factor", num(*factor))))
             .collect();
-        write(
-            &mut w,
-            Event::Start(elem("Unit", &[("name", (*name).into())])),
-        );
+        write(&mut w, Event::Start(elem("Unit", &[("name", name.into())])));
         write(&mut w, Event::Empty(elem("BaseUnit", &attrs)));
         write(&mut w, Event::End(BytesEnd::new("Unit")));
     }
     write(&mut w, Event::End(BytesEnd::new("UnitDefinitions")));
     write(&mut w, Event::Start(BytesStart::new("LogCategories")));
-    for (name, description) in LOG_CATEGORIES {
+    for (name, description) in LOG_CATEGORIES.iter().zip(info.log_categories) {
         write(
             &mut w,
             Event::Empty(elem(

@@ -1,10 +1,6 @@
-//! The 34 fmi2 C functions. Each converts pointers to slices, runs the call inside
-//! `catch_unwind`, and never lets a panic or a NULL pointer cross the boundary.
-//!
-//! They are safe `extern "C"` functions with raw-pointer arguments because their contract is the
-//! FMI standard's (valid component, arrays of the stated length), which no Rust caller sees; every
-//! pointer is checked for NULL before use.
-#![allow(clippy::not_unsafe_ptr_arg_deref)]
+//! The 34 fmi2 C functions. Each one taking a component is declared by [`fmi2_function!`] with
+//! the states it may be called in (the Reference FMUs' pattern), converts pointers to slices,
+//! runs inside `catch_unwind`, and never lets a panic or a NULL pointer cross the boundary.
 
 use std::any::Any;
 use std::cell::UnsafeCell;
@@ -31,11 +27,24 @@ struct Handle {
 /// of a serialized state): nothing is allocated or sliced for more.
 pub const MAX_COUNT: usize = 1 << 24;
 
-/// Panics are caught and reported through the logger; the default hook would also print them
-/// on the host's stderr.
+thread_local! {
+    /// Set while an fmi2 call runs on this thread.
+    static IN_CALL: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Panics inside an fmi2 call are caught and reported through the logger; the default hook
+/// would also print them on the host's stderr. Panics elsewhere in the host keep the hook they
+/// had.
 pub fn quiet_panics() {
     static ONCE: std::sync::Once = std::sync::Once::new();
-    ONCE.call_once(|| std::panic::set_hook(Box::new(|_| {})));
+    ONCE.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !IN_CALL.with(|c| c.get()) {
+                previous(info)
+            }
+        }))
+    });
 }
 
 /// What an fmi2FMUstate points to.
@@ -48,10 +57,12 @@ fn panic_text(p: Box<dyn Any + Send>) -> String {
         .unwrap_or_else(|| "unknown panic".into())
 }
 
-/// Runs `f` on the instance behind `c`; NULL gives fmi2Error, a panic gives fmi2Error with a log.
+/// Runs `f` on the instance behind `c` when its state is in `mask`; NULL, a re-entrant call or
+/// an illegal call sequence gives fmi2Error, a panic gives fmi2Error with a log.
 fn with(
     c: Fmi2Component,
     function: &str,
+    mask: u32,
     f: impl FnOnce(&mut dyn Component) -> Fmi2Status,
 ) -> Fmi2Status {
     if c.is_null() {
@@ -69,7 +80,12 @@ fn with(
     // SAFETY: `busy` was false and is now ours: no other reference to the component exists
     // until it is released below.
     let component = unsafe { &mut *handle.component.get() };
-    let status = match catch_unwind(AssertUnwindSafe(|| f(component.as_mut()))) {
+    IN_CALL.with(|c| c.set(true));
+    let run = || match component.check(function, mask) {
+        Ok(()) => f(component.as_mut()),
+        Err(status) => status,
+    };
+    let status = match catch_unwind(AssertUnwindSafe(run)) {
         Ok(status) => status,
         Err(p) => {
             let msg = panic_text(p);
@@ -79,8 +95,27 @@ fn with(
             .unwrap_or(FMI2_ERROR)
         }
     };
+    IN_CALL.with(|c| c.set(false));
     handle.busy.store(false, Ordering::Release);
     status
+}
+
+/// One fmi2 function taking a component: its C name, the arguments, the states it may be
+/// called in (a mask of [`allowed`]) and its body, run by [`with`] (NULL component, re-entry,
+/// state check and panics handled there). The generated export is `unsafe extern "C"`: its
+/// contract is the FMI standard's (a component from fmi2Instantiate, arrays of the stated
+/// length); every pointer is still checked for NULL before use.
+macro_rules! fmi2_function {
+    ($(#[$doc:meta])* fn $name:ident($c:ident: Fmi2Component $(, $arg:ident: $ty:ty)* $(,)?) [$mask:ident] |$comp:tt| $body:expr) => {
+        $(#[$doc])*
+        /// # Safety
+        /// The component is NULL or from fmi2Instantiate and not freed; pointer arguments are
+        /// NULL or valid for the sizes passed with them (FMI 2.0).
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $name($c: Fmi2Component $(, $arg: $ty)*) -> Fmi2Status {
+            with($c, stringify!($name), allowed::$mask, |$comp| $body)
+        }
+    };
 }
 
 /// A slice from a C array; None when the pointer is NULL but n > 0.
@@ -135,29 +170,26 @@ pub extern "C" fn fmi2GetVersion() -> *const c_char {
     c"2.0".as_ptr()
 }
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2SetDebugLogging(
-    c: Fmi2Component,
-    logging_on: Fmi2Boolean,
-    n_categories: size_t,
-    categories: *const Fmi2String,
-) -> Fmi2Status {
-    with(c, "fmi2SetDebugLogging", |comp| {
+fmi2_function! {
+    fn fmi2SetDebugLogging(c: Fmi2Component, logging_on: Fmi2Boolean, n_categories: size_t, categories: *const Fmi2String) [ANY] |comp| {
         if let Some(s) = too_many(comp, "fmi2SetDebugLogging", "nCategories", n_categories) {
             return s;
         }
-        // SAFETY: the master passes n_categories valid strings (or NULL with 0).
+    // SAFETY: the master passes n_categories valid strings (or NULL with 0).
         let Some(cats) = (unsafe { slice(categories, n_categories) }) else {
             return null_arg(comp, "fmi2SetDebugLogging", "categories");
         };
-        // SAFETY: each element is NULL or a NUL-terminated string.
+    // SAFETY: each element is NULL or a NUL-terminated string.
         let names: Vec<String> = cats.iter().filter_map(|p| unsafe { c_str(*p) }).collect();
         comp.set_debug_logging(logging_on != 0, &names)
-    })
+}
 }
 
+/// # Safety
+/// The strings are NULL or NUL-terminated; `functions` is NULL or points to the master's
+/// callbacks (FMI 2.0).
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2Instantiate(
+pub unsafe extern "C" fn fmi2Instantiate(
     instance_name: Fmi2String,
     fmu_type: Fmi2Type,
     fmu_guid: Fmi2String,
@@ -217,8 +249,10 @@ pub extern "C" fn fmi2Instantiate(
     result.unwrap_or(std::ptr::null_mut())
 }
 
+/// # Safety
+/// `c` is NULL or from fmi2Instantiate and not yet freed.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
+pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
     if c.is_null() {
         return;
     }
@@ -237,46 +271,34 @@ pub extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
     }));
 }
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2SetupExperiment(
-    c: Fmi2Component,
-    _tolerance_defined: Fmi2Boolean,
-    _tolerance: Fmi2Real,
-    start_time: Fmi2Real,
-    stop_time_defined: Fmi2Boolean,
-    stop_time: Fmi2Real,
-) -> Fmi2Status {
-    with(c, "fmi2SetupExperiment", |comp| {
+fmi2_function! {
+    fn fmi2SetupExperiment(c: Fmi2Component, _tolerance_defined: Fmi2Boolean, _tolerance: Fmi2Real, start_time: Fmi2Real, stop_time_defined: Fmi2Boolean, stop_time: Fmi2Real) [SETUP_EXPERIMENT] |comp| {
         comp.setup_experiment(start_time, (stop_time_defined != 0).then_some(stop_time))
-    })
+}
 }
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Fmi2Status {
-    with(c, "fmi2EnterInitializationMode", |comp| {
+fmi2_function! {
+    fn fmi2EnterInitializationMode(c: Fmi2Component) [ENTER_INIT] |comp| {
         comp.enter_initialization()
-    })
+}
 }
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Status {
-    with(c, "fmi2ExitInitializationMode", |comp| {
+fmi2_function! {
+    fn fmi2ExitInitializationMode(c: Fmi2Component) [EXIT_INIT] |comp| {
         comp.exit_initialization()
-    })
+}
 }
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2Terminate(c: Fmi2Component) -> Fmi2Status {
-    with(c, "fmi2Terminate", |comp| comp.terminate())
+fmi2_function! {
+    fn fmi2Terminate(c: Fmi2Component) [TERMINATE] |comp| comp.terminate()
 }
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status {
-    with(c, "fmi2Reset", |comp| comp.reset())
+fmi2_function! {
+    fn fmi2Reset(c: Fmi2Component) [ANY] |comp| comp.reset()
 }
 
 fn get_values<T: Copy>(
-    c: Fmi2Component,
+    comp: &mut dyn Component,
     function: &str,
     kind: Kind,
     vr: *const Fmi2ValueReference,
@@ -284,7 +306,7 @@ fn get_values<T: Copy>(
     value: *mut T,
     convert: fn(f64) -> T,
 ) -> Fmi2Status {
-    with(c, function, |comp| {
+    {
         if let Some(s) = too_many(comp, function, "nvr", nvr) {
             return s;
         }
@@ -301,11 +323,11 @@ fn get_values<T: Copy>(
             }
         }
         status
-    })
+    }
 }
 
 fn set_values<T: Copy>(
-    c: Fmi2Component,
+    comp: &mut dyn Component,
     function: &str,
     kind: Kind,
     vr: *const Fmi2ValueReference,
@@ -313,7 +335,7 @@ fn set_values<T: Copy>(
     value: *const T,
     convert: fn(T) -> f64,
 ) -> Fmi2Status {
-    with(c, function, |comp| {
+    {
         if let Some(s) = too_many(comp, function, "nvr", nvr) {
             return s;
         }
@@ -324,21 +346,17 @@ fn set_values<T: Copy>(
         };
         let vals: Vec<f64> = vals.iter().map(|v| convert(*v)).collect();
         comp.set(function, kind, vrs, &vals)
-    })
+    }
 }
 
 /// Boolean and String variables: none exist, so only empty requests succeed.
 fn no_variables(
-    c: Fmi2Component,
+    comp: &mut dyn Component,
     function: &str,
     vr: *const Fmi2ValueReference,
     nvr: size_t,
-    mask: u32,
 ) -> Fmi2Status {
-    with(c, function, |comp| {
-        if let Err(s) = comp.check(function, mask) {
-            return s;
-        }
+    {
         if nvr == 0 {
             return FMI2_OK;
         }
@@ -348,96 +366,43 @@ fn no_variables(
             function,
             &format!("unknown value reference {first:?}: this FMU has no variables of this type"),
         )
-    })
+    }
 }
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetReal(
-    c: Fmi2Component,
-    vr: *const Fmi2ValueReference,
-    nvr: size_t,
-    value: *mut Fmi2Real,
-) -> Fmi2Status {
-    get_values(c, "fmi2GetReal", Kind::Real, vr, nvr, value, |v| v)
+fmi2_function! {
+    fn fmi2GetReal(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, value: *mut Fmi2Real) [GET] |comp| get_values(comp, "fmi2GetReal", Kind::Real, vr, nvr, value, |v| v)
 }
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetInteger(
-    c: Fmi2Component,
-    vr: *const Fmi2ValueReference,
-    nvr: size_t,
-    value: *mut Fmi2Integer,
-) -> Fmi2Status {
-    get_values(c, "fmi2GetInteger", Kind::Integer, vr, nvr, value, |v| {
-        v as c_int
-    })
+fmi2_function! {
+    fn fmi2GetInteger(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, value: *mut Fmi2Integer) [GET] |comp| get_values(comp, "fmi2GetInteger", Kind::Integer, vr, nvr, value, |v| v as c_int)
 }
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetBoolean(
-    c: Fmi2Component,
-    vr: *const Fmi2ValueReference,
-    nvr: size_t,
-    _value: *mut Fmi2Boolean,
-) -> Fmi2Status {
-    no_variables(c, "fmi2GetBoolean", vr, nvr, allowed::GET)
+fmi2_function! {
+    fn fmi2GetBoolean(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, _value: *mut Fmi2Boolean) [GET] |comp| no_variables(comp, "fmi2GetBoolean", vr, nvr)
 }
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetString(
-    c: Fmi2Component,
-    vr: *const Fmi2ValueReference,
-    nvr: size_t,
-    _value: *mut Fmi2String,
-) -> Fmi2Status {
-    no_variables(c, "fmi2GetString", vr, nvr, allowed::GET)
+fmi2_function! {
+    fn fmi2GetString(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, _value: *mut Fmi2String) [GET] |comp| no_variables(comp, "fmi2GetString", vr, nvr)
 }
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2SetReal(
-    c: Fmi2Component,
-    vr: *const Fmi2ValueReference,
-    nvr: size_t,
-    value: *const Fmi2Real,
-) -> Fmi2Status {
-    set_values(c, "fmi2SetReal", Kind::Real, vr, nvr, value, |v| v)
+fmi2_function! {
+    fn fmi2SetReal(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, value: *const Fmi2Real) [SET] |comp| set_values(comp, "fmi2SetReal", Kind::Real, vr, nvr, value, |v| v)
 }
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2SetInteger(
-    c: Fmi2Component,
-    vr: *const Fmi2ValueReference,
-    nvr: size_t,
-    value: *const Fmi2Integer,
-) -> Fmi2Status {
-    set_values(c, "fmi2SetInteger", Kind::Integer, vr, nvr, value, |v| {
-        v as f64
-    })
+fmi2_function! {
+    fn fmi2SetInteger(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, value: *const Fmi2Integer) [SET] |comp| set_values(comp, "fmi2SetInteger", Kind::Integer, vr, nvr, value, |v| v as f64)
 }
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2SetBoolean(
-    c: Fmi2Component,
-    vr: *const Fmi2ValueReference,
-    nvr: size_t,
-    _value: *const Fmi2Boolean,
-) -> Fmi2Status {
-    no_variables(c, "fmi2SetBoolean", vr, nvr, allowed::SET)
+fmi2_function! {
+    fn fmi2SetBoolean(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, _value: *const Fmi2Boolean) [SET] |comp| no_variables(comp, "fmi2SetBoolean", vr, nvr)
 }
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2SetString(
-    c: Fmi2Component,
-    vr: *const Fmi2ValueReference,
-    nvr: size_t,
-    _value: *const Fmi2String,
-) -> Fmi2Status {
-    no_variables(c, "fmi2SetString", vr, nvr, allowed::SET)
+fmi2_function! {
+    fn fmi2SetString(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, _value: *const Fmi2String) [SET] |comp| no_variables(comp, "fmi2SetString", vr, nvr)
 }
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
-    with(c, "fmi2GetFMUstate", |comp| {
+fmi2_function! {
+    fn fmi2GetFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) [GET_STATE] |comp| {
         if state.is_null() {
             return null_arg(comp, "fmi2GetFMUstate", "FMUstate");
         }
@@ -450,7 +415,7 @@ pub extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) ->
             }
             Err(s) => s,
         }
-    })
+}
 }
 
 /// Puts `snapshot` into the slot `*state`: a new state when it holds NULL, else the existing
@@ -482,21 +447,19 @@ unsafe fn state_ref<'a>(state: Fmi2FmuState) -> Option<&'a (dyn Any + Send)> {
     }
 }
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FmuState) -> Fmi2Status {
-    with(c, "fmi2SetFMUstate", |comp| {
-        // SAFETY: `state` was returned by fmi2GetFMUstate or fmi2DeSerializeFMUstate.
+fmi2_function! {
+    fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FmuState) [SET_STATE] |comp| {
+    // SAFETY: `state` was returned by fmi2GetFMUstate or fmi2DeSerializeFMUstate.
         match unsafe { state_ref(state) } {
             Some(s) => comp.set_fmu_state(s),
             None => null_arg(comp, "fmi2SetFMUstate", "FMUstate"),
         }
-    })
+}
 }
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
-    with(c, "fmi2FreeFMUstate", |_| {
-        // SAFETY: `state` is NULL or points to NULL or to a state this library created.
+fmi2_function! {
+    fn fmi2FreeFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) [ANY] |_| {
+    // SAFETY: `state` is NULL or points to NULL or to a state this library created.
         unsafe {
             if !state.is_null() && !(*state).is_null() {
                 drop(Box::from_raw((*state) as *mut StateBox));
@@ -504,17 +467,12 @@ pub extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -
             }
         }
         FMI2_OK
-    })
+}
 }
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2SerializedFMUstateSize(
-    c: Fmi2Component,
-    state: Fmi2FmuState,
-    size: *mut size_t,
-) -> Fmi2Status {
-    with(c, "fmi2SerializedFMUstateSize", |comp| {
-        // SAFETY: `state` was created by this library.
+fmi2_function! {
+    fn fmi2SerializedFMUstateSize(c: Fmi2Component, state: Fmi2FmuState, size: *mut size_t) [SET_STATE] |comp| {
+    // SAFETY: `state` was created by this library.
         let Some(s) = (unsafe { state_ref(state) }) else {
             return null_arg(comp, "fmi2SerializedFMUstateSize", "FMUstate");
         };
@@ -529,18 +487,12 @@ pub extern "C" fn fmi2SerializedFMUstateSize(
             }
             Err(st) => st,
         }
-    })
+}
 }
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2SerializeFMUstate(
-    c: Fmi2Component,
-    state: Fmi2FmuState,
-    bytes: *mut Fmi2Byte,
-    size: size_t,
-) -> Fmi2Status {
-    with(c, "fmi2SerializeFMUstate", |comp| {
-        // SAFETY: `state` was created by this library.
+fmi2_function! {
+    fn fmi2SerializeFMUstate(c: Fmi2Component, state: Fmi2FmuState, bytes: *mut Fmi2Byte, size: size_t) [SET_STATE] |comp| {
+    // SAFETY: `state` was created by this library.
         let Some(s) = (unsafe { state_ref(state) }) else {
             return null_arg(comp, "fmi2SerializeFMUstate", "FMUstate");
         };
@@ -554,27 +506,21 @@ pub extern "C" fn fmi2SerializeFMUstate(
                 &format!("buffer of {size} bytes, {} needed", data.len()),
             );
         }
-        // SAFETY: `bytes` has room for `size` bytes (checked >= data.len()).
+    // SAFETY: `bytes` has room for `size` bytes (checked >= data.len()).
         let Some(out) = (unsafe { slice_mut(bytes as *mut u8, data.len()) }) else {
             return null_arg(comp, "fmi2SerializeFMUstate", "serializedState");
         };
         out.copy_from_slice(&data);
         FMI2_OK
-    })
+}
 }
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2DeSerializeFMUstate(
-    c: Fmi2Component,
-    bytes: *const Fmi2Byte,
-    size: size_t,
-    state: *mut Fmi2FmuState,
-) -> Fmi2Status {
-    with(c, "fmi2DeSerializeFMUstate", |comp| {
+fmi2_function! {
+    fn fmi2DeSerializeFMUstate(c: Fmi2Component, bytes: *const Fmi2Byte, size: size_t, state: *mut Fmi2FmuState) [SET_STATE] |comp| {
         if let Some(s) = too_many(comp, "fmi2DeSerializeFMUstate", "size", size) {
             return s;
         }
-        // SAFETY: `bytes` holds `size` bytes.
+    // SAFETY: `bytes` holds `size` bytes.
         let Some(data) = (unsafe { slice(bytes as *const u8, size) }) else {
             return null_arg(comp, "fmi2DeSerializeFMUstate", "serializedState");
         };
@@ -590,90 +536,50 @@ pub extern "C" fn fmi2DeSerializeFMUstate(
             }
             Err(s) => s,
         }
-    })
+}
 }
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetDirectionalDerivative(
-    c: Fmi2Component,
-    _unknown: *const Fmi2ValueReference,
-    _n_unknown: size_t,
-    _known: *const Fmi2ValueReference,
-    _n_known: size_t,
-    _dv_known: *const Fmi2Real,
-    _dv_unknown: *mut Fmi2Real,
-) -> Fmi2Status {
-    with(c, "fmi2GetDirectionalDerivative", |comp| {
-        comp.unsupported("fmi2GetDirectionalDerivative", allowed::ANY)
-    })
+fmi2_function! {
+    fn fmi2GetDirectionalDerivative(c: Fmi2Component, _unknown: *const Fmi2ValueReference, _n_unknown: size_t, _known: *const Fmi2ValueReference, _n_known: size_t, _dv_known: *const Fmi2Real, _dv_unknown: *mut Fmi2Real) [ANY] |comp| {
+        comp.unsupported("fmi2GetDirectionalDerivative")
+}
 }
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2SetRealInputDerivatives(
-    c: Fmi2Component,
-    _vr: *const Fmi2ValueReference,
-    _nvr: size_t,
-    _order: *const Fmi2Integer,
-    _value: *const Fmi2Real,
-) -> Fmi2Status {
-    with(c, "fmi2SetRealInputDerivatives", |comp| {
-        comp.unsupported("fmi2SetRealInputDerivatives", allowed::ANY)
-    })
+fmi2_function! {
+    fn fmi2SetRealInputDerivatives(c: Fmi2Component, _vr: *const Fmi2ValueReference, _nvr: size_t, _order: *const Fmi2Integer, _value: *const Fmi2Real) [ANY] |comp| {
+        comp.unsupported("fmi2SetRealInputDerivatives")
+}
 }
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetRealOutputDerivatives(
-    c: Fmi2Component,
-    _vr: *const Fmi2ValueReference,
-    _nvr: size_t,
-    _order: *const Fmi2Integer,
-    _value: *mut Fmi2Real,
-) -> Fmi2Status {
-    with(c, "fmi2GetRealOutputDerivatives", |comp| {
-        comp.unsupported("fmi2GetRealOutputDerivatives", allowed::ANY)
-    })
+fmi2_function! {
+    fn fmi2GetRealOutputDerivatives(c: Fmi2Component, _vr: *const Fmi2ValueReference, _nvr: size_t, _order: *const Fmi2Integer, _value: *mut Fmi2Real) [ANY] |comp| {
+        comp.unsupported("fmi2GetRealOutputDerivatives")
+}
 }
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2DoStep(
-    c: Fmi2Component,
-    current_communication_point: Fmi2Real,
-    communication_step_size: Fmi2Real,
-    _no_set_fmu_state_prior: Fmi2Boolean,
-) -> Fmi2Status {
-    with(c, "fmi2DoStep", |comp| {
+fmi2_function! {
+    fn fmi2DoStep(c: Fmi2Component, current_communication_point: Fmi2Real, communication_step_size: Fmi2Real, _no_set_fmu_state_prior: Fmi2Boolean) [DO_STEP] |comp| {
         comp.do_step(current_communication_point, communication_step_size)
-    })
+}
 }
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2CancelStep(c: Fmi2Component) -> Fmi2Status {
+fmi2_function! {
     // doStep never returns fmi2Pending, so there is never a step to cancel.
-    with(c, "fmi2CancelStep", |comp| {
-        comp.unsupported("fmi2CancelStep", allowed::NEVER)
-    })
+    fn fmi2CancelStep(c: Fmi2Component) [NEVER] |comp| {
+        comp.unsupported("fmi2CancelStep")
+}
 }
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetStatus(
-    c: Fmi2Component,
-    _kind: Fmi2StatusKind,
-    _value: *mut Fmi2Status,
-) -> Fmi2Status {
-    with(c, "fmi2GetStatus", |comp| {
-        comp.unsupported("fmi2GetStatus", allowed::STATUS)
-    })
+fmi2_function! {
+    fn fmi2GetStatus(c: Fmi2Component, _kind: Fmi2StatusKind, _value: *mut Fmi2Status) [STATUS] |comp| {
+        comp.unsupported("fmi2GetStatus")
+}
 }
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetRealStatus(
-    c: Fmi2Component,
-    kind: Fmi2StatusKind,
-    value: *mut Fmi2Real,
-) -> Fmi2Status {
-    with(c, "fmi2GetRealStatus", |comp| {
+fmi2_function! {
+    fn fmi2GetRealStatus(c: Fmi2Component, kind: Fmi2StatusKind, value: *mut Fmi2Real) [STATUS] |comp| {
         if kind != FMI2_LAST_SUCCESSFUL_TIME {
-            return comp.unsupported("fmi2GetRealStatus", allowed::STATUS);
+            return comp.unsupported("fmi2GetRealStatus");
         }
         if value.is_null() {
             return null_arg(comp, "fmi2GetRealStatus", "value");
@@ -686,29 +592,19 @@ pub extern "C" fn fmi2GetRealStatus(
             }
             Err(s) => s,
         }
-    })
+}
 }
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetIntegerStatus(
-    c: Fmi2Component,
-    _kind: Fmi2StatusKind,
-    _value: *mut Fmi2Integer,
-) -> Fmi2Status {
-    with(c, "fmi2GetIntegerStatus", |comp| {
-        comp.unsupported("fmi2GetIntegerStatus", allowed::STATUS)
-    })
+fmi2_function! {
+    fn fmi2GetIntegerStatus(c: Fmi2Component, _kind: Fmi2StatusKind, _value: *mut Fmi2Integer) [STATUS] |comp| {
+        comp.unsupported("fmi2GetIntegerStatus")
+}
 }
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetBooleanStatus(
-    c: Fmi2Component,
-    kind: Fmi2StatusKind,
-    value: *mut Fmi2Boolean,
-) -> Fmi2Status {
-    with(c, "fmi2GetBooleanStatus", |comp| {
+fmi2_function! {
+    fn fmi2GetBooleanStatus(c: Fmi2Component, kind: Fmi2StatusKind, value: *mut Fmi2Boolean) [STATUS] |comp| {
         if kind != FMI2_TERMINATED {
-            return comp.unsupported("fmi2GetBooleanStatus", allowed::STATUS);
+            return comp.unsupported("fmi2GetBooleanStatus");
         }
         if value.is_null() {
             return null_arg(comp, "fmi2GetBooleanStatus", "value");
@@ -721,16 +617,11 @@ pub extern "C" fn fmi2GetBooleanStatus(
             }
             Err(s) => s,
         }
-    })
+}
 }
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetStringStatus(
-    c: Fmi2Component,
-    _kind: Fmi2StatusKind,
-    _value: *mut Fmi2String,
-) -> Fmi2Status {
-    with(c, "fmi2GetStringStatus", |comp| {
-        comp.unsupported("fmi2GetStringStatus", allowed::STATUS)
-    })
+fmi2_function! {
+    fn fmi2GetStringStatus(c: Fmi2Component, _kind: Fmi2StatusKind, _value: *mut Fmi2String) [STATUS] |comp| {
+        comp.unsupported("fmi2GetStringStatus")
+}
 }
