@@ -103,6 +103,40 @@ impl<M> Variable<M> {
     }
 }
 
+/// One row of a variable table without its accessors.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VariableInfo {
+    pub name: String,
+    pub kind: Kind,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub unit: &'static str,
+    pub description: String,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    pub start: Option<f64>,
+    pub depends_on: Vec<&'static str>,
+    pub settable: bool,
+}
+
+impl VariableInfo {
+    pub fn of<M>(v: &Variable<M>) -> Self {
+        Self {
+            name: v.name.clone(),
+            kind: v.kind,
+            causality: v.causality,
+            variability: v.variability,
+            unit: v.unit,
+            description: v.description.clone(),
+            min: v.min,
+            max: v.max,
+            start: v.start,
+            depends_on: v.depends_on.to_vec(),
+            settable: v.set.is_some(),
+        }
+    }
+}
+
 /// Identity and capabilities of a model.
 #[derive(Clone, Copy, Debug)]
 pub struct ModelInfo {
@@ -187,6 +221,8 @@ pub struct ModelEntry {
     pub signature: fn() -> String,
     /// modelDescription.xml, the variable table as Markdown, documentation/index.html.
     pub model_description: fn() -> String,
+    /// The variable table without its accessors (for checks and tools).
+    pub describe: fn() -> Vec<VariableInfo>,
     pub variables_markdown: fn() -> String,
     pub documentation_html: fn() -> String,
 }
@@ -198,6 +234,7 @@ pub fn entry<M: FmuModel>() -> ModelEntry {
         guid: guid::<M>,
         create: |ctx, guid| Box::new(instance::Instance::<M>::new(ctx, guid)),
         model_description: || xml::model_description::<M>(&guid::<M>()),
+        describe: || M::variables().iter().map(VariableInfo::of).collect(),
         variables_markdown: xml::variables_markdown::<M>,
         documentation_html: xml::documentation_html::<M>,
         signature: || {

@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use dobscc_fmu::fmi2::{Causality, FmuModel, Kind, guid, xml};
+use dobscc_fmu::fmi2::{Causality, FmuModel, Kind, VariableInfo, guid, xml};
 use dobscc_fmu::{AccVehicle, DobsccAcc};
 
 fn root() -> PathBuf {
@@ -32,25 +32,20 @@ fn check_file(path: &Path, fresh: &str) {
     );
 }
 
-fn model_description_is_current<M: FmuModel>() {
-    let id = M::info().identifier;
-    let fresh = xml::model_description::<M>(&guid::<M>());
-    check_file(
-        &root().join("fmu").join(id).join("modelDescription.xml"),
-        &fresh,
-    );
-}
-
 #[test]
 fn committed_model_descriptions_match_the_variable_tables() {
-    model_description_is_current::<DobsccAcc>();
-    model_description_is_current::<AccVehicle>();
+    for e in dobscc_fmu::registry() {
+        let dir = root().join("fmu").join(e.identifier);
+        if updating() {
+            std::fs::create_dir_all(&dir).unwrap();
+        }
+        check_file(&dir.join("modelDescription.xml"), &(e.model_description)());
+    }
 }
 
-fn table_is_complete<M: FmuModel>() {
-    let vars = M::variables();
+fn table_is_complete(vars: &[VariableInfo]) {
     let mut names = std::collections::HashSet::new();
-    for v in &vars {
+    for v in vars {
         assert!(
             names.insert(v.name.clone()),
             "duplicate variable {}",
@@ -79,11 +74,11 @@ fn table_is_complete<M: FmuModel>() {
                     "{} start out of range",
                     v.name
                 );
-                assert!(v.set.is_some());
+                assert!(v.settable);
             }
-            _ => assert!(v.set.is_none() && v.start.is_none()),
+            _ => assert!(!v.settable && v.start.is_none()),
         }
-        for d in v.depends_on {
+        for d in &v.depends_on {
             assert!(
                 vars.iter()
                     .any(|w| w.name == *d && w.causality == Causality::Input),
@@ -96,8 +91,9 @@ fn table_is_complete<M: FmuModel>() {
 
 #[test]
 fn every_variable_has_a_unit_a_description_and_a_consistent_start() {
-    table_is_complete::<DobsccAcc>();
-    table_is_complete::<AccVehicle>();
+    for e in dobscc_fmu::registry() {
+        table_is_complete(&(e.describe)());
+    }
 }
 
 #[test]
@@ -202,12 +198,9 @@ fn replace_section(text: &str, name: &str, body: &str) -> String {
 fn documented_variable_tables_match_the_variable_tables() {
     let path = root().join("docs").join("variables.md");
     let text = std::fs::read_to_string(&path).unwrap();
-    let fresh = replace_section(&text, "DobsccAcc", &xml::variables_markdown::<DobsccAcc>());
-    let fresh = replace_section(
-        &fresh,
-        "AccVehicle",
-        &xml::variables_markdown::<AccVehicle>(),
-    );
+    let fresh = dobscc_fmu::registry().iter().fold(text, |text, e| {
+        replace_section(&text, e.identifier, &(e.variables_markdown)())
+    });
     check_file(&path, &fresh);
 }
 
