@@ -323,6 +323,8 @@ pub trait PlantSetup: Clone + Send + Sized + 'static {
     fn parameters(&self) -> &Self::Params;
     /// Integrates from `t` over `dt` with the input `u` held; on error the state is unchanged.
     fn advance(&mut self, t: f64, dt: f64, u: f64) -> Result<(), String>;
+    /// The disturbance acting now, in the controller's units of d (for checking the estimate).
+    fn true_disturbance(&self) -> f64;
     /// A note for the debug log about the last step (e.g. that it left the safe set).
     fn after_step(&self) -> Option<String>;
     /// The dynamic state as numbers.

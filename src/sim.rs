@@ -8,7 +8,7 @@ use nalgebra::vector;
 use crate::model::acc::{AccState, P, V, Z};
 use crate::params::{AccControllerParams, AccVehicleParams, InputSpec, ParamSpec, VEHICLE_PARAMS};
 use crate::qp::QpStatus;
-use crate::setup::{PlantOutput, PlantSetup, SetupInfo};
+use crate::setup::{ControllerSetup, PlantOutput, PlantSetup, SampledController, SetupInfo};
 
 /// Largest number of RK4 sub-steps in one call of [`AccVehicle::advance`]: a step that would need
 /// more is refused (bounded work per call, whatever the step and `max_substep`).
@@ -548,6 +548,9 @@ impl PlantSetup for AccPlant {
         self.time = t + dt;
         Ok(())
     }
+    fn true_disturbance(&self) -> f64 {
+        self.vehicle.disturbance(self.time)
+    }
     fn after_step(&self) -> Option<String> {
         (self.last.h_min < 0.0).then(|| {
             format!(
@@ -575,4 +578,174 @@ impl PlantSetup for AccPlant {
         self.vehicle.x = vector![r[2], r[3], r[4]];
         Ok(())
     }
+}
+
+/// One sample of a generic closed loop: the time, the plant's outputs (in their table order),
+/// the controller's outputs ([`crate::setup::OUTPUTS`] order) and the true disturbance.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PairRow {
+    pub t: f64,
+    pub plant: Vec<f64>,
+    pub controller: Vec<f64>,
+    pub disturbance: f64,
+}
+
+/// What a generic closed loop shows.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PairResult {
+    /// CSV column names: t, the plant outputs, the controller outputs (prefixed `ctrl_` where a
+    /// plant output has the same name), d_true.
+    pub columns: Vec<String>,
+    pub rows: Vec<PairRow>,
+    pub certified: bool,
+    pub fallbacks: usize,
+    /// Smallest and largest value of each plant output over every step (after each step).
+    pub plant_min: Vec<f64>,
+    pub plant_max: Vec<f64>,
+    pub min_h_samples: f64,
+    pub max_abs_e_after_2s: f64,
+    /// Samples where |d - d_hat| exceeded the certified bound.
+    pub e_bound_violations: usize,
+}
+
+impl PairResult {
+    pub fn csv(&self) -> String {
+        let mut out = self.columns.join(",");
+        out.push('\n');
+        for r in &self.rows {
+            out.push_str(&time_text(r.t));
+            for v in r.plant.iter().chain(&r.controller).chain([&r.disturbance]) {
+                out.push_str(&format!(",{v}"));
+            }
+            out.push('\n');
+        }
+        out
+    }
+
+    /// The summary as JSON: the run's flags, then per plant output its final, min and max value.
+    pub fn json<P: PlantSetup>(&self, model: &str, mode: &str, period: f64, t_end: f64) -> String {
+        let num = |v: f64| {
+            if v.is_finite() {
+                format!("{v}")
+            } else {
+                "null".into()
+            }
+        };
+        let last = self
+            .rows
+            .last()
+            .map(|r| r.plant.clone())
+            .unwrap_or_default();
+        let per_output = |values: &[f64]| {
+            P::outputs()
+                .iter()
+                .zip(values)
+                .map(|(o, v)| format!("\"{}\":{}", o.name, num(*v)))
+                .collect::<Vec<_>>()
+                .join(",")
+        };
+        format!(
+            "{{\"model\":\"{model}\",\"mode\":\"{mode}\",\"T_s\":{},\"t_end\":{},\"certified\":{},\"qp_infeasible_steps\":{},\"min_h\":{},\"max_abs_e_after_2s\":{},\"e_bound_violations\":{},\"final\":{{{}}},\"min\":{{{}}},\"max\":{{{}}}}}",
+            num(period),
+            num(t_end),
+            self.certified,
+            self.fallbacks,
+            num(self.min_h_samples),
+            num(self.max_abs_e_after_2s),
+            self.e_bound_violations,
+            per_output(&last),
+            per_output(&self.plant_min),
+            per_output(&self.plant_max),
+        )
+    }
+}
+
+/// The closed loop of any controller setup `S` against any plant `P` for `t_end` seconds at
+/// T_s: the controller's measurements are the plant outputs of the same names.
+pub fn simulate_pair<S: ControllerSetup, P: PlantSetup>(
+    ctrl: &S::Params,
+    plant: &P::Params,
+    t_end: f64,
+) -> Result<PairResult, String> {
+    S::validate(ctrl)?;
+    P::validate(plant)?;
+    if !(t_end.is_finite() && t_end > 0.0) {
+        return Err(format!("t_end = {t_end} must be finite and > 0"));
+    }
+    let outputs = P::outputs();
+    let wiring: Vec<usize> = S::inputs()
+        .iter()
+        .map(|i| {
+            outputs
+                .iter()
+                .position(|o| o.name == i.name)
+                .ok_or_else(|| {
+                    format!(
+                        "the plant {} has no output '{}' for the controller {}",
+                        P::info().name,
+                        i.name,
+                        S::info().name
+                    )
+                })
+        })
+        .collect::<Result<_, _>>()?;
+    let mut controller = S::build(ctrl).map_err(|e| e.to_string())?;
+    let mut p = P::start(plant, 0.0);
+    let period = S::period(ctrl);
+    let mut columns = vec!["t".to_string()];
+    columns.extend(outputs.iter().map(|o| o.name.to_string()));
+    columns.extend(crate::setup::OUTPUTS.iter().map(|o| {
+        if outputs.iter().any(|p| p.name == o.name) {
+            format!("ctrl_{}", o.name)
+        } else {
+            o.name.to_string()
+        }
+    }));
+    columns.push("d_true".into());
+    let read = |p: &P| outputs.iter().map(|o| (o.get)(p)).collect::<Vec<f64>>();
+    let mut result = PairResult {
+        columns,
+        rows: Vec::new(),
+        certified: true,
+        fallbacks: 0,
+        plant_min: read(&p),
+        plant_max: read(&p),
+        min_h_samples: f64::INFINITY,
+        max_abs_e_after_2s: 0.0,
+        e_bound_violations: 0,
+    };
+    let mut t = 0.0;
+    while t < t_end - 1e-9 * period {
+        let dt = period.min(t_end - t);
+        let y = read(&p);
+        let measured: Vec<f64> = wiring.iter().map(|&i| y[i]).collect();
+        let out = controller
+            .step(t, &measured)
+            .map_err(|e| format!("t = {t}: {e}"))?;
+        let d = p.true_disturbance();
+        let e = (d - out.d_hat).abs();
+        if t >= 2.0 {
+            result.max_abs_e_after_2s = result.max_abs_e_after_2s.max(e);
+        }
+        result.e_bound_violations += (e > out.e_bound * (1.0 + 1e-9) + 1e-9) as usize;
+        result.fallbacks += (out.qp_status != QpStatus::Solved) as usize;
+        result.min_h_samples = result.min_h_samples.min(out.h);
+        result.rows.push(PairRow {
+            t,
+            plant: y,
+            controller: crate::setup::OUTPUTS
+                .iter()
+                .map(|o| (o.get)(&out))
+                .collect(),
+            disturbance: d,
+        });
+        p.advance(t, dt, out.u)?;
+        for (i, v) in read(&p).into_iter().enumerate() {
+            result.plant_min[i] = result.plant_min[i].min(v);
+            result.plant_max[i] = result.plant_max[i].max(v);
+        }
+        t += dt;
+    }
+    result.certified = controller.certified();
+    Ok(result)
 }
