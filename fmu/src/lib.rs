@@ -15,6 +15,7 @@ pub mod models;
 /// The FMI layer, re-exported for tests and tools that drive it.
 pub use fmi2;
 
+use dobscc::model::servo::{ServoPlant, ServoSetup};
 use dobscc::params::AccSetup;
 use dobscc::sim::AccPlant;
 use models::{controller::ControllerFmu, plant::PlantFmu};
@@ -24,7 +25,12 @@ pub type DobsccAcc = ControllerFmu<AccSetup>;
 /// The ACC vehicle FMU.
 pub type AccVehicle = PlantFmu<AccPlant>;
 
-fmi2::export_models!(DobsccAcc, AccVehicle);
+fmi2::export_models!(
+    DobsccAcc,
+    AccVehicle,
+    ControllerFmu<ServoSetup>,
+    PlantFmu<ServoPlant>
+);
 
 /// The models this library exports.
 pub fn registry() -> Vec<fmi2::ModelEntry> {

@@ -1,19 +1,23 @@
-//! `dobscc simulate`: the native ACC closed loop from the command line.
+//! `dobscc simulate`: the native closed loop of a registered model (the ACC by default, the
+//! servo joint with `--model servo`) from the command line.
 
 use std::io::Write;
 use std::process::ExitCode;
 
+use dobscc::model::servo::{ServoPlant, ServoSetup};
 use dobscc::params::{
-    AccControllerParams, AccVehicleParams, CONTROLLER_PARAMS, VEHICLE_PARAMS, find, set_by_name,
+    AccControllerParams, AccVehicleParams, CONTROLLER_PARAMS, ParamSpec, VEHICLE_PARAMS, find,
+    set_by_name,
 };
-use dobscc::sim::{CSV_HEADER, simulate};
+use dobscc::setup::{ControllerSetup, PlantSetup};
+use dobscc::sim::{CSV_HEADER, simulate, simulate_pair};
 
-const USAGE: &str = "usage: dobscc simulate [--paper] [--mode scc|dobscc|dobscc-sampled] [--set NAME=VALUE]... \
+const USAGE: &str = "usage: dobscc simulate [--model acc|servo] [--paper] [--mode scc|dobscc|dobscc-sampled] [--set NAME=VALUE]... \
 [--t-end SECONDS] [--csv FILE] [--json]\n       dobscc sweep --scenarios IN.csv --out OUT.csv [--jobs N]\n\
-       dobscc params\n       dobscc --help | --version\n\
-NAME is a controller or vehicle parameter (see `dobscc params`); a name both have sets both,\n\
-`ctrl.NAME` / `veh.NAME` set one only. --paper starts from the paper's Section V as published\n\
-(barrier = 0, exo_bias = 0, a_lead_max = 3) instead of the product defaults.";
+       dobscc params [--model acc|servo]\n       dobscc --help | --version\n\
+NAME is a controller or plant parameter (see `dobscc params`); a name both have sets both,\n\
+`ctrl.NAME` / `veh.NAME` (or `plant.NAME`) set one only. --paper (ACC) starts from the paper's\n\
+Section V as published (barrier = 0, exo_bias = 0, a_lead_max = 3) instead of the product defaults.";
 
 struct Args {
     ctrl: AccControllerParams,
@@ -29,24 +33,31 @@ fn parse_value(name: &str, text: &str) -> Result<f64, String> {
         .map_err(|_| format!("value '{text}' of {name} is not a number"))
 }
 
-fn apply_set(args: &mut Args, assignment: &str) -> Result<(), String> {
+/// Sets `NAME=VALUE` in the controller or plant parameters (both when both have the name).
+fn apply_set_in<C, P>(
+    tables: (&[ParamSpec<C>], &[ParamSpec<P>]),
+    ctrl: &mut C,
+    plant: &mut P,
+    assignment: &str,
+) -> Result<(), String> {
+    let (ctrl_table, plant_table) = tables;
     let (name, text) = assignment
         .split_once('=')
         .ok_or_else(|| format!("--set expects NAME=VALUE, got '{assignment}'"))?;
     let value = parse_value(name, text)?;
     let (scope, bare) = match name.split_once('.') {
         Some(("ctrl", n)) => (Some(true), n),
-        Some(("veh", n)) => (Some(false), n),
+        Some(("veh" | "plant", n)) => (Some(false), n),
         _ => (None, name),
     };
-    let in_ctrl = find(CONTROLLER_PARAMS, bare).is_some();
-    let in_veh = find(VEHICLE_PARAMS, bare).is_some();
+    let in_ctrl = find(ctrl_table, bare).is_some();
+    let in_plant = find(plant_table, bare).is_some();
     match scope {
-        Some(true) => set_by_name(CONTROLLER_PARAMS, &mut args.ctrl, bare, value),
-        Some(false) => set_by_name(VEHICLE_PARAMS, &mut args.veh, bare, value),
-        None if !in_ctrl && !in_veh => {
-            let mut names: Vec<&str> = CONTROLLER_PARAMS.iter().map(|p| p.name).collect();
-            for p in VEHICLE_PARAMS {
+        Some(true) => set_by_name(ctrl_table, ctrl, bare, value),
+        Some(false) => set_by_name(plant_table, plant, bare, value),
+        None if !in_ctrl && !in_plant => {
+            let mut names: Vec<&str> = ctrl_table.iter().map(|p| p.name).collect();
+            for p in plant_table {
                 if !names.contains(&p.name) {
                     names.push(p.name);
                 }
@@ -58,14 +69,113 @@ fn apply_set(args: &mut Args, assignment: &str) -> Result<(), String> {
         }
         None => {
             if in_ctrl {
-                set_by_name(CONTROLLER_PARAMS, &mut args.ctrl, bare, value)?;
+                set_by_name(ctrl_table, ctrl, bare, value)?;
             }
-            if in_veh {
-                set_by_name(VEHICLE_PARAMS, &mut args.veh, bare, value)?;
+            if in_plant {
+                set_by_name(plant_table, plant, bare, value)?;
             }
             Ok(())
         }
     }
+}
+
+fn apply_set(args: &mut Args, assignment: &str) -> Result<(), String> {
+    apply_set_in(
+        (CONTROLLER_PARAMS, VEHICLE_PARAMS),
+        &mut args.ctrl,
+        &mut args.veh,
+        assignment,
+    )
+}
+
+/// Which registered model `--model` names (the ACC when absent).
+fn model_arg(argv: &[String]) -> Result<&str, String> {
+    match argv.iter().position(|a| a == "--model") {
+        None => Ok("acc"),
+        Some(i) => match argv.get(i + 1).map(String::as_str) {
+            Some(m @ ("acc" | "servo")) => Ok(m),
+            Some(other) => Err(format!("unknown model '{other}' (acc, servo)")),
+            None => Err("--model needs a value (acc, servo)".into()),
+        },
+    }
+}
+
+/// `dobscc simulate --model servo`: the generic closed loop of a controller setup and a plant.
+fn simulate_generic<S: ControllerSetup, P: PlantSetup>(
+    model: &str,
+    argv: &[String],
+) -> Result<(), String> {
+    let (mut ctrl, mut plant) = (S::Params::default(), P::Params::default());
+    let (mut t_end, mut csv, mut json) = (5.0, None, false);
+    let mut it = argv.iter();
+    while let Some(a) = it.next() {
+        let mut value = || {
+            it.next()
+                .cloned()
+                .ok_or_else(|| format!("{a} needs a value"))
+        };
+        match a.as_str() {
+            "--model" => {
+                value()?;
+            }
+            "--mode" => {
+                let m = value()?;
+                let index = match m.as_str() {
+                    "scc" | "0" => 0.0,
+                    "dobscc" | "1" => 1.0,
+                    "dobscc-sampled" | "2" => 2.0,
+                    _ => return Err(format!("unknown mode '{m}' (scc, dobscc, dobscc-sampled)")),
+                };
+                set_by_name(S::params(), &mut ctrl, "mode", index)?;
+            }
+            "--set" => {
+                let s = value()?;
+                apply_set_in((S::params(), P::params()), &mut ctrl, &mut plant, &s)?;
+            }
+            "--t-end" => {
+                let s = value()?;
+                t_end = parse_value("--t-end", &s)?;
+                if !(t_end.is_finite() && t_end > 0.0 && t_end <= 1e6) {
+                    return Err(format!("--t-end {s} must be in (0, 1e6]"));
+                }
+            }
+            "--csv" => csv = Some(value()?),
+            "--json" => json = true,
+            "--paper" => {
+                return Err(format!(
+                    "--paper applies to the ACC only, not --model {model}"
+                ));
+            }
+            other => return Err(format!("unknown argument '{other}'")),
+        }
+    }
+    let result = simulate_pair::<S, P>(&ctrl, &plant, t_end)?;
+    if let Some(path) = &csv {
+        std::fs::write(path, result.csv()).map_err(|e| format!("cannot write {path}: {e}"))?;
+    }
+    let period = S::period(&ctrl);
+    let mode = S::mode(&ctrl).name();
+    if json {
+        println!("{}", result.json::<P>(model, mode, period, t_end));
+    } else {
+        let ranges: Vec<String> = P::outputs()
+            .iter()
+            .zip(result.plant_min.iter().zip(&result.plant_max))
+            .map(|(o, (lo, hi))| format!("{} in [{lo:.6}, {hi:.6}] {}", o.name, o.unit))
+            .collect();
+        println!(
+            "model {model}, mode {mode} T_s {period} s: {}; min h at the samples {:.6}, {} infeasible QP steps ({})",
+            ranges.join(", "),
+            result.min_h_samples,
+            result.fallbacks,
+            if result.certified {
+                "certified from the first sample"
+            } else {
+                "NOT certified"
+            }
+        );
+    }
+    Ok(())
 }
 
 fn parse(argv: &[String]) -> Result<Args, String> {
@@ -114,6 +224,9 @@ fn parse(argv: &[String]) -> Result<Args, String> {
                 }
             }
             "--paper" => {}
+            "--model" => {
+                next(a, &mut it)?;
+            }
             "--csv" => args.csv = Some(next(a, &mut it)?),
             "--json" => args.json = true,
             other => return Err(format!("unknown argument '{other}'")),
@@ -122,7 +235,7 @@ fn parse(argv: &[String]) -> Result<Args, String> {
     Ok(args)
 }
 
-fn print_params() {
+fn print_params(model: &str) {
     fn table<S>(title: &str, specs: &[dobscc::params::ParamSpec<S>], defaults: &S) {
         println!("{title}");
         println!("  {:<14} {:>14}  {:<9} meaning", "NAME", "default", "unit");
@@ -135,6 +248,19 @@ fn print_params() {
                 p.description
             );
         }
+    }
+    if model == "servo" {
+        table(
+            "controller (ctrl.NAME):",
+            ServoSetup::params(),
+            &Default::default(),
+        );
+        table(
+            "plant (plant.NAME):",
+            ServoPlant::params(),
+            &Default::default(),
+        );
+        return;
     }
     table(
         "controller (ctrl.NAME):",
@@ -162,10 +288,14 @@ fn run(argv: &[String]) -> Result<(), String> {
             println!("{USAGE}");
             return Ok(());
         }
-        Some("simulate") => {}
+        Some("simulate") => {
+            if model_arg(argv)? == "servo" {
+                return simulate_generic::<ServoSetup, ServoPlant>("servo", &argv[1..]);
+            }
+        }
         Some("sweep") => return sweep(&argv[1..]),
         Some("params") => {
-            print_params();
+            print_params(model_arg(argv)?);
             return Ok(());
         }
         _ => return Err(USAGE.into()),

@@ -15,7 +15,11 @@
 use nalgebra::{SMatrix, SVector, Vector2, vector};
 
 use super::{ControlAffine, HoldSegment, ObserverGain};
+use crate::controller::{ConfigError, Controller, ControllerConfig, MAX_LATENCY, Mode};
 use crate::interval::Interval;
+use crate::observer::{Exosystem, MAX_BLOCKS, injection_poles};
+use crate::params::{InputSpec, ParamSpec};
+use crate::setup::{ControllerSetup, Measurement, OutputUnits, PlantOutput, PlantSetup, SetupInfo};
 
 pub type ServoState = Vector2<f64>;
 
@@ -179,6 +183,786 @@ impl ObserverGain<2, 2> for ServoObserverGain {
     }
     fn s(&self, _: &ServoState) -> SMatrix<f64, 2, 2> {
         SMatrix::<f64, 2, 2>::new(0.0, self.l_1 * self.j, 0.0, self.l_2 * self.j)
+    }
+}
+
+/// Every tuning value of the servo controller.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ServoControllerParams {
+    pub mode: f64,
+    pub t_s: f64,
+    pub latency_steps: f64,
+    pub j: f64,
+    pub b: f64,
+    pub u_max: f64,
+    pub theta_max: f64,
+    pub theta_ref: f64,
+    pub k: f64,
+    pub t_h: f64,
+    pub beta_c: f64,
+    pub sigma: f64,
+    pub beta_e: f64,
+    pub beta: f64,
+    pub mu: f64,
+    pub h_weight: f64,
+    pub omega: f64,
+    pub l_1: f64,
+    pub l_2: f64,
+    pub xi_hat0_1: f64,
+    pub xi_hat0_2: f64,
+    pub xi_err0_max: f64,
+    pub d_max: f64,
+    pub dd_max: f64,
+}
+
+impl Default for ServoControllerParams {
+    /// J = 0.01 kg m^2, b = 0.1 N m s/rad, |u| <= 2 N m, d = 0.5 cos(4 pi t) N m declared,
+    /// theta_max = 1 rad, theta_ref = 1.5 rad, T_s = 1 ms.
+    fn default() -> Self {
+        let m = ServoModel::default();
+        let omega = 4.0 * std::f64::consts::PI;
+        Self {
+            mode: 2.0,
+            t_s: 0.001,
+            latency_steps: 0.0,
+            j: m.j,
+            b: m.b,
+            u_max: m.u_max,
+            theta_max: m.theta_max,
+            theta_ref: m.theta_ref,
+            k: m.k,
+            t_h: m.t_h,
+            beta_c: 20.0,
+            sigma: 10.0,
+            beta_e: 20.0,
+            beta: 1.0,
+            mu: 1e-4,
+            h_weight: 1.0,
+            omega,
+            l_1: 40.0,
+            l_2: 400.0,
+            xi_hat0_1: 0.0,
+            xi_hat0_2: 0.0,
+            xi_err0_max: m.d_max,
+            d_max: m.d_max,
+            dd_max: omega * m.d_max,
+        }
+    }
+}
+
+macro_rules! servo_param {
+    ($name:literal, $field:ident, $unit:literal, $min:expr, $max:expr, $strict:expr, $tun:expr, $desc:literal) => {
+        ParamSpec::<ServoControllerParams> {
+            name: $name,
+            unit: $unit,
+            description: $desc,
+            min: $min,
+            max: $max,
+            strict_min: $strict,
+            integer: false,
+            tunable: $tun,
+            get: |s| s.$field,
+            set: |s, v| s.$field = v,
+        }
+    };
+}
+
+/// The servo controller's parameter table.
+pub static SERVO_CONTROLLER_PARAMS: &[ParamSpec<ServoControllerParams>] = &[
+    ParamSpec {
+        name: "mode",
+        unit: "1",
+        description: "Controller: 0 = SCC (nominal CBF-CLF QP), 1 = DOBSCC with the continuous constraint (13), 2 = sampled-data DOBSCC (21) certified over the whole hold",
+        min: Some(0.0),
+        max: Some(2.0),
+        strict_min: false,
+        integer: true,
+        tunable: false,
+        get: |s| s.mode,
+        set: |s, v| s.mode = v,
+    },
+    ParamSpec {
+        name: "latency_steps",
+        unit: "1",
+        description: "Steps between a sample and the application of its input (0: applied in the step it was computed for; 1: one step late, as Jacobi masters apply it)",
+        min: Some(0.0),
+        max: Some(MAX_LATENCY as f64),
+        strict_min: false,
+        integer: true,
+        tunable: false,
+        get: |s| s.latency_steps,
+        set: |s, v| s.latency_steps = v,
+    },
+    servo_param!(
+        "T_s",
+        t_s,
+        "s",
+        Some(0.0),
+        Some(1.0),
+        true,
+        false,
+        "Sampling period T: the longest hold covered by the certificate; a longer communication step is refused"
+    ),
+    servo_param!(
+        "J",
+        j,
+        "kg.m2",
+        Some(1e-6),
+        Some(1e3),
+        false,
+        false,
+        "Joint inertia used by the controller"
+    ),
+    servo_param!(
+        "b",
+        b,
+        "N.m.s/rad",
+        Some(0.0),
+        Some(1e3),
+        false,
+        false,
+        "Viscous friction used by the controller"
+    ),
+    servo_param!(
+        "u_max",
+        u_max,
+        "N.m",
+        Some(0.0),
+        Some(1e4),
+        true,
+        false,
+        "Torque limit |u| <= u_max"
+    ),
+    servo_param!(
+        "theta_max",
+        theta_max,
+        "rad",
+        Some(-1e3),
+        Some(1e3),
+        false,
+        false,
+        "Position limit: safe set theta <= theta_max"
+    ),
+    servo_param!(
+        "theta_ref",
+        theta_ref,
+        "rad",
+        Some(-1e3),
+        Some(1e3),
+        false,
+        true,
+        "Position reference of the CLF (may lie beyond theta_max: the barrier stops the joint)"
+    ),
+    servo_param!(
+        "k",
+        k,
+        "1/s",
+        Some(0.0),
+        Some(1e4),
+        true,
+        true,
+        "CLF gain: V = (theta_dot + k (theta - theta_ref))^2"
+    ),
+    servo_param!(
+        "t_h",
+        t_h,
+        "s",
+        Some(0.0),
+        Some(10.0),
+        false,
+        false,
+        "Reaction time in h = theta_max - theta - t_h w - w^2 / (2 a_e), w = max(theta_dot, 0)"
+    ),
+    servo_param!(
+        "beta_c",
+        beta_c,
+        "1/s",
+        Some(0.0),
+        Some(1e6),
+        true,
+        false,
+        "CBF rate beta_c; Theorem 1 needs 2 beta_e > beta_c > 0"
+    ),
+    servo_param!(
+        "sigma",
+        sigma,
+        "1/s",
+        Some(0.0),
+        Some(1e6),
+        true,
+        true,
+        "CLF rate sigma"
+    ),
+    servo_param!(
+        "beta_e",
+        beta_e,
+        "1/s",
+        Some(0.0),
+        Some(1e6),
+        true,
+        false,
+        "Observer error decay rate beta_e of Lemma 1 (mode 1)"
+    ),
+    servo_param!(
+        "beta",
+        beta,
+        "rad/(N.m)2",
+        Some(0.0),
+        Some(1e12),
+        true,
+        false,
+        "Weight beta of h_e = h - beta e^2/2 (12), mode 1"
+    ),
+    servo_param!(
+        "mu",
+        mu,
+        "s6/rad4",
+        Some(0.0),
+        Some(1e12),
+        true,
+        true,
+        "Penalty mu of the CLF slack delta in the QP (17)"
+    ),
+    servo_param!(
+        "H",
+        h_weight,
+        "1/(N.m)2",
+        Some(0.0),
+        Some(1e12),
+        true,
+        true,
+        "Weight H of (u_bar - u_ref)^2 in the QP (17)"
+    ),
+    servo_param!(
+        "omega",
+        omega,
+        "rad/s",
+        Some(0.0),
+        Some(1e5),
+        true,
+        false,
+        "Angular frequency of the harmonic disturbance model A = [0 1; -omega^2 0], C = [1 0]"
+    ),
+    servo_param!(
+        "l_1",
+        l_1,
+        "1/s",
+        Some(-1e9),
+        Some(1e9),
+        false,
+        false,
+        "Observer gain: r(x) = [l_1 J theta_dot; l_2 J theta_dot]"
+    ),
+    servo_param!(
+        "l_2",
+        l_2,
+        "1/s2",
+        Some(-1e9),
+        Some(1e9),
+        false,
+        false,
+        "Observer gain: second coefficient of r(x)"
+    ),
+    servo_param!(
+        "xi_hat0_1",
+        xi_hat0_1,
+        "N.m",
+        Some(-1e6),
+        Some(1e6),
+        false,
+        false,
+        "Observer initial estimate of d(0)"
+    ),
+    servo_param!(
+        "xi_hat0_2",
+        xi_hat0_2,
+        "N.m/s",
+        Some(-1e9),
+        Some(1e9),
+        false,
+        false,
+        "Observer initial estimate of d'(0)"
+    ),
+    servo_param!(
+        "xi_err0_max",
+        xi_err0_max,
+        "N.m",
+        Some(0.0),
+        Some(1e6),
+        false,
+        false,
+        "Declared bound on the initial estimation error sqrt(e^2 + (e'/omega)^2)"
+    ),
+    servo_param!(
+        "d_max",
+        d_max,
+        "N.m",
+        Some(0.0),
+        Some(1e6),
+        false,
+        false,
+        "Declared bound on the amplitude of the harmonic disturbance torque"
+    ),
+    servo_param!(
+        "dd_max",
+        dd_max,
+        "N.m/s",
+        Some(0.0),
+        Some(1e9),
+        false,
+        false,
+        "Declared rate bound |d'| <= dd_max (at least omega d_max)"
+    ),
+];
+
+/// The servo's measurements.
+pub static SERVO_INPUTS: [InputSpec; 2] = [
+    InputSpec {
+        name: "theta",
+        unit: "rad",
+        description: "Measured joint angle",
+        start: 0.0,
+        min: -1e4,
+        max: 1e4,
+    },
+    InputSpec {
+        name: "theta_dot",
+        unit: "rad/s",
+        description: "Measured joint speed",
+        start: 0.0,
+        min: -1e5,
+        max: 1e5,
+    },
+];
+
+impl Measurement<2> for ServoModel {
+    fn split(y: &[f64]) -> (ServoState, f64) {
+        (vector![y[0], y[1]], 0.0)
+    }
+}
+
+impl ServoControllerParams {
+    pub fn model(&self) -> ServoModel {
+        ServoModel {
+            j: self.j,
+            b: self.b,
+            u_max: self.u_max,
+            theta_max: self.theta_max,
+            theta_ref: self.theta_ref,
+            k: self.k,
+            d_max: self.d_max,
+            t_h: self.t_h,
+        }
+    }
+
+    pub fn mode(&self) -> Mode {
+        Mode::from_index(self.mode as i64).unwrap_or(Mode::DobsccSampled)
+    }
+
+    pub fn validate(&self) -> Result<(), String> {
+        for p in SERVO_CONTROLLER_PARAMS {
+            p.check((p.get)(self))?;
+        }
+        if !(2.0 * self.beta_e > self.beta_c) {
+            return Err(format!(
+                "Theorem 1 needs 2 beta_e > beta_c > 0 (beta_e = {}, beta_c = {})",
+                self.beta_e, self.beta_c
+            ));
+        }
+        if !(self.u_max > self.d_max) {
+            return Err(format!(
+                "the torque limit u_max = {} N.m cannot dominate the declared disturbance d_max = {} N.m: the joint cannot be stopped",
+                self.u_max, self.d_max
+            ));
+        }
+        if self.mode() == Mode::DobsccSampled
+            && self.dd_max < self.omega * self.d_max * (1.0 - 1e-12)
+        {
+            return Err(format!(
+                "dd_max = {} N.m/s is below omega d_max = {:.6} N.m/s, the largest rate of a harmonic within the declared amplitude",
+                self.dd_max,
+                self.omega * self.d_max
+            ));
+        }
+        Ok(())
+    }
+
+    pub fn build(&self) -> Result<ServoController, ConfigError> {
+        self.validate().map_err(ConfigError::Invalid)?;
+        let gain = ServoObserverGain {
+            l_1: self.l_1,
+            l_2: self.l_2,
+            j: self.j,
+        };
+        let exo = Exosystem::harmonic(self.omega);
+        // A - L C with L = s g2 = [l_1, l_2].
+        let poles = injection_poles(&exo, &vector![self.l_1, self.l_2]);
+        let mut xi_err0 = [0.0; MAX_BLOCKS];
+        xi_err0[0] = self.xi_err0_max;
+        let config = ControllerConfig {
+            mode: self.mode(),
+            period: self.t_s,
+            latency_steps: self.latency_steps as usize,
+            beta_c: self.beta_c,
+            sigma: self.sigma,
+            beta_e: self.beta_e,
+            beta: self.beta,
+            mu: self.mu,
+            h_weight: self.h_weight,
+            d_max: self.d_max,
+            dd_max: self.dd_max,
+            xi_err0,
+            xi_hat0: vector![self.xi_hat0_1, self.xi_hat0_2],
+        };
+        Controller::new(self.model(), gain, exo, poles, config)
+    }
+}
+
+/// The servo controller.
+pub type ServoController = Controller<ServoModel, ServoObserverGain, 2, 2, 2>;
+
+/// The servo controller for the generic front ends (the `DobsccServo` FMU, the CLI, the C API).
+pub struct ServoSetup;
+
+static SERVO_INFO: SetupInfo = SetupInfo {
+    name: "DobsccServo",
+    description: "Disturbance-observer-based safety-critical position-limited servo controller (CBF-CLF QP, nonlinear disturbance observer, sampled-data certificate)",
+    // 1000 steps of T_s (fmpy doubles its output interval above 1000 points).
+    default_stop: 1.0,
+    default_step: 0.001,
+};
+
+static SERVO_UNITS: OutputUnits = OutputUnits {
+    input: "N.m",
+    disturbance: "N.m",
+    barrier: "rad",
+    barrier_rate: "rad/s",
+    clf: "rad2/s2",
+    clf_rate: "rad2/s3",
+};
+
+impl ControllerSetup for ServoSetup {
+    type Params = ServoControllerParams;
+    type Controller = ServoController;
+
+    fn info() -> &'static SetupInfo {
+        &SERVO_INFO
+    }
+    fn params() -> &'static [ParamSpec<ServoControllerParams>] {
+        SERVO_CONTROLLER_PARAMS
+    }
+    fn inputs() -> &'static [InputSpec] {
+        &SERVO_INPUTS
+    }
+    fn units() -> &'static OutputUnits {
+        &SERVO_UNITS
+    }
+    fn validate(p: &ServoControllerParams) -> Result<(), String> {
+        p.validate()
+    }
+    fn build(p: &ServoControllerParams) -> Result<ServoController, ConfigError> {
+        p.build()
+    }
+    fn tune(c: &mut ServoController, p: &ServoControllerParams) {
+        c.model.theta_ref = p.theta_ref;
+        c.model.k = p.k;
+        c.config.sigma = p.sigma;
+        c.config.mu = p.mu;
+        c.config.h_weight = p.h_weight;
+    }
+    fn mode(p: &ServoControllerParams) -> Mode {
+        p.mode()
+    }
+    fn period(p: &ServoControllerParams) -> f64 {
+        p.t_s
+    }
+}
+
+/// Every parameter of the servo plant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ServoPlantParams {
+    pub j: f64,
+    pub b: f64,
+    pub theta0: f64,
+    pub theta_dot0: f64,
+    pub dist_amp: f64,
+    pub dist_freq: f64,
+    pub dist_phase: f64,
+    pub dist_bias: f64,
+    pub max_substep: f64,
+}
+
+impl Default for ServoPlantParams {
+    /// J = 0.01 kg m^2, b = 0.1 N m s/rad, at rest at 0, d = 0.5 cos(2 pi 2 t) N m.
+    fn default() -> Self {
+        Self {
+            j: 0.01,
+            b: 0.1,
+            theta0: 0.0,
+            theta_dot0: 0.0,
+            dist_amp: 0.5,
+            dist_freq: 2.0,
+            dist_phase: 0.0,
+            dist_bias: 0.0,
+            max_substep: 1e-4,
+        }
+    }
+}
+
+macro_rules! plant_param {
+    ($name:literal, $field:ident, $unit:literal, $min:expr, $max:expr, $strict:expr, $desc:literal) => {
+        ParamSpec::<ServoPlantParams> {
+            name: $name,
+            unit: $unit,
+            description: $desc,
+            min: $min,
+            max: $max,
+            strict_min: $strict,
+            integer: false,
+            tunable: false,
+            get: |s| s.$field,
+            set: |s, v| s.$field = v,
+        }
+    };
+}
+
+/// The servo plant's parameter table.
+pub static SERVO_PLANT_PARAMS: &[ParamSpec<ServoPlantParams>] = &[
+    plant_param!(
+        "J",
+        j,
+        "kg.m2",
+        Some(1e-6),
+        Some(1e3),
+        false,
+        "Joint inertia"
+    ),
+    plant_param!(
+        "b",
+        b,
+        "N.m.s/rad",
+        Some(0.0),
+        Some(1e3),
+        false,
+        "Viscous friction"
+    ),
+    plant_param!(
+        "theta0",
+        theta0,
+        "rad",
+        Some(-1e3),
+        Some(1e3),
+        false,
+        "Initial angle"
+    ),
+    plant_param!(
+        "theta_dot0",
+        theta_dot0,
+        "rad/s",
+        Some(-1e4),
+        Some(1e4),
+        false,
+        "Initial speed"
+    ),
+    plant_param!(
+        "dist_amp",
+        dist_amp,
+        "N.m",
+        Some(0.0),
+        Some(1e4),
+        false,
+        "Amplitude of the disturbance torque d = dist_bias + dist_amp cos(2 pi dist_freq t + dist_phase)"
+    ),
+    plant_param!(
+        "dist_freq",
+        dist_freq,
+        "Hz",
+        Some(0.0),
+        Some(1e4),
+        false,
+        "Frequency of the disturbance torque"
+    ),
+    plant_param!(
+        "dist_phase",
+        dist_phase,
+        "rad",
+        Some(-1e3),
+        Some(1e3),
+        false,
+        "Phase of the disturbance torque"
+    ),
+    plant_param!(
+        "dist_bias",
+        dist_bias,
+        "N.m",
+        Some(-1e4),
+        Some(1e4),
+        false,
+        "Constant part of the disturbance torque"
+    ),
+    plant_param!(
+        "max_substep",
+        max_substep,
+        "s",
+        Some(0.0),
+        Some(1.0),
+        true,
+        "Largest RK4 sub-step"
+    ),
+];
+
+/// Largest |u| the servo plant accepts (N m).
+pub const SERVO_U_LIMIT: f64 = 1e6;
+
+/// Largest number of RK4 sub-steps in one step.
+const SERVO_MAX_SUBSTEPS: f64 = 2e6;
+
+/// The servo joint integrated with RK4 sub-steps; `theta_peak` is the largest angle at the
+/// sub-step points of the last step (its start included).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ServoPlant {
+    pub params: ServoPlantParams,
+    pub x: ServoState,
+    pub time: f64,
+    pub theta_peak: f64,
+}
+
+impl ServoPlant {
+    /// The true disturbance torque at `t`.
+    pub fn disturbance(&self, t: f64) -> f64 {
+        let p = &self.params;
+        p.dist_bias
+            + p.dist_amp * (2.0 * std::f64::consts::PI * p.dist_freq * t + p.dist_phase).cos()
+    }
+
+    fn rhs(&self, t: f64, x: &ServoState, u: f64) -> ServoState {
+        let p = &self.params;
+        vector![x[1], (u - p.b * x[1] + self.disturbance(t)) / p.j]
+    }
+}
+
+static SERVO_PLANT_INFO: SetupInfo = SetupInfo {
+    name: "ServoPlant",
+    description: "Servo joint J theta'' = u - b theta' + d(t) with a harmonic disturbance torque, integrated with RK4 sub-steps",
+    default_stop: 5.0,
+    default_step: 0.001,
+};
+
+static SERVO_PLANT_INPUT: InputSpec = InputSpec {
+    name: "u",
+    unit: "N.m",
+    description: "Torque applied to the joint",
+    start: 0.0,
+    min: -SERVO_U_LIMIT,
+    max: SERVO_U_LIMIT,
+};
+
+static SERVO_PLANT_OUTPUTS: &[PlantOutput<ServoPlant>] = &[
+    PlantOutput {
+        name: "theta",
+        unit: "rad",
+        description: "Joint angle",
+        get: |m| m.x[0],
+    },
+    PlantOutput {
+        name: "theta_dot",
+        unit: "rad/s",
+        description: "Joint speed",
+        get: |m| m.x[1],
+    },
+    PlantOutput {
+        name: "theta_peak",
+        unit: "rad",
+        description: "Largest angle over the last communication step (RK4 sub-step points)",
+        get: |m| m.theta_peak,
+    },
+    PlantOutput {
+        name: "d",
+        unit: "N.m",
+        description: "True disturbance torque",
+        get: |m| m.disturbance(m.time),
+    },
+];
+
+impl PlantSetup for ServoPlant {
+    type Params = ServoPlantParams;
+
+    fn info() -> &'static SetupInfo {
+        &SERVO_PLANT_INFO
+    }
+    fn params() -> &'static [ParamSpec<ServoPlantParams>] {
+        SERVO_PLANT_PARAMS
+    }
+    fn input() -> &'static InputSpec {
+        &SERVO_PLANT_INPUT
+    }
+    fn outputs() -> &'static [PlantOutput<Self>] {
+        SERVO_PLANT_OUTPUTS
+    }
+    fn validate(p: &ServoPlantParams) -> Result<(), String> {
+        SERVO_PLANT_PARAMS
+            .iter()
+            .try_for_each(|s| s.check((s.get)(p)))
+    }
+    fn start(p: &ServoPlantParams, t0: f64) -> Self {
+        Self {
+            params: *p,
+            x: vector![p.theta0, p.theta_dot0],
+            time: t0,
+            theta_peak: p.theta0,
+        }
+    }
+    fn parameters(&self) -> &ServoPlantParams {
+        &self.params
+    }
+    fn advance(&mut self, t: f64, dt: f64, u: f64) -> Result<(), String> {
+        if !(u.is_finite() && t.is_finite() && dt.is_finite() && dt >= 0.0) {
+            return Err(format!("input u = {u} or step {t} + {dt} is not finite"));
+        }
+        let count = (dt / self.params.max_substep).ceil().max(1.0);
+        if !(count <= SERVO_MAX_SUBSTEPS) {
+            return Err(format!(
+                "step of {dt} s needs {count:.3e} RK4 sub-steps of at most max_substep = {} s, more than {SERVO_MAX_SUBSTEPS:.0e}",
+                self.params.max_substep
+            ));
+        }
+        let n = count as usize;
+        let hs = dt / n as f64;
+        let (mut x, mut peak) = (self.x, self.x[0]);
+        for i in 0..n {
+            let ti = t + hs * i as f64;
+            let k1 = self.rhs(ti, &x, u);
+            let k2 = self.rhs(ti + 0.5 * hs, &(x + k1 * (0.5 * hs)), u);
+            let k3 = self.rhs(ti + 0.5 * hs, &(x + k2 * (0.5 * hs)), u);
+            let k4 = self.rhs(ti + hs, &(x + k3 * hs), u);
+            x += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (hs / 6.0);
+            if !(x.iter().all(|v| v.is_finite() && v.abs() <= 1e12)) {
+                return Err(format!(
+                    "the joint state left the numeric range under u = {u} N.m"
+                ));
+            }
+            peak = peak.max(x[0]);
+        }
+        (self.x, self.theta_peak, self.time) = (x, peak, t + dt);
+        Ok(())
+    }
+    fn true_disturbance(&self) -> f64 {
+        self.disturbance(self.time)
+    }
+    fn after_step(&self) -> Option<String> {
+        None
+    }
+    fn save(&self, out: &mut Vec<f64>) {
+        out.extend([self.time, self.theta_peak, self.x[0], self.x[1]]);
+    }
+    fn load(&mut self, r: &[f64]) -> Result<(), String> {
+        if r.len() != 4 || r.iter().any(|v| !(v.is_finite() && v.abs() <= 1e12)) {
+            return Err(
+                "serialized ServoPlant state has the wrong length or out-of-range numbers".into(),
+            );
+        }
+        (self.time, self.theta_peak, self.x) = (r[0], r[1], vector![r[2], r[3]]);
+        Ok(())
     }
 }
 
