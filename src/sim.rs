@@ -602,6 +602,8 @@ pub struct PairResult {
     /// Smallest and largest value of each plant output over every step (after each step).
     pub plant_min: Vec<f64>,
     pub plant_max: Vec<f64>,
+    /// Plant outputs at t_end (after the last step).
+    pub plant_final: Vec<f64>,
     pub min_h_samples: f64,
     pub max_abs_e_after_2s: f64,
     /// Samples where |d - d_hat| exceeded the certified bound.
@@ -631,11 +633,6 @@ impl PairResult {
                 "null".into()
             }
         };
-        let last = self
-            .rows
-            .last()
-            .map(|r| r.plant.clone())
-            .unwrap_or_default();
         let per_output = |values: &[f64]| {
             P::outputs()
                 .iter()
@@ -653,7 +650,7 @@ impl PairResult {
             num(self.min_h_samples),
             num(self.max_abs_e_after_2s),
             self.e_bound_violations,
-            per_output(&last),
+            per_output(&self.plant_final),
             per_output(&self.plant_min),
             per_output(&self.plant_max),
         )
@@ -710,6 +707,7 @@ pub fn simulate_pair<S: ControllerSetup, P: PlantSetup>(
         fallbacks: 0,
         plant_min: read(&p),
         plant_max: read(&p),
+        plant_final: Vec::new(),
         min_h_samples: f64::INFINITY,
         max_abs_e_after_2s: 0.0,
         e_bound_violations: 0,
@@ -747,5 +745,6 @@ pub fn simulate_pair<S: ControllerSetup, P: PlantSetup>(
         t += dt;
     }
     result.certified = controller.certified();
+    result.plant_final = read(&p);
     Ok(result)
 }

@@ -25,9 +25,9 @@ def dobscc_cli():
 
 @pytest.fixture(scope="module")
 def models(fmu_dir):
-    """Both packaged FMUs, unzipped once per test module."""
-    from fmu_helpers import Model, fmu_path
-    ms = {name: Model(fmu_path(fmu_dir, name)) for name in ("DobsccAcc", "AccVehicle")}
+    """Every packaged FMU, unzipped once per test module."""
+    from fmu_helpers import REGISTERED, Model, fmu_path
+    ms = {name: Model(fmu_path(fmu_dir, name)) for name in REGISTERED}
     yield ms
     for m in ms.values():
         m.close()

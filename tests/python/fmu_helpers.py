@@ -74,6 +74,34 @@ def start(model, log=None, name="instance", params=None, start_time=0.0, stop_ti
     return s
 
 
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+def registered_models():
+    """Every model the FMU library registers, from `fmu-files --list` (built if missing)."""
+    import subprocess
+    exe = os.path.join(ROOT, "target", "release", "fmu-files")
+    if not os.path.exists(exe):
+        subprocess.run(["cargo", "build", "--release", "--quiet", "-p", "dobscc-fmu", "--bin", "fmu-files"],
+                       cwd=ROOT, check=True)
+    return subprocess.run([exe, "--list"], check=True, capture_output=True, text=True).stdout.split()
+
+
+REGISTERED = registered_models()
+
+
+def default_step(model):
+    """The model's DefaultExperiment step (T_s for a controller)."""
+    return float(model.md.defaultExperiment.stepSize)
+
+
+def set_inputs_to_start(model, slave, skip=()):
+    """Every Real input at its start value (a plant's u, a controller's measurements)."""
+    for v in model.md.modelVariables:
+        if v.causality == "input" and v.name not in skip:
+            slave.setReal([v.valueReference], [float(v.start)])
+
+
 def fmu_path(fmu_dir, name):
     return os.path.join(fmu_dir, name + ".fmu")
 
@@ -85,3 +113,39 @@ def fails(fn, *args, **kw):
     except FMICallException:
         return True
     return False
+
+
+def inputs_of(model):
+    return [v.name for v in model.md.modelVariables if v.causality == "input"]
+
+
+def outputs_of(model):
+    return [v.name for v in model.md.modelVariables if v.causality == "output" and v.type == "Real"]
+
+
+def controller_plant_pairs(names, load):
+    """(controller, plant) names: a controller has a T_s parameter; its plant is the model whose
+    outputs include every controller input and whose only input is u."""
+    models = {n: load(n) for n in names}
+    pairs = []
+    for c, cm in models.items():
+        if "T_s" not in cm.vars:
+            continue
+        for p, pm in models.items():
+            if p != c and inputs_of(pm) == ["u"] and set(inputs_of(cm)) <= set(outputs_of(pm)):
+                pairs.append((c, p))
+    return pairs
+
+
+def loop_step(cm, c, pm, p, t, T):
+    """One communication step of a controller/plant pair, wired by name; returns
+    (u, plant outputs...) read at t."""
+    y = p.getReal(pm.vr(*outputs_of(pm)))
+    named = dict(zip(outputs_of(pm), y))
+    meas = inputs_of(cm)
+    c.setReal(cm.vr(*meas), [named[n] for n in meas])
+    u = c.getReal(cm.vr("u"))[0]
+    p.setReal(pm.vr("u"), [u])
+    c.doStep(t, T)
+    p.doStep(t, T)
+    return (u, *y)

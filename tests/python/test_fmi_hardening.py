@@ -11,9 +11,9 @@ import pytest
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import fmi2CallbackLoggerTYPE
 
-from fmu_helpers import Log, fails, start
+from fmu_helpers import Log, fails, start, REGISTERED, default_step, set_inputs_to_start
 
-MODELS = ["DobsccAcc", "AccVehicle"]
+MODELS = REGISTERED
 EXTREMES = [5e-324, 1e-300, 1e-12, 1e12, 1e300, -1e300]
 
 
@@ -96,7 +96,7 @@ def test_every_real_parameter_and_input_at_extreme_values(models, name):
              if v.type == "Real" and v.causality in ("parameter", "input")]
     outputs = [v.valueReference for v in m.md.modelVariables if v.causality == "output"
                and v.type == "Real"]
-    other = models["AccVehicle" if name == "DobsccAcc" else "DobsccAcc"]
+    T = default_step(m)
     for var in reals:
         for value in EXTREMES:
             log = Log()
@@ -110,18 +110,16 @@ def test_every_real_parameter_and_input_at_extreme_values(models, name):
                 s.exitInitializationMode()
                 t = 0.0
                 for _ in range(20):
-                    if name == "AccVehicle":
-                        s.setReal(m.vr("u"), [100.0])
+                    set_inputs_to_start(m, s, skip=(var.name,))
                     out = s.getReal(outputs)
                     assert all(math.isfinite(x) for x in out), (var.name, value, out)
-                    s.doStep(t, 0.01)
-                    t += 0.01
+                    s.doStep(t, T)
+                    t += T
             except FMICallException:
                 assert log.messages, (var.name, value, "refused without a message")
             finally:
                 assert time.perf_counter() - t0 < 1.0, (var.name, value)
                 s.freeInstance()
-    del other
 
 
 def test_huge_nvr_is_refused_without_allocating(models, fmu_dir):
@@ -171,9 +169,8 @@ def test_unknown_log_category_is_a_warning(models, name):
     s = start(m, log)
     s.setDebugLogging(True, ["logVerbose"])  # fmi2Warning: fmpy does not raise
     assert "unknown log categories" in log.text()
-    if name == "AccVehicle":
-        s.setReal(m.vr("u"), [0.0])
-    s.doStep(0.0, 0.01)  # the instance is not in the Error state
+    set_inputs_to_start(m, s)
+    s.doStep(0.0, default_step(m))  # the instance is not in the Error state
     s.freeInstance()
 
 

@@ -12,26 +12,22 @@ import numpy as np
 import pytest
 from fmpy.fmi1 import FMICallException
 
-from fmu_helpers import Log, Model, fails, fmu_path, start
+from conftest import ROOT
+from fmu_helpers import (REGISTERED, Log, Model, controller_plant_pairs, default_step, fails, fmu_path,
+                        loop_step, set_inputs_to_start, start)
 
-MODELS = ["DobsccAcc", "AccVehicle"]
+MODELS = REGISTERED
 
 
 
 
-def closed_loop(pair_, steps, t0=0.0, T=0.01):
-    """Steps an initialized controller/plant pair; returns the (u, v, z, h_min) trace."""
+def closed_loop(pair_, steps, t0=0.0):
+    """Steps an initialized controller/plant pair at T_s; returns the (u, plant outputs) trace."""
     c, p = pair_
-    cm, pm = c.model, p.model
+    T = default_step(c.model)
     out, t = [], t0
     for _ in range(steps):
-        v, z, v_l, h_min = p.slave.getReal(pm.vr("v", "z", "v_l", "h_min"))
-        c.slave.setReal(cm.vr("v", "z", "v_l"), [v, z, v_l])
-        u = c.slave.getReal(cm.vr("u"))[0]
-        p.slave.setReal(pm.vr("u"), [u])
-        c.slave.doStep(t, T)
-        p.slave.doStep(t, T)
-        out.append((u, v, z, h_min))
+        out.append(loop_step(c.model, c.slave, p.model, p.slave, t, T))
         t += T
     return out, t
 
@@ -41,9 +37,13 @@ class Inst:
         self.model, self.slave = model, slave
 
 
-def pair(models, name="", plant_params=None):
-    c = Inst(models["DobsccAcc"], start(models["DobsccAcc"], name="c" + name))
-    p = Inst(models["AccVehicle"], start(models["AccVehicle"], name="p" + name, params=plant_params))
+PAIRS = controller_plant_pairs(MODELS, lambda n: Model(os.path.join(ROOT, "target", "fmu", n + ".fmu")))
+
+
+def pair(models, name="", plant_params=None, names=("DobsccAcc", "AccVehicle")):
+    cn, pn = names
+    c = Inst(models[cn], start(models[cn], name="c" + name))
+    p = Inst(models[pn], start(models[pn], name="p" + name, params=plant_params))
     return c, p
 
 
@@ -66,9 +66,10 @@ def test_wrong_guid_returns_null_with_a_logged_reason(models, name):
 @pytest.mark.parametrize("name", MODELS)
 def test_calls_in_the_wrong_state_return_error(models, name):
     m = models[name]
+    h = default_step(m)
     log = Log()
     wrong = [
-        lambda s: s.doStep(0.0, 0.01),                     # Instantiated
+        lambda s: s.doStep(0.0, h),                        # Instantiated
         lambda s: s.exitInitializationMode(),              # Instantiated
         lambda s: s.terminate(),                           # Instantiated
         lambda s: s.getReal(m.vr(m.md.modelVariables[0].name)),  # Instantiated: no reads yet
@@ -80,14 +81,14 @@ def test_calls_in_the_wrong_state_return_error(models, name):
         s.freeInstance()
     assert "illegal call sequence" in log.text()
     # After initialization: setup/enter again are illegal, and so is stepping past the stop time.
-    s = start(m, log, stop_time=0.02)
+    s = start(m, log, stop_time=2 * h)
     assert fails(s.setupExperiment, startTime=0.0)
-    s2 = start(m, log, stop_time=0.02)
+    s2 = start(m, log, stop_time=2 * h)
     assert fails(s2.enterInitializationMode)
-    s3 = start(m, log, stop_time=0.02)
-    s3.doStep(0.0, 0.01)
-    s3.doStep(0.01, 0.01)
-    assert fails(s3.doStep, 0.02, 0.01)
+    s3 = start(m, log, stop_time=2 * h)
+    s3.doStep(0.0, h)
+    s3.doStep(h, h)
+    assert fails(s3.doStep, 2 * h, h)
     assert "stop time" in log.text()
     for x in (s, s2, s3):
         x.freeInstance()
@@ -153,15 +154,17 @@ def test_step_longer_than_T_s_is_refused(models):
     s.freeInstance()
 
 
-def test_two_instances_stepped_alternately_match_each_run_alone(models):
+@pytest.mark.parametrize("names", PAIRS)
+def test_two_instances_stepped_alternately_match_each_run_alone(models, names):
     # The second pair has another disturbance, so any state shared between instances would show.
-    other = {"dist_amp": 120.0, "v0": 18.0}
-    alone = [pair(models, "a"), pair(models, "b", other)]
+    amp = float(models[names[1]].vars["dist_amp"].start)
+    other = {"dist_amp": 0.6 * amp, "dist_phase": 0.5}
+    alone = [pair(models, "a", names=names), pair(models, "b", other, names=names)]
     alone_a, _ = closed_loop(alone[0], 300)
     alone_b, _ = closed_loop(alone[1], 300)
     free(*alone[0], *alone[1])
-    a = pair(models, "A")
-    b = pair(models, "B", other)
+    a = pair(models, "A", names=names)
+    b = pair(models, "B", other, names=names)
     trace_a, trace_b, ta, tb = [], [], 0.0, 0.0
     for _ in range(300):
         r, ta = closed_loop(a, 1, ta)
@@ -174,16 +177,17 @@ def test_two_instances_stepped_alternately_match_each_run_alone(models):
     free(*a, *b)
 
 
-def test_state_saved_at_5s_resumes_bit_identically_here_and_in_another_process(models, tmp_path):
-    ref = pair(models, "ref")
+@pytest.mark.parametrize("names", PAIRS)
+def test_state_saved_halfway_resumes_bit_identically_here_and_in_another_process(models, names, tmp_path):
+    ref = pair(models, "ref", names=names)
     full, _ = closed_loop(ref, 1000)
     free(*ref)
-    src = pair(models, "src")
+    src = pair(models, "src", names=names)
     first, t = closed_loop(src, 500)
     blobs = [i.slave.serializeFMUstate(i.slave.getFMUstate()) for i in src]
     free(*src)
     # Same process, new instances.
-    dst = pair(models, "dst")
+    dst = pair(models, "dst", names=names)
     for inst, blob in zip(dst, blobs):
         inst.slave.setFMUstate(inst.slave.deSerializeFMUstate(blob))
     second, _ = closed_loop(dst, 500, t)
@@ -193,7 +197,8 @@ def test_state_saved_at_5s_resumes_bit_identically_here_and_in_another_process(m
     for i, blob in enumerate(blobs):
         (tmp_path / f"state{i}.bin").write_bytes(bytes(blob))
     script = os.path.join(os.path.dirname(__file__), "resume_in_process.py")
-    out = subprocess.run([sys.executable, script, os.path.dirname(models["DobsccAcc"].path), str(tmp_path), repr(t)],
+    out = subprocess.run([sys.executable, script, os.path.dirname(models[names[0]].path), str(tmp_path), repr(t),
+                          *names],
                          capture_output=True, text=True, check=True)
     resumed = [tuple(float(x) for x in line.split()) for line in out.stdout.split("\n") if line.strip()]
     assert resumed == [tuple(r) for r in second]
@@ -220,8 +225,9 @@ def test_truncated_corrupted_or_foreign_state_is_refused(models, name):
     s.freeInstance()
 
 
-def test_reset_then_second_run_equals_the_first(models):
-    c, p = pair(models, "r")
+@pytest.mark.parametrize("names", PAIRS)
+def test_reset_then_second_run_equals_the_first(models, names):
+    c, p = pair(models, "r", names=names)
     first, _ = closed_loop((c, p), 300)
     for inst in (c, p):
         inst.slave.reset()
@@ -237,9 +243,9 @@ def test_two_hundred_load_instantiate_free_cycles(fmu_dir):
     import resource
     rss = []
     for i in range(200):
-        m = Model(fmu_path(fmu_dir, MODELS[i % 2]))
+        m = Model(fmu_path(fmu_dir, MODELS[i % len(MODELS)]))
         s = start(m)
-        s.doStep(0.0, 0.01)
+        s.doStep(0.0, default_step(m))
         s.terminate()
         s.freeInstance()
         m.close()
@@ -253,6 +259,7 @@ def test_random_call_sequences_never_crash(models, name):
     """Thousands of seeded random calls with random values and value references: every call
     returns a status (no crash, no hang); after fmi2Error the instance is reset."""
     m = models[name]
+    T = default_step(m)
     rng = random.Random(20261213)
     values = [0.0, -1.0, 1e300, -1e300, float("nan"), float("inf"), 0.01, 5.0, 20.0, 1e-12]
     n_vars = len(m.md.modelVariables)
@@ -280,7 +287,7 @@ def test_random_call_sequences_never_crash(models, name):
             elif op == "getBoolean":
                 s.getBoolean(vr)
             elif op == "doStep":
-                h = rng.choice([0.01, 0.005, 0.02, -0.01, 0.0, float("nan")])
+                h = rng.choice([T, T / 2, 2 * T, -T, 0.0, float("nan")])
                 s.doStep(t, h)
                 t += h
             elif op == "setup":

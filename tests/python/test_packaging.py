@@ -11,8 +11,9 @@ from fmpy.validation import validate_fmu
 from lxml import etree
 
 from conftest import ROOT
+from fmu_helpers import REGISTERED
 
-MODELS = ["DobsccAcc", "AccVehicle"]
+MODELS = REGISTERED
 
 
 @pytest.mark.parametrize("model", MODELS)
@@ -61,10 +62,13 @@ def test_every_variable_has_unit_description_and_declared_units(fmu_dir, model):
         if v.type == "Real":
             assert v.unit in declared, f"{v.name}: unit {v.unit!r} not declared"
     ex = md.defaultExperiment
-    # The controller's default run is 1000 steps of T_s: fmpy keeps the 0.01 s step up to 1000
-    # output points, and a longer step is refused by design.
-    stop = 10.0 if model == "DobsccAcc" else 20.0
-    assert (float(ex.startTime), float(ex.stopTime), float(ex.stepSize)) == (0.0, stop, 0.01)
+    start, stop, step = float(ex.startTime), float(ex.stopTime), float(ex.stepSize)
+    assert start == 0.0 and stop > 0.0 and step > 0.0
+    t_s = [v for v in md.modelVariables if v.name == "T_s"]
+    if t_s:
+        # A controller's default run is at most 1000 steps of T_s: fmpy keeps the step up to
+        # 1000 output points (and doubles it beyond), and a step longer than T_s is refused.
+        assert step == float(t_s[0].start) and stop / step <= 1000 + 1e-9, (step, stop)
     cs = md.coSimulation
     assert cs.canGetAndSetFMUstate and cs.canSerializeFMUstate and cs.canHandleVariableCommunicationStepSize
 

@@ -10,11 +10,12 @@ import sys
 import pytest
 
 from conftest import ROOT
+from fmu_helpers import REGISTERED
 
 COSIM = os.path.join(ROOT, "scripts", "cosim.py")
 
 
-@pytest.mark.parametrize("name", ["DobsccAcc", "AccVehicle"])
+@pytest.mark.parametrize("name", REGISTERED)
 def test_fmpy_simulate_command_line_runs_each_fmu_as_is(fmu_dir, name, tmp_path):
     out = tmp_path / "result.csv"
     fmpy_cli = os.path.join(os.path.dirname(sys.executable), "fmpy")
@@ -26,8 +27,8 @@ def test_fmpy_simulate_command_line_runs_each_fmu_as_is(fmu_dir, name, tmp_path)
     with open(out) as f:
         rows = list(csv.DictReader(f))
     assert len(rows) > 100
-    key = "u" if name == "DobsccAcc" else "v"
-    assert all(abs(float(row[key])) < 1e6 for row in rows)
+    outputs = [k for k in rows[0] if k != "time"]
+    assert outputs and all(abs(float(row[k])) < 1e6 for row in rows for k in outputs)
 
 
 @pytest.mark.parametrize("args,needle", [
