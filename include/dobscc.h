@@ -20,32 +20,34 @@ typedef enum DobsccStatus {
   DOBSCC_INTERNAL_ERROR = 4,
 } DobsccStatus;
 
-// An ACC controller (opaque).
+// A controller (opaque).
 typedef struct DobsccController DobsccController;
 
-// The result of one controller sample.
+// The result of one controller sample: the FMU's outputs (`clf` is the FMU's `V`, `certified`
+// its `precondition_ok`; a test holds the field order to the output table). Units are the
+// model's (ACC: N, kg, m; servo: N.m, N.m, rad).
 typedef struct DobsccStepResult {
-  // Applied force u = u_bar + k_d d_hat (N), to hold until the next sample.
+  // Applied input u = u_bar + k_d d_hat, to hold until the next sample.
   double u;
-  // Nominal QP input (N).
+  // Nominal QP input.
   double u_bar;
-  // Disturbance estimate (units of dtheta).
+  // Disturbance estimate.
   double d_hat;
-  // Barrier h (m).
+  // Barrier h.
   double h;
-  // h_e = h - beta e_bar^2 / 2 (m).
+  // h_e = h - beta e_bar^2 / 2.
   double h_e;
-  // CLF V (m^2/s^2).
+  // CLF V.
   double clf;
   // CLF slack.
   double delta;
-  // Mode 2: effective margin phi of (21) at the chosen input (m/s).
+  // Mode 2: effective margin phi of (21) at the chosen input.
   double phi;
   // Certified bound on |d - d_hat|.
   double e_bound;
   // 0 = QP solved, 1 = no certified input and fallback applied.
   int qp_status;
-  // Mode 2: psi, the certified lower bound on h' + beta_c h over the hold (m/s).
+  // Mode 2: psi, the certified lower bound on h' + beta_c h over the hold.
   double psi;
   // 1 while the run is certified from its first sample (as the FMU's precondition_ok).
   int certified;
@@ -55,9 +57,25 @@ typedef struct DobsccStepResult {
 extern "C" {
 #endif // __cplusplus
 
-// Creates a controller from `n` (name, value) pairs over the paper's defaults (names as the
-// FMU parameters, e.g. "T_s", "mode", "c_a"). On error returns a status, writes a message into
-// `err` (`err_len` bytes, may be NULL) and leaves `*out` NULL.
+// Creates a controller of `model` ("acc", "servo": see `dobscc_model_name`) from `n`
+// (name, value) pairs over its defaults (names as the FMU parameters). On error returns a
+// status, writes a message into `err` (`err_len` bytes, may be NULL) and leaves `*out` NULL.
+//
+// # Safety
+// `model` is NULL or NUL-terminated; `names` and `values` point to `n` elements (or are NULL
+// with `n == 0`); each name is a NUL-terminated string; `out` is a valid pointer; `err` is NULL
+// or holds `err_len` bytes.
+enum DobsccStatus dobscc_model_controller_new(const char *model,
+                                              const char *const *names,
+                                              const double *values,
+                                              size_t n,
+                                              struct DobsccController **out,
+                                              char *err,
+                                              size_t err_len);
+
+// Creates an ACC controller (model "acc") from `n` (name, value) pairs over its defaults
+// (names as the FMU parameters, e.g. "T_s", "mode", "c_a"). On error returns a status, writes
+// a message into `err` (`err_len` bytes, may be NULL) and leaves `*out` NULL.
 //
 // # Safety
 // `names` and `values` point to `n` elements (or are NULL with `n == 0`); each name is a
@@ -69,8 +87,54 @@ enum DobsccStatus dobscc_controller_new(const char *const *names,
                                         char *err,
                                         size_t err_len);
 
-// One sample at time `t` (s) with measured speed `v` (m/s), gap `z` (m) and lead speed `v_l`
-// (m/s). Writes the result into `*result`.
+// One sample at time `t` (s) with the `n` measurements of the controller's model, in the order
+// of `dobscc_controller_input_name` (ACC: v, z, v_l; servo: theta, theta_dot). Writes the result
+// into `*result`.
+//
+// # Safety
+// `controller` is NULL or from a `*_new` function; `measured` points to `n` numbers (or is NULL
+// with n = 0); `result` is NULL or valid.
+enum DobsccStatus dobscc_controller_sample(struct DobsccController *controller,
+                                           double t,
+                                           const double *measured,
+                                           size_t n,
+                                           struct DobsccStepResult *result);
+
+// Number of measurements the controller takes.
+//
+// # Safety
+// `controller` is NULL (gives 0) or from a `*_new` function.
+size_t dobscc_controller_input_count(const struct DobsccController *controller);
+
+// Name of measurement `i` (NULL when out of range), a static string.
+//
+// # Safety
+// `controller` is NULL (gives NULL) or from a `*_new` function.
+const char *dobscc_controller_input_name(const struct DobsccController *controller, size_t i);
+
+// Number of outputs of a sample (the FMU's outputs, in their order).
+size_t dobscc_output_count(void);
+
+// Name of output `i` as in the FMU (u, u_bar, d_hat, h, ...), NULL when out of range.
+const char *dobscc_output_name(size_t i);
+
+// Number of registered models.
+size_t dobscc_model_count(void);
+
+// Name of registered model `i` ("acc", "servo"), NULL when out of range.
+const char *dobscc_model_name(size_t i);
+
+// The outputs of the last sample, in `dobscc_output_name` order, into `values` (`n` slots;
+// at most `dobscc_output_count()` are written).
+//
+// # Safety
+// `controller` is NULL or from a `*_new` function; `values` is NULL or holds `n` numbers.
+enum DobsccStatus dobscc_controller_outputs(const struct DobsccController *controller,
+                                            double *values,
+                                            size_t n);
+
+// One ACC sample at time `t` (s) with measured speed `v` (m/s), gap `z` (m) and lead speed
+// `v_l` (m/s): `dobscc_controller_sample` with three measurements.
 //
 // # Safety
 // `controller` is NULL or was returned by `dobscc_controller_new`; `result` is NULL or valid.

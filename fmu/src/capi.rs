@@ -1,4 +1,7 @@
-//! Native C API: the ACC controller without an FMI master. See `include/dobscc.h`.
+//! Native C API: the controller of any registered model without an FMI master. See
+//! `include/dobscc.h`. `dobscc_model_controller_new("servo", ...)` builds any registered model's
+//! controller, `dobscc_controller_sample` takes its measurements as an array; the ACC-only
+//! `dobscc_controller_new` / `dobscc_controller_step` of 0.2 remain.
 //!
 //! Every function catches panics and checks its pointers; errors are status codes, and the
 //! message of the last error on a controller is available from `dobscc_last_error`.
@@ -6,10 +9,10 @@
 use std::ffi::{CStr, CString, c_char, c_double, c_int};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
-use dobscc::params::{
-    AccController, AccControllerParams, CONTROLLER_PARAMS, check_measurements, set_by_name,
-};
+use dobscc::StepOutput;
+use dobscc::params::{InputSpec, set_by_name};
 use dobscc::qp::QpStatus;
+use dobscc::setup::{ControllerSetup, OUTPUTS, SampledController, check_inputs};
 
 /// Status codes of the C API.
 #[repr(C)]
@@ -26,40 +29,92 @@ pub enum DobsccStatus {
     DobsccInternalError = 4,
 }
 
-/// The result of one controller sample.
+/// The result of one controller sample: the FMU's outputs (`clf` is the FMU's `V`, `certified`
+/// its `precondition_ok`; a test holds the field order to the output table). Units are the
+/// model's (ACC: N, kg, m; servo: N.m, N.m, rad).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct DobsccStepResult {
-    /// Applied force u = u_bar + k_d d_hat (N), to hold until the next sample.
+    /// Applied input u = u_bar + k_d d_hat, to hold until the next sample.
     pub u: c_double,
-    /// Nominal QP input (N).
+    /// Nominal QP input.
     pub u_bar: c_double,
-    /// Disturbance estimate (units of dtheta).
+    /// Disturbance estimate.
     pub d_hat: c_double,
-    /// Barrier h (m).
+    /// Barrier h.
     pub h: c_double,
-    /// h_e = h - beta e_bar^2 / 2 (m).
+    /// h_e = h - beta e_bar^2 / 2.
     pub h_e: c_double,
-    /// CLF V (m^2/s^2).
+    /// CLF V.
     pub clf: c_double,
     /// CLF slack.
     pub delta: c_double,
-    /// Mode 2: effective margin phi of (21) at the chosen input (m/s).
+    /// Mode 2: effective margin phi of (21) at the chosen input.
     pub phi: c_double,
     /// Certified bound on |d - d_hat|.
     pub e_bound: c_double,
     /// 0 = QP solved, 1 = no certified input and fallback applied.
     pub qp_status: c_int,
-    /// Mode 2: psi, the certified lower bound on h' + beta_c h over the hold (m/s).
+    /// Mode 2: psi, the certified lower bound on h' + beta_c h over the hold.
     pub psi: c_double,
     /// 1 while the run is certified from its first sample (as the FMU's precondition_ok).
     pub certified: c_int,
 }
 
-/// An ACC controller (opaque).
+/// The controller of one registered model, its parameter table and measurements erased.
+pub trait AnyController: Send {
+    fn step(&mut self, t: f64, measured: &[f64]) -> Result<StepOutput, String>;
+    fn reset(&mut self);
+    fn parameter(&self, name: &str) -> Option<f64>;
+    fn inputs(&self) -> &'static [InputSpec];
+}
+
+struct Erased<S: ControllerSetup> {
+    params: S::Params,
+    controller: S::Controller,
+}
+
+impl<S: ControllerSetup> AnyController for Erased<S> {
+    fn step(&mut self, t: f64, measured: &[f64]) -> Result<StepOutput, String> {
+        check_inputs(S::inputs(), measured)?;
+        self.controller.step(t, measured).map_err(|e| e.to_string())
+    }
+    fn reset(&mut self) {
+        self.controller.reset()
+    }
+    fn parameter(&self, name: &str) -> Option<f64> {
+        S::params()
+            .iter()
+            .find(|p| p.name == name)
+            .map(|p| (p.get)(&self.params))
+    }
+    fn inputs(&self) -> &'static [InputSpec] {
+        S::inputs()
+    }
+}
+
+/// Builds the controller of setup `S` from (name, value) pairs over its defaults.
+pub type Constructor =
+    fn(&[(String, f64)]) -> Result<Box<dyn AnyController>, (DobsccStatus, String)>;
+
+/// The [`Constructor`] of setup `S` (listed by the library's model registration).
+pub fn construct<S: ControllerSetup>(
+    pairs: &[(String, f64)],
+) -> Result<Box<dyn AnyController>, (DobsccStatus, String)> {
+    let mut params = S::Params::default();
+    for (name, value) in pairs {
+        set_by_name(S::params(), &mut params, name, *value)
+            .map_err(|e| (DobsccStatus::DobsccInvalidParameter, e))?;
+    }
+    let controller =
+        S::build(&params).map_err(|e| (DobsccStatus::DobsccInvalidParameter, e.to_string()))?;
+    Ok(Box::new(Erased::<S> { params, controller }))
+}
+
+/// A controller (opaque).
 pub struct DobsccController {
-    params: AccControllerParams,
-    controller: AccController,
+    controller: Box<dyn AnyController>,
+    last: Option<StepOutput>,
     last_error: CString,
 }
 
@@ -80,9 +135,95 @@ fn write_message(buf: *mut c_char, len: usize, msg: &str) {
     }
 }
 
-/// Creates a controller from `n` (name, value) pairs over the paper's defaults (names as the
-/// FMU parameters, e.g. "T_s", "mode", "c_a"). On error returns a status, writes a message into
-/// `err` (`err_len` bytes, may be NULL) and leaves `*out` NULL.
+/// Creates a controller of `model` ("acc", "servo": see `dobscc_model_name`) from `n`
+/// (name, value) pairs over its defaults (names as the FMU parameters). On error returns a
+/// status, writes a message into `err` (`err_len` bytes, may be NULL) and leaves `*out` NULL.
+///
+/// # Safety
+/// `model` is NULL or NUL-terminated; `names` and `values` point to `n` elements (or are NULL
+/// with `n == 0`); each name is a NUL-terminated string; `out` is a valid pointer; `err` is NULL
+/// or holds `err_len` bytes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dobscc_model_controller_new(
+    model: *const c_char,
+    names: *const *const c_char,
+    values: *const c_double,
+    n: usize,
+    out: *mut *mut DobsccController,
+    err: *mut c_char,
+    err_len: usize,
+) -> DobsccStatus {
+    guard(|| {
+        if model.is_null() {
+            write_message(err, err_len, "NULL model name");
+            return DobsccStatus::DobsccNullPointer;
+        }
+        // SAFETY: `model` is NUL-terminated.
+        let model = unsafe { CStr::from_ptr(model) }.to_string_lossy();
+        // SAFETY: the remaining arguments are as `create` requires.
+        unsafe { create(&model, names, values, n, out, err, err_len) }
+    })
+}
+
+/// # Safety
+/// As [`dobscc_model_controller_new`].
+unsafe fn create(
+    model: &str,
+    names: *const *const c_char,
+    values: *const c_double,
+    n: usize,
+    out: *mut *mut DobsccController,
+    err: *mut c_char,
+    err_len: usize,
+) -> DobsccStatus {
+    if out.is_null() || (n > 0 && (names.is_null() || values.is_null())) {
+        write_message(err, err_len, "NULL pointer argument");
+        return DobsccStatus::DobsccNullPointer;
+    }
+    // SAFETY: `out` is valid (checked non-NULL).
+    unsafe { *out = std::ptr::null_mut() };
+    let Some((_, construct)) = crate::CONTROLLERS.iter().find(|(m, _)| *m == model) else {
+        let known: Vec<&str> = crate::CONTROLLERS.iter().map(|(m, _)| *m).collect();
+        write_message(
+            err,
+            err_len,
+            &format!("unknown model '{model}' (models: {})", known.join(", ")),
+        );
+        return DobsccStatus::DobsccInvalidParameter;
+    };
+    let mut pairs = Vec::with_capacity(n.min(1024));
+    for i in 0..n {
+        // SAFETY: `names` and `values` hold n elements.
+        let (name_ptr, value) = unsafe { (*names.add(i), *values.add(i)) };
+        if name_ptr.is_null() {
+            write_message(err, err_len, "NULL parameter name");
+            return DobsccStatus::DobsccNullPointer;
+        }
+        // SAFETY: each name is NUL-terminated.
+        let name = unsafe { CStr::from_ptr(name_ptr) }.to_string_lossy();
+        pairs.push((name.into_owned(), value));
+    }
+    match construct(&pairs) {
+        Ok(controller) => {
+            let c = Box::new(DobsccController {
+                controller,
+                last: None,
+                last_error: CString::default(),
+            });
+            // SAFETY: `out` is valid.
+            unsafe { *out = Box::into_raw(c) };
+            DobsccStatus::DobsccOk
+        }
+        Err((status, e)) => {
+            write_message(err, err_len, &e);
+            status
+        }
+    }
+}
+
+/// Creates an ACC controller (model "acc") from `n` (name, value) pairs over its defaults
+/// (names as the FMU parameters, e.g. "T_s", "mode", "c_a"). On error returns a status, writes
+/// a message into `err` (`err_len` bytes, may be NULL) and leaves `*out` NULL.
 ///
 /// # Safety
 /// `names` and `values` point to `n` elements (or are NULL with `n == 0`); each name is a
@@ -96,49 +237,189 @@ pub unsafe extern "C" fn dobscc_controller_new(
     err: *mut c_char,
     err_len: usize,
 ) -> DobsccStatus {
+    // SAFETY: the caller's guarantees are those `create` needs.
+    guard(|| unsafe { create("acc", names, values, n, out, err, err_len) })
+}
+
+fn result_of(o: &StepOutput) -> DobsccStepResult {
+    DobsccStepResult {
+        u: o.u,
+        u_bar: o.u_bar,
+        d_hat: o.d_hat,
+        h: o.h,
+        h_e: o.h_e,
+        clf: o.clf,
+        delta: o.delta,
+        phi: o.phi,
+        e_bound: o.e_bound,
+        qp_status: (o.qp_status != QpStatus::Solved) as c_int,
+        psi: o.psi,
+        certified: o.certified as c_int,
+    }
+}
+
+/// One sample at time `t` (s) with the `n` measurements of the controller's model, in the order
+/// of `dobscc_controller_input_name` (ACC: v, z, v_l; servo: theta, theta_dot). Writes the result
+/// into `*result`.
+///
+/// # Safety
+/// `controller` is NULL or from a `*_new` function; `measured` points to `n` numbers (or is NULL
+/// with n = 0); `result` is NULL or valid.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dobscc_controller_sample(
+    controller: *mut DobsccController,
+    t: c_double,
+    measured: *const c_double,
+    n: usize,
+    result: *mut DobsccStepResult,
+) -> DobsccStatus {
     guard(|| {
-        if out.is_null() || (n > 0 && (names.is_null() || values.is_null())) {
-            write_message(err, err_len, "NULL pointer argument");
+        if controller.is_null() || result.is_null() || (n > 0 && measured.is_null()) {
             return DobsccStatus::DobsccNullPointer;
         }
-        // SAFETY: `out` is valid (checked non-NULL).
-        unsafe { *out = std::ptr::null_mut() };
-        let mut params = AccControllerParams::default();
-        for i in 0..n {
-            // SAFETY: `names` and `values` hold n elements.
-            let (name_ptr, value) = unsafe { (*names.add(i), *values.add(i)) };
-            if name_ptr.is_null() {
-                write_message(err, err_len, "NULL parameter name");
-                return DobsccStatus::DobsccNullPointer;
-            }
-            // SAFETY: each name is NUL-terminated.
-            let name = unsafe { CStr::from_ptr(name_ptr) }.to_string_lossy();
-            if let Err(e) = set_by_name(CONTROLLER_PARAMS, &mut params, &name, value) {
-                write_message(err, err_len, &e);
-                return DobsccStatus::DobsccInvalidParameter;
-            }
+        // SAFETY: non-NULL pointers from a *_new function and the caller.
+        let (c, result) = unsafe { (&mut *controller, &mut *result) };
+        if n != c.controller.inputs().len() {
+            let msg = format!(
+                "{n} measurements given, the model takes {}",
+                c.controller.inputs().len()
+            );
+            c.last_error = CString::new(msg).unwrap_or_default();
+            return DobsccStatus::DobsccInvalidInput;
         }
-        match params.build() {
-            Ok(controller) => {
-                let c = Box::new(DobsccController {
-                    params,
-                    controller,
-                    last_error: CString::default(),
-                });
-                // SAFETY: `out` is valid.
-                unsafe { *out = Box::into_raw(c) };
+        // SAFETY: `measured` holds n numbers (n matches the model, at most a handful).
+        let y = if n == 0 {
+            &[][..]
+        } else {
+            unsafe { std::slice::from_raw_parts(measured, n) }
+        };
+        match c.controller.step(t, y) {
+            Ok(o) => {
+                *result = result_of(&o);
+                c.last = Some(o);
                 DobsccStatus::DobsccOk
             }
             Err(e) => {
-                write_message(err, err_len, &e.to_string());
-                DobsccStatus::DobsccInvalidParameter
+                c.last_error = CString::new(e).unwrap_or_default();
+                DobsccStatus::DobsccInvalidInput
             }
         }
     })
 }
 
-/// One sample at time `t` (s) with measured speed `v` (m/s), gap `z` (m) and lead speed `v_l`
-/// (m/s). Writes the result into `*result`.
+/// Number of measurements the controller takes.
+///
+/// # Safety
+/// `controller` is NULL (gives 0) or from a `*_new` function.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dobscc_controller_input_count(
+    controller: *const DobsccController,
+) -> usize {
+    if controller.is_null() {
+        return 0;
+    }
+    // SAFETY: non-NULL pointer from a *_new function.
+    unsafe { (*controller).controller.inputs().len() }
+}
+
+/// Name of measurement `i` (NULL when out of range), a static string.
+///
+/// # Safety
+/// `controller` is NULL (gives NULL) or from a `*_new` function.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dobscc_controller_input_name(
+    controller: *const DobsccController,
+    i: usize,
+) -> *const c_char {
+    if controller.is_null() {
+        return std::ptr::null();
+    }
+    // SAFETY: non-NULL pointer from a *_new function.
+    let inputs = unsafe { (*controller).controller.inputs() };
+    inputs
+        .get(i)
+        .and_then(|s| INPUT_NAMES.iter().find(|(n, _)| *n == s.name))
+        .map_or(std::ptr::null(), |(_, c)| c.as_ptr())
+}
+
+/// NUL-terminated names of every registered model's measurements.
+static INPUT_NAMES: std::sync::LazyLock<Vec<(&'static str, CString)>> =
+    std::sync::LazyLock::new(|| {
+        crate::CONTROLLER_INPUTS
+            .iter()
+            .flat_map(|f| f().iter())
+            .map(|s| (s.name, CString::new(s.name).unwrap_or_default()))
+            .collect()
+    });
+
+/// NUL-terminated output and model names.
+static OUTPUT_NAMES: std::sync::LazyLock<Vec<CString>> = std::sync::LazyLock::new(|| {
+    OUTPUTS
+        .iter()
+        .map(|o| CString::new(o.name).unwrap_or_default())
+        .collect()
+});
+static MODEL_NAMES: std::sync::LazyLock<Vec<CString>> = std::sync::LazyLock::new(|| {
+    crate::CONTROLLERS
+        .iter()
+        .map(|(m, _)| CString::new(*m).unwrap_or_default())
+        .collect()
+});
+
+/// Number of outputs of a sample (the FMU's outputs, in their order).
+#[unsafe(no_mangle)]
+pub extern "C" fn dobscc_output_count() -> usize {
+    OUTPUTS.len()
+}
+
+/// Name of output `i` as in the FMU (u, u_bar, d_hat, h, ...), NULL when out of range.
+#[unsafe(no_mangle)]
+pub extern "C" fn dobscc_output_name(i: usize) -> *const c_char {
+    OUTPUT_NAMES.get(i).map_or(std::ptr::null(), |c| c.as_ptr())
+}
+
+/// Number of registered models.
+#[unsafe(no_mangle)]
+pub extern "C" fn dobscc_model_count() -> usize {
+    crate::CONTROLLERS.len()
+}
+
+/// Name of registered model `i` ("acc", "servo"), NULL when out of range.
+#[unsafe(no_mangle)]
+pub extern "C" fn dobscc_model_name(i: usize) -> *const c_char {
+    MODEL_NAMES.get(i).map_or(std::ptr::null(), |c| c.as_ptr())
+}
+
+/// The outputs of the last sample, in `dobscc_output_name` order, into `values` (`n` slots;
+/// at most `dobscc_output_count()` are written).
+///
+/// # Safety
+/// `controller` is NULL or from a `*_new` function; `values` is NULL or holds `n` numbers.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dobscc_controller_outputs(
+    controller: *const DobsccController,
+    values: *mut c_double,
+    n: usize,
+) -> DobsccStatus {
+    guard(|| {
+        if controller.is_null() || (n > 0 && values.is_null()) {
+            return DobsccStatus::DobsccNullPointer;
+        }
+        // SAFETY: non-NULL pointer from a *_new function.
+        let c = unsafe { &*controller };
+        let Some(o) = c.last else {
+            return DobsccStatus::DobsccInvalidInput;
+        };
+        for (i, spec) in OUTPUTS.iter().take(n).enumerate() {
+            // SAFETY: `values` holds n numbers and i < n.
+            unsafe { *values.add(i) = (spec.get)(&o) };
+        }
+        DobsccStatus::DobsccOk
+    })
+}
+
+/// One ACC sample at time `t` (s) with measured speed `v` (m/s), gap `z` (m) and lead speed
+/// `v_l` (m/s): `dobscc_controller_sample` with three measurements.
 ///
 /// # Safety
 /// `controller` is NULL or was returned by `dobscc_controller_new`; `result` is NULL or valid.
@@ -151,38 +432,9 @@ pub unsafe extern "C" fn dobscc_controller_step(
     v_l: c_double,
     result: *mut DobsccStepResult,
 ) -> DobsccStatus {
-    guard(|| {
-        if controller.is_null() || result.is_null() {
-            return DobsccStatus::DobsccNullPointer;
-        }
-        // SAFETY: non-NULL pointers from dobscc_controller_new and the caller.
-        let (c, result) = unsafe { (&mut *controller, &mut *result) };
-        let stepped = check_measurements([v, z, v_l])
-            .and_then(|()| c.controller.step(t, v, z, v_l).map_err(|e| e.to_string()));
-        match stepped {
-            Ok(o) => {
-                *result = DobsccStepResult {
-                    u: o.u,
-                    u_bar: o.u_bar,
-                    d_hat: o.d_hat,
-                    h: o.h,
-                    h_e: o.h_e,
-                    clf: o.clf,
-                    delta: o.delta,
-                    phi: o.phi,
-                    e_bound: o.e_bound,
-                    qp_status: (o.qp_status != QpStatus::Solved) as c_int,
-                    psi: o.psi,
-                    certified: o.certified as c_int,
-                };
-                DobsccStatus::DobsccOk
-            }
-            Err(e) => {
-                c.last_error = CString::new(e).unwrap_or_default();
-                DobsccStatus::DobsccInvalidInput
-            }
-        }
-    })
+    let y = [v, z, v_l];
+    // SAFETY: `y` holds 3 numbers; the other pointers are the caller's.
+    unsafe { dobscc_controller_sample(controller, t, y.as_ptr(), 3, result) }
 }
 
 /// Back to the state before the first sample (same parameters).
@@ -200,6 +452,7 @@ pub unsafe extern "C" fn dobscc_controller_reset(
         // SAFETY: non-NULL pointer from dobscc_controller_new.
         let c = unsafe { &mut *controller };
         c.controller.reset();
+        c.last = None;
         c.last_error = CString::default();
         DobsccStatus::DobsccOk
     })
@@ -222,10 +475,10 @@ pub unsafe extern "C" fn dobscc_controller_get_parameter(
         }
         // SAFETY: non-NULL pointers checked above.
         let (c, name) = unsafe { (&*controller, CStr::from_ptr(name).to_string_lossy()) };
-        match CONTROLLER_PARAMS.iter().find(|p| p.name == name) {
-            Some(p) => {
+        match c.controller.parameter(&name) {
+            Some(v) => {
                 // SAFETY: `value` is valid.
-                unsafe { *value = (p.get)(&c.params) };
+                unsafe { *value = v };
                 DobsccStatus::DobsccOk
             }
             None => DobsccStatus::DobsccInvalidParameter,

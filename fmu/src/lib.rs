@@ -1,10 +1,12 @@
-//! dobscc as FMI 2.0 co-simulation FMUs (`DobsccAcc`, `AccVehicle`) and a native C API.
+//! dobscc as FMI 2.0 co-simulation FMUs (`DobsccAcc`, `AccVehicle`, `DobsccServo`,
+//! `ServoPlant`) and a native C API.
 //!
 //! - `fmi2` (crate `fmi2-export`): the generic FMI layer;
-//! - [`models`]: one file per FMU, its variable table and behaviour;
-//! - [`capi`]: the C API of `include/dobscc.h`.
+//! - [`models`]: the generic controller and plant FMUs over `dobscc`'s setups;
+//! - [`capi`]: the C API of `include/dobscc.h`;
+//! - `register_models!` below: one line per model.
 //!
-//! One shared library serves both FMUs; `fmi2Instantiate` picks the model by GUID.
+//! One shared library serves every FMU; `fmi2Instantiate` picks the model by GUID.
 
 // `!(x > 0.0)` is how this crate rejects NaN together with out-of-range values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -25,12 +27,26 @@ pub type DobsccAcc = ControllerFmu<AccSetup>;
 /// The ACC vehicle FMU.
 pub type AccVehicle = PlantFmu<AccPlant>;
 
-fmi2::export_models!(
-    DobsccAcc,
-    AccVehicle,
-    ControllerFmu<ServoSetup>,
-    PlantFmu<ServoPlant>
-);
+/// Registers models: each line gives the C API name, the controller setup and the plant; both
+/// become FMUs (`fmi2Instantiate` picks one by GUID) and the controller a C API model.
+macro_rules! register_models {
+    ($($name:literal: $setup:ty, $plant:ty;)+) => {
+        fmi2::export_models!($(ControllerFmu<$setup>, PlantFmu<$plant>),+);
+
+        /// C API name and constructor of every registered controller.
+        pub static CONTROLLERS: &[(&str, capi::Constructor)] =
+            &[$(($name, capi::construct::<$setup>)),+];
+
+        /// The measurements of every registered controller.
+        pub static CONTROLLER_INPUTS: &[fn() -> &'static [dobscc::params::InputSpec]] =
+            &[$(<$setup as dobscc::setup::ControllerSetup>::inputs),+];
+    };
+}
+
+register_models! {
+    "acc": AccSetup, AccPlant;
+    "servo": ServoSetup, ServoPlant;
+}
 
 /// The models this library exports.
 pub fn registry() -> Vec<fmi2::ModelEntry> {

@@ -219,3 +219,33 @@ fn committed_c_header_matches_cbindgen() {
     assert!(fresh.contains("dobscc_controller_step") && !fresh.contains("fmi2DoStep"));
     check_file(&root().join("include").join("dobscc.h"), &fresh);
 }
+
+#[test]
+fn the_c_result_struct_has_a_field_for_every_output() {
+    let header = std::fs::read_to_string(root().join("include").join("dobscc.h")).unwrap();
+    let body = header
+        .split("typedef struct DobsccStepResult {")
+        .nth(1)
+        .and_then(|b| b.split('}').next())
+        .expect("DobsccStepResult in the header");
+    let fields: Vec<&str> = body
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.starts_with("//") && l.ends_with(';'))
+        .map(|l| l.trim_end_matches(';').rsplit(' ').next().unwrap())
+        .collect();
+    // The struct names two outputs as in 0.1 (clf for V, certified for precondition_ok).
+    let expected: Vec<&str> = dobscc::setup::OUTPUTS
+        .iter()
+        .map(|o| match o.name {
+            "V" => "clf",
+            "precondition_ok" => "certified",
+            n => n,
+        })
+        .collect();
+    let mut sorted_fields = fields.clone();
+    sorted_fields.sort();
+    let mut sorted_expected = expected.clone();
+    sorted_expected.sort();
+    assert_eq!(sorted_fields, sorted_expected, "fields of DobsccStepResult");
+}

@@ -83,16 +83,21 @@ fn library_exports_all_34_fmi2_functions() {
         "dobscc_controller_new",
         "dobscc_controller_step",
         "dobscc_controller_free",
+        "dobscc_model_controller_new",
+        "dobscc_controller_sample",
+        "dobscc_controller_outputs",
+        "dobscc_output_name",
+        "dobscc_model_name",
     ] {
         assert!(exported.contains(&f), "{f} is not exported");
     }
 }
 
-#[test]
-fn c99_program_runs_the_closed_loop_through_the_header() {
+/// Compiles `tests/c/<program>.c` against the header, runs it, and returns its stdout.
+fn run_c_program(program: &str) -> String {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
     let lib = library();
-    let exe = std::env::temp_dir().join(format!("dobscc-c-test-{}", std::process::id()));
+    let exe = std::env::temp_dir().join(format!("dobscc-c-{program}-{}", std::process::id()));
     let status = Command::new("gcc")
         .args([
             "-std=c99",
@@ -104,7 +109,7 @@ fn c99_program_runs_the_closed_loop_through_the_header() {
             "-I",
         ])
         .arg(root.join("include"))
-        .arg(root.join("tests/c/acc_closed_loop.c"))
+        .arg(root.join(format!("tests/c/{program}.c")))
         .arg("-o")
         .arg(&exe)
         .arg("-L")
@@ -112,19 +117,30 @@ fn c99_program_runs_the_closed_loop_through_the_header() {
         .args(["-ldobscc_fmu", "-lm"])
         .status()
         .expect("gcc runs");
-    assert!(status.success(), "gcc failed");
+    assert!(status.success(), "gcc failed on {program}.c");
     let out = Command::new(&exe)
         .env("LD_LIBRARY_PATH", lib.parent().unwrap())
         .output()
         .expect("program runs");
     std::fs::remove_file(&exe).ok();
-    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
         out.status.success(),
-        "C program failed:\n{stdout}\n{stderr}"
+        "{program} failed:\n{stdout}\n{stderr}"
     );
-    assert!(stdout.contains("0 failures"), "{stdout}");
+    assert!(stdout.contains(" 0 failures"), "{stdout}");
+    stdout
+}
+
+#[test]
+fn c99_program_runs_the_acc_closed_loop_through_the_header() {
+    run_c_program("acc_closed_loop");
+}
+
+#[test]
+fn c99_program_runs_the_servo_through_the_model_generic_api() {
+    run_c_program("servo_closed_loop");
 }
 
 /// Calls per model of the seeded fuzz run (`DOBSCC_FUZZ_CALLS` overrides; `scripts/fuzz` runs
