@@ -9,6 +9,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod controller;
+pub mod dual;
 pub mod interval;
 pub mod model;
 pub mod observer;

@@ -369,7 +369,13 @@ impl<const Q: usize> DisturbanceObserver<Q> {
         let curv = model.drift_curvature_bound(x, w, dt, d_max, dd_max);
         let s = gain.s(x);
         let l = s * model.g2(x);
-        let weighted: f64 = (0..N).map(|i| s.column(i).norm() * curv[i]).sum();
+        // A coordinate the gain does not read adds nothing, even where its curvature is unbounded.
+        let weighted: f64 = (0..N)
+            .map(|i| match s.column(i).norm() {
+                0.0 => 0.0,
+                k => k * curv[i],
+            })
+            .sum();
         dt.powi(3) / 12.0 * weighted / l.norm()
     }
 

@@ -840,7 +840,7 @@ impl AccControllerParams {
 
     /// The continuous poles of the observer error (9): those of the harmonic injection
     /// `L = [l_1, l_2] g / m`, plus (bias model) a real pole at their decay rate.
-    fn harmonic_poles(&self) -> [Complex<f64>; 2] {
+    pub fn harmonic_poles(&self) -> [Complex<f64>; 2] {
         let l = vector![self.l_1, self.l_2] * (self.g / self.m);
         injection_poles(&Exosystem::harmonic(self.omega), &l)
     }

@@ -17,6 +17,7 @@
 use nalgebra::{SMatrix, SVector, Vector3, vector};
 
 use super::{ControlAffine, HoldSegment, ObserverGain};
+use crate::dual::Scalar;
 use crate::interval::Interval;
 
 pub type AccState = Vector3<f64>;
@@ -270,6 +271,57 @@ impl ControlAffine<3> for AccModel {
         let jerk = (drag_slope * a + self.g * dd_max) / self.m;
         let drag_curv = drag_slope * jerk + 2.0 * self.f2.abs() * a * a;
         vector![jerk, drag_curv / self.m, jerk]
+    }
+}
+
+/// The ACC as bare equations: [`super::derived::Derived`] derives every bound from them (valid
+/// while the car moves: the brakes' hold at standstill is outside (1) and only the hand bounds
+/// above cover it).
+impl super::derived::Equations<3> for AccModel {
+    fn f<S: Scalar>(&self, x: &[S; 3], v_l: S) -> [S; 3] {
+        let v = x[V];
+        let drag = S::constant(self.f0) + v.scale(self.f1) + v.square().scale(self.f2);
+        [v, -drag.scale(1.0 / self.m), v_l - v]
+    }
+    fn g1<S: Scalar>(&self, _x: &[S; 3]) -> [S; 3] {
+        [
+            S::constant(0.0),
+            S::constant(1.0 / self.m),
+            S::constant(0.0),
+        ]
+    }
+    fn g2<S: Scalar>(&self, _x: &[S; 3]) -> [S; 3] {
+        [
+            S::constant(0.0),
+            S::constant(self.g / self.m),
+            S::constant(0.0),
+        ]
+    }
+    fn h<S: Scalar>(&self, x: &[S; 3], v_l: S) -> S {
+        match self.barrier {
+            Barrier::Paper => {
+                x[Z] - x[V].scale(self.t_h)
+                    - (x[V] - v_l).square().scale(1.0 / (2.0 * self.c_d * self.g))
+            }
+            Barrier::BrakingDistance => {
+                x[Z] - S::constant(self.d_standstill)
+                    - x[V].scale(self.t_h)
+                    - x[V].square().scale(1.0 / (2.0 * self.b_e))
+                    + v_l.square().scale(1.0 / (2.0 * self.a_lead_max))
+            }
+        }
+    }
+    fn clf<S: Scalar>(&self, x: &[S; 3], _v_l: S) -> S {
+        (x[V] - S::constant(self.v_d)).square()
+    }
+    fn u_ref(&self, x: &[f64; 3], _v_l: f64) -> f64 {
+        self.drag(x[V])
+    }
+    fn input_set(&self) -> (f64, f64) {
+        ControlAffine::<3>::input_bounds(self)
+    }
+    fn exo_rate(&self) -> f64 {
+        self.a_lead_max
     }
 }
 

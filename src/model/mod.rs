@@ -5,6 +5,8 @@
 //! second file implementing [`ControlAffine`] and [`ObserverGain`].
 
 pub mod acc;
+pub mod check;
+pub mod derived;
 pub mod servo;
 
 use nalgebra::{SMatrix, SVector};

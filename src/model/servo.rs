@@ -16,6 +16,7 @@ use nalgebra::{SMatrix, SVector, Vector2, vector};
 
 use super::{ControlAffine, HoldSegment, ObserverGain};
 use crate::controller::{ConfigError, Controller, ControllerConfig, MAX_LATENCY, Mode};
+use crate::dual::Scalar;
 use crate::interval::Interval;
 use crate::observer::{Exosystem, MAX_BLOCKS, injection_poles};
 use crate::params::{InputSpec, ParamSpec};
@@ -166,6 +167,35 @@ impl ControlAffine<2> for ServoModel {
         let accel = (self.u_max + d_max + self.b * x[1].abs()) / slack;
         let jerk = (self.b * accel + dd_max) / self.j;
         vector![jerk, self.b * jerk / self.j]
+    }
+}
+
+/// The joint as bare equations: [`super::derived::Derived`] derives every bound from them.
+impl super::derived::Equations<2> for ServoModel {
+    fn f<S: Scalar>(&self, x: &[S; 2], _w: S) -> [S; 2] {
+        [x[1], x[1].scale(-self.b / self.j)]
+    }
+    fn g1<S: Scalar>(&self, _x: &[S; 2]) -> [S; 2] {
+        [S::constant(0.0), S::constant(1.0 / self.j)]
+    }
+    fn g2<S: Scalar>(&self, _x: &[S; 2]) -> [S; 2] {
+        [S::constant(0.0), S::constant(1.0 / self.j)]
+    }
+    fn h<S: Scalar>(&self, x: &[S; 2], _w: S) -> S {
+        let w = x[1].relu();
+        S::constant(self.theta_max)
+            - x[0]
+            - w.scale(self.t_h)
+            - w.square().scale(1.0 / (2.0 * self.braking()))
+    }
+    fn clf<S: Scalar>(&self, x: &[S; 2], _w: S) -> S {
+        (x[1] + (x[0] - S::constant(self.theta_ref)).scale(self.k)).square()
+    }
+    fn u_ref(&self, x: &[f64; 2], _w: f64) -> f64 {
+        self.b * x[1]
+    }
+    fn input_set(&self) -> (f64, f64) {
+        (-self.u_max, self.u_max)
     }
 }
 

@@ -1,0 +1,134 @@
+//! Checks a model's hold bounds against dense sampling: the test helper for hand-derived (or
+//! derived) bounds.
+//!
+//! From sampled starts, inputs held over a hold and disturbances within the declared bound
+//! (harmonics of random frequency, amplitude and phase whose rate stays within `dd_max`), the
+//! model (1) is integrated with RK4 and, at every sub-step, compared with
+//! - the hold bound: `h(t) >= h(0) + t hdot_min`, the integral form of `h' >= hdot_min` the
+//!   certificate (21) relies on (it also covers h's dependence on the exogenous signal, which
+//!   moves at a random rate within its bound);
+//! - the observer's curvature bound: `|(f + g1 u)''|` by second differences.
+
+use nalgebra::SVector;
+
+use super::ControlAffine;
+use crate::interval::Interval;
+
+/// What the sampling found.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SampleReport {
+    pub samples: usize,
+    /// Sub-step points where `h(t) < h(0) + t hdot_min` (beyond rounding).
+    pub hold_violations: usize,
+    /// Sub-step points where a second difference exceeded the curvature bound.
+    pub curvature_violations: usize,
+    /// Mean over samples of the bound hdot_min (how tight it is, compared with `mean_hdot`).
+    pub mean_bound: f64,
+    /// Mean over samples of the smallest h' seen along the sampled trajectory.
+    pub mean_hdot: f64,
+}
+
+/// SplitMix64: a small seeded generator, so a failing sample can be replayed.
+#[derive(Clone, Debug)]
+pub struct Rng(u64);
+
+impl Rng {
+    pub fn new(seed: u64) -> Self {
+        Self(seed)
+    }
+    /// Uniform in [0, 1).
+    pub fn unit(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+}
+
+/// Samples `count` holds of `period` from starts drawn by `start` (state and exogenous signal),
+/// with |d| <= d_max, |d'| <= dd_max, and compares them with the model's bounds.
+pub fn sample_hold_bounds<M, const N: usize>(
+    model: &M,
+    period: f64,
+    (d_max, dd_max): (f64, f64),
+    count: usize,
+    seed: u64,
+    mut start: impl FnMut(&mut Rng) -> (SVector<f64, N>, f64),
+) -> SampleReport
+where
+    M: ControlAffine<N, Exo = f64>,
+{
+    const SUBSTEPS: usize = 200;
+    let mut rng = Rng::new(seed);
+    let mut report = SampleReport::default();
+    let (u_min, u_max) = model.input_bounds();
+    let rho = model.exo_rate_bound();
+    for _ in 0..count {
+        let (x0, w0) = start(&mut rng);
+        let u = rng.range(u_min, u_max);
+        // d(t) = a cos(nu t + phase) + c within |d| <= d_max and |d'| <= dd_max.
+        let amp = rng.range(0.0, d_max);
+        let nu = if amp > 0.0 {
+            rng.range(0.0, dd_max / amp)
+        } else {
+            0.0
+        };
+        let bias = rng.range(-(d_max - amp), d_max - amp);
+        let phase = rng.range(0.0, std::f64::consts::TAU);
+        let d = |t: f64| bias + amp * (nu * t + phase).cos();
+        let w_rate = rng.range(-rho, rho);
+        let w = |t: f64| w0 + w_rate * t;
+        let seg = model.hold_segment(
+            &model.region_at(&x0, &w0),
+            period,
+            Interval::point(u),
+            Interval::new(-d_max, d_max),
+        );
+        let curvature = model.drift_curvature_bound(&x0, &w0, period, d_max, dd_max);
+        let rhs =
+            |t: f64, x: &SVector<f64, N>| model.f(x, &w(t)) + model.g1(x) * u + model.g2(x) * d(t);
+        let drift = |t: f64, x: &SVector<f64, N>| model.f(x, &w(t)) + model.g1(x) * u;
+        let hs = period / SUBSTEPS as f64;
+        let h0 = model.h(&x0, &w0);
+        let mut x = x0;
+        let mut drifts = vec![drift(0.0, &x0)];
+        let mut min_hdot = f64::INFINITY;
+        let mut h_prev = h0;
+        for i in 0..SUBSTEPS {
+            let t = i as f64 * hs;
+            let k1 = rhs(t, &x);
+            let k2 = rhs(t + hs / 2.0, &(x + k1 * (hs / 2.0)));
+            let k3 = rhs(t + hs / 2.0, &(x + k2 * (hs / 2.0)));
+            let k4 = rhs(t + hs, &(x + k3 * hs));
+            x += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (hs / 6.0);
+            let t1 = t + hs;
+            let h = model.h(&x, &w(t1));
+            let tol = 1e-9 * (1.0 + h0.abs() + seg.hdot_min.abs() * t1);
+            if h < h0 + t1 * seg.hdot_min - tol {
+                report.hold_violations += 1;
+            }
+            min_hdot = min_hdot.min((h - h_prev) / hs);
+            h_prev = h;
+            drifts.push(drift(t1, &x));
+        }
+        for k in 1..SUBSTEPS {
+            let second = (drifts[k + 1] - drifts[k] * 2.0 + drifts[k - 1]) / (hs * hs);
+            for i in 0..N {
+                let scale = drifts[k][i].abs() / (hs * hs) * 1e-12 + 1e-9;
+                if second[i].abs() > curvature[i] * (1.0 + 1e-6) + scale {
+                    report.curvature_violations += 1;
+                }
+            }
+        }
+        report.samples += 1;
+        report.mean_bound += seg.hdot_min;
+        report.mean_hdot += min_hdot;
+    }
+    report.mean_bound /= report.samples.max(1) as f64;
+    report.mean_hdot /= report.samples.max(1) as f64;
+    report
+}

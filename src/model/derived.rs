@@ -1,0 +1,360 @@
+//! Everything Theorem 2 needs, derived from a model's equations.
+//!
+//! A model states only what the paper needs ([`Equations`]): f, g1, g2, h and V written once
+//! over any [`Scalar`], u_ref, the input set and the rate bound of its exogenous signal. Wrapped
+//! in [`Derived`] it is a [`ControlAffine`] model whose
+//! - Lie derivatives come from automatic differentiation;
+//! - reachable set R(x_k, T) of a hold is a box that provably contains every trajectory: the
+//!   a-priori enclosure `B = X0 + [0, T] (f(B) + g1(B) u + g2(B) d)` found by iterating until the
+//!   right side lies inside B (then no solution can leave B before T);
+//! - hold bound (the inf of h' over R, which the certificate (21) uses in place of the paper's
+//!   Lipschitz constants l1-l4 and Pi) is h's interval gradient times the interval vector field
+//!   over the box, plus the exogenous signal's rate;
+//! - observer curvature bound is the second time derivative of f + g1 u bounded over the box by
+//!   second-order jets.
+//!
+//! The bounds are sound for the model (1) with u, d and w in their declared sets, in floating
+//! point (intervals round outwards). They are looser than hand-derived ones where the model has
+//! structure a box does not see; a model may keep its own bounds and check them against these
+//! with [`super::check`].
+
+use nalgebra::SVector;
+
+use super::{ControlAffine, HoldSegment};
+use crate::dual::{Dual, Jet2, Scalar};
+use crate::interval::Interval;
+
+/// What the paper needs from a plant, and nothing more. `N` states, a scalar input, a scalar
+/// matched or unmatched disturbance, one measured exogenous signal `w` (0 if none).
+pub trait Equations<const N: usize> {
+    /// Drift f(x, w) of (1).
+    fn f<S: Scalar>(&self, x: &[S; N], w: S) -> [S; N];
+    /// Input direction g1(x).
+    fn g1<S: Scalar>(&self, x: &[S; N]) -> [S; N];
+    /// Disturbance direction g2(x).
+    fn g2<S: Scalar>(&self, x: &[S; N]) -> [S; N];
+    /// Barrier h (2): the safe set is h >= 0.
+    fn h<S: Scalar>(&self, x: &[S; N], w: S) -> S;
+    /// Control Lyapunov function V.
+    fn clf<S: Scalar>(&self, x: &[S; N], w: S) -> S;
+    /// Reference input of the QP (17).
+    fn u_ref(&self, x: &[f64; N], w: f64) -> f64;
+    /// Input set [u_min, u_max].
+    fn input_set(&self) -> (f64, f64);
+    /// Bound on |w'| (0 when there is no exogenous signal).
+    fn exo_rate(&self) -> f64 {
+        0.0
+    }
+}
+
+/// A model whose bounds are derived from its [`Equations`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Derived<E>(pub E);
+
+/// The box a hold may reach: every state coordinate and the exogenous signal.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DerivedRegion<const N: usize> {
+    pub x: [Interval; N],
+    pub w: Interval,
+}
+
+impl<const N: usize> DerivedRegion<N> {
+    pub fn contains(&self, x: &[f64; N], w: f64) -> bool {
+        self.w.contains(w) && self.x.iter().zip(x).all(|(b, v)| b.contains(*v))
+    }
+    fn is_finite(&self) -> bool {
+        self.w.lo.is_finite()
+            && self.w.hi.is_finite()
+            && self.x.iter().all(|b| b.lo.is_finite() && b.hi.is_finite())
+    }
+    fn unbounded() -> Self {
+        Self {
+            x: [Interval::unbounded(); N],
+            w: Interval::unbounded(),
+        }
+    }
+}
+
+fn array<const N: usize>(x: &SVector<f64, N>) -> [f64; N] {
+    core::array::from_fn(|i| x[i])
+}
+
+fn vector<const N: usize>(a: [f64; N]) -> SVector<f64, N> {
+    SVector::from_column_slice(&a)
+}
+
+fn contains(outer: Interval, inner: Interval) -> bool {
+    outer.lo <= inner.lo && inner.hi <= outer.hi
+}
+
+/// Iterations of the enclosure search before a hold is declared unbounded.
+const ENCLOSURE_ITERATIONS: usize = 30;
+
+impl<E> Derived<E> {
+    /// The vector field f + g1 u + g2 d over a box.
+    fn field<const N: usize>(
+        &self,
+        x: &[Interval; N],
+        w: Interval,
+        u: Interval,
+        d: Interval,
+    ) -> [Interval; N]
+    where
+        E: Equations<N>,
+    {
+        let (f, g1, g2) = (self.0.f(x, w), self.0.g1(x), self.0.g2(x));
+        core::array::from_fn(|i| f[i] + g1[i] * u + g2[i] * d)
+    }
+
+    /// A box containing every state reached from `start` within `duration` (None when the
+    /// search does not close: a finite escape, or a hold too long for one box).
+    fn enclosure<const N: usize>(
+        &self,
+        start: &[Interval; N],
+        w: Interval,
+        duration: f64,
+        u: Interval,
+        d: Interval,
+    ) -> Option<[Interval; N]>
+    where
+        E: Equations<N>,
+    {
+        let sweep = |b: &[Interval; N]| -> [Interval; N] {
+            let rate = self.field(b, w, u, d);
+            core::array::from_fn(|i| start[i].sweep(rate[i], duration))
+        };
+        let mut b = sweep(start);
+        for _ in 0..ENCLOSURE_ITERATIONS {
+            let next = sweep(&b);
+            if next.iter().zip(&b).all(|(n, o)| contains(*o, *n)) {
+                // X0 + [0, T] F(B) lies in B: every solution stays in B, hence in `next`.
+                return Some(next);
+            }
+            // Widen by a tenth (and a little absolute slack) and try again.
+            b = core::array::from_fn(|i| {
+                let h = next[i].hull(b[i]);
+                let pad = 0.1 * h.width() + 1e-12 * h.mag() + 1e-300;
+                Interval::new(h.lo - pad, h.hi + pad)
+            });
+        }
+        None
+    }
+
+    /// h' = dh/dx (f + g1 u + g2 d) + dh/dw w' over a box (w moving at most at its rate).
+    fn hdot_over<const N: usize>(
+        &self,
+        b: &[Interval; N],
+        w: Interval,
+        u: Interval,
+        d: Interval,
+    ) -> Interval
+    where
+        E: Equations<N>,
+    {
+        let field = self.field(b, w, u, d);
+        let xs: [Dual<Interval, N>; N] = core::array::from_fn(|i| Dual::variable(b[i], i));
+        let wd = Dual {
+            v: w,
+            d: [Interval::point(0.0); N],
+        };
+        let grad = self.0.h(&xs, wd).d;
+        let mut hdot = (0..N).fold(Interval::point(0.0), |acc, i| acc + grad[i] * field[i]);
+        let rho = self.0.exo_rate();
+        if rho > 0.0 {
+            let along_w = self.0.h(
+                &core::array::from_fn(|i| Dual::<Interval, 1>::along(b[i], Interval::point(0.0))),
+                Dual::along(w, Interval::point(1.0)),
+            );
+            hdot = hdot + along_w.d[0] * Interval::new(-rho, rho);
+        }
+        hdot
+    }
+
+    /// The hold cut into equal pieces, each enclosed from where the previous one can end
+    /// (`x(t + tau) in X + tau F(B)`): the pieces' boxes, or None when even 64 pieces do not
+    /// close. Fewer pieces are tried first.
+    fn pieces<const N: usize>(
+        &self,
+        start: &[Interval; N],
+        w: Interval,
+        duration: f64,
+        u: Interval,
+        d: Interval,
+    ) -> Option<Vec<[Interval; N]>>
+    where
+        E: Equations<N>,
+    {
+        'count: for n in [1usize, 2, 4, 8, 16, 32, 64] {
+            let tau = duration / n as f64;
+            let mut from = *start;
+            let mut boxes = Vec::with_capacity(n);
+            for _ in 0..n {
+                let Some(b) = self.enclosure(&from, w, tau, u, d) else {
+                    continue 'count;
+                };
+                let rate = self.field(&b, w, u, d);
+                from = core::array::from_fn(|i| (from[i] + rate[i].scale(tau)).clip(b[i]));
+                boxes.push(b);
+            }
+            return Some(boxes);
+        }
+        None
+    }
+}
+
+impl<E: Equations<N>, const N: usize> ControlAffine<N> for Derived<E> {
+    type Exo = f64;
+
+    fn f(&self, x: &SVector<f64, N>, w: &f64) -> SVector<f64, N> {
+        vector(self.0.f(&array(x), *w))
+    }
+    fn g1(&self, x: &SVector<f64, N>) -> SVector<f64, N> {
+        vector(self.0.g1(&array(x)))
+    }
+    fn g2(&self, x: &SVector<f64, N>) -> SVector<f64, N> {
+        vector(self.0.g2(&array(x)))
+    }
+    fn h(&self, x: &SVector<f64, N>, w: &f64) -> f64 {
+        self.0.h(&array(x), *w)
+    }
+    fn grad_h(&self, x: &SVector<f64, N>, w: &f64) -> SVector<f64, N> {
+        let xs: [Dual<f64, N>; N] = core::array::from_fn(|i| Dual::variable(x[i], i));
+        vector(self.0.h(&xs, Dual::constant(*w)).d)
+    }
+    fn clf(&self, x: &SVector<f64, N>, w: &f64) -> f64 {
+        self.0.clf(&array(x), *w)
+    }
+    fn grad_clf(&self, x: &SVector<f64, N>, w: &f64) -> SVector<f64, N> {
+        let xs: [Dual<f64, N>; N] = core::array::from_fn(|i| Dual::variable(x[i], i));
+        vector(self.0.clf(&xs, Dual::constant(*w)).d)
+    }
+    fn u_ref(&self, x: &SVector<f64, N>, w: &f64) -> f64 {
+        self.0.u_ref(&array(x), *w)
+    }
+    fn input_bounds(&self) -> (f64, f64) {
+        self.0.input_set()
+    }
+    /// The input that cancels the disturbance in the least-squares sense: g1 k_d = -g2 exactly
+    /// when the disturbance is matched (g2 parallel to g1).
+    fn k_d(&self, x: &SVector<f64, N>) -> f64 {
+        let (g1, g2) = (self.g1(x), self.g2(x));
+        -g1.dot(&g2) / g1.dot(&g1)
+    }
+    fn exo_rate_bound(&self) -> f64 {
+        self.0.exo_rate()
+    }
+
+    type Region = DerivedRegion<N>;
+
+    fn region_at(&self, x: &SVector<f64, N>, w: &f64) -> DerivedRegion<N> {
+        DerivedRegion {
+            x: core::array::from_fn(|i| Interval::point(x[i])),
+            w: Interval::point(*w),
+        }
+    }
+
+    /// inf of h' = dh/dx (f + g1 u + g2 d) + dh/dw w' over the enclosure of the segment.
+    fn hold_segment(
+        &self,
+        start: &DerivedRegion<N>,
+        duration: f64,
+        u: Interval,
+        d: Interval,
+    ) -> HoldSegment<DerivedRegion<N>> {
+        let unbounded = HoldSegment {
+            hdot_min: f64::NEG_INFINITY,
+            reached: DerivedRegion::unbounded(),
+        };
+        if !start.is_finite() || !(duration >= 0.0) {
+            return unbounded;
+        }
+        let rho = self.0.exo_rate();
+        let w = start.w.sweep(Interval::new(-rho, rho), duration);
+        let Some(boxes) = self.pieces(&start.x, w, duration, u, d) else {
+            return unbounded;
+        };
+        let mut hdot_min = f64::INFINITY;
+        for b in &boxes {
+            hdot_min = hdot_min.min(self.hdot_over(b, w, u, d).lo);
+        }
+        let reached = boxes.iter().skip(1).fold(boxes[0], |acc, b| {
+            core::array::from_fn(|i| acc[i].hull(b[i]))
+        });
+        HoldSegment {
+            hdot_min: if hdot_min.is_nan() {
+                f64::NEG_INFINITY
+            } else {
+                hdot_min
+            },
+            reached: DerivedRegion { x: reached, w },
+        }
+    }
+
+    /// `|d^2/dt^2 (f + g1 u)|` per component over the hold's enclosure: along the path,
+    /// `F'' = x'^T F_xx x' + F_x x''` with `x'' = G_x x' + g2 d'` (G = f + g1 u + g2 d), each
+    /// bounded by jets over the box; a component that depends on w (whose second derivative is
+    /// not bounded) is unbounded.
+    fn drift_curvature_bound(
+        &self,
+        x: &SVector<f64, N>,
+        w: &f64,
+        period: f64,
+        d_max: f64,
+        dd_max: f64,
+    ) -> SVector<f64, N> {
+        let infinite = SVector::<f64, N>::repeat(f64::INFINITY);
+        let (u_min, u_max) = self.0.input_set();
+        let (u, d) = (Interval::new(u_min, u_max), Interval::new(-d_max, d_max));
+        let rho = self.0.exo_rate();
+        let wb = Interval::point(*w).sweep(Interval::new(-rho, rho), period);
+        let start: [Interval; N] = core::array::from_fn(|i| Interval::point(x[i]));
+        let Some(boxes) = self.pieces(&start, wb, period, u, d) else {
+            return infinite;
+        };
+        let b: [Interval; N] = boxes.iter().skip(1).fold(boxes[0], |acc, b| {
+            core::array::from_fn(|i| acc[i].hull(b[i]))
+        });
+        let xdot = self.field(&b, wb, u, d);
+        let wdot = Interval::new(-rho, rho);
+        // x'' = G_x x' + G_w w' + g2 d'.
+        let path1: [Jet2<Interval>; N] = core::array::from_fn(|i| Jet2::line(b[i], xdot[i]));
+        let wpath = Jet2::line(wb, wdot);
+        let (f1, g11, g21) = (
+            self.0.f(&path1, wpath),
+            self.0.g1(&path1),
+            self.0.g2(&path1),
+        );
+        let held = |v: Interval| Jet2 {
+            v,
+            d1: Interval::point(0.0),
+            d2: Interval::point(0.0),
+        };
+        let (uj, dj) = (held(u), held(d));
+        let g2b = self.0.g2(&b);
+        let xddot: [Interval; N] = core::array::from_fn(|i| {
+            (f1[i] + g11[i] * uj + g21[i] * dj).d1 + g2b[i] * Interval::new(-dd_max, dd_max)
+        });
+        // F = f + g1 u along the path: second derivative x'^T F_xx x' + F_x x'' (+ w terms).
+        let drift = |p: &[Jet2<Interval>; N], wp: Jet2<Interval>| -> [Jet2<Interval>; N] {
+            let (f, g1) = (self.0.f(p, wp), self.0.g1(p));
+            core::array::from_fn(|i| f[i] + g1[i] * uj)
+        };
+        let quadratic = drift(&path1, wpath);
+        let path2: [Jet2<Interval>; N] = core::array::from_fn(|i| Jet2::line(b[i], xddot[i]));
+        let linear = drift(&path2, Jet2::line(wb, Interval::point(0.0)));
+        let dw = drift(
+            &core::array::from_fn(|i| Jet2::line(b[i], Interval::point(0.0))),
+            Jet2::line(wb, Interval::point(1.0)),
+        );
+        SVector::from_fn(|i, _| {
+            // Intervals round outwards even around an exact 0: only more than rounding counts.
+            let depends_on_w = dw[i].d1.mag() > 1e-200;
+            let c = (quadratic[i].d2 + linear[i].d1).mag();
+            if (depends_on_w && rho > 0.0) || !c.is_finite() {
+                f64::INFINITY
+            } else {
+                c
+            }
+        })
+    }
+}
