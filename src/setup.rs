@@ -207,6 +207,12 @@ pub trait Measurement<const N: usize> {
     fn split(measured: &[f64]) -> (SVector<f64, N>, f64);
 }
 
+impl<E: Measurement<N>, const N: usize> Measurement<N> for crate::model::derived::Derived<E> {
+    fn split(measured: &[f64]) -> (SVector<f64, N>, f64) {
+        E::split(measured)
+    }
+}
+
 impl<M, G, const N: usize, const P: usize, const Q: usize> SampledController
     for Controller<M, G, N, P, Q>
 where

@@ -4,6 +4,7 @@
 //! serialization and `modelDescription.xml`.
 
 pub mod exports;
+pub mod files;
 pub mod instance;
 pub mod serialize;
 pub mod types;

@@ -2,7 +2,8 @@
 //! `ServoPlant`) and a native C API.
 //!
 //! - `fmi2` (crate `fmi2-export`): the generic FMI layer;
-//! - [`models`]: the generic controller and plant FMUs over `dobscc`'s setups;
+//! - `models` (crate `dobscc-fmu-generic`): the generic controller and plant FMUs over
+//!   `dobscc`'s setups;
 //! - [`capi`]: the C API of `include/dobscc.h`;
 //! - `register_models!` below: one line per model.
 //!
@@ -12,7 +13,9 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod capi;
-pub mod models;
+
+/// The generic FMUs (crate `dobscc-fmu-generic`).
+pub use dobscc_fmu_generic as models;
 
 /// The FMI layer, re-exported for tests and tools that drive it.
 pub use fmi2;

@@ -1,5 +1,10 @@
 //! The two generic FMUs: [`controller::ControllerFmu`] over any controller setup and
-//! [`plant::PlantFmu`] over any plant; the control math and the models come from `dobscc`.
+//! [`plant::PlantFmu`] over any plant; the control math and the models come from `dobscc`, the
+//! FMI 2.0 machinery from `fmi2`. A shared library exports them with
+//! `fmi2::export_models!(ControllerFmu<MySetup>, PlantFmu<MyPlant>);`.
+
+// `!(x > 0.0)` is how this crate rejects NaN together with out-of-range values.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod controller;
 pub mod plant;
