@@ -172,6 +172,47 @@ macro_rules! int_param {
     };
 }
 
+/// The physics rows the ACC controller and vehicle tables share, declared once:
+/// `acc_physics!(Table, name)` is the row of `name` for either parameter struct.
+macro_rules! acc_physics {
+    ($s:ty, m) => {
+        param!($s, "m", m, "kg", Some(1.0), Some(1e6), false, false, "Vehicle mass")
+    };
+    ($s:ty, g) => {
+        param!($s, "g", g, "m/s2", Some(0.1), Some(100.0), false, false, "Gravitational acceleration")
+    };
+    ($s:ty, f0) => {
+        param!($s, "f0", f0, "N", POS, Some(1e5), false, false, "Rolling resistance constant of F_r = f0 + f1 v + f2 v^2")
+    };
+    ($s:ty, f1) => {
+        param!($s, "f1", f1, "N.s/m", POS, Some(1e4), false, false, "Linear drag coefficient of F_r")
+    };
+    ($s:ty, f2) => {
+        param!($s, "f2", f2, "N.s2/m2", POS, Some(1e3), false, false, "Quadratic drag coefficient of F_r")
+    };
+    ($s:ty, c_d) => {
+        param!($s, "c_d", c_d, "1", Some(1e-3), Some(10.0), false, false, "Maximum braking as a fraction of m g: u >= -c_d m g (also in h)")
+    };
+    ($s:ty, T_h) => {
+        param!($s, "T_h", t_h, "s", POS, Some(100.0), false, false, "Lookahead (time headway) T_h in h")
+    };
+    ($s:ty, d_max) => {
+        param!($s, "d_max", d_max, "kg", POS, Some(1e6), false, false, "Declared bound on the amplitude of the harmonic disturbance (also in b_e)")
+    };
+    ($s:ty, barrier) => {
+        int_param!($s, "barrier", barrier, 0.0, 1.0, false, "Safe set: 0 = the paper's h = z - T_h v - (v - v_l)^2/(2 c_d g) (30); 1 = braking distance h = z - d_standstill - T_h v - v^2/(2 b_e) + v_l^2/(2 a_lead_max), b_e = c_d g - g (d_max + d_bias_max)/m")
+    };
+    ($s:ty, d_standstill) => {
+        param!($s, "d_standstill", d_standstill, "m", POS, Some(1e3), false, false, "Gap kept at standstill (braking-distance barrier)")
+    };
+    ($s:ty, a_lead_max) => {
+        param!($s, "a_lead_max", a_lead_max, "m/s2", Some(1e-3), Some(100.0), false, false, "Strongest braking (and acceleration) of the lead vehicle, |v_l'| <= a_lead_max, to a standstill: in the braking-distance barrier, and as the rate bound of v_l in mode 2")
+    };
+    ($s:ty, d_bias_max) => {
+        param!($s, "d_bias_max", d_bias_max, "kg", POS, Some(1e6), false, false, "Declared bound on the constant part of the disturbance (road grade, mass or drag error); also in b_e")
+    };
+}
+
 /// Every tuning value of the ACC controller.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AccControllerParams {
@@ -296,61 +337,11 @@ pub static CONTROLLER_PARAMS: &[ParamSpec<AccControllerParams>] = &[
         false,
         "Sampling period T: the longest hold covered by the certificate; a communication step longer than T_s is refused"
     ),
-    param!(
-        C,
-        "m",
-        m,
-        "kg",
-        Some(1.0),
-        Some(1e6),
-        false,
-        false,
-        "Vehicle mass used by the controller"
-    ),
-    param!(
-        C,
-        "g",
-        g,
-        "m/s2",
-        Some(0.1),
-        Some(100.0),
-        false,
-        false,
-        "Gravitational acceleration"
-    ),
-    param!(
-        C,
-        "f0",
-        f0,
-        "N",
-        POS,
-        Some(1e5),
-        false,
-        false,
-        "Rolling resistance constant of F_r = f0 + f1 v + f2 v^2"
-    ),
-    param!(
-        C,
-        "f1",
-        f1,
-        "N.s/m",
-        POS,
-        Some(1e4),
-        false,
-        false,
-        "Linear drag coefficient of F_r"
-    ),
-    param!(
-        C,
-        "f2",
-        f2,
-        "N.s2/m2",
-        POS,
-        Some(1e3),
-        false,
-        false,
-        "Quadratic drag coefficient of F_r"
-    ),
+    acc_physics!(C, m),
+    acc_physics!(C, g),
+    acc_physics!(C, f0),
+    acc_physics!(C, f1),
+    acc_physics!(C, f2),
     param!(
         C,
         "c_a",
@@ -362,28 +353,8 @@ pub static CONTROLLER_PARAMS: &[ParamSpec<AccControllerParams>] = &[
         false,
         "Maximum traction as a fraction of m g: u <= c_a m g"
     ),
-    param!(
-        C,
-        "c_d",
-        c_d,
-        "1",
-        Some(1e-3),
-        Some(10.0),
-        false,
-        false,
-        "Maximum braking as a fraction of m g: u >= -c_d m g (also in h)"
-    ),
-    param!(
-        C,
-        "T_h",
-        t_h,
-        "s",
-        POS,
-        Some(100.0),
-        false,
-        false,
-        "Lookahead (time headway) T_h in h"
-    ),
+    acc_physics!(C, c_d),
+    acc_physics!(C, T_h),
     param!(
         C,
         "v_d",
@@ -527,17 +498,7 @@ pub static CONTROLLER_PARAMS: &[ParamSpec<AccControllerParams>] = &[
         false,
         "Declared bound on the initial error of the harmonic estimate, sqrt(e^2 + (e'/omega)^2) (the bias estimate starts at 0, its error within d_bias_max)"
     ),
-    param!(
-        C,
-        "d_max",
-        d_max,
-        "kg",
-        POS,
-        Some(1e6),
-        false,
-        false,
-        "Declared bound on the amplitude of the harmonic disturbance"
-    ),
+    acc_physics!(C, d_max),
     param!(
         C,
         "dd_max",
@@ -549,15 +510,7 @@ pub static CONTROLLER_PARAMS: &[ParamSpec<AccControllerParams>] = &[
         false,
         "Declared disturbance rate bound |dtheta'| <= dd_max (at least omega d_max for the harmonic class)"
     ),
-    int_param!(
-        C,
-        "barrier",
-        barrier,
-        0.0,
-        1.0,
-        false,
-        "Safe set: 0 = the paper's h = z - T_h v - (v - v_l)^2/(2 c_d g) (30); 1 = braking distance h = z - d_standstill - T_h v - v^2/(2 b_e) + v_l^2/(2 a_lead_max), b_e = c_d g - g (d_max + d_bias_max)/m"
-    ),
+    acc_physics!(C, barrier),
     int_param!(
         C,
         "exo_bias",
@@ -567,39 +520,9 @@ pub static CONTROLLER_PARAMS: &[ParamSpec<AccControllerParams>] = &[
         false,
         "Disturbance model: 0 = harmonic of frequency omega (31); 1 = constant bias plus that harmonic, |bias| <= d_bias_max"
     ),
-    param!(
-        C,
-        "d_standstill",
-        d_standstill,
-        "m",
-        POS,
-        Some(1e3),
-        false,
-        false,
-        "Gap kept at standstill (braking-distance barrier)"
-    ),
-    param!(
-        C,
-        "a_lead_max",
-        a_lead_max,
-        "m/s2",
-        Some(1e-3),
-        Some(100.0),
-        false,
-        false,
-        "Strongest braking (and acceleration) of the lead vehicle, |v_l'| <= a_lead_max, to a standstill: in the braking-distance barrier, and as the rate bound of v_l in mode 2"
-    ),
-    param!(
-        C,
-        "d_bias_max",
-        d_bias_max,
-        "kg",
-        POS,
-        Some(1e6),
-        false,
-        false,
-        "Declared bound on the constant part of the disturbance (road grade, mass or drag error); also in b_e"
-    ),
+    acc_physics!(C, d_standstill),
+    acc_physics!(C, a_lead_max),
+    acc_physics!(C, d_bias_max),
 ];
 
 /// A measured input of the controller, with its physically meaningful range.
@@ -997,83 +920,13 @@ type Veh = AccVehicleParams;
 
 /// The vehicle's parameter table.
 pub static VEHICLE_PARAMS: &[ParamSpec<AccVehicleParams>] = &[
-    param!(
-        Veh,
-        "m",
-        m,
-        "kg",
-        Some(1.0),
-        Some(1e6),
-        false,
-        false,
-        "Vehicle mass"
-    ),
-    param!(
-        Veh,
-        "g",
-        g,
-        "m/s2",
-        Some(0.1),
-        Some(100.0),
-        false,
-        false,
-        "Gravitational acceleration"
-    ),
-    param!(
-        Veh,
-        "f0",
-        f0,
-        "N",
-        POS,
-        Some(1e5),
-        false,
-        false,
-        "Rolling resistance constant of F_r = f0 + f1 v + f2 v^2"
-    ),
-    param!(
-        Veh,
-        "f1",
-        f1,
-        "N.s/m",
-        POS,
-        Some(1e4),
-        false,
-        false,
-        "Linear drag coefficient of F_r"
-    ),
-    param!(
-        Veh,
-        "f2",
-        f2,
-        "N.s2/m2",
-        POS,
-        Some(1e3),
-        false,
-        false,
-        "Quadratic drag coefficient of F_r"
-    ),
-    param!(
-        Veh,
-        "T_h",
-        t_h,
-        "s",
-        POS,
-        Some(100.0),
-        false,
-        false,
-        "Lookahead in the safety function h reported by the plant"
-    ),
-    param!(
-        Veh,
-        "c_d",
-        c_d,
-        "1",
-        Some(1e-3),
-        Some(10.0),
-        false,
-        false,
-        "Braking fraction of m g in the safety function h reported by the plant"
-    ),
+    acc_physics!(Veh, m),
+    acc_physics!(Veh, g),
+    acc_physics!(Veh, f0),
+    acc_physics!(Veh, f1),
+    acc_physics!(Veh, f2),
+    acc_physics!(Veh, T_h),
+    acc_physics!(Veh, c_d),
     param!(
         Veh,
         "p0",
@@ -1204,59 +1057,11 @@ pub static VEHICLE_PARAMS: &[ParamSpec<AccVehicleParams>] = &[
         false,
         "Largest RK4 sub-step inside a communication step (h_min is taken over sub-step points)"
     ),
-    int_param!(
-        Veh,
-        "barrier",
-        barrier,
-        0.0,
-        1.0,
-        false,
-        "Safety function h reported: 0 = z - T_h v - (v - v_l)^2/(2 c_d g); 1 = z - d_standstill - T_h v - v^2/(2 b_e) + v_l^2/(2 a_lead_max), b_e = c_d g - g (d_max + d_bias_max)/m"
-    ),
-    param!(
-        Veh,
-        "d_standstill",
-        d_standstill,
-        "m",
-        POS,
-        Some(1e3),
-        false,
-        false,
-        "Standstill gap in h (barrier = 1)"
-    ),
-    param!(
-        Veh,
-        "a_lead_max",
-        a_lead_max,
-        "m/s2",
-        Some(1e-3),
-        Some(100.0),
-        false,
-        false,
-        "Lead braking bound in h (barrier = 1)"
-    ),
-    param!(
-        Veh,
-        "d_max",
-        d_max,
-        "kg",
-        POS,
-        Some(1e6),
-        false,
-        false,
-        "Declared harmonic disturbance bound in b_e of h (barrier = 1)"
-    ),
-    param!(
-        Veh,
-        "d_bias_max",
-        d_bias_max,
-        "kg",
-        POS,
-        Some(1e6),
-        false,
-        false,
-        "Declared bias bound in b_e of h (barrier = 1)"
-    ),
+    acc_physics!(Veh, barrier),
+    acc_physics!(Veh, d_standstill),
+    acc_physics!(Veh, a_lead_max),
+    acc_physics!(Veh, d_max),
+    acc_physics!(Veh, d_bias_max),
     param!(
         Veh,
         "lead_accel",

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AccVehicle" guid="{68cf83d7-90db-4fbb-e01e-2f7ccb95f27e}" description="Follower vehicle of adaptive cruise control with a lead vehicle and a road/aerodynamic disturbance, integrated with RK4 sub-steps" version="0.2.0" generationTool="fmi2-export 0.2.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="AccVehicle" guid="{e8b00f57-111a-56cb-510d-6d55ea660a1a}" description="Follower vehicle of adaptive cruise control with a lead vehicle and a road/aerodynamic disturbance, integrated with RK4 sub-steps" version="0.2.0" generationTool="fmi2-export 0.2.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="AccVehicle" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="N">
@@ -83,10 +83,10 @@
     <ScalarVariable name="f2" valueReference="12" description="Quadratic drag coefficient of F_r" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.s2/m2" min="0" max="1000" start="0.25"/>
     </ScalarVariable>
-    <ScalarVariable name="T_h" valueReference="13" description="Lookahead in the safety function h reported by the plant" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="T_h" valueReference="13" description="Lookahead (time headway) T_h in h" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" max="100" start="1.8"/>
     </ScalarVariable>
-    <ScalarVariable name="c_d" valueReference="14" description="Braking fraction of m g in the safety function h reported by the plant" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="c_d" valueReference="14" description="Maximum braking as a fraction of m g: u &gt;= -c_d m g (also in h)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.001" max="10" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="p0" valueReference="15" description="Initial position of the follower" causality="parameter" variability="fixed" initial="exact">
@@ -125,19 +125,19 @@
     <ScalarVariable name="max_substep" valueReference="26" description="Largest RK4 sub-step inside a communication step (h_min is taken over sub-step points)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0.000001" max="0.1" start="0.0005"/>
     </ScalarVariable>
-    <ScalarVariable name="barrier" valueReference="27" description="Safety function h reported: 0 = z - T_h v - (v - v_l)^2/(2 c_d g); 1 = z - d_standstill - T_h v - v^2/(2 b_e) + v_l^2/(2 a_lead_max), b_e = c_d g - g (d_max + d_bias_max)/m" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="barrier" valueReference="27" description="Safe set: 0 = the paper&apos;s h = z - T_h v - (v - v_l)^2/(2 c_d g) (30); 1 = braking distance h = z - d_standstill - T_h v - v^2/(2 b_e) + v_l^2/(2 a_lead_max), b_e = c_d g - g (d_max + d_bias_max)/m" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="1" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="d_standstill" valueReference="28" description="Standstill gap in h (barrier = 1)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="d_standstill" valueReference="28" description="Gap kept at standstill (braking-distance barrier)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" max="1000" start="2"/>
     </ScalarVariable>
-    <ScalarVariable name="a_lead_max" valueReference="29" description="Lead braking bound in h (barrier = 1)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="a_lead_max" valueReference="29" description="Strongest braking (and acceleration) of the lead vehicle, |v_l&apos;| &lt;= a_lead_max, to a standstill: in the braking-distance barrier, and as the rate bound of v_l in mode 2" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s2" min="0.001" max="100" start="9"/>
     </ScalarVariable>
-    <ScalarVariable name="d_max" valueReference="30" description="Declared harmonic disturbance bound in b_e of h (barrier = 1)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="d_max" valueReference="30" description="Declared bound on the amplitude of the harmonic disturbance (also in b_e)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="0" max="1000000" start="200"/>
     </ScalarVariable>
-    <ScalarVariable name="d_bias_max" valueReference="31" description="Declared bias bound in b_e of h (barrier = 1)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="d_bias_max" valueReference="31" description="Declared bound on the constant part of the disturbance (road grade, mass or drag error); also in b_e" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="0" max="1000000" start="100"/>
     </ScalarVariable>
     <ScalarVariable name="lead_accel" valueReference="32" description="Lead vehicle acceleration back to v_l0 (lead_profile 2)" causality="parameter" variability="fixed" initial="exact">

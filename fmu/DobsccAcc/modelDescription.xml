@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="DobsccAcc" guid="{fdd93e75-c7b6-2b6e-338c-85ec67c626c1}" description="Disturbance-observer-based safety-critical adaptive cruise controller (CBF-CLF QP, nonlinear disturbance observer, sampled-data margin)" version="0.2.0" generationTool="fmi2-export 0.2.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="DobsccAcc" guid="{608bd619-47c5-5034-66fa-ce8c69532131}" description="Disturbance-observer-based safety-critical adaptive cruise controller (CBF-CLF QP, nonlinear disturbance observer, sampled-data margin)" version="0.2.0" generationTool="fmi2-export 0.2.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="DobsccAcc" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m/s">
@@ -119,7 +119,7 @@
     <ScalarVariable name="T_s" valueReference="16" description="Sampling period T: the longest hold covered by the certificate; a communication step longer than T_s is refused" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0.00001" max="1" start="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="m" valueReference="17" description="Vehicle mass used by the controller" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="m" valueReference="17" description="Vehicle mass" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="1" max="1000000" start="1650"/>
     </ScalarVariable>
     <ScalarVariable name="g" valueReference="18" description="Gravitational acceleration" causality="parameter" variability="fixed" initial="exact">
@@ -182,7 +182,7 @@
     <ScalarVariable name="xi_err0_max" valueReference="37" description="Declared bound on the initial error of the harmonic estimate, sqrt(e^2 + (e&apos;/omega)^2) (the bias estimate starts at 0, its error within d_bias_max)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="0" max="1000000" start="200"/>
     </ScalarVariable>
-    <ScalarVariable name="d_max" valueReference="38" description="Declared bound on the amplitude of the harmonic disturbance" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="d_max" valueReference="38" description="Declared bound on the amplitude of the harmonic disturbance (also in b_e)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="0" max="1000000" start="200"/>
     </ScalarVariable>
     <ScalarVariable name="dd_max" valueReference="39" description="Declared disturbance rate bound |dtheta&apos;| &lt;= dd_max (at least omega d_max for the harmonic class)" causality="parameter" variability="fixed" initial="exact">

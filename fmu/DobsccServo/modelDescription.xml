@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="DobsccServo" guid="{0daecb84-7156-2edd-c689-6354c3dfb5bc}" description="Disturbance-observer-based safety-critical position-limited servo controller (CBF-CLF QP, nonlinear disturbance observer, sampled-data certificate)" version="0.2.0" generationTool="fmi2-export 0.2.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="DobsccServo" guid="{16e0e9a3-d106-8e3d-9b3c-3cf76bed01c8}" description="Disturbance-observer-based safety-critical position-limited servo controller (CBF-CLF QP, nonlinear disturbance observer, sampled-data certificate)" version="0.2.0" generationTool="fmi2-export 0.2.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="DobsccServo" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -101,10 +101,10 @@
     <ScalarVariable name="T_s" valueReference="15" description="Sampling period T: the longest hold covered by the certificate; a longer communication step is refused" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" max="1" start="0.001"/>
     </ScalarVariable>
-    <ScalarVariable name="J" valueReference="16" description="Joint inertia used by the controller" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="J" valueReference="16" description="Joint inertia" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg.m2" min="0.000001" max="1000" start="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="b" valueReference="17" description="Viscous friction used by the controller" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="b" valueReference="17" description="Viscous friction" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m.s/rad" min="0" max="1000" start="0.1"/>
     </ScalarVariable>
     <ScalarVariable name="u_max" valueReference="18" description="Torque limit |u| &lt;= u_max" causality="parameter" variability="fixed" initial="exact">

@@ -249,3 +249,36 @@ fn the_c_result_struct_has_a_field_for_every_output() {
     sorted_expected.sort();
     assert_eq!(sorted_fields, sorted_expected, "fields of DobsccStepResult");
 }
+
+#[test]
+fn controller_and_plant_tables_share_their_physics_rows() {
+    // Registered in (controller, plant) pairs: a parameter both name is one row, declared once.
+    let registry = dobscc_fmu::registry();
+    for pair in registry.chunks(2) {
+        let (c, p) = ((pair[0].describe)(), (pair[1].describe)());
+        let params = |t: &[VariableInfo]| -> Vec<VariableInfo> {
+            t.iter()
+                .filter(|v| v.causality == Causality::Parameter)
+                .cloned()
+                .collect()
+        };
+        let (cp, pp) = (params(&c), params(&p));
+        let shared: Vec<_> = cp
+            .iter()
+            .filter_map(|v| pp.iter().find(|w| w.name == v.name).map(|w| (v, w)))
+            .collect();
+        assert!(
+            !shared.is_empty(),
+            "{} and {}",
+            pair[0].identifier,
+            pair[1].identifier
+        );
+        for (v, w) in shared {
+            assert_eq!(
+                v, w,
+                "{} in {} and {}",
+                v.name, pair[0].identifier, pair[1].identifier
+            );
+        }
+    }
+}

@@ -280,6 +280,30 @@ impl Default for ServoControllerParams {
     }
 }
 
+/// The physics rows the servo controller and plant tables share, declared once.
+macro_rules! servo_physics {
+    ($s:ty, J) => {
+        ParamSpec::real(
+            "J",
+            "kg.m2",
+            "Joint inertia",
+            (Some(1e-6), Some(1e3)),
+            |s: &$s| s.j,
+            |s, v| s.j = v,
+        )
+    };
+    ($s:ty, b) => {
+        ParamSpec::real(
+            "b",
+            "N.m.s/rad",
+            "Viscous friction",
+            (Some(0.0), Some(1e3)),
+            |s: &$s| s.b,
+            |s, v| s.b = v,
+        )
+    };
+}
+
 macro_rules! servo_param {
     ($name:literal, $field:ident, $unit:literal, $min:expr, $max:expr, $strict:expr, $tun:expr, $desc:literal) => {
         ParamSpec::<ServoControllerParams> {
@@ -333,26 +357,8 @@ pub static SERVO_CONTROLLER_PARAMS: &[ParamSpec<ServoControllerParams>] = &[
         false,
         "Sampling period T: the longest hold covered by the certificate; a longer communication step is refused"
     ),
-    servo_param!(
-        "J",
-        j,
-        "kg.m2",
-        Some(1e-6),
-        Some(1e3),
-        false,
-        false,
-        "Joint inertia used by the controller"
-    ),
-    servo_param!(
-        "b",
-        b,
-        "N.m.s/rad",
-        Some(0.0),
-        Some(1e3),
-        false,
-        false,
-        "Viscous friction used by the controller"
-    ),
+    servo_physics!(ServoControllerParams, J),
+    servo_physics!(ServoControllerParams, b),
     servo_param!(
         "u_max",
         u_max,
@@ -758,24 +764,8 @@ macro_rules! plant_param {
 
 /// The servo plant's parameter table.
 pub static SERVO_PLANT_PARAMS: &[ParamSpec<ServoPlantParams>] = &[
-    plant_param!(
-        "J",
-        j,
-        "kg.m2",
-        Some(1e-6),
-        Some(1e3),
-        false,
-        "Joint inertia"
-    ),
-    plant_param!(
-        "b",
-        b,
-        "N.m.s/rad",
-        Some(0.0),
-        Some(1e3),
-        false,
-        "Viscous friction"
-    ),
+    servo_physics!(ServoPlantParams, J),
+    servo_physics!(ServoPlantParams, b),
     plant_param!(
         "theta0",
         theta0,
