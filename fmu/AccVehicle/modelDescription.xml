@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AccVehicle" guid="{e8b00f57-111a-56cb-510d-6d55ea660a1a}" description="Follower vehicle of adaptive cruise control with a lead vehicle and a road/aerodynamic disturbance, integrated with RK4 sub-steps" version="0.2.0" generationTool="fmi2-export 0.2.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="AccVehicle" guid="{1670f43c-630b-ba1d-5bb9-8968e4ec0df0}" description="Follower vehicle of adaptive cruise control with a lead vehicle and a road/aerodynamic disturbance, integrated with RK4 sub-steps" version="0.3.0" generationTool="fmi2-export 0.3.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="AccVehicle" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="N">

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="DobsccServo" guid="{16e0e9a3-d106-8e3d-9b3c-3cf76bed01c8}" description="Disturbance-observer-based safety-critical position-limited servo controller (CBF-CLF QP, nonlinear disturbance observer, sampled-data certificate)" version="0.2.0" generationTool="fmi2-export 0.2.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="DobsccServo" guid="{7d047fb0-4242-9e93-c8ff-4725bc62c422}" description="Disturbance-observer-based safety-critical position-limited servo controller (CBF-CLF QP, nonlinear disturbance observer, sampled-data certificate)" version="0.3.0" generationTool="fmi2-export 0.3.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="DobsccServo" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">

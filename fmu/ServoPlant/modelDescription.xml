@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ServoPlant" guid="{35f380f3-0b7e-d6e5-d473-9dc4529c9eaa}" description="Servo joint J theta&apos;&apos; = u - b theta&apos; + d(t) with a harmonic disturbance torque, integrated with RK4 sub-steps" version="0.2.0" generationTool="fmi2-export 0.2.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ServoPlant" guid="{335edeaa-2553-6b2f-0336-777530eab820}" description="Servo joint J theta&apos;&apos; = u - b theta&apos; + d(t) with a harmonic disturbance torque, integrated with RK4 sub-steps" version="0.3.0" generationTool="fmi2-export 0.3.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ServoPlant" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="N.m">
