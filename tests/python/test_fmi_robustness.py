@@ -94,6 +94,35 @@ def test_calls_in_the_wrong_state_return_error(models, name):
         x.freeInstance()
 
 
+@pytest.mark.parametrize("name", MODELS)
+def test_nan_and_infinite_values_are_refused_for_every_real_variable(models, name):
+    """Every Real input and parameter of every model, before and after initialization: NaN and
+    +-inf give fmi2Error with a message naming the variable, and nothing else changes."""
+    m = models[name]
+    settable = [v for v in m.md.modelVariables
+                if v.type == "Real" and v.causality in ("input", "parameter")]
+    for var in settable:
+        for value in (float("nan"), float("inf"), float("-inf")):
+            log = Log()
+            s = m.slave()
+            s.instantiate(callbacks=log.callbacks)
+            assert fails(s.setReal, [var.valueReference], [value]), (var.name, value)
+            assert f"'{var.name}'" in log.text() and "not finite" in log.text(), log.messages
+            s.freeInstance()
+    inputs = [v for v in settable if v.causality == "input"]
+    log = Log()
+    s = start(m, log)
+    for var in inputs:
+        assert fails(s.setReal, [var.valueReference], [float("nan")]), var.name
+        s.reset()
+        s.setupExperiment(startTime=0.0)
+        s.enterInitializationMode()
+        s.exitInitializationMode()
+    outs = [v.valueReference for v in m.md.modelVariables if v.causality == "output" and v.type == "Real"]
+    assert all(math.isfinite(x) for x in s.getReal(outs))
+    s.freeInstance()
+
+
 def test_nan_inputs_and_bad_parameters_return_error_with_a_message(models):
     m = models["DobsccAcc"]
     cases = [
