@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Closed-loop co-simulation of AccVehicle.fmu and DobsccAcc.fmu with fmpy's FMU2Slave.
+"""Closed-loop co-simulation of a controller FMU and its plant FMU with fmpy's FMU2Slave
+(DobsccAcc + AccVehicle by default, DobsccServo + ServoPlant with --model servo).
 
 Per communication point t_k = k T: read the plant outputs, set the controller inputs, read the
 controller output u (direct feedthrough: u_k from x(t_k)), set the plant input, step both FMUs
@@ -7,6 +8,11 @@ from t_k over T. Neither the controller nor the plant is re-implemented here.
 
     python3 scripts/cosim.py --mode dobscc-sampled --T 0.01 --stop 20 --set c_a=0.3 \
         --csv out/dobscc.csv --summary out/dobscc.json
+    python3 scripts/cosim.py --model servo --stop 5
+
+Any other pair is wired by name (the controller's inputs are the plant outputs of the same
+names, the plant's input u the controller's output u), with the columns read from the model
+descriptions.
 """
 
 import argparse
@@ -36,6 +42,8 @@ from ctypes import byref  # noqa: E402
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 FMU_DIR = os.path.join(ROOT, "target", "fmu")
 MODES = {"scc": 0, "dobscc": 1, "dobscc-sampled": 2}
+# Registered controller/plant pairs.
+PAIRS = {"acc": ("DobsccAcc", "AccVehicle"), "servo": ("DobsccServo", "ServoPlant")}
 # The paper's Section V as published: its barrier (30), the harmonic disturbance model, a lead
 # at constant speed assumed to brake at most at 3 m/s^2 (mode 2 only).
 PAPER = {"barrier": 0, "exo_bias": 0, "a_lead_max": 3.0}
@@ -226,10 +234,79 @@ def run(mode="dobscc-sampled", T=0.01, stop=20.0, overrides=None, fmu_dir=FMU_DI
         plant.close()
 
 
-def write_csv(rows, path):
+def run_pair(model, mode="dobscc-sampled", T=None, stop=None, overrides=None, fmu_dir=FMU_DIR):
+    """Any controller/plant pair wired by name; returns (columns, rows, summary). T defaults to
+    the controller's T_s, stop to 5 s."""
+    ctrl_name, plant_name = PAIRS[model]
+    ctrl = Fmu(os.path.join(fmu_dir, ctrl_name + ".fmu"), "controller")
+    plant = Fmu(os.path.join(fmu_dir, plant_name + ".fmu"), "plant")
+    overrides = dict(overrides or {})
+    try:
+        T = float(ctrl.vars["T_s"].start) if T is None else T
+        stop = 5.0 if stop is None else stop
+        if not (T > 0 and stop >= T):
+            raise ValueError(f"--T {T} must be > 0 and --stop {stop} at least one step")
+        for key in ("T_s", "ctrl.T_s"):
+            if key in overrides and float(overrides[key]) != T:
+                raise ValueError(f"--set {key}={overrides[key]} conflicts with --T {T}: the "
+                                 f"controller's period is the communication step, set --T instead")
+        sets = split_overrides({k.replace("plant.", "veh.", 1): v for k, v in overrides.items()},
+                               ctrl, plant)
+        measured = [v.name for v in ctrl.md.modelVariables if v.causality == "input"]
+        outputs = {f: [v for v in f.md.modelVariables if v.causality == "output"] for f in (ctrl, plant)}
+        reals = {f: [v.name for v in outputs[f] if v.type == "Real"] for f in (ctrl, plant)}
+        ints = [v.name for v in outputs[ctrl] if v.type == "Integer"]
+        missing = [n for n in measured if n not in reals[plant]]
+        if missing:
+            raise KeyError(f"{plant_name} has no output {missing[0]!r} for {ctrl_name}")
+        for f in (ctrl, plant):
+            f.instantiate()
+        ctrl.set("mode", MODES[mode] if mode in MODES else int(mode))
+        ctrl.set("T_s", T)
+        for fmu, key in ((ctrl, "ctrl"), (plant, "veh")):
+            for name, value in sets[key].items():
+                fmu.set(name, value)
+        steps = int(round(stop / T))
+        for f in (ctrl, plant):
+            f.call(lambda s=f.slave: s.setupExperiment(startTime=0.0, stopTime=steps * T + T))
+            f.call(f.slave.enterInitializationMode)
+        for f in (ctrl, plant):
+            f.call(f.slave.exitInitializationMode)
+            f.initialized = True
+        ctrl_cols = [n if n not in reals[plant] else "ctrl_" + n for n in reals[ctrl] + ints]
+        columns = ["t", *reals[plant], *ctrl_cols]
+        rows, t = [], 0.0
+        y = dict(zip(reals[plant], plant.get_reals(reals[plant])))
+        lo, hi = dict(y), dict(y)
+        for _ in range(steps):
+            ctrl.call(ctrl.slave.setReal, [ctrl.vars[n].valueReference for n in measured],
+                      [y[n] for n in measured])
+            c = list(ctrl.get_reals(reals[ctrl])) + list(ctrl.get_ints(ints))
+            plant.set("u", c[reals[ctrl].index("u")])
+            ctrl.call(ctrl.slave.doStep, t, T)
+            plant.call(plant.slave.doStep, t, T)
+            rows.append(dict(zip(columns, [time_value(t), *y.values(), *c])))
+            y = dict(zip(reals[plant], plant.get_reals(reals[plant])))
+            for n, v in y.items():
+                lo[n], hi[n] = min(lo[n], v), max(hi[n], v)
+            t += T
+        summary = {
+            "model": model, "mode": mode, "T_s": T, "t_end": stop,
+            "certified": bool(ctrl.get_ints(["precondition_ok"])[0]),
+            "qp_infeasible_steps": sum(r["qp_status"] for r in rows),
+            "min_h": min(r["h" if "h" not in reals[plant] else "ctrl_h"] for r in rows),
+            "final": y, "min": lo, "max": hi,
+        }
+        return columns, rows, summary
+    finally:
+        ctrl.close()
+        plant.close()
+
+
+def write_csv(rows, path, columns=COLUMNS):
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
     with open(path, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=COLUMNS, extrasaction="ignore")
+        w = csv.DictWriter(f, fieldnames=columns, extrasaction="ignore")
         w.writeheader()
         for r in rows:
             w.writerow({k: repr(v) if isinstance(v, float) else v for k, v in r.items()})
@@ -250,11 +327,14 @@ def parse_set(items):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--model", default="acc", choices=sorted(PAIRS),
+                    help="controller/plant pair (acc: DobsccAcc + AccVehicle, servo: DobsccServo + ServoPlant)")
     ap.add_argument("--mode", default="dobscc-sampled", choices=sorted(MODES))
-    ap.add_argument("--T", type=float, default=0.01, help="communication step = controller T_s (s)")
-    ap.add_argument("--stop", type=float, default=20.0, help="stop time (s)")
+    ap.add_argument("--T", type=float, default=None,
+                    help="communication step = controller T_s (s; default the controller's T_s)")
+    ap.add_argument("--stop", type=float, default=None, help="stop time (s; acc 20, servo 5)")
     ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                    help="FMI variable override (bare, ctrl.NAME or veh.NAME)")
+                    help="FMI variable override (bare, ctrl.NAME, veh.NAME or plant.NAME)")
     ap.add_argument("--paper", action="store_true",
                     help="the paper's Section V as published (barrier 0, harmonic model)")
     ap.add_argument("--fmu-dir", default=FMU_DIR)
@@ -262,13 +342,21 @@ def main(argv=None):
     ap.add_argument("--summary", help="JSON summary")
     a = ap.parse_args(argv)
     try:
-        overrides = {**(PAPER if a.paper else {}), **parse_set(a.set)}
-        rows, summary = run(a.mode, a.T, a.stop, overrides, a.fmu_dir)
+        if a.model != "acc":
+            if a.paper:
+                raise ValueError("--paper applies to the ACC only")
+            columns, rows, summary = run_pair(a.model, a.mode, a.T, a.stop, parse_set(a.set),
+                                              a.fmu_dir)
+        else:
+            columns = COLUMNS
+            overrides = {**(PAPER if a.paper else {}), **parse_set(a.set)}
+            rows, summary = run(a.mode, 0.01 if a.T is None else a.T,
+                                20.0 if a.stop is None else a.stop, overrides, a.fmu_dir)
     except (KeyError, ValueError, FmuError) as e:
         print(f"cosim: {e.args[0] if e.args else e}", file=sys.stderr)
         return 2
     if a.csv:
-        write_csv(rows, a.csv)
+        write_csv(rows, a.csv, columns)
     if a.summary:
         with open(a.summary, "w") as f:
             json.dump(summary, f, indent=2)

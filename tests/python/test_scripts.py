@@ -76,3 +76,21 @@ def test_native_and_fmu_results_share_one_schema(fmu_dir, dobscc_cli, tmp_path):
         assert native[key] == s[key], key
     for key in ("min_h", "final_v", "final_z", "u_min", "u_max", "h0", "he0"):
         assert native[key] == pytest.approx(s[key], rel=1e-9, abs=1e-9), key
+
+
+def test_cosim_runs_the_servo_pair_with_columns_from_the_model_descriptions(fmu_dir, dobscc_cli, tmp_path):
+    out = tmp_path / "servo.csv"
+    r = subprocess.run([sys.executable, COSIM, "--fmu-dir", fmu_dir, "--model", "servo", "--stop", "2",
+                        "--csv", str(out)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    fmu = json.loads(r.stdout)
+    native = json.loads(subprocess.run([dobscc_cli, "simulate", "--model", "servo", "--t-end", "2", "--json"],
+                                       check=True, capture_output=True, text=True).stdout)
+    assert fmu["certified"] and native["certified"]
+    for key in ("theta", "theta_dot", "theta_peak"):
+        assert abs(fmu["final"][key] - native["final"][key]) < 1e-12, key
+        assert abs(fmu["max"][key] - native["max"][key]) < 1e-12, key
+    with open(out) as f:
+        header = next(csv.reader(f))
+    assert header[:5] == ["t", "theta", "theta_dot", "theta_peak", "d"]
+    assert header[5:8] == ["u", "u_bar", "d_hat"] and "precondition_ok" in header
