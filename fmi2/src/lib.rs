@@ -88,7 +88,7 @@ pub struct Variable<M> {
     /// Start value (parameters and inputs).
     pub start: Option<f64>,
     /// Names of the inputs an output depends on directly (ModelStructure).
-    pub depends_on: &'static [&'static str],
+    pub depends_on: Vec<&'static str>,
     pub get: Getter<M>,
     pub set: Option<Setter<M>>,
     pub check: Option<Check>,
@@ -132,7 +132,7 @@ impl VariableInfo {
             min: v.min,
             max: v.max,
             start: v.start,
-            depends_on: v.depends_on.to_vec(),
+            depends_on: v.depends_on.clone(),
             settable: v.set.is_some(),
         }
     }

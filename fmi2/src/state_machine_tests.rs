@@ -40,7 +40,7 @@ impl FmuModel for Ramp {
             min: None,
             max: None,
             start,
-            depends_on: &[],
+            depends_on: Vec::new(),
             get: Box::new(|_| 0.0),
             set: None,
             check: None,

@@ -144,7 +144,7 @@ impl<const VARIANT: u8> FmuModel for Probe<VARIANT> {
             dobscc_fmu::fmi2::Kind::Real,
             unit,
             "probe",
-            &[],
+            Vec::new(),
             |_| 0.0,
         )]
     }

@@ -111,13 +111,7 @@ impl<S: ControllerSetup> FmuModel for ControllerFmu<S> {
     fn variables() -> Vec<Variable<Self>> {
         let defaults = S::Params::default();
         let units = S::units();
-        let names: &'static [&'static str] = Box::leak(
-            S::inputs()
-                .iter()
-                .map(|i| i.name)
-                .collect::<Vec<_>>()
-                .into_boxed_slice(),
-        );
+        let names: Vec<&'static str> = S::inputs().iter().map(|i| i.name).collect();
         let mut vars: Vec<Variable<Self>> = Vec::new();
         for (k, spec) in S::inputs().iter().enumerate() {
             let mut var = input(
@@ -144,7 +138,11 @@ impl<S: ControllerSetup> FmuModel for ControllerFmu<S> {
                 },
                 o.quantity.unit(units),
                 o.description,
-                if o.feedthrough { names } else { &[] },
+                if o.feedthrough {
+                    names.clone()
+                } else {
+                    Vec::new()
+                },
                 move |m: &Self| (o.get)(&m.reported()),
             )
         };

@@ -39,7 +39,7 @@ pub fn parameter<M: 'static, S: 'static>(
         min: spec.min,
         max: spec.max,
         start: Some((spec.get)(defaults)),
-        depends_on: &[],
+        depends_on: Vec::new(),
         get: Box::new(move |m| (spec.get)(params(m))),
         set: Some(Box::new(move |m, v| {
             (spec.set)(params_mut(m), v);
@@ -55,7 +55,7 @@ pub fn output<M: 'static>(
     kind: Kind,
     unit: &'static str,
     description: &str,
-    depends_on: &'static [&'static str],
+    depends_on: Vec<&'static str>,
     get: impl Fn(&M) -> f64 + Send + Sync + 'static,
 ) -> Variable<M> {
     Variable {
@@ -98,7 +98,7 @@ pub fn input<M: 'static>(
         min: None,
         max: None,
         start: Some(start),
-        depends_on: &[],
+        depends_on: Vec::new(),
         get: Box::new(get),
         set: Some(Box::new(set)),
         check: None,

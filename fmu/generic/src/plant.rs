@@ -49,7 +49,7 @@ impl<P: PlantSetup> FmuModel for PlantFmu<P> {
                 Kind::Real,
                 o.unit,
                 o.description,
-                &[],
+                Vec::new(),
                 move |m: &Self| (o.get)(&m.plant),
             )
         }));
