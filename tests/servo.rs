@@ -123,3 +123,34 @@ fn servo_stays_below_its_limit_between_samples_and_settles_near_it() {
         }
     );
 }
+
+/// Outside its class (the declared harmonic, the declared inertia) the servo run reports
+/// itself not certified; inside it, it is certified.
+#[test]
+fn servo_runs_outside_the_declared_class_are_flagged() {
+    use dobscc::model::servo::{ServoControllerParams, ServoPlant, ServoPlantParams};
+    use dobscc::sim::simulate_pair;
+    let ctrl = ServoControllerParams::default();
+    let run = |plant: ServoPlantParams| {
+        simulate_pair::<dobscc::model::servo::ServoSetup, ServoPlant>(&ctrl, &plant, 3.0)
+            .expect("runs")
+    };
+    let nominal = run(ServoPlantParams::default());
+    assert!(nominal.certified && nominal.fallbacks == 0);
+    for plant in [
+        ServoPlantParams {
+            dist_amp: 1.0,
+            ..Default::default()
+        },
+        ServoPlantParams {
+            dist_freq: 3.0,
+            ..Default::default()
+        },
+        ServoPlantParams {
+            j: 0.012,
+            ..Default::default()
+        },
+    ] {
+        assert!(!run(plant).certified, "{plant:?} not flagged");
+    }
+}
