@@ -28,7 +28,8 @@ pub fn registry() -> Vec<ModelEntry> {
 }
 
 /// Registers the models a cdylib exports (once per library): `fmi2::export_models!(A, B);`.
-/// `fmi2Instantiate` then creates the model whose GUID the master passes.
+/// `fmi2Instantiate` then creates the model whose GUID the master passes. A binary that links
+/// the exports without invoking it fails to link with `undefined symbol __fmi2_export_registry`.
 #[macro_export]
 macro_rules! export_models {
     ($($model:ty),+ $(,)?) => {
