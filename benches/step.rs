@@ -14,6 +14,33 @@ fn controller_after_one_sample(p: AccControllerParams) -> AccController {
     c
 }
 
+/// The servo joint near its limit (the certificate active), with the hand bounds and with the
+/// bounds derived from its equations.
+fn servo(cr: &mut Criterion) {
+    use dobscc::model::derived::Derived;
+    use dobscc::model::servo::ServoControllerParams;
+    let p = ServoControllerParams::default();
+    let x0 = dobscc::nalgebra::vector![0.0, 0.0];
+    let x = dobscc::nalgebra::vector![0.95, 1.0];
+    let mut hand = p.build().unwrap();
+    hand.step(0.0, &x0, &0.0).unwrap();
+    let mut derived = p.build_with(Derived(p.model())).unwrap();
+    derived.step(0.0, &x0, &0.0).unwrap();
+    cr.bench_function("servo/hand-bounds", |b| {
+        b.iter(|| {
+            hand.evaluate(black_box(0.001), black_box(&x), &0.0)
+                .unwrap()
+        })
+    });
+    cr.bench_function("servo/derived-bounds", |b| {
+        b.iter(|| {
+            derived
+                .evaluate(black_box(0.001), black_box(&x), &0.0)
+                .unwrap()
+        })
+    });
+}
+
 fn bench(cr: &mut Criterion) {
     let ctrl = controller_after_one_sample(AccControllerParams::default());
     let mut clarabel = ClarabelSolver::new(1650.0 * 9.81);
@@ -85,5 +112,5 @@ fn bench(cr: &mut Criterion) {
     cr.bench_function("qp/clarabel", |b| b.iter(|| clarabel.solve(black_box(&qp))));
 }
 
-criterion_group!(benches, bench);
+criterion_group!(benches, bench, servo);
 criterion_main!(benches);

@@ -3,11 +3,11 @@
 //! every sub-step, and the ACC paper scenario stays safe; the printed numbers are the
 //! conservativeness of the derived bounds (min h and final gap against the hand bounds).
 
-use dobscc::controller::{Controller, ControllerConfig, Mode};
+use dobscc::controller::{Controller, ControllerConfig};
 use dobscc::model::acc::{AccObserverGain, V, Z};
 use dobscc::model::derived::{Derived, Equations};
 use dobscc::model::servo::{ServoControllerParams, ServoObserverGain};
-use dobscc::model::{ControlAffine, ObserverGain};
+use dobscc::model::ControlAffine;
 use dobscc::nalgebra::{Complex, SVector, vector};
 use dobscc::observer::Exosystem;
 use dobscc::params::{AccControllerParams, AccVehicleParams};
@@ -117,31 +117,13 @@ fn acc_with_derived_bounds_is_safe_and_reports_its_conservativeness() {
     }
 }
 
-fn servo_run<M, G>(model: M, gain: G, p: &ServoControllerParams) -> (f64, f64, bool, usize)
+fn servo_run<M>(
+    mut c: Controller<M, ServoObserverGain, 2, 2, 2>,
+    p: &ServoControllerParams,
+) -> (f64, f64, bool, usize)
 where
     M: ControlAffine<2, Exo = f64>,
-    G: ObserverGain<2, 2>,
 {
-    let exo = Exosystem::harmonic(p.omega);
-    let poles = dobscc::observer::injection_poles(&exo, &vector![p.l_1, p.l_2]);
-    let mut xi_err0 = [0.0; dobscc::observer::MAX_BLOCKS];
-    xi_err0[0] = p.xi_err0_max;
-    let config = ControllerConfig {
-        mode: Mode::DobsccSampled,
-        period: p.t_s,
-        latency_steps: 0,
-        beta_c: p.beta_c,
-        sigma: p.sigma,
-        beta_e: p.beta_e,
-        beta: p.beta,
-        mu: p.mu,
-        h_weight: p.h_weight,
-        d_max: p.d_max,
-        dd_max: p.dd_max,
-        xi_err0,
-        xi_hat0: SVector::zeros(),
-    };
-    let mut c = Controller::new(model, gain, exo, poles, config).expect("valid controller");
     let (j, b) = (p.j, p.b);
     let d = |t: f64| 0.5 * (4.0 * std::f64::consts::PI * t).cos();
     let mut x = vector![0.0, 0.0];
@@ -169,14 +151,9 @@ where
 #[test]
 fn servo_with_derived_bounds_stays_below_its_limit() {
     let p = ServoControllerParams::default();
-    let gain = ServoObserverGain {
-        l_1: p.l_1,
-        l_2: p.l_2,
-        j: p.j,
-    };
     let model = p.model();
-    let hand = servo_run(model, gain, &p);
-    let auto = servo_run(Derived(model), gain, &p);
+    let hand = servo_run(p.build().unwrap(), &p);
+    let auto = servo_run(p.build_with(Derived(model)).unwrap(), &p);
     println!(
         "servo, T_s = {}: hand bounds peak {:.5} rad, final {:.5} rad; derived bounds peak {:.5} rad, final {:.5} rad",
         p.t_s, hand.0, hand.1, auto.0, auto.1

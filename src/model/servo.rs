@@ -624,6 +624,15 @@ impl ServoControllerParams {
     }
 
     pub fn build(&self) -> Result<ServoController, ConfigError> {
+        self.build_with(self.model())
+    }
+
+    /// The controller of these parameters over another model of the same joint, e.g.
+    /// `Derived(p.model())` for the bounds derived from the equations instead of the hand ones.
+    pub fn build_with<M: ControlAffine<2>>(
+        &self,
+        model: M,
+    ) -> Result<Controller<M, ServoObserverGain, 2, 2, 2>, ConfigError> {
         self.validate().map_err(ConfigError::Invalid)?;
         let gain = ServoObserverGain {
             l_1: self.l_1,
@@ -650,7 +659,7 @@ impl ServoControllerParams {
             xi_err0,
             xi_hat0: vector![self.xi_hat0_1, self.xi_hat0_2],
         };
-        Controller::new(self.model(), gain, exo, poles, config)
+        Controller::new(model, gain, exo, poles, config)
     }
 }
 
