@@ -4,10 +4,10 @@
 //! conservativeness of the derived bounds (min h and final gap against the hand bounds).
 
 use dobscc::controller::{Controller, ControllerConfig};
+use dobscc::model::ControlAffine;
 use dobscc::model::acc::{AccObserverGain, V, Z};
 use dobscc::model::derived::{Derived, Equations};
 use dobscc::model::servo::{ServoControllerParams, ServoObserverGain};
-use dobscc::model::ControlAffine;
 use dobscc::nalgebra::{Complex, SVector, vector};
 use dobscc::observer::Exosystem;
 use dobscc::params::{AccControllerParams, AccVehicleParams};
