@@ -8,7 +8,7 @@ use dobscc::qp::QpStatus;
 use dobscc::setup::{ControllerSetup, OUTPUTS, SampledController, check_inputs};
 use dobscc::{Mode, StepOutput};
 
-use super::{input, output, parameter};
+use super::{input, model_info, output, parameter};
 use fmi2::{Ctx, FmuModel, Kind, ModelInfo, Variable};
 
 /// The controller FMU of setup `S`.
@@ -89,23 +89,15 @@ impl<S: ControllerSetup> ControllerFmu<S> {
 
 impl<S: ControllerSetup> FmuModel for ControllerFmu<S> {
     fn info() -> ModelInfo {
-        let i = S::info();
-        ModelInfo {
-            model_name: i.name,
-            identifier: i.name,
-            description: i.description,
-            version: env!("CARGO_PKG_VERSION"),
-            default_start: 0.0,
-            default_stop: i.default_stop,
-            default_step: i.default_step,
-            log_categories: [
+        model_info(
+            S::info(),
+            [
                 ModelInfo::LOG_CATEGORIES[0],
                 "Warnings: a run that is not or no longer certified, a sample with no certified input (fallback applied)",
                 ModelInfo::LOG_CATEGORIES[2],
                 ModelInfo::LOG_CATEGORIES[3],
             ],
-            can_handle_variable_step: true,
-        }
+        )
     }
 
     fn variables() -> Vec<Variable<Self>> {

@@ -11,7 +11,23 @@ pub mod plant;
 
 use dobscc::params::ParamSpec;
 
-use fmi2::{Causality, Kind, Variability, Variable};
+use dobscc::setup::SetupInfo;
+use fmi2::{Causality, Kind, ModelInfo, Variability, Variable};
+
+/// The FMI identity of a setup: its name is the model name and the library's identifier.
+pub fn model_info(i: &SetupInfo, log_categories: [&'static str; 4]) -> ModelInfo {
+    ModelInfo {
+        model_name: i.name,
+        identifier: i.name,
+        description: i.description,
+        version: env!("CARGO_PKG_VERSION"),
+        default_start: 0.0,
+        default_stop: i.default_stop,
+        default_step: i.default_step,
+        log_categories,
+        can_handle_variable_step: true,
+    }
+}
 
 /// An FMI parameter from a `dobscc` parameter spec; `on_set` marks the model for rebuilding.
 pub fn parameter<M: 'static, S: 'static>(

@@ -2,7 +2,7 @@
 
 use dobscc::setup::PlantSetup;
 
-use super::{input, output, parameter};
+use super::{input, model_info, output, parameter};
 use fmi2::{Ctx, FmuModel, Kind, ModelInfo, Variable};
 
 /// The plant FMU of `P`.
@@ -16,18 +16,7 @@ pub struct PlantFmu<P: PlantSetup> {
 
 impl<P: PlantSetup> FmuModel for PlantFmu<P> {
     fn info() -> ModelInfo {
-        let i = P::info();
-        ModelInfo {
-            model_name: i.name,
-            identifier: i.name,
-            description: i.description,
-            version: env!("CARGO_PKG_VERSION"),
-            default_start: 0.0,
-            default_stop: i.default_stop,
-            default_step: i.default_step,
-            log_categories: ModelInfo::LOG_CATEGORIES,
-            can_handle_variable_step: true,
-        }
+        model_info(P::info(), ModelInfo::LOG_CATEGORIES)
     }
 
     fn variables() -> Vec<Variable<Self>> {
