@@ -106,7 +106,7 @@ enum DobsccStatus dobscc_controller_sample(struct DobsccController *controller,
 // `controller` is NULL (gives 0) or from a `*_new` function.
 size_t dobscc_controller_input_count(const struct DobsccController *controller);
 
-// Name of measurement `i` (NULL when out of range), a static string.
+// Name of measurement `i` (NULL when out of range), valid while the controller lives.
 //
 // # Safety
 // `controller` is NULL (gives NULL) or from a `*_new` function.

@@ -114,6 +114,8 @@ pub fn construct<S: ControllerSetup>(
 /// A controller (opaque).
 pub struct DobsccController {
     controller: Box<dyn AnyController>,
+    /// NUL-terminated names of the measurements, for `dobscc_controller_input_name`.
+    input_names: Vec<CString>,
     last: Option<StepOutput>,
     last_error: CString,
 }
@@ -205,8 +207,14 @@ unsafe fn create(
     }
     match construct(&pairs) {
         Ok(controller) => {
+            let input_names = controller
+                .inputs()
+                .iter()
+                .map(|s| CString::new(s.name).unwrap_or_default())
+                .collect();
             let c = Box::new(DobsccController {
                 controller,
+                input_names,
                 last: None,
                 last_error: CString::default(),
             });
@@ -322,7 +330,7 @@ pub unsafe extern "C" fn dobscc_controller_input_count(
     unsafe { (*controller).controller.inputs().len() }
 }
 
-/// Name of measurement `i` (NULL when out of range), a static string.
+/// Name of measurement `i` (NULL when out of range), valid while the controller lives.
 ///
 /// # Safety
 /// `controller` is NULL (gives NULL) or from a `*_new` function.
@@ -335,22 +343,9 @@ pub unsafe extern "C" fn dobscc_controller_input_name(
         return std::ptr::null();
     }
     // SAFETY: non-NULL pointer from a *_new function.
-    let inputs = unsafe { (*controller).controller.inputs() };
-    inputs
-        .get(i)
-        .and_then(|s| INPUT_NAMES.iter().find(|(n, _)| *n == s.name))
-        .map_or(std::ptr::null(), |(_, c)| c.as_ptr())
+    let names = unsafe { &(*controller).input_names };
+    names.get(i).map_or(std::ptr::null(), |c| c.as_ptr())
 }
-
-/// NUL-terminated names of every registered model's measurements.
-static INPUT_NAMES: std::sync::LazyLock<Vec<(&'static str, CString)>> =
-    std::sync::LazyLock::new(|| {
-        crate::CONTROLLER_INPUTS
-            .iter()
-            .flat_map(|f| f().iter())
-            .map(|s| (s.name, CString::new(s.name).unwrap_or_default()))
-            .collect()
-    });
 
 /// NUL-terminated output and model names.
 static OUTPUT_NAMES: std::sync::LazyLock<Vec<CString>> = std::sync::LazyLock::new(|| {

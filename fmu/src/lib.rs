@@ -39,10 +39,6 @@ macro_rules! register_models {
         /// C API name and constructor of every registered controller.
         pub static CONTROLLERS: &[(&str, capi::Constructor)] =
             &[$(($name, capi::construct::<$setup>)),+];
-
-        /// The measurements of every registered controller.
-        pub static CONTROLLER_INPUTS: &[fn() -> &'static [dobscc::params::InputSpec]] =
-            &[$(<$setup as dobscc::setup::ControllerSetup>::inputs),+];
     };
 }
 
