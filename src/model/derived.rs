@@ -59,9 +59,6 @@ pub struct DerivedRegion<const N: usize> {
 }
 
 impl<const N: usize> DerivedRegion<N> {
-    pub fn contains(&self, x: &[f64; N], w: f64) -> bool {
-        self.w.contains(w) && self.x.iter().zip(x).all(|(b, v)| b.contains(*v))
-    }
     fn is_finite(&self) -> bool {
         self.w.lo.is_finite()
             && self.w.hi.is_finite()
@@ -85,6 +82,18 @@ fn vector<const N: usize>(a: [f64; N]) -> SVector<f64, N> {
 
 fn contains(outer: Interval, inner: Interval) -> bool {
     outer.lo <= inner.lo && inner.hi <= outer.hi
+}
+
+/// One piece of a hold: the box it stays in and the vector field over that box.
+type Piece<const N: usize> = ([Interval; N], [Interval; N]);
+
+/// The box holding every piece's box.
+fn hull<const N: usize>(pieces: &[Piece<N>]) -> [Interval; N] {
+    core::array::from_fn(|i| {
+        pieces[1..]
+            .iter()
+            .fold(pieces[0].0[i], |acc, (b, _)| acc.hull(b[i]))
+    })
 }
 
 /// Iterations of the enclosure search before a hold is declared unbounded.
@@ -140,18 +149,17 @@ impl<E> Derived<E> {
         None
     }
 
-    /// h' = dh/dx (f + g1 u + g2 d) + dh/dw w' over a box (w moving at most at its rate).
+    /// h' = dh/dx field + dh/dw w' over a box (w moving at most at its rate), with `field`
+    /// the vector field f + g1 u + g2 d over that box.
     fn hdot_over<const N: usize>(
         &self,
         b: &[Interval; N],
         w: Interval,
-        u: Interval,
-        d: Interval,
+        field: &[Interval; N],
     ) -> Interval
     where
         E: Equations<N>,
     {
-        let field = self.field(b, w, u, d);
         let xs: [Dual<Interval, N>; N] = core::array::from_fn(|i| Dual::variable(b[i], i));
         let wd = Dual {
             v: w,
@@ -171,8 +179,8 @@ impl<E> Derived<E> {
     }
 
     /// The hold cut into equal pieces, each enclosed from where the previous one can end
-    /// (`x(t + tau) in X + tau F(B)`): the pieces' boxes, or None when even 64 pieces do not
-    /// close. Fewer pieces are tried first.
+    /// (`x(t + tau) in X + tau F(B)`): each piece's box with the vector field over it, or None
+    /// when even 64 pieces do not close. Fewer pieces are tried first.
     fn pieces<const N: usize>(
         &self,
         start: &[Interval; N],
@@ -180,7 +188,7 @@ impl<E> Derived<E> {
         duration: f64,
         u: Interval,
         d: Interval,
-    ) -> Option<Vec<[Interval; N]>>
+    ) -> Option<Vec<Piece<N>>>
     where
         E: Equations<N>,
     {
@@ -194,7 +202,7 @@ impl<E> Derived<E> {
                 };
                 let rate = self.field(&b, w, u, d);
                 from = core::array::from_fn(|i| (from[i] + rate[i].scale(tau)).clip(b[i]));
-                boxes.push(b);
+                boxes.push((b, rate));
             }
             return Some(boxes);
         }
@@ -273,13 +281,11 @@ impl<E: Equations<N>, const N: usize> ControlAffine<N> for Derived<E> {
         let Some(boxes) = self.pieces(&start.x, w, duration, u, d) else {
             return unbounded;
         };
-        let mut hdot_min = f64::INFINITY;
-        for b in &boxes {
-            hdot_min = hdot_min.min(self.hdot_over(b, w, u, d).lo);
-        }
-        let reached = boxes.iter().skip(1).fold(boxes[0], |acc, b| {
-            core::array::from_fn(|i| acc[i].hull(b[i]))
-        });
+        let hdot_min = boxes
+            .iter()
+            .map(|(b, field)| self.hdot_over(b, w, field).lo)
+            .fold(f64::INFINITY, f64::min);
+        let reached = hull(&boxes);
         HoldSegment {
             hdot_min: if hdot_min.is_nan() {
                 f64::NEG_INFINITY
@@ -311,9 +317,7 @@ impl<E: Equations<N>, const N: usize> ControlAffine<N> for Derived<E> {
         let Some(boxes) = self.pieces(&start, wb, period, u, d) else {
             return infinite;
         };
-        let b: [Interval; N] = boxes.iter().skip(1).fold(boxes[0], |acc, b| {
-            core::array::from_fn(|i| acc[i].hull(b[i]))
-        });
+        let b = hull(&boxes);
         let xdot = self.field(&b, wb, u, d);
         let wdot = Interval::new(-rho, rho);
         // x'' = G_x x' + G_w w' + g2 d'.
