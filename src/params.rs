@@ -152,7 +152,8 @@ pub fn set_by_name<S>(
     Ok(())
 }
 
-fn check_all<S>(table: &[ParamSpec<S>], s: &S) -> Result<(), String> {
+/// Checks every parameter of `s` against its row of `table`.
+pub fn check_all<S>(table: &[ParamSpec<S>], s: &S) -> Result<(), String> {
     table.iter().try_for_each(|p| p.check((p.get)(s)))
 }
 macro_rules! int_param {

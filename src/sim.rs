@@ -3,7 +3,7 @@
 //! The minimum of h over each period is taken over every sub-step point, so violations between
 //! samples are seen.
 
-use nalgebra::vector;
+use nalgebra::{SVector, vector};
 
 use crate::model::acc::{AccState, P, V, Z};
 use crate::params::{AccControllerParams, AccVehicleParams, InputSpec, ParamSpec, VEHICLE_PARAMS};
@@ -19,6 +19,20 @@ pub const STOPPED: f64 = 0.1;
 
 /// Largest speed (m/s) the plant integrates; beyond it the input was beyond reason.
 pub const MAX_SPEED: f64 = 1e4;
+
+/// One classical Runge-Kutta step of `x' = rhs(t, x)` from `(t, x)` over `h`.
+pub fn rk4_step<const N: usize>(
+    rhs: impl Fn(f64, &SVector<f64, N>) -> SVector<f64, N>,
+    t: f64,
+    x: &SVector<f64, N>,
+    h: f64,
+) -> SVector<f64, N> {
+    let k1 = rhs(t, x);
+    let k2 = rhs(t + 0.5 * h, &(x + k1 * (0.5 * h)));
+    let k3 = rhs(t + 0.5 * h, &(x + k2 * (0.5 * h)));
+    let k4 = rhs(t + h, &(x + k3 * h));
+    x + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0)
+}
 
 /// The plant: x = [p, v, z] under `v' = (-F_r + u + g dtheta) / m`, `z' = v_l(t) - v`, with the
 /// follower held by its brakes at v = 0 while the net force pushes it backwards.
@@ -127,11 +141,7 @@ impl AccVehicle {
         let mut x = self.x;
         for i in 0..n {
             let ti = t + hs * i as f64;
-            let k1 = self.rhs(ti, &x, u);
-            let k2 = self.rhs(ti + 0.5 * hs, &(x + k1 * (0.5 * hs)), u);
-            let k3 = self.rhs(ti + 0.5 * hs, &(x + k2 * (0.5 * hs)), u);
-            let k4 = self.rhs(ti + hs, &(x + k3 * hs), u);
-            x += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (hs / 6.0);
+            x = rk4_step(|t, x| self.rhs(t, x, u), ti, &x, hs);
             x[V] = x[V].max(0.0);
             if !(x.iter().all(|v| v.is_finite()) && x[V] <= MAX_SPEED) {
                 return Err(format!(
@@ -194,6 +204,15 @@ pub struct Row {
 /// The columns of a run, shared with `scripts/cosim.py` (the FMU loop writes the same file).
 pub const CSV_HEADER: &str =
     "t,p,v,z,v_l,dtheta,u,u_bar,d_hat,h,h_min,h_e,V,delta,phi,psi,e_bound,qp_status,certified";
+
+/// A number as JSON writes it: `null` for NaN and infinities.
+fn json_number(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v}")
+    } else {
+        "null".into()
+    }
+}
 
 /// A time as written in results: rounded to the nanosecond, so that `t + T` accumulations
 /// print as the communication points they are (19.88, not 19.880000000000308).
@@ -268,13 +287,7 @@ pub struct Summary {
 
 impl Summary {
     pub fn json(&self) -> String {
-        let num = |v: f64| {
-            if v.is_finite() {
-                format!("{v}")
-            } else {
-                "null".into()
-            }
-        };
+        let num = json_number;
         format!(
             concat!(
                 "{{\"mode\":\"{}\",\"T_s\":{},\"t_end\":{},\"min_h\":{},\"t_min_h\":{},\"final_v\":{},\"final_z\":{},",
@@ -626,13 +639,7 @@ impl PairResult {
 
     /// The summary as JSON: the run's flags, then per plant output its final, min and max value.
     pub fn json<P: PlantSetup>(&self, model: &str, mode: &str, period: f64, t_end: f64) -> String {
-        let num = |v: f64| {
-            if v.is_finite() {
-                format!("{v}")
-            } else {
-                "null".into()
-            }
-        };
+        let num = json_number;
         let per_output = |values: &[f64]| {
             P::outputs()
                 .iter()

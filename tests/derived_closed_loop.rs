@@ -137,11 +137,7 @@ where
         let hs = p.t_s / sub as f64;
         for i in 0..sub {
             let ti = t + i as f64 * hs;
-            let k1 = rhs(ti, &x);
-            let k2 = rhs(ti + hs / 2.0, &(x + k1 * (hs / 2.0)));
-            let k3 = rhs(ti + hs / 2.0, &(x + k2 * (hs / 2.0)));
-            let k4 = rhs(ti + hs, &(x + k3 * hs));
-            x += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (hs / 6.0);
+            x = dobscc::sim::rk4_step(rhs, ti, &x, hs);
             peak = peak.max(x[0]);
         }
     }

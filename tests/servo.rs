@@ -72,11 +72,7 @@ fn run(mode: Mode) -> Run {
         let hs = dt / sub as f64;
         for i in 0..sub {
             let ti = t + i as f64 * hs;
-            let k1 = rhs(ti, &x);
-            let k2 = rhs(ti + hs / 2.0, &(x + k1 * (hs / 2.0)));
-            let k3 = rhs(ti + hs / 2.0, &(x + k2 * (hs / 2.0)));
-            let k4 = rhs(ti + hs, &(x + k3 * hs));
-            x += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (hs / 6.0);
+            x = dobscc::sim::rk4_step(rhs, ti, &x, hs);
             out.theta_peak = out.theta_peak.max(x[0]);
         }
     }

@@ -13,6 +13,7 @@ use nalgebra::SVector;
 
 use super::ControlAffine;
 use crate::interval::Interval;
+use crate::sim::rk4_step;
 
 /// What the sampling found.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -100,11 +101,7 @@ where
         let mut h_prev = h0;
         for i in 0..SUBSTEPS {
             let t = i as f64 * hs;
-            let k1 = rhs(t, &x);
-            let k2 = rhs(t + hs / 2.0, &(x + k1 * (hs / 2.0)));
-            let k3 = rhs(t + hs / 2.0, &(x + k2 * (hs / 2.0)));
-            let k4 = rhs(t + hs, &(x + k3 * hs));
-            x += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (hs / 6.0);
+            x = rk4_step(rhs, t, &x, hs);
             let t1 = t + hs;
             let h = model.h(&x, &w(t1));
             let tol = 1e-9 * (1.0 + h0.abs() + seg.hdot_min.abs() * t1);

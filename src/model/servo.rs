@@ -19,8 +19,9 @@ use crate::controller::{ConfigError, Controller, ControllerConfig, MAX_LATENCY, 
 use crate::dual::Scalar;
 use crate::interval::Interval;
 use crate::observer::{Exosystem, MAX_BLOCKS, injection_poles};
-use crate::params::{InputSpec, ParamSpec};
+use crate::params::{InputSpec, ParamSpec, check_all};
 use crate::setup::{ControllerSetup, Measurement, OutputUnits, PlantOutput, PlantSetup, SetupInfo};
+use crate::sim::rk4_step;
 
 pub type ServoState = Vector2<f64>;
 
@@ -596,9 +597,7 @@ impl ServoControllerParams {
     }
 
     pub fn validate(&self) -> Result<(), String> {
-        for p in SERVO_CONTROLLER_PARAMS {
-            p.check((p.get)(self))?;
-        }
+        check_all(SERVO_CONTROLLER_PARAMS, self)?;
         if !(2.0 * self.beta_e > self.beta_c) {
             return Err(format!(
                 "Theorem 1 needs 2 beta_e > beta_c > 0 (beta_e = {}, beta_c = {})",
@@ -929,9 +928,7 @@ impl PlantSetup for ServoPlant {
         SERVO_PLANT_OUTPUTS
     }
     fn validate(p: &ServoPlantParams) -> Result<(), String> {
-        SERVO_PLANT_PARAMS
-            .iter()
-            .try_for_each(|s| s.check((s.get)(p)))
+        check_all(SERVO_PLANT_PARAMS, p)
     }
     fn start(p: &ServoPlantParams, t0: f64) -> Self {
         Self {
@@ -960,11 +957,7 @@ impl PlantSetup for ServoPlant {
         let (mut x, mut peak) = (self.x, self.x[0]);
         for i in 0..n {
             let ti = t + hs * i as f64;
-            let k1 = self.rhs(ti, &x, u);
-            let k2 = self.rhs(ti + 0.5 * hs, &(x + k1 * (0.5 * hs)), u);
-            let k3 = self.rhs(ti + 0.5 * hs, &(x + k2 * (0.5 * hs)), u);
-            let k4 = self.rhs(ti + hs, &(x + k3 * hs), u);
-            x += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (hs / 6.0);
+            x = rk4_step(|t, x| self.rhs(t, x, u), ti, &x, hs);
             if !(x.iter().all(|v| v.is_finite() && v.abs() <= 1e12)) {
                 return Err(format!(
                     "the joint state left the numeric range under u = {u} N.m"

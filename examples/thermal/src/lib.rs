@@ -18,7 +18,7 @@ use dobscc::model::ObserverGain;
 use dobscc::model::derived::{Derived, Equations};
 use dobscc::nalgebra::{SMatrix, SVector};
 use dobscc::observer::{Exosystem, MAX_BLOCKS, injection_poles};
-use dobscc::params::{InputSpec, ParamSpec};
+use dobscc::params::{InputSpec, ParamSpec, check_all};
 use dobscc::setup::{
     ControllerSetup, Measurement, OutputUnits, PlantOutput, PlantSetup, SetupInfo,
 };
@@ -364,9 +364,7 @@ impl ControllerSetup for ThermalSetup {
         &UNITS
     }
     fn validate(p: &ThermalParams) -> Result<(), String> {
-        for s in THERMAL_PARAMS {
-            s.check((s.get)(p))?;
-        }
+        check_all(THERMAL_PARAMS, p)?;
         if !(2.0 * p.beta_e > p.beta_c) {
             return Err("Theorem 1 needs 2 beta_e > beta_c".into());
         }
@@ -591,7 +589,7 @@ impl PlantSetup for Chamber {
         CHAMBER_OUTPUTS
     }
     fn validate(p: &ChamberParams) -> Result<(), String> {
-        CHAMBER_PARAMS.iter().try_for_each(|s| s.check((s.get)(p)))
+        check_all(CHAMBER_PARAMS, p)
     }
     fn start(p: &ChamberParams, t0: f64) -> Self {
         Self {
