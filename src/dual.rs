@@ -76,7 +76,7 @@ impl Scalar for Interval {
         Interval::scale(self, k)
     }
     fn square(self) -> Self {
-        self.quadratic(0.0, 0.0, 1.0)
+        Interval::square(self)
     }
     fn is_single(&self) -> bool {
         self.lo == self.hi

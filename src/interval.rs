@@ -1,7 +1,9 @@
 //! Closed real intervals, for bounds over the set reachable in one hold.
 //!
-//! Only what the hold certificates need: sums, products, scaling, hulls. Endpoints are rounded
-//! outwards by a few ulps at each product so that the bounds stay sound in floating point.
+//! Only what the hold certificates need: sums, products, scaling, hulls. Every operation rounds
+//! its endpoints outwards by itself ([`add_down`], [`mul_up`], ...), so a bound built from any
+//! chain of them is sound in floating point, under cancellation too; an exact result (a product
+//! with a zero factor, a sum without rounding error) is not moved.
 
 use core::ops::{Add, Mul, Neg, Sub};
 
@@ -11,12 +13,65 @@ pub struct Interval {
     pub hi: f64,
 }
 
-/// Outward rounding: one part in 1e15 plus the smallest normal, more than any single rounding.
-fn down(x: f64) -> f64 {
-    x - x.abs() * 1e-15 - f64::MIN_POSITIVE
+/// The rounding error of `a + b` (Knuth's TwoSum: `a + b = s + err` exactly, `s = fl(a + b)`).
+fn sum_error(a: f64, b: f64, s: f64) -> f64 {
+    let bb = s - a;
+    (a - (s - bb)) + (b - bb)
 }
-fn up(x: f64) -> f64 {
-    x + x.abs() * 1e-15 + f64::MIN_POSITIVE
+
+/// A lower bound on the exact `a + b`.
+pub fn add_down(a: f64, b: f64) -> f64 {
+    let s = a + b;
+    if !s.is_finite() {
+        return if s.is_nan() { f64::NEG_INFINITY } else { s };
+    }
+    if sum_error(a, b, s) < 0.0 {
+        s.next_down()
+    } else {
+        s
+    }
+}
+
+/// An upper bound on the exact `a + b`.
+pub fn add_up(a: f64, b: f64) -> f64 {
+    let s = a + b;
+    if !s.is_finite() {
+        return if s.is_nan() { f64::INFINITY } else { s };
+    }
+    if sum_error(a, b, s) > 0.0 {
+        s.next_up()
+    } else {
+        s
+    }
+}
+
+/// A lower bound on the exact `a * b` (IEEE products are correctly rounded, so one ulp covers
+/// the error; a zero factor gives an exact zero).
+pub fn mul_down(a: f64, b: f64) -> f64 {
+    if a == 0.0 || b == 0.0 {
+        0.0
+    } else {
+        let p = a * b;
+        if p.is_nan() {
+            f64::NEG_INFINITY
+        } else {
+            p.next_down()
+        }
+    }
+}
+
+/// An upper bound on the exact `a * b`.
+pub fn mul_up(a: f64, b: f64) -> f64 {
+    if a == 0.0 || b == 0.0 {
+        0.0
+    } else {
+        let p = a * b;
+        if p.is_nan() {
+            f64::INFINITY
+        } else {
+            p.next_up()
+        }
+    }
 }
 
 impl Interval {
@@ -28,7 +83,7 @@ impl Interval {
     }
     /// `[c - r, c + r]`.
     pub fn around(c: f64, r: f64) -> Self {
-        Self::new(down(c - r), up(c + r))
+        Self::new(add_down(c, -r), add_up(c, r))
     }
     pub fn width(&self) -> f64 {
         self.hi - self.lo
@@ -62,40 +117,56 @@ impl Interval {
     /// `self + t * rate` for t in [0, duration]: every value reachable at a rate within `rate`.
     pub fn sweep(self, rate: Self, duration: f64) -> Self {
         Self::new(
-            down(self.lo + duration * rate.lo.min(0.0)),
-            up(self.hi + duration * rate.hi.max(0.0)),
+            add_down(self.lo, mul_down(duration, rate.lo.min(0.0))),
+            add_up(self.hi, mul_up(duration, rate.hi.max(0.0))),
         )
     }
     pub fn scale(self, k: f64) -> Self {
-        let (a, b) = (self.lo * k, self.hi * k);
-        Self::new(down(a.min(b)), up(a.max(b)))
+        if k >= 0.0 {
+            Self::new(mul_down(self.lo, k), mul_up(self.hi, k))
+        } else {
+            Self::new(mul_down(self.hi, k), mul_up(self.lo, k))
+        }
     }
-    /// `{p(x) : x in self}` for p(x) = c0 + c1 x + c2 x^2, exactly (vertex included).
+    /// `{x^2 : x in self}`.
+    pub fn square(self) -> Self {
+        let m = self.mag();
+        let low = if self.contains(0.0) {
+            0.0
+        } else {
+            self.lo.abs().min(self.hi.abs())
+        };
+        Self::new(mul_down(low, low), mul_up(m, m))
+    }
+    /// `{p(x) : x in self}` for p(x) = c0 + c1 x + c2 x^2 (vertex included), each endpoint
+    /// evaluated with outward rounding.
     pub fn quadratic(self, c0: f64, c1: f64, c2: f64) -> Self {
-        let p = |x: f64| c0 + c1 * x + c2 * x * x;
-        let (mut lo, mut hi) = (p(self.lo).min(p(self.hi)), p(self.lo).max(p(self.hi)));
+        let p = |x: f64| {
+            let x = Self::point(x);
+            x.square().scale(c2) + x.scale(c1) + c0
+        };
+        let mut out = p(self.lo).hull(p(self.hi));
         if c2 != 0.0 {
             let x = -c1 / (2.0 * c2);
             if self.contains(x) {
-                lo = lo.min(p(x));
-                hi = hi.max(p(x));
+                out = out.hull(p(x));
             }
         }
-        Self::new(down(lo), up(hi))
+        out
     }
 }
 
 impl Add for Interval {
     type Output = Self;
     fn add(self, o: Self) -> Self {
-        Self::new(down(self.lo + o.lo), up(self.hi + o.hi))
+        Self::new(add_down(self.lo, o.lo), add_up(self.hi, o.hi))
     }
 }
 
 impl Sub for Interval {
     type Output = Self;
     fn sub(self, o: Self) -> Self {
-        Self::new(down(self.lo - o.hi), up(self.hi - o.lo))
+        Self::new(add_down(self.lo, -o.hi), add_up(self.hi, -o.lo))
     }
 }
 
@@ -109,15 +180,21 @@ impl Neg for Interval {
 impl Mul for Interval {
     type Output = Self;
     fn mul(self, o: Self) -> Self {
-        let c = [
-            self.lo * o.lo,
-            self.lo * o.hi,
-            self.hi * o.lo,
-            self.hi * o.hi,
+        let pairs = [
+            (self.lo, o.lo),
+            (self.lo, o.hi),
+            (self.hi, o.lo),
+            (self.hi, o.hi),
         ];
-        let lo = c.iter().copied().fold(f64::INFINITY, f64::min);
-        let hi = c.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        Self::new(down(lo), up(hi))
+        let lo = pairs
+            .iter()
+            .map(|&(a, b)| mul_down(a, b))
+            .fold(f64::INFINITY, f64::min);
+        let hi = pairs
+            .iter()
+            .map(|&(a, b)| mul_up(a, b))
+            .fold(f64::NEG_INFINITY, f64::max);
+        Self::new(lo, hi)
     }
 }
 

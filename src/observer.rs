@@ -115,6 +115,9 @@ pub struct ObserverDesign<const Q: usize> {
     pub f: SMatrix<f64, Q, Q>,
     /// Decay rate of the error: `-max Re lambda_i`.
     pub rate: f64,
+    /// No correction (K = 0, F = Phi): a hold too short for the samples to observe the
+    /// disturbance model ([`ObserverDesign::prediction`]).
+    pub predicts_only: bool,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -165,16 +168,7 @@ impl<const Q: usize> ObserverDesign<Q> {
             return Err(ObserverError::NotStable(rate));
         }
         check_sampled_observability(exo, period)?;
-        // Phi and Gamma from exp([[A, I], [0, 0]] T).
-        let mut aug = DMatrix::<f64>::zeros(2 * Q, 2 * Q);
-        aug.view_mut((0, 0), (Q, Q))
-            .copy_from(&to_dmatrix(&(exo.a * period)));
-        aug.view_mut((0, Q), (Q, Q)).fill_with_identity();
-        aug.view_mut((0, Q), (Q, Q)).scale_mut(period);
-        let e = aug.exp();
-        let phi = SMatrix::<f64, Q, Q>::from_fn(|i, j| e[(i, j)]);
-        let gamma = SMatrix::<f64, Q, Q>::from_fn(|i, j| e[(i, Q + j)]);
-        let c_gamma = exo.c * gamma;
+        let (phi, c_gamma) = exosystem_flow(exo, period);
         let coeffs = poly_from_roots(poles, period);
         // Ackermann: K = p(Phi) O^-1 e_Q, O = [H; H Phi; ...], H = C Gamma.
         let mut obs = SMatrix::<f64, Q, Q>::zeros();
@@ -216,6 +210,32 @@ impl<const Q: usize> ObserverDesign<Q> {
             k,
             f,
             rate,
+            predicts_only: false,
+        })
+    }
+
+    /// The prediction-only map for a hold of `period`: `xi_hat_{k+1} = Phi xi_hat_k`, exact for
+    /// the exosystem (7), so the envelope stays valid (it moves by F = Phi and gains no noise).
+    /// Used for holds whose samples cannot observe the disturbance model (a step of 1e-13 s
+    /// carries no information on a harmonic; an aliased step none on its frequency).
+    pub fn prediction(exo: &Exosystem<Q>, period: f64) -> Result<Self, ObserverError> {
+        if !(period.is_finite() && period > 0.0) {
+            return Err(ObserverError::BadPeriod(period));
+        }
+        let (phi, c_gamma) = exosystem_flow(exo, period);
+        if phi.iter().any(|v| !v.is_finite()) {
+            return Err(ObserverError::Numerical(format!(
+                "non-finite exosystem flow at T = {period} s"
+            )));
+        }
+        Ok(Self {
+            period,
+            phi,
+            c_gamma,
+            k: SVector::zeros(),
+            f: phi,
+            rate: 0.0,
+            predicts_only: true,
         })
     }
 
@@ -239,6 +259,23 @@ impl<const Q: usize> ObserverDesign<Q> {
         }
         kappa
     }
+}
+
+/// `Phi = exp(A T)` and `C Gamma`, `Gamma = int_0^T exp(A s) ds`, from
+/// `exp([[A, I], [0, 0]] T)`.
+fn exosystem_flow<const Q: usize>(
+    exo: &Exosystem<Q>,
+    period: f64,
+) -> (SMatrix<f64, Q, Q>, RowSVector<f64, Q>) {
+    let mut aug = DMatrix::<f64>::zeros(2 * Q, 2 * Q);
+    aug.view_mut((0, 0), (Q, Q))
+        .copy_from(&to_dmatrix(&(exo.a * period)));
+    aug.view_mut((0, Q), (Q, Q)).fill_with_identity();
+    aug.view_mut((0, Q), (Q, Q)).scale_mut(period);
+    let e = aug.exp();
+    let phi = SMatrix::<f64, Q, Q>::from_fn(|i, j| e[(i, j)]);
+    let gamma = SMatrix::<f64, Q, Q>::from_fn(|i, j| e[(i, Q + j)]);
+    (phi, exo.c * gamma)
 }
 
 /// Refuses hold lengths at which two modes of the exosystem alias (their sampled images
@@ -334,7 +371,10 @@ impl<const Q: usize> DisturbanceObserver<Q> {
     }
 
     /// The design for a hold of `dt`: the nominal one, a cached one, or a new one (returned as
-    /// `Err`-free `(design, true)` when it should be cached by [`Self::remember`]).
+    /// `(design, true)` when it should be cached by [`Self::remember`]). A hold whose samples
+    /// cannot observe the disturbance model (much shorter than the nominal one, or aliased)
+    /// gets the prediction-only map: such a step carries no usable information, and skipping
+    /// its correction keeps the estimate and its envelope exact.
     pub fn design_for(&self, dt: f64) -> Result<(ObserverDesign<Q>, bool), ObserverError> {
         let same = |p: f64| (dt - p).abs() <= 1e-12 * p;
         if same(self.design.period) {
@@ -343,7 +383,13 @@ impl<const Q: usize> DisturbanceObserver<Q> {
         if let Some(d) = self.cache.iter().flatten().find(|d| same(d.period)) {
             return Ok((*d, false));
         }
-        Ok((ObserverDesign::new(&self.exo, &self.poles, dt)?, true))
+        match ObserverDesign::new(&self.exo, &self.poles, dt) {
+            Ok(d) => Ok((d, true)),
+            Err(ObserverError::NotObservable(_)) => {
+                Ok((ObserverDesign::prediction(&self.exo, dt)?, true))
+            }
+            Err(e) => Err(e),
+        }
     }
 
     /// Keeps a design made by [`Self::design_for`].
@@ -353,7 +399,8 @@ impl<const Q: usize> DisturbanceObserver<Q> {
     }
 
     /// Bound on the error of [`Self::disturbance_integral`] over a hold of `dt` from `x`: the
-    /// trapezoidal rule's `dt^3 / 12 |s (f + g1 u)''|`, mapped through `L^T / |L|^2`.
+    /// trapezoidal rule's `dt^3 / 12 |s (f + g1 u)''|`, mapped through `L^T / |L|^2` (the
+    /// floating-point rounding of the integral is [`Self::rounding_error_bound`]).
     pub fn quadrature_error_bound<const N: usize, const P: usize, M, G>(
         model: &M,
         gain: &G,
@@ -377,6 +424,33 @@ impl<const Q: usize> DisturbanceObserver<Q> {
             })
             .sum();
         dt.powi(3) / 12.0 * weighted / l.norm()
+    }
+
+    /// Bound on the floating-point rounding of [`Self::disturbance_integral`]: r(x1) - r(x0)
+    /// cancels two large numbers (for the ACC, l_1 v with v of tens of m/s) into a small one,
+    /// so its rounding is relative to |r|, not to the result. Each of the few operations per
+    /// component rounds by at most one unit in the last place of its operands' magnitude; with
+    /// the rounding of the measured states themselves (half an ulp each, read through s) and
+    /// the projection, 16 units of roundoff on every magnitude involved cover it.
+    pub fn rounding_error_bound<const N: usize, const P: usize, M, G>(
+        model: &M,
+        gain: &G,
+        (x0, w0): (&SVector<f64, N>, &M::Exo),
+        (x1, w1): (&SVector<f64, N>, &M::Exo),
+        u_held: f64,
+        dt: f64,
+    ) -> f64
+    where
+        M: ControlAffine<N>,
+        G: ObserverGain<N, P>,
+    {
+        let magnitude = |x: &SVector<f64, N>, w: &M::Exo| {
+            let s = gain.s(x);
+            let terms = model.f(x, w).abs() + (model.g1(x) * u_held).abs();
+            gain.r(x).abs() + s.abs() * (terms * dt + x.abs())
+        };
+        let l = gain.s(x0) * model.g2(x0);
+        16.0 * f64::EPSILON * (magnitude(x0, w0) + magnitude(x1, w1)).norm() / l.norm()
     }
 
     /// Integral of d over a hold, recovered from two samples and the held input (module docs).
@@ -466,15 +540,20 @@ impl<const Q: usize> ErrorEnvelope<Q> {
             noise: self.noise * n,
             radii: self.radii,
         };
+        // The hold's noise K n, |n| <= q, in the coordinates of m_hat: |m_hat^-1 K| q.
         let mut out = match moved.m_hat.try_inverse() {
             Some(inv) if inv.norm() <= REBASE_CONDITION => Self {
                 noise: moved.noise + (inv * k).norm() * q,
                 ..moved
             },
-            _ => Self {
-                noise: k.norm() * q,
-                ..moved.rebased(exo)
-            },
+            _ => {
+                let base = moved.rebased(exo);
+                // After a rebase m_hat = I / sqrt(Q), so m_hat^-1 K = sqrt(Q) K.
+                Self {
+                    noise: (Q as f64).sqrt() * k.norm() * q,
+                    ..base
+                }
+            }
         };
         if out.log_scale < -700.0 {
             // Below e^-700 the decaying part no longer matters next to the floor.

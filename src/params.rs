@@ -722,11 +722,14 @@ impl AccControllerParams {
 
     pub fn config<const Q: usize>(&self, xi_hat0: SVector<f64, Q>) -> ControllerConfig<Q> {
         let mut xi_err0 = [0.0; MAX_BLOCKS];
+        let mut class_radii = [0.0; MAX_BLOCKS];
         if Q == 3 {
             xi_err0[0] = self.d_bias_max;
             xi_err0[1] = self.xi_err0_max;
+            class_radii[..2].copy_from_slice(&[self.d_bias_max, self.d_max]);
         } else {
             xi_err0[0] = self.xi_err0_max;
+            class_radii[0] = self.d_max;
         }
         ControllerConfig {
             mode: self.mode(),
@@ -741,6 +744,7 @@ impl AccControllerParams {
             d_max: self.disturbance_bound(),
             dd_max: self.dd_max,
             xi_err0,
+            class_radii,
             xi_hat0,
         }
     }

@@ -96,6 +96,9 @@ fn a_bound_that_is_too_tight_is_caught() {
         fn h(&self, x: &SVector<f64, 2>, w: &f64) -> f64 {
             ControlAffine::h(&self.0, x, w)
         }
+        fn h_lower(&self, x: &SVector<f64, 2>, w: &f64) -> f64 {
+            self.0.h_lower(x, w)
+        }
         fn grad_h(&self, x: &SVector<f64, 2>, w: &f64) -> SVector<f64, 2> {
             self.0.grad_h(x, w)
         }

@@ -35,6 +35,7 @@ fn controller(mode: Mode) -> Controller<ServoModel, ServoObserverGain, 2, 2, 2> 
         d_max: model.d_max,
         dd_max: OMEGA * model.d_max,
         xi_err0,
+        class_radii: [model.d_max, 0.0, 0.0, 0.0],
         xi_hat0: Vector2::zeros(),
     };
     Controller::new(model, gain, exo, poles, config).expect("valid servo controller")

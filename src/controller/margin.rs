@@ -23,7 +23,7 @@
 //! regula falsi from a certified point ([`feasible_input`]), so the QP stays a clamp of its
 //! unconstrained optimum and every returned input is checked, not assumed.
 
-use crate::interval::Interval;
+use crate::interval::{Interval, add_down, mul_down};
 use crate::model::ControlAffine;
 use nalgebra::SVector;
 
@@ -44,7 +44,8 @@ pub struct HoldCertificate<'a, M: ControlAffine<N>, const N: usize> {
 }
 
 impl<'a, M: ControlAffine<N>, const N: usize> HoldCertificate<'a, M, N> {
-    /// The certificate of the window that starts at the sample `(x, w)` with `h = h(x)`.
+    /// The certificate of the window that starts at the sample `(x, w)` with `h <= h(x)` (a
+    /// rounded-down value, [`ControlAffine::h_lower`]).
     pub fn new(
         model: &'a M,
         (x, w): (&SVector<f64, N>, &M::Exo),
@@ -71,7 +72,7 @@ impl<'a, M: ControlAffine<N>, const N: usize> HoldCertificate<'a, M, N> {
         let seg = self.model.hold_segment(&self.window_start, duration, u, d);
         Self {
             window_start: seg.reached,
-            h_start: self.h_start + duration * seg.hdot_min.min(0.0),
+            h_start: h_after(self.h_start, duration, seg.hdot_min),
             ..self
         }
     }
@@ -82,10 +83,16 @@ impl<'a, M: ControlAffine<N>, const N: usize> HoldCertificate<'a, M, N> {
         let seg = self
             .model
             .hold_segment(&self.window_start, self.window, u, self.d_window);
-        let h_low = self.h_start + self.window * seg.hdot_min.min(0.0);
-        let psi = seg.hdot_min + self.beta_c * h_low;
+        let h_low = h_after(self.h_start, self.window, seg.hdot_min);
+        let psi = add_down(seg.hdot_min, mul_down(self.beta_c, h_low));
         if psi.is_nan() { f64::NEG_INFINITY } else { psi }
     }
+}
+
+/// A lower bound on h after `duration` from `h0` with `h' >= hdot_min`: `h0 + duration
+/// min(hdot_min, 0)`, rounded down.
+fn h_after(h0: f64, duration: f64, hdot_min: f64) -> f64 {
+    add_down(h0, mul_down(duration, hdot_min.min(0.0)))
 }
 
 /// Where the search ended.

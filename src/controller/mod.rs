@@ -72,7 +72,11 @@ pub struct ControllerConfig<const Q: usize> {
     /// Declared rate bound |d'| <= dd_max (the disturbance moving under the held compensation).
     pub dd_max: f64,
     /// Declared bound on each block of the initial estimation error |W_b (xi(0) - xi_hat(0))_b|.
+    /// It must cover the class: `xi_err0[b] >= class_radii[b] + |W_b xi_hat0_b|`.
     pub xi_err0: [f64; MAX_BLOCKS],
+    /// The declared class of the disturbance per block, |W_b xi_b| <= class_radii[b] (for the
+    /// bias plus harmonic: the bias bound and the amplitude bound).
+    pub class_radii: [f64; MAX_BLOCKS],
     /// Observer initial estimate xi_hat(0).
     pub xi_hat0: SVector<f64, Q>,
 }
@@ -124,6 +128,10 @@ impl core::fmt::Display for StepError {
         }
     }
 }
+
+/// Relative tolerance on a communication step: holds up to `T_s (1 + HOLD_TOLERANCE)` are
+/// accepted (a master's `t_{k+1} - t_k` rounds) and the certificate covers exactly that long.
+pub const HOLD_TOLERANCE: f64 = 1e-6;
 
 /// Largest supported `latency_steps`.
 pub const MAX_LATENCY: usize = 4;
@@ -250,6 +258,21 @@ where
         }
         if c.xi_err0.iter().any(|v| !(v.is_finite() && *v >= 0.0)) {
             return bad("initial error bounds must be finite and >= 0".into());
+        }
+        if c.mode == Mode::DobsccSampled {
+            // (Mode 1 keeps the paper's premise: the initial error bound is the user's.)
+            // The envelope starts from |W_b (xi(0) - xi_hat(0))_b| <= xi_err0[b], which every
+            // in-class xi(0) must meet: |W_b xi_b(0)| <= class_radii[b] plus the estimate's own.
+            let w_hat = exo.weight * c.xi_hat0;
+            for (b, &(start, len)) in exo.blocks.iter().enumerate() {
+                let need = c.class_radii[b] + w_hat.rows(start, len).norm();
+                if c.xi_err0[b] < need * (1.0 - 1e-12) {
+                    return bad(format!(
+                        "the initial error bound of disturbance block {b} is {} but an in-class disturbance can start {need} away from the initial estimate (its class bound {} plus the estimate's own size): raise the initial error bound (xi_err0_max) or start the estimate at 0",
+                        c.xi_err0[b], c.class_radii[b]
+                    ));
+                }
+            }
         }
         let observer = DisturbanceObserver::new(exo, poles, c.period, c.xi_hat0)
             .map_err(ConfigError::Observer)?;
@@ -379,7 +402,7 @@ where
                 if c.mode == Mode::DobsccSampled && !self.model.exo_consistent(&last.w, w, dt) {
                     class_violation = true;
                 }
-                let (y, f, k, q) = if in_model {
+                let (y, f, k, q) = if in_model && !design.predicts_only {
                     let y = DisturbanceObserver::<Q>::disturbance_integral(
                         &self.model,
                         &self.gain,
@@ -395,6 +418,13 @@ where
                         &last.w,
                         dt,
                         (c.d_max, c.dd_max),
+                    ) + DisturbanceObserver::<Q>::rounding_error_bound(
+                        &self.model,
+                        &self.gain,
+                        (&last.x, &last.w),
+                        (x, w),
+                        last.u,
+                        dt,
                     );
                     let innovation = y - (design.c_gamma * self.observer.xi_hat)[0];
                     if !self.envelope.innovation_consistent(
@@ -458,8 +488,10 @@ where
         };
         let mut sol = solver.solve(&qp);
         let (mut phi, mut psi) = (0.0, 0.0);
+        // Where the certificate starts: h(x_k) rounded down.
+        let h_low = self.model.h_lower(x, w);
         if c.mode == Mode::DobsccSampled {
-            let cert = self.hold_certificate(x, w, lie.h, compensation, d_hat, e_bound);
+            let cert = self.hold_certificate(x, w, h_low, compensation, d_hat, e_bound);
             let preferred = if sol.status == QpStatus::Solved && sol.u.is_finite() {
                 sol.u
             } else {
@@ -471,11 +503,15 @@ where
                     sol.cbf_active = true;
                     u
                 }
-                Search::Infeasible(u) => {
-                    // Fallback: the input with the largest certificate (full braking for the ACC).
+                Search::Infeasible(best) => {
+                    // Fallback: the model's safest input (full braking for the ACC), else the
+                    // input with the largest certificate.
                     sol.status = QpStatus::Infeasible;
                     sol.cbf_active = true;
-                    u
+                    match self.model.safest_input(x, w) {
+                        Some(u) => u.clamp(u_min, u_max) - compensation,
+                        None => best,
+                    }
                 }
             };
             if sol.status != QpStatus::Infeasible {
@@ -511,8 +547,10 @@ where
                 (Mode::DobsccContinuous, false) => self.certified,
                 // SCC ignores the disturbance: it makes no safety claim under one.
                 (Mode::Scc, _) => false,
-                (Mode::DobsccSampled, true) => lie.h >= 0.0 && solved,
-                (Mode::DobsccSampled, false) => self.certified && solved,
+                // h(x_k) >= 0 at every sample is implied by the certificate in class; checking
+                // it (rounded down) catches a plant outside the class at no cost.
+                (Mode::DobsccSampled, true) => h_low >= 0.0 && solved,
+                (Mode::DobsccSampled, false) => self.certified && solved && h_low >= 0.0,
             };
         let out = StepOutput {
             u,
@@ -576,7 +614,8 @@ where
         let c = &self.config;
         let lat = c.latency_steps;
         let d_class = Interval::new(-c.d_max, c.d_max);
-        let horizon = c.period * (1 + lat) as f64;
+        let hold = c.period * (1.0 + HOLD_TOLERANCE);
+        let horizon = hold * (1 + lat) as f64;
         let d_window = Interval::around(d_hat, e_bound + c.dd_max * horizon).clip(d_class);
         let cert = |window| {
             HoldCertificate::new(
@@ -599,7 +638,7 @@ where
                 .fold(Interval::new(f64::INFINITY, f64::NEG_INFINITY), |acc, u| {
                     acc.hull(Interval::point(u))
                 });
-            cert(c.period).after_decided(c.period * lat as f64, decided, d_class)
+            cert(hold).after_decided(hold * lat as f64, decided, d_class)
         }
     }
 

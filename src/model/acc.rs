@@ -96,7 +96,9 @@ impl AccModel {
     }
 
     /// Speeds reached over `duration` from `v0` with input in `u` and disturbance in `d`, and the
-    /// accelerations on the way (0 included where the car may stand still).
+    /// accelerations of (30) over them. Where the box reaches v = 0 the car may also stand still,
+    /// held by its brakes (v = 0 and v' = 0 together: [`ControlAffine::hold_segment`] bounds that
+    /// state on its own, not as a speed of the box with an acceleration of 0).
     fn speed_sweep(
         &self,
         v0: Interval,
@@ -115,11 +117,7 @@ impl AccModel {
         for _ in 0..2 {
             v = v0.sweep(accel(v), duration).max_with(0.0).clip(v);
         }
-        let mut a = accel(v);
-        if v.lo <= 0.0 {
-            a = a.hull(Interval::point(0.0));
-        }
-        (v, a)
+        (v, accel(v))
     }
 
     /// Upper bound `a` on |v'| over one hold of `period`, found as a fixed point of
@@ -156,6 +154,10 @@ impl ControlAffine<3> for AccModel {
     fn g2(&self, _x: &AccState) -> AccState {
         vector![0.0, self.g / self.m, 0.0]
     }
+    fn h_lower(&self, x: &AccState, v_l: &f64) -> f64 {
+        let xs = x.map(Interval::point);
+        super::derived::Equations::h(self, &[xs[0], xs[1], xs[2]], Interval::point(*v_l)).lo
+    }
     fn h(&self, x: &AccState, v_l: &f64) -> f64 {
         match self.barrier {
             Barrier::Paper => {
@@ -187,6 +189,10 @@ impl ControlAffine<3> for AccModel {
     fn k_d(&self, _x: &AccState) -> f64 {
         -self.g
     }
+    /// Full braking: h' decreases with v' wherever dh/dv < 0, and standing still is safe.
+    fn safest_input(&self, _x: &AccState, _v_l: &f64) -> Option<f64> {
+        Some(self.input_bounds().0)
+    }
 
     fn exo_rate_bound(&self) -> f64 {
         self.a_lead_max
@@ -202,7 +208,11 @@ impl ControlAffine<3> for AccModel {
     }
 
     /// h' over the box of speeds (v, v_l) reachable in the segment, by interval arithmetic on
-    /// `h' = (v_l - v) + dh/dv v' + dh/dv_l v_l'`; p and z do not enter h'.
+    /// `h' = (v_l - v) + dh/dv v' + dh/dv_l v_l'`; p and z do not enter h'. Two states are bounded
+    /// apart: moving under (30) (v in the box, v' from the forces), and, where the box reaches
+    /// v = 0, held at standstill by the brakes (v = 0 and v' = 0 at once). Bounding the second as
+    /// a box speed with v' = 0 would pair the largest speed with no braking, which no trajectory
+    /// does.
     fn hold_segment(
         &self,
         start: &AccRegion,
@@ -216,18 +226,22 @@ impl ControlAffine<3> for AccModel {
             .v_l
             .sweep(Interval::new(-lead, lead), duration)
             .max_with(0.0);
-        let hdot_min = match self.barrier {
+        let hdot = |v: Interval, a: Interval| match self.barrier {
             Barrier::BrakingDistance => {
                 let slope = v.scale(1.0 / self.b_e) + self.t_h;
-                -v.hi - (slope * a).hi
+                -(Interval::point(v.hi) + slope * a).hi
             }
             Barrier::Paper => {
                 let k = 1.0 / (self.c_d * self.g);
                 let rel = v - v_l;
                 let slope = rel.scale(k) + self.t_h;
-                -rel.hi - (slope * a).hi - k * lead * rel.mag()
+                -(rel + slope * a + Interval::point(rel.mag()).scale(k * lead)).hi
             }
         };
+        let mut hdot_min = hdot(v, a);
+        if v.lo <= 0.0 {
+            hdot_min = hdot_min.min(hdot(Interval::point(0.0), Interval::point(0.0)));
+        }
         HoldSegment {
             hdot_min,
             reached: AccRegion { v, v_l },

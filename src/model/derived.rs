@@ -45,6 +45,11 @@ pub trait Equations<const N: usize> {
     fn exo_rate(&self) -> f64 {
         0.0
     }
+    /// The fallback input when no input is certified: the one that maximises the worst-case h'
+    /// over a hold (e.g. full braking). `None`: the input with the largest certificate found.
+    fn safest_input(&self) -> Option<f64> {
+        None
+    }
 }
 
 /// A model whose bounds are derived from its [`Equations`].
@@ -224,6 +229,13 @@ impl<E: Equations<N>, const N: usize> ControlAffine<N> for Derived<E> {
     }
     fn h(&self, x: &SVector<f64, N>, w: &f64) -> f64 {
         self.0.h(&array(x), *w)
+    }
+    fn h_lower(&self, x: &SVector<f64, N>, w: &f64) -> f64 {
+        let xs: [Interval; N] = core::array::from_fn(|i| Interval::point(x[i]));
+        self.0.h(&xs, Interval::point(*w)).lo
+    }
+    fn safest_input(&self, _x: &SVector<f64, N>, _w: &f64) -> Option<f64> {
+        self.0.safest_input()
     }
     fn grad_h(&self, x: &SVector<f64, N>, w: &f64) -> SVector<f64, N> {
         let xs: [Dual<f64, N>; N] = core::array::from_fn(|i| Dual::variable(x[i], i));

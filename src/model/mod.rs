@@ -37,6 +37,10 @@ pub trait ControlAffine<const N: usize> {
     fn g2(&self, x: &SVector<f64, N>) -> SVector<f64, N>;
     /// Barrier function h (2).
     fn h(&self, x: &SVector<f64, N>, w: &Self::Exo) -> f64;
+    /// A lower bound on the exact h(x) (h evaluated with outward rounding): where the
+    /// certificate starts. A model whose h is evaluated in plain floating point by [`Self::h`]
+    /// overrides this, e.g. with its equations over [`Interval`].
+    fn h_lower(&self, x: &SVector<f64, N>, w: &Self::Exo) -> f64;
     fn grad_h(&self, x: &SVector<f64, N>, w: &Self::Exo) -> SVector<f64, N>;
     /// Control Lyapunov function V (16).
     fn clf(&self, x: &SVector<f64, N>, w: &Self::Exo) -> f64;
@@ -47,6 +51,12 @@ pub trait ControlAffine<const N: usize> {
     fn input_bounds(&self) -> (f64, f64);
     /// Compensation gain of (10), with g1 k_d = -g2.
     fn k_d(&self, x: &SVector<f64, N>) -> f64;
+    /// The applied input of the fallback, when no input is certified at a sample: the model's
+    /// safest input, the one that maximises the worst-case h' over the hold (full braking for
+    /// the ACC). `None`: the input with the largest certificate psi that the search found.
+    fn safest_input(&self, _x: &SVector<f64, N>, _w: &Self::Exo) -> Option<f64> {
+        None
+    }
     /// Componentwise bound on |w'|, the rate of every exogenous signal (for the ACC, the lead's
     /// strongest acceleration or braking). It enters the hold bounds below.
     fn exo_rate_bound(&self) -> Self::Exo;

@@ -84,6 +84,10 @@ impl ControlAffine<2> for ServoModel {
         let w = x[1].max(0.0);
         self.theta_max - x[0] - self.t_h * w - w * w / (2.0 * self.braking())
     }
+    fn h_lower(&self, x: &ServoState, _: &f64) -> f64 {
+        let xs = [Interval::point(x[0]), Interval::point(x[1])];
+        super::derived::Equations::h(self, &xs, Interval::point(0.0)).lo
+    }
     fn grad_h(&self, x: &ServoState, _: &f64) -> ServoState {
         let dw = if x[1] > 0.0 {
             self.t_h + x[1] / self.braking()
@@ -108,6 +112,10 @@ impl ControlAffine<2> for ServoModel {
     }
     fn k_d(&self, _: &ServoState) -> f64 {
         -1.0
+    }
+    /// Full braking torque: h' increases as omega' falls, wherever dh/domega != 0.
+    fn safest_input(&self, _: &ServoState, _: &f64) -> Option<f64> {
+        Some(-self.u_max)
     }
     fn exo_rate_bound(&self) -> f64 {
         0.0
@@ -197,6 +205,9 @@ impl super::derived::Equations<2> for ServoModel {
     }
     fn input_set(&self) -> (f64, f64) {
         (-self.u_max, self.u_max)
+    }
+    fn safest_input(&self) -> Option<f64> {
+        Some(-self.u_max)
     }
 }
 
@@ -656,6 +667,7 @@ impl ServoControllerParams {
             d_max: self.d_max,
             dd_max: self.dd_max,
             xi_err0,
+            class_radii: [self.d_max, 0.0, 0.0, 0.0],
             xi_hat0: vector![self.xi_hat0_1, self.xi_hat0_2],
         };
         Controller::new(model, gain, exo, poles, config)

@@ -395,6 +395,7 @@ impl ControllerSetup for ThermalSetup {
             d_max: p.d_max,
             dd_max: p.omega * p.d_max,
             xi_err0,
+            class_radii: [p.d_max, 0.0, 0.0, 0.0],
             xi_hat0: SVector::zeros(),
         };
         let gain = ThermalGain {

@@ -231,7 +231,7 @@ impl<S: ControllerSetup> FmuModel for ControllerFmu<S> {
 
     fn do_step(&mut self, time: f64, step: f64, ctx: &mut Ctx) -> Result<(), String> {
         let t_s = S::period(&self.params);
-        if step > t_s * (1.0 + 1e-6) {
+        if step > t_s * (1.0 + dobscc::controller::HOLD_TOLERANCE) {
             return Err(format!(
                 "communication step {step} s exceeds T_s = {t_s} s: the sampled-data certificate only covers holds up to T_s"
             ));
