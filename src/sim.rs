@@ -113,7 +113,21 @@ impl AccVehicle {
     /// over the sub-step points, the start included. Refuses (leaving the state unchanged) a
     /// step that needs more than [`MAX_SUBSTEPS`] sub-steps or leaves the numeric range.
     pub fn advance(&mut self, t: f64, dt: f64, u: f64) -> Result<HoldReport, String> {
+        self.advance_decaying(t, dt, u, 0.0)
+    }
+
+    /// [`Self::advance`], also reporting `min (h(t) - h(t_k) exp(-beta_c (t - t_k)))` over the
+    /// sub-step points: a certified hold (psi >= 0, h' + beta_c h >= 0 throughout) keeps it >= 0.
+    pub fn advance_decaying(
+        &mut self,
+        t: f64,
+        dt: f64,
+        u: f64,
+        beta_c: f64,
+    ) -> Result<HoldReport, String> {
+        let h_k = self.h(t);
         let mut best = HoldReport {
+            decay_margin: f64::INFINITY,
             h_min: self.h(t),
             t_h_min: t,
             z_min: self.x[Z],
@@ -151,6 +165,9 @@ impl AccVehicle {
             }
             let t_end = if i + 1 == n { t + dt } else { ti + hs };
             let h = self.barrier(&x, t_end);
+            best.decay_margin = best
+                .decay_margin
+                .min(h - h_k * (-beta_c * (t_end - t)).exp());
             if h < best.h_min {
                 (best.h_min, best.t_h_min) = (h, t_end);
             }
@@ -167,6 +184,8 @@ impl AccVehicle {
 /// What one hold of the plant showed at its sub-step points.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HoldReport {
+    /// `min (h(t) - h(t_k) exp(-beta_c (t - t_k)))` ([`AccVehicle::advance_decaying`]).
+    pub decay_margin: f64,
     pub h_min: f64,
     pub t_h_min: f64,
     /// Smallest gap.
@@ -283,6 +302,10 @@ pub struct Summary {
     pub e_bound_violations: usize,
     /// First sample time at which the CBF constraint is active, if ever.
     pub t_cbf_active: Option<f64>,
+    /// Over the holds of certified samples: the smallest `h(t) - h(t_k) exp(-beta_c (t - t_k))`
+    /// at the plant's sub-steps, relative to `1 + |h_k| + |z|` (>= 0 up to rounding when the
+    /// certificate is sound: psi >= 0 means h' + beta_c h >= 0 over the hold).
+    pub min_decay_margin: f64,
 }
 
 impl Summary {
@@ -354,6 +377,7 @@ pub fn simulate_with_steps(
     let mut rows = Vec::with_capacity((t_end / period).ceil().min(1e7) as usize + 1);
     let (mut min_h, mut t_min_h) = (f64::INFINITY, 0.0);
     let (mut min_z, mut min_z_stopped) = (f64::INFINITY, f64::INFINITY);
+    let mut min_decay_margin = f64::INFINITY;
     let mut t = 0.0;
     let mut k = 0;
     while t < t_end - 1e-9 * period {
@@ -369,7 +393,12 @@ pub fn simulate_with_steps(
         let out = controller
             .step(t, x[V], x[Z], v_l)
             .map_err(|e| format!("t = {t}: {e}"))?;
-        let hold = plant.advance(t, dt, out.u)?;
+        let hold = plant.advance_decaying(t, dt, out.u, ctrl.beta_c)?;
+        if out.certified {
+            // Relative to h's size: the plant's integration and h's evaluation round.
+            let scale = 1.0 + out.h.abs() + plant.x[Z].abs();
+            min_decay_margin = min_decay_margin.min(hold.decay_margin / scale);
+        }
         let h_min = hold.h_min;
         if h_min < min_h {
             // Reported as the start of the hold where it occurs, as an FMU master sees it.
@@ -443,6 +472,7 @@ pub fn simulate_with_steps(
             .filter(|r| (r.dtheta - r.d_hat).abs() > r.e_bound * (1.0 + 1e-9) + 1e-9)
             .count(),
         t_cbf_active: rows.iter().find(|r| r.cbf_active).map(|r| r.t),
+        min_decay_margin,
     };
     Ok(SimResult { rows, summary })
 }
@@ -544,6 +574,7 @@ impl PlantSetup for AccPlant {
         let h = vehicle.h(t0);
         Self {
             last: HoldReport {
+                decay_margin: f64::INFINITY,
                 h_min: h,
                 t_h_min: t0,
                 z_min: vehicle.x[Z],

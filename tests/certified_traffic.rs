@@ -77,6 +77,11 @@ fn draw(rng: &mut Rng, base: &AccControllerParams, t_s: f64, latency: f64) -> Sc
 fn check_safe(s: &Scenario, r: &SimResult, what: &str) {
     let sum = &r.summary;
     assert!(sum.min_h >= 0.0, "{what}: min h {} in {s:?}", sum.min_h);
+    assert!(
+        sum.min_decay_margin >= -1e-12,
+        "{what}: h fell below h(t_k) exp(-beta_c (t - t_k)) in a certified hold by {} in {s:?}",
+        sum.min_decay_margin
+    );
     assert_eq!(
         sum.e_bound_violations, 0,
         "{what}: envelope violated in {s:?}"

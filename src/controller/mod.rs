@@ -488,6 +488,7 @@ where
         };
         let mut sol = solver.solve(&qp);
         let (mut phi, mut psi) = (0.0, 0.0);
+        let mut fallback_command = None;
         // Where the certificate starts: h(x_k) rounded down.
         let h_low = self.model.h_lower(x, w);
         if c.mode == Mode::DobsccSampled {
@@ -509,7 +510,10 @@ where
                     sol.status = QpStatus::Infeasible;
                     sol.cbf_active = true;
                     match self.model.safest_input(x, w) {
-                        Some(u) => u.clamp(u_min, u_max) - compensation,
+                        Some(u) => {
+                            fallback_command = Some(u.clamp(u_min, u_max));
+                            u - compensation
+                        }
                         None => best,
                     }
                 }
@@ -534,7 +538,8 @@ where
             sol.delta = qp.slack_for(u);
             sol.cbf_active = true;
         }
-        let u_command = (sol.u + compensation).clamp(u_min, u_max);
+        let u_command =
+            fallback_command.unwrap_or_else(|| (sol.u + compensation).clamp(u_min, u_max));
         let u = self.applied(u_command);
         let h_e = match c.mode {
             Mode::Scc => lie.h,
@@ -638,7 +643,13 @@ where
                 .fold(Interval::new(f64::INFINITY, f64::NEG_INFINITY), |acc, u| {
                     acc.hull(Interval::point(u))
                 });
-            cert(hold).after_decided(hold * lat as f64, decided, d_class)
+            // Over the L holds before the window, |d(t) - d_hat_k| <= e_bar_k + dd_max (t - t_k)
+            // too: the disturbance is as close to the estimate there as in the window (bounding
+            // it by the class alone lets a car held at standstill against a large disturbance
+            // drive off in the bound, and refuses every input).
+            let pre = hold * lat as f64;
+            let d_pre = Interval::around(d_hat, e_bound + c.dd_max * pre).clip(d_class);
+            cert(hold).after_decided(pre, decided, d_pre)
         }
     }
 
