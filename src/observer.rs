@@ -804,4 +804,74 @@ mod tests {
             env.bound(&exo)
         );
     }
+
+    #[test]
+    fn envelope_carries_each_holds_quadrature_noise() {
+        // Zero initial error, every measured integral off by +q: the error settles at a nonzero
+        // level that only the per-hold noise term of the envelope bounds.
+        let omega = 2.0 * core::f64::consts::PI;
+        let exo = Exosystem::bias_harmonic(omega);
+        let h = paper_poles();
+        let poles = [h[0], h[1], Complex::new(h[0].re, 0.0)];
+        let mut xi = vector![50.0, 100.0, 0.0];
+        let mut obs = DisturbanceObserver::new(exo, poles, 0.01, xi).unwrap();
+        let mut env = ErrorEnvelope::<3>::new([0.0; MAX_BLOCKS]);
+        let q = 1e-3;
+        let d = obs.design;
+        let mut worst: f64 = 0.0;
+        for k in 0..500 {
+            let y = (d.c_gamma * xi)[0] + q;
+            obs.xi_hat = obs.advanced(&d, Some(y));
+            env = env.advanced(&exo, &d.f, &d.k, q).unwrap();
+            xi = d.phi * xi;
+            let e = (exo.c * (xi - obs.xi_hat))[0].abs();
+            worst = worst.max(e);
+            assert!(
+                e <= env.bound(&exo),
+                "k = {k}: |e| = {e} > {}",
+                env.bound(&exo)
+            );
+        }
+        assert!(worst > 1e-3, "the noise moves the estimate: {worst}");
+    }
+
+    #[test]
+    fn a_rebase_keeps_the_noise_of_its_hold() {
+        // |C e| after one hold with zero initial error, K = e1, |n| <= 1 is exactly |n| <= 1;
+        // the hold's map forces a rebase (m_hat becomes ill-conditioned).
+        let exo = Exosystem::harmonic(1.0);
+        let env = ErrorEnvelope::<2>::new([0.0; MAX_BLOCKS]);
+        let f = SMatrix::<f64, 2, 2>::new(1.0, 0.0, 0.0, 1e-9);
+        let k = vector![1.0, 0.0];
+        let next = env.advanced(&exo, &f, &k, 1.0).unwrap();
+        assert!(
+            (next.m_hat * (Q2_SQRT)).is_identity(1e-12),
+            "rebased: {:?}",
+            next.m_hat
+        );
+        assert!(
+            next.bound(&exo) >= 1.0,
+            "bound {} < sup |C e| = 1",
+            next.bound(&exo)
+        );
+        assert!(next.bound(&exo) < 1.0 + 1e-6);
+    }
+
+    const Q2_SQRT: f64 = core::f64::consts::SQRT_2;
+
+    #[test]
+    fn a_step_too_short_to_observe_the_model_only_predicts() {
+        let exo = Exosystem::bias_harmonic(2.0 * core::f64::consts::PI);
+        let h = paper_poles();
+        let poles = [h[0], h[1], Complex::new(h[0].re, 0.0)];
+        let obs = DisturbanceObserver::new(exo, poles, 0.01, SVector::zeros()).unwrap();
+        for dt in [1e-13, 1e-9, 1e-6] {
+            let (d, _) = obs.design_for(dt).unwrap();
+            assert!(d.predicts_only, "dt = {dt}");
+            assert_eq!(d.k, SVector::<f64, 3>::zeros());
+            assert!((d.phi - SMatrix::<f64, 3, 3>::identity()).norm() < 1e-4);
+        }
+        let (d, _) = obs.design_for(0.005).unwrap();
+        assert!(!d.predicts_only);
+    }
 }

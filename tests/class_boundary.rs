@@ -36,7 +36,10 @@ fn vehicle(ctrl: &AccControllerParams, v0: f64, v_l0: f64, z0: f64) -> AccVehicl
 
 fn assert_certified_and_safe(r: &SimResult, what: &str) {
     let s = &r.summary;
-    let fallback = r.rows.iter().position(|row| row.qp_status != QpStatus::Solved);
+    let fallback = r
+        .rows
+        .iter()
+        .position(|row| row.qp_status != QpStatus::Solved);
     assert!(
         fallback.is_none(),
         "{what}: fallback at t = {:?} (h = {:?}, psi = {:?})",
@@ -107,7 +110,8 @@ fn stopping_behind_a_stopped_lead_stays_certified_for_a_minute() {
                         ..vehicle(&ctrl, v0, 0.0, gap_for(&ctrl, v0, 0.0, h0))
                     };
                     let r = simulate_with_steps(&ctrl, &veh, 60.0, |_| 0.01).unwrap();
-                    let what = format!("latency {latency}, v0 {v0}, h0 {h0}, bias {bias}, amp {amp}");
+                    let what =
+                        format!("latency {latency}, v0 {v0}, h0 {h0}, bias {bias}, amp {amp}");
                     assert_certified_and_safe(&r, &what);
                     assert!(r.rows.last().unwrap().v < 0.05, "{what}: stopped");
                 }

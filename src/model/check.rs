@@ -129,3 +129,129 @@ where
     report.mean_hdot /= report.samples.max(1) as f64;
     report
 }
+
+/// What [`sample_certificate`] found.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CertificateReport {
+    pub holds: usize,
+    /// Sub-step points where `h'(t) + beta_c h(t) < psi(u)` (beyond rounding).
+    pub violations: usize,
+    /// The smallest `h'(t) + beta_c h(t) - psi(u)` seen, over every hold: how close the
+    /// sampled worst cases come to the certificate (a tight bound has it near 0).
+    pub min_slack: f64,
+}
+
+/// One hold for [`sample_certificate`]: where it starts, the inputs, where d lies.
+#[derive(Clone, Copy, Debug)]
+pub struct HoldDraw<const N: usize> {
+    pub x: SVector<f64, N>,
+    pub w: f64,
+    /// The candidate input (applied, compensation included).
+    pub u: f64,
+    /// Inputs already decided for the `pre` seconds before the window (latency), if any.
+    pub decided: Option<(f64, f64)>,
+    pub pre: f64,
+    /// Where d(t) lies during the window (the certificate's d interval).
+    pub d_window: Interval,
+}
+
+/// Checks the hold certificate psi of [`crate::controller::margin`] against sampled worst-case
+/// holds: from each drawn start, for `window` seconds after `pre` seconds under the decided
+/// input, the disturbance at either end of its interval or moving inside it at up to `dd_max`,
+/// the exogenous signal at its extreme rates or a random one, integrated by RK4 with `plant`
+/// (the model's own vector field, or one that adds what the model declares, such as the ACC's
+/// brakes at standstill). At every sub-step of the window `h' + beta_c h >= psi(u)` must hold:
+/// psi is a lower bound on it over the whole window.
+pub fn sample_certificate<M, const N: usize>(
+    model: &M,
+    beta_c: f64,
+    window: f64,
+    dd_max: f64,
+    count: usize,
+    seed: u64,
+    mut draw: impl FnMut(&mut Rng) -> HoldDraw<N>,
+    plant: impl Fn(&SVector<f64, N>, f64, f64, f64) -> SVector<f64, N>,
+) -> CertificateReport
+where
+    M: ControlAffine<N, Exo = f64>,
+{
+    use crate::controller::margin::HoldCertificate;
+    const SUBSTEPS: usize = 200;
+    let mut rng = Rng::new(seed);
+    let mut report = CertificateReport {
+        min_slack: f64::INFINITY,
+        ..Default::default()
+    };
+    let rho = model.exo_rate_bound();
+    for i in 0..count {
+        let hd = draw(&mut rng);
+        let mut cert = HoldCertificate::new(
+            model,
+            (&hd.x, &hd.w),
+            model.h_lower(&hd.x, &hd.w),
+            beta_c,
+            window,
+            0.0,
+            hd.d_window,
+        );
+        if let Some((lo, hi)) = hd.decided {
+            cert = cert.after_decided(hd.pre, Interval::new(lo, hi), hd.d_window);
+        }
+        let psi = cert.psi(hd.u);
+        if !psi.is_finite() {
+            continue;
+        }
+        let pre_u = hd.decided.map(|(lo, hi)| rng.range(lo, hi)).unwrap_or(hd.u);
+        let pre = if hd.decided.is_some() { hd.pre } else { 0.0 };
+        // The worst cases: d at an end, or a harmonic inside the interval; w at +-rho or random.
+        let dw = hd.d_window;
+        let (d_lo, d_hi) = (dw.lo, dw.hi);
+        let kind = i % 4;
+        let nu = if dw.width() > 0.0 {
+            rng.range(0.0, 2.0 * dd_max / dw.width())
+        } else {
+            0.0
+        };
+        let phase = rng.range(0.0, std::f64::consts::TAU);
+        let d = move |t: f64| match kind {
+            0 => d_lo,
+            1 => d_hi,
+            _ => 0.5 * (d_lo + d_hi) + 0.5 * (d_hi - d_lo) * (nu * t + phase).cos(),
+        };
+        let w_rate = match i % 3 {
+            0 => -rho,
+            1 => rho,
+            _ => rng.range(-rho, rho),
+        };
+        // The exogenous signal stays >= 0 where it is a speed (its declared floor is 0).
+        let w = |t: f64| (hd.w + w_rate * t).max(0.0);
+        let w_dot = |t: f64| if hd.w + w_rate * t > 0.0 { w_rate } else { 0.0 };
+        let total = pre + window;
+        let n = SUBSTEPS + (SUBSTEPS as f64 * pre / window).ceil() as usize;
+        let hs = total / n as f64;
+        let mut x = hd.x;
+        for k in 0..=n {
+            let t = k as f64 * hs;
+            if t >= pre - 1e-15 {
+                // h' = grad h . x' + dh/dw w', dh/dw by a central difference.
+                let u = hd.u;
+                let xdot = plant(&x, u, d(t), w(t));
+                let eps = 1e-6 * (1.0 + w(t).abs());
+                let dh_dw = (model.h(&x, &(w(t) + eps)) - model.h(&x, &(w(t) - eps))) / (2.0 * eps);
+                let h = model.h(&x, &w(t));
+                let value = model.grad_h(&x, &w(t)).dot(&xdot) + dh_dw * w_dot(t) + beta_c * h;
+                let slack = value - psi;
+                report.min_slack = report.min_slack.min(slack);
+                if slack < -1e-7 * (1.0 + value.abs() + psi.abs()) {
+                    report.violations += 1;
+                }
+            }
+            if k < n {
+                let u = if t < pre { pre_u } else { hd.u };
+                x = rk4_step(|t, x| plant(x, u, d(t), w(t)), t, &x, hs);
+            }
+        }
+        report.holds += 1;
+    }
+    report
+}

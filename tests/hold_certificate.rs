@@ -1,0 +1,161 @@
+//! The hold certificate psi against sampled worst-case holds, for every model: from random
+//! starts (the standstill and the barrier's zero included), with extreme and random inputs,
+//! the disturbance at either end of its interval or moving inside it, the exogenous signal at
+//! its extreme rates, holds of 0.01 to 0.1 s after a latency pre-segment or none,
+//! `h'(t) + beta_c h(t) >= psi(u)` at every sub-step. A certificate that covers only part of the
+//! hold, or forgets that h falls during it, fails here.
+
+use dobscc::interval::Interval;
+use dobscc::model::ControlAffine;
+use dobscc::model::acc::{AccModel, Barrier};
+use dobscc::model::check::{HoldDraw, Rng, sample_certificate};
+use dobscc::model::derived::Derived;
+use dobscc::model::servo::ServoModel;
+use dobscc::nalgebra::{SVector, vector};
+use dobscc::params::AccControllerParams;
+
+fn acc_models() -> Vec<(AccModel, f64)> {
+    let d = AccControllerParams::default();
+    let p = AccControllerParams::paper();
+    vec![
+        (d.model(), d.disturbance_bound()),
+        (p.model(), p.disturbance_bound()),
+    ]
+}
+
+/// The ACC plant (30) with the brakes holding a stopped car.
+fn acc_plant(m: AccModel) -> impl Fn(&SVector<f64, 3>, f64, f64, f64) -> SVector<f64, 3> {
+    move |x, u, d, v_l| {
+        let v = x[1].max(0.0);
+        let mut a = (u + m.g * d - m.drag(v)) / m.m;
+        if x[1] <= 0.0 && a < 0.0 {
+            a = 0.0;
+        }
+        vector![v, a, v_l - v]
+    }
+}
+
+fn acc_draw(
+    m: AccModel,
+    d_max: f64,
+    window: f64,
+    latency: bool,
+) -> impl FnMut(&mut Rng) -> HoldDraw<3> {
+    let (u_min, u_max) = m.input_bounds();
+    move |rng| {
+        let v = match rng.unit() {
+            p if p < 0.2 => 0.0,
+            p if p < 0.35 => rng.range(0.0, 0.5),
+            _ => rng.range(0.0, 35.0),
+        };
+        let v_l = if rng.unit() < 0.2 {
+            0.0
+        } else {
+            rng.range(0.0, 35.0)
+        };
+        let z0 = 50.0;
+        // A gap with h in [0, 5] m (the barrier's zero and a little above).
+        let h_at = |z: f64| m.h(&vector![0.0, v, z], &v_l);
+        let z = (z0 - h_at(z0) + rng.range(0.0, 5.0)).max(0.0);
+        let u = match rng.unit() {
+            p if p < 0.25 => u_min,
+            p if p < 0.5 => u_max,
+            _ => rng.range(u_min, u_max),
+        };
+        let centre = rng.range(-d_max, d_max);
+        let half = rng.range(0.0, 0.2 * d_max);
+        let d_window =
+            Interval::new(centre - half, centre + half).clip(Interval::new(-d_max, d_max));
+        let decided = latency.then(|| {
+            let a = rng.range(u_min, u_max);
+            let b = if rng.unit() < 0.5 {
+                a
+            } else {
+                rng.range(a, u_max)
+            };
+            (a, b)
+        });
+        HoldDraw {
+            x: vector![0.0, v, z],
+            w: v_l,
+            u,
+            decided,
+            pre: window,
+            d_window,
+        }
+    }
+}
+
+#[test]
+fn acc_certificate_is_below_every_sampled_hold() {
+    for (k, (m, d_max)) in acc_models().into_iter().enumerate() {
+        for window in [0.01, 0.05, 0.1] {
+            for latency in [false, true] {
+                let r = sample_certificate(
+                    &m,
+                    5.0,
+                    window,
+                    2.0 * std::f64::consts::PI * d_max,
+                    600,
+                    17 + k as u64,
+                    acc_draw(m, d_max, window, latency),
+                    acc_plant(m),
+                );
+                let what = format!("{:?} T {window} latency {latency}", m.barrier);
+                assert!(r.holds > 500, "{what}: {} holds", r.holds);
+                assert_eq!(r.violations, 0, "{what}: {r:?}");
+                // The sampled worst cases come close: the bound is tight enough that a
+                // certificate over part of the hold would show (see the module docs).
+                println!("{what}: min slack {}", r.min_slack);
+                assert!(r.min_slack < 0.5, "{what}: loose, {r:?}");
+            }
+        }
+    }
+    let _ = Barrier::Paper;
+}
+
+fn servo_draw(m: ServoModel) -> impl FnMut(&mut Rng) -> HoldDraw<2> {
+    move |rng| {
+        let omega = rng.range(-5.0, 20.0);
+        let h_at = |theta: f64| ControlAffine::h(&m, &vector![theta, omega], &0.0);
+        let theta = -h_at(0.0) + rng.range(0.0, 0.5);
+        let u = match rng.unit() {
+            p if p < 0.25 => -m.u_max,
+            p if p < 0.5 => m.u_max,
+            _ => rng.range(-m.u_max, m.u_max),
+        };
+        let centre = rng.range(-m.d_max, m.d_max);
+        let half = rng.range(0.0, 0.2 * m.d_max);
+        HoldDraw {
+            x: vector![theta, omega],
+            w: 0.0,
+            u,
+            decided: None,
+            pre: 0.0,
+            d_window: Interval::new(centre - half, centre + half)
+                .clip(Interval::new(-m.d_max, m.d_max)),
+        }
+    }
+}
+
+#[test]
+fn servo_certificate_is_below_every_sampled_hold_with_hand_and_derived_bounds() {
+    let m = ServoModel::default();
+    let plant = move |x: &SVector<f64, 2>, u: f64, d: f64, _w: f64| {
+        vector![x[1], (u + d - m.b * x[1]) / m.j]
+    };
+    for window in [0.001, 0.005, 0.01] {
+        let dd = 4.0 * std::f64::consts::PI * m.d_max;
+        let hand = sample_certificate(&m, 20.0, window, dd, 600, 5, servo_draw(m), plant);
+        assert!(hand.holds > 500);
+        assert_eq!(hand.violations, 0, "hand bounds, T {window}: {hand:?}");
+        assert!(
+            hand.min_slack < 0.5,
+            "hand bounds loose at T {window}: {hand:?}"
+        );
+        let derived = Derived(m);
+        let r = sample_certificate(&derived, 20.0, window, dd, 600, 6, servo_draw(m), plant);
+        assert!(r.holds > 500);
+        assert_eq!(r.violations, 0, "derived bounds, T {window}: {r:?}");
+    }
+}
