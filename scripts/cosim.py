@@ -166,8 +166,10 @@ def split_overrides(overrides, ctrl, plant):
     return out
 
 
-def run(mode="dobscc-sampled", T=0.01, stop=20.0, overrides=None, fmu_dir=FMU_DIR):
-    """Runs the closed loop; returns (rows, summary)."""
+def run(mode="dobscc-sampled", T=0.01, stop=20.0, overrides=None, fmu_dir=FMU_DIR,
+        step_sizes=None):
+    """Runs the closed loop; returns (rows, summary). `step_sizes` (each <= T, as a master with
+    variable steps takes them) replaces the constant communication step T."""
     overrides = dict(overrides or {})
     if not (T > 0 and stop > 0):
         raise ValueError(f"--T {T} and --stop {stop} must be > 0")
@@ -198,20 +200,20 @@ def run(mode="dobscc-sampled", T=0.01, stop=20.0, overrides=None, fmu_dir=FMU_DI
             f.initialized = True
         x = dict(zip(PLANT_OUT, plant.get_reals(PLANT_OUT)))
         t = 0.0
-        for _ in range(steps):
+        for h in (step_sizes if step_sizes is not None else [T] * steps):
             ctrl.slave.setReal([ctrl.vars[n].valueReference for n in ("v", "z", "v_l")],
                                [x["v"], x["z"], x["v_l"]])
             c = dict(zip(CTRL_OUT, ctrl.get_reals(CTRL_OUT)))
             c.update(zip(CTRL_INT, ctrl.get_ints(CTRL_INT)))
             plant.set("u", c["u"])
-            ctrl.call(ctrl.slave.doStep, t, T)
-            plant.call(plant.slave.doStep, t, T)
+            ctrl.call(ctrl.slave.doStep, t, h)
+            plant.call(plant.slave.doStep, t, h)
             nxt = dict(zip(PLANT_OUT, plant.get_reals(PLANT_OUT)))
             row = {"t": time_value(t), **{n: x[n] for n in ("p", "v", "z", "v_l", "dtheta", "h")},
                    **c, "h": x["h"], "h_min": nxt["h_min"], "certified": c["precondition_ok"]}
             rows.append(row)
             x = nxt
-            t += T  # the FMUs end each step at exactly t + T
+            t += h  # the FMUs end each step at exactly t + h
         u_bounds = [r["u"] for r in rows]
         worst = min(rows, key=lambda r: r["h_min"])
         summary = {

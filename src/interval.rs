@@ -235,4 +235,56 @@ mod tests {
             Interval::point(1.0)
         );
     }
+
+    #[test]
+    fn directed_operations_enclose_the_exact_result() {
+        use super::{add_down, add_up, mul_down, mul_up, sum_error};
+        // exact a + b = s + err (TwoSum), exact a * b = p + fma(a, b, -p).
+        let mut seed = 3u64;
+        let mut next = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let m = (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+            m * 10f64.powi(((seed >> 3) % 12) as i32 - 6)
+        };
+        for _ in 0..20000 {
+            let (a, b0) = (next(), next());
+            // Cancelling pairs too.
+            let b = if b0 > 0.0 {
+                -a * (1.0 + b0 * 1e-12)
+            } else {
+                b0
+            };
+            let s = a + b;
+            let err = sum_error(a, b, s);
+            let (lo, hi) = (add_down(a, b), add_up(a, b));
+            assert!(lo < s || (lo == s && err >= 0.0), "{a} + {b}");
+            assert!(hi > s || (hi == s && err <= 0.0), "{a} + {b}");
+            let p = a * b;
+            let perr = a.mul_add(b, -p);
+            let (lo, hi) = (mul_down(a, b), mul_up(a, b));
+            assert!(lo < p || (lo == p && perr >= 0.0), "{a} * {b}");
+            assert!(hi > p || (hi == p && perr <= 0.0), "{a} * {b}");
+        }
+        // Exact results are not moved.
+        assert_eq!(add_down(2.0, -2.0), 0.0);
+        assert_eq!(mul_up(0.0, 7.3), 0.0);
+        assert_eq!(
+            Interval::point(0.0).sweep(Interval::new(-3.0, 0.0), 0.1).hi,
+            0.0
+        );
+    }
+
+    #[test]
+    fn a_sweep_under_cancellation_stays_outward() {
+        // lo + T rate with a large product and a small result: the product's rounding must
+        // not be lost (0.3 rounded only the final sum, relative to its small size).
+        let (v, rate, t) = (0.3, -3.0, 0.1);
+        let swept = Interval::point(v).sweep(Interval::new(rate, 0.0), t);
+        let exact_err = t.mul_add(rate, -(t * rate)); // exact T rate = fl(T rate) + exact_err
+        let s = v + t * rate;
+        assert!(swept.lo <= s);
+        assert!(swept.lo < s || exact_err >= 0.0);
+    }
 }

@@ -151,3 +151,62 @@ fn servo_runs_outside_the_declared_class_are_flagged() {
         assert!(!run(plant).certified, "{plant:?} not flagged");
     }
 }
+
+/// The servo's class boundary: at rest exactly on its limit (h = 0), or moving towards it with
+/// a few mrad of margin, with steps of 1e-13 s to T_s mixed in: certified from the first
+/// sample, no fallback, theta never beyond theta_max at any sub-step.
+#[test]
+fn servo_starts_on_its_limit_and_short_steps_are_certified() {
+    use dobscc::model::ControlAffine;
+    let model = ServoModel::default();
+    let mut rng = 7u64;
+    let mut unit = move || {
+        rng = rng
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (rng >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for (omega0, h0) in [(0.0, 0.0), (0.0, 1e-9), (0.5, 1e-3), (2.0, 0.0)] {
+        let mut c = controller(Mode::DobsccSampled);
+        // theta with h(x0) >= h0, rounded down.
+        let mut theta =
+            model.theta_max - h0 - model.t_h * omega0 - omega0 * omega0 / (2.0 * model.braking());
+        while model.h_lower(&vector![theta, omega0], &0.0) < h0 {
+            theta = theta.next_down();
+        }
+        let mut x = Vector2::new(theta, omega0);
+        let mut t = 0.0;
+        let d = |t: f64| 0.5 * (OMEGA * t + 1.0).cos();
+        for k in 0..3000 {
+            let dt = match k % 5 {
+                1 => 1e-13,
+                3 => 0.001 * 10f64.powf(-9.0 * unit()),
+                _ => 0.001,
+            };
+            let s = c
+                .step(t, &x, &0.0)
+                .unwrap_or_else(|e| panic!("omega0 {omega0} h0 {h0}, t {t}: {e}"));
+            assert_eq!(
+                s.qp_status,
+                dobscc::qp::QpStatus::Solved,
+                "omega0 {omega0} h0 {h0}: fallback at t = {t}"
+            );
+            assert!(
+                s.certified,
+                "omega0 {omega0} h0 {h0}: not certified at t = {t}"
+            );
+            let rhs =
+                |t: f64, x: &Vector2<f64>| vector![x[1], (s.u - model.b * x[1] + d(t)) / model.j];
+            let n = 20;
+            for i in 0..n {
+                x = dobscc::sim::rk4_step(rhs, t + dt * i as f64 / n as f64, &x, dt / n as f64);
+                assert!(
+                    x[0] <= model.theta_max + 1e-12,
+                    "omega0 {omega0} h0 {h0}: theta {} beyond the limit",
+                    x[0]
+                );
+            }
+            t += dt;
+        }
+    }
+}

@@ -822,3 +822,34 @@ impl ExoFinite for f64 {
         f64::is_finite(*self)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::params::AccControllerParams;
+
+    #[test]
+    fn an_initial_error_bound_below_the_class_is_refused_in_mode_2() {
+        let p = AccControllerParams {
+            xi_err0_max: 0.0,
+            ..Default::default()
+        };
+        let e = p.build().unwrap_err().to_string();
+        assert!(
+            e.contains("initial error bound") && e.contains("xi_err0_max"),
+            "{e}"
+        );
+        // With an estimate of 50 kg the bound needs d_max + 50.
+        let p = AccControllerParams {
+            xi_hat0_1: 50.0,
+            xi_err0_max: 200.0,
+            ..Default::default()
+        };
+        assert!(p.build().is_err());
+        let p = AccControllerParams {
+            xi_hat0_1: 50.0,
+            xi_err0_max: 250.0,
+            ..Default::default()
+        };
+        assert!(p.build().is_ok());
+    }
+}

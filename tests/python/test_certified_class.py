@@ -57,3 +57,21 @@ def test_emergency_stop_from_30_through_the_fmus(fmu_dir):
     assert summary["certified"] and summary["qp_infeasible_steps"] == 0
     stopped = [r["z"] for r in rows if r["t"] > 12.0]
     assert min(stopped) >= 2.0 and summary["final_z"] < 3.0, summary
+
+
+@pytest.mark.parametrize("T,latency", [(0.01, 0), (0.1, 1)])
+def test_steps_of_any_length_through_the_fmus(fmu_dir, T, latency):
+    """Communication steps from 1e-13 s to T_s mixed into a braking-lead run (the last step
+    before a stop time, event iterations, a variable-step master): no FMU error, certified at
+    every sample, h >= 0 at every plant sub-step."""
+    rng = random.Random(5)
+    steps = []
+    while sum(steps) < 8.0:
+        r = rng.random()
+        steps.append(1e-13 if r < 0.1 else T * 10 ** rng.uniform(-11, 0) if r < 0.4 else T)
+    s = {"latency_steps": latency, "lead_profile": 1, "brake_t0": 2.0, "brake_decel": 9.0,
+         "v_l_min": 0.0, "dist_bias": 100.0, "dist_amp": 200.0}
+    rows, summary = cosim.run("dobscc-sampled", T, 8.0, s, fmu_dir=fmu_dir, step_sizes=steps)
+    assert len(rows) == len(steps)
+    assert all(r["precondition_ok"] == 1 and r["qp_status"] == 0 for r in rows)
+    assert summary["min_h"] >= 0.0, summary
