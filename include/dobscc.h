@@ -1,4 +1,4 @@
-/* dobscc: native C API of the disturbance-observer-based safety-critical ACC controller. */
+/* dobscc: native C API of the disturbance-observer-based safety-critical controllers of every registered model (ACC, servo, ...). */
 
 #ifndef DOBSCC_H
 #define DOBSCC_H

@@ -171,8 +171,10 @@ def run(mode="dobscc-sampled", T=0.01, stop=20.0, overrides=None, fmu_dir=FMU_DI
     """Runs the closed loop; returns (rows, summary). `step_sizes` (each <= T, as a master with
     variable steps takes them) replaces the constant communication step T."""
     overrides = dict(overrides or {})
-    if not (T > 0 and stop > 0):
-        raise ValueError(f"--T {T} and --stop {stop} must be > 0")
+    if not T > 0:
+        raise ValueError(f"the communication step (--T, or the controller's T_s) = {T} s must be > 0")
+    if not stop > 0:
+        raise ValueError(f"--stop {stop} must be > 0")
     if stop < T:
         raise ValueError(f"--stop {stop} is shorter than one step --T {T}")
     for key in ("T_s", "ctrl.T_s"):
@@ -352,7 +354,12 @@ def main(argv=None):
         else:
             columns = COLUMNS
             overrides = {**(PAPER if a.paper else {}), **parse_set(a.set)}
-            rows, summary = run(a.mode, 0.01 if a.T is None else a.T,
+            period = a.T
+            if period is None:
+                # No --T: the controller's T_s (set or default) is the communication step.
+                given = [overrides[k] for k in ("T_s", "ctrl.T_s") if k in overrides]
+                period = float(given[-1]) if given else 0.01
+            rows, summary = run(a.mode, period,
                                 20.0 if a.stop is None else a.stop, overrides, a.fmu_dir)
     except (KeyError, ValueError, FmuError) as e:
         print(f"cosim: {e.args[0] if e.args else e}", file=sys.stderr)

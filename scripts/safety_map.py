@@ -234,7 +234,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--preset", choices=sorted(PRESETS))
     ap.add_argument("--spec", help="JSON spec file (see the module docs)")
-    ap.add_argument("--out", required=True, help="output folder")
+    ap.add_argument("--out", default=os.path.join("out", "safety-map"),
+                    help="output folder (default out/safety-map)")
     ap.add_argument("--workers", type=int, default=2, help="LocalCluster workers (default 2)")
     ap.add_argument("--scheduler", help="tcp://HOST:PORT of an existing Dask scheduler")
     ap.add_argument("--engine", choices=["native", "fmu"], default="native")

@@ -13,6 +13,25 @@ pub struct Interval {
     pub hi: f64,
 }
 
+/// The next float above `x` (`f64::next_up`, stable only since Rust 1.86, above this crate's
+/// MSRV).
+fn next_up(x: f64) -> f64 {
+    if x.is_nan() || x == f64::INFINITY {
+        x
+    } else if x == 0.0 {
+        f64::from_bits(1)
+    } else if x > 0.0 {
+        f64::from_bits(x.to_bits() + 1)
+    } else {
+        f64::from_bits(x.to_bits() - 1)
+    }
+}
+
+/// The next float below `x`.
+fn next_down(x: f64) -> f64 {
+    -next_up(-x)
+}
+
 /// The rounding error of `a + b` (Knuth's TwoSum: `a + b = s + err` exactly, `s = fl(a + b)`).
 fn sum_error(a: f64, b: f64, s: f64) -> f64 {
     let bb = s - a;
@@ -26,7 +45,7 @@ pub fn add_down(a: f64, b: f64) -> f64 {
         return if s.is_nan() { f64::NEG_INFINITY } else { s };
     }
     if sum_error(a, b, s) < 0.0 {
-        s.next_down()
+        next_down(s)
     } else {
         s
     }
@@ -39,7 +58,7 @@ pub fn add_up(a: f64, b: f64) -> f64 {
         return if s.is_nan() { f64::INFINITY } else { s };
     }
     if sum_error(a, b, s) > 0.0 {
-        s.next_up()
+        next_up(s)
     } else {
         s
     }
@@ -55,7 +74,7 @@ pub fn mul_down(a: f64, b: f64) -> f64 {
         if p.is_nan() {
             f64::NEG_INFINITY
         } else {
-            p.next_down()
+            next_down(p)
         }
     }
 }
@@ -69,7 +88,7 @@ pub fn mul_up(a: f64, b: f64) -> f64 {
         if p.is_nan() {
             f64::INFINITY
         } else {
-            p.next_up()
+            next_up(p)
         }
     }
 }
@@ -234,6 +253,18 @@ mod tests {
             Interval::new(0.0, 1.0).clip(Interval::new(2.0, 3.0)),
             Interval::point(1.0)
         );
+    }
+
+    #[test]
+    fn next_float_steps_one_ulp() {
+        use super::{next_down, next_up};
+        for x in [0.0, -0.0, 1.0, -1.0, 1e-310, -1e-310, 3.5e300, f64::MAX] {
+            let (u, d) = (next_up(x), next_down(x));
+            assert!(u > x && d < x, "{x}");
+            assert!(u == f64::INFINITY || next_down(u) == x || x == 0.0, "{x}");
+        }
+        assert_eq!(next_up(f64::INFINITY), f64::INFINITY);
+        assert_eq!(next_down(f64::NEG_INFINITY), f64::NEG_INFINITY);
     }
 
     #[test]

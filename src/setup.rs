@@ -294,6 +294,9 @@ pub fn check_inputs(specs: &[InputSpec], values: &[f64]) -> Result<(), String> {
         ));
     }
     for (spec, v) in specs.iter().zip(values) {
+        if !v.is_finite() {
+            return Err(format!("measured {} = {v} is not finite", spec.name));
+        }
         if !(spec.min <= *v && *v <= spec.max) {
             return Err(format!(
                 "measured {} = {v} {} is outside its range [{}, {}]",

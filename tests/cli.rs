@@ -288,3 +288,32 @@ fn sweep_refuses_an_unknown_column() {
     assert!(err.contains("unknown column 'ctrl.mas'"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn help_usage_lines_are_aligned_and_params_columns_hold() {
+    let (code, out, _) = dobscc(&["--help"]);
+    assert_eq!(code, 0);
+    let lines: Vec<&str> = out.lines().take(4).collect();
+    assert!(lines[0].starts_with("usage: dobscc "), "{}", lines[0]);
+    for l in &lines[1..] {
+        assert!(
+            l.starts_with("       dobscc "),
+            "mis-indented usage line: {l:?}"
+        );
+    }
+    for model in ["acc", "servo"] {
+        let (code, out, _) = dobscc(&["params", "--model", model]);
+        assert_eq!(code, 0);
+        // Every table row keeps its unit column where the header puts it.
+        let col = out.lines().find_map(|l| l.find("unit")).expect("header");
+        for l in out
+            .lines()
+            .filter(|l| l.starts_with("  ") && !l.contains("NAME"))
+        {
+            assert!(
+                l.len() > col && l.as_bytes()[col - 1] == b' ' && l.as_bytes()[col - 2] == b' ',
+                "{model}: row breaks its columns: {l:?}"
+            );
+        }
+    }
+}

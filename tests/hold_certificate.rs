@@ -96,8 +96,7 @@ fn acc_certificate_is_below_every_sampled_hold() {
                     5.0,
                     window,
                     2.0 * std::f64::consts::PI * d_max,
-                    600,
-                    17 + k as u64,
+                    (600, 17 + k as u64),
                     acc_draw(m, d_max, window, latency),
                     acc_plant(m),
                 );
@@ -146,7 +145,7 @@ fn servo_certificate_is_below_every_sampled_hold_with_hand_and_derived_bounds() 
     };
     for window in [0.001, 0.005, 0.01] {
         let dd = 4.0 * std::f64::consts::PI * m.d_max;
-        let hand = sample_certificate(&m, 20.0, window, dd, 600, 5, servo_draw(m), plant);
+        let hand = sample_certificate(&m, 20.0, window, dd, (600, 5), servo_draw(m), plant);
         assert!(hand.holds > 500);
         assert_eq!(hand.violations, 0, "hand bounds, T {window}: {hand:?}");
         assert!(
@@ -154,7 +153,7 @@ fn servo_certificate_is_below_every_sampled_hold_with_hand_and_derived_bounds() 
             "hand bounds loose at T {window}: {hand:?}"
         );
         let derived = Derived(m);
-        let r = sample_certificate(&derived, 20.0, window, dd, 600, 6, servo_draw(m), plant);
+        let r = sample_certificate(&derived, 20.0, window, dd, (600, 6), servo_draw(m), plant);
         assert!(r.holds > 500);
         assert_eq!(r.violations, 0, "derived bounds, T {window}: {r:?}");
     }

@@ -13,8 +13,8 @@ use dobscc::setup::{ControllerSetup, PlantSetup};
 use dobscc::sim::{CSV_HEADER, simulate, simulate_pair};
 
 const USAGE: &str = "usage: dobscc simulate [--model acc|servo] [--paper] [--mode scc|dobscc|dobscc-sampled] [--set NAME=VALUE]... \
-[--t-end SECONDS] [--csv FILE] [--json]\n       dobscc sweep --scenarios IN.csv --out OUT.csv [--jobs N]\n\
-       dobscc params [--model acc|servo]\n       dobscc --help | --version\n\
+[--t-end SECONDS] [--csv FILE] [--json]\n       dobscc sweep --scenarios IN.csv --out OUT.csv [--jobs N]\n       \
+dobscc params [--model acc|servo]\n       dobscc --help | --version\n\
 NAME is a controller or plant parameter (see `dobscc params`); a name both have sets both,\n\
 `ctrl.NAME` / `veh.NAME` (or `plant.NAME`) set one only. --paper (ACC) starts from the paper's\n\
 Section V as published (barrier = 0, exo_bias = 0, a_lead_max = 3) instead of the product defaults.";
@@ -235,6 +235,17 @@ fn parse(argv: &[String]) -> Result<Args, String> {
     Ok(args)
 }
 
+/// A default as `dobscc params` prints it: the shortest exact form, or 6 significant digits
+/// when that is longer than its column (0.0033333333333333335 -> 3.33333e-3).
+fn compact(v: f64) -> String {
+    let exact = format!("{v}");
+    if exact.len() <= 14 {
+        exact
+    } else {
+        format!("{v:.5e}")
+    }
+}
+
 fn print_params(model: &str) {
     fn table<S>(title: &str, specs: &[dobscc::params::ParamSpec<S>], defaults: &S) {
         println!("{title}");
@@ -243,7 +254,7 @@ fn print_params(model: &str) {
             println!(
                 "  {:<14} {:>14}  {:<9} {}",
                 p.name,
-                format!("{}", (p.get)(defaults)),
+                compact((p.get)(defaults)),
                 p.unit,
                 p.description
             );

@@ -167,8 +167,7 @@ pub fn sample_certificate<M, const N: usize>(
     beta_c: f64,
     window: f64,
     dd_max: f64,
-    count: usize,
-    seed: u64,
+    (count, seed): (usize, u64),
     mut draw: impl FnMut(&mut Rng) -> HoldDraw<N>,
     plant: impl Fn(&SVector<f64, N>, f64, f64, f64) -> SVector<f64, N>,
 ) -> CertificateReport

@@ -59,6 +59,8 @@ static void error_paths(void) {
     CHECK(dobscc_controller_step(NULL, 0.0, 20.0, 100.0, 14.0, &r) == DOBSCC_NULL_POINTER, "NULL controller");
     CHECK(dobscc_controller_new(NULL, NULL, 0, &c, NULL, 0) == DOBSCC_OK && c != NULL, "defaults build");
     CHECK(dobscc_controller_step(c, 0.0, NAN, 100.0, 14.0, &r) == DOBSCC_INVALID_INPUT, "NaN input refused");
+    CHECK(strstr(dobscc_last_error(c), "is not finite") != NULL, "NaN named as such: %s",
+          dobscc_last_error(c));
     CHECK(dobscc_controller_step(c, 0.0, 1e200, 100.0, 14.0, &r) == DOBSCC_INVALID_INPUT,
           "absurd speed refused");
     CHECK(strstr(dobscc_last_error(c), "outside its range") != NULL, "range named: %s",

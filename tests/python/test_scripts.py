@@ -36,6 +36,7 @@ def test_fmpy_simulate_command_line_runs_each_fmu_as_is(fmu_dir, name, tmp_path)
     (["--set", "mas=3"], "no FMU variable 'mas'; variables: v, z, v_l"),
     (["--stop", "0"], "must be > 0"),
     (["--set", "T_s=0.5", "--T", "0.01"], "conflicts with --T 0.01"),
+    (["--set", "T_s=-1"], "T_s) = -1.0 s must be > 0"),
     (["--T", "0.5", "--stop", "1"], "not observable"),
     (["--T", "0.02", "--stop", "1", "--set", "ctrl.T_s=0.02", "--set", "veh.max_substep=0"],
      "AccVehicle fmi2SetReal: 'max_substep' = 0 is outside its range"),
