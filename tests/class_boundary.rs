@@ -18,7 +18,7 @@ fn gap_for(ctrl: &AccControllerParams, v0: f64, v_l0: f64, h0: f64) -> f64 {
     let mut z = h0 + ctrl.d_standstill + ctrl.t_h * v0 + v0 * v0 / (2.0 * ctrl.braking_decel())
         - v_l0 * v_l0 / (2.0 * ctrl.a_lead_max);
     while model.h_lower(&x(z), &v_l0) < h0 {
-        z = z.next_up();
+        z = f64::from_bits(z.to_bits() + 1); // the next float up (z > 0)
     }
     z
 }

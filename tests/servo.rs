@@ -172,7 +172,7 @@ fn servo_starts_on_its_limit_and_short_steps_are_certified() {
         let mut theta =
             model.theta_max - h0 - model.t_h * omega0 - omega0 * omega0 / (2.0 * model.braking());
         while model.h_lower(&vector![theta, omega0], &0.0) < h0 {
-            theta = theta.next_down();
+            theta = f64::from_bits(theta.to_bits() - 1); // the next float down (theta > 0)
         }
         let mut x = Vector2::new(theta, omega0);
         let mut t = 0.0;
