@@ -333,6 +333,15 @@ pub fn injection_poles<const Q: usize>(
     core::array::from_fn(|i| eig[i])
 }
 
+/// What [`DisturbanceObserver::disturbance_integral`] recovers from two samples.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MeasuredIntegral {
+    /// The integral of d over the hold.
+    pub y: f64,
+    /// Bound on its floating-point rounding (part of the hold's noise bound q).
+    pub rounding: f64,
+}
+
 /// Designs for hold lengths other than the nominal one, kept so that a master with variable
 /// steps pays the design (a matrix exponential, microseconds) once per distinct step.
 pub const DESIGN_CACHE: usize = 8;
@@ -400,7 +409,7 @@ impl<const Q: usize> DisturbanceObserver<Q> {
 
     /// Bound on the error of [`Self::disturbance_integral`] over a hold of `dt` from `x`: the
     /// trapezoidal rule's `dt^3 / 12 |s (f + g1 u)''|`, mapped through `L^T / |L|^2` (the
-    /// floating-point rounding of the integral is [`Self::rounding_error_bound`]).
+    /// floating-point rounding of the integral comes with it, [`MeasuredIntegral::rounding`]).
     pub fn quadrature_error_bound<const N: usize, const P: usize, M, G>(
         model: &M,
         gain: &G,
@@ -426,34 +435,13 @@ impl<const Q: usize> DisturbanceObserver<Q> {
         dt.powi(3) / 12.0 * weighted / l.norm()
     }
 
-    /// Bound on the floating-point rounding of [`Self::disturbance_integral`]: r(x1) - r(x0)
-    /// cancels two large numbers (for the ACC, l_1 v with v of tens of m/s) into a small one,
-    /// so its rounding is relative to |r|, not to the result. Each of the few operations per
-    /// component rounds by at most one unit in the last place of its operands' magnitude; with
-    /// the rounding of the measured states themselves (half an ulp each, read through s) and
-    /// the projection, 16 units of roundoff on every magnitude involved cover it.
-    pub fn rounding_error_bound<const N: usize, const P: usize, M, G>(
-        model: &M,
-        gain: &G,
-        (x0, w0): (&SVector<f64, N>, &M::Exo),
-        (x1, w1): (&SVector<f64, N>, &M::Exo),
-        u_held: f64,
-        dt: f64,
-    ) -> f64
-    where
-        M: ControlAffine<N>,
-        G: ObserverGain<N, P>,
-    {
-        let magnitude = |x: &SVector<f64, N>, w: &M::Exo| {
-            let s = gain.s(x);
-            let terms = model.f(x, w).abs() + (model.g1(x) * u_held).abs();
-            gain.r(x).abs() + s.abs() * (terms * dt + x.abs())
-        };
-        let l = gain.s(x0) * model.g2(x0);
-        16.0 * f64::EPSILON * (magnitude(x0, w0) + magnitude(x1, w1)).norm() / l.norm()
-    }
-
-    /// Integral of d over a hold, recovered from two samples and the held input (module docs).
+    /// Integral of d over a hold, recovered from two samples and the held input (module docs),
+    /// with a bound on its floating-point rounding. `r(x1) - r(x0)` cancels two large numbers
+    /// (for the ACC, l_1 v with v of tens of m/s) into a small one, so the rounding is relative
+    /// to |r|, not to the result. Each of the few operations per component rounds by at most
+    /// one unit in the last place of its operands' magnitude; with the rounding of the measured
+    /// states themselves (half an ulp each, read through s) and the projection, 16 units of
+    /// roundoff on every magnitude involved cover it.
     pub fn disturbance_integral<const N: usize, const P: usize, M, G>(
         model: &M,
         gain: &G,
@@ -461,17 +449,24 @@ impl<const Q: usize> DisturbanceObserver<Q> {
         (x1, w1): (&SVector<f64, N>, &M::Exo),
         u_held: f64,
         dt: f64,
-    ) -> f64
+    ) -> MeasuredIntegral
     where
         M: ControlAffine<N>,
         G: ObserverGain<N, P>,
     {
-        let drift =
-            |x: &SVector<f64, N>, w: &M::Exo| gain.s(x) * (model.f(x, w) + model.g1(x) * u_held);
-        let known = (drift(x0, w0) + drift(x1, w1)) * (0.5 * dt);
-        let dr = gain.r(x1) - gain.r(x0);
+        // s (f + g1 u) at a sample, and the magnitude its rounding is relative to.
+        let at = |x: &SVector<f64, N>, w: &M::Exo| {
+            let (s, f, g1u, r) = (gain.s(x), model.f(x, w), model.g1(x) * u_held, gain.r(x));
+            let magnitude = r.abs() + s.abs() * ((f.abs() + g1u.abs()) * dt + x.abs());
+            (s * (f + g1u), r, magnitude)
+        };
+        let ((drift0, r0, mag0), (drift1, r1, mag1)) = (at(x0, w0), at(x1, w1));
+        let known = (drift0 + drift1) * (0.5 * dt);
         let l = gain.s(x0) * model.g2(x0);
-        l.dot(&(dr - known)) / l.norm_squared()
+        MeasuredIntegral {
+            y: l.dot(&(r1 - r0 - known)) / l.norm_squared(),
+            rounding: 16.0 * f64::EPSILON * (mag0 + mag1).norm() / l.norm(),
+        }
     }
 
     /// The estimate after a hold with design `d`: corrected with the measured integral `y`, or

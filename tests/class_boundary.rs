@@ -5,6 +5,7 @@
 //! plant sub-step and keep `h(t) >= h(t_k) exp(-beta_c (t - t_k))` on every certified hold.
 
 use dobscc::model::ControlAffine;
+use dobscc::model::check::Rng;
 use dobscc::nalgebra::vector;
 use dobscc::params::{AccControllerParams, AccVehicleParams};
 use dobscc::qp::QpStatus;
@@ -120,18 +121,6 @@ fn stopping_behind_a_stopped_lead_stays_certified_for_a_minute() {
     }
 }
 
-/// A small deterministic generator.
-struct Rng(u64);
-impl Rng {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
-    }
-}
-
 #[test]
 fn steps_of_any_length_up_to_t_s_are_covered() {
     // Steps from 1e-13 s to T_s, log-uniform, mixed with full steps, into a braking-lead run
@@ -154,10 +143,10 @@ fn steps_of_any_length_up_to_t_s_are_covered() {
                 v_l_min: 0.0,
                 ..vehicle(&ctrl, 20.0, 14.0, 60.0)
             };
-            let mut rng = Rng(t_s.to_bits() ^ bias.to_bits());
+            let mut rng = Rng::new(t_s.to_bits() ^ bias.to_bits());
             let r = simulate_with_steps(&ctrl, &veh, 15.0, |k| {
                 if k % 3 == 1 {
-                    t_s * 10f64.powf(rng.uniform(-11.0, 0.0))
+                    t_s * 10f64.powf(rng.range(-11.0, 0.0))
                 } else if k % 7 == 2 {
                     1e-13
                 } else {

@@ -159,13 +159,7 @@ fn servo_runs_outside_the_declared_class_are_flagged() {
 fn servo_starts_on_its_limit_and_short_steps_are_certified() {
     use dobscc::model::ControlAffine;
     let model = ServoModel::default();
-    let mut rng = 7u64;
-    let mut unit = move || {
-        rng = rng
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (rng >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rng = dobscc::model::check::Rng::new(7);
     for (omega0, h0) in [(0.0, 0.0), (0.0, 1e-9), (0.5, 1e-3), (2.0, 0.0)] {
         let mut c = controller(Mode::DobsccSampled);
         // theta with h(x0) >= h0, rounded down.
@@ -180,7 +174,7 @@ fn servo_starts_on_its_limit_and_short_steps_are_certified() {
         for k in 0..3000 {
             let dt = match k % 5 {
                 1 => 1e-13,
-                3 => 0.001 * 10f64.powf(-9.0 * unit()),
+                3 => 0.001 * 10f64.powf(-9.0 * rng.unit()),
                 _ => 0.001,
             };
             let s = c

@@ -403,7 +403,7 @@ where
                     class_violation = true;
                 }
                 let (y, f, k, q) = if in_model && !design.predicts_only {
-                    let y = DisturbanceObserver::<Q>::disturbance_integral(
+                    let measured = DisturbanceObserver::<Q>::disturbance_integral(
                         &self.model,
                         &self.gain,
                         (&last.x, &last.w),
@@ -411,6 +411,7 @@ where
                         last.u,
                         dt,
                     );
+                    let y = measured.y;
                     let q = DisturbanceObserver::<Q>::quadrature_error_bound(
                         &self.model,
                         &self.gain,
@@ -418,14 +419,7 @@ where
                         &last.w,
                         dt,
                         (c.d_max, c.dd_max),
-                    ) + DisturbanceObserver::<Q>::rounding_error_bound(
-                        &self.model,
-                        &self.gain,
-                        (&last.x, &last.w),
-                        (x, w),
-                        last.u,
-                        dt,
-                    );
+                    ) + measured.rounding;
                     let innovation = y - (design.c_gamma * self.observer.xi_hat)[0];
                     if !self.envelope.innovation_consistent(
                         &self.observer.exo,
