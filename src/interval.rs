@@ -15,6 +15,7 @@ pub struct Interval {
 
 /// The next float above `x` (`f64::next_up`, stable only since Rust 1.86, above this crate's
 /// MSRV).
+#[inline]
 fn next_up(x: f64) -> f64 {
     if x.is_nan() || x == f64::INFINITY {
         x
@@ -28,17 +29,20 @@ fn next_up(x: f64) -> f64 {
 }
 
 /// The next float below `x`.
+#[inline]
 fn next_down(x: f64) -> f64 {
     -next_up(-x)
 }
 
 /// The rounding error of `a + b` (Knuth's TwoSum: `a + b = s + err` exactly, `s = fl(a + b)`).
+#[inline]
 fn sum_error(a: f64, b: f64, s: f64) -> f64 {
     let bb = s - a;
     (a - (s - bb)) + (b - bb)
 }
 
 /// A lower bound on the exact `a + b`.
+#[inline]
 pub fn add_down(a: f64, b: f64) -> f64 {
     let s = a + b;
     if !s.is_finite() {
@@ -52,6 +56,7 @@ pub fn add_down(a: f64, b: f64) -> f64 {
 }
 
 /// An upper bound on the exact `a + b`.
+#[inline]
 pub fn add_up(a: f64, b: f64) -> f64 {
     let s = a + b;
     if !s.is_finite() {
@@ -66,6 +71,7 @@ pub fn add_up(a: f64, b: f64) -> f64 {
 
 /// A lower bound on the exact `a * b` (IEEE products are correctly rounded, so one ulp covers
 /// the error; a zero factor gives an exact zero).
+#[inline]
 pub fn mul_down(a: f64, b: f64) -> f64 {
     if a == 0.0 || b == 0.0 {
         0.0
@@ -80,6 +86,7 @@ pub fn mul_down(a: f64, b: f64) -> f64 {
 }
 
 /// An upper bound on the exact `a * b`.
+#[inline]
 pub fn mul_up(a: f64, b: f64) -> f64 {
     if a == 0.0 || b == 0.0 {
         0.0
@@ -94,13 +101,16 @@ pub fn mul_up(a: f64, b: f64) -> f64 {
 }
 
 impl Interval {
+    #[inline]
     pub const fn new(lo: f64, hi: f64) -> Self {
         Self { lo, hi }
     }
+    #[inline]
     pub const fn point(x: f64) -> Self {
         Self { lo: x, hi: x }
     }
     /// `[c - r, c + r]`.
+    #[inline]
     pub fn around(c: f64, r: f64) -> Self {
         Self::new(add_down(c, -r), add_up(c, r))
     }
@@ -108,13 +118,16 @@ impl Interval {
         self.hi - self.lo
     }
     /// Largest |x| over the interval.
+    #[inline]
     pub fn mag(&self) -> f64 {
         self.lo.abs().max(self.hi.abs())
     }
+    #[inline]
     pub fn hull(self, other: Self) -> Self {
         Self::new(self.lo.min(other.lo), self.hi.max(other.hi))
     }
     /// Intersection; when empty, the point of `self` nearest to `other`.
+    #[inline]
     pub fn clip(self, other: Self) -> Self {
         let lo = self.lo.max(other.lo);
         let hi = self.hi.min(other.hi);
@@ -127,19 +140,23 @@ impl Interval {
         }
     }
     /// `{max(x, floor)}`.
+    #[inline]
     pub fn max_with(self, floor: f64) -> Self {
         Self::new(self.lo.max(floor), self.hi.max(floor))
     }
+    #[inline]
     pub fn contains(&self, x: f64) -> bool {
         self.lo <= x && x <= self.hi
     }
     /// `self + t * rate` for t in [0, duration]: every value reachable at a rate within `rate`.
+    #[inline]
     pub fn sweep(self, rate: Self, duration: f64) -> Self {
         Self::new(
             add_down(self.lo, mul_down(duration, rate.lo.min(0.0))),
             add_up(self.hi, mul_up(duration, rate.hi.max(0.0))),
         )
     }
+    #[inline]
     pub fn scale(self, k: f64) -> Self {
         if k >= 0.0 {
             Self::new(mul_down(self.lo, k), mul_up(self.hi, k))
@@ -148,6 +165,7 @@ impl Interval {
         }
     }
     /// `{x^2 : x in self}`.
+    #[inline]
     pub fn square(self) -> Self {
         let m = self.mag();
         let low = if self.contains(0.0) {
@@ -157,12 +175,19 @@ impl Interval {
         };
         Self::new(mul_down(low, low), mul_up(m, m))
     }
-    /// `{p(x) : x in self}` for p(x) = c0 + c1 x + c2 x^2 (vertex included), each endpoint
-    /// evaluated with outward rounding.
+    /// `{p(x) : x in self}` for p(x) = c0 + c1 x + c2 x^2 (vertex included). Each endpoint is
+    /// evaluated in plain floating point and widened by a rigorous bound on its rounding: the
+    /// terms carry at most 2 u (c2 x^2), u (c1 x), the two sums gamma_2 of the magnitudes, and
+    /// the widening itself rounds by u, so 6 u of the magnitudes (u = EPSILON / 2) plus an
+    /// absolute term for underflow cover it. One bound per evaluation instead of a directed
+    /// rounding per operation, on the certificate's hot path.
     pub fn quadratic(self, c0: f64, c1: f64, c2: f64) -> Self {
         let p = |x: f64| {
-            let x = Self::point(x);
-            x.square().scale(c2) + x.scale(c1) + c0
+            let (linear, square) = (c1 * x, c2 * (x * x));
+            let value = c0 + linear + square;
+            let err = 3.0 * f64::EPSILON * (c0.abs() + linear.abs() + square.abs())
+                + 4.0 * f64::from_bits(1);
+            Self::new(value - err, value + err)
         };
         let mut out = p(self.lo).hull(p(self.hi));
         if c2 != 0.0 {
@@ -177,6 +202,7 @@ impl Interval {
 
 impl Add for Interval {
     type Output = Self;
+    #[inline]
     fn add(self, o: Self) -> Self {
         Self::new(add_down(self.lo, o.lo), add_up(self.hi, o.hi))
     }
@@ -184,6 +210,7 @@ impl Add for Interval {
 
 impl Sub for Interval {
     type Output = Self;
+    #[inline]
     fn sub(self, o: Self) -> Self {
         Self::new(add_down(self.lo, -o.hi), add_up(self.hi, -o.lo))
     }
@@ -191,6 +218,7 @@ impl Sub for Interval {
 
 impl Neg for Interval {
     type Output = Self;
+    #[inline]
     fn neg(self) -> Self {
         Self::new(-self.hi, -self.lo)
     }
@@ -198,6 +226,7 @@ impl Neg for Interval {
 
 impl Mul for Interval {
     type Output = Self;
+    #[inline]
     fn mul(self, o: Self) -> Self {
         let pairs = [
             (self.lo, o.lo),
@@ -219,6 +248,7 @@ impl Mul for Interval {
 
 impl Add<f64> for Interval {
     type Output = Self;
+    #[inline]
     fn add(self, k: f64) -> Self {
         self + Self::point(k)
     }
