@@ -13,45 +13,38 @@ pub struct Interval {
     pub hi: f64,
 }
 
-/// The next float above `x` (`f64::next_up`, stable only since Rust 1.86, above this crate's
-/// MSRV).
+/// Relative widening that covers one round-to-nearest operation (error at most u |x| with
+/// u = 2^-53) and the widening's own rounding: `x (1 - 4u)` (x > 0) rounds to at most
+/// `x (1 - 2.9 u)`, `x (1 + 4u)` (x < 0) to at most `x (1 + 2.9 u)`.
+const WIDEN: f64 = 2.0 * f64::EPSILON;
+
+/// The smallest positive float, 2^-1074: twice the largest absolute rounding error of a product
+/// that underflows.
+const TINY: f64 = f64::from_bits(1);
+
+/// A lower bound on the exact value of one operation whose rounded result is `x` (no underflow
+/// term: a sum's rounding error is relative, and 0 only for an exact 0). Infinities stay.
 #[inline]
-fn next_up(x: f64) -> f64 {
-    if x.is_nan() || x == f64::INFINITY {
-        x
-    } else if x == 0.0 {
-        f64::from_bits(1)
-    } else if x > 0.0 {
-        f64::from_bits(x.to_bits() + 1)
-    } else {
-        f64::from_bits(x.to_bits() - 1)
-    }
+fn below(x: f64) -> f64 {
+    x * if x > 0.0 { 1.0 - WIDEN } else { 1.0 + WIDEN }
 }
 
-/// The next float below `x`.
+/// An upper bound on the exact value of one operation whose rounded result is `x`.
 #[inline]
-fn next_down(x: f64) -> f64 {
-    -next_up(-x)
+fn above(x: f64) -> f64 {
+    x * if x > 0.0 { 1.0 + WIDEN } else { 1.0 - WIDEN }
 }
 
-/// The rounding error of `a + b` (Knuth's TwoSum: `a + b = s + err` exactly, `s = fl(a + b)`).
-#[inline]
-fn sum_error(a: f64, b: f64, s: f64) -> f64 {
-    let bb = s - a;
-    (a - (s - bb)) + (b - bb)
-}
-
-/// A lower bound on the exact `a + b`.
+/// A lower bound on the exact `a + b`: the rounded sum widened by its largest relative error
+/// (cheaper than an exact error term; an exact 0 stays 0). The one NaN of the operations,
+/// `inf - inf`, becomes -inf, so no endpoint is ever NaN and plain comparisons order them.
 #[inline]
 pub fn add_down(a: f64, b: f64) -> f64 {
     let s = a + b;
-    if !s.is_finite() {
-        return if s.is_nan() { f64::NEG_INFINITY } else { s };
-    }
-    if sum_error(a, b, s) < 0.0 {
-        next_down(s)
+    if s.is_nan() {
+        f64::NEG_INFINITY
     } else {
-        s
+        below(s)
     }
 }
 
@@ -59,29 +52,29 @@ pub fn add_down(a: f64, b: f64) -> f64 {
 #[inline]
 pub fn add_up(a: f64, b: f64) -> f64 {
     let s = a + b;
-    if !s.is_finite() {
-        return if s.is_nan() { f64::INFINITY } else { s };
-    }
-    if sum_error(a, b, s) > 0.0 {
-        next_up(s)
-    } else {
-        s
-    }
+    if s.is_nan() { f64::INFINITY } else { above(s) }
 }
 
-/// A lower bound on the exact `a * b` (IEEE products are correctly rounded, so one ulp covers
-/// the error; a zero factor gives an exact zero).
+/// The smaller of two endpoints (never NaN: a plain comparison).
+#[inline]
+fn min(a: f64, b: f64) -> f64 {
+    if b < a { b } else { a }
+}
+
+/// The larger of two endpoints.
+#[inline]
+fn max(a: f64, b: f64) -> f64 {
+    if b > a { b } else { a }
+}
+
+/// A lower bound on the exact `a * b` (relative rounding error plus the underflow term; a zero
+/// factor gives an exact zero).
 #[inline]
 pub fn mul_down(a: f64, b: f64) -> f64 {
     if a == 0.0 || b == 0.0 {
         0.0
     } else {
-        let p = a * b;
-        if p.is_nan() {
-            f64::NEG_INFINITY
-        } else {
-            next_down(p)
-        }
+        below(a * b) - TINY
     }
 }
 
@@ -91,12 +84,7 @@ pub fn mul_up(a: f64, b: f64) -> f64 {
     if a == 0.0 || b == 0.0 {
         0.0
     } else {
-        let p = a * b;
-        if p.is_nan() {
-            f64::INFINITY
-        } else {
-            next_up(p)
-        }
+        above(a * b) + TINY
     }
 }
 
@@ -120,17 +108,17 @@ impl Interval {
     /// Largest |x| over the interval.
     #[inline]
     pub fn mag(&self) -> f64 {
-        self.lo.abs().max(self.hi.abs())
+        max(self.lo.abs(), self.hi.abs())
     }
     #[inline]
     pub fn hull(self, other: Self) -> Self {
-        Self::new(self.lo.min(other.lo), self.hi.max(other.hi))
+        Self::new(min(self.lo, other.lo), max(self.hi, other.hi))
     }
     /// Intersection; when empty, the point of `self` nearest to `other`.
     #[inline]
     pub fn clip(self, other: Self) -> Self {
-        let lo = self.lo.max(other.lo);
-        let hi = self.hi.min(other.hi);
+        let lo = max(self.lo, other.lo);
+        let hi = min(self.hi, other.hi);
         if lo <= hi {
             Self::new(lo, hi)
         } else if self.hi < other.lo {
@@ -142,7 +130,7 @@ impl Interval {
     /// `{max(x, floor)}`.
     #[inline]
     pub fn max_with(self, floor: f64) -> Self {
-        Self::new(self.lo.max(floor), self.hi.max(floor))
+        Self::new(max(self.lo, floor), max(self.hi, floor))
     }
     #[inline]
     pub fn contains(&self, x: f64) -> bool {
@@ -152,8 +140,8 @@ impl Interval {
     #[inline]
     pub fn sweep(self, rate: Self, duration: f64) -> Self {
         Self::new(
-            add_down(self.lo, mul_down(duration, rate.lo.min(0.0))),
-            add_up(self.hi, mul_up(duration, rate.hi.max(0.0))),
+            add_down(self.lo, mul_down(duration, min(rate.lo, 0.0))),
+            add_up(self.hi, mul_up(duration, max(rate.hi, 0.0))),
         )
     }
     #[inline]
@@ -171,7 +159,7 @@ impl Interval {
         let low = if self.contains(0.0) {
             0.0
         } else {
-            self.lo.abs().min(self.hi.abs())
+            min(self.lo.abs(), self.hi.abs())
         };
         Self::new(mul_down(low, low), mul_up(m, m))
     }
@@ -226,22 +214,43 @@ impl Neg for Interval {
 
 impl Mul for Interval {
     type Output = Self;
+    /// The four endpoint products in plain floating point, their min and max widened once:
+    /// the widening is monotone, so widening the extreme rounded product bounds every exact
+    /// product. A zero extreme is exact unless some product of nonzero factors underflowed.
     #[inline]
     fn mul(self, o: Self) -> Self {
-        let pairs = [
+        let factors = [
             (self.lo, o.lo),
             (self.lo, o.hi),
             (self.hi, o.lo),
             (self.hi, o.hi),
         ];
-        let lo = pairs
-            .iter()
-            .map(|&(a, b)| mul_down(a, b))
-            .fold(f64::INFINITY, f64::min);
-        let hi = pairs
-            .iter()
-            .map(|&(a, b)| mul_up(a, b))
-            .fold(f64::NEG_INFINITY, f64::max);
+        let p = factors.map(|(a, b)| a * b);
+        if p.iter().any(|x| x.is_nan()) {
+            return Self::new(f64::NEG_INFINITY, f64::INFINITY);
+        }
+        let (mut lo, mut hi) = (p[0], p[0]);
+        for &x in &p[1..] {
+            lo = if x < lo { x } else { lo };
+            hi = if x > hi { x } else { hi };
+        }
+        let exact_zero = |x: f64| {
+            x == 0.0
+                && !p
+                    .iter()
+                    .zip(factors)
+                    .any(|(&q, (a, b))| q == 0.0 && a != 0.0 && b != 0.0)
+        };
+        let lo = if exact_zero(lo) {
+            0.0
+        } else {
+            below(lo) - TINY
+        };
+        let hi = if exact_zero(hi) {
+            0.0
+        } else {
+            above(hi) + TINY
+        };
         Self::new(lo, hi)
     }
 }
@@ -286,21 +295,13 @@ mod tests {
     }
 
     #[test]
-    fn next_float_steps_one_ulp() {
-        use super::{next_down, next_up};
-        for x in [0.0, -0.0, 1.0, -1.0, 1e-310, -1e-310, 3.5e300, f64::MAX] {
-            let (u, d) = (next_up(x), next_down(x));
-            assert!(u > x && d < x, "{x}");
-            assert!(u == f64::INFINITY || next_down(u) == x || x == 0.0, "{x}");
-        }
-        assert_eq!(next_up(f64::INFINITY), f64::INFINITY);
-        assert_eq!(next_down(f64::NEG_INFINITY), f64::NEG_INFINITY);
-    }
-
-    #[test]
     fn directed_operations_enclose_the_exact_result() {
-        use super::{add_down, add_up, mul_down, mul_up, sum_error};
+        use super::{add_down, add_up, mul_down, mul_up};
         // exact a + b = s + err (TwoSum), exact a * b = p + fma(a, b, -p).
+        let sum_error = |a: f64, b: f64, s: f64| {
+            let bb = s - a;
+            (a - (s - bb)) + (b - bb)
+        };
         let mut seed = 3u64;
         let mut next = move || {
             seed = seed

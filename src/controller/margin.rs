@@ -100,89 +100,332 @@ fn h_after(h0: f64, duration: f64, hdot_min: f64) -> f64 {
 pub enum Search {
     /// `preferred` itself satisfies the certificate.
     Preferred,
-    /// The certified input nearest to `preferred` found by regula falsi.
+    /// The certified input nearest to `preferred`, found by a safeguarded secant.
     Boundary(f64),
     /// No input in `[lo, hi]` satisfies it: the input with the largest psi found.
     Infeasible(f64),
 }
 
-/// The input of `[lo, hi]` nearest to `preferred` with `psi >= 0` (module docs). For psi
-/// unimodal (as for the ACC) this is the exact optimum of the QP restricted to the certified
-/// interval; in every case the returned input satisfies `psi >= 0` unless `Infeasible`.
-pub fn feasible_input(psi: impl Fn(f64) -> f64, preferred: f64, lo: f64, hi: f64) -> Search {
-    if psi(preferred) >= 0.0 {
-        return Search::Preferred;
+/// Where the last search found the boundary of the certified inputs and psi's slope there: the
+/// next sample's search starts from it (psi moves little from one sample to the next). Only a
+/// starting guess: every input the search returns is verified.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BoundaryHint {
+    pub u: f64,
+    /// d psi / d u_bar near `u` (finite, not 0).
+    pub slope: f64,
+    /// How much `u` and `slope` moved since the sample before (0 when that sample had no
+    /// boundary): the next boundary is predicted by extrapolating both.
+    pub du: f64,
+    pub dslope: f64,
+}
+
+impl BoundaryHint {
+    fn usable(&self, lo: f64, hi: f64) -> bool {
+        [self.u, self.slope, self.du, self.dslope]
+            .iter()
+            .all(|v| v.is_finite())
+            && lo <= self.u
+            && self.u <= hi
+            && self.slope != 0.0
     }
-    let anchor = if psi(lo) >= 0.0 {
-        lo
-    } else if psi(hi) >= 0.0 {
-        hi
-    } else {
-        // Golden-section search for the largest psi.
-        let r = 0.5 * (5f64.sqrt() - 1.0);
-        let (mut a, mut b) = (lo, hi);
-        let mut c = b - r * (b - a);
-        let mut d = a + r * (b - a);
-        let (mut fc, mut fd) = (psi(c), psi(d));
-        for _ in 0..80 {
-            if fc >= 0.0 || fd >= 0.0 || b - a <= 1e-12 * (hi - lo).max(1e-300) {
+
+    /// The predicted boundary and slope of the next sample: the trend extrapolated, when it
+    /// keeps the prediction inside `[lo, hi]` and the slope's sign.
+    fn predicted(&self, lo: f64, hi: f64) -> (f64, f64) {
+        let (u, s) = (self.u + self.du, self.slope + self.dslope);
+        if lo <= u && u <= hi && s.signum() == self.slope.signum() {
+            (u, s)
+        } else {
+            (self.u, self.slope)
+        }
+    }
+
+    /// This hint without its trend (the sample after it found no boundary).
+    fn stale(self) -> Self {
+        Self {
+            du: 0.0,
+            dslope: 0.0,
+            ..self
+        }
+    }
+}
+
+/// What [`feasible_input`] found: the input, psi at it (already evaluated: never recomputed), and
+/// the hint for the next sample.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Found {
+    pub search: Search,
+    pub psi: f64,
+    pub hint: Option<BoundaryHint>,
+    /// How many times psi was evaluated.
+    pub evaluations: u32,
+}
+
+/// A boundary input is within `BOUNDARY_TOL (hi - lo)` of the root of psi (by the bracket, or by
+/// the local slope), on its certified side: 0.45 mN over the ACC's 18 kN input range.
+pub const BOUNDARY_TOL: f64 = 2.5e-11;
+
+/// Evaluations the search may spend before it reports what it has.
+const MAX_EVALUATIONS: u32 = 120;
+
+/// psi with a count of its evaluations and the two most recent points (for secant steps).
+struct Probe<F> {
+    psi: F,
+    evaluations: u32,
+    last: (f64, f64),
+    before_last: Option<(f64, f64)>,
+}
+
+impl<F: Fn(f64) -> f64> Probe<F> {
+    fn eval(&mut self, x: f64) -> f64 {
+        let f = (self.psi)(x);
+        self.evaluations += 1;
+        self.before_last = Some(self.last);
+        self.last = (x, f);
+        f
+    }
+
+    /// The secant slope through the two most recent points, if they differ.
+    fn slope(&self) -> Option<f64> {
+        let (x1, f1) = self.last;
+        let (x0, f0) = self.before_last?;
+        let s = (f1 - f0) / (x1 - x0);
+        (s.is_finite() && s != 0.0).then_some(s)
+    }
+}
+
+/// The input of `[lo, hi]` nearest to `preferred` with `psi >= 0` (module docs). For psi
+/// monotone (as for the ACC) this is the exact optimum of the QP restricted to the certified
+/// interval; in every case the returned input satisfies `psi >= 0` unless `Infeasible`.
+///
+/// One evaluation when `preferred` is certified. Otherwise secant steps from the previous
+/// sample's boundary (`hint`), each aimed a quarter tolerance inside the certified side and kept
+/// inside the bracket (Illinois regula falsi when a step would leave it, never bisection), until
+/// the certified end of the bracket is within [`BOUNDARY_TOL`] of the root by the bracket or by
+/// the local slope: about three evaluations per active sample. Without a usable hint the
+/// bracket's certified end is found at `lo`, `hi` or by golden-section search.
+pub fn feasible_input(
+    psi: impl Fn(f64) -> f64,
+    preferred: f64,
+    lo: f64,
+    hi: f64,
+    hint: Option<BoundaryHint>,
+) -> Found {
+    let mut probe = Probe {
+        psi,
+        evaluations: 0,
+        last: (preferred, f64::NAN),
+        before_last: None,
+    };
+    let f_pref = probe.eval(preferred);
+    probe.before_last = None;
+    let found = |search, psi, hint, probe: &Probe<_>| Found {
+        search,
+        psi,
+        hint,
+        evaluations: probe.evaluations,
+    };
+    if f_pref >= 0.0 {
+        return found(
+            Search::Preferred,
+            f_pref,
+            hint.map(BoundaryHint::stale),
+            &probe,
+        );
+    }
+    let tol_abs = BOUNDARY_TOL * (hi - lo).max(preferred.abs()).max(f64::MIN_POSITIVE);
+    let tol = |_: f64| tol_abs;
+    // The bracket: an uncertified end (`bad`, between preferred and `good`, nearest `good`) and
+    // the certified end nearest to preferred found so far.
+    let mut bad = (preferred, f_pref);
+    let mut good: Option<(f64, f64)> = None;
+    let between = |a: f64, x: f64, b: f64| (a < x && x < b) || (b < x && x < a);
+
+    // Warm start: the previous boundary, then up to two secant steps (the first with the
+    // previous slope) towards the root, each aimed just inside the certified side.
+    if let Some(h) = hint.filter(|h| h.usable(lo, hi) && h.u != preferred) {
+        let (mut x, predicted_slope) = h.predicted(lo, hi);
+        for step in 0..3 {
+            let f = probe.eval(x);
+            if f >= 0.0 {
+                good = Some((x, f));
                 break;
             }
-            if fc > fd {
-                b = d;
-                d = c;
-                fd = fc;
-                c = b - r * (b - a);
-                fc = psi(c);
+            if between(preferred, bad.0, x) || bad.0 == preferred {
+                bad = (x, f);
+            }
+            if step == 2 {
+                break;
+            }
+            let slope = if step == 0 {
+                Some(predicted_slope)
             } else {
-                a = c;
-                c = d;
-                fc = fd;
-                d = a + r * (b - a);
-                fd = psi(d);
+                probe.slope()
+            };
+            let Some(s) = slope else { break };
+            let next = x - f / s + s.signum() * 0.5 * tol(x);
+            if !(next.is_finite() && lo <= next && next <= hi) {
+                break;
             }
+            x = next;
         }
-        let best = [c, d, lo, hi]
-            .into_iter()
-            .fold((lo, f64::NEG_INFINITY), |(u, p), x| {
-                let px = psi(x);
-                if px > p { (x, px) } else { (u, p) }
-            })
-            .0;
-        if psi(best) < 0.0 {
-            return Search::Infeasible(best);
-        }
-        best
-    };
-    // Illinois regula falsi between the uncertified preferred input and the certified anchor
-    // (psi is close to linear in u, so a few evaluations suffice); the certified end is kept.
-    let (mut bad, mut f_bad) = (preferred, psi(preferred));
-    let (mut good, mut f_good) = (anchor, psi(anchor));
-    let mut kept_good_side = 0i8;
-    for _ in 0..200 {
-        if (good - bad).abs() <= 1e-10 * good.abs().max(1.0) {
-            break;
-        }
-        let mut x = good - f_good * (good - bad) / (f_good - f_bad);
-        if !(x > bad.min(good) && x < bad.max(good)) {
-            x = 0.5 * (bad + good);
-        }
-        let fx = psi(x);
-        if fx >= 0.0 {
-            (good, f_good) = (x, fx);
-            if kept_good_side == 1 {
-                f_bad *= 0.5;
-            }
-            kept_good_side = 1;
-        } else {
-            (bad, f_bad) = (x, fx);
-            if kept_good_side == -1 {
-                f_good *= 0.5;
-            }
-            kept_good_side = -1;
+        // A bad point beyond the certified one does not bound the bracket.
+        if let Some(g) = good
+            && !between(preferred, bad.0, g.0)
+        {
+            bad = (preferred, f_pref);
         }
     }
-    Search::Boundary(good)
+    let good = match good {
+        Some(g) => g,
+        None => match certified_anchor(&mut probe, lo, hi) {
+            Ok(g) => {
+                if !between(preferred, bad.0, g.0) {
+                    bad = (preferred, f_pref);
+                }
+                g
+            }
+            Err(best) => {
+                let psi = if best == probe.last.0 {
+                    probe.last.1
+                } else {
+                    probe.eval(best)
+                };
+                return found(Search::Infeasible(best), psi, hint, &probe);
+            }
+        },
+    };
+
+    // Secant steps inside the bracket [bad, good], Illinois-safeguarded.
+    let (mut bad, mut good) = (bad, good);
+    let (mut weight_bad, mut weight_good) = (1.0, 1.0);
+    let mut same_side = 0i32;
+    let mut local_slope = probe.slope().unwrap_or((good.1 - bad.1) / (good.0 - bad.0));
+    while probe.evaluations < MAX_EVALUATIONS {
+        let t = tol(good.0);
+        if (good.0 - bad.0).abs() <= t {
+            break;
+        }
+        if probe.last.0 == good.0
+            && let Some(s) = probe.slope()
+        {
+            local_slope = s;
+            if good.1 <= t * s.abs() {
+                break;
+            }
+        }
+        let inward = (good.0 - bad.0).signum();
+        let secant = probe
+            .slope()
+            .map(|s| probe.last.0 - probe.last.1 / s + inward * 0.5 * t);
+        let x = match secant {
+            Some(x) if between(bad.0, x, good.0) => x,
+            _ => {
+                // Illinois regula falsi on the bracket.
+                let (fb, fg) = (bad.1 * weight_bad, good.1 * weight_good);
+                let x = good.0 - fg * (good.0 - bad.0) / (fg - fb);
+                if between(bad.0, x, good.0) {
+                    x
+                } else if fb.is_finite() {
+                    // The bracket is below the floating-point resolution of its secant.
+                    break;
+                } else {
+                    // psi = -inf (outside the model's numeric range) gives no secant: halve.
+                    0.5 * (bad.0 + good.0)
+                }
+            }
+        };
+        let f = probe.eval(x);
+        if f >= 0.0 {
+            good = (x, f);
+            weight_good = 1.0;
+            same_side = if same_side > 0 { same_side + 1 } else { 1 };
+            if same_side >= 2 {
+                weight_bad *= 0.5;
+            }
+        } else {
+            bad = (x, f);
+            weight_bad = 1.0;
+            same_side = if same_side < 0 { same_side - 1 } else { -1 };
+            if same_side <= -2 {
+                weight_good *= 0.5;
+            }
+        }
+    }
+    let slope = if probe.last.0 == good.0 {
+        probe.slope().unwrap_or(local_slope)
+    } else {
+        local_slope
+    };
+    let (du, dslope) = match hint {
+        Some(h) if h.usable(lo, hi) => (good.0 - h.u, slope - h.slope),
+        _ => (0.0, 0.0),
+    };
+    let next = BoundaryHint {
+        u: good.0,
+        slope,
+        du,
+        dslope,
+    };
+    let hint = Some(next)
+        .filter(|h| h.usable(lo, hi))
+        .or(hint.map(BoundaryHint::stale));
+    found(Search::Boundary(good.0), good.1, hint, &probe)
+}
+
+/// A certified input at `lo`, at `hi` or found by golden-section search for the largest psi;
+/// `Err` with the input of the largest psi when there is none.
+fn certified_anchor<F: Fn(f64) -> f64>(
+    probe: &mut Probe<F>,
+    lo: f64,
+    hi: f64,
+) -> Result<(f64, f64), f64> {
+    let f_lo = probe.eval(lo);
+    if f_lo >= 0.0 {
+        return Ok((lo, f_lo));
+    }
+    let f_hi = probe.eval(hi);
+    if f_hi >= 0.0 {
+        return Ok((hi, f_hi));
+    }
+    let r = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut a, mut b) = (lo, hi);
+    let mut c = b - r * (b - a);
+    let mut d = a + r * (b - a);
+    let (mut fc, mut fd) = (probe.eval(c), probe.eval(d));
+    for _ in 0..80 {
+        if fc >= 0.0 {
+            return Ok((c, fc));
+        }
+        if fd >= 0.0 {
+            return Ok((d, fd));
+        }
+        if b - a <= 1e-12 * (hi - lo).max(1e-300) {
+            break;
+        }
+        if fc > fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - r * (b - a);
+            fc = probe.eval(c);
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + r * (b - a);
+            fd = probe.eval(d);
+        }
+    }
+    let best = [(c, fc), (d, fd), (lo, f_lo), (hi, f_hi)]
+        .into_iter()
+        .filter(|p| !p.1.is_nan())
+        .fold(
+            (lo, f64::NEG_INFINITY),
+            |best, p| if p.1 > best.1 { p } else { best },
+        );
+    Err(best.0)
 }
 
 #[cfg(test)]
@@ -192,19 +435,22 @@ mod tests {
     #[test]
     fn search_returns_a_certified_input_nearest_the_preferred_one() {
         let psi = |u: f64| 3.0 - u;
-        assert_eq!(feasible_input(psi, 1.0, -5.0, 5.0), Search::Preferred);
-        let Search::Boundary(u) = feasible_input(psi, 4.0, -5.0, 5.0) else {
+        assert_eq!(
+            feasible_input(psi, 1.0, -5.0, 5.0, None).search,
+            Search::Preferred
+        );
+        let Search::Boundary(u) = feasible_input(psi, 4.0, -5.0, 5.0, None).search else {
             panic!()
         };
         assert!(psi(u) >= 0.0 && (u - 3.0).abs() < 1e-9);
         // A concave psi with its feasible set inside the interval.
         let psi = |u: f64| 1.0 - (u - 2.0) * (u - 2.0);
-        let Search::Boundary(u) = feasible_input(psi, -4.0, -5.0, 5.0) else {
+        let Search::Boundary(u) = feasible_input(psi, -4.0, -5.0, 5.0, None).search else {
             panic!()
         };
         assert!(psi(u) >= 0.0 && (u - 1.0).abs() < 1e-9, "{u}");
         let psi = |u: f64| -1.0 - (u - 2.0) * (u - 2.0);
-        let Search::Infeasible(u) = feasible_input(psi, -4.0, -5.0, 5.0) else {
+        let Search::Infeasible(u) = feasible_input(psi, -4.0, -5.0, 5.0, None).search else {
             panic!()
         };
         assert!((u - 2.0).abs() < 1e-6);

@@ -13,7 +13,7 @@ use crate::observer::{
 };
 use crate::qp::exact::ExactSolver;
 use crate::qp::{CbfClfQp, QpSolver, QpStatus};
-use margin::{HoldCertificate, Search, feasible_input};
+use margin::{BoundaryHint, HoldCertificate, Search, feasible_input};
 
 /// Which controller runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -189,6 +189,7 @@ pub struct Pending<const N: usize, const Q: usize, W> {
     new_design: Option<ObserverDesign<Q>>,
     command: f64,
     certified: bool,
+    hint: Option<BoundaryHint>,
 }
 
 /// A DOBSCC controller for model `M` with observer gain `G`.
@@ -204,6 +205,8 @@ pub struct Controller<M: ControlAffine<N>, G, const N: usize, const P: usize, co
     commands: [f64; RING],
     count: usize,
     certified: bool,
+    /// Where the last certificate search found its boundary (the next one starts there).
+    hint: Option<BoundaryHint>,
 }
 
 impl<M, G, const N: usize, const P: usize, const Q: usize> Controller<M, G, N, P, Q>
@@ -286,6 +289,7 @@ where
             commands: [0.0; RING],
             count: 0,
             certified: true,
+            hint: None,
         })
     }
 
@@ -322,6 +326,7 @@ where
         self.commands = [0.0; RING];
         self.count = 0;
         self.certified = true;
+        self.hint = None;
     }
 
     /// The input a sample with this command applies now: the command of `latency_steps`
@@ -483,6 +488,7 @@ where
         let mut sol = solver.solve(&qp);
         let (mut phi, mut psi) = (0.0, 0.0);
         let mut fallback_command = None;
+        let mut hint = self.hint;
         // Where the certificate starts: h(x_k) rounded down.
         let h_low = self.model.h_lower(x, w);
         if c.mode == Mode::DobsccSampled {
@@ -492,7 +498,10 @@ where
             } else {
                 qp.u_ref.clamp(qp.u_lo, qp.u_hi)
             };
-            let u = match feasible_input(|u| cert.psi(u), preferred, qp.u_lo, qp.u_hi) {
+            let found = feasible_input(|u| cert.psi(u), preferred, qp.u_lo, qp.u_hi, self.hint);
+            hint = found.hint;
+            psi = found.psi;
+            let u = match found.search {
                 Search::Preferred => preferred,
                 Search::Boundary(u) => {
                     sol.cbf_active = true;
@@ -506,6 +515,7 @@ where
                     match self.model.safest_input(x, w) {
                         Some(u) => {
                             fallback_command = Some(u.clamp(u_min, u_max));
+                            psi = cert.psi(u - compensation);
                             u - compensation
                         }
                         None => best,
@@ -517,7 +527,6 @@ where
             }
             sol.u = u;
             sol.delta = qp.slack_for(u);
-            psi = cert.psi(u);
             phi = lie.lf_h + lie.lg1_h * u + c.beta_c * lie.h - psi;
         } else if sol.status != QpStatus::Solved {
             // Fallback: the input in Omega that maximises h' (full braking for the ACC).
@@ -595,6 +604,7 @@ where
                 new_design,
                 command: u_command,
                 certified,
+                hint,
             },
         ))
     }
@@ -657,6 +667,7 @@ where
         self.commands[self.count % RING] = pending.command;
         self.count += 1;
         self.certified = pending.certified;
+        self.hint = pending.hint;
         self.last = Some(pending.sample);
     }
 
@@ -679,6 +690,7 @@ where
             commands: self.commands,
             count: self.count,
             certified: self.certified,
+            hint: self.hint,
         }
     }
 
@@ -712,12 +724,18 @@ where
         if (s.count == 0) != s.last.is_none() {
             return bad("sample count inconsistent with the history");
         }
+        if let Some(h) = s.hint
+            && ![h.u, h.slope, h.du, h.dslope].iter().all(|v| v.is_finite())
+        {
+            return bad("certificate search hint is not finite");
+        }
         self.last = s.last.map(|(t, x, w, u)| Sample { t, x, w, u });
         self.observer.xi_hat = s.xi_hat;
         self.envelope = s.envelope;
         self.commands = s.commands;
         self.count = s.count;
         self.certified = s.certified;
+        self.hint = s.hint;
         Ok(())
     }
 }
@@ -731,11 +749,13 @@ pub struct ControllerSnapshot<const N: usize, const Q: usize, W> {
     pub commands: [f64; RING],
     pub count: usize,
     pub certified: bool,
+    /// Only a starting guess of the next search (any finite value is safe).
+    pub hint: Option<BoundaryHint>,
 }
 
 impl<const N: usize, const Q: usize> ControllerSnapshot<N, Q, f64> {
     /// Numbers written by [`Self::encode`].
-    pub const LEN: usize = 1 + N + 3 + Q + Q * Q + 2 + MAX_BLOCKS + RING + 1 + 1;
+    pub const LEN: usize = 1 + N + 3 + Q + Q * Q + 2 + MAX_BLOCKS + RING + 1 + 1 + 4;
 
     /// The snapshot as a flat list of numbers (flags as 0/1).
     pub fn encode(&self, out: &mut Vec<f64>) {
@@ -750,6 +770,14 @@ impl<const N: usize, const Q: usize> ControllerSnapshot<N, Q, f64> {
         out.extend(self.commands);
         out.push(self.count as f64);
         out.push(self.certified as u8 as f64);
+        // No hint is written as slope 0 (never a usable hint).
+        let h = self.hint.unwrap_or(BoundaryHint {
+            u: 0.0,
+            slope: 0.0,
+            du: 0.0,
+            dslope: 0.0,
+        });
+        out.extend([h.u, h.slope, h.du, h.dslope]);
     }
 
     /// Reads what [`Self::encode`] wrote; flags must be 0 or 1 and the count a small integer.
@@ -790,6 +818,13 @@ impl<const N: usize, const Q: usize> ControllerSnapshot<N, Q, f64> {
             ));
         }
         let certified = flag(take(1)[0])?;
+        let h = take(4);
+        let hint = (h[1] != 0.0).then_some(BoundaryHint {
+            u: h[0],
+            slope: h[1],
+            du: h[2],
+            dslope: h[3],
+        });
         Ok(Self {
             last: has_last.then_some((twu[0], x, twu[1], twu[2])),
             xi_hat,
@@ -802,6 +837,7 @@ impl<const N: usize, const Q: usize> ControllerSnapshot<N, Q, f64> {
             commands,
             count: count as usize,
             certified,
+            hint,
         })
     }
 }
