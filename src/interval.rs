@@ -152,6 +152,16 @@ impl Interval {
             Self::new(mul_down(self.hi, k), mul_up(self.lo, k))
         }
     }
+    /// `{x / k}` for a divisor `k > 0` (IEEE division is correctly rounded, so one widening per
+    /// endpoint covers it; a zero endpoint stays exact). Dividing by `k` instead of scaling by
+    /// `1 / k` avoids the reciprocal's own rounding.
+    #[inline]
+    pub fn div_pos(self, k: f64) -> Self {
+        debug_assert!(k > 0.0);
+        let down = |a: f64| if a == 0.0 { 0.0 } else { below(a / k) - TINY };
+        let up = |a: f64| if a == 0.0 { 0.0 } else { above(a / k) + TINY };
+        Self::new(down(self.lo), up(self.hi))
+    }
     /// `{x^2 : x in self}`.
     #[inline]
     pub fn square(self) -> Self {

@@ -97,18 +97,6 @@ impl AccVehicle {
         self.barrier(&self.x, t)
     }
 
-    fn rhs(&self, t: f64, x: &AccState, u: f64) -> AccState {
-        let p = &self.params;
-        let v = x[V].max(0.0);
-        let drag = p.f0 + p.f1 * v + p.f2 * v * v;
-        let mut accel = (-drag + u + p.g * self.disturbance(t)) / p.m;
-        if x[V] <= 0.0 && accel < 0.0 {
-            // Held by the brakes: standstill is not the model (30) any more.
-            accel = 0.0;
-        }
-        vector![v, accel, self.lead_speed(t) - v]
-    }
-
     /// Integrates from `t` over `dt` with the input held at `u`; returns what the hold showed
     /// over the sub-step points, the start included. Refuses (leaving the state unchanged) a
     /// step that needs more than [`MAX_SUBSTEPS`] sub-steps or leaves the numeric range.
@@ -152,10 +140,55 @@ impl AccVehicle {
         }
         let n = count as usize;
         let hs = dt / n as f64;
-        let mut x = self.x;
+        let p = &self.params;
+        let b_e = p.braking_decel();
+        let barrier = |x: &[f64; 3], v_l: f64| {
+            if p.barrier == 0.0 {
+                let dv = x[V] - v_l;
+                x[Z] - p.t_h * x[V] - dv * dv / (2.0 * p.c_d * p.g)
+            } else {
+                x[Z] - p.d_standstill - p.t_h * x[V] - x[V] * x[V] / (2.0 * b_e)
+                    + v_l * v_l / (2.0 * p.a_lead_max)
+            }
+        };
+        // The plant's right-hand side at a sub-step point, with the lead's speed and the
+        // disturbance there given (the same arithmetic as `rhs`).
+        let rhs = |x: &[f64; 3], v_l: f64, dtheta: f64| {
+            let v = x[V].max(0.0);
+            let drag = p.f0 + p.f1 * v + p.f2 * v * v;
+            let mut accel = (-drag + u + p.g * dtheta) / p.m;
+            if x[V] <= 0.0 && accel < 0.0 {
+                accel = 0.0;
+            }
+            [v, accel, v_l - v]
+        };
+        let axpy = |x: &[f64; 3], k: &[f64; 3], a: f64| {
+            [x[0] + k[0] * a, x[1] + k[1] * a, x[2] + k[2] * a]
+        };
+        let mut harmonic = Harmonic::new(p, t, hs);
+        let decay_step = (-beta_c * hs).exp();
+        let mut decay = 1.0;
+        let mut x: [f64; 3] = self.x.into();
+        let mut v_l_start = self.lead_speed(t);
+        let mut d_start = harmonic.value(p.dist_bias, p.dist_amp);
         for i in 0..n {
             let ti = t + hs * i as f64;
-            x = rk4_step(|t, x| self.rhs(t, x, u), ti, &x, hs);
+            harmonic.reanchor_every(i, p, ti);
+            if i % Harmonic::REANCHOR == 0 {
+                d_start = harmonic.value(p.dist_bias, p.dist_amp);
+            }
+            harmonic.rotate();
+            let d_mid = harmonic.value(p.dist_bias, p.dist_amp);
+            harmonic.rotate();
+            let d_end = harmonic.value(p.dist_bias, p.dist_amp);
+            let (v_l_mid, v_l_end) = (self.lead_speed(ti + 0.5 * hs), self.lead_speed(ti + hs));
+            // Classical RK4 (as `rk4_step`).
+            let k1 = rhs(&x, v_l_start, d_start);
+            let k2 = rhs(&axpy(&x, &k1, 0.5 * hs), v_l_mid, d_mid);
+            let k3 = rhs(&axpy(&x, &k2, 0.5 * hs), v_l_mid, d_mid);
+            let k4 = rhs(&axpy(&x, &k3, hs), v_l_end, d_end);
+            let w = hs / 6.0;
+            x = std::array::from_fn(|j| x[j] + (k1[j] + k2[j] * 2.0 + k3[j] * 2.0 + k4[j]) * w);
             x[V] = x[V].max(0.0);
             if !(x.iter().all(|v| v.is_finite()) && x[V] <= MAX_SPEED) {
                 return Err(format!(
@@ -163,21 +196,74 @@ impl AccVehicle {
                     x[V]
                 ));
             }
-            let t_end = if i + 1 == n { t + dt } else { ti + hs };
-            let h = self.barrier(&x, t_end);
-            best.decay_margin = best
-                .decay_margin
-                .min(h - h_k * (-beta_c * (t_end - t)).exp());
+            let last = i + 1 == n;
+            let t_end = if last { t + dt } else { ti + hs };
+            let v_l = if last {
+                self.lead_speed(t_end)
+            } else {
+                v_l_end
+            };
+            let h = barrier(&x, v_l);
+            decay *= decay_step;
+            best.decay_margin = best.decay_margin.min(h - h_k * decay);
             if h < best.h_min {
                 (best.h_min, best.t_h_min) = (h, t_end);
             }
             best.z_min = best.z_min.min(x[Z]);
-            if x[V] <= STOPPED && self.lead_speed(t_end) <= 0.0 {
+            if x[V] <= STOPPED && v_l <= 0.0 {
                 best.z_min_stopped = best.z_min_stopped.min(x[Z]);
             }
+            (v_l_start, d_start) = (v_l_end, d_end);
         }
-        self.x = x;
+        self.x = x.into();
         Ok(best)
+    }
+}
+
+/// `cos(2 pi dist_freq t + dist_phase)` along the sub-step points of one hold by a rotation
+/// recurrence (two multiplications per half sub-step instead of a `cos`), re-anchored on the
+/// exact value every [`Harmonic::REANCHOR`] sub-steps so the rounding never accumulates beyond
+/// ~1e-15.
+struct Harmonic {
+    cos: f64,
+    sin: f64,
+    /// Rotation by half a sub-step.
+    rot_cos: f64,
+    rot_sin: f64,
+}
+
+impl Harmonic {
+    const REANCHOR: usize = 32;
+
+    fn angle(p: &AccVehicleParams, t: f64) -> f64 {
+        2.0 * std::f64::consts::PI * p.dist_freq * t + p.dist_phase
+    }
+
+    fn new(p: &AccVehicleParams, t: f64, hs: f64) -> Self {
+        let (sin, cos) = Self::angle(p, t).sin_cos();
+        let (rot_sin, rot_cos) = (std::f64::consts::PI * p.dist_freq * hs).sin_cos();
+        Self {
+            cos,
+            sin,
+            rot_cos,
+            rot_sin,
+        }
+    }
+
+    fn reanchor_every(&mut self, i: usize, p: &AccVehicleParams, t: f64) {
+        if i > 0 && i % Self::REANCHOR == 0 {
+            (self.sin, self.cos) = Self::angle(p, t).sin_cos();
+        }
+    }
+
+    fn rotate(&mut self) {
+        let (c, s) = (self.cos, self.sin);
+        self.cos = c * self.rot_cos - s * self.rot_sin;
+        self.sin = s * self.rot_cos + c * self.rot_sin;
+    }
+
+    fn value(&self, bias: f64, amp: f64) -> f64 {
+        bias + amp * self.cos
     }
 }
 

@@ -79,13 +79,21 @@ impl<'a, M: ControlAffine<N>, const N: usize> HoldCertificate<'a, M, N> {
 
     /// psi(u_bar): a lower bound on `h' + beta_c h` over the window (module docs).
     pub fn psi(&self, u_bar: f64) -> f64 {
-        let u = Interval::point(u_bar + self.compensation);
-        let seg = self
+        self.psi_fn()(u_bar)
+    }
+
+    /// psi as a function of u_bar, with what does not depend on the input computed once
+    /// ([`ControlAffine::hold_segments`]): the search's many evaluations share it.
+    pub fn psi_fn(&self) -> impl Fn(f64) -> f64 + '_ {
+        let segments = self
             .model
-            .hold_segment(&self.window_start, self.window, u, self.d_window);
-        let h_low = h_after(self.h_start, self.window, seg.hdot_min);
-        let psi = add_down(seg.hdot_min, mul_down(self.beta_c, h_low));
-        if psi.is_nan() { f64::NEG_INFINITY } else { psi }
+            .hold_segments(&self.window_start, self.window, self.d_window);
+        move |u_bar: f64| {
+            let seg = segments(Interval::point(u_bar + self.compensation));
+            let h_low = h_after(self.h_start, self.window, seg.hdot_min);
+            let psi = add_down(seg.hdot_min, mul_down(self.beta_c, h_low));
+            if psi.is_nan() { f64::NEG_INFINITY } else { psi }
+        }
     }
 }
 

@@ -498,7 +498,8 @@ where
             } else {
                 qp.u_ref.clamp(qp.u_lo, qp.u_hi)
             };
-            let found = feasible_input(|u| cert.psi(u), preferred, qp.u_lo, qp.u_hi, self.hint);
+            let psi_of = cert.psi_fn();
+            let found = feasible_input(&psi_of, preferred, qp.u_lo, qp.u_hi, self.hint);
             hint = found.hint;
             psi = found.psi;
             let u = match found.search {
@@ -515,7 +516,7 @@ where
                     match self.model.safest_input(x, w) {
                         Some(u) => {
                             fallback_command = Some(u.clamp(u_min, u_max));
-                            psi = cert.psi(u - compensation);
+                            psi = psi_of(u - compensation);
                             u - compensation
                         }
                         None => best,

@@ -99,21 +99,17 @@ impl AccModel {
     /// accelerations of (30) over them. Where the box reaches v = 0 the car may also stand still,
     /// held by its brakes (v = 0 and v' = 0 together: [`ControlAffine::hold_segment`] bounds that
     /// state on its own, not as a speed of the box with an acceleration of 0).
-    fn speed_sweep(
-        &self,
-        v0: Interval,
-        duration: f64,
-        u: Interval,
-        d: Interval,
-    ) -> (Interval, Interval) {
-        let force = u + d.scale(self.g);
+    #[inline]
+    fn speed_sweep(&self, v0: Interval, duration: f64, force: Interval) -> (Interval, Interval) {
         let accel = |v: Interval| {
-            (force - v.max_with(0.0).quadratic(self.f0, self.f1, self.f2)).scale(1.0 / self.m)
+            (force - v.max_with(0.0).quadratic(self.f0, self.f1, self.f2)).div_pos(self.m)
         };
         // F_r >= f0 for v >= 0 bounds the acceleration from above, so this box holds every speed.
-        let a_up = (force.hi - self.f0) / self.m;
-        let mut v =
-            Interval::new(0.0, v0.hi.max(0.0) + duration * a_up.max(0.0)).hull(v0.max_with(0.0));
+        let a_up = (Interval::point(force.hi) - Interval::point(self.f0)).div_pos(self.m);
+        let mut v = v0
+            .max_with(0.0)
+            .sweep(Interval::new(0.0, a_up.hi), duration)
+            .hull(Interval::point(0.0));
         for _ in 0..2 {
             v = v0.sweep(accel(v), duration).max_with(0.0).clip(v);
         }
@@ -220,31 +216,48 @@ impl ControlAffine<3> for AccModel {
         u: Interval,
         d: Interval,
     ) -> HoldSegment<AccRegion> {
-        let (v, a) = self.speed_sweep(start.v, duration, u, d);
+        self.hold_segments(start, duration, d)(u)
+    }
+
+    /// The lead's reachable speeds and the disturbance force are the same for every input.
+    fn hold_segments<'a>(
+        &'a self,
+        start: &'a AccRegion,
+        duration: f64,
+        d: Interval,
+    ) -> impl Fn(Interval) -> HoldSegment<AccRegion> + 'a {
         let lead = self.exo_rate_bound();
         let v_l = start
             .v_l
             .sweep(Interval::new(-lead, lead), duration)
             .max_with(0.0);
-        let hdot = |v: Interval, a: Interval| match self.barrier {
+        let disturbance_force = d.scale(self.g);
+        let hdot = move |v: Interval, a: Interval| match self.barrier {
             Barrier::BrakingDistance => {
-                let slope = v.scale(1.0 / self.b_e) + self.t_h;
+                let slope = v.div_pos(self.b_e) + self.t_h;
                 -(Interval::point(v.hi) + slope * a).hi
             }
             Barrier::Paper => {
-                let k = 1.0 / (self.c_d * self.g);
+                // dh/dv = -t_h - (v - v_l) / (c_d g), dh/dv_l = (v - v_l) / (c_d g).
                 let rel = v - v_l;
-                let slope = rel.scale(k) + self.t_h;
-                -(rel + slope * a + Interval::point(rel.mag()).scale(k * lead)).hi
+                let slope = rel.div_pos(self.c_d).div_pos(self.g) + self.t_h;
+                let lead_term = Interval::point(rel.mag())
+                    .scale(lead)
+                    .div_pos(self.c_d)
+                    .div_pos(self.g);
+                -(rel + slope * a + lead_term).hi
             }
         };
-        let mut hdot_min = hdot(v, a);
-        if v.lo <= 0.0 {
-            hdot_min = hdot_min.min(hdot(Interval::point(0.0), Interval::point(0.0)));
-        }
-        HoldSegment {
-            hdot_min,
-            reached: AccRegion { v, v_l },
+        move |u: Interval| {
+            let (v, a) = self.speed_sweep(start.v, duration, u + disturbance_force);
+            let mut hdot_min = hdot(v, a);
+            if v.lo <= 0.0 {
+                hdot_min = hdot_min.min(hdot(Interval::point(0.0), Interval::point(0.0)));
+            }
+            HoldSegment {
+                hdot_min,
+                reached: AccRegion { v, v_l },
+            }
         }
     }
 

@@ -79,6 +79,18 @@ pub trait ControlAffine<const N: usize> {
         d: Interval,
     ) -> HoldSegment<Self::Region>;
 
+    /// [`ControlAffine::hold_segment`] over one window for many inputs (the certificate's
+    /// search): what does not depend on the input is computed once, here. The default computes
+    /// everything per input.
+    fn hold_segments<'a>(
+        &'a self,
+        start: &'a Self::Region,
+        duration: f64,
+        d: Interval,
+    ) -> impl Fn(Interval) -> HoldSegment<Self::Region> + 'a {
+        move |u| self.hold_segment(start, duration, u, d)
+    }
+
     /// False when two successive measurements of the exogenous signals contradict their declared
     /// rate bound (the signals left the class the certificate assumes).
     fn exo_consistent(&self, _w0: &Self::Exo, _w1: &Self::Exo, _dt: f64) -> bool {
