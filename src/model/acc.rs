@@ -18,7 +18,7 @@ use nalgebra::{SMatrix, SVector, Vector3, vector};
 
 use super::{ControlAffine, HoldSegment, ObserverGain};
 use crate::dual::Scalar;
-use crate::interval::Interval;
+use crate::interval::{Interval, add_up, mul_up};
 
 pub type AccState = Vector3<f64>;
 
@@ -234,8 +234,15 @@ impl ControlAffine<3> for AccModel {
         let disturbance_force = d.scale(self.g);
         let hdot = move |v: Interval, a: Interval| match self.barrier {
             Barrier::BrakingDistance => {
+                // h' >= -(v + (t_h + v / b_e) v')max; the slope is >= 0 (v >= 0 in the box,
+                // t_h >= 0), so the product's upper end is one product, chosen by the sign of v'.
                 let slope = v.div_pos(self.b_e) + self.t_h;
-                -(Interval::point(v.hi) + slope * a).hi
+                let product_hi = if slope.lo >= 0.0 {
+                    mul_up(if a.hi >= 0.0 { slope.hi } else { slope.lo }, a.hi)
+                } else {
+                    (slope * a).hi
+                };
+                -add_up(v.hi, product_hi)
             }
             Barrier::Paper => {
                 // dh/dv = -t_h - (v - v_l) / (c_d g), dh/dv_l = (v - v_l) / (c_d g).
