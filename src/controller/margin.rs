@@ -463,4 +463,141 @@ mod tests {
         };
         assert!((u - 2.0).abs() < 1e-6);
     }
+
+    /// A named psi and its root.
+    type Family = (&'static str, Box<dyn Fn(f64) -> f64>, f64);
+
+    /// psi families with a known root r (psi decreasing through r): linear, curved, kinked.
+    fn families() -> Vec<Family> {
+        vec![
+            ("linear", Box::new(|u: f64| -0.0028 * (u - 1234.5)), 1234.5),
+            (
+                "curved",
+                Box::new(|u: f64| -0.003 * (u + 800.0) - 2e-8 * (u + 800.0).powi(2)),
+                -800.0,
+            ),
+            (
+                "kinked",
+                Box::new(|u: f64| {
+                    let d = u - 300.0;
+                    if d < 0.0 { -0.001 * d } else { -0.004 * d }
+                }),
+                300.0,
+            ),
+            ("steep", Box::new(|u: f64| 1e3 * (-5000.0 - u)), -5000.0),
+        ]
+    }
+
+    const LO: f64 = -12000.0;
+    const HI: f64 = 6000.0;
+
+    fn assert_boundary(found: &Found, psi: &dyn Fn(f64) -> f64, root: f64, what: &str) -> f64 {
+        let Search::Boundary(u) = found.search else {
+            panic!("{what}: {:?}", found.search)
+        };
+        let tol = BOUNDARY_TOL * (HI - LO);
+        assert!(
+            psi(u) >= 0.0 && found.psi == psi(u),
+            "{what}: {u} not certified"
+        );
+        assert!(
+            u <= root && root - u <= tol,
+            "{what}: {u} is {} from the root",
+            root - u
+        );
+        u
+    }
+
+    #[test]
+    fn cold_search_reaches_the_root_without_bisection() {
+        for (name, psi, root) in families() {
+            let found = feasible_input(&psi, 5900.0, LO, HI, None);
+            assert_boundary(&found, &psi, root, name);
+            // Bisection from an 18 kN bracket to the tolerance takes ~40 evaluations.
+            assert!(
+                found.evaluations <= 12,
+                "{name}: {} evaluations",
+                found.evaluations
+            );
+            assert!(found.hint.is_some(), "{name}: no hint left");
+        }
+    }
+
+    #[test]
+    fn warm_search_needs_about_three_evaluations() {
+        for (name, psi, root) in families() {
+            let cold = feasible_input(&psi, 5900.0, LO, HI, None);
+            let warm = feasible_input(&psi, 5900.0, LO, HI, cold.hint);
+            assert_boundary(&warm, &psi, root, name);
+            assert!(
+                warm.evaluations <= 3,
+                "{name}: {} evaluations",
+                warm.evaluations
+            );
+        }
+    }
+
+    #[test]
+    fn any_hint_is_only_a_guess() {
+        let bad_hints = [
+            BoundaryHint {
+                u: LO,
+                slope: 1.0,
+                du: 0.0,
+                dslope: 0.0,
+            },
+            BoundaryHint {
+                u: 5000.0,
+                slope: -1e-12,
+                du: -3e4,
+                dslope: 1.0,
+            },
+            BoundaryHint {
+                u: 0.0,
+                slope: f64::MAX,
+                du: f64::MAX,
+                dslope: -f64::MAX,
+            },
+            BoundaryHint {
+                u: HI,
+                slope: -1e9,
+                du: 1e-300,
+                dslope: 0.0,
+            },
+            BoundaryHint {
+                u: 2.0 * HI,
+                slope: -0.003,
+                du: 0.0,
+                dslope: 0.0,
+            },
+        ];
+        for (name, psi, root) in families() {
+            for h in bad_hints {
+                let found = feasible_input(&psi, 5900.0, LO, HI, Some(h));
+                assert_boundary(&found, &psi, root, &format!("{name} {h:?}"));
+                assert!(
+                    found.evaluations <= 20,
+                    "{name} {h:?}: {}",
+                    found.evaluations
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn an_infinite_psi_is_bracketed_not_trusted() {
+        // psi = -inf above 100 (outside the model's range), certified below 40.
+        let psi = |u: f64| {
+            if u > 100.0 {
+                f64::NEG_INFINITY
+            } else {
+                40.0 - u
+            }
+        };
+        let found = feasible_input(psi, 5000.0, LO, HI, None);
+        let Search::Boundary(u) = found.search else {
+            panic!("{:?}", found.search)
+        };
+        assert!(psi(u) >= 0.0 && 40.0 - u <= BOUNDARY_TOL * (HI - LO), "{u}");
+    }
 }
