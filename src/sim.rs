@@ -75,9 +75,17 @@ impl AccVehicle {
 
     /// The true disturbance dtheta(t) = dist_bias + dist_amp cos(2 pi dist_freq t + dist_phase).
     pub fn disturbance(&self, t: f64) -> f64 {
+        self.wave().at(t)
+    }
+
+    fn wave(&self) -> Wave {
         let p = &self.params;
-        p.dist_bias
-            + p.dist_amp * (2.0 * std::f64::consts::PI * p.dist_freq * t + p.dist_phase).cos()
+        Wave {
+            bias: p.dist_bias,
+            amp: p.dist_amp,
+            freq: p.dist_freq,
+            phase: p.dist_phase,
+        }
     }
 
     /// Safety function h with the vehicle's own constants (`barrier` selects the formula).
@@ -165,22 +173,16 @@ impl AccVehicle {
         let axpy = |x: &[f64; 3], k: &[f64; 3], a: f64| {
             [x[0] + k[0] * a, x[1] + k[1] * a, x[2] + k[2] * a]
         };
-        let mut harmonic = Harmonic::new(p, t, hs);
+        let mut harmonic = Harmonic::new(self.wave(), t, hs);
         let decay_step = (-beta_c * hs).exp();
         let mut decay = 1.0;
         let mut x: [f64; 3] = self.x.into();
         let mut v_l_start = self.lead_speed(t);
-        let mut d_start = harmonic.value(p.dist_bias, p.dist_amp);
+        let mut d_start = harmonic.value();
         for i in 0..n {
             let ti = t + hs * i as f64;
-            harmonic.reanchor_every(i, p, ti);
-            if i % Harmonic::REANCHOR == 0 {
-                d_start = harmonic.value(p.dist_bias, p.dist_amp);
-            }
-            harmonic.rotate();
-            let d_mid = harmonic.value(p.dist_bias, p.dist_amp);
-            harmonic.rotate();
-            let d_end = harmonic.value(p.dist_bias, p.dist_amp);
+            let [d0, d_mid, d_end] = harmonic.sub_step(i, ti, d_start);
+            d_start = d0;
             let (v_l_mid, v_l_end) = (self.lead_speed(ti + 0.5 * hs), self.lead_speed(ti + hs));
             // Classical RK4 (as `rk4_step`).
             let k1 = rhs(&x, v_l_start, d_start);
@@ -220,11 +222,26 @@ impl AccVehicle {
     }
 }
 
-/// `cos(2 pi dist_freq t + dist_phase)` along the sub-step points of one hold by a rotation
-/// recurrence (two multiplications per half sub-step instead of a `cos`), re-anchored on the
-/// exact value every [`Harmonic::REANCHOR`] sub-steps so the rounding never accumulates beyond
-/// ~1e-15.
-struct Harmonic {
+/// A harmonic disturbance `bias + amp cos(2 pi freq t + phase)` of a test plant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Wave {
+    pub bias: f64,
+    pub amp: f64,
+    pub freq: f64,
+    pub phase: f64,
+}
+
+impl Wave {
+    pub fn at(&self, t: f64) -> f64 {
+        self.bias + self.amp * (2.0 * std::f64::consts::PI * self.freq * t + self.phase).cos()
+    }
+}
+
+/// A [`Wave`] along the sub-step points of one hold by a rotation recurrence (two
+/// multiplications per half sub-step instead of a `cos`), re-anchored on the exact value every
+/// [`Harmonic::REANCHOR`] sub-steps so the rounding never accumulates beyond ~1e-15.
+pub struct Harmonic {
+    wave: Wave,
     cos: f64,
     sin: f64,
     /// Rotation by half a sub-step.
@@ -233,16 +250,18 @@ struct Harmonic {
 }
 
 impl Harmonic {
-    const REANCHOR: usize = 32;
+    pub const REANCHOR: usize = 32;
 
-    fn angle(p: &AccVehicleParams, t: f64) -> f64 {
-        2.0 * std::f64::consts::PI * p.dist_freq * t + p.dist_phase
+    fn angle(w: &Wave, t: f64) -> f64 {
+        2.0 * std::f64::consts::PI * w.freq * t + w.phase
     }
 
-    fn new(p: &AccVehicleParams, t: f64, hs: f64) -> Self {
-        let (sin, cos) = Self::angle(p, t).sin_cos();
-        let (rot_sin, rot_cos) = (std::f64::consts::PI * p.dist_freq * hs).sin_cos();
+    /// At `t`, for sub-steps of `hs`.
+    pub fn new(wave: Wave, t: f64, hs: f64) -> Self {
+        let (sin, cos) = Self::angle(&wave, t).sin_cos();
+        let (rot_sin, rot_cos) = (std::f64::consts::PI * wave.freq * hs).sin_cos();
         Self {
+            wave,
             cos,
             sin,
             rot_cos,
@@ -250,21 +269,64 @@ impl Harmonic {
         }
     }
 
-    fn reanchor_every(&mut self, i: usize, p: &AccVehicleParams, t: f64) {
+    /// Called at the start of sub-step `i` (at `t`): re-anchors every [`Self::REANCHOR`].
+    pub fn reanchor_every(&mut self, i: usize, t: f64) {
         if i > 0 && i % Self::REANCHOR == 0 {
-            (self.sin, self.cos) = Self::angle(p, t).sin_cos();
+            (self.sin, self.cos) = Self::angle(&self.wave, t).sin_cos();
         }
     }
 
-    fn rotate(&mut self) {
+    /// On by half a sub-step.
+    pub fn rotate(&mut self) {
         let (c, s) = (self.cos, self.sin);
         self.cos = c * self.rot_cos - s * self.rot_sin;
         self.sin = s * self.rot_cos + c * self.rot_sin;
     }
 
-    fn value(&self, bias: f64, amp: f64) -> f64 {
-        bias + amp * self.cos
+    pub fn value(&self) -> f64 {
+        self.wave.bias + self.wave.amp * self.cos
     }
+
+    /// The wave at the start, middle and end of sub-step `i` starting at `ti`.
+    pub fn sub_step(&mut self, i: usize, ti: f64, start: f64) -> [f64; 3] {
+        self.reanchor_every(i, ti);
+        let start = if i % Self::REANCHOR == 0 {
+            self.value()
+        } else {
+            start
+        };
+        self.rotate();
+        let mid = self.value();
+        self.rotate();
+        [start, mid, self.value()]
+    }
+}
+
+/// `n` RK4 sub-steps (as [`rk4_step`]) of `x' = rhs(x, d(t))` over `dt` from `t`, a plant whose
+/// only time dependence is the harmonic `wave`; `after` sees the state after each sub-step and
+/// may refuse it.
+pub fn rk4_harmonic_hold<const N: usize>(
+    x0: &SVector<f64, N>,
+    (t, dt, n): (f64, f64, usize),
+    wave: Wave,
+    rhs: impl Fn(&SVector<f64, N>, f64) -> SVector<f64, N>,
+    mut after: impl FnMut(&SVector<f64, N>) -> Result<(), String>,
+) -> Result<SVector<f64, N>, String> {
+    let hs = dt / n as f64;
+    let mut harmonic = Harmonic::new(wave, t, hs);
+    let mut d_start = harmonic.value();
+    let mut x = *x0;
+    for i in 0..n {
+        let [d0, dm, d1] = harmonic.sub_step(i, t + hs * i as f64, d_start);
+        let k1 = rhs(&x, d0);
+        let k2 = rhs(&(x + k1 * (0.5 * hs)), dm);
+        let k3 = rhs(&(x + k2 * (0.5 * hs)), dm);
+        let k4 = rhs(&(x + k3 * hs), d1);
+        x += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (hs / 6.0);
+        after(&x)?;
+        d_start = d1;
+    }
+    Ok(x)
 }
 
 /// What one hold of the plant showed at its sub-step points.

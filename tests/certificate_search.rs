@@ -3,7 +3,7 @@
 //! the paper's configuration, at T_s 0.1, with a latency of one sample, in an emergency stop; the
 //! servo at its limit) every sample is evaluated twice, once as the controller would (warm) and
 //! once with the hint dropped (the cold search from the input bounds), and both inputs must agree
-//! to 1e-6 N and be certified. The plant's integration by a rotation recurrence must equal an
+//! to 1e-6 N and be certified. The test plants' integration (ACC, servo) by a rotation recurrence must equal an
 //! RK4 that evaluates the harmonic with `cos` at every point, to 1e-12.
 
 use dobscc::controller::{Controller, ExoFinite, StepOutput};
@@ -244,5 +244,43 @@ fn plant_recurrence_equals_cos_at_every_point() {
             }
             t += dt;
         }
+    }
+}
+
+#[test]
+fn servo_plant_recurrence_equals_cos_at_every_point() {
+    use dobscc::model::servo::{ServoPlant, ServoPlantParams};
+    use dobscc::setup::PlantSetup;
+    let p = ServoPlantParams {
+        dist_bias: 0.05,
+        dist_phase: 0.4,
+        dist_freq: 2.3,
+        ..ServoPlantParams::default()
+    };
+    let mut plant = ServoPlant::start(&p, 0.0);
+    let rhs = |u: f64| {
+        move |t: f64, x: &SVector<f64, 2>| {
+            let d = p.dist_bias
+                + p.dist_amp * (2.0 * std::f64::consts::PI * p.dist_freq * t + p.dist_phase).cos();
+            vector![x[1], (u - p.b * x[1] + d) / p.j]
+        }
+    };
+    let mut t = 0.0;
+    for (k, dt) in [0.001, 0.01, 0.37].into_iter().cycle().take(30).enumerate() {
+        let u = 0.3 * (k as f64).sin();
+        let n = (dt / p.max_substep).ceil().max(1.0) as usize;
+        let hs = dt / n as f64;
+        let mut want = plant.x;
+        for i in 0..n {
+            want = rk4_step(rhs(u), t + hs * i as f64, &want, hs);
+        }
+        plant.advance(t, dt, u).expect("servo hold");
+        for (got, want) in plant.x.iter().zip(want.iter()) {
+            assert!(
+                (got - want).abs() <= 1e-12 * (1.0 + want.abs()),
+                "dt {dt}: {got} vs {want}"
+            );
+        }
+        t += dt;
     }
 }

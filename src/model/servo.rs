@@ -21,7 +21,7 @@ use crate::interval::Interval;
 use crate::observer::{Exosystem, MAX_BLOCKS, injection_poles};
 use crate::params::{InputSpec, ParamSpec, check_all};
 use crate::setup::{ControllerSetup, Measurement, OutputUnits, PlantOutput, PlantSetup, SetupInfo};
-use crate::sim::rk4_step;
+use crate::sim::{Wave, rk4_harmonic_hold};
 
 pub type ServoState = Vector2<f64>;
 
@@ -870,14 +870,17 @@ pub struct ServoPlant {
 impl ServoPlant {
     /// The true disturbance torque at `t`.
     pub fn disturbance(&self, t: f64) -> f64 {
-        let p = &self.params;
-        p.dist_bias
-            + p.dist_amp * (2.0 * std::f64::consts::PI * p.dist_freq * t + p.dist_phase).cos()
+        self.wave().at(t)
     }
 
-    fn rhs(&self, t: f64, x: &ServoState, u: f64) -> ServoState {
+    fn wave(&self) -> Wave {
         let p = &self.params;
-        vector![x[1], (u - p.b * x[1] + self.disturbance(t)) / p.j]
+        Wave {
+            bias: p.dist_bias,
+            amp: p.dist_amp,
+            freq: p.dist_freq,
+            phase: p.dist_phase,
+        }
     }
 }
 
@@ -964,19 +967,23 @@ impl PlantSetup for ServoPlant {
                 self.params.max_substep
             ));
         }
-        let n = count as usize;
-        let hs = dt / n as f64;
-        let (mut x, mut peak) = (self.x, self.x[0]);
-        for i in 0..n {
-            let ti = t + hs * i as f64;
-            x = rk4_step(|t, x| self.rhs(t, x, u), ti, &x, hs);
-            if !(x.iter().all(|v| v.is_finite() && v.abs() <= 1e12)) {
-                return Err(format!(
-                    "the joint state left the numeric range under u = {u} N.m"
-                ));
-            }
-            peak = peak.max(x[0]);
-        }
+        let p = &self.params;
+        let mut peak = self.x[0];
+        let x = rk4_harmonic_hold(
+            &self.x,
+            (t, dt, count as usize),
+            self.wave(),
+            |x, d| vector![x[1], (u - p.b * x[1] + d) / p.j],
+            |x| {
+                if !(x.iter().all(|v| v.is_finite() && v.abs() <= 1e12)) {
+                    return Err(format!(
+                        "the joint state left the numeric range under u = {u} N.m"
+                    ));
+                }
+                peak = peak.max(x[0]);
+                Ok(())
+            },
+        )?;
         (self.x, self.theta_peak, self.time) = (x, peak, t + dt);
         Ok(())
     }

@@ -22,6 +22,7 @@ use dobscc::params::{InputSpec, ParamSpec, check_all};
 use dobscc::setup::{
     ControllerSetup, Measurement, OutputUnits, PlantOutput, PlantSetup, SetupInfo,
 };
+use dobscc::sim::{Wave, rk4_harmonic_hold};
 use dobscc_fmu_generic::{controller::ControllerFmu, plant::PlantFmu};
 
 /// 1. The equations (1), h and V: what the paper needs and nothing more.
@@ -531,10 +532,6 @@ impl Chamber {
         let p = &self.params;
         p.dist_amp * (std::f64::consts::TAU * p.dist_freq * t + p.dist_phase).cos()
     }
-    fn rate(&self, t: f64, temp: f64, u: f64) -> f64 {
-        let p = &self.params;
-        (-p.k * (temp - p.t_amb) + u + self.disturbance(t)) / p.c
-    }
 }
 
 static CHAMBER_INFO: SetupInfo = SetupInfo {
@@ -613,22 +610,33 @@ impl PlantSetup for Chamber {
                 "step of {dt} s needs {n:.0} sub-steps, more than 1e6"
             ));
         }
-        let (n, mut x, mut peak) = (n as usize, self.temperature, self.temperature);
-        let hs = dt / n as f64;
-        for i in 0..n {
-            let ti = t + i as f64 * hs;
-            let k1 = self.rate(ti, x, u);
-            let k2 = self.rate(ti + hs / 2.0, x + k1 * hs / 2.0, u);
-            let k3 = self.rate(ti + hs / 2.0, x + k2 * hs / 2.0, u);
-            let k4 = self.rate(ti + hs, x + k3 * hs, u);
-            x += (k1 + 2.0 * k2 + 2.0 * k3 + k4) * hs / 6.0;
-            if !(x.is_finite() && x.abs() < 1e12) {
-                return Err(format!(
-                    "the temperature left the numeric range under u = {u} W"
-                ));
-            }
-            peak = peak.max(x);
-        }
+        let p = &self.params;
+        let mut peak = self.temperature;
+        // RK4 with the harmonic by a rotation recurrence (no cos per stage).
+        let wave = Wave {
+            bias: 0.0,
+            amp: p.dist_amp,
+            freq: p.dist_freq,
+            phase: p.dist_phase,
+        };
+        let rate = |x: &SVector<f64, 1>, d: f64| {
+            SVector::<f64, 1>::new((-p.k * (x[0] - p.t_amb) + u + d) / p.c)
+        };
+        let x = rk4_harmonic_hold(
+            &SVector::<f64, 1>::new(self.temperature),
+            (t, dt, n as usize),
+            wave,
+            rate,
+            |x| {
+                if !(x[0].is_finite() && x[0].abs() < 1e12) {
+                    return Err(format!(
+                        "the temperature left the numeric range under u = {u} W"
+                    ));
+                }
+                peak = peak.max(x[0]);
+                Ok(())
+            },
+        )?[0];
         (self.temperature, self.peak, self.time) = (x, peak, t + dt);
         Ok(())
     }

@@ -1,0 +1,89 @@
+#!/usr/bin/env python3
+"""Instructions per controller step, counted by valgrind's callgrind (exact and repeatable where
+wall time on a shared machine is not). Run by `scripts/bench` after building `dobscc` and the
+`on_barrier` example in release; writes target/bench/instructions.md and prints it.
+
+For every model of the CLI and every configuration, in mode scc and dobscc-sampled:
+- run: the whole `dobscc simulate` of 20 s (ACC) or 5 s (servo), plant and I/O included, per step;
+- controller: the same run collecting only inside `Controller::evaluate`, per step;
+- on the barrier: one sample whose certificate is active, evaluated 1,000 times (warm-started),
+  per evaluation (examples/on_barrier.rs);
+and, per column, beyond SCC = dobscc-sampled minus scc.
+"""
+
+import os
+import re
+import subprocess
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+BIN = os.path.join(ROOT, "target", "release", "dobscc")
+ON_BARRIER = os.path.join(ROOT, "target", "release", "examples", "on_barrier")
+OUT = os.path.join(ROOT, "target", "bench")
+COUNT = 1000
+
+# The controller's sample: `Controller::evaluate`, inlined into the generic closed loop's
+# `SampledController::step` for the models other than the ACC.
+ACC_SAMPLE = "*Controller*::evaluate"
+GENERIC_SAMPLE = "*SampledController::step"
+
+# (model, configuration name, CLI arguments, run length s, period s, the sample's function)
+CONFIGS = [
+    ("acc", "defaults", [], 20.0, 0.01, ACC_SAMPLE),
+    ("acc", "T_s=0.1", ["--set", "T_s=0.1"], 20.0, 0.1, ACC_SAMPLE),
+    ("acc", "paper", ["--paper"], 20.0, 0.01, ACC_SAMPLE),
+    ("servo", "defaults", ["--model", "servo"], 5.0, 0.001, GENERIC_SAMPLE),
+]
+
+
+def callgrind(cmd, toggle=None):
+    out = os.path.join(OUT, "callgrind.tmp")
+    args = ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}"]
+    if toggle:
+        args.append(f"--toggle-collect={toggle}")
+    r = subprocess.run(args + cmd, capture_output=True, text=True, cwd=ROOT)
+    if r.returncode != 0:
+        sys.exit(f"bench_instructions: {' '.join(cmd)} failed:\n{r.stderr[-2000:]}")
+    m = re.search(r"Collected : (\d+)", r.stderr)
+    os.remove(out)
+    return int(m.group(1))
+
+
+def main():
+    os.makedirs(OUT, exist_ok=True)
+    rows = []
+    for model, name, args, t_end, period, sample in CONFIGS:
+        steps = round(t_end / period)
+        counts = {}
+        for mode in ("scc", "dobscc-sampled"):
+            sim = [BIN, "simulate", *args, "--mode", mode, "--t-end", str(t_end), "--json"]
+            run = callgrind(sim) / steps
+            ctrl = callgrind(sim, sample) / steps
+            barrier_cfg = "defaults" if model == "servo" else name
+            barrier = callgrind([ON_BARRIER, model, barrier_cfg, mode, str(COUNT)],
+                                "*on_barrier*measured*") / COUNT
+            counts[mode] = (run, ctrl, barrier)
+            print(f"{model} {name} {mode}: run {run:.0f}, controller {ctrl:.0f}, "
+                  f"on the barrier {barrier:.0f} instructions per step", flush=True)
+        scc, dob = counts["scc"], counts["dobscc-sampled"]
+        rows.append((model, name, period, steps, dob, [d - s for d, s in zip(dob, scc)]))
+    lines = [
+        "| model | configuration | T_s (s) | whole run (per step, plant incl.) | "
+        "controller along the run | controller on the barrier | beyond SCC: run | "
+        "beyond SCC: on the barrier |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for model, name, period, steps, dob, beyond in rows:
+        lines.append(
+            f"| {model} | {name} | {period:g} | {dob[0]:,.0f} ({dob[0] * steps / 1e6:.1f}M "
+            f"per run) | {dob[1]:,.0f} | {dob[2]:,.0f} | {beyond[0]:,.0f} | {beyond[2]:,.0f} |"
+        )
+    text = ("Instructions per step (callgrind), mode dobscc-sampled; beyond SCC = "
+            "dobscc-sampled minus scc on the same plant.\n\n" + "\n".join(lines) + "\n")
+    with open(os.path.join(OUT, "instructions.md"), "w") as f:
+        f.write(text)
+    print(text)
+
+
+if __name__ == "__main__":
+    main()
