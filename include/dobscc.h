@@ -23,6 +23,9 @@ typedef enum DobsccStatus {
 // A controller (opaque).
 typedef struct DobsccController DobsccController;
 
+// A QP solver (opaque).
+typedef struct DobsccQpSolver DobsccQpSolver;
+
 // The result of one controller sample: the FMU's outputs (`clf` is the FMU's `V`, `certified`
 // its `precondition_ok`; a test holds the field order to the output table). Units are the
 // model's (ACC: N, kg, m; servo: N.m, N.m, rad).
@@ -52,6 +55,22 @@ typedef struct DobsccStepResult {
   // 1 while the run is certified from its first sample (as the FMU's precondition_ok).
   int certified;
 } DobsccStepResult;
+
+// One instance of the QP (17)/(29): minimise `h_weight (u - u_ref)^2 + mu delta^2` subject to
+// `cbf_a u >= cbf_b` (CBF; `cbf_b = -inf` leaves it out), `clf_a u - delta <= clf_b` (CLF with
+// slack) and `u_lo <= u <= u_hi`. What the controller solves at every sample, for solving
+// recorded instances (the peer benchmark) or a QP of one's own.
+typedef struct DobsccQp {
+  double h_weight;
+  double u_ref;
+  double mu;
+  double cbf_a;
+  double cbf_b;
+  double clf_a;
+  double clf_b;
+  double u_lo;
+  double u_hi;
+} DobsccQp;
 
 #ifdef __cplusplus
 extern "C" {
@@ -172,6 +191,36 @@ const char *dobscc_last_error(const struct DobsccController *controller);
 // # Safety
 // `controller` is NULL or from `dobscc_controller_new`, freed once.
 void dobscc_controller_free(struct DobsccController *controller);
+
+// Creates a QP solver: `kind` one of `DobsccQpSolverKind`, `input_scale` (> 0, finite) the
+// scale of u inside Clarabel (m g for the ACC), `tolerance` Clarabel's gap and feasibility
+// tolerance in [1e-14, 1e-3] (ignored by the exact solver).
+//
+// # Safety
+// `out` is NULL or a valid pointer.
+enum DobsccStatus dobscc_qp_solver_new(int kind,
+                                       double input_scale,
+                                       double tolerance,
+                                       struct DobsccQpSolver **out);
+
+// Solves one QP: writes the optimal `u` and `delta` and the QP status (0 solved, 1 infeasible,
+// 2 the solver failed; then `u` and `delta` are NaN). A NaN field, an infinite one other than
+// `cbf_b = -inf`, `h_weight <= 0`, `mu <= 0` or `u_lo > u_hi` is `DobsccInvalidInput`.
+//
+// # Safety
+// `solver` is NULL or from `dobscc_qp_solver_new`; `qp`, `u`, `delta` and `status` are NULL or
+// valid.
+enum DobsccStatus dobscc_qp_solve(struct DobsccQpSolver *solver,
+                                  const struct DobsccQp *qp,
+                                  double *u,
+                                  double *delta,
+                                  int *status);
+
+// Frees a QP solver; NULL is a no-op.
+//
+// # Safety
+// `solver` is NULL or from `dobscc_qp_solver_new`, freed once.
+void dobscc_qp_solver_free(struct DobsccQpSolver *solver);
 
 #ifdef __cplusplus
 }  // extern "C"

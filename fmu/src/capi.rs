@@ -11,7 +11,9 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use dobscc::StepOutput;
 use dobscc::params::{InputSpec, set_by_name};
-use dobscc::qp::QpStatus;
+use dobscc::qp::clarabel::{ClarabelPersistent, ClarabelSolver};
+use dobscc::qp::exact::ExactSolver;
+use dobscc::qp::{CbfClfQp, QpSolver, QpStatus};
 use dobscc::setup::{ControllerSetup, OUTPUTS, SampledController, check_inputs};
 
 /// Status codes of the C API.
@@ -507,5 +509,144 @@ pub unsafe extern "C" fn dobscc_controller_free(controller: *mut DobsccControlle
     let _ = catch_unwind(AssertUnwindSafe(|| {
         // SAFETY: from Box::into_raw in dobscc_controller_new, freed once.
         drop(unsafe { Box::from_raw(controller) });
+    }));
+}
+
+/// One instance of the QP (17)/(29): minimise `h_weight (u - u_ref)^2 + mu delta^2` subject to
+/// `cbf_a u >= cbf_b` (CBF; `cbf_b = -inf` leaves it out), `clf_a u - delta <= clf_b` (CLF with
+/// slack) and `u_lo <= u <= u_hi`. What the controller solves at every sample, for solving
+/// recorded instances (the peer benchmark) or a QP of one's own.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DobsccQp {
+    pub h_weight: c_double,
+    pub u_ref: c_double,
+    pub mu: c_double,
+    pub cbf_a: c_double,
+    pub cbf_b: c_double,
+    pub clf_a: c_double,
+    pub clf_b: c_double,
+    pub u_lo: c_double,
+    pub u_hi: c_double,
+}
+
+/// The QP solvers of `dobscc_qp_solver_new`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DobsccQpSolverKind {
+    /// The closed form the controller uses.
+    DobsccQpExact = 0,
+    /// Clarabel, a new problem per call.
+    DobsccQpClarabel = 1,
+    /// Clarabel set up once and updated per call.
+    DobsccQpClarabelUpdated = 2,
+}
+
+/// A QP solver (opaque).
+pub struct DobsccQpSolver {
+    solver: Box<dyn QpSolver + Send>,
+}
+
+/// Creates a QP solver: `kind` one of `DobsccQpSolverKind`, `input_scale` (> 0, finite) the
+/// scale of u inside Clarabel (m g for the ACC), `tolerance` Clarabel's gap and feasibility
+/// tolerance in [1e-14, 1e-3] (ignored by the exact solver).
+///
+/// # Safety
+/// `out` is NULL or a valid pointer.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dobscc_qp_solver_new(
+    kind: c_int,
+    input_scale: c_double,
+    tolerance: c_double,
+    out: *mut *mut DobsccQpSolver,
+) -> DobsccStatus {
+    guard(|| {
+        if out.is_null() {
+            return DobsccStatus::DobsccNullPointer;
+        }
+        // SAFETY: `out` is valid (checked non-NULL).
+        unsafe { *out = std::ptr::null_mut() };
+        if !(input_scale.is_finite() && input_scale > 0.0 && (1e-14..=1e-3).contains(&tolerance)) {
+            return DobsccStatus::DobsccInvalidParameter;
+        }
+        let solver: Box<dyn QpSolver + Send> = match kind {
+            0 => Box::new(ExactSolver),
+            1 => Box::new(ClarabelSolver::new(input_scale).with_tolerance(tolerance)),
+            2 => Box::new(ClarabelPersistent::new(input_scale).with_tolerance(tolerance)),
+            _ => return DobsccStatus::DobsccInvalidParameter,
+        };
+        // SAFETY: `out` is valid.
+        unsafe { *out = Box::into_raw(Box::new(DobsccQpSolver { solver })) };
+        DobsccStatus::DobsccOk
+    })
+}
+
+/// Solves one QP: writes the optimal `u` and `delta` and the QP status (0 solved, 1 infeasible,
+/// 2 the solver failed; then `u` and `delta` are NaN). A NaN field, an infinite one other than
+/// `cbf_b = -inf`, `h_weight <= 0`, `mu <= 0` or `u_lo > u_hi` is `DobsccInvalidInput`.
+///
+/// # Safety
+/// `solver` is NULL or from `dobscc_qp_solver_new`; `qp`, `u`, `delta` and `status` are NULL or
+/// valid.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dobscc_qp_solve(
+    solver: *mut DobsccQpSolver,
+    qp: *const DobsccQp,
+    u: *mut c_double,
+    delta: *mut c_double,
+    status: *mut c_int,
+) -> DobsccStatus {
+    guard(|| {
+        if solver.is_null() || qp.is_null() || u.is_null() || delta.is_null() || status.is_null() {
+            return DobsccStatus::DobsccNullPointer;
+        }
+        // SAFETY: non-NULL pointers checked above, from the caller.
+        let (s, q) = unsafe { (&mut *solver, *qp) };
+        let finite = [
+            q.h_weight, q.u_ref, q.mu, q.cbf_a, q.clf_a, q.clf_b, q.u_lo, q.u_hi,
+        ]
+        .iter()
+        .all(|v| v.is_finite())
+            && (q.cbf_b.is_finite() || q.cbf_b == f64::NEG_INFINITY);
+        if !(finite && q.h_weight > 0.0 && q.mu > 0.0 && q.u_lo <= q.u_hi) {
+            return DobsccStatus::DobsccInvalidInput;
+        }
+        let sol = s.solver.solve(&CbfClfQp {
+            h_weight: q.h_weight,
+            u_ref: q.u_ref,
+            mu: q.mu,
+            cbf_a: q.cbf_a,
+            cbf_b: q.cbf_b,
+            clf_a: q.clf_a,
+            clf_b: q.clf_b,
+            u_lo: q.u_lo,
+            u_hi: q.u_hi,
+        });
+        // SAFETY: the output pointers are valid.
+        unsafe {
+            *u = sol.u;
+            *delta = sol.delta;
+            *status = match sol.status {
+                QpStatus::Solved => 0,
+                QpStatus::Infeasible => 1,
+                QpStatus::Failed => 2,
+            };
+        }
+        DobsccStatus::DobsccOk
+    })
+}
+
+/// Frees a QP solver; NULL is a no-op.
+///
+/// # Safety
+/// `solver` is NULL or from `dobscc_qp_solver_new`, freed once.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dobscc_qp_solver_free(solver: *mut DobsccQpSolver) {
+    if solver.is_null() {
+        return;
+    }
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: from Box::into_raw in dobscc_qp_solver_new, freed once.
+        drop(unsafe { Box::from_raw(solver) });
     }));
 }

@@ -88,6 +88,9 @@ fn library_exports_all_34_fmi2_functions() {
         "dobscc_controller_outputs",
         "dobscc_output_name",
         "dobscc_model_name",
+        "dobscc_qp_solver_new",
+        "dobscc_qp_solve",
+        "dobscc_qp_solver_free",
     ] {
         assert!(exported.contains(&f), "{f} is not exported");
     }
@@ -141,6 +144,11 @@ fn c99_program_runs_the_acc_closed_loop_through_the_header() {
 #[test]
 fn c99_program_runs_the_servo_through_the_model_generic_api() {
     run_c_program("servo_closed_loop");
+}
+
+#[test]
+fn c99_program_solves_qps_with_every_solver_and_refuses_bad_arguments() {
+    run_c_program("qp_solve");
 }
 
 /// Calls per model of the seeded fuzz run (`DOBSCC_FUZZ_CALLS` overrides; `scripts/fuzz` runs

@@ -15,11 +15,24 @@ use super::{CbfClfQp, QpSolution, QpSolver, QpStatus};
 pub struct ClarabelSolver {
     /// Scale of u in the solver's variables (u = input_scale * u_scaled).
     pub input_scale: f64,
+    /// Gap and feasibility tolerance ([`DEFAULT_TOLERANCE`] unless set).
+    pub tolerance: f64,
 }
+
+/// Clarabel's gap and feasibility tolerances in the product (its KKT ratio 100x looser).
+pub const DEFAULT_TOLERANCE: f64 = 1e-12;
 
 impl ClarabelSolver {
     pub fn new(input_scale: f64) -> Self {
-        Self { input_scale }
+        Self {
+            input_scale,
+            tolerance: DEFAULT_TOLERANCE,
+        }
+    }
+
+    /// The same solver at another tolerance (e.g. a peer benchmark's common target).
+    pub fn with_tolerance(self, tolerance: f64) -> Self {
+        Self { tolerance, ..self }
     }
 }
 
@@ -42,10 +55,15 @@ fn scaled(qp: &CbfClfQp, s: f64) -> Scaled {
     let mut a = [0.0; 8];
     let mut b = [0.0; 4];
     for (i, (row, rhs)) in rows.iter().enumerate() {
+        if *rhs == f64::INFINITY {
+            // An absent CBF row (cbf_b = -inf): 0 <= 1, never binding (a huge finite bound
+            // instead breaks the interior point method's scaling).
+            (a[i], a[4 + i], b[i]) = (0.0, 0.0, 1.0);
+            continue;
+        }
         let norm = row[0].abs().max(row[1].abs()).max(f64::MIN_POSITIVE);
         a[i] = row[0] / norm;
         a[4 + i] = row[1] / norm;
-        // An inactive CBF row (cbf_b = -inf) stays a finite, never binding constraint.
         b[i] = (rhs / norm).clamp(-1e20, 1e20);
     }
     Scaled {
@@ -56,14 +74,14 @@ fn scaled(qp: &CbfClfQp, s: f64) -> Scaled {
     }
 }
 
-fn settings() -> clarabel::solver::DefaultSettings<f64> {
+fn settings(tolerance: f64) -> clarabel::solver::DefaultSettings<f64> {
     DefaultSettingsBuilder::default()
         .verbose(false)
         .max_iter(200)
-        .tol_gap_abs(1e-12)
-        .tol_gap_rel(1e-12)
-        .tol_feas(1e-12)
-        .tol_ktratio(1e-10)
+        .tol_gap_abs(tolerance)
+        .tol_gap_rel(tolerance)
+        .tol_feas(tolerance)
+        .tol_ktratio(tolerance * 100.0)
         .presolve_enable(false)
         .build()
         .expect("valid Clarabel settings")
@@ -115,7 +133,7 @@ impl QpSolver for ClarabelSolver {
         let d = scaled(qp, self.input_scale);
         let (p, a) = matrices(&d);
         let cones = [NonnegativeConeT(4)];
-        let mut solver = DefaultSolver::new(&p, &d.q, &a, &d.b, &cones, settings());
+        let mut solver = DefaultSolver::new(&p, &d.q, &a, &d.b, &cones, settings(self.tolerance));
         solver.solve();
         solution(&solver, self.input_scale)
     }
@@ -125,6 +143,7 @@ impl QpSolver for ClarabelSolver {
 /// keeps one solver per controller would run.
 pub struct ClarabelPersistent {
     pub input_scale: f64,
+    pub tolerance: f64,
     solver: Option<DefaultSolver<f64>>,
 }
 
@@ -132,8 +151,14 @@ impl ClarabelPersistent {
     pub fn new(input_scale: f64) -> Self {
         Self {
             input_scale,
+            tolerance: DEFAULT_TOLERANCE,
             solver: None,
         }
+    }
+
+    /// The same solver at another tolerance.
+    pub fn with_tolerance(self, tolerance: f64) -> Self {
+        Self { tolerance, ..self }
     }
 }
 
@@ -149,7 +174,14 @@ impl QpSolver for ClarabelPersistent {
         if !updated {
             let (p, a) = matrices(&d);
             let cones = [NonnegativeConeT(4)];
-            self.solver = Some(DefaultSolver::new(&p, &d.q, &a, &d.b, &cones, settings()));
+            self.solver = Some(DefaultSolver::new(
+                &p,
+                &d.q,
+                &a,
+                &d.b,
+                &cones,
+                settings(self.tolerance),
+            ));
         }
         let solver = self.solver.as_mut().expect("set up above");
         solver.solve();
