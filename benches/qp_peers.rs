@@ -29,13 +29,16 @@ impl QpSolver for Recorder {
     }
 }
 
-/// One closed loop of 2,000 samples; returns (source, QP, exact u_bar) per sample and the
-/// measurements (t, v, z, v_l).
+/// A recorded instance: its source, the QP and its exact optimum u_bar.
+type Instance = (String, CbfClfQp, f64);
+
+/// One closed loop of 2,000 samples; returns the instance of every sample and the measurements
+/// (t, v, z, v_l).
 fn run(
     source: &str,
     ctrl: AccControllerParams,
     veh: AccVehicleParams,
-) -> (Vec<(String, CbfClfQp, f64)>, Vec<[f64; 4]>) {
+) -> (Vec<Instance>, Vec<[f64; 4]>) {
     let mut rec = Recorder(None);
     let mut c = ctrl.build().expect("valid controller");
     let mut plant = AccVehicle::new(veh);
