@@ -1,9 +1,12 @@
 //! Closed real intervals, for bounds over the set reachable in one hold.
 //!
 //! Only what the hold certificates need: sums, products, scaling, hulls. Every operation rounds
-//! its endpoints outwards by itself ([`add_down`], [`mul_up`], ...), so a bound built from any
-//! chain of them is sound in floating point, under cancellation too; an exact result (a product
-//! with a zero factor, a sum without rounding error) is not moved.
+//! its endpoints outwards by itself ([`add_down`], [`mul_up`], ...): the rounded result widened
+//! by the largest relative error of one operation (and, for products and quotients, the
+//! underflow term), so a bound built from any chain of them is sound in floating point, under
+//! cancellation too; an exact zero (a zero factor, a sum that cancels exactly) is not moved.
+//! Endpoints are never NaN (`inf - inf` becomes the safe infinity), so plain comparisons order
+//! them.
 
 use core::ops::{Add, Mul, Neg, Sub};
 

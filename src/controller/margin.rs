@@ -19,9 +19,10 @@
 //! precondition on h_e(x_0, 0) is needed). With a latency of L samples the command applies over
 //! `[t_k + L T, t_k + (L + 1) T]`: the box first sweeps L T under the inputs already decided.
 //!
-//! `psi` is evaluated per candidate input; the QP's feasible set `{psi >= 0}` is found by
-//! regula falsi from a certified point ([`feasible_input`]), so the QP stays a clamp of its
-//! unconstrained optimum and every returned input is checked, not assumed.
+//! `psi` is evaluated per candidate input; the boundary of the QP's feasible set `{psi >= 0}` is
+//! found by a safeguarded secant warm-started from the previous sample's boundary
+//! ([`feasible_input`]), so the QP stays a clamp of its unconstrained optimum and every returned
+//! input is checked, not assumed.
 
 use crate::interval::{Interval, add_down, mul_down};
 use crate::model::ControlAffine;
