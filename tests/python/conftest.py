@@ -18,6 +18,15 @@ def fmu_dir():
 
 
 @pytest.fixture(scope="session")
+def thermal_fmus():
+    """The worked example's FMUs (examples/thermal), packaged once per session."""
+    subprocess.run([os.path.join(ROOT, "scripts", "build-fmu"), "--package", "thermal-chamber",
+                    "--files-bin", "thermal-fmu-files"], check=True, stdout=subprocess.DEVNULL)
+    d = os.path.join(ROOT, "target", "fmu")
+    return {n: os.path.join(d, n + ".fmu") for n in ("ThermalController", "ThermalPlant")}
+
+
+@pytest.fixture(scope="session")
 def dobscc_cli():
     subprocess.run(["cargo", "build", "--release", "--quiet", "--bin", "dobscc"], cwd=ROOT, check=True)
     return os.path.join(ROOT, "target", "release", "dobscc")

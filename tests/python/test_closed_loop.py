@@ -4,6 +4,8 @@ import csv
 import json
 import os
 import subprocess
+import sys
+import tempfile
 
 import numpy as np
 import pytest
@@ -130,3 +132,44 @@ def test_overrides_reproduce_the_demo_configuration(fmu_dir):
 def test_unknown_override_is_refused(fmu_dir):
     with pytest.raises(KeyError):
         cosim.run("scc", 0.01, 1.0, {"no_such": 1.0}, fmu_dir=fmu_dir)
+
+
+FMPY = os.path.join(os.path.dirname(sys.executable), "fmpy")
+ALL_FMUS = ["DobsccAcc", "AccVehicle", "DobsccServo", "ServoPlant", "ThermalController",
+            "ThermalPlant"]
+
+
+@pytest.fixture(scope="module")
+def every_fmu(fmu_dir, thermal_fmus):
+    return fmu_dir
+
+
+def fmpy_cli(fmu_dir, name, *args):
+    return subprocess.run([FMPY, "simulate", os.path.join(fmu_dir, f"{name}.fmu"), *args],
+                          capture_output=True, text=True, cwd=tempfile.gettempdir())
+
+
+@pytest.mark.parametrize("name", ALL_FMUS)
+def test_fmpy_one_liner_runs_every_fmu_at_its_default_experiment(every_fmu, name):
+    r = fmpy_cli(every_fmu, name)
+    assert r.returncode == 0, r.stdout + r.stderr
+
+
+@pytest.mark.parametrize("name", ["DobsccAcc", "DobsccServo", "ThermalController"])
+def test_fmpy_one_liner_with_a_long_stop_time_says_which_output_interval(every_fmu, name):
+    fmu_dir = every_fmu
+    md = read_model_description(os.path.join(fmu_dir, f"{name}.fmu"))
+    t_s = float(md.defaultExperiment.stepSize)
+    stop = str(3000 * t_s)  # fmpy coarsens the grid above 1000 points
+    r = fmpy_cli(fmu_dir, name, "--stop-time", stop)
+    assert r.returncode != 0
+    lines = [x for x in (r.stdout + r.stderr).splitlines() if "exceeds T_s" in x]
+    assert len(lines) == 1 and f"--output-interval {t_s:g}" in lines[0], r.stdout + r.stderr
+    ok = fmpy_cli(fmu_dir, name, "--stop-time", stop, "--output-interval", f"{t_s:g}")
+    assert ok.returncode == 0, ok.stdout + ok.stderr
+
+
+@pytest.mark.parametrize("name", ["AccVehicle", "ServoPlant", "ThermalPlant"])
+def test_fmpy_one_liner_runs_every_plant_at_any_stop_time(every_fmu, name):
+    r = fmpy_cli(every_fmu, name, "--stop-time", "60")
+    assert r.returncode == 0, r.stdout + r.stderr

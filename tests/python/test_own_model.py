@@ -16,14 +16,6 @@ from conftest import ROOT
 from fmu_helpers import Log, Model, loop_step, outputs_of, start
 
 
-@pytest.fixture(scope="module")
-def thermal_fmus():
-    subprocess.run([os.path.join(ROOT, "scripts", "build-fmu"), "--package", "thermal-chamber",
-                    "--files-bin", "thermal-fmu-files"], check=True, stdout=subprocess.DEVNULL)
-    d = os.path.join(ROOT, "target", "fmu")
-    return {n: os.path.join(d, n + ".fmu") for n in ("ThermalController", "ThermalPlant")}
-
-
 @pytest.mark.parametrize("name", ["ThermalController", "ThermalPlant"])
 def test_the_users_fmus_validate(thermal_fmus, name):
     assert validate_fmu(thermal_fmus[name]) == []

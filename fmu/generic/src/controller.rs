@@ -233,7 +233,7 @@ impl<S: ControllerSetup> FmuModel for ControllerFmu<S> {
         let t_s = S::period(&self.params);
         if step > t_s * (1.0 + dobscc::controller::HOLD_TOLERANCE) {
             return Err(format!(
-                "communication step {step} s exceeds T_s = {t_s} s: the sampled-data certificate only covers holds up to T_s"
+                "communication step {step} s exceeds T_s = {t_s} s: the sampled-data certificate only covers holds up to T_s; step at most T_s (fmpy coarsens its output grid above 1000 points: pass --output-interval {t_s})"
             ));
         }
         // The sample of this communication point: evaluated at the first read after the inputs
