@@ -54,16 +54,40 @@ def run_all(out, fmu_dir=cosim.FMU_DIR, progress=True):
     return summaries, table
 
 
+def command(name):
+    """The scripts/cosim.py command line that reproduces the run `name` alone."""
+    _, _, mode, T, stop, overrides = RUNS[name]
+    args = []
+    rest = dict(overrides)
+    if all(rest.get(k) == v for k, v in cosim.PAPER.items()):
+        args.append("--paper")
+        rest = {k: v for k, v in rest.items() if k not in cosim.PAPER}
+    if mode != "dobscc-sampled":
+        args += ["--mode", mode]
+    if T != 0.01:
+        args += ["--T", f"{T:g}"]
+    args += [f"--set {k}={v:g}" for k, v in rest.items()]
+    if stop != 20.0:
+        args += ["--stop", f"{stop:g}"]
+    return " ".join([".venv/bin/python scripts/cosim.py", *args])
+
+
+def row_cells(s):
+    """The numbers of one results row, formatted as the table shows them."""
+    return [f"{s['T_s']}", f"{s['min_h']:+.4f}", f"{s['t_min_h']:.2f}", f"{s['final_v']:.3f}",
+            f"{s['final_z']:.2f}", f"[{s['u_min']:.0f}, {s['u_max']:.0f}]",
+            f"{s['qp_infeasible_steps']}", "yes" if s["certified"] else "no"]
+
+
 def summary_table(summaries):
     lines = ["| scenario | controller | T (s) | min h between samples (m) | at t (s) | final v (m/s) "
-             "| final z (m) | u range (N) | fallback samples | certified from the first sample |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "| final z (m) | u range (N) | fallback samples | certified from the first sample "
+             "| command |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for name, s in summaries.items():
         label, scenario = RUNS[name][0], RUNS[name][1]
-        lines.append(
-            f"| {scenario} | {label} | {s['T_s']} | {s['min_h']:+.4f} | {s['t_min_h']:.2f} "
-            f"| {s['final_v']:.3f} | {s['final_z']:.2f} | [{s['u_min']:.0f}, {s['u_max']:.0f}] "
-            f"| {s['qp_infeasible_steps']} | {'yes' if s['certified'] else 'no'} |")
+        lines.append(f"| {scenario} | {label} | " + " | ".join(row_cells(s))
+                     + f" | `{command(name)}` |")
     return "\n".join(lines) + "\n"
 
 

@@ -27,3 +27,23 @@ def test_readme_table_and_figures_equal_a_fresh_run(fmu_dir, tmp_path):
         s = summaries[name]
         assert s["min_h"] >= 0 and s["certified"] and s["qp_infeasible_steps"] == 0, (name, s)
     assert summaries["emergency"]["final_z"] >= 2.0
+
+
+def test_every_readme_row_names_the_command_that_reproduces_it(fmu_dir):
+    import json
+    import shlex
+    import subprocess
+    import sys
+    with open(os.path.join(ROOT, "README.md")) as f:
+        block = re.search(r"<!-- BEGIN RESULTS -->\n(.*?)<!-- END RESULTS -->", f.read(), re.S)
+    rows = [r for r in block.group(1).splitlines()[2:] if r.strip()]
+    assert len(rows) == len(results.RUNS)
+    for row in rows:
+        cells = [c.strip() for c in row.strip().strip("|").split("|")]
+        cmd = shlex.split(cells[-1].strip("`"))
+        assert cmd[:2] == [".venv/bin/python", "scripts/cosim.py"], cells[-1]
+        out = subprocess.run([sys.executable, os.path.join(ROOT, cmd[1]), *cmd[2:],
+                              "--fmu-dir", fmu_dir], capture_output=True, text=True, check=True,
+                             cwd=ROOT)
+        summary = json.loads(out.stdout.strip().splitlines()[-1])
+        assert results.row_cells(summary) == cells[2:-1], (cells[-1], summary)
