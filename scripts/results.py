@@ -109,7 +109,8 @@ def update_readme(out):
         f.write(text)
     os.makedirs(os.path.join(ROOT, "docs", "figures"), exist_ok=True)
     for fig in FIGURES:
-        shutil.copyfile(os.path.join(out, fig), os.path.join(ROOT, "docs", "figures", fig))
+        for f in (fig, fig.replace(".png", ".svg")):
+            shutil.copyfile(os.path.join(out, f), os.path.join(ROOT, "docs", "figures", f))
 
 
 def main(argv=None):

@@ -152,7 +152,45 @@ def gap_at_zero(row):
     return 2.0 + t_h * v + v * v / (2 * b_e) - v_l * v_l / (2 * 9.0)
 
 
-def heat_maps(results, spec, out):
+def parameter_units(binary):
+    """{name: unit} of every parameter from `dobscc params` (ctrl.NAME, veh.NAME and bare NAME,
+    the controller's first), for the maps' axis labels."""
+    try:
+        text = subprocess.run([binary, "params"], capture_output=True, text=True,
+                              check=True).stdout
+    except (OSError, subprocess.CalledProcessError):
+        return {}
+    units, prefix = {}, None
+    for line in text.splitlines():
+        if not line.startswith(" "):
+            prefix = "ctrl." if line.startswith("controller") else "veh."
+            continue
+        parts = line.split(None, 3)
+        if prefix and len(parts) >= 3 and parts[0] != "NAME":
+            units[prefix + parts[0]] = parts[2]
+            units.setdefault(parts[0], parts[2])
+    return units
+
+
+def pretty_unit(unit):
+    """m/s2 -> m/s², N.s2/m2 -> N·s²/m², 1 -> dimensionless."""
+    import re
+    if unit in ("", "1"):
+        return "1"
+    sup = str.maketrans("0123456789-", "⁰¹²³⁴⁵⁶⁷⁸⁹⁻")
+    return re.sub(r"(?<=[A-Za-z])(-?\d+)", lambda m: m.group(1).translate(sup), unit).replace(".", "·")
+
+
+def axis_label(key, units):
+    """`veh.dist_amp` -> `dist_amp, vehicle (kg)`."""
+    owner = {"ctrl": "controller", "veh": "vehicle"}.get(key.split(".")[0]) if "." in key else None
+    name = key.split(".", 1)[-1]
+    unit = units.get(key) or units.get(name)
+    text = f"{name}, {owner}" if owner else name
+    return f"{text} ({pretty_unit(unit)})" if unit is not None else text
+
+
+def heat_maps(results, spec, out, units=None):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.patches  # noqa: F401
@@ -163,11 +201,15 @@ def heat_maps(results, spec, out):
     xs = sorted({float(r[xk]) for r in ok})
     ys = sorted({float(r[yk]) for r in ok})
     modes = [m for m in spec["modes"] if any(r["mode"] == m for r in ok)]
-    for metric, title, fname in (("min_h", "min h between samples (m), worst over the other axes",
-                                  "heatmap_min_h.png"),
-                                 ("ratio", "final gap / gap at h = 0", "heatmap_conservativeness.png")):
-        fig, axes = plt.subplots(1, len(modes), figsize=(4.2 * len(modes), 3.6), squeeze=False)
-        for ax, mode in zip(axes[0], modes):
+    units = units or {}
+    plt.rcParams.update({"svg.hashsalt": "dobscc", "svg.fonttype": "none"})
+    for metric, title, fname, bar in (
+            ("min_h", "min h between samples, worst over the other axes", "heatmap_min_h.png",
+             "min h between samples (m)"),
+            ("ratio", "final gap / gap at h = 0", "heatmap_conservativeness.png",
+             "final gap / gap at h = 0 (1)")):
+        grids = {}
+        for mode in modes:
             grid = np.full((len(ys), len(xs)), np.nan)
             for r in ok:
                 if r["mode"] != mode:
@@ -175,8 +217,14 @@ def heat_maps(results, spec, out):
                 i, j = ys.index(float(r[yk])), xs.index(float(r[xk]))
                 value = float(r["min_h"]) if metric == "min_h" else float(r["final_z"]) / gap_at_zero(r)
                 grid[i, j] = value if math.isnan(grid[i, j]) else min(grid[i, j], value)
+            grids[mode] = grid
+        # One colour scale for every panel of a figure: one colour, one value.
+        every = np.concatenate([g[np.isfinite(g)] for g in grids.values()] or [np.zeros(1)])
+        lim = max(1e-3, float(np.abs(every).max()) if every.size else 1e-3)
+        fig, axes = plt.subplots(1, len(modes), figsize=(4.2 * len(modes), 3.8), squeeze=False)
+        for ax, mode in zip(axes[0], modes):
+            grid = grids[mode]
             if metric == "min_h":
-                lim = max(1e-3, np.nanmax(np.abs(grid)))
                 im = ax.imshow(grid, origin="lower", aspect="auto", cmap="RdBu",
                                norm=matplotlib.colors.SymLogNorm(1e-2, vmin=-lim, vmax=lim))
                 for i, j in zip(*np.nonzero(grid < 0)):
@@ -187,17 +235,21 @@ def heat_maps(results, spec, out):
                         ax.plot(xs.index(float(r[xk])), ys.index(float(r[yk])), "o", color="0.5",
                                 ms=4)
             else:
-                im = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis")
+                im = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis",
+                               vmin=float(every.min()) if every.size else 0.0,
+                               vmax=float(every.max()) if every.size else 1.0)
             ax.set_xticks(range(len(xs)), [f"{x:g}" for x in xs], rotation=45)
             ax.set_yticks(range(len(ys)), [f"{y:g}" for y in ys])
-            ax.set_xlabel(xk)
-            ax.set_ylabel(yk)
+            ax.set_xlabel(axis_label(xk, units))
+            ax.set_ylabel(axis_label(yk, units))
             ax.set_title(mode)
-            fig.colorbar(im, ax=ax)
+            fig.colorbar(im, ax=ax, label=bar)
         fig.suptitle(title + " (hatched: h < 0; dot: h(x0) < 0, outside the class)"
                      if metric == "min_h" else title)
         fig.tight_layout()
         fig.savefig(os.path.join(out, fname), dpi=100, metadata={"Software": None})
+        fig.savefig(os.path.join(out, fname.replace(".png", ".svg")),
+                    metadata={"Date": None, "Creator": None})
         plt.close(fig)
 
 
@@ -307,7 +359,7 @@ def main(argv=None):
         w = csv.DictWriter(f, fieldnames=cols, lineterminator="\n")
         w.writeheader()
         w.writerows(results)
-    heat_maps(results, spec, a.out)
+    heat_maps(results, spec, a.out, parameter_units(a.binary))
     text = summary(results, spec)
     with open(os.path.join(a.out, "summary.md"), "w") as f:
         f.write(text)

@@ -66,6 +66,8 @@ def test_readme_safety_maps_equal_a_fresh_run(dobscc_cli, tmp_path, preset, figu
     import filecmp
     shipped = os.path.join(ROOT, "docs", "figures", figure)
     assert filecmp.cmp(tmp_path / "heatmap_min_h.png", shipped, shallow=False), figure
+    assert filecmp.cmp(tmp_path / "heatmap_min_h.svg", shipped.replace(".png", ".svg"),
+                       shallow=False), figure.replace(".png", ".svg")
     # Inside the declared class (h(x0) >= 0) the sampled-data controller never leaves the safe set.
     with open(tmp_path / "results.csv") as f:
         rows = list(csv.DictReader(f))
