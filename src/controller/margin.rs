@@ -175,6 +175,10 @@ pub struct Found {
 /// the local slope), on its certified side: 0.45 mN over the ACC's 18 kN input range.
 pub const BOUNDARY_TOL: f64 = 2.5e-11;
 
+/// Warm-start steps (probe, Newton, secants) before the search falls back to the ends of the
+/// input set for a certified point.
+const WARM_STEPS: usize = 6;
+
 /// Evaluations the search may spend before it reports what it has.
 const MAX_EVALUATIONS: u32 = 120;
 
@@ -251,11 +255,12 @@ pub fn feasible_input(
     let mut good: Option<(f64, f64)> = None;
     let between = |a: f64, x: f64, b: f64| (a < x && x < b) || (b < x && x < a);
 
-    // Warm start: the previous boundary, then up to two secant steps (the first with the
-    // previous slope) towards the root, each aimed just inside the certified side.
+    // Warm start: the predicted boundary, a Newton step with the predicted slope, then secant
+    // steps towards the root, each aimed just inside the certified side, while they converge.
     if let Some(h) = hint.filter(|h| h.usable(lo, hi) && h.u != preferred) {
         let (mut x, predicted_slope) = h.predicted(lo, hi);
-        for step in 0..3 {
+        let mut last_step = f64::INFINITY;
+        for step in 0..WARM_STEPS {
             let f = probe.eval(x);
             if f >= 0.0 {
                 good = Some((x, f));
@@ -264,7 +269,7 @@ pub fn feasible_input(
             if between(preferred, bad.0, x) || bad.0 == preferred {
                 bad = (x, f);
             }
-            if step == 2 {
+            if step + 1 == WARM_STEPS {
                 break;
             }
             let slope = if step == 0 {
@@ -274,9 +279,11 @@ pub fn feasible_input(
             };
             let Some(s) = slope else { break };
             let next = x - f / s + s.signum() * 0.5 * tol(x);
-            if !(next.is_finite() && lo <= next && next <= hi) {
+            // Stop at a step that leaves the input set or grows (no convergence).
+            if !(next.is_finite() && lo <= next && next <= hi && (next - x).abs() <= last_step) {
                 break;
             }
+            last_step = 2.0 * (next - x).abs();
             x = next;
         }
         // A bad point beyond the certified one does not bound the bracket.
