@@ -74,3 +74,14 @@ def test_readme_safety_maps_equal_a_fresh_run(dobscc_cli, tmp_path, preset, figu
     assert not [r for r in rows if r["mode"] == "dobscc-sampled" and float(r["h0"]) >= 0
                 and float(r["min_h"]) < 0]
     assert any(float(r["min_h"]) < 0 for r in rows if r["mode"] == "scc")
+
+
+def test_map_axes_are_labelled_with_the_parameters_owner_and_unit(dobscc_cli):
+    sys.path.insert(0, os.path.dirname(SCRIPT))
+    import safety_map
+    units = safety_map.parameter_units(dobscc_cli)
+    assert safety_map.axis_label("ctrl.T_s", units) == "T_s, controller (s)"
+    assert safety_map.axis_label("veh.dist_amp", units) == "dist_amp, vehicle (kg)"
+    assert safety_map.axis_label("veh.v0", units) == "v0, vehicle (m/s)"
+    assert safety_map.pretty_unit("N.s2/m2") == "N·s²/m²"
+    assert safety_map.pretty_unit("1") == "1"
