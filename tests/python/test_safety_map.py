@@ -85,3 +85,16 @@ def test_map_axes_are_labelled_with_the_parameters_owner_and_unit(dobscc_cli):
     assert safety_map.axis_label("veh.v0", units) == "v0, vehicle (m/s)"
     assert safety_map.pretty_unit("N.s2/m2") == "N·s²/m²"
     assert safety_map.pretty_unit("1") == "1"
+
+
+def test_safety_map_without_out_writes_out_safety_map(dobscc_cli, tmp_path):
+    import json
+    spec = {"modes": ["dobscc-sampled"], "t_end": 0.5, "chunk": 2, "x": "ctrl.T_s",
+            "y": "veh.dist_amp", "grid": {"ctrl.T_s": [0.01, 0.02], "veh.dist_amp": [0, 50]}}
+    (tmp_path / "spec.json").write_text(json.dumps(spec))
+    r = subprocess.run([sys.executable, SCRIPT, "--spec", "spec.json", "--workers", "1",
+                        "--binary", dobscc_cli], capture_output=True, text=True, timeout=600,
+                       cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "out" / "safety-map" / "results.csv").exists()
+    assert (tmp_path / "out" / "safety-map" / "heatmap_min_h.svg").exists()
