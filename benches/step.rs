@@ -14,6 +14,27 @@ fn controller_after_one_sample(p: AccControllerParams) -> AccController {
     c
 }
 
+/// The default closed loop run until its certificate is active (on the barrier, 8 s in): the
+/// controller, warm-started from the last boundary, and the next sample's measurements.
+fn controller_on_the_barrier() -> (AccController, f64, [f64; 3]) {
+    use dobscc::params::AccVehicleParams;
+    use dobscc::sim::AccVehicle;
+    let p = AccControllerParams::default();
+    let mut c = p.build().unwrap();
+    let mut plant = AccVehicle::new(AccVehicleParams::default());
+    let mut t = 0.0;
+    loop {
+        let out = c
+            .step(t, plant.x[1], plant.x[2], plant.lead_speed(t))
+            .unwrap();
+        plant.advance(t, p.t_s, out.u).unwrap();
+        t += p.t_s;
+        if t > 8.0 && out.cbf_active {
+            return (c, t, [plant.x[1], plant.x[2], plant.lead_speed(t)]);
+        }
+    }
+}
+
 /// The servo joint near its limit (the certificate active), with the hand bounds and with the
 /// bounds derived from its equations.
 fn servo(cr: &mut Criterion) {
@@ -55,7 +76,9 @@ fn bench(cr: &mut Criterion) {
             .unwrap()
         })
     });
-    // The hold certificate active (close behind the lead): the bisection of the QP's interval.
+    // A state close behind the lead (h = 0.87 m) one sample after the start: no boundary to
+    // start a search from yet (the name is 0.3's; whether the certificate binds depends on the
+    // observer's state after one sample).
     cr.bench_function("step/exact-cbf-active", |b| {
         b.iter(|| {
             ctrl.evaluate(
@@ -65,6 +88,14 @@ fn bench(cr: &mut Criterion) {
                 black_box(14.0),
             )
             .unwrap()
+        })
+    });
+    // On the barrier along the default run, warm-started: the product's common case.
+    let (warm, t_b, [v, z, v_l]) = controller_on_the_barrier();
+    cr.bench_function("step/exact-on-the-barrier-warm", |b| {
+        b.iter(|| {
+            warm.evaluate(black_box(t_b), black_box(v), black_box(z), black_box(v_l))
+                .unwrap()
         })
     });
     // A step shorter than T_s: the observer design for that step comes from the cache.
