@@ -150,9 +150,28 @@ impl ControlAffine<3> for AccModel {
     fn g2(&self, _x: &AccState) -> AccState {
         vector![0.0, self.g / self.m, 0.0]
     }
+    /// h over intervals, each operation rounded outwards and every constant divided by (not
+    /// multiplied by a rounded reciprocal), so the bound is below the exact h of these numbers.
     fn h_lower(&self, x: &AccState, v_l: &f64) -> f64 {
-        let xs = x.map(Interval::point);
-        super::derived::Equations::h(self, &[xs[0], xs[1], xs[2]], Interval::point(*v_l)).lo
+        let (v, z, v_l) = (
+            Interval::point(x[V]),
+            Interval::point(x[Z]),
+            Interval::point(*v_l),
+        );
+        let headway = v.scale(self.t_h);
+        let h = match self.barrier {
+            Barrier::Paper => {
+                let rel = v - v_l;
+                z - headway - rel.square().div_pos(self.c_d).div_pos(self.g).div_pos(2.0)
+            }
+            Barrier::BrakingDistance => {
+                z - Interval::point(self.d_standstill)
+                    - headway
+                    - v.square().div_pos(self.b_e).div_pos(2.0)
+                    + v_l.square().div_pos(self.a_lead_max).div_pos(2.0)
+            }
+        };
+        h.lo
     }
     fn h(&self, x: &AccState, v_l: &f64) -> f64 {
         match self.barrier {
@@ -402,6 +421,29 @@ mod tests {
         a[i] += eps;
         b[i] -= eps;
         (fun(&a) - fun(&b)) / (2.0 * eps)
+    }
+
+    /// h_lower is below h and within rounding of it, for both barriers, and exact at the
+    /// standstill gap (h = 0 with v = v_l = 0).
+    #[test]
+    fn h_lower_is_h_rounded_down() {
+        use crate::params::AccControllerParams;
+        for p in [AccControllerParams::paper(), AccControllerParams::default()] {
+            let m = p.model();
+            let barrier = m.barrier;
+            for (x, v_l) in states() {
+                let (h, lo) = (m.h(&x, &v_l), m.h_lower(&x, &v_l));
+                assert!(
+                    lo <= h && h - lo <= 1e-12 * (1.0 + h.abs()),
+                    "{barrier:?} {x:?}: {lo} {h}"
+                );
+            }
+            let gap = match barrier {
+                Barrier::Paper => 0.0,
+                Barrier::BrakingDistance => m.d_standstill,
+            };
+            assert_eq!(m.h_lower(&vector![0.0, 0.0, gap], &0.0), 0.0, "{barrier:?}");
+        }
     }
 
     fn states() -> Vec<(AccState, f64)> {
