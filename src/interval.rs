@@ -25,6 +25,30 @@ const WIDEN: f64 = 2.0 * f64::EPSILON;
 /// that underflows.
 const TINY: f64 = f64::from_bits(1);
 
+/// The unit roundoff u = 2^-53 of round-to-nearest doubles.
+pub const UNIT_ROUNDOFF: f64 = f64::EPSILON / 2.0;
+
+/// The smallest positive double, 2^-1074: an underflowing product or quotient errs by at most
+/// half of it beyond its relative error.
+pub const SMALLEST: f64 = TINY;
+
+/// An enclosure of a value computed in plain floating point by a chain of at most `ops`
+/// correctly rounded operations on terms of total magnitude `magnitude` (the sum of the
+/// absolute values of every term and intermediate product): Higham's bound `gamma_ops
+/// magnitude`, `gamma_k = k u / (1 - k u)`, widened by `4 u magnitude` for the bound's own
+/// rounding, plus `absolute` for products and quotients that may have underflowed. One bound for
+/// a whole expression: sound under cancellation (it is relative to the terms, not the result)
+/// and cheaper than a directed rounding per operation.
+#[inline]
+pub fn around_rounded(value: f64, ops: u32, magnitude: f64, absolute: f64) -> Interval {
+    debug_assert!(ops <= 64 && magnitude >= 0.0 && absolute >= 0.0);
+    let err = (f64::from(ops + 4) * UNIT_ROUNDOFF) * magnitude + absolute;
+    if !(err.is_finite() && value.is_finite()) {
+        return Interval::new(f64::NEG_INFINITY, f64::INFINITY);
+    }
+    Interval::new(value - err, value + err)
+}
+
 /// A lower bound on the exact value of one operation whose rounded result is `x` (no underflow
 /// term: a sum's rounding error is relative, and 0 only for an exact 0). Infinities stay.
 #[inline]

@@ -18,7 +18,7 @@ use nalgebra::{SMatrix, SVector, Vector3, vector};
 
 use super::{ControlAffine, HoldSegment, ObserverGain};
 use crate::dual::Scalar;
-use crate::interval::{Interval, add_up, mul_up};
+use crate::interval::{Interval, SMALLEST, add_up, around_rounded, mul_up};
 
 pub type AccState = Vector3<f64>;
 
@@ -114,6 +114,86 @@ impl AccModel {
             v = v0.sweep(accel(v), duration).max_with(0.0).clip(v);
         }
         (v, accel(v))
+    }
+
+    /// [`Self::speed_sweep`] for a drag that grows with the speed (f0, f1, f2 >= 0, m >= 1, as the
+    /// parameter ranges require), where each endpoint is one expression: the acceleration
+    /// `(F - F_r(x)) / m` at the speed end that bounds it, the sweep `v0 + T a`. Each is
+    /// evaluated in plain floating point and enclosed by its a-priori rounding bound
+    /// ([`around_rounded`]) instead of a directed rounding per operation: the same boxes to a few
+    /// ulps, at a fraction of the cost (the certificate's inner loop).
+    #[inline]
+    fn speed_sweep_monotone(
+        &self,
+        v0: Interval,
+        duration: f64,
+        force: Interval,
+    ) -> (Interval, Interval) {
+        let (f0, f1, f2, m) = (self.f0, self.f1, self.f2, self.m);
+        // (F - (f0 + f1 x + f2 x^2)) / m at x >= 0: 6 operations on |F| + F_r(x); the three
+        // products and the quotient may underflow (by 2^-1075 each, then divided by m >= 1).
+        let accel = |force: f64, x: f64| {
+            let (linear, square) = (f1 * x, f2 * (x * x));
+            let drag = f0 + linear + square;
+            around_rounded(
+                (force - drag) / m,
+                6,
+                (force.abs() + drag) / m,
+                4.0 * SMALLEST,
+            )
+        };
+        // F_r increases with v >= 0: the box's fast end brakes most, its slow end least.
+        let accel_over = |v: Interval| {
+            Interval::new(
+                accel(force.lo, v.hi.max(0.0)).lo,
+                accel(force.hi, v.lo.max(0.0)).hi,
+            )
+        };
+        // v0 + T rate at one end: 2 operations on |v0| + T |rate|; an exact 0 stays 0.
+        let swept = |v: f64, rate: f64| {
+            let under = if rate != 0.0 { SMALLEST } else { 0.0 };
+            around_rounded(
+                v + duration * rate,
+                2,
+                v.abs() + duration * rate.abs(),
+                under,
+            )
+        };
+        let sweep = |rate: Interval| {
+            Interval::new(
+                swept(v0.lo, rate.lo.min(0.0)).lo,
+                swept(v0.hi, rate.hi.max(0.0)).hi,
+            )
+        };
+        // F_r >= f0 for v >= 0 bounds the acceleration from above, so this box holds every speed.
+        let a_up = accel(force.hi, 0.0).hi.max(0.0);
+        let mut v = Interval::new(0.0, swept(v0.hi.max(0.0), a_up).hi.max(0.0));
+        for _ in 0..2 {
+            v = sweep(accel_over(v)).max_with(0.0).clip(v);
+        }
+        (v, accel_over(v))
+    }
+
+    /// The braking-distance barrier's bound `-(v + (t_h + v / b_e) v')max` (t_h >= 0, so the slope
+    /// is >= 0 on v >= 0 and the maximum is at `v'max` with the slope's end chosen by its sign),
+    /// as one expression of 4 operations enclosed by its a-priori rounding bound; exactly 0 at
+    /// standstill.
+    #[inline]
+    fn braking_distance_hdot(&self, v: Interval, a: Interval) -> f64 {
+        let w = if a.hi >= 0.0 { v.hi } else { v.lo };
+        let slope = self.t_h + w / self.b_e;
+        let under = if w != 0.0 {
+            SMALLEST * (1.0 + a.hi.abs())
+        } else {
+            0.0
+        } + if a.hi != 0.0 { SMALLEST } else { 0.0 };
+        -around_rounded(
+            v.hi + slope * a.hi,
+            4,
+            v.hi.abs() + slope * a.hi.abs(),
+            under,
+        )
+        .hi
     }
 
     /// Upper bound `a` on |v'| over one hold of `period`, found as a fixed point of
@@ -251,7 +331,16 @@ impl ControlAffine<3> for AccModel {
             .sweep(Interval::new(-lead, lead), duration)
             .max_with(0.0);
         let disturbance_force = d.scale(self.g);
+        // The single-expression bounds need a drag that grows with the speed and t_h >= 0 (the
+        // parameter ranges); any other model takes the per-operation interval path.
+        let monotone = self.f0 >= 0.0
+            && self.f1 >= 0.0
+            && self.f2 >= 0.0
+            && self.m >= 1.0
+            && self.t_h >= 0.0
+            && self.b_e > 0.0;
         let hdot = move |v: Interval, a: Interval| match self.barrier {
+            Barrier::BrakingDistance if monotone => self.braking_distance_hdot(v, a),
             Barrier::BrakingDistance => {
                 // h' >= -(v + (t_h + v / b_e) v')max; the slope is >= 0 (v >= 0 in the box,
                 // t_h >= 0), so the product's upper end is one product, chosen by the sign of v'.
@@ -275,7 +364,12 @@ impl ControlAffine<3> for AccModel {
             }
         };
         move |u: Interval| {
-            let (v, a) = self.speed_sweep(start.v, duration, u + disturbance_force);
+            let force = u + disturbance_force;
+            let (v, a) = if monotone {
+                self.speed_sweep_monotone(start.v, duration, force)
+            } else {
+                self.speed_sweep(start.v, duration, force)
+            };
             let mut hdot_min = hdot(v, a);
             if v.lo <= 0.0 {
                 hdot_min = hdot_min.min(hdot(Interval::point(0.0), Interval::point(0.0)));
@@ -421,6 +515,45 @@ mod tests {
         a[i] += eps;
         b[i] -= eps;
         (fun(&a) - fun(&b)) / (2.0 * eps)
+    }
+
+    /// The single-expression bounds (speed sweep, braking-distance h') agree with the
+    /// per-operation interval path to a few ulps in both directions, over random holds, and the
+    /// standstill point stays exactly 0.
+    #[test]
+    fn single_expression_bounds_match_the_per_operation_path() {
+        use crate::model::check::Rng;
+        use crate::params::AccControllerParams;
+        let m = AccControllerParams::default().model();
+        let mut rng = Rng::new(11);
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-13 * (1.0 + a.abs().max(b.abs()));
+        for _ in 0..20000 {
+            let v = rng.range(0.0, 40.0);
+            let v0 = Interval::new(v, v + rng.range(0.0, 0.5));
+            let f = rng.range(-20000.0, 20000.0);
+            let force = Interval::new(f, f + rng.range(0.0, 3000.0));
+            let t = rng.range(1e-6, 0.5);
+            let (vb, ab) = m.speed_sweep(v0, t, force);
+            let (vm, am) = m.speed_sweep_monotone(v0, t, force);
+            for (x, y) in [
+                (vb.lo, vm.lo),
+                (vb.hi, vm.hi),
+                (ab.lo, am.lo),
+                (ab.hi, am.hi),
+            ] {
+                assert!(close(x, y), "{v0:?} {force:?} {t}: {x} vs {y}");
+            }
+            let generic = {
+                let slope = vm.div_pos(m.b_e) + m.t_h;
+                -(Interval::point(vm.hi) + slope * am).hi
+            };
+            assert!(close(m.braking_distance_hdot(vm, am), generic));
+        }
+        let zero = Interval::point(0.0);
+        assert_eq!(m.braking_distance_hdot(zero, zero), 0.0);
+        // Held at standstill by a braking force: the box stays exactly at v = 0.
+        let braking = Interval::point(-0.3 * m.m * m.g);
+        assert_eq!(m.speed_sweep_monotone(zero, 0.01, braking).0, zero);
     }
 
     /// h_lower is below h and within rounding of it, for both barriers, and exact at the
