@@ -26,6 +26,9 @@ pub trait Scalar:
     /// The derivative of [`Scalar::relu`] at `self` (an interval: its Clarke gradient).
     fn relu_slope(self) -> Self;
     fn scale(self, k: f64) -> Self;
+    /// `self / k` for a constant `k > 0` (over intervals rounded outwards, without the rounding
+    /// of a reciprocal that `scale(1.0 / k)` would bring).
+    fn div_const(self, k: f64) -> Self;
     fn square(self) -> Self {
         self * self
     }
@@ -47,6 +50,9 @@ impl Scalar for f64 {
     }
     fn scale(self, k: f64) -> Self {
         self * k
+    }
+    fn div_const(self, k: f64) -> Self {
+        self / k
     }
     fn is_single(&self) -> bool {
         true
@@ -74,6 +80,9 @@ impl Scalar for Interval {
     }
     fn scale(self, k: f64) -> Self {
         Interval::scale(self, k)
+    }
+    fn div_const(self, k: f64) -> Self {
+        Interval::div_pos(self, k)
     }
     fn square(self) -> Self {
         Interval::square(self)
@@ -175,6 +184,12 @@ impl<S: Scalar, const K: usize> Scalar for Dual<S, K> {
         Self {
             v: self.v.scale(k),
             d: core::array::from_fn(|i| self.d[i].scale(k)),
+        }
+    }
+    fn div_const(self, k: f64) -> Self {
+        Self {
+            v: self.v.div_const(k),
+            d: core::array::from_fn(|i| self.d[i].div_const(k)),
         }
     }
     fn square(self) -> Self {
@@ -296,6 +311,13 @@ impl<S: Scalar> Scalar for Jet2<S> {
             v: self.v.scale(k),
             d1: self.d1.scale(k),
             d2: self.d2.scale(k),
+        }
+    }
+    fn div_const(self, k: f64) -> Self {
+        Self {
+            v: self.v.div_const(k),
+            d1: self.d1.div_const(k),
+            d2: self.d2.div_const(k),
         }
     }
     fn is_single(&self) -> bool {

@@ -230,28 +230,11 @@ impl ControlAffine<3> for AccModel {
     fn g2(&self, _x: &AccState) -> AccState {
         vector![0.0, self.g / self.m, 0.0]
     }
-    /// h over intervals, each operation rounded outwards and every constant divided by (not
-    /// multiplied by a rounded reciprocal), so the bound is below the exact h of these numbers.
+    /// h over intervals ([`super::derived::Equations::h`]): each operation rounded outwards and
+    /// every constant divided by, so the bound is below the exact h of these numbers.
     fn h_lower(&self, x: &AccState, v_l: &f64) -> f64 {
-        let (v, z, v_l) = (
-            Interval::point(x[V]),
-            Interval::point(x[Z]),
-            Interval::point(*v_l),
-        );
-        let headway = v.scale(self.t_h);
-        let h = match self.barrier {
-            Barrier::Paper => {
-                let rel = v - v_l;
-                z - headway - rel.square().div_pos(self.c_d).div_pos(self.g).div_pos(2.0)
-            }
-            Barrier::BrakingDistance => {
-                z - Interval::point(self.d_standstill)
-                    - headway
-                    - v.square().div_pos(self.b_e).div_pos(2.0)
-                    + v_l.square().div_pos(self.a_lead_max).div_pos(2.0)
-            }
-        };
-        h.lo
+        let xs = x.map(Interval::point);
+        super::derived::Equations::h(self, &[xs[0], xs[1], xs[2]], Interval::point(*v_l)).lo
     }
     fn h(&self, x: &AccState, v_l: &f64) -> f64 {
         match self.barrier {
@@ -448,13 +431,17 @@ impl super::derived::Equations<3> for AccModel {
         match self.barrier {
             Barrier::Paper => {
                 x[Z] - x[V].scale(self.t_h)
-                    - (x[V] - v_l).square().scale(1.0 / (2.0 * self.c_d * self.g))
+                    - (x[V] - v_l)
+                        .square()
+                        .div_const(self.c_d)
+                        .div_const(self.g)
+                        .div_const(2.0)
             }
             Barrier::BrakingDistance => {
                 x[Z] - S::constant(self.d_standstill)
                     - x[V].scale(self.t_h)
-                    - x[V].square().scale(1.0 / (2.0 * self.b_e))
-                    + v_l.square().scale(1.0 / (2.0 * self.a_lead_max))
+                    - x[V].square().div_const(self.b_e).div_const(2.0)
+                    + v_l.square().div_const(self.a_lead_max).div_const(2.0)
             }
         }
     }
