@@ -90,8 +90,12 @@ impl AccVehicle {
 
     /// Safety function h with the vehicle's own constants (`barrier` selects the formula).
     pub fn barrier(&self, x: &AccState, t: f64) -> f64 {
+        self.barrier_with_lead(x, self.lead_speed(t))
+    }
+
+    /// [`Self::barrier`] with the lead's speed given.
+    fn barrier_with_lead(&self, x: &AccState, v_l: f64) -> f64 {
         let p = &self.params;
-        let v_l = self.lead_speed(t);
         if p.barrier == 0.0 {
             let dv = x[V] - v_l;
             x[Z] - p.t_h * x[V] - dv * dv / (2.0 * p.c_d * p.g)
@@ -147,50 +151,21 @@ impl AccVehicle {
             ));
         }
         let n = count as usize;
-        let hs = dt / n as f64;
         let p = &self.params;
-        let b_e = p.braking_decel();
-        let barrier = |x: &[f64; 3], v_l: f64| {
-            if p.barrier == 0.0 {
-                let dv = x[V] - v_l;
-                x[Z] - p.t_h * x[V] - dv * dv / (2.0 * p.c_d * p.g)
-            } else {
-                x[Z] - p.d_standstill - p.t_h * x[V] - x[V] * x[V] / (2.0 * b_e)
-                    + v_l * v_l / (2.0 * p.a_lead_max)
-            }
-        };
-        // The plant's right-hand side at a sub-step point, with the lead's speed and the
-        // disturbance there given (the same arithmetic as `rhs`).
-        let rhs = |x: &[f64; 3], v_l: f64, dtheta: f64| {
+        // Held by the brakes at v = 0 while the net force pushes backwards: standstill is not the
+        // model (30) any more.
+        let rhs = |t: f64, x: &AccState, dtheta: f64| {
             let v = x[V].max(0.0);
             let drag = p.f0 + p.f1 * v + p.f2 * v * v;
             let mut accel = (-drag + u + p.g * dtheta) / p.m;
             if x[V] <= 0.0 && accel < 0.0 {
                 accel = 0.0;
             }
-            [v, accel, v_l - v]
+            vector![v, accel, self.lead_speed(t) - v]
         };
-        let axpy = |x: &[f64; 3], k: &[f64; 3], a: f64| {
-            [x[0] + k[0] * a, x[1] + k[1] * a, x[2] + k[2] * a]
-        };
-        let mut harmonic = Harmonic::new(self.wave(), t, hs);
-        let decay_step = (-beta_c * hs).exp();
+        let decay_step = (-beta_c * (dt / n as f64)).exp();
         let mut decay = 1.0;
-        let mut x: [f64; 3] = self.x.into();
-        let mut v_l_start = self.lead_speed(t);
-        let mut d_start = harmonic.value();
-        for i in 0..n {
-            let ti = t + hs * i as f64;
-            let [d0, d_mid, d_end] = harmonic.sub_step(i, ti, d_start);
-            d_start = d0;
-            let (v_l_mid, v_l_end) = (self.lead_speed(ti + 0.5 * hs), self.lead_speed(ti + hs));
-            // Classical RK4 (as `rk4_step`).
-            let k1 = rhs(&x, v_l_start, d_start);
-            let k2 = rhs(&axpy(&x, &k1, 0.5 * hs), v_l_mid, d_mid);
-            let k3 = rhs(&axpy(&x, &k2, 0.5 * hs), v_l_mid, d_mid);
-            let k4 = rhs(&axpy(&x, &k3, hs), v_l_end, d_end);
-            let w = hs / 6.0;
-            x = std::array::from_fn(|j| x[j] + (k1[j] + k2[j] * 2.0 + k3[j] * 2.0 + k4[j]) * w);
+        let x = rk4_harmonic_hold(&self.x, (t, dt, n), self.wave(), rhs, |t_end, x| {
             x[V] = x[V].max(0.0);
             if !(x.iter().all(|v| v.is_finite()) && x[V] <= MAX_SPEED) {
                 return Err(format!(
@@ -198,14 +173,8 @@ impl AccVehicle {
                     x[V]
                 ));
             }
-            let last = i + 1 == n;
-            let t_end = if last { t + dt } else { ti + hs };
-            let v_l = if last {
-                self.lead_speed(t_end)
-            } else {
-                v_l_end
-            };
-            let h = barrier(&x, v_l);
+            let v_l = self.lead_speed(t_end);
+            let h = self.barrier_with_lead(x, v_l);
             decay *= decay_step;
             best.decay_margin = best.decay_margin.min(h - h_k * decay);
             if h < best.h_min {
@@ -215,9 +184,9 @@ impl AccVehicle {
             if x[V] <= STOPPED && v_l <= 0.0 {
                 best.z_min_stopped = best.z_min_stopped.min(x[Z]);
             }
-            (v_l_start, d_start) = (v_l_end, d_end);
-        }
-        self.x = x.into();
+            Ok(())
+        })?;
+        self.x = x;
         Ok(best)
     }
 }
@@ -240,7 +209,7 @@ impl Wave {
 /// A [`Wave`] along the sub-step points of one hold by a rotation recurrence (two
 /// multiplications per half sub-step instead of a `cos`), re-anchored on the exact value every
 /// [`Harmonic::REANCHOR`] sub-steps so the rounding never accumulates beyond ~1e-15.
-pub struct Harmonic {
+struct Harmonic {
     wave: Wave,
     cos: f64,
     sin: f64,
@@ -250,14 +219,14 @@ pub struct Harmonic {
 }
 
 impl Harmonic {
-    pub const REANCHOR: usize = 32;
+    const REANCHOR: usize = 32;
 
     fn angle(w: &Wave, t: f64) -> f64 {
         2.0 * std::f64::consts::PI * w.freq * t + w.phase
     }
 
     /// At `t`, for sub-steps of `hs`.
-    pub fn new(wave: Wave, t: f64, hs: f64) -> Self {
+    fn new(wave: Wave, t: f64, hs: f64) -> Self {
         let (sin, cos) = Self::angle(&wave, t).sin_cos();
         let (rot_sin, rot_cos) = (std::f64::consts::PI * wave.freq * hs).sin_cos();
         Self {
@@ -270,25 +239,25 @@ impl Harmonic {
     }
 
     /// Called at the start of sub-step `i` (at `t`): re-anchors every [`Self::REANCHOR`].
-    pub fn reanchor_every(&mut self, i: usize, t: f64) {
+    fn reanchor_every(&mut self, i: usize, t: f64) {
         if i > 0 && i % Self::REANCHOR == 0 {
             (self.sin, self.cos) = Self::angle(&self.wave, t).sin_cos();
         }
     }
 
     /// On by half a sub-step.
-    pub fn rotate(&mut self) {
+    fn rotate(&mut self) {
         let (c, s) = (self.cos, self.sin);
         self.cos = c * self.rot_cos - s * self.rot_sin;
         self.sin = s * self.rot_cos + c * self.rot_sin;
     }
 
-    pub fn value(&self) -> f64 {
+    fn value(&self) -> f64 {
         self.wave.bias + self.wave.amp * self.cos
     }
 
     /// The wave at the start, middle and end of sub-step `i` starting at `ti`.
-    pub fn sub_step(&mut self, i: usize, ti: f64, start: f64) -> [f64; 3] {
+    fn sub_step(&mut self, i: usize, ti: f64, start: f64) -> [f64; 3] {
         self.reanchor_every(i, ti);
         let start = if i % Self::REANCHOR == 0 {
             self.value()
@@ -302,28 +271,30 @@ impl Harmonic {
     }
 }
 
-/// `n` RK4 sub-steps (as [`rk4_step`]) of `x' = rhs(x, d(t))` over `dt` from `t`, a plant whose
-/// only time dependence is the harmonic `wave`; `after` sees the state after each sub-step and
-/// may refuse it.
+/// `n` RK4 sub-steps (as [`rk4_step`]) of `x' = rhs(t, x, d(t))` over `dt` from `t`, a plant
+/// whose disturbance is the harmonic `wave` (the other time dependence through `t`); `after`
+/// sees the state after each sub-step with the time it ends at (`t + dt` exactly for the last),
+/// may clamp it (a brake holding a car) and may refuse it.
 pub fn rk4_harmonic_hold<const N: usize>(
     x0: &SVector<f64, N>,
     (t, dt, n): (f64, f64, usize),
     wave: Wave,
-    rhs: impl Fn(&SVector<f64, N>, f64) -> SVector<f64, N>,
-    mut after: impl FnMut(&SVector<f64, N>) -> Result<(), String>,
+    rhs: impl Fn(f64, &SVector<f64, N>, f64) -> SVector<f64, N>,
+    mut after: impl FnMut(f64, &mut SVector<f64, N>) -> Result<(), String>,
 ) -> Result<SVector<f64, N>, String> {
     let hs = dt / n as f64;
     let mut harmonic = Harmonic::new(wave, t, hs);
     let mut d_start = harmonic.value();
     let mut x = *x0;
     for i in 0..n {
-        let [d0, dm, d1] = harmonic.sub_step(i, t + hs * i as f64, d_start);
-        let k1 = rhs(&x, d0);
-        let k2 = rhs(&(x + k1 * (0.5 * hs)), dm);
-        let k3 = rhs(&(x + k2 * (0.5 * hs)), dm);
-        let k4 = rhs(&(x + k3 * hs), d1);
+        let ti = t + hs * i as f64;
+        let [d0, dm, d1] = harmonic.sub_step(i, ti, d_start);
+        let k1 = rhs(ti, &x, d0);
+        let k2 = rhs(ti + 0.5 * hs, &(x + k1 * (0.5 * hs)), dm);
+        let k3 = rhs(ti + 0.5 * hs, &(x + k2 * (0.5 * hs)), dm);
+        let k4 = rhs(ti + hs, &(x + k3 * hs), d1);
         x += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (hs / 6.0);
-        after(&x)?;
+        after(if i + 1 == n { t + dt } else { ti + hs }, &mut x)?;
         d_start = d1;
     }
     Ok(x)

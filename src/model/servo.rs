@@ -973,8 +973,8 @@ impl PlantSetup for ServoPlant {
             &self.x,
             (t, dt, count as usize),
             self.wave(),
-            |x, d| vector![x[1], (u - p.b * x[1] + d) / p.j],
-            |x| {
+            |_, x, d| vector![x[1], (u - p.b * x[1] + d) / p.j],
+            |_, x| {
                 if !(x.iter().all(|v| v.is_finite() && v.abs() <= 1e12)) {
                     return Err(format!(
                         "the joint state left the numeric range under u = {u} N.m"

@@ -619,7 +619,7 @@ impl PlantSetup for Chamber {
             freq: p.dist_freq,
             phase: p.dist_phase,
         };
-        let rate = |x: &SVector<f64, 1>, d: f64| {
+        let rate = |_: f64, x: &SVector<f64, 1>, d: f64| {
             SVector::<f64, 1>::new((-p.k * (x[0] - p.t_amb) + u + d) / p.c)
         };
         let x = rk4_harmonic_hold(
@@ -627,7 +627,7 @@ impl PlantSetup for Chamber {
             (t, dt, n as usize),
             wave,
             rate,
-            |x| {
+            |_, x| {
                 if !(x[0].is_finite() && x[0].abs() < 1e12) {
                     return Err(format!(
                         "the temperature left the numeric range under u = {u} W"
