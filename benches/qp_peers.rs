@@ -48,16 +48,9 @@ fn run(
         let v_l = plant.lead_speed(t);
         let x = plant.x;
         states.push([t, x[1], x[2], v_l]);
-        let (out, pending) = match &c {
-            dobscc::params::AccController::Harmonic(h) => {
-                let (o, p) = h.evaluate_with(&mut rec, t, &x, &v_l).expect("sample");
-                (o, dobscc::params::AccPending::Harmonic(p))
-            }
-            dobscc::params::AccController::BiasHarmonic(h) => {
-                let (o, p) = h.evaluate_with(&mut rec, t, &x, &v_l).expect("sample");
-                (o, dobscc::params::AccPending::BiasHarmonic(p))
-            }
-        };
+        let (out, pending) = c
+            .evaluate_with(&mut rec, t, x[1], x[2], v_l)
+            .expect("sample");
         c.commit(pending);
         let mut qp = rec.0.expect("the controller solved a QP");
         if ctrl.mode == 2.0 && out.cbf_active {

@@ -10,6 +10,8 @@ use crate::controller::{
 };
 use crate::model::acc::{AccModel, AccObserverGain, Barrier};
 use crate::observer::{Exosystem, MAX_BLOCKS, injection_poles};
+use crate::qp::QpSolver;
+use crate::qp::exact::ExactSolver;
 use crate::setup::{ControllerSetup, OutputUnits, SampledController, SetupInfo};
 
 /// One parameter of a parameter struct `S`.
@@ -603,13 +605,25 @@ impl AccController {
         z: f64,
         v_l: f64,
     ) -> Result<(StepOutput, AccPending), StepError> {
+        self.evaluate_with(&mut ExactSolver, t, v, z, v_l)
+    }
+
+    /// [`AccController::evaluate`] with another QP solver.
+    pub fn evaluate_with(
+        &self,
+        solver: &mut impl QpSolver,
+        t: f64,
+        v: f64,
+        z: f64,
+        v_l: f64,
+    ) -> Result<(StepOutput, AccPending), StepError> {
         let x = vector![0.0, v, z];
         match self {
             Self::Harmonic(c) => c
-                .evaluate(t, &x, &v_l)
+                .evaluate_with(solver, t, &x, &v_l)
                 .map(|(o, p)| (o, AccPending::Harmonic(p))),
             Self::BiasHarmonic(c) => c
-                .evaluate(t, &x, &v_l)
+                .evaluate_with(solver, t, &x, &v_l)
                 .map(|(o, p)| (o, AccPending::BiasHarmonic(p))),
         }
     }

@@ -140,38 +140,13 @@ fn acc_warm_start_changes_no_input() {
 
 #[test]
 fn servo_warm_start_changes_no_input() {
-    use dobscc::controller::{ControllerConfig, Mode};
-    use dobscc::model::servo::{ServoModel, ServoObserverGain};
+    use dobscc::model::servo::ServoControllerParams;
     use dobscc::nalgebra::Vector2;
-    use dobscc::observer::{Exosystem, MAX_BLOCKS, injection_poles};
+    // The servo's defaults: mode dobscc-sampled at T_s = 1 ms.
+    let mut c = ServoControllerParams::default()
+        .build()
+        .expect("servo controller");
     let omega = 2.0 * std::f64::consts::PI;
-    let model = ServoModel::default();
-    let gain = ServoObserverGain {
-        l_1: 40.0,
-        l_2: 400.0,
-        j: model.j,
-    };
-    let exo = Exosystem::harmonic(omega);
-    let poles = injection_poles(&exo, &vector![gain.l_1, gain.l_2]);
-    let mut xi_err0 = [0.0; MAX_BLOCKS];
-    xi_err0[0] = model.d_max;
-    let config = ControllerConfig {
-        mode: Mode::DobsccSampled,
-        period: 0.001,
-        latency_steps: 0,
-        beta_c: 20.0,
-        sigma: 10.0,
-        beta_e: 20.0,
-        beta: 1.0,
-        mu: 1e-4,
-        h_weight: 1.0,
-        d_max: model.d_max,
-        dd_max: omega * model.d_max,
-        xi_err0,
-        class_radii: [model.d_max, 0.0, 0.0, 0.0],
-        xi_hat0: Vector2::zeros(),
-    };
-    let mut c = Controller::new(model, gain, exo, poles, config).expect("servo controller");
     let (j, b) = (0.01, 0.1);
     let d = |t: f64| 0.5 * (omega * t).cos();
     let mut x = Vector2::new(0.0, 0.0);

@@ -247,8 +247,7 @@ pub fn feasible_input(
             &probe,
         );
     }
-    let tol_abs = BOUNDARY_TOL * (hi - lo).max(preferred.abs()).max(f64::MIN_POSITIVE);
-    let tol = |_: f64| tol_abs;
+    let tol = BOUNDARY_TOL * (hi - lo).max(preferred.abs()).max(f64::MIN_POSITIVE);
     // The bracket: an uncertified end (`bad`, between preferred and `good`, nearest `good`) and
     // the certified end nearest to preferred found so far.
     let mut bad = (preferred, f_pref);
@@ -278,7 +277,7 @@ pub fn feasible_input(
                 probe.slope()
             };
             let Some(s) = slope else { break };
-            let next = x - f / s + s.signum() * 0.5 * tol(x);
+            let next = x - f / s + s.signum() * 0.5 * tol;
             // Stop at a step that leaves the input set or grows (no convergence).
             if !(next.is_finite() && lo <= next && next <= hi && (next - x).abs() <= last_step) {
                 break;
@@ -319,22 +318,21 @@ pub fn feasible_input(
     let mut same_side = 0i32;
     let mut local_slope = probe.slope().unwrap_or((good.1 - bad.1) / (good.0 - bad.0));
     while probe.evaluations < MAX_EVALUATIONS {
-        let t = tol(good.0);
-        if (good.0 - bad.0).abs() <= t {
+        if (good.0 - bad.0).abs() <= tol {
             break;
         }
         if probe.last.0 == good.0
             && let Some(s) = probe.slope()
         {
             local_slope = s;
-            if good.1 <= t * s.abs() {
+            if good.1 <= tol * s.abs() {
                 break;
             }
         }
         let inward = (good.0 - bad.0).signum();
         let secant = probe
             .slope()
-            .map(|s| probe.last.0 - probe.last.1 / s + inward * 0.5 * t);
+            .map(|s| probe.last.0 - probe.last.1 / s + inward * 0.5 * tol);
         let x = match secant {
             Some(x) if between(bad.0, x, good.0) => x,
             _ => {

@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "check.h"
 #include "dobscc.h"
 
 #define PI 3.14159265358979323846
@@ -28,15 +29,6 @@ static void rhs(double t, const double x[2], double u, double dx[2]) {
     dx[1] = VL - x[0];
 }
 
-static int failures = 0;
-#define CHECK(cond, ...)                      \
-    do {                                      \
-        if (!(cond)) {                        \
-            fprintf(stderr, "FAIL: " __VA_ARGS__); \
-            fprintf(stderr, "\n");            \
-            failures++;                       \
-        }                                     \
-    } while (0)
 
 static void error_paths(void) {
     char err[256] = {0};

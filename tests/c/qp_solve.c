@@ -5,17 +5,9 @@
 #include <math.h>
 #include <stdio.h>
 
+#include "check.h"
 #include "dobscc.h"
 
-static int failures = 0;
-#define CHECK(cond, ...)                                                                    \
-    do {                                                                                    \
-        if (!(cond)) {                                                                      \
-            fprintf(stderr, "FAIL: " __VA_ARGS__);                                          \
-            fprintf(stderr, "\n");                                                          \
-            failures++;                                                                     \
-        }                                                                                   \
-    } while (0)
 
 int main(void) {
     const double scale = 1650.0 * 9.81;

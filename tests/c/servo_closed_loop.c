@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "check.h"
 #include "dobscc.h"
 
 #define PI 3.14159265358979323846
@@ -18,15 +19,6 @@ static void rhs(double t, const double x[2], double u, double dx[2]) {
     dx[1] = (u - B * x[1] + 0.5 * cos(4.0 * PI * t)) / J;
 }
 
-static int failures = 0;
-#define CHECK(cond, ...)                           \
-    do {                                           \
-        if (!(cond)) {                             \
-            fprintf(stderr, "FAIL: " __VA_ARGS__); \
-            fprintf(stderr, "\n");                 \
-            failures++;                            \
-        }                                          \
-    } while (0)
 
 int main(void) {
     char err[256] = {0};
