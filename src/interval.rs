@@ -21,16 +21,12 @@ pub struct Interval {
 /// `x (1 - 2.9 u)`, `x (1 + 4u)` (x < 0) to at most `x (1 + 2.9 u)`.
 const WIDEN: f64 = 2.0 * f64::EPSILON;
 
-/// The smallest positive float, 2^-1074: twice the largest absolute rounding error of a product
-/// that underflows.
-const TINY: f64 = f64::from_bits(1);
-
 /// The unit roundoff u = 2^-53 of round-to-nearest doubles.
 pub const UNIT_ROUNDOFF: f64 = f64::EPSILON / 2.0;
 
 /// The smallest positive double, 2^-1074: an underflowing product or quotient errs by at most
 /// half of it beyond its relative error.
-pub const SMALLEST: f64 = TINY;
+pub const SMALLEST: f64 = f64::from_bits(1);
 
 /// An enclosure of a value computed in plain floating point by a chain of at most `ops`
 /// correctly rounded operations on terms of total magnitude `magnitude` (the sum of the
@@ -101,7 +97,7 @@ pub fn mul_down(a: f64, b: f64) -> f64 {
     if a == 0.0 || b == 0.0 {
         0.0
     } else {
-        below(a * b) - TINY
+        below(a * b) - SMALLEST
     }
 }
 
@@ -111,7 +107,7 @@ pub fn mul_up(a: f64, b: f64) -> f64 {
     if a == 0.0 || b == 0.0 {
         0.0
     } else {
-        above(a * b) + TINY
+        above(a * b) + SMALLEST
     }
 }
 
@@ -185,8 +181,20 @@ impl Interval {
     #[inline]
     pub fn div_pos(self, k: f64) -> Self {
         debug_assert!(k > 0.0);
-        let down = |a: f64| if a == 0.0 { 0.0 } else { below(a / k) - TINY };
-        let up = |a: f64| if a == 0.0 { 0.0 } else { above(a / k) + TINY };
+        let down = |a: f64| {
+            if a == 0.0 {
+                0.0
+            } else {
+                below(a / k) - SMALLEST
+            }
+        };
+        let up = |a: f64| {
+            if a == 0.0 {
+                0.0
+            } else {
+                above(a / k) + SMALLEST
+            }
+        };
         Self::new(down(self.lo), up(self.hi))
     }
     /// `{x^2 : x in self}`.
@@ -281,12 +289,12 @@ impl Mul for Interval {
         let lo = if exact_zero(lo) {
             0.0
         } else {
-            below(lo) - TINY
+            below(lo) - SMALLEST
         };
         let hi = if exact_zero(hi) {
             0.0
         } else {
-            above(hi) + TINY
+            above(hi) + SMALLEST
         };
         Self::new(lo, hi)
     }
