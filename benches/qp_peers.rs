@@ -15,10 +15,10 @@
 
 use std::fmt::Write as _;
 
-use dobscc::params::{AccControllerParams, AccVehicleParams};
+use dobscc::plants::acc::AccVehicle;
+use dobscc::plants::acc::{AccControllerParams, AccVehicleParams};
 use dobscc::qp::exact::ExactSolver;
 use dobscc::qp::{CbfClfQp, QpSolution, QpSolver};
-use dobscc::sim::AccVehicle;
 
 /// Delegates to the exact solver and keeps the last QP it was given.
 struct Recorder(Option<CbfClfQp>);

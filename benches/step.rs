@@ -2,8 +2,8 @@
 //! and the QP alone. Run: `cargo bench --bench step`.
 
 use criterion::{Criterion, black_box, criterion_group, criterion_main};
-use dobscc::params::AccController;
-use dobscc::params::AccControllerParams;
+use dobscc::plants::acc::AccController;
+use dobscc::plants::acc::AccControllerParams;
 use dobscc::qp::clarabel::ClarabelSolver;
 use dobscc::qp::exact::ExactSolver;
 use dobscc::qp::{CbfClfQp, QpSolver};
@@ -17,8 +17,8 @@ fn controller_after_one_sample(p: AccControllerParams) -> AccController {
 /// The default closed loop run until its certificate is active (on the barrier, 8 s in): the
 /// controller, warm-started from the last boundary, and the next sample's measurements.
 fn controller_on_the_barrier() -> (AccController, f64, [f64; 3]) {
-    use dobscc::params::AccVehicleParams;
-    use dobscc::sim::AccVehicle;
+    use dobscc::plants::acc::AccVehicle;
+    use dobscc::plants::acc::AccVehicleParams;
     let p = AccControllerParams::default();
     let mut c = p.build().unwrap();
     let mut plant = AccVehicle::new(AccVehicleParams::default());
@@ -39,11 +39,11 @@ fn controller_on_the_barrier() -> (AccController, f64, [f64; 3]) {
 /// bounds derived from its equations.
 fn servo(cr: &mut Criterion) {
     use dobscc::model::derived::Derived;
-    use dobscc::model::servo::ServoControllerParams;
+    use dobscc::plants::servo::ServoControllerParams;
     let p = ServoControllerParams::default();
     let x0 = dobscc::nalgebra::vector![0.0, 0.0];
     let x = dobscc::nalgebra::vector![0.95, 1.0];
-    let mut hand = p.build().unwrap();
+    let mut hand = p.build_with(p.model()).unwrap();
     hand.step(0.0, &x0, &0.0).unwrap();
     let mut derived = p.build_with(Derived(p.model())).unwrap();
     derived.step(0.0, &x0, &0.0).unwrap();

@@ -11,10 +11,11 @@
 use std::hint::black_box;
 
 use dobscc::controller::Mode;
-use dobscc::model::servo::ServoControllerParams;
 use dobscc::nalgebra::{Vector2, vector};
-use dobscc::params::{AccController, AccControllerParams, AccVehicleParams};
-use dobscc::sim::{AccVehicle, rk4_step};
+use dobscc::plants::acc::AccVehicle;
+use dobscc::plants::acc::{AccController, AccControllerParams, AccVehicleParams};
+use dobscc::plants::servo::ServoControllerParams;
+use dobscc::sim::rk4_step;
 
 /// The measured region (callgrind collects inside this function only).
 #[inline(never)]
@@ -77,7 +78,7 @@ fn acc(config: &str, mode: &str, count: usize) {
 
 fn servo(mode: &str, count: usize) {
     let p = ServoControllerParams::default();
-    let mut c = p.build().expect("servo controller");
+    let mut c = p.build_with(p.model()).expect("servo controller");
     let (j, b, omega) = (0.01, 0.1, 2.0 * std::f64::consts::PI);
     let d = |t: f64| 0.5 * (omega * t).cos();
     let mut x = Vector2::new(0.0, 0.0);

@@ -8,16 +8,21 @@
 // `!(x > 0.0)` is how this crate rejects NaN together with out-of-range values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod contract;
 pub mod controller;
 pub mod dual;
 pub mod interval;
 pub mod model;
 pub mod observer;
 pub mod params;
+pub mod plants;
 pub mod qp;
+pub mod registry;
 pub mod setup;
 pub mod sim;
+pub mod simulated;
 pub mod sweep;
+pub mod tuning;
 
 /// The linear-algebra crate of the public API (state vectors), re-exported so users match versions.
 pub use nalgebra;

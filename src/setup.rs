@@ -2,15 +2,10 @@
 //! controller parameter table and measurements ([`ControllerSetup`]), and a plant to test it
 //! against ([`PlantSetup`]). The outputs of every controller are declared once, in [`OUTPUTS`].
 //!
-//! A new plant implements these two traits next to its [`crate::model::ControlAffine`] model;
-//! nothing else changes.
+//! A plant does not implement these by hand: [`crate::contract::Dobscc`] and
+//! [`crate::simulated::Simulated`] do, from what the plant states.
 
-use nalgebra::SVector;
-
-use crate::controller::{
-    ConfigError, Controller, ControllerSnapshot, Mode, Pending, StepError, StepOutput,
-};
-use crate::model::{ControlAffine, ObserverGain};
+use crate::controller::{ConfigError, Mode, StepError, StepOutput};
 use crate::params::{InputSpec, ParamSpec};
 use crate::qp::QpStatus;
 
@@ -29,6 +24,14 @@ pub struct OutputUnits {
     pub clf: &'static str,
     /// V' (the slack delta).
     pub clf_rate: &'static str,
+    /// d' (the disturbance's rate bound dd_max, the estimate's second state).
+    pub disturbance_rate: &'static str,
+    /// beta of h_e = h - beta e^2 / 2: barrier per disturbance squared.
+    pub error_weight: &'static str,
+    /// mu, the penalty of the slack: 1 / (V')^2.
+    pub slack_penalty: &'static str,
+    /// H, the weight of the input: 1 / u^2.
+    pub input_weight: &'static str,
 }
 
 /// Which unit of [`OutputUnits`] an output carries.
@@ -202,54 +205,6 @@ pub trait SampledController: Clone + Send + 'static {
     }
 }
 
-/// How a model's state and exogenous signal come from the measured inputs.
-pub trait Measurement<const N: usize> {
-    fn split(measured: &[f64]) -> (SVector<f64, N>, f64);
-}
-
-impl<E: Measurement<N>, const N: usize> Measurement<N> for crate::model::derived::Derived<E> {
-    fn split(measured: &[f64]) -> (SVector<f64, N>, f64) {
-        E::split(measured)
-    }
-}
-
-impl<M, G, const N: usize, const P: usize, const Q: usize> SampledController
-    for Controller<M, G, N, P, Q>
-where
-    M: ControlAffine<N, Exo = f64> + Measurement<N> + Clone + Send + 'static,
-    M::Region: Send,
-    G: ObserverGain<N, P> + Clone + Send + 'static,
-{
-    type Pending = Pending<N, Q, f64>;
-
-    fn evaluate(&self, t: f64, measured: &[f64]) -> Result<(StepOutput, Self::Pending), StepError> {
-        let (x, w) = M::split(measured);
-        Controller::evaluate(self, t, &x, &w)
-    }
-    fn commit(&mut self, pending: Self::Pending) {
-        Controller::commit(self, pending)
-    }
-    fn applied_next(&self) -> f64 {
-        Controller::applied_next(self)
-    }
-    fn certified(&self) -> bool {
-        Controller::certified(self)
-    }
-    fn input_bounds(&self) -> (f64, f64) {
-        self.model.input_bounds()
-    }
-    fn reset(&mut self) {
-        Controller::reset(self)
-    }
-    fn save(&self, out: &mut Vec<f64>) {
-        self.snapshot().encode(out)
-    }
-    fn load(&mut self, data: &[f64]) -> Result<(), String> {
-        let s = ControllerSnapshot::decode(data)?;
-        self.restore(&s).map_err(|e| e.to_string())
-    }
-}
-
 /// Name, description and default experiment of a front end (an FMU's model name).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SetupInfo {
@@ -312,7 +267,23 @@ pub struct PlantOutput<P> {
     pub name: &'static str,
     pub unit: &'static str,
     pub description: &'static str,
-    pub get: fn(&P) -> f64,
+    pub get: Box<dyn Fn(&P) -> f64 + Send + Sync>,
+}
+
+impl<P> PlantOutput<P> {
+    pub fn new(
+        name: &'static str,
+        unit: &'static str,
+        description: &'static str,
+        get: impl Fn(&P) -> f64 + Send + Sync + 'static,
+    ) -> Self {
+        Self {
+            name,
+            unit,
+            description,
+            get: Box::new(get),
+        }
+    }
 }
 
 /// A plant the controller is tested against: integrates one hold with the input held and
@@ -325,7 +296,7 @@ pub trait PlantSetup: Clone + Send + Sized + 'static {
     /// The applied input, with the range the plant accepts.
     fn input() -> &'static InputSpec;
     /// Outputs after each step, in order (the measurements first).
-    fn outputs() -> &'static [PlantOutput<Self>];
+    fn outputs() -> Vec<PlantOutput<Self>>;
     fn validate(p: &Self::Params) -> Result<(), String>;
     /// The plant at its initial state at `t0`.
     fn start(p: &Self::Params, t0: f64) -> Self;

@@ -1,49 +1,36 @@
 //! Batches of closed-loop scenarios (`dobscc sweep`): one row of a scenario table is one native
-//! run, one row of the result table is that scenario plus what the run showed. Rows run in
-//! parallel and come back in input order, so the result does not depend on the job count (but
-//! for the wall time of each run).
+//! run of a registered model, one row of the result table is that scenario plus what the run
+//! showed. Rows run in parallel and come back in input order, so the result does not depend on
+//! the job count (but for the wall time of each run).
 
 use std::time::Instant;
 
 use rayon::prelude::*;
 
-use crate::params::{
-    AccControllerParams, AccVehicleParams, CONTROLLER_PARAMS, VEHICLE_PARAMS, find, set_by_name,
-};
-use crate::sim::{Summary, simulate, time_text};
+use crate::registry::{self, MODELS, RunRequest, SWEEP_COLUMNS};
 
 /// Columns every scenario table may carry besides parameters (all optional).
 pub const SCENARIO_COLUMNS: [&str; 4] = ["id", "model", "mode", "t_end"];
 
-/// Result columns appended to each scenario row.
-pub const RESULT_COLUMNS: [&str; 15] = [
-    "status",
-    "error",
-    "min_h",
-    "t_min_h",
-    "final_v",
-    "final_z",
-    "min_z",
-    "min_z_stopped",
-    "qp_infeasible_steps",
-    "e_bound_violations",
-    "certified",
-    "h0",
-    "max_abs_e_after_2s",
-    "t_recovered",
-    "wall_time_s",
-];
+/// Result columns appended to each scenario row: status, error, [`SWEEP_COLUMNS`], wall time.
+pub fn result_columns() -> Vec<&'static str> {
+    let mut out = vec!["status", "error"];
+    out.extend(SWEEP_COLUMNS);
+    out.push("wall_time_s");
+    out
+}
 
 /// One scenario: its original cells (for the output row) and the run they describe.
-#[derive(Clone, Debug)]
+#[derive(Clone)]
 pub struct Scenario {
     pub cells: Vec<String>,
-    pub setup: Result<(AccControllerParams, AccVehicleParams, f64), String>,
+    pub setup: Result<(&'static dyn registry::Model, RunRequest), String>,
 }
 
 /// Reads a scenario table: a header naming columns among [`SCENARIO_COLUMNS`] and parameters by
-/// FMU name (`ctrl.T_s`, `veh.dist_amp`, or a bare name for every model that has it). An empty
-/// cell keeps the default. A row that does not describe a valid run keeps its error text.
+/// FMU name (`ctrl.T_s`, `plant.dist_amp` (`veh.`), or a bare name for every table that has
+/// it) of any registered model. An empty cell keeps the default. A row that does not describe
+/// a valid run keeps its error text.
 pub fn read_scenarios(text: &str) -> Result<(Vec<String>, Vec<Scenario>), String> {
     let mut reader = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
@@ -55,18 +42,11 @@ pub fn read_scenarios(text: &str) -> Result<(Vec<String>, Vec<Scenario>), String
         .map(str::to_string)
         .collect();
     for name in &header {
-        let bare = name
-            .strip_prefix("ctrl.")
-            .or_else(|| name.strip_prefix("veh."))
-            .unwrap_or(name);
         let known = SCENARIO_COLUMNS.contains(&name.as_str())
-            || (name.starts_with("veh.") || !name.starts_with("ctrl."))
-                && find(VEHICLE_PARAMS, bare).is_some()
-            || (name.starts_with("ctrl.") || !name.starts_with("veh."))
-                && find(CONTROLLER_PARAMS, bare).is_some();
+            || MODELS.iter().any(|m| m.has_parameter(name));
         if !known {
             return Err(format!(
-                "scenario table: unknown column '{name}' (columns: {}, or parameters as ctrl.NAME, veh.NAME or NAME; see `dobscc params`)",
+                "scenario table: unknown column '{name}' (columns: {}, or parameters as ctrl.NAME, plant.NAME or NAME; see `dobscc params --model NAME`)",
                 SCENARIO_COLUMNS.join(", ")
             ));
         }
@@ -84,96 +64,66 @@ pub fn read_scenarios(text: &str) -> Result<(Vec<String>, Vec<Scenario>), String
 fn scenario_setup(
     header: &[String],
     cells: &[String],
-) -> Result<(AccControllerParams, AccVehicleParams, f64), String> {
-    let mut ctrl = AccControllerParams::default();
-    let mut veh = AccVehicleParams::default();
-    let mut t_end = 20.0;
+) -> Result<(&'static dyn registry::Model, RunRequest), String> {
+    let cell = |column: &str| {
+        header
+            .iter()
+            .position(|h| h == column)
+            .map(|i| cells[i].as_str())
+            .filter(|c| !c.is_empty())
+    };
+    let model = registry::model(cell("model").unwrap_or("acc"))?;
+    let mut request = RunRequest::default();
     for (name, cell) in header.iter().zip(cells) {
-        if cell.is_empty() || name == "id" {
+        if cell.is_empty() || name == "id" || name == "model" {
             continue;
         }
-        match name.as_str() {
-            "model" if cell != "acc" => {
-                return Err(format!("model '{cell}' is not available (models: acc)"));
-            }
-            "model" => {}
-            "mode" => {
-                ctrl.mode = match cell.as_str() {
-                    "scc" | "0" => 0.0,
-                    "dobscc" | "1" => 1.0,
-                    "dobscc-sampled" | "2" => 2.0,
-                    _ => return Err(format!("unknown mode '{cell}'")),
-                }
-            }
-            _ => {
-                let value: f64 = cell
-                    .parse()
-                    .map_err(|_| format!("{name} = '{cell}' is not a number"))?;
-                if name == "t_end" {
-                    t_end = value;
-                    continue;
-                }
-                let (c, v, bare) = match name.split_once('.') {
-                    Some(("ctrl", n)) => (true, false, n),
-                    Some(("veh", n)) => (false, true, n),
-                    _ => (true, true, name.as_str()),
-                };
-                if c && find(CONTROLLER_PARAMS, bare).is_some() {
-                    set_by_name(CONTROLLER_PARAMS, &mut ctrl, bare, value)?;
-                }
-                if v && find(VEHICLE_PARAMS, bare).is_some() {
-                    set_by_name(VEHICLE_PARAMS, &mut veh, bare, value)?;
-                }
-            }
+        if name == "mode" {
+            request.mode = Some(match cell.as_str() {
+                "scc" | "0" => 0.0,
+                "dobscc" | "1" => 1.0,
+                "dobscc-sampled" | "2" => 2.0,
+                _ => return Err(format!("unknown mode '{cell}'")),
+            });
+            continue;
+        }
+        let value: f64 = cell
+            .parse()
+            .map_err(|_| format!("{name} = '{cell}' is not a number"))?;
+        if name == "t_end" {
+            request.t_end = Some(value);
+        } else if model.has_parameter(name) {
+            request.sets.push((name.clone(), value));
+        } else {
+            return Err(format!("model {} has no parameter '{name}'", model.name()));
         }
     }
-    Ok((ctrl, veh, t_end))
+    Ok((model, request))
 }
 
-/// The result cells of one scenario (see [`RESULT_COLUMNS`]).
+/// The result cells of one scenario (see [`result_columns`]).
 pub fn run_scenario(s: &Scenario) -> Vec<String> {
     let started = Instant::now();
     let outcome = s
         .setup
-        .clone()
-        .and_then(|(ctrl, veh, t_end)| simulate(&ctrl, &veh, t_end).map(|r| r.summary));
+        .as_ref()
+        .map_err(Clone::clone)
+        .and_then(|(model, request)| model.run(request));
     let wall = format!("{:.6}", started.elapsed().as_secs_f64());
-    match outcome {
-        Ok(sum) => result_cells(&sum, wall),
-        Err(e) => {
-            let mut cells = vec!["error".to_string(), e];
-            cells.resize(RESULT_COLUMNS.len() - 1, String::new());
-            cells.push(wall);
+    let mut cells = match outcome {
+        Ok(report) => {
+            let mut cells = vec!["ok".to_string(), String::new()];
+            cells.extend(report.sweep_cells);
             cells
         }
-    }
-}
-
-fn result_cells(s: &Summary, wall: String) -> Vec<String> {
-    let num = |v: f64| {
-        if v.is_finite() {
-            format!("{v}")
-        } else {
-            String::new()
+        Err(e) => {
+            let mut cells = vec!["error".to_string(), e];
+            cells.resize(SWEEP_COLUMNS.len() + 2, String::new());
+            cells
         }
     };
-    vec![
-        "ok".into(),
-        String::new(),
-        num(s.min_h),
-        time_text(s.t_min_h),
-        num(s.final_v),
-        num(s.final_z),
-        num(s.min_z),
-        num(s.min_z_stopped),
-        s.qp_infeasible_steps.to_string(),
-        s.e_bound_violations.to_string(),
-        (s.certified as u8).to_string(),
-        num(s.h0),
-        num(s.max_abs_e_after_2s),
-        s.t_recovered.map(time_text).unwrap_or_default(),
-        wall,
-    ]
+    cells.push(wall);
+    cells
 }
 
 /// Runs every scenario on `jobs` threads (0: one per core) and writes the result table.
@@ -187,7 +137,7 @@ pub fn sweep(text: &str, jobs: usize) -> Result<String, String> {
         pool.install(|| scenarios.par_iter().map(run_scenario).collect());
     let mut w = csv::Writer::from_writer(Vec::new());
     let mut head = header.clone();
-    head.extend(RESULT_COLUMNS.iter().map(|c| c.to_string()));
+    head.extend(result_columns().iter().map(|c| c.to_string()));
     w.write_record(&head).map_err(|e| e.to_string())?;
     for (s, r) in scenarios.iter().zip(results) {
         let mut row = s.cells.clone();

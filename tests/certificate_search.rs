@@ -9,9 +9,10 @@
 use dobscc::controller::{Controller, ExoFinite, StepOutput};
 use dobscc::model::{ControlAffine, ObserverGain};
 use dobscc::nalgebra::{SVector, vector};
-use dobscc::params::{AccController, AccControllerParams, AccVehicleParams};
+use dobscc::plants::acc::AccVehicle;
+use dobscc::plants::acc::{AccController, AccControllerParams, AccVehicleParams};
 use dobscc::qp::QpStatus;
-use dobscc::sim::{AccVehicle, rk4_step};
+use dobscc::sim::rk4_step;
 
 /// The sample evaluated warm and cold; returns the warm output after committing it.
 fn warm_and_cold<M, G, const N: usize, const P: usize, const Q: usize>(
@@ -56,8 +57,8 @@ where
 fn acc_run(ctrl: AccControllerParams, veh: AccVehicleParams, t_end: f64, what: &str) -> usize {
     fn drive<const Q: usize>(
         c: &mut Controller<
-            dobscc::model::acc::AccModel,
-            dobscc::model::acc::AccObserverGain,
+            dobscc::plants::acc::AccModel,
+            dobscc::plants::acc::AccObserverGain,
             3,
             2,
             Q,
@@ -140,12 +141,11 @@ fn acc_warm_start_changes_no_input() {
 
 #[test]
 fn servo_warm_start_changes_no_input() {
-    use dobscc::model::servo::ServoControllerParams;
     use dobscc::nalgebra::Vector2;
+    use dobscc::plants::servo::ServoControllerParams;
     // The servo's defaults: mode dobscc-sampled at T_s = 1 ms.
-    let mut c = ServoControllerParams::default()
-        .build()
-        .expect("servo controller");
+    let p = ServoControllerParams::default();
+    let mut c = p.build_with(p.model()).expect("servo controller");
     let omega = 2.0 * std::f64::consts::PI;
     let (j, b) = (0.01, 0.1);
     let d = |t: f64| 0.5 * (omega * t).cos();
@@ -224,7 +224,7 @@ fn plant_recurrence_equals_cos_at_every_point() {
 
 #[test]
 fn servo_plant_recurrence_equals_cos_at_every_point() {
-    use dobscc::model::servo::{ServoPlant, ServoPlantParams};
+    use dobscc::plants::servo::{ServoPlant, ServoPlantParams};
     use dobscc::setup::PlantSetup;
     let p = ServoPlantParams {
         dist_bias: 0.05,

@@ -4,8 +4,8 @@
 //! every plant sub-step, not only at the samples.
 
 use dobscc::model::ControlAffine;
-use dobscc::params::{AccControllerParams, AccVehicleParams};
-use dobscc::sim::{SimResult, simulate, simulate_with_steps};
+use dobscc::plants::acc::{AccControllerParams, AccVehicleParams};
+use dobscc::plants::acc::{SimResult, simulate, simulate_with_steps};
 
 /// A small deterministic generator (the tests must not depend on a crate's stream).
 struct Rng(u64);
@@ -214,7 +214,7 @@ fn stop_and_go_through_standstill_keeps_the_envelope() {
     let near_stop = r
         .rows
         .iter()
-        .filter(|row| row.v < dobscc::model::acc::STANDSTILL_SPEED)
+        .filter(|row| row.v < dobscc::plants::acc::STANDSTILL_SPEED)
         .count();
     assert!(
         near_stop > 100,

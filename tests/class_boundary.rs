@@ -7,9 +7,9 @@
 use dobscc::model::ControlAffine;
 use dobscc::model::check::Rng;
 use dobscc::nalgebra::vector;
-use dobscc::params::{AccControllerParams, AccVehicleParams};
+use dobscc::plants::acc::{AccControllerParams, AccVehicleParams};
+use dobscc::plants::acc::{SimResult, simulate_with_steps};
 use dobscc::qp::QpStatus;
-use dobscc::sim::{SimResult, simulate_with_steps};
 
 /// The gap z0 with h(x0) >= h0 (rounded down, as the controller evaluates it) and within a few
 /// ulps of it.

@@ -69,7 +69,7 @@ fn csv_has_one_row_per_sample_and_the_documented_columns() {
     std::fs::remove_file(&path).ok();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    assert_eq!(header.join(","), dobscc::sim::CSV_HEADER);
+    assert_eq!(header.join(","), dobscc::plants::acc::CSV_HEADER);
     for col in [
         "t",
         "p",
@@ -117,9 +117,20 @@ fn bad_input_is_refused_with_a_message() {
         (&["simulate", "--set", "beta_c=30"], "2 beta_e > beta_c"),
         (&["simulate", "--set", "mode=7"], "mode"),
         (&["simulate", "--set", "veh.dist_freq=nan"], "not finite"),
-        (&["simulate", "--mode", "fast"], "unknown mode"),
+        (
+            &["simulate", "--mode", "fast"],
+            "invalid value 'fast' for '--mode",
+        ),
         (&["simulate", "--t-end", "-3"], "--t-end"),
-        (&["simulate", "--set"], "needs a value"),
+        (&["simulate", "--set"], "a value is required"),
+        (
+            &["simulate", "--model", "sevro"],
+            "a similar value exists: 'servo'",
+        ),
+        (
+            &["simulate", "--modle", "servo"],
+            "a similar argument exists: '--mode'",
+        ),
         (&["simulate", "--bogus"], "unknown argument"),
         (&[], "usage"),
     ];
@@ -149,7 +160,11 @@ fn errors_are_one_line_with_exit_code_2() {
         (&["simulate", "--set", "m=-5"], "valid: 1 <= m <= 1000000"),
         (&["simulate", "--set", "T_s=0.5"], "observable"),
         (&["simulate", "--t-end", "0"], "--t-end"),
-        (&["simulate", "--mode", "fast"], "unknown mode"),
+        (
+            &["simulate", "--mode", "fast"],
+            "possible values: scc, dobscc, dobscc-sampled",
+        ),
+        (&["simulate", "--set", "ctrl.mas=1"], "did you mean"),
     ] {
         let (code, out, err) = dobscc(args);
         assert_eq!(code, 2, "{args:?}");

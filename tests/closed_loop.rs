@@ -2,9 +2,9 @@
 //! runs use the paper's barrier (30) and harmonic disturbance model.
 
 use dobscc::model::ControlAffine;
-use dobscc::params::{AccControllerParams, AccVehicleParams};
+use dobscc::plants::acc::{AccControllerParams, AccVehicleParams};
+use dobscc::plants::acc::{SimResult, simulate};
 use dobscc::qp::QpStatus;
-use dobscc::sim::{SimResult, simulate};
 
 fn run(
     mode: f64,

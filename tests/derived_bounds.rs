@@ -3,11 +3,11 @@
 //! sub-step of any sampled hold falls below the hold bound, and no second difference of
 //! f + g1 u exceeds the curvature bound.
 
-use dobscc::model::acc::{AccModel, Barrier};
 use dobscc::model::check::{Rng, SampleReport, sample_hold_bounds};
 use dobscc::model::derived::Derived;
-use dobscc::model::servo::ServoModel;
 use dobscc::nalgebra::{SVector, vector};
+use dobscc::plants::acc::{AccModel, Barrier};
+use dobscc::plants::servo::ServoModel;
 
 const PERIODS: [f64; 3] = [0.001, 0.01, 0.1];
 const SAMPLES: usize = 300;

@@ -3,16 +3,19 @@
 //! every sub-step, and the ACC paper scenario stays safe; the printed numbers are the
 //! conservativeness of the derived bounds (min h and final gap against the hand bounds).
 
+use dobscc::contract::Plant;
 use dobscc::controller::{Controller, ControllerConfig};
 use dobscc::model::ControlAffine;
-use dobscc::model::acc::{AccObserverGain, V, Z};
 use dobscc::model::derived::{Derived, Equations};
-use dobscc::model::servo::{ServoControllerParams, ServoObserverGain};
 use dobscc::nalgebra::{Complex, SVector, vector};
-use dobscc::observer::Exosystem;
-use dobscc::params::{AccControllerParams, AccVehicleParams};
+use dobscc::observer::{Exosystem, injection_poles};
+use dobscc::plants::acc::Acc;
+use dobscc::plants::acc::AccVehicle;
+use dobscc::plants::acc::{AccControllerParams, AccVehicleParams};
+use dobscc::plants::acc::{AccObserverGain, V, Z};
+use dobscc::plants::servo::{ServoControllerParams, ServoObserverGain};
 use dobscc::qp::QpStatus;
-use dobscc::sim::AccVehicle;
+use dobscc::tuning::HasTuning;
 
 struct AccRun {
     min_h: f64,
@@ -30,15 +33,16 @@ where
         l_1: p.l_1,
         l_2: p.l_2,
     };
-    let poles = p.harmonic_poles();
+    let poles = injection_poles(&Exosystem::harmonic(p.omega), &Acc::injection(p));
+    let disturbance = Acc::disturbance_model(p);
     if p.exo_bias == 0.0 {
-        let config: ControllerConfig<2> = p.config(vector![p.xi_hat0_1, p.xi_hat0_2]);
+        let config: ControllerConfig<2> = p.tuning().config(disturbance);
         let c = Controller::new(model, gain, Exosystem::harmonic(p.omega), poles, config)
             .expect("valid controller");
         acc_loop(c, p, veh, t_end)
     } else {
         let rate = -poles[0].re.max(poles[1].re);
-        let config: ControllerConfig<3> = p.config(vector![0.0, p.xi_hat0_1, p.xi_hat0_2]);
+        let config: ControllerConfig<3> = p.tuning().config(disturbance);
         let c = Controller::new(
             model,
             gain,
@@ -148,7 +152,7 @@ where
 fn servo_with_derived_bounds_stays_below_its_limit() {
     let p = ServoControllerParams::default();
     let model = p.model();
-    let hand = servo_run(p.build().unwrap(), &p);
+    let hand = servo_run(p.build_with(model).unwrap(), &p);
     let auto = servo_run(p.build_with(Derived(model)).unwrap(), &p);
     println!(
         "servo, T_s = {}: hand bounds peak {:.5} rad, final {:.5} rad; derived bounds peak {:.5} rad, final {:.5} rad",

@@ -7,12 +7,12 @@
 
 use dobscc::interval::Interval;
 use dobscc::model::ControlAffine;
-use dobscc::model::acc::{AccModel, Barrier};
 use dobscc::model::check::{HoldDraw, Rng, sample_certificate};
 use dobscc::model::derived::Derived;
-use dobscc::model::servo::ServoModel;
 use dobscc::nalgebra::{SVector, vector};
-use dobscc::params::AccControllerParams;
+use dobscc::plants::acc::AccControllerParams;
+use dobscc::plants::acc::{AccModel, Barrier};
+use dobscc::plants::servo::ServoModel;
 
 fn acc_models() -> Vec<(AccModel, f64)> {
     let d = AccControllerParams::default();

@@ -1,7 +1,7 @@
 //! The exact QP solver and Clarabel agree on thousands of realistic ACC instances.
 
 use dobscc::model::ControlAffine;
-use dobscc::model::acc::AccModel;
+use dobscc::plants::acc::AccModel;
 use dobscc::qp::clarabel::{ClarabelPersistent, ClarabelSolver};
 use dobscc::qp::exact::ExactSolver;
 use dobscc::qp::{CbfClfQp, QpSolver, QpStatus};

@@ -4,9 +4,9 @@
 //! integrated here with RK4 sub-steps and theta is checked at every one of them.
 
 use dobscc::controller::{Controller, ControllerConfig, Mode};
-use dobscc::model::servo::{ServoModel, ServoObserverGain};
 use dobscc::nalgebra::{Complex, Vector2, vector};
 use dobscc::observer::{Exosystem, MAX_BLOCKS, injection_poles};
+use dobscc::plants::servo::{ServoModel, ServoObserverGain};
 
 const OMEGA: f64 = 4.0 * std::f64::consts::PI;
 
@@ -125,11 +125,11 @@ fn servo_stays_below_its_limit_between_samples_and_settles_near_it() {
 /// itself not certified; inside it, it is certified.
 #[test]
 fn servo_runs_outside_the_declared_class_are_flagged() {
-    use dobscc::model::servo::{ServoControllerParams, ServoPlant, ServoPlantParams};
+    use dobscc::plants::servo::{ServoControllerParams, ServoPlant, ServoPlantParams};
     use dobscc::sim::simulate_pair;
     let ctrl = ServoControllerParams::default();
     let run = |plant: ServoPlantParams| {
-        simulate_pair::<dobscc::model::servo::ServoSetup, ServoPlant>(&ctrl, &plant, 3.0)
+        simulate_pair::<dobscc::plants::servo::ServoSetup, ServoPlant>(&ctrl, &plant, 3.0)
             .expect("runs")
     };
     let nominal = run(ServoPlantParams::default());

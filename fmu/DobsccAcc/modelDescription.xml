@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="DobsccAcc" guid="{f81f6c88-8a27-ef16-0fa5-70a0831d9897}" description="Disturbance-observer-based safety-critical adaptive cruise controller (CBF-CLF QP, nonlinear disturbance observer, sampled-data margin)" version="0.3.0" generationTool="fmi2-export 0.3.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="DobsccAcc" guid="{938a85ce-fbfd-397a-4fe8-6bdd8ec9a9a1}" description="Disturbance-observer-based safety-critical adaptive cruise controller (CBF-CLF QP, nonlinear disturbance observer, sampled-data margin)" version="0.3.0" generationTool="fmi2-export 0.3.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="DobsccAcc" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m/s">
@@ -117,7 +117,7 @@
       <Integer min="0" max="4" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="T_s" valueReference="16" description="Sampling period T: the longest hold covered by the certificate; a communication step longer than T_s is refused" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="0.00001" max="1" start="0.01"/>
+      <Real unit="s" min="0" max="10" start="0.01"/>
     </ScalarVariable>
     <ScalarVariable name="m" valueReference="17" description="Vehicle mass" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="1" max="1000000" start="1650"/>
@@ -147,25 +147,25 @@
       <Real unit="m/s" min="0" max="200" start="24"/>
     </ScalarVariable>
     <ScalarVariable name="beta_c" valueReference="26" description="CBF rate beta_c; Theorem 1 needs 2 beta_e &gt; beta_c &gt; 0" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s" min="0" max="10000" start="5"/>
+      <Real unit="1/s" min="0" max="1000000" start="5"/>
     </ScalarVariable>
     <ScalarVariable name="sigma" valueReference="27" description="CLF rate sigma (mode 2: sigma_d = 1 - exp(-sigma T_s))" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="1/s" min="0" max="10000" start="5"/>
+      <Real unit="1/s" min="0" max="1000000" start="5"/>
     </ScalarVariable>
     <ScalarVariable name="beta_e" valueReference="28" description="Observer error decay rate beta_e of Lemma 1 used by mode 1 (2 beta_e &gt; beta_c)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s" min="0" max="10000" start="10"/>
+      <Real unit="1/s" min="0" max="1000000" start="10"/>
     </ScalarVariable>
     <ScalarVariable name="beta" valueReference="29" description="Weight beta of h_e = h - beta e^2/2 (12), used by mode 1" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/kg2" min="0" max="1000000" start="0.0033333333333333335"/>
+      <Real unit="m/kg2" min="0" max="1000000000000" start="0.0033333333333333335"/>
     </ScalarVariable>
     <ScalarVariable name="mu" valueReference="30" description="Penalty mu of the CLF slack delta in the QP (17)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="s6/m4" min="0.000000000001" max="1000000000000" start="0.02"/>
+      <Real unit="s6/m4" min="0" max="1000000000000" start="0.02"/>
     </ScalarVariable>
-    <ScalarVariable name="H" valueReference="31" description="Weight H of (u_bar - u_ref)^2 in the QP (17); paper: 2/m^2" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="1/N2" min="0.00000000000000000001" max="1000000" start="0.0000007346189164370983"/>
+    <ScalarVariable name="H" valueReference="31" description="Weight H of (u_bar - u_ref)^2 in the QP (17)" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="1/N2" min="0" max="1000000000000" start="0.0000007346189164370983"/>
     </ScalarVariable>
     <ScalarVariable name="omega" valueReference="32" description="Angular frequency of the harmonic disturbance model A = [0 1; -omega^2 0], C = [1 0] (31)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" min="0.001" max="10000" start="6.283185307179586"/>
+      <Real unit="rad/s" min="0" max="100000" start="6.283185307179586"/>
     </ScalarVariable>
     <ScalarVariable name="l_1" valueReference="33" description="Observer gain: first coefficient of r(x) = [l_1 v; l_2 v]" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg.s/m" min="0" max="1000000000" start="3363.9"/>
@@ -173,19 +173,19 @@
     <ScalarVariable name="l_2" valueReference="34" description="Observer gain: second coefficient of r(x) = [l_1 v; l_2 v]" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg/m" min="0" max="1000000000" start="16819.5"/>
     </ScalarVariable>
-    <ScalarVariable name="xi_hat0_1" valueReference="35" description="Observer initial estimate of the harmonic part of dtheta(0)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="xi_hat0_1" valueReference="35" description="Observer initial estimate of the harmonic part of the disturbance" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="-1000000" max="1000000" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="xi_hat0_2" valueReference="36" description="Observer initial estimate of the disturbance rate dtheta&apos;(0)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="xi_hat0_2" valueReference="36" description="Observer initial estimate of the disturbance rate" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg/s" min="-1000000000" max="1000000000" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="xi_err0_max" valueReference="37" description="Declared bound on the initial error of the harmonic estimate, sqrt(e^2 + (e&apos;/omega)^2) (the bias estimate starts at 0, its error within d_bias_max)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="xi_err0_max" valueReference="37" description="Declared bound on the initial error of the harmonic estimate, sqrt(e^2 + (e&apos;/omega)^2) (a bias estimate starts at 0, its error within the bias bound)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="0" max="1000000" start="200"/>
     </ScalarVariable>
-    <ScalarVariable name="d_max" valueReference="38" description="Declared bound on the amplitude of the harmonic disturbance (also in b_e)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="d_max" valueReference="38" description="Declared bound on the amplitude of the harmonic disturbance" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="0" max="1000000" start="200"/>
     </ScalarVariable>
-    <ScalarVariable name="dd_max" valueReference="39" description="Declared disturbance rate bound |dtheta&apos;| &lt;= dd_max (at least omega d_max for the harmonic class)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="dd_max" valueReference="39" description="Declared disturbance rate bound |d&apos;| &lt;= dd_max (at least omega d_max for the harmonic class)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg/s" min="0" max="1000000000" start="1256.6370614359173"/>
     </ScalarVariable>
     <ScalarVariable name="barrier" valueReference="40" description="Safe set: 0 = the paper&apos;s h = z - T_h v - (v - v_l)^2/(2 c_d g) (30); 1 = braking distance h = z - d_standstill - T_h v - v^2/(2 b_e) + v_l^2/(2 a_lead_max), b_e = c_d g - g (d_max + d_bias_max)/m" causality="parameter" variability="fixed" initial="exact">

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ServoPlant" guid="{335edeaa-2553-6b2f-0336-777530eab820}" description="Servo joint J theta&apos;&apos; = u - b theta&apos; + d(t) with a harmonic disturbance torque, integrated with RK4 sub-steps" version="0.3.0" generationTool="fmi2-export 0.3.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ServoPlant" guid="{96f1d701-961d-9487-ffe7-0ae83d9992b4}" description="Servo joint J theta&apos;&apos; = u - b theta&apos; + d(t) with a harmonic disturbance torque, integrated with RK4 sub-steps" version="0.3.0" generationTool="fmi2-export 0.3.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ServoPlant" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="N.m">
@@ -59,19 +59,19 @@
     <ScalarVariable name="theta_dot0" valueReference="8" description="Initial speed" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" min="-10000" max="10000" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="dist_amp" valueReference="9" description="Amplitude of the disturbance torque d = dist_bias + dist_amp cos(2 pi dist_freq t + dist_phase)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N.m" min="0" max="10000" start="0.5"/>
+    <ScalarVariable name="dist_amp" valueReference="9" description="Amplitude of the disturbance d = dist_bias + dist_amp cos(2 pi dist_freq t + dist_phase)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m" min="-1000000000" max="1000000000" start="0.5"/>
     </ScalarVariable>
-    <ScalarVariable name="dist_freq" valueReference="10" description="Frequency of the disturbance torque" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="dist_freq" valueReference="10" description="Frequency of the disturbance" causality="parameter" variability="fixed" initial="exact">
       <Real unit="Hz" min="0" max="10000" start="2"/>
     </ScalarVariable>
-    <ScalarVariable name="dist_phase" valueReference="11" description="Phase of the disturbance torque" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="dist_phase" valueReference="11" description="Phase of the disturbance" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" min="-1000" max="1000" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="dist_bias" valueReference="12" description="Constant part of the disturbance torque" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N.m" min="-10000" max="10000" start="0"/>
+    <ScalarVariable name="dist_bias" valueReference="12" description="Constant part of the disturbance" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m" min="-1000000000" max="1000000000" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="max_substep" valueReference="13" description="Largest RK4 sub-step" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="max_substep" valueReference="13" description="Largest RK4 sub-step inside a communication step (peaks are taken over the sub-step points)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" max="1" start="0.0001"/>
     </ScalarVariable>
   </ModelVariables>

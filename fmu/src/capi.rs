@@ -106,7 +106,7 @@ pub fn construct<S: ControllerSetup>(
     let mut params = S::Params::default();
     for (name, value) in pairs {
         set_by_name(S::params(), &mut params, name, *value)
-            .map_err(|e| (DobsccStatus::DobsccInvalidParameter, e))?;
+            .map_err(|e| (DobsccStatus::DobsccInvalidParameter, e.to_string()))?;
     }
     let controller =
         S::build(&params).map_err(|e| (DobsccStatus::DobsccInvalidParameter, e.to_string()))?;

@@ -5,7 +5,7 @@
 //! - `models` (crate `dobscc-fmu-generic`): the generic controller and plant FMUs over
 //!   `dobscc`'s setups;
 //! - [`capi`]: the C API of `include/dobscc.h`;
-//! - `register_models!` below: one line per model.
+//! - `register_models!` below: every model of `dobscc::for_each_model!`.
 //!
 //! One shared library serves every FMU; `fmi2Instantiate` picks the model by GUID.
 
@@ -20,9 +20,8 @@ pub use dobscc_fmu_generic as models;
 /// The FMI layer, re-exported for tests and tools that drive it.
 pub use fmi2;
 
-use dobscc::model::servo::{ServoPlant, ServoSetup};
-use dobscc::params::AccSetup;
-use dobscc::sim::AccPlant;
+use dobscc::plants::acc::AccPlant;
+use dobscc::plants::acc::AccSetup;
 use models::{controller::ControllerFmu, plant::PlantFmu};
 
 /// The ACC controller FMU.
@@ -30,10 +29,11 @@ pub type DobsccAcc = ControllerFmu<AccSetup>;
 /// The ACC vehicle FMU.
 pub type AccVehicle = PlantFmu<AccPlant>;
 
-/// Registers models: each line gives the C API name, the controller setup and the plant; both
-/// become FMUs (`fmi2Instantiate` picks one by GUID) and the controller a C API model.
+/// Registers every model of `dobscc::for_each_model!` (one line each in `dobscc::plants`): the
+/// controller setup and the plant both become FMUs (`fmi2Instantiate` picks one by GUID) and
+/// the controller a C API model under its registry name.
 macro_rules! register_models {
-    ($($name:literal: $setup:ty, $plant:ty;)+) => {
+    ($($name:literal: $setup:ty, $plant:ty, $t_end:expr $(=> $entry:expr)?;)+) => {
         fmi2::export_models!($(ControllerFmu<$setup>, PlantFmu<$plant>),+);
 
         /// C API name and constructor of every registered controller.
@@ -42,10 +42,7 @@ macro_rules! register_models {
     };
 }
 
-register_models! {
-    "acc": AccSetup, AccPlant;
-    "servo": ServoSetup, ServoPlant;
-}
+dobscc::for_each_model!(register_models);
 
 /// The models this library exports.
 pub fn registry() -> Vec<fmi2::ModelEntry> {

@@ -1,238 +1,174 @@
-//! `dobscc simulate`: the native closed loop of a registered model (the ACC by default, the
-//! servo joint with `--model servo`) from the command line.
+//! `dobscc simulate|params|sweep`: the native closed loop of any registered model from the
+//! command line. Errors are one line on stderr with exit code 2.
 
-use std::io::Write;
 use std::process::ExitCode;
 
-use dobscc::model::servo::{ServoPlant, ServoSetup};
-use dobscc::params::{
-    AccControllerParams, AccVehicleParams, CONTROLLER_PARAMS, ParamSpec, VEHICLE_PARAMS, find,
-    set_by_name,
-};
-use dobscc::setup::{ControllerSetup, PlantSetup};
-use dobscc::sim::{CSV_HEADER, simulate, simulate_pair};
+use clap::builder::PossibleValuesParser;
+use clap::error::ErrorKind;
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use dobscc::registry::{self, RunRequest};
 
-const USAGE: &str = "usage: dobscc simulate [--model acc|servo] [--paper] [--mode scc|dobscc|dobscc-sampled] [--set NAME=VALUE]... \
-[--t-end SECONDS] [--csv FILE] [--json]\n       dobscc sweep --scenarios IN.csv --out OUT.csv [--jobs N]\n       \
-dobscc params [--model acc|servo]\n       dobscc --help | --version\n\
-NAME is a controller or plant parameter (see `dobscc params`); a name both have sets both,\n\
-`ctrl.NAME` / `veh.NAME` (or `plant.NAME`) set one only. --paper (ACC) starts from the paper's\n\
+const USAGE: &str = "dobscc simulate [--model NAME] [--paper] [--mode scc|dobscc|dobscc-sampled] [--set NAME=VALUE]... [--t-end SECONDS] [--csv FILE] [--json]
+       dobscc sweep --scenarios IN.csv --out OUT.csv [--jobs N]
+       dobscc params [--model NAME]
+       dobscc --help | --version";
+
+const AFTER_HELP: &str = "NAME is a controller or plant parameter (see `dobscc params`); a name both have sets both,
+`ctrl.NAME` / `plant.NAME` (or `veh.NAME`) set one only. --paper (ACC) starts from the paper's
 Section V as published (barrier = 0, exo_bias = 0, a_lead_max = 3) instead of the product defaults.";
 
-struct Args {
-    ctrl: AccControllerParams,
-    veh: AccVehicleParams,
-    t_end: f64,
+#[derive(Parser)]
+#[command(
+    name = "dobscc",
+    version,
+    about = "Disturbance-observer-based safety-critical control: the native closed loop of every registered model",
+    override_usage = USAGE,
+    after_help = AFTER_HELP,
+    help_template = "usage: {usage}\n\n{about}\n\n{all-args}\n\n{after-help}",
+    disable_help_subcommand = true
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Runs the closed loop of a model and prints its summary.
+    Simulate(Simulate),
+    /// Lists the parameters of a model with their defaults, units and meanings.
+    Params {
+        #[arg(long, default_value = "acc", value_parser = model_names())]
+        model: String,
+    },
+    /// One native run per scenario row, in parallel, results in input order.
+    Sweep {
+        /// The scenario table: a column per parameter (ctrl.NAME, plant.NAME or NAME) and any of
+        /// id, model, mode, t_end.
+        #[arg(long, value_name = "IN.csv")]
+        scenarios: String,
+        /// Where the result table goes.
+        #[arg(long, value_name = "OUT.csv")]
+        out: String,
+        /// Threads (0: one per core).
+        #[arg(long, default_value_t = 0)]
+        jobs: usize,
+    },
+}
+
+#[derive(Args)]
+struct Simulate {
+    /// The registered model.
+    #[arg(long, default_value = "acc", value_parser = model_names())]
+    model: String,
+    /// Start from the paper's Section V as published (ACC).
+    #[arg(long)]
+    paper: bool,
+    /// The controller.
+    #[arg(long, value_enum)]
+    mode: Option<ModeArg>,
+    /// A parameter: NAME=VALUE, ctrl.NAME=VALUE or plant.NAME=VALUE (repeatable).
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    sets: Vec<String>,
+    /// Length of the run in seconds (the model's default when absent).
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
+    t_end: Option<f64>,
+    /// Writes one row per sample to FILE.
+    #[arg(long, value_name = "FILE")]
     csv: Option<String>,
+    /// Prints the summary as JSON.
+    #[arg(long)]
     json: bool,
 }
 
-fn parse_value(name: &str, text: &str) -> Result<f64, String> {
-    text.trim()
-        .parse::<f64>()
-        .map_err(|_| format!("value '{text}' of {name} is not a number"))
+#[derive(Clone, Copy, ValueEnum)]
+enum ModeArg {
+    /// SCC, the nominal CBF-CLF QP (mode 0).
+    #[value(alias = "0")]
+    Scc,
+    /// DOBSCC with the continuous constraint (13) (mode 1).
+    #[value(alias = "1")]
+    Dobscc,
+    /// Sampled-data DOBSCC (21), certified over the whole hold (mode 2).
+    #[value(name = "dobscc-sampled", alias = "2")]
+    DobsccSampled,
 }
 
-/// Sets `NAME=VALUE` in the controller or plant parameters (both when both have the name).
-fn apply_set_in<C, P>(
-    tables: (&[ParamSpec<C>], &[ParamSpec<P>]),
-    ctrl: &mut C,
-    plant: &mut P,
-    assignment: &str,
-) -> Result<(), String> {
-    let (ctrl_table, plant_table) = tables;
-    let (name, text) = assignment
+fn model_names() -> PossibleValuesParser {
+    PossibleValuesParser::new(registry::names())
+}
+
+/// `NAME=VALUE` with VALUE a number.
+fn assignment(text: &str) -> Result<(String, f64), String> {
+    let (name, value) = text
         .split_once('=')
-        .ok_or_else(|| format!("--set expects NAME=VALUE, got '{assignment}'"))?;
-    let value = parse_value(name, text)?;
-    let (scope, bare) = match name.split_once('.') {
-        Some(("ctrl", n)) => (Some(true), n),
-        Some(("veh" | "plant", n)) => (Some(false), n),
-        _ => (None, name),
-    };
-    let in_ctrl = find(ctrl_table, bare).is_some();
-    let in_plant = find(plant_table, bare).is_some();
-    match scope {
-        Some(true) => set_by_name(ctrl_table, ctrl, bare, value),
-        Some(false) => set_by_name(plant_table, plant, bare, value),
-        None if !in_ctrl && !in_plant => {
-            let mut names: Vec<&str> = ctrl_table.iter().map(|p| p.name).collect();
-            for p in plant_table {
-                if !names.contains(&p.name) {
-                    names.push(p.name);
-                }
-            }
-            Err(format!(
-                "unknown parameter '{name}'; parameters: {}",
-                names.join(", ")
-            ))
-        }
-        None => {
-            if in_ctrl {
-                set_by_name(ctrl_table, ctrl, bare, value)?;
-            }
-            if in_plant {
-                set_by_name(plant_table, plant, bare, value)?;
-            }
-            Ok(())
+        .ok_or_else(|| format!("--set expects NAME=VALUE, got '{text}'"))?;
+    let number = value
+        .trim()
+        .parse::<f64>()
+        .map_err(|_| format!("value '{value}' of {name} is not a number"))?;
+    Ok((name.to_string(), number))
+}
+
+/// An unknown parameter's message with the closest names the model has.
+fn unknown_parameter(model: &dyn registry::Model, name: &str) -> String {
+    let (_, bare) = registry::split_scope(name);
+    let rows = model.parameters();
+    let mut names: Vec<&str> = Vec::new();
+    for r in &rows {
+        if !names.contains(&r.name) {
+            names.push(r.name);
         }
     }
-}
-
-fn apply_set(args: &mut Args, assignment: &str) -> Result<(), String> {
-    apply_set_in(
-        (CONTROLLER_PARAMS, VEHICLE_PARAMS),
-        &mut args.ctrl,
-        &mut args.veh,
-        assignment,
+    let close: Vec<&str> = names
+        .iter()
+        .copied()
+        .filter(|n| strsim::levenshtein(n, bare) <= 2 || strsim::jaro_winkler(n, bare) > 0.85)
+        .collect();
+    let hint = if close.is_empty() {
+        String::new()
+    } else {
+        format!(" (did you mean {}?)", close.join(", "))
+    };
+    format!(
+        "unknown parameter '{name}'{hint}; parameters: {}",
+        names.join(", ")
     )
 }
 
-/// Which registered model `--model` names (the ACC when absent).
-fn model_arg(argv: &[String]) -> Result<&str, String> {
-    match argv.iter().position(|a| a == "--model") {
-        None => Ok("acc"),
-        Some(i) => match argv.get(i + 1).map(String::as_str) {
-            Some(m @ ("acc" | "servo")) => Ok(m),
-            Some(other) => Err(format!("unknown model '{other}' (acc, servo)")),
-            None => Err("--model needs a value (acc, servo)".into()),
-        },
-    }
-}
-
-/// `dobscc simulate --model servo`: the generic closed loop of a controller setup and a plant.
-fn simulate_generic<S: ControllerSetup, P: PlantSetup>(
-    model: &str,
-    argv: &[String],
-) -> Result<(), String> {
-    let (mut ctrl, mut plant) = (S::Params::default(), P::Params::default());
-    let (mut t_end, mut csv, mut json) = (5.0, None, false);
-    let mut it = argv.iter();
-    while let Some(a) = it.next() {
-        let mut value = || {
-            it.next()
-                .cloned()
-                .ok_or_else(|| format!("{a} needs a value"))
-        };
-        match a.as_str() {
-            "--model" => {
-                value()?;
-            }
-            "--mode" => {
-                let m = value()?;
-                let index = match m.as_str() {
-                    "scc" | "0" => 0.0,
-                    "dobscc" | "1" => 1.0,
-                    "dobscc-sampled" | "2" => 2.0,
-                    _ => return Err(format!("unknown mode '{m}' (scc, dobscc, dobscc-sampled)")),
-                };
-                set_by_name(S::params(), &mut ctrl, "mode", index)?;
-            }
-            "--set" => {
-                let s = value()?;
-                apply_set_in((S::params(), P::params()), &mut ctrl, &mut plant, &s)?;
-            }
-            "--t-end" => {
-                let s = value()?;
-                t_end = parse_value("--t-end", &s)?;
-                if !(t_end.is_finite() && t_end > 0.0 && t_end <= 1e6) {
-                    return Err(format!("--t-end {s} must be in (0, 1e6]"));
-                }
-            }
-            "--csv" => csv = Some(value()?),
-            "--json" => json = true,
-            "--paper" => {
-                return Err(format!(
-                    "--paper applies to the ACC only, not --model {model}"
-                ));
-            }
-            other => return Err(format!("unknown argument '{other}'")),
+fn simulate(args: Simulate) -> Result<(), String> {
+    let model = registry::model(&args.model)?;
+    let mut request = RunRequest {
+        paper: args.paper,
+        mode: args.mode.map(|m| m as u8 as f64),
+        sets: Vec::new(),
+        t_end: args.t_end,
+    };
+    for text in &args.sets {
+        let (name, value) = assignment(text)?;
+        if !model.has_parameter(&name) {
+            return Err(unknown_parameter(model, &name));
         }
+        request.sets.push((name, value));
     }
-    let result = simulate_pair::<S, P>(&ctrl, &plant, t_end)?;
-    if let Some(path) = &csv {
-        std::fs::write(path, result.csv()).map_err(|e| format!("cannot write {path}: {e}"))?;
+    if let Some(t) = args.t_end
+        && !(t.is_finite() && t > 0.0 && t <= 1e6)
+    {
+        return Err(format!("--t-end {t} must be in (0, 1e6]"));
     }
-    let period = S::period(&ctrl);
-    let mode = S::mode(&ctrl).name();
-    if json {
-        println!("{}", result.json::<P>(model, mode, period, t_end));
-    } else {
-        let ranges: Vec<String> = P::outputs()
-            .iter()
-            .zip(result.plant_min.iter().zip(&result.plant_max))
-            .map(|(o, (lo, hi))| format!("{} in [{lo:.6}, {hi:.6}] {}", o.name, o.unit))
-            .collect();
-        println!(
-            "model {model}, mode {mode} T_s {period} s: {}; min h at the samples {:.6}, {} infeasible QP steps ({})",
-            ranges.join(", "),
-            result.min_h_samples,
-            result.fallbacks,
-            if result.certified {
-                "certified from the first sample"
-            } else {
-                "NOT certified"
-            }
-        );
+    let report = model.run(&request)?;
+    if let Some(path) = &args.csv {
+        std::fs::write(path, &report.csv).map_err(|e| format!("cannot write {path}: {e}"))?;
     }
+    println!(
+        "{}",
+        if args.json {
+            &report.json
+        } else {
+            &report.line
+        }
+    );
     Ok(())
-}
-
-fn parse(argv: &[String]) -> Result<Args, String> {
-    let paper = argv.iter().any(|a| a == "--paper");
-    let mut args = Args {
-        ctrl: if paper {
-            AccControllerParams::paper()
-        } else {
-            AccControllerParams::default()
-        },
-        veh: if paper {
-            AccVehicleParams::paper()
-        } else {
-            AccVehicleParams::default()
-        },
-        t_end: 20.0,
-        csv: None,
-        json: false,
-    };
-    let mut it = argv.iter();
-    let next = |flag: &str, it: &mut std::slice::Iter<String>| {
-        it.next()
-            .cloned()
-            .ok_or_else(|| format!("{flag} needs a value"))
-    };
-    while let Some(a) = it.next() {
-        match a.as_str() {
-            "--mode" => {
-                let m = next(a, &mut it)?;
-                args.ctrl.mode = match m.as_str() {
-                    "scc" | "0" => 0.0,
-                    "dobscc" | "1" => 1.0,
-                    "dobscc-sampled" | "2" => 2.0,
-                    _ => return Err(format!("unknown mode '{m}' (scc, dobscc, dobscc-sampled)")),
-                }
-            }
-            "--set" => {
-                let s = next(a, &mut it)?;
-                apply_set(&mut args, &s)?;
-            }
-            "--t-end" => {
-                let s = next(a, &mut it)?;
-                args.t_end = parse_value("--t-end", &s)?;
-                if !(args.t_end.is_finite() && args.t_end > 0.0 && args.t_end <= 1e6) {
-                    return Err(format!("--t-end {s} must be in (0, 1e6]"));
-                }
-            }
-            "--paper" => {}
-            "--model" => {
-                next(a, &mut it)?;
-            }
-            "--csv" => args.csv = Some(next(a, &mut it)?),
-            "--json" => args.json = true,
-            other => return Err(format!("unknown argument '{other}'")),
-        }
-    }
-    Ok(args)
 }
 
 /// A default as `dobscc params` prints it: the shortest exact form, or 6 significant digits
@@ -246,148 +182,84 @@ fn compact(v: f64) -> String {
     }
 }
 
-fn print_params(model: &str) {
-    fn table<S>(title: &str, specs: &[dobscc::params::ParamSpec<S>], defaults: &S) {
+fn params(name: &str) -> Result<(), String> {
+    let model = registry::model(name)?;
+    let rows = model.parameters();
+    for (scope, title) in [
+        (
+            "ctrl",
+            format!("controller {} (ctrl.NAME):", model.controller().name),
+        ),
+        (
+            "plant",
+            format!("plant {} (plant.NAME):", model.plant().name),
+        ),
+    ] {
         println!("{title}");
-        println!("  {:<14} {:>14}  {:<9} meaning", "NAME", "default", "unit");
-        for p in specs {
+        println!("  {:<14} {:>14}  {:<10} meaning", "NAME", "default", "unit");
+        for p in rows.iter().filter(|r| r.scope == scope) {
             println!(
-                "  {:<14} {:>14}  {:<9} {}",
+                "  {:<14} {:>14}  {:<10} {}",
                 p.name,
-                compact((p.get)(defaults)),
+                compact(p.default),
                 p.unit,
                 p.description
             );
         }
     }
-    if model == "servo" {
-        table(
-            "controller (ctrl.NAME):",
-            ServoSetup::params(),
-            &Default::default(),
-        );
-        table(
-            "plant (plant.NAME):",
-            ServoPlant::params(),
-            &Default::default(),
-        );
-        return;
-    }
-    table(
-        "controller (ctrl.NAME):",
-        CONTROLLER_PARAMS,
-        &AccControllerParams::default(),
-    );
-    table(
-        "vehicle (veh.NAME):",
-        VEHICLE_PARAMS,
-        &AccVehicleParams::default(),
-    );
-}
-
-fn run(argv: &[String]) -> Result<(), String> {
-    match argv.first().map(String::as_str) {
-        Some("--help" | "-h" | "help") => {
-            println!("{USAGE}");
-            return Ok(());
-        }
-        Some("--version" | "-V") => {
-            println!("dobscc {}", env!("CARGO_PKG_VERSION"));
-            return Ok(());
-        }
-        Some("simulate") if argv.iter().any(|a| a == "--help" || a == "-h") => {
-            println!("{USAGE}");
-            return Ok(());
-        }
-        Some("simulate") => {
-            if model_arg(argv)? == "servo" {
-                return simulate_generic::<ServoSetup, ServoPlant>("servo", &argv[1..]);
-            }
-        }
-        Some("sweep") => return sweep(&argv[1..]),
-        Some("params") => {
-            print_params(model_arg(argv)?);
-            return Ok(());
-        }
-        _ => return Err(USAGE.into()),
-    }
-    let args = parse(&argv[1..])?;
-    let result = simulate(&args.ctrl, &args.veh, args.t_end)?;
-    if let Some(path) = &args.csv {
-        let mut f = std::fs::File::create(path).map_err(|e| format!("cannot write {path}: {e}"))?;
-        let mut text = String::with_capacity(result.rows.len() * 200);
-        text.push_str(CSV_HEADER);
-        text.push('\n');
-        for r in &result.rows {
-            text.push_str(&r.csv());
-            text.push('\n');
-        }
-        f.write_all(text.as_bytes())
-            .map_err(|e| format!("cannot write {path}: {e}"))?;
-    }
-    let s = &result.summary;
-    if args.json {
-        println!("{}", s.json());
-    } else {
-        println!(
-            "mode {} T_s {} s: min h {:.6} m at t = {:.3} s, final v {:.4} m/s, final z {:.3} m, u in [{:.1}, {:.1}] N, {} infeasible QP steps, h(x0) = {:.3} m ({})",
-            s.mode,
-            s.period,
-            s.min_h,
-            s.t_min_h,
-            s.final_v,
-            s.final_z,
-            s.u_min,
-            s.u_max,
-            s.qp_infeasible_steps,
-            s.h0,
-            if s.certified {
-                "certified from the first sample"
-            } else {
-                "NOT certified"
-            }
-        );
-    }
     Ok(())
 }
 
-/// `dobscc sweep`: one native run per scenario row, in parallel, results in input order.
-fn sweep(argv: &[String]) -> Result<(), String> {
-    let (mut input, mut output, mut jobs) = (None, None, 0usize);
-    let mut it = argv.iter();
-    while let Some(a) = it.next() {
-        let mut value = || {
-            it.next()
-                .cloned()
-                .ok_or_else(|| format!("{a} needs a value"))
-        };
-        match a.as_str() {
-            "--scenarios" => input = Some(value()?),
-            "--out" => output = Some(value()?),
-            "--jobs" => {
-                let v = value()?;
-                jobs = v
-                    .parse()
-                    .map_err(|_| format!("--jobs {v} is not a count"))?;
-            }
-            "--help" | "-h" => {
-                println!("{USAGE}");
-                return Ok(());
-            }
-            other => return Err(format!("unknown argument '{other}'")),
-        }
-    }
-    let input = input.ok_or("sweep needs --scenarios IN.csv")?;
-    let output = output.ok_or("sweep needs --out OUT.csv")?;
-    let text = std::fs::read_to_string(&input).map_err(|e| format!("cannot read {input}: {e}"))?;
+fn sweep(scenarios: &str, out: &str, jobs: usize) -> Result<(), String> {
+    let text =
+        std::fs::read_to_string(scenarios).map_err(|e| format!("cannot read {scenarios}: {e}"))?;
     let table = dobscc::sweep::sweep(&text, jobs)?;
-    std::fs::write(&output, table).map_err(|e| format!("cannot write {output}: {e}"))?;
-    Ok(())
+    std::fs::write(out, table).map_err(|e| format!("cannot write {out}: {e}"))
+}
+
+/// A clap error as one line: its message and, where clap has one, its suggestion.
+fn one_line(e: &clap::Error) -> String {
+    let text = e.render().to_string();
+    let mut lines = text.lines().map(str::trim).filter(|l| !l.is_empty());
+    let first = lines.next().unwrap_or("invalid arguments");
+    let mut line = first.trim_start_matches("error: ").to_string();
+    if e.kind() == ErrorKind::UnknownArgument {
+        line = format!("unknown argument: {line}");
+    }
+    for tip in lines.filter(|l| l.starts_with("tip:") || l.starts_with("[possible values")) {
+        line.push_str("; ");
+        line.push_str(tip);
+    }
+    if e.kind() == ErrorKind::MissingSubcommand
+        || e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+    {
+        line = format!("usage: {}", USAGE.lines().next().unwrap_or_default());
+    }
+    line
 }
 
 fn main() -> ExitCode {
-    let argv: Vec<String> = std::env::args().skip(1).collect();
-    match run(&argv) {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) => {
+            print!("{}", e.render());
+            return ExitCode::SUCCESS;
+        }
+        Err(e) => {
+            eprintln!("dobscc: {}", one_line(&e));
+            return ExitCode::from(2);
+        }
+    };
+    let result = match cli.command {
+        Command::Simulate(args) => simulate(args),
+        Command::Params { model } => params(&model),
+        Command::Sweep {
+            scenarios,
+            out,
+            jobs,
+        } => sweep(&scenarios, &out, jobs),
+    };
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("dobscc: {e}");

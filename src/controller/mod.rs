@@ -856,7 +856,7 @@ impl ExoFinite for f64 {
 
 #[cfg(test)]
 mod tests {
-    use crate::params::AccControllerParams;
+    use crate::plants::acc::AccControllerParams;
 
     #[test]
     fn an_initial_error_bound_below_the_class_is_refused_in_mode_2() {

@@ -1,13 +1,11 @@
 //! Control-affine systems (1): `x' = f(x) + g1(x) u + g2(x) d`, with a barrier `h` (2) and a CLF `V`.
 //!
 //! A model is declared once; the Lie derivatives used by every controller follow from it, and
-//! the model bounds h' over one hold for the sampled-data certificate (21). A second plant is a
-//! second file implementing [`ControlAffine`] and [`ObserverGain`].
+//! the model bounds h' over one hold for the sampled-data certificate (21). The plants
+//! themselves live in [`crate::plants`].
 
-pub mod acc;
 pub mod check;
 pub mod derived;
-pub mod servo;
 
 use nalgebra::{SMatrix, SVector};
 

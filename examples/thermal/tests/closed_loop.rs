@@ -2,17 +2,17 @@
 //! holds, the closed loop keeps T <= T_max at every plant sub-step with the disturbance on, and
 //! both FMUs' interfaces are complete.
 
+use dobscc::contract::Plant;
 use dobscc::model::check::sample_hold_bounds;
-use dobscc::model::derived::Derived;
 use dobscc::nalgebra::SVector;
 use dobscc::setup::ControllerSetup;
 use dobscc::sim::simulate_pair;
-use thermal_chamber::{Chamber, ChamberParams, ThermalParams, ThermalSetup};
+use thermal_chamber::{ChamberParams, ChamberPlant, Thermal, ThermalParams, ThermalSetup};
 
 #[test]
 fn derived_bounds_hold_on_sampled_holds() {
     let p = ThermalParams::default();
-    let model = Derived(p.model());
+    let model = Thermal::model(&p);
     for (k, period) in [0.001, 0.05, 0.5].into_iter().enumerate() {
         let r = sample_hold_bounds(
             &model,
@@ -33,7 +33,7 @@ fn derived_bounds_hold_on_sampled_holds() {
 #[test]
 fn the_chamber_stays_below_its_limit_and_settles_there() {
     let p = ThermalParams::default();
-    let run = simulate_pair::<ThermalSetup, Chamber>(&p, &ChamberParams::default(), 60.0)
+    let run = simulate_pair::<ThermalSetup, ChamberPlant>(&p, &ChamberParams::default(), 60.0)
         .expect("the closed loop runs");
     let peak_col = run.columns.iter().position(|c| c == "T_peak").unwrap() - 1;
     let peak = run.plant_max[peak_col];
@@ -55,7 +55,8 @@ fn scc_without_the_observer_crosses_the_limit() {
         mode: 0.0,
         ..ThermalParams::default()
     };
-    let run = simulate_pair::<ThermalSetup, Chamber>(&p, &ChamberParams::default(), 60.0).unwrap();
+    let run =
+        simulate_pair::<ThermalSetup, ChamberPlant>(&p, &ChamberParams::default(), 60.0).unwrap();
     let peak_col = run.columns.iter().position(|c| c == "T_peak").unwrap() - 1;
     assert!(
         run.plant_max[peak_col] > p.t_max,

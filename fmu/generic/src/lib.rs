@@ -61,7 +61,7 @@ pub fn parameter<M: 'static, S: 'static>(
             (spec.set)(params_mut(m), v);
             on_set(m);
         })),
-        check: Some(Box::new(move |v| spec.check(v))),
+        check: Some(Box::new(move |v| Ok(spec.check(v)?))),
     }
 }
 

@@ -32,7 +32,7 @@ impl<P: PlantSetup> FmuModel for PlantFmu<P> {
         );
         (u.min, u.max) = (Some(spec.min), Some(spec.max));
         let mut vars = vec![u];
-        vars.extend(P::outputs().iter().map(|o| {
+        vars.extend(P::outputs().into_iter().map(|o| {
             output(
                 o.name,
                 Kind::Real,

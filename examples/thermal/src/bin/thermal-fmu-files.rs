@@ -3,6 +3,6 @@
 
 fn main() -> std::process::ExitCode {
     // Linking the library registers its models.
-    let _ = thermal_chamber::ThermalSetup;
+    let _ = thermal_chamber::Thermal;
     fmi2::files::files_main()
 }

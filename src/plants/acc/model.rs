@@ -16,9 +16,9 @@
 
 use nalgebra::{SMatrix, SVector, Vector3, vector};
 
-use super::{ControlAffine, HoldSegment, ObserverGain};
 use crate::dual::Scalar;
 use crate::interval::{Interval, SMALLEST, add_up, around_rounded, mul_up};
+use crate::model::{ControlAffine, HoldSegment, ObserverGain};
 
 pub type AccState = Vector3<f64>;
 
@@ -230,11 +230,11 @@ impl ControlAffine<3> for AccModel {
     fn g2(&self, _x: &AccState) -> AccState {
         vector![0.0, self.g / self.m, 0.0]
     }
-    /// h over intervals ([`super::derived::Equations::h`]): each operation rounded outwards and
+    /// h over intervals ([`crate::model::derived::Equations::h`]): each operation rounded outwards and
     /// every constant divided by, so the bound is below the exact h of these numbers.
     fn h_lower(&self, x: &AccState, v_l: &f64) -> f64 {
         let xs = x.map(Interval::point);
-        super::derived::Equations::h(self, &[xs[0], xs[1], xs[2]], Interval::point(*v_l)).lo
+        crate::model::derived::Equations::h(self, &[xs[0], xs[1], xs[2]], Interval::point(*v_l)).lo
     }
     fn h(&self, x: &AccState, v_l: &f64) -> f64 {
         match self.barrier {
@@ -404,10 +404,10 @@ impl ControlAffine<3> for AccModel {
     }
 }
 
-/// The ACC as bare equations: [`super::derived::Derived`] derives every bound from them (valid
+/// The ACC as bare equations: [`crate::model::derived::Derived`] derives every bound from them (valid
 /// while the car moves: the brakes' hold at standstill is outside (1) and only the hand bounds
 /// above cover it).
-impl super::derived::Equations<3> for AccModel {
+impl crate::model::derived::Equations<3> for AccModel {
     fn f<S: Scalar>(&self, x: &[S; 3], v_l: S) -> [S; 3] {
         let v = x[V];
         let drag = S::constant(self.f0) + v.scale(self.f1) + v.square().scale(self.f2);
@@ -510,7 +510,7 @@ mod tests {
     #[test]
     fn single_expression_bounds_match_the_per_operation_path() {
         use crate::model::check::Rng;
-        use crate::params::AccControllerParams;
+        use crate::plants::acc::AccControllerParams;
         let m = AccControllerParams::default().model();
         let mut rng = Rng::new(11);
         let close = |a: f64, b: f64| (a - b).abs() <= 1e-13 * (1.0 + a.abs().max(b.abs()));
@@ -547,7 +547,7 @@ mod tests {
     /// standstill gap (h = 0 with v = v_l = 0).
     #[test]
     fn h_lower_is_h_rounded_down() {
-        use crate::params::AccControllerParams;
+        use crate::plants::acc::AccControllerParams;
         for p in [AccControllerParams::paper(), AccControllerParams::default()] {
             let m = p.model();
             let barrier = m.barrier;

@@ -1,0 +1,287 @@
+//! The plant contract: what a plant states, and the controller front end the core builds from it.
+//!
+//! A plant implements [`Plant`]: its FMU identity, output units, parameter table (its own rows
+//! and the shared groups of [`crate::params!`]), measured inputs, model (1), observer gain (8) and
+//! disturbance model. [`Dobscc`] turns it into a [`ControllerSetup`] (validation, building,
+//! tuning, state saving) that every front end reads: the FMUs, the CLI, the C API, the sweeps.
+//! The test plant that goes with it is [`crate::simulated::SimulatedPlant`].
+
+use core::marker::PhantomData;
+
+use nalgebra::{Complex, SVector};
+
+use crate::controller::{
+    ConfigError, Controller, ControllerSnapshot, Mode, Pending, StepError, StepOutput,
+};
+use crate::model::{ControlAffine, ObserverGain};
+use crate::observer::{Exosystem, injection_poles};
+use crate::params::{InputSpec, ParamSpec, check_all};
+use crate::qp::QpSolver;
+use crate::setup::{ControllerSetup, OutputUnits, SampledController, SetupInfo};
+use crate::tuning::{DisturbanceModel, HasTuning};
+
+/// What a controlled plant states; everything else comes from the core.
+pub trait Plant<const N: usize>: Sized + 'static {
+    /// Model name (the FMU's), description and default experiment.
+    const INFO: SetupInfo;
+    /// Units of u, d, h, V and what derives from them.
+    const UNITS: OutputUnits;
+    /// Every parameter, written with [`crate::params!`] (the shared groups included).
+    type Params: HasTuning + Copy + Default + PartialEq + core::fmt::Debug + Send + Sync + 'static;
+    type Model: ControlAffine<N, Exo = f64, Region: Send>
+        + Clone
+        + core::fmt::Debug
+        + Send
+        + 'static;
+    type Gain: ObserverGain<N, 2> + Clone + core::fmt::Debug + Send + 'static;
+
+    /// The table [`crate::params!`] wrote.
+    fn params() -> &'static [ParamSpec<Self::Params>];
+    /// The measurements of one sample, in order, with their physical ranges.
+    fn inputs() -> &'static [InputSpec];
+    /// The state x and the exogenous signal w (0 if none) from the measurements.
+    fn split(measured: &[f64]) -> (SVector<f64, N>, f64);
+    fn model(p: &Self::Params) -> Self::Model;
+    fn gain(p: &Self::Params) -> Self::Gain;
+    /// The observer's injection L = s(x) g2(x), constant by Lemma 1; its poles are those of
+    /// A - L C. The default evaluates it at the inputs' start values.
+    fn injection(p: &Self::Params) -> SVector<f64, 2> {
+        let starts: Vec<f64> = Self::inputs().iter().map(|i| i.start).collect();
+        let (x, _) = Self::split(&starts);
+        Self::gain(p).s(&x) * Self::model(p).g2(&x)
+    }
+    fn disturbance_model(_p: &Self::Params) -> DisturbanceModel {
+        DisturbanceModel::Harmonic
+    }
+    /// The plant's own conditions between parameters (the ranges and the shared conditions are
+    /// checked before).
+    fn check(_p: &Self::Params) -> Result<(), String> {
+        Ok(())
+    }
+    /// Legal configurations worth a log message, beyond the shared ones.
+    fn warnings(_p: &Self::Params) -> Vec<String> {
+        Vec::new()
+    }
+}
+
+/// The controller of plant `T` with `N` states, for every front end.
+pub struct Dobscc<T, const N: usize>(PhantomData<fn() -> T>);
+
+type Model<T, const N: usize> = <T as Plant<N>>::Model;
+type Gain<T, const N: usize> = <T as Plant<N>>::Gain;
+
+/// The sampled controller of plant `T` under either disturbance model (a run-time choice of
+/// the exosystem's dimension).
+// One value per controller instance, stepped in place: the variants differ by a 3x3 block.
+#[allow(clippy::large_enum_variant)]
+pub enum DobsccController<T: Plant<N>, const N: usize> {
+    Harmonic(Controller<Model<T, N>, Gain<T, N>, N, 2, 2>),
+    BiasHarmonic(Controller<Model<T, N>, Gain<T, N>, N, 2, 3>),
+}
+
+impl<T: Plant<N>, const N: usize> Clone for DobsccController<T, N> {
+    fn clone(&self) -> Self {
+        match self {
+            Self::Harmonic(c) => Self::Harmonic(c.clone()),
+            Self::BiasHarmonic(c) => Self::BiasHarmonic(c.clone()),
+        }
+    }
+}
+
+impl<T: Plant<N>, const N: usize> core::fmt::Debug for DobsccController<T, N> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Harmonic(c) => c.fmt(f),
+            Self::BiasHarmonic(c) => c.fmt(f),
+        }
+    }
+}
+
+/// What [`DobsccController::evaluate`] leaves to commit.
+#[derive(Clone, Debug, PartialEq)]
+pub enum DobsccPending<const N: usize> {
+    Harmonic(Pending<N, 2, f64>),
+    BiasHarmonic(Pending<N, 3, f64>),
+}
+
+/// `$e` for whichever variant `$self` is, with the controller bound to `$c`.
+macro_rules! either {
+    ($self:expr, $c:ident => $e:expr) => {
+        match $self {
+            DobsccController::Harmonic($c) => $e,
+            DobsccController::BiasHarmonic($c) => $e,
+        }
+    };
+}
+
+impl<T: Plant<N>, const N: usize> DobsccController<T, N> {
+    /// Builds the controller of validated parameters: observer poles from the injection, the
+    /// exosystem of the disturbance model, the shared tuning.
+    pub fn new(p: &T::Params) -> Result<Self, ConfigError> {
+        let tuning = p.tuning();
+        let (model, gain) = (T::model(p), T::gain(p));
+        let exo = Exosystem::harmonic(tuning.omega);
+        let poles = injection_poles(&exo, &T::injection(p));
+        match T::disturbance_model(p) {
+            d @ DisturbanceModel::Harmonic => {
+                Controller::new(model, gain, exo, poles, tuning.config(d)).map(Self::Harmonic)
+            }
+            d @ DisturbanceModel::BiasHarmonic { .. } => {
+                // The bias decays at the rate of the harmonic's slowest pole.
+                let rate = -poles[0].re.max(poles[1].re);
+                Controller::new(
+                    model,
+                    gain,
+                    Exosystem::bias_harmonic(tuning.omega),
+                    [poles[0], poles[1], Complex::new(-rate, 0.0)],
+                    tuning.config(d),
+                )
+                .map(Self::BiasHarmonic)
+            }
+        }
+    }
+
+    /// The sample at `t` from the state and the exogenous signal with a QP solver, not yet
+    /// committed.
+    pub fn evaluate_state_with(
+        &self,
+        solver: &mut impl QpSolver,
+        t: f64,
+        x: &SVector<f64, N>,
+        w: f64,
+    ) -> Result<(StepOutput, DobsccPending<N>), StepError> {
+        match self {
+            Self::Harmonic(c) => c
+                .evaluate_with(solver, t, x, &w)
+                .map(|(o, p)| (o, DobsccPending::Harmonic(p))),
+            Self::BiasHarmonic(c) => c
+                .evaluate_with(solver, t, x, &w)
+                .map(|(o, p)| (o, DobsccPending::BiasHarmonic(p))),
+        }
+    }
+
+    pub fn model(&self) -> &T::Model {
+        either!(self, c => &c.model)
+    }
+    pub fn model_mut(&mut self) -> &mut T::Model {
+        either!(self, c => &mut c.model)
+    }
+    pub fn mode(&self) -> Mode {
+        either!(self, c => c.config.mode)
+    }
+    pub fn period(&self) -> f64 {
+        either!(self, c => c.config.period)
+    }
+
+    pub fn commit(&mut self, pending: DobsccPending<N>) {
+        match (self, pending) {
+            (Self::Harmonic(c), DobsccPending::Harmonic(p)) => c.commit(p),
+            (Self::BiasHarmonic(c), DobsccPending::BiasHarmonic(p)) => c.commit(p),
+            _ => {}
+        }
+    }
+    /// The input applied over the next hold when no new sample is taken.
+    pub fn applied_next(&self) -> f64 {
+        either!(self, c => c.applied_next())
+    }
+    pub fn certified(&self) -> bool {
+        either!(self, c => c.certified())
+    }
+    pub fn reset(&mut self) {
+        either!(self, c => c.reset())
+    }
+    /// The dynamic state as numbers (for FMU state serialization).
+    pub fn save(&self, out: &mut Vec<f64>) {
+        either!(self, c => c.snapshot().encode(out))
+    }
+    /// Restores what [`Self::save`] wrote; every number is checked.
+    pub fn load(&mut self, data: &[f64]) -> Result<(), String> {
+        either!(self, c => {
+            let s = ControllerSnapshot::decode(data)?;
+            c.restore(&s).map_err(|e| e.to_string())
+        })
+    }
+
+    /// Applies the tunable rows: the model is rebuilt from the parameters (a tunable row may
+    /// only enter V, u_ref or the QP) and the shared QP weights are set; the observer and its
+    /// history stay.
+    pub fn tune(&mut self, p: &T::Params) {
+        let tuning = p.tuning();
+        either!(self, c => {
+            c.model = T::model(p);
+            tuning.tune(&mut c.config);
+        })
+    }
+}
+
+impl<T: Plant<N>, const N: usize> SampledController for DobsccController<T, N> {
+    type Pending = DobsccPending<N>;
+
+    fn evaluate(&self, t: f64, measured: &[f64]) -> Result<(StepOutput, Self::Pending), StepError> {
+        let (x, w) = T::split(measured);
+        self.evaluate_state_with(&mut crate::qp::exact::ExactSolver, t, &x, w)
+    }
+    fn commit(&mut self, pending: Self::Pending) {
+        DobsccController::commit(self, pending)
+    }
+    fn applied_next(&self) -> f64 {
+        DobsccController::applied_next(self)
+    }
+    fn certified(&self) -> bool {
+        DobsccController::certified(self)
+    }
+    fn input_bounds(&self) -> (f64, f64) {
+        self.model().input_bounds()
+    }
+    fn reset(&mut self) {
+        DobsccController::reset(self)
+    }
+    fn save(&self, out: &mut Vec<f64>) {
+        DobsccController::save(self, out)
+    }
+    fn load(&mut self, data: &[f64]) -> Result<(), String> {
+        DobsccController::load(self, data)
+    }
+}
+
+impl<T: Plant<N>, const N: usize> ControllerSetup for Dobscc<T, N> {
+    type Params = T::Params;
+    type Controller = DobsccController<T, N>;
+
+    fn info() -> &'static SetupInfo {
+        &T::INFO
+    }
+    fn params() -> &'static [ParamSpec<T::Params>] {
+        T::params()
+    }
+    fn inputs() -> &'static [InputSpec] {
+        T::inputs()
+    }
+    fn units() -> &'static OutputUnits {
+        &T::UNITS
+    }
+    /// The ranges of every row, the shared conditions, then the plant's own.
+    fn validate(p: &T::Params) -> Result<(), String> {
+        check_all(T::params(), p)?;
+        p.tuning().check(&T::UNITS)?;
+        T::check(p)
+    }
+    fn warnings(p: &T::Params) -> Vec<String> {
+        let mut out = p.tuning().warnings(&T::UNITS);
+        out.extend(T::warnings(p));
+        out
+    }
+    fn build(p: &T::Params) -> Result<Self::Controller, ConfigError> {
+        Self::validate(p).map_err(ConfigError::Invalid)?;
+        DobsccController::new(p)
+    }
+    fn tune(c: &mut Self::Controller, p: &T::Params) {
+        c.tune(p)
+    }
+    fn mode(p: &T::Params) -> Mode {
+        p.tuning().mode()
+    }
+    fn period(p: &T::Params) -> f64 {
+        p.tuning().t_s
+    }
+}

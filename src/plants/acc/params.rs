@@ -1,0 +1,430 @@
+//! The ACC's parameters (controller and vehicle), its measurements and its plant contract.
+
+use nalgebra::{SVector, vector};
+
+use super::model::{AccModel, AccObserverGain, Barrier};
+use crate::contract::{Dobscc, DobsccController, DobsccPending, Plant};
+use crate::controller::{Mode, StepError, StepOutput};
+use crate::params::{InputSpec, Row};
+use crate::qp::QpSolver;
+use crate::qp::exact::ExactSolver;
+use crate::setup::{OutputUnits, SetupInfo};
+use crate::tuning::{DisturbanceModel, HasTuning};
+
+/// The rows the controller's and the vehicle's tables share.
+pub mod rows {
+    use super::Row;
+
+    pub const M: Row = Row::new("m", "kg", "Vehicle mass", 1650.0, [1.0, 1e6]);
+    pub const G: Row = Row::new(
+        "g",
+        "m/s2",
+        "Gravitational acceleration",
+        9.81,
+        [0.1, 100.0],
+    );
+    pub const F0: Row = Row::new(
+        "f0",
+        "N",
+        "Rolling resistance constant of F_r = f0 + f1 v + f2 v^2",
+        0.1,
+        [0.0, 1e5],
+    );
+    pub const F1: Row = Row::new(
+        "f1",
+        "N.s/m",
+        "Linear drag coefficient of F_r",
+        5.0,
+        [0.0, 1e4],
+    );
+    pub const F2: Row = Row::new(
+        "f2",
+        "N.s2/m2",
+        "Quadratic drag coefficient of F_r",
+        0.25,
+        [0.0, 1e3],
+    );
+    pub const C_D: Row = Row::new(
+        "c_d",
+        "1",
+        "Maximum braking as a fraction of m g: u >= -c_d m g (also in h)",
+        1.0,
+        [1e-3, 10.0],
+    );
+    pub const T_H: Row = Row::new(
+        "T_h",
+        "s",
+        "Lookahead (time headway) T_h in h",
+        1.8,
+        [0.0, 100.0],
+    );
+    pub const BARRIER: Row = Row::new(
+        "barrier",
+        "1",
+        "Safe set: 0 = the paper's h = z - T_h v - (v - v_l)^2/(2 c_d g) (30); 1 = braking distance h = z - d_standstill - T_h v - v^2/(2 b_e) + v_l^2/(2 a_lead_max), b_e = c_d g - g (d_max + d_bias_max)/m",
+        1.0,
+        [0.0, 1.0],
+    )
+    .integer();
+    pub const D_STANDSTILL: Row = Row::new(
+        "d_standstill",
+        "m",
+        "Gap kept at standstill (braking-distance barrier)",
+        2.0,
+        [0.0, 1e3],
+    );
+    pub const A_LEAD_MAX: Row = Row::new(
+        "a_lead_max",
+        "m/s2",
+        "Strongest braking (and acceleration) of the lead vehicle, |v_l'| <= a_lead_max, to a standstill: in the braking-distance barrier, and as the rate bound of v_l in mode 2",
+        9.0,
+        [1e-3, 100.0],
+    );
+    pub const D_MAX: Row = Row::new(
+        "d_max",
+        "kg",
+        "Declared bound on the amplitude of the harmonic disturbance",
+        200.0,
+        [0.0, 1e6],
+    );
+    pub const D_BIAS_MAX: Row = Row::new(
+        "d_bias_max",
+        "kg",
+        "Declared bound on the constant part of the disturbance (road grade, mass or drag error); also in b_e",
+        100.0,
+        [0.0, 1e6],
+    );
+}
+
+/// Units of the ACC: u in N, the disturbance dtheta in kg (the force g dtheta), h in m.
+pub const ACC_UNITS: OutputUnits = OutputUnits {
+    input: "N",
+    disturbance: "kg",
+    barrier: "m",
+    barrier_rate: "m/s",
+    clf: "m2/s2",
+    clf_rate: "m2/s3",
+    disturbance_rate: "kg/s",
+    error_weight: "m/kg2",
+    slack_penalty: "s6/m4",
+    input_weight: "1/N2",
+};
+
+crate::params! {
+    /// Every tuning value of the ACC controller. The defaults: Section V of the paper,
+    /// sampled-data DOBSCC at T_s = 0.01 s, with the braking-distance barrier (lead braking at up
+    /// to 9 m/s^2) and a bias of up to 100 kg in the disturbance model.
+    pub struct AccControllerParams in CONTROLLER_PARAMS, units ACC_UNITS {
+        @sampling { mode: 2.0, T_s: 0.01 }
+        m = rows::M;
+        g = rows::G;
+        f0 = rows::F0;
+        f1 = rows::F1;
+        f2 = rows::F2;
+        /// Maximum traction as a fraction of m g: u <= c_a m g
+        c_a "c_a": "1" = 1.0, [1e-3, 10.0];
+        c_d = rows::C_D;
+        t_h = rows::T_H;
+        /// Desired speed of the CLF V = (v - v_d)^2
+        v_d "v_d": "m/s" = 24.0, [0.0, 200.0], tunable;
+        @qp {
+            beta_c: 5.0, sigma: 5.0, beta_e: 10.0, beta: 1.0 / 300.0, mu: 2e-2,
+            H: 2.0 / (1650.0 * 1650.0), omega: 2.0 * std::f64::consts::PI,
+        }
+        /// Observer gain: first coefficient of r(x) = [l_1 v; l_2 v]
+        l_1 "l_1": "kg.s/m" = 3363.9, [0.0, 1e9], above_min;
+        /// Observer gain: second coefficient of r(x) = [l_1 v; l_2 v]
+        l_2 "l_2": "kg/m" = 16819.5, [0.0, 1e9], above_min;
+        @class { xi_err0_max: 200.0, d_max: 200.0, dd_max: 400.0 * std::f64::consts::PI }
+        barrier = rows::BARRIER;
+        /// Disturbance model: 0 = harmonic of frequency omega (31); 1 = constant bias plus that harmonic, |bias| <= d_bias_max
+        exo_bias "exo_bias": "1" = 1.0, [0.0, 1.0], integer;
+        d_standstill = rows::D_STANDSTILL;
+        a_lead_max = rows::A_LEAD_MAX;
+        d_bias_max = rows::D_BIAS_MAX;
+    }
+}
+
+impl AccControllerParams {
+    /// The paper's Section V as published: its barrier (30), the harmonic disturbance model, a
+    /// lead at constant speed (a_lead_max only enters mode 2).
+    pub fn paper() -> Self {
+        Self {
+            barrier: 0.0,
+            exo_bias: 0.0,
+            a_lead_max: 3.0,
+            ..Self::default()
+        }
+    }
+
+    pub fn mode(&self) -> Mode {
+        self.tuning().mode()
+    }
+
+    pub fn barrier(&self) -> Barrier {
+        if self.barrier == 0.0 {
+            Barrier::Paper
+        } else {
+            Barrier::BrakingDistance
+        }
+    }
+
+    /// b_e = c_d g - g (d_max + d_bias_max) / m, the braking deceleration guaranteed under the
+    /// declared disturbance.
+    pub fn braking_decel(&self) -> f64 {
+        self.c_d * self.g - self.g * (self.d_max + self.d_bias_max) / self.m
+    }
+
+    /// The declared bound on the whole disturbance |dtheta|.
+    pub fn disturbance_bound(&self) -> f64 {
+        self.d_max + Acc::disturbance_model(self).bias_max()
+    }
+
+    pub fn model(&self) -> AccModel {
+        AccModel {
+            m: self.m,
+            g: self.g,
+            f0: self.f0,
+            f1: self.f1,
+            f2: self.f2,
+            c_a: self.c_a,
+            c_d: self.c_d,
+            t_h: self.t_h,
+            v_d: self.v_d,
+            barrier: self.barrier(),
+            d_standstill: self.d_standstill,
+            a_lead_max: self.a_lead_max,
+            b_e: self.braking_decel(),
+        }
+    }
+
+    /// Builds the controller (validating first).
+    pub fn build(&self) -> Result<AccController, crate::controller::ConfigError> {
+        <AccSetup as crate::setup::ControllerSetup>::build(self)
+    }
+
+    /// Ranges of every parameter, then the conditions that tie them together.
+    pub fn validate(&self) -> Result<(), String> {
+        <AccSetup as crate::setup::ControllerSetup>::validate(self)
+    }
+}
+
+/// The controller's measurements (speed, gap, lead speed), in this order.
+pub static CONTROLLER_INPUTS: [InputSpec; 3] = [
+    InputSpec {
+        name: "v",
+        unit: "m/s",
+        description: "Measured follower speed",
+        start: 20.0,
+        min: -50.0,
+        max: 150.0,
+    },
+    InputSpec {
+        name: "z",
+        unit: "m",
+        description: "Measured gap to the lead vehicle",
+        start: 100.0,
+        min: -1e4,
+        max: 1e6,
+    },
+    InputSpec {
+        name: "v_l",
+        unit: "m/s",
+        description: "Measured lead vehicle speed",
+        start: 14.0,
+        min: -50.0,
+        max: 150.0,
+    },
+];
+
+/// Checks a measurement (v, z, v_l) against [`CONTROLLER_INPUTS`].
+pub fn check_measurements(values: [f64; 3]) -> Result<(), String> {
+    crate::setup::check_inputs(&CONTROLLER_INPUTS, &values)
+}
+
+/// Adaptive cruise control as a plant of the contract.
+pub struct Acc;
+
+/// The ACC controller for every front end (the `DobsccAcc` FMU, the CLI, the C API).
+pub type AccSetup = Dobscc<Acc, 3>;
+
+/// The ACC controller with either disturbance model: harmonic (31) or bias plus harmonic.
+pub type AccController = DobsccController<Acc, 3>;
+
+/// What [`AccController::evaluate`] leaves to commit.
+pub type AccPending = DobsccPending<3>;
+
+impl Plant<3> for Acc {
+    const INFO: SetupInfo = SetupInfo {
+        name: "DobsccAcc",
+        description: "Disturbance-observer-based safety-critical adaptive cruise controller (CBF-CLF QP, nonlinear disturbance observer, sampled-data margin)",
+        // 1000 steps of T_s: fmpy doubles its output interval (the communication step) above
+        // 1000 points, and a step longer than T_s is refused, so `fmpy simulate` runs the FMU.
+        default_stop: 10.0,
+        default_step: 0.01,
+    };
+    const UNITS: OutputUnits = ACC_UNITS;
+    type Params = AccControllerParams;
+    type Model = AccModel;
+    type Gain = AccObserverGain;
+
+    fn params() -> &'static [crate::params::ParamSpec<AccControllerParams>] {
+        CONTROLLER_PARAMS
+    }
+    fn inputs() -> &'static [InputSpec] {
+        &CONTROLLER_INPUTS
+    }
+    fn split(y: &[f64]) -> (SVector<f64, 3>, f64) {
+        (vector![0.0, y[0], y[1]], y[2])
+    }
+    fn model(p: &AccControllerParams) -> AccModel {
+        p.model()
+    }
+    fn gain(p: &AccControllerParams) -> AccObserverGain {
+        AccObserverGain {
+            l_1: p.l_1,
+            l_2: p.l_2,
+        }
+    }
+    /// s g2 = [l_1, l_2] g / m.
+    fn injection(p: &AccControllerParams) -> SVector<f64, 2> {
+        vector![p.l_1, p.l_2] * (p.g / p.m)
+    }
+    fn disturbance_model(p: &AccControllerParams) -> DisturbanceModel {
+        if p.exo_bias == 0.0 {
+            DisturbanceModel::Harmonic
+        } else {
+            DisturbanceModel::BiasHarmonic {
+                bias_max: p.d_bias_max,
+            }
+        }
+    }
+    /// Configurations the safety argument cannot cover are refused with the reason.
+    fn check(p: &AccControllerParams) -> Result<(), String> {
+        let g_d = p.g * (p.d_max + p.d_bias_max) / p.m;
+        let authority = p.c_d * p.g;
+        if p.barrier() == Barrier::BrakingDistance && !(p.braking_decel() > 0.0) {
+            return Err(format!(
+                "barrier = 1: the braking authority c_d g = {authority:.4} m/s2 cannot dominate the declared disturbance g (d_max + d_bias_max) / m = {g_d:.4} m/s2 (b_e = {:.4} m/s2 <= 0)",
+                p.braking_decel()
+            ));
+        }
+        if p.mode() == Mode::DobsccSampled
+            && p.barrier() == Barrier::Paper
+            && !(g_d + p.a_lead_max < authority)
+        {
+            return Err(format!(
+                "barrier = 0: the braking authority c_d g = {authority:.4} m/s2 cannot dominate the declared disturbance g (d_max + d_bias_max) / m = {g_d:.4} m/s2 plus the lead's braking a_lead_max = {} m/s2",
+                p.a_lead_max
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl AccController {
+    /// The sample at `t` from the measured speed, gap and lead speed, not yet committed.
+    pub fn evaluate(
+        &self,
+        t: f64,
+        v: f64,
+        z: f64,
+        v_l: f64,
+    ) -> Result<(StepOutput, AccPending), StepError> {
+        self.evaluate_with(&mut ExactSolver, t, v, z, v_l)
+    }
+
+    /// [`AccController::evaluate`] with another QP solver.
+    pub fn evaluate_with(
+        &self,
+        solver: &mut impl QpSolver,
+        t: f64,
+        v: f64,
+        z: f64,
+        v_l: f64,
+    ) -> Result<(StepOutput, AccPending), StepError> {
+        self.evaluate_state_with(solver, t, &vector![0.0, v, z], v_l)
+    }
+
+    pub fn step(&mut self, t: f64, v: f64, z: f64, v_l: f64) -> Result<StepOutput, StepError> {
+        let (out, pending) = self.evaluate(t, v, z, v_l)?;
+        self.commit(pending);
+        Ok(out)
+    }
+}
+
+crate::params! {
+    /// Every parameter of the ACC vehicle plant. The defaults: Section V of the paper with
+    /// x0 = [0, 20, 100] and dtheta = 200 cos(2 pi t); h reported with the braking-distance
+    /// barrier (the controller's default).
+    pub struct AccVehicleParams in VEHICLE_PARAMS {
+        m = rows::M;
+        g = rows::G;
+        f0 = rows::F0;
+        f1 = rows::F1;
+        f2 = rows::F2;
+        t_h = rows::T_H;
+        c_d = rows::C_D;
+        /// Initial position of the follower
+        p0 "p0": "m" = 0.0, [-1e9, 1e9];
+        /// Initial speed of the follower
+        v0 "v0": "m/s" = 20.0, [0.0, 150.0];
+        /// Initial gap to the lead vehicle
+        z0 "z0": "m" = 100.0, [0.0, 1e5];
+        /// Lead vehicle speed (constant, or before braking)
+        v_l0 "v_l0": "m/s" = 14.0, [0.0, 150.0];
+        /// Lead speed profile: 0 = constant v_l0; 1 = brakes at brake_decel from t = brake_t0 down to v_l_min and stays (an emergency stop with v_l_min = 0); 2 = stop-and-go from brake_t0: brake at brake_decel to v_l_min, hold lead_hold, accelerate at lead_accel to v_l0, hold lead_hold, repeat
+        lead_profile "lead_profile": "1" = 0.0, [0.0, 2.0], integer;
+        /// Time the lead vehicle starts braking (lead_profile 1, 2)
+        brake_t0 "brake_t0": "s" = 5.0, [0.0, 1e6];
+        /// Lead vehicle deceleration (lead_profile 1, 2)
+        brake_decel "brake_decel": "m/s2" = 3.0, [1e-3, 100.0];
+        /// Lead speed at which braking stops (lead_profile 1, 2)
+        v_l_min "v_l_min": "m/s" = 0.0, [0.0, 150.0];
+        /// Amplitude of the disturbance dtheta = dist_bias + dist_amp cos(2 pi dist_freq t + dist_phase)
+        dist_amp "dist_amp": "kg" = 200.0, [-1e6, 1e6];
+        /// Frequency of the disturbance
+        dist_freq "dist_freq": "Hz" = 1.0, [0.0, 1e3];
+        /// Constant part of the disturbance
+        dist_bias "dist_bias": "kg" = 0.0, [-1e6, 1e6];
+        /// Largest RK4 sub-step inside a communication step (h_min is taken over sub-step points)
+        max_substep "max_substep": "s" = 5e-4, [1e-6, 0.1];
+        barrier = rows::BARRIER;
+        d_standstill = rows::D_STANDSTILL;
+        a_lead_max = rows::A_LEAD_MAX;
+        d_max = rows::D_MAX;
+        d_bias_max = rows::D_BIAS_MAX;
+        /// Lead vehicle acceleration back to v_l0 (lead_profile 2)
+        lead_accel "lead_accel": "m/s2" = 1.5, [1e-3, 100.0];
+        /// Time the lead holds its low and its high speed (lead_profile 2)
+        lead_hold "lead_hold": "s" = 2.0, [0.0, 1e6];
+        /// Phase of the disturbance
+        dist_phase "dist_phase": "rad" = 0.0, [-1e3, 1e3];
+    }
+}
+
+impl AccVehicleParams {
+    /// The paper's plant, reporting the paper's h (30).
+    pub fn paper() -> Self {
+        Self {
+            barrier: 0.0,
+            ..Self::default()
+        }
+    }
+
+    pub fn validate(&self) -> Result<(), String> {
+        crate::params::check_all(VEHICLE_PARAMS, self)?;
+        if self.barrier != 0.0 && !(self.braking_decel() > 0.0) {
+            return Err(format!(
+                "barrier = 1: b_e = c_d g - g (d_max + d_bias_max) / m = {:.4} m/s2 must be > 0",
+                self.braking_decel()
+            ));
+        }
+        Ok(())
+    }
+
+    /// b_e of the braking-distance barrier.
+    pub fn braking_decel(&self) -> f64 {
+        self.c_d * self.g - self.g * (self.d_max + self.d_bias_max) / self.m
+    }
+}

@@ -1,0 +1,594 @@
+//! The ACC's native closed loop: the vehicle (follower, lead speed profile, disturbance)
+//! integrated with RK4 sub-steps, the controller sampling at period T and its input held in
+//! between (18). The minimum of h over each period is taken over every sub-step point, so
+//! violations between samples are seen.
+
+use nalgebra::vector;
+
+use super::model::{AccState, P, V, Z};
+use super::params::{AccControllerParams, AccVehicleParams, VEHICLE_PARAMS};
+use crate::params::{InputSpec, ParamSpec};
+use crate::qp::QpStatus;
+use crate::setup::{PlantOutput, PlantSetup, SetupInfo};
+use crate::sim::{Wave, json_number, rk4_harmonic_hold, time_text};
+
+/// Largest number of RK4 sub-steps in one call of [`AccVehicle::advance`]: a step that would need
+/// more is refused (bounded work per call, whatever the step and `max_substep`).
+pub const MAX_SUBSTEPS: f64 = 2e6;
+
+/// Speed (m/s) below which the follower counts as stopped in [`HoldReport::z_min_stopped`].
+pub const STOPPED: f64 = 0.1;
+
+/// Largest speed (m/s) the plant integrates; beyond it the input was beyond reason.
+pub const MAX_SPEED: f64 = 1e4;
+
+/// The plant: x = [p, v, z] under `v' = (-F_r + u + g dtheta) / m`, `z' = v_l(t) - v`, with the
+/// follower held by its brakes at v = 0 while the net force pushes it backwards.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AccVehicle {
+    pub params: AccVehicleParams,
+    pub x: AccState,
+}
+
+impl AccVehicle {
+    pub fn new(params: AccVehicleParams) -> Self {
+        let x = vector![params.p0, params.v0, params.z0];
+        Self { params, x }
+    }
+
+    /// Lead vehicle speed at time t (the profiles of `lead_profile`).
+    pub fn lead_speed(&self, t: f64) -> f64 {
+        let p = &self.params;
+        let low = p.v_l_min.min(p.v_l0);
+        match p.lead_profile as i64 {
+            1 if t > p.brake_t0 => (p.v_l0 - p.brake_decel * (t - p.brake_t0)).max(low),
+            2 if t > p.brake_t0 => {
+                let drop = p.v_l0 - low;
+                let (t_b, t_a) = (drop / p.brake_decel, drop / p.lead_accel);
+                let cycle = t_b + t_a + 2.0 * p.lead_hold;
+                let s = (t - p.brake_t0) % cycle.max(1e-9);
+                if s < t_b {
+                    p.v_l0 - p.brake_decel * s
+                } else if s < t_b + p.lead_hold {
+                    low
+                } else if s < t_b + p.lead_hold + t_a {
+                    low + p.lead_accel * (s - t_b - p.lead_hold)
+                } else {
+                    p.v_l0
+                }
+            }
+            _ => p.v_l0,
+        }
+    }
+
+    /// The true disturbance dtheta(t) = dist_bias + dist_amp cos(2 pi dist_freq t + dist_phase).
+    pub fn disturbance(&self, t: f64) -> f64 {
+        self.wave().at(t)
+    }
+
+    fn wave(&self) -> Wave {
+        let p = &self.params;
+        Wave {
+            bias: p.dist_bias,
+            amp: p.dist_amp,
+            freq: p.dist_freq,
+            phase: p.dist_phase,
+        }
+    }
+
+    /// Safety function h with the vehicle's own constants (`barrier` selects the formula).
+    pub fn barrier(&self, x: &AccState, t: f64) -> f64 {
+        self.barrier_with_lead(x, self.lead_speed(t))
+    }
+
+    /// [`Self::barrier`] with the lead's speed given.
+    fn barrier_with_lead(&self, x: &AccState, v_l: f64) -> f64 {
+        let p = &self.params;
+        if p.barrier == 0.0 {
+            let dv = x[V] - v_l;
+            x[Z] - p.t_h * x[V] - dv * dv / (2.0 * p.c_d * p.g)
+        } else {
+            x[Z] - p.d_standstill - p.t_h * x[V] - x[V] * x[V] / (2.0 * p.braking_decel())
+                + v_l * v_l / (2.0 * p.a_lead_max)
+        }
+    }
+
+    pub fn h(&self, t: f64) -> f64 {
+        self.barrier(&self.x, t)
+    }
+
+    /// Integrates from `t` over `dt` with the input held at `u`; returns what the hold showed
+    /// over the sub-step points, the start included. Refuses (leaving the state unchanged) a
+    /// step that needs more than [`MAX_SUBSTEPS`] sub-steps or leaves the numeric range.
+    pub fn advance(&mut self, t: f64, dt: f64, u: f64) -> Result<HoldReport, String> {
+        self.advance_decaying(t, dt, u, 0.0)
+    }
+
+    /// [`Self::advance`], also reporting `min (h(t) - h(t_k) exp(-beta_c (t - t_k)))` over the
+    /// sub-step points: a certified hold (psi >= 0, h' + beta_c h >= 0 throughout) keeps it >= 0.
+    pub fn advance_decaying(
+        &mut self,
+        t: f64,
+        dt: f64,
+        u: f64,
+        beta_c: f64,
+    ) -> Result<HoldReport, String> {
+        let h_k = self.h(t);
+        let mut best = HoldReport {
+            decay_margin: f64::INFINITY,
+            h_min: self.h(t),
+            t_h_min: t,
+            z_min: self.x[Z],
+            z_min_stopped: if self.x[V] <= 0.0 {
+                self.x[Z]
+            } else {
+                f64::INFINITY
+            },
+        };
+        if !(dt > 0.0) {
+            return Ok(best);
+        }
+        if !u.is_finite() || !t.is_finite() || !dt.is_finite() {
+            return Err(format!("input u = {u} or step {t} + {dt} is not finite"));
+        }
+        let count = (dt / self.params.max_substep).ceil().max(1.0);
+        if !(count <= MAX_SUBSTEPS) {
+            return Err(format!(
+                "step of {dt} s needs {count:.3e} RK4 sub-steps of at most max_substep = {} s, more than {MAX_SUBSTEPS:.0e}",
+                self.params.max_substep
+            ));
+        }
+        let n = count as usize;
+        let p = &self.params;
+        // Held by the brakes at v = 0 while the net force pushes backwards: standstill is not the
+        // model (30) any more.
+        let rhs = |t: f64, x: &AccState, dtheta: f64| {
+            let v = x[V].max(0.0);
+            let drag = p.f0 + p.f1 * v + p.f2 * v * v;
+            let mut accel = (-drag + u + p.g * dtheta) / p.m;
+            if x[V] <= 0.0 && accel < 0.0 {
+                accel = 0.0;
+            }
+            vector![v, accel, self.lead_speed(t) - v]
+        };
+        let decay_step = (-beta_c * (dt / n as f64)).exp();
+        let mut decay = 1.0;
+        let x = rk4_harmonic_hold(&self.x, (t, dt, n), self.wave(), rhs, |t_end, x| {
+            x[V] = x[V].max(0.0);
+            if !(x.iter().all(|v| v.is_finite()) && x[V] <= MAX_SPEED) {
+                return Err(format!(
+                    "the vehicle state left the numeric range (v = {}) under u = {u} N",
+                    x[V]
+                ));
+            }
+            let v_l = self.lead_speed(t_end);
+            let h = self.barrier_with_lead(x, v_l);
+            decay *= decay_step;
+            best.decay_margin = best.decay_margin.min(h - h_k * decay);
+            if h < best.h_min {
+                (best.h_min, best.t_h_min) = (h, t_end);
+            }
+            best.z_min = best.z_min.min(x[Z]);
+            if x[V] <= STOPPED && v_l <= 0.0 {
+                best.z_min_stopped = best.z_min_stopped.min(x[Z]);
+            }
+            Ok(())
+        })?;
+        self.x = x;
+        Ok(best)
+    }
+}
+
+/// What one hold of the plant showed at its sub-step points.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HoldReport {
+    /// `min (h(t) - h(t_k) exp(-beta_c (t - t_k)))` ([`AccVehicle::advance_decaying`]).
+    pub decay_margin: f64,
+    pub h_min: f64,
+    pub t_h_min: f64,
+    /// Smallest gap.
+    pub z_min: f64,
+    /// Smallest gap while both cars stood still (follower below [`STOPPED`], lead at rest;
+    /// infinite if they never did).
+    pub z_min_stopped: f64,
+}
+
+/// One sample of the closed loop; `h_min` is over the hold that starts at `t`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Row {
+    pub t: f64,
+    pub p: f64,
+    pub v: f64,
+    pub z: f64,
+    pub v_l: f64,
+    pub u: f64,
+    pub u_bar: f64,
+    pub dtheta: f64,
+    pub d_hat: f64,
+    pub h: f64,
+    pub h_min: f64,
+    pub h_e: f64,
+    pub clf: f64,
+    pub delta: f64,
+    pub phi: f64,
+    pub psi: f64,
+    pub e_bound: f64,
+    pub qp_status: QpStatus,
+    pub cbf_active: bool,
+    pub certified: bool,
+}
+
+/// The columns of a run, shared with `scripts/cosim.py` (the FMU loop writes the same file).
+pub const CSV_HEADER: &str =
+    "t,p,v,z,v_l,dtheta,u,u_bar,d_hat,h,h_min,h_e,V,delta,phi,psi,e_bound,qp_status,certified";
+
+impl Row {
+    pub fn csv(&self) -> String {
+        let status = match self.qp_status {
+            QpStatus::Solved => 0,
+            _ => 1,
+        };
+        format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            time_text(self.t),
+            self.p,
+            self.v,
+            self.z,
+            self.v_l,
+            self.dtheta,
+            self.u,
+            self.u_bar,
+            self.d_hat,
+            self.h,
+            self.h_min,
+            self.h_e,
+            self.clf,
+            self.delta,
+            self.phi,
+            self.psi,
+            self.e_bound,
+            status,
+            self.certified as u8
+        )
+    }
+}
+
+/// What a run shows.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Summary {
+    pub mode: &'static str,
+    pub period: f64,
+    pub t_end: f64,
+    pub min_h: f64,
+    /// Start of the hold in which min h occurs (a communication point, as a master reports it).
+    pub t_min_h: f64,
+    pub final_v: f64,
+    pub final_z: f64,
+    pub u_min: f64,
+    pub u_max: f64,
+    pub qp_infeasible_steps: usize,
+    /// h(x0) at the first sample.
+    pub h0: f64,
+    /// h_e(x0, 0) with the controller's certified error bound (Theorem 1 precondition).
+    pub he0: f64,
+    /// h(x0) - beta e(0)^2 / 2 with the true initial error, the paper's V_e.
+    pub he0_paper: f64,
+    /// The whole run is covered by the safety argument (`Controller::certified` at the end).
+    pub certified: bool,
+    /// Start of the first hold from which h stays >= 0 to the end (0 when h(x0) >= 0).
+    pub t_recovered: Option<f64>,
+    /// Smallest gap at any sub-step point, and while both cars stood still.
+    pub min_z: f64,
+    pub min_z_stopped: f64,
+    pub max_abs_e_after_2s: f64,
+    /// Samples where |d - d_hat| exceeded the certified bound e_bar.
+    pub e_bound_violations: usize,
+    /// First sample time at which the CBF constraint is active, if ever.
+    pub t_cbf_active: Option<f64>,
+    /// Over the holds of certified samples: the smallest `h(t) - h(t_k) exp(-beta_c (t - t_k))`
+    /// at the plant's sub-steps, relative to `1 + |h_k| + |z|` (>= 0 up to rounding when the
+    /// certificate is sound: psi >= 0 means h' + beta_c h >= 0 over the hold).
+    pub min_decay_margin: f64,
+}
+
+impl Summary {
+    pub fn json(&self) -> String {
+        let num = json_number;
+        format!(
+            concat!(
+                "{{\"mode\":\"{}\",\"T_s\":{},\"t_end\":{},\"min_h\":{},\"t_min_h\":{},\"final_v\":{},\"final_z\":{},",
+                "\"u_min\":{},\"u_max\":{},\"qp_infeasible_steps\":{},\"h0\":{},\"he0\":{},\"he0_paper\":{},",
+                "\"certified\":{},\"t_recovered\":{},\"min_z\":{},\"min_z_stopped\":{},",
+                "\"max_abs_e_after_2s\":{},\"e_bound_violations\":{},\"t_cbf_active\":{}}}"
+            ),
+            self.mode,
+            num(self.period),
+            num(self.t_end),
+            num(self.min_h),
+            time_text(self.t_min_h),
+            num(self.final_v),
+            num(self.final_z),
+            num(self.u_min),
+            num(self.u_max),
+            self.qp_infeasible_steps,
+            num(self.h0),
+            num(self.he0),
+            num(self.he0_paper),
+            self.certified,
+            self.t_recovered.map_or("null".into(), time_text),
+            num(self.min_z),
+            num(self.min_z_stopped),
+            num(self.max_abs_e_after_2s),
+            self.e_bound_violations,
+            self.t_cbf_active.map_or("null".into(), time_text),
+        )
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimResult {
+    pub rows: Vec<Row>,
+    pub summary: Summary,
+}
+
+/// Runs the closed loop for `t_end` seconds at the controller's period T_s.
+pub fn simulate(
+    ctrl: &AccControllerParams,
+    veh: &AccVehicleParams,
+    t_end: f64,
+) -> Result<SimResult, String> {
+    let period = ctrl.t_s;
+    simulate_with_steps(ctrl, veh, t_end, |_| period)
+}
+
+/// The closed loop with the communication step of sample k given by `step(k)` (at most T_s; the
+/// last step ends at `t_end`), as a master with variable steps drives the FMUs.
+pub fn simulate_with_steps(
+    ctrl: &AccControllerParams,
+    veh: &AccVehicleParams,
+    t_end: f64,
+    mut step: impl FnMut(usize) -> f64,
+) -> Result<SimResult, String> {
+    ctrl.validate()?;
+    veh.validate()?;
+    if !(t_end.is_finite() && t_end > 0.0) {
+        return Err(format!("t_end = {t_end} must be finite and > 0"));
+    }
+    let mut controller = ctrl.build().map_err(|e| e.to_string())?;
+    let mut plant = AccVehicle::new(*veh);
+    let period = ctrl.t_s;
+    let mut rows = Vec::with_capacity((t_end / period).ceil().min(1e7) as usize + 1);
+    let (mut min_h, mut t_min_h) = (f64::INFINITY, 0.0);
+    let (mut min_z, mut min_z_stopped) = (f64::INFINITY, f64::INFINITY);
+    let mut min_decay_margin = f64::INFINITY;
+    let mut t = 0.0;
+    let mut k = 0;
+    while t < t_end - 1e-9 * period {
+        // The hold is step(k) <= T_s (shorter at the end) and the clock advances by t + dt, as an
+        // FMI master steps an FMU (which ends each step at exactly t + h).
+        let dt = step(k).min(period).min(t_end - t);
+        if !(dt > 0.0) {
+            return Err(format!("step {k} of {dt} s must be > 0"));
+        }
+        k += 1;
+        let v_l = plant.lead_speed(t);
+        let x = plant.x;
+        let out = controller
+            .step(t, x[V], x[Z], v_l)
+            .map_err(|e| format!("t = {t}: {e}"))?;
+        let hold = plant.advance_decaying(t, dt, out.u, ctrl.beta_c)?;
+        if out.certified {
+            // Relative to h's size: the plant's integration and h's evaluation round.
+            let scale = 1.0 + out.h.abs() + plant.x[Z].abs();
+            min_decay_margin = min_decay_margin.min(hold.decay_margin / scale);
+        }
+        let h_min = hold.h_min;
+        if h_min < min_h {
+            // Reported as the start of the hold where it occurs, as an FMU master sees it.
+            (min_h, t_min_h) = (h_min, t);
+        }
+        min_z = min_z.min(hold.z_min);
+        min_z_stopped = min_z_stopped.min(hold.z_min_stopped);
+        rows.push(Row {
+            t,
+            p: x[P],
+            v: x[V],
+            z: x[Z],
+            v_l,
+            u: out.u,
+            u_bar: out.u_bar,
+            dtheta: plant.disturbance(t),
+            d_hat: out.d_hat,
+            h: out.h,
+            h_min,
+            h_e: out.h_e,
+            clf: out.clf,
+            delta: out.delta,
+            phi: out.phi,
+            psi: out.psi,
+            e_bound: out.e_bound,
+            qp_status: out.qp_status,
+            cbf_active: out.cbf_active,
+            certified: out.certified,
+        });
+        t += dt;
+    }
+    let first = rows[0];
+    let e0 = first.dtheta - first.d_hat;
+    // Recovery from a start outside the safe set: the first hold from which h stays >= 0.
+    let t_recovered = if first.h >= 0.0 {
+        Some(0.0)
+    } else {
+        rows.iter()
+            .rposition(|r| r.h_min < 0.0)
+            .and_then(|i| rows.get(i + 1))
+            .map(|r| r.t)
+    };
+    let summary = Summary {
+        mode: ctrl.mode().name(),
+        period,
+        t_end,
+        min_h,
+        t_min_h,
+        final_v: plant.x[V],
+        final_z: plant.x[Z],
+        u_min: rows.iter().map(|r| r.u).fold(f64::INFINITY, f64::min),
+        u_max: rows.iter().map(|r| r.u).fold(f64::NEG_INFINITY, f64::max),
+        qp_infeasible_steps: rows
+            .iter()
+            .filter(|r| r.qp_status != QpStatus::Solved)
+            .count(),
+        h0: first.h,
+        he0: first.h_e,
+        he0_paper: first.h - 0.5 * ctrl.beta * e0 * e0,
+        certified: controller.certified(),
+        t_recovered,
+        min_z,
+        min_z_stopped,
+        max_abs_e_after_2s: rows
+            .iter()
+            .filter(|r| r.t >= 2.0)
+            .map(|r| (r.dtheta - r.d_hat).abs())
+            .fold(0.0, f64::max),
+        e_bound_violations: rows
+            .iter()
+            .filter(|r| (r.dtheta - r.d_hat).abs() > r.e_bound * (1.0 + 1e-9) + 1e-9)
+            .count(),
+        t_cbf_active: rows.iter().find(|r| r.cbf_active).map(|r| r.t),
+        min_decay_margin,
+    };
+    Ok(SimResult { rows, summary })
+}
+
+/// The ACC vehicle for the generic plant front end (the `AccVehicle` FMU): the vehicle, its
+/// clock and what the last step showed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AccPlant {
+    pub vehicle: AccVehicle,
+    pub time: f64,
+    pub last: HoldReport,
+}
+
+/// Largest |u| the plant accepts (N): far beyond any vehicle, small enough to stay in the
+/// numeric range.
+pub const U_LIMIT: f64 = 1e8;
+
+static ACC_PLANT_INFO: SetupInfo = SetupInfo {
+    name: "AccVehicle",
+    description: "Follower vehicle of adaptive cruise control with a lead vehicle and a road/aerodynamic disturbance, integrated with RK4 sub-steps",
+    default_stop: 20.0,
+    default_step: 0.01,
+};
+
+static ACC_PLANT_INPUT: InputSpec = InputSpec {
+    name: "u",
+    unit: "N",
+    description: "Wheel force applied to the follower",
+    start: 0.0,
+    min: -U_LIMIT,
+    max: U_LIMIT,
+};
+
+fn acc_plant_outputs() -> Vec<PlantOutput<AccPlant>> {
+    vec![
+        PlantOutput::new("p", "m", "Follower position", |m: &AccPlant| m.vehicle.x[P]),
+        PlantOutput::new("v", "m/s", "Follower speed", |m: &AccPlant| m.vehicle.x[V]),
+        PlantOutput::new("z", "m", "Gap to the lead vehicle", |m: &AccPlant| {
+            m.vehicle.x[Z]
+        }),
+        PlantOutput::new("v_l", "m/s", "Lead vehicle speed", |m: &AccPlant| {
+            m.vehicle.lead_speed(m.time)
+        }),
+        PlantOutput::new(
+            "dtheta",
+            "kg",
+            "True disturbance dtheta (force g dtheta on the follower)",
+            |m: &AccPlant| m.vehicle.disturbance(m.time),
+        ),
+        PlantOutput::new(
+            "h",
+            "m",
+            "Safety function h (formula chosen by barrier)",
+            |m: &AccPlant| m.vehicle.h(m.time),
+        ),
+        PlantOutput::new(
+            "h_min",
+            "m",
+            "Minimum of h over the last communication step (RK4 sub-step points)",
+            |m: &AccPlant| m.last.h_min,
+        ),
+    ]
+}
+
+impl PlantSetup for AccPlant {
+    type Params = AccVehicleParams;
+
+    fn info() -> &'static SetupInfo {
+        &ACC_PLANT_INFO
+    }
+    fn params() -> &'static [ParamSpec<AccVehicleParams>] {
+        VEHICLE_PARAMS
+    }
+    fn input() -> &'static InputSpec {
+        &ACC_PLANT_INPUT
+    }
+    fn outputs() -> Vec<PlantOutput<Self>> {
+        acc_plant_outputs()
+    }
+    fn validate(p: &AccVehicleParams) -> Result<(), String> {
+        p.validate()
+    }
+    fn start(p: &AccVehicleParams, t0: f64) -> Self {
+        let vehicle = AccVehicle::new(*p);
+        let h = vehicle.h(t0);
+        Self {
+            last: HoldReport {
+                decay_margin: f64::INFINITY,
+                h_min: h,
+                t_h_min: t0,
+                z_min: vehicle.x[Z],
+                z_min_stopped: f64::INFINITY,
+            },
+            vehicle,
+            time: t0,
+        }
+    }
+    fn parameters(&self) -> &AccVehicleParams {
+        &self.vehicle.params
+    }
+    fn advance(&mut self, t: f64, dt: f64, u: f64) -> Result<(), String> {
+        self.last = self.vehicle.advance(t, dt, u)?;
+        self.time = t + dt;
+        Ok(())
+    }
+    fn true_disturbance(&self) -> f64 {
+        self.vehicle.disturbance(self.time)
+    }
+    fn after_step(&self) -> Option<String> {
+        (self.last.h_min < 0.0).then(|| {
+            format!(
+                "h = {:.6} m < 0 at t = {}: outside the safe set",
+                self.last.h_min, self.last.t_h_min
+            )
+        })
+    }
+    fn save(&self, out: &mut Vec<f64>) {
+        let x = self.vehicle.x;
+        out.extend([self.time, self.last.h_min, x[P], x[V], x[Z]]);
+    }
+    fn load(&mut self, r: &[f64]) -> Result<(), String> {
+        if r.len() != 5 || r.iter().any(|v| !v.is_finite()) {
+            return Err(
+                "serialized AccVehicle state has the wrong length or non-finite numbers".into(),
+            );
+        }
+        if !(0.0..=MAX_SPEED).contains(&r[3]) || r[2].abs() > 1e12 || r[4].abs() > 1e12 {
+            return Err("serialized AccVehicle state: vehicle state out of range".into());
+        }
+        self.time = r[0];
+        self.last.h_min = r[1];
+        self.last.t_h_min = r[0];
+        self.vehicle.x = vector![r[2], r[3], r[4]];
+        Ok(())
+    }
+}

@@ -1,0 +1,144 @@
+//! The controller tuning every plant shares: the sampling rows, the QP and observer rates and the
+//! declared disturbance class ([`DobsccTuning`]), their cross-checks (stated once, for every
+//! plant) and the [`ControllerConfig`] they make. The rows themselves are the groups of
+//! [`crate::params!`].
+
+use nalgebra::SVector;
+
+use crate::controller::{ControllerConfig, Mode};
+use crate::observer::MAX_BLOCKS;
+use crate::setup::OutputUnits;
+
+/// The shared rows of a controller's parameters (see [`crate::params!`]'s groups).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DobsccTuning {
+    pub mode: f64,
+    pub t_s: f64,
+    pub latency_steps: f64,
+    pub beta_c: f64,
+    pub sigma: f64,
+    pub beta_e: f64,
+    pub beta: f64,
+    pub mu: f64,
+    pub h_weight: f64,
+    pub omega: f64,
+    pub xi_hat0_1: f64,
+    pub xi_hat0_2: f64,
+    pub xi_err0_max: f64,
+    pub d_max: f64,
+    pub dd_max: f64,
+}
+
+/// A parameter struct that carries the shared rows (written by [`crate::params!`]).
+pub trait HasTuning {
+    fn tuning(&self) -> DobsccTuning;
+}
+
+/// The exosystem (7) the observer uses.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum DisturbanceModel {
+    /// A harmonic of frequency omega with amplitude at most d_max (31).
+    Harmonic,
+    /// A constant bias with |bias| <= `bias_max` plus that harmonic.
+    BiasHarmonic { bias_max: f64 },
+}
+
+impl DisturbanceModel {
+    /// The bound on the bias part (0 for the harmonic model).
+    pub fn bias_max(self) -> f64 {
+        match self {
+            Self::Harmonic => 0.0,
+            Self::BiasHarmonic { bias_max } => bias_max,
+        }
+    }
+}
+
+impl DobsccTuning {
+    pub fn mode(&self) -> Mode {
+        Mode::from_index(self.mode as i64).unwrap_or(Mode::DobsccSampled)
+    }
+
+    /// The conditions that tie the shared rows together (their ranges are checked by the table).
+    pub fn check(&self, units: &OutputUnits) -> Result<(), String> {
+        if !(2.0 * self.beta_e > self.beta_c) {
+            return Err(format!(
+                "Theorem 1 needs 2 beta_e > beta_c > 0 (beta_e = {}, beta_c = {})",
+                self.beta_e, self.beta_c
+            ));
+        }
+        if self.mode() == Mode::DobsccSampled
+            && self.dd_max < self.omega * self.d_max * (1.0 - 1e-12)
+        {
+            return Err(format!(
+                "dd_max = {} {} is below omega d_max = {:.6} {}, the largest rate of a harmonic within the declared amplitude",
+                self.dd_max,
+                units.disturbance_rate,
+                self.omega * self.d_max,
+                units.disturbance_rate
+            ));
+        }
+        Ok(())
+    }
+
+    /// Legal tunings whose margin will be large, as messages for the log.
+    pub fn warnings(&self, units: &OutputUnits) -> Vec<String> {
+        let mut out = Vec::new();
+        let per_period = 2.0 * std::f64::consts::PI / (self.omega * self.t_s);
+        if per_period < 8.0 {
+            out.push(format!(
+                "T_s = {} s gives {per_period:.1} samples per disturbance period: the held compensation leaves dd_max T_s = {:.1} {} of disturbance uncompensated per hold, a large margin",
+                self.t_s,
+                self.dd_max * self.t_s,
+                units.disturbance
+            ));
+        }
+        if self.mode() == Mode::DobsccSampled && self.xi_err0_max > 2.0 * self.d_max {
+            out.push(format!(
+                "xi_err0_max = {} {} exceeds twice d_max: the initial error bound makes the first samples conservative",
+                self.xi_err0_max, units.disturbance
+            ));
+        }
+        out
+    }
+
+    /// The controller configuration for a disturbance model with `Q` exosystem states (2 for
+    /// the harmonic, 3 for bias plus harmonic, the bias first).
+    pub fn config<const Q: usize>(&self, model: DisturbanceModel) -> ControllerConfig<Q> {
+        let bias_max = model.bias_max();
+        let mut xi_err0 = [0.0; MAX_BLOCKS];
+        let mut class_radii = [0.0; MAX_BLOCKS];
+        let mut xi_hat0 = SVector::<f64, Q>::zeros();
+        if Q == 3 {
+            xi_err0[..2].copy_from_slice(&[bias_max, self.xi_err0_max]);
+            class_radii[..2].copy_from_slice(&[bias_max, self.d_max]);
+            (xi_hat0[1], xi_hat0[2]) = (self.xi_hat0_1, self.xi_hat0_2);
+        } else {
+            xi_err0[0] = self.xi_err0_max;
+            class_radii[0] = self.d_max;
+            (xi_hat0[0], xi_hat0[1]) = (self.xi_hat0_1, self.xi_hat0_2);
+        }
+        ControllerConfig {
+            mode: self.mode(),
+            period: self.t_s,
+            latency_steps: self.latency_steps as usize,
+            beta_c: self.beta_c,
+            sigma: self.sigma,
+            beta_e: self.beta_e,
+            beta: self.beta,
+            mu: self.mu,
+            h_weight: self.h_weight,
+            d_max: self.d_max + bias_max,
+            dd_max: self.dd_max,
+            xi_err0,
+            class_radii,
+            xi_hat0,
+        }
+    }
+
+    /// Applies the tunable shared rows (sigma, mu, H) to a running configuration.
+    pub fn tune<const Q: usize>(&self, config: &mut ControllerConfig<Q>) {
+        config.sigma = self.sigma;
+        config.mu = self.mu;
+        config.h_weight = self.h_weight;
+    }
+}
