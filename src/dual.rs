@@ -12,13 +12,22 @@
 //! bounds need only these few operations, each tested against sampling below.
 
 use core::fmt::Debug;
-use core::ops::{Add, Mul, Neg, Sub};
+use core::ops::{Add, Div, Mul, Neg, Sub};
 
+use crate::elementary;
 use crate::interval::Interval;
 
-/// What a model's equations may use: ring operations, constants, scaling and `max(x, 0)`.
+/// What a model's equations may use: field operations, constants, scaling, `max(x, 0)` and the
+/// smooth functions of [`crate::elementary`] (an argument outside a function's domain is a
+/// reported error, not a NaN).
 pub trait Scalar:
-    Copy + Debug + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Neg<Output = Self>
+    Copy
+    + Debug
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
 {
     fn constant(c: f64) -> Self;
     /// `max(self, 0)`.
@@ -32,10 +41,69 @@ pub trait Scalar:
     fn square(self) -> Self {
         self * self
     }
+    /// `1 / self` (domain: not 0).
+    fn recip(self) -> Self;
+    /// Domain: >= 0.
+    fn sqrt(self) -> Self;
+    fn exp(self) -> Self;
+    /// Natural logarithm (domain: > 0).
+    fn ln(self) -> Self;
+    fn sin(self) -> Self;
+    fn cos(self) -> Self;
+    /// `self^p` for a constant exponent (domain: >= 0, or > 0 when p < 0).
+    fn powf(self, p: f64) -> Self;
     /// Whether this is a single value (not a range of them).
     fn is_single(&self) -> bool;
     /// Every value: the bound of a quantity that is not bounded.
     fn unbounded() -> Self;
+}
+
+/// The value and first two derivatives of a smooth function at `x`, over any scalar: what the
+/// chain rule of [`Dual`] and [`Jet2`] needs.
+fn taylor<S: Scalar>(function: Function, x: S) -> (S, S, S) {
+    match function {
+        Function::Recip => {
+            let r = x.recip();
+            (r, -(r * r), (r * r * r).scale(2.0))
+        }
+        Function::Sqrt => {
+            let s = x.sqrt();
+            let d1 = s.recip().scale(0.5);
+            (s, d1, -(d1 * x.recip()).scale(0.5))
+        }
+        Function::Exp => {
+            let e = x.exp();
+            (e, e, e)
+        }
+        Function::Ln => {
+            let r = x.recip();
+            (x.ln(), r, -(r * r))
+        }
+        Function::Sin => {
+            let (s, c) = (x.sin(), x.cos());
+            (s, c, -s)
+        }
+        Function::Cos => {
+            let (s, c) = (x.sin(), x.cos());
+            (c, -s, -c)
+        }
+        Function::Powf(p) => (
+            x.powf(p),
+            x.powf(p - 1.0).scale(p),
+            x.powf(p - 2.0).scale(p * (p - 1.0)),
+        ),
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Function {
+    Recip,
+    Sqrt,
+    Exp,
+    Ln,
+    Sin,
+    Cos,
+    Powf(f64),
 }
 
 impl Scalar for f64 {
@@ -53,6 +121,27 @@ impl Scalar for f64 {
     }
     fn div_const(self, k: f64) -> Self {
         self / k
+    }
+    fn recip(self) -> Self {
+        elementary::point::recip(self)
+    }
+    fn sqrt(self) -> Self {
+        elementary::point::sqrt(self)
+    }
+    fn exp(self) -> Self {
+        f64::exp(self)
+    }
+    fn ln(self) -> Self {
+        elementary::point::ln(self)
+    }
+    fn sin(self) -> Self {
+        f64::sin(self)
+    }
+    fn cos(self) -> Self {
+        f64::cos(self)
+    }
+    fn powf(self, p: f64) -> Self {
+        elementary::point::powf(self, p)
     }
     fn is_single(&self) -> bool {
         true
@@ -87,6 +176,27 @@ impl Scalar for Interval {
     fn square(self) -> Self {
         Interval::square(self)
     }
+    fn recip(self) -> Self {
+        elementary::recip(self)
+    }
+    fn sqrt(self) -> Self {
+        elementary::sqrt(self)
+    }
+    fn exp(self) -> Self {
+        elementary::exp(self)
+    }
+    fn ln(self) -> Self {
+        elementary::ln(self)
+    }
+    fn sin(self) -> Self {
+        elementary::sin(self)
+    }
+    fn cos(self) -> Self {
+        elementary::cos(self)
+    }
+    fn powf(self, p: f64) -> Self {
+        elementary::powf(self, p)
+    }
     fn is_single(&self) -> bool {
         self.lo == self.hi
     }
@@ -114,6 +224,26 @@ impl<S: Scalar, const K: usize> Dual<S, K> {
         let mut d = [S::constant(0.0); K];
         d[0] = dv;
         Self { v, d }
+    }
+}
+
+impl<S: Scalar, const K: usize> Dual<S, K> {
+    /// `f(self)` by the chain rule.
+    fn chain(self, function: Function) -> Self {
+        let (v, d1, _) = taylor(function, self.v);
+        Self {
+            v,
+            d: self.d.map(|d| d1 * d),
+        }
+    }
+}
+
+// Division is multiplication by the reciprocal (whose derivative carries the quotient rule).
+#[allow(clippy::suspicious_arithmetic_impl)]
+impl<S: Scalar, const K: usize> Div for Dual<S, K> {
+    type Output = Self;
+    fn div(self, o: Self) -> Self {
+        self * o.recip()
     }
 }
 
@@ -199,6 +329,27 @@ impl<S: Scalar, const K: usize> Scalar for Dual<S, K> {
             d: core::array::from_fn(|i| two_v * self.d[i]),
         }
     }
+    fn recip(self) -> Self {
+        self.chain(Function::Recip)
+    }
+    fn sqrt(self) -> Self {
+        self.chain(Function::Sqrt)
+    }
+    fn exp(self) -> Self {
+        self.chain(Function::Exp)
+    }
+    fn ln(self) -> Self {
+        self.chain(Function::Ln)
+    }
+    fn sin(self) -> Self {
+        self.chain(Function::Sin)
+    }
+    fn cos(self) -> Self {
+        self.chain(Function::Cos)
+    }
+    fn powf(self, p: f64) -> Self {
+        self.chain(Function::Powf(p))
+    }
     fn is_single(&self) -> bool {
         self.v.is_single() && self.d.iter().all(|d| d.is_single())
     }
@@ -227,6 +378,27 @@ impl<S: Scalar> Jet2<S> {
             d1: dx,
             d2: S::constant(0.0),
         }
+    }
+}
+
+impl<S: Scalar> Jet2<S> {
+    /// `f(x(s))` along the path: `f(x)`, `f'(x) x'`, `f''(x) x'^2 + f'(x) x''`.
+    fn chain(self, function: Function) -> Self {
+        let (v, d1, d2) = taylor(function, self.v);
+        Self {
+            v,
+            d1: d1 * self.d1,
+            d2: d2 * self.d1 * self.d1 + d1 * self.d2,
+        }
+    }
+}
+
+// Division is multiplication by the reciprocal.
+#[allow(clippy::suspicious_arithmetic_impl)]
+impl<S: Scalar> Div for Jet2<S> {
+    type Output = Self;
+    fn div(self, o: Self) -> Self {
+        self * o.recip()
     }
 }
 
@@ -319,6 +491,27 @@ impl<S: Scalar> Scalar for Jet2<S> {
             d1: self.d1.div_const(k),
             d2: self.d2.div_const(k),
         }
+    }
+    fn recip(self) -> Self {
+        self.chain(Function::Recip)
+    }
+    fn sqrt(self) -> Self {
+        self.chain(Function::Sqrt)
+    }
+    fn exp(self) -> Self {
+        self.chain(Function::Exp)
+    }
+    fn ln(self) -> Self {
+        self.chain(Function::Ln)
+    }
+    fn sin(self) -> Self {
+        self.chain(Function::Sin)
+    }
+    fn cos(self) -> Self {
+        self.chain(Function::Cos)
+    }
+    fn powf(self, p: f64) -> Self {
+        self.chain(Function::Powf(p))
     }
     fn is_single(&self) -> bool {
         self.v.is_single() && self.d1.is_single() && self.d2.is_single()

@@ -8,7 +8,7 @@
 //! Endpoints are never NaN (`inf - inf` becomes the safe infinity), so plain comparisons order
 //! them.
 
-use core::ops::{Add, Mul, Neg, Sub};
+use core::ops::{Add, Div, Mul, Neg, Sub};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Interval {
@@ -230,6 +230,17 @@ impl Interval {
             }
         }
         out
+    }
+}
+
+/// `{a / b}` for `b` without 0 (else a domain error and every value): `a` times the enclosure
+/// of `1 / b`.
+#[allow(clippy::suspicious_arithmetic_impl)]
+impl Div for Interval {
+    type Output = Self;
+    #[inline]
+    fn div(self, o: Self) -> Self {
+        self * crate::elementary::recip(o)
     }
 }
 

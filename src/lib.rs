@@ -11,6 +11,7 @@
 pub mod contract;
 pub mod controller;
 pub mod dual;
+pub mod elementary;
 pub mod interval;
 pub mod model;
 pub mod observer;

@@ -446,6 +446,18 @@ macro_rules! params {
             }
         }
 
+        // A default outside its range does not compile.
+        const _: () = {
+            $(
+                let row = $row;
+                assert!(
+                    row.min <= row.default && row.default <= row.max
+                        && !(row.strict_min && row.default == row.min),
+                    concat!("the default of `", stringify!($field), "` is outside its range")
+                );
+            )*
+        };
+
         /// The parameter table, in declaration order.
         $vis static $table: &[$crate::params::ParamSpec<$name>] = &[$(
             $row.spec(|s: &$name| s.$field, |s: &mut $name, v| s.$field = v),

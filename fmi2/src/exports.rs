@@ -11,7 +11,7 @@ use libc::{c_char, c_int, size_t};
 
 use super::instance::{Component, Ctx, allowed, c_str};
 use super::types::*;
-use super::{Kind, resource_path};
+use super::{Kind, Log, resource_path};
 
 /// What an fmi2Component points to. Only shared references to it are ever made: the component
 /// is reached through the `UnsafeCell` by the one call that holds `busy`, so a call re-entering

@@ -8,6 +8,12 @@ use std::process::ExitCode;
 pub fn files_main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let registry = crate::registry();
+    // Nothing is packaged while a registered model fails its checks.
+    let problems: Vec<String> = registry.iter().flat_map(|e| (e.problems)()).collect();
+    if let Some(first) = problems.first() {
+        eprintln!("{first}");
+        return ExitCode::from(2);
+    }
     if args.first().map(String::as_str) == Some("--list") {
         for e in &registry {
             println!("{}", e.identifier);

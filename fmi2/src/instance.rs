@@ -8,7 +8,7 @@ use std::ffi::{CStr, CString};
 use super::serialize;
 use super::types::*;
 use super::xml::LOG_CATEGORIES;
-use super::{Causality, FmuModel, Kind, Variability, Variable};
+use super::{Causality, FmuModel, Kind, Log, Variability, Variable};
 
 /// Instance states of FMI 2.0 co-simulation (StepInProgress never occurs: doStep is synchronous).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -155,17 +155,20 @@ impl Ctx {
             );
         }
     }
+}
 
-    pub fn event(&self, msg: &str) {
+/// The categories of [`LOG_CATEGORIES`]: events, warnings, errors, everything.
+impl fmu_core::Log for Ctx {
+    fn event(&self, msg: &str) {
         self.emit(FMI2_OK, 0, msg);
     }
-    pub fn warning(&self, msg: &str) {
+    fn warning(&self, msg: &str) {
         self.emit(FMI2_WARNING, 1, msg);
     }
-    pub fn error(&self, msg: &str) {
+    fn error(&self, msg: &str) {
         self.emit(FMI2_ERROR, 2, msg);
     }
-    pub fn debug(&self, msg: &str) {
+    fn debug(&self, msg: &str) {
         self.emit(FMI2_OK, 3, msg);
     }
 }
@@ -245,7 +248,7 @@ impl<M: FmuModel> Instance<M> {
     fn refresh(&mut self, function: &str) -> Result<(), Fmi2Status> {
         if self.dirty {
             let time = self.time;
-            if let Err(e) = self.model.update(time, &mut self.ctx) {
+            if let Err(e) = self.model.update(time, &self.ctx) {
                 return Err(self.fail(function, &e));
             }
             self.dirty = false;
@@ -346,7 +349,7 @@ impl<M: FmuModel> Component for Instance<M> {
             return self.fail(F, &e);
         }
         let time = self.time;
-        if let Err(e) = self.model.exit_initialization(time, &mut self.ctx) {
+        if let Err(e) = self.model.exit_initialization(time, &self.ctx) {
             return self.fail(F, &e);
         }
         self.dirty = true;
@@ -450,7 +453,7 @@ impl<M: FmuModel> Component for Instance<M> {
             if let Err(e) = self.model.validate() {
                 return self.fail(function, &e);
             }
-            if let Err(e) = self.model.tunables_changed(&mut self.ctx) {
+            if let Err(e) = self.model.tunables_changed(&self.ctx) {
                 return self.fail(function, &e);
             }
             self.ctx.event("tunable parameters changed");
@@ -488,7 +491,7 @@ impl<M: FmuModel> Component for Instance<M> {
         // commit. (The copy also keeps a re-entrant call from the logger, refused by the exports,
         // from ever seeing half a step.)
         let mut next = self.model.clone();
-        if let Err(e) = next.do_step(t, h, &mut self.ctx) {
+        if let Err(e) = next.do_step(t, h, &self.ctx) {
             return self.fail(F, &e);
         }
         if let Some(v) = self

@@ -5,7 +5,7 @@ use std::ffi::CString;
 
 use crate::exports::*;
 use crate::types::*;
-use crate::{Causality, Ctx, FmuModel, Kind, ModelInfo, Variability, Variable, guid};
+use crate::{Causality, FmuModel, Kind, Log, ModelInfo, Variability, Variable, guid};
 
 /// x' = k: one input k, one output x, one tunable parameter gain (x' = gain k).
 #[derive(Clone)]
@@ -27,6 +27,7 @@ impl FmuModel for Ramp {
             default_step: 0.1,
             log_categories: ModelInfo::LOG_CATEGORIES,
             can_handle_variable_step: true,
+            max_step: None,
         }
     }
     fn variables() -> Vec<Variable<Self>> {
@@ -77,16 +78,16 @@ impl FmuModel for Ramp {
     fn validate(&self) -> Result<(), String> {
         Ok(())
     }
-    fn tunables_changed(&mut self, _ctx: &mut Ctx) -> Result<(), String> {
+    fn tunables_changed(&mut self, _log: &dyn Log) -> Result<(), String> {
         Ok(())
     }
-    fn update(&mut self, _time: f64, _ctx: &mut Ctx) -> Result<(), String> {
+    fn update(&mut self, _time: f64, _log: &dyn Log) -> Result<(), String> {
         Ok(())
     }
-    fn exit_initialization(&mut self, _time: f64, _ctx: &mut Ctx) -> Result<(), String> {
+    fn exit_initialization(&mut self, _time: f64, _log: &dyn Log) -> Result<(), String> {
         Ok(())
     }
-    fn do_step(&mut self, _time: f64, step: f64, _ctx: &mut Ctx) -> Result<(), String> {
+    fn do_step(&mut self, _time: f64, step: f64, _log: &dyn Log) -> Result<(), String> {
         if self.k > 1e6 {
             return Err("k too large".into());
         }

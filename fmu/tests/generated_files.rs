@@ -127,6 +127,7 @@ static PROBE_INFO: dobscc_fmu::fmi2::ModelInfo = dobscc_fmu::fmi2::ModelInfo {
     default_step: 0.1,
     log_categories: dobscc_fmu::fmi2::ModelInfo::LOG_CATEGORIES,
     can_handle_variable_step: true,
+    max_step: None,
 };
 
 impl<const VARIANT: u8> FmuModel for Probe<VARIANT> {
@@ -154,16 +155,16 @@ impl<const VARIANT: u8> FmuModel for Probe<VARIANT> {
     fn validate(&self) -> Result<(), String> {
         Ok(())
     }
-    fn tunables_changed(&mut self, _: &mut dobscc_fmu::fmi2::Ctx) -> Result<(), String> {
+    fn tunables_changed(&mut self, _: &dyn dobscc_fmu::fmi2::Log) -> Result<(), String> {
         Ok(())
     }
-    fn update(&mut self, _: f64, _: &mut dobscc_fmu::fmi2::Ctx) -> Result<(), String> {
+    fn update(&mut self, _: f64, _: &dyn dobscc_fmu::fmi2::Log) -> Result<(), String> {
         Ok(())
     }
-    fn exit_initialization(&mut self, _: f64, _: &mut dobscc_fmu::fmi2::Ctx) -> Result<(), String> {
+    fn exit_initialization(&mut self, _: f64, _: &dyn dobscc_fmu::fmi2::Log) -> Result<(), String> {
         Ok(())
     }
-    fn do_step(&mut self, _: f64, _: f64, _: &mut dobscc_fmu::fmi2::Ctx) -> Result<(), String> {
+    fn do_step(&mut self, _: f64, _: f64, _: &dyn dobscc_fmu::fmi2::Log) -> Result<(), String> {
         Ok(())
     }
     fn save(&self, _: &mut Vec<f64>) {}
@@ -280,5 +281,13 @@ fn controller_and_plant_tables_share_their_physics_rows() {
                 v.name, pair[0].identifier, pair[1].identifier
             );
         }
+    }
+}
+
+#[test]
+fn every_registered_model_passes_its_registration_checks() {
+    for e in dobscc_fmu::registry() {
+        let problems = (e.problems)();
+        assert!(problems.is_empty(), "{}: {problems:?}", e.identifier);
     }
 }

@@ -106,6 +106,9 @@ pub enum StepError {
         now: f64,
     },
     Observer(ObserverError),
+    /// The model's equations left a function's domain (e.g. the square root of a negative
+    /// level over the hold): the model does not describe the plant there.
+    Model(String),
 }
 
 impl core::fmt::Display for StepError {
@@ -125,6 +128,7 @@ impl core::fmt::Display for StepError {
                 )
             }
             Self::Observer(e) => write!(f, "{e}"),
+            Self::Model(e) => write!(f, "{e}"),
         }
     }
 }
@@ -382,6 +386,8 @@ where
         if !t.is_finite() || x.iter().any(|v| !v.is_finite()) || !w.is_finite() {
             return Err(StepError::NonFiniteInput);
         }
+        // A domain error left by an earlier, failed evaluation is not this sample's.
+        let _ = self.model.take_model_error();
         let c = &self.config;
         // Observer (8), sampled: advance over the last hold, or only predict when the plant may
         // have left its model during it.
@@ -579,6 +585,9 @@ where
             class_violation,
             lie,
         };
+        if let Some(e) = self.model.take_model_error() {
+            return Err(StepError::Model(e));
+        }
         for (what, v) in [
             ("input u", out.u),
             ("nominal input u_bar", out.u_bar),

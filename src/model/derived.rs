@@ -22,6 +22,7 @@ use nalgebra::SVector;
 
 use super::{ControlAffine, HoldSegment};
 use crate::dual::{Dual, Jet2, Scalar};
+use crate::elementary::{in_equation, take_domain_error};
 use crate::interval::Interval;
 
 /// What the paper needs from a plant, and nothing more. `N` states, a scalar input, a scalar
@@ -116,7 +117,9 @@ impl<E> Derived<E> {
     where
         E: Equations<N>,
     {
-        let (f, g1, g2) = (self.0.f(x, w), self.0.g1(x), self.0.g2(x));
+        let (f, g1, g2) = in_equation("vector field f, g1, g2", || {
+            (self.0.f(x, w), self.0.g1(x), self.0.g2(x))
+        });
         core::array::from_fn(|i| f[i] + g1[i] * u + g2[i] * d)
     }
 
@@ -170,7 +173,7 @@ impl<E> Derived<E> {
             v: w,
             d: [Interval::point(0.0); N],
         };
-        let grad = self.0.h(&xs, wd).d;
+        let grad = in_equation("barrier h", || self.0.h(&xs, wd)).d;
         let mut hdot = (0..N).fold(Interval::point(0.0), |acc, i| acc + grad[i] * field[i]);
         let rho = self.0.exo_rate();
         if rho > 0.0 {
@@ -219,7 +222,7 @@ impl<E: Equations<N>, const N: usize> ControlAffine<N> for Derived<E> {
     type Exo = f64;
 
     fn f(&self, x: &SVector<f64, N>, w: &f64) -> SVector<f64, N> {
-        vector(self.0.f(&array(x), *w))
+        vector(in_equation("drift f", || self.0.f(&array(x), *w)))
     }
     fn g1(&self, x: &SVector<f64, N>) -> SVector<f64, N> {
         vector(self.0.g1(&array(x)))
@@ -228,25 +231,25 @@ impl<E: Equations<N>, const N: usize> ControlAffine<N> for Derived<E> {
         vector(self.0.g2(&array(x)))
     }
     fn h(&self, x: &SVector<f64, N>, w: &f64) -> f64 {
-        self.0.h(&array(x), *w)
+        in_equation("barrier h", || self.0.h(&array(x), *w))
     }
     fn h_lower(&self, x: &SVector<f64, N>, w: &f64) -> f64 {
         let xs: [Interval; N] = core::array::from_fn(|i| Interval::point(x[i]));
-        self.0.h(&xs, Interval::point(*w)).lo
+        in_equation("barrier h", || self.0.h(&xs, Interval::point(*w))).lo
     }
     fn safest_input(&self, _x: &SVector<f64, N>, _w: &f64) -> Option<f64> {
         self.0.safest_input()
     }
     fn grad_h(&self, x: &SVector<f64, N>, w: &f64) -> SVector<f64, N> {
         let xs: [Dual<f64, N>; N] = core::array::from_fn(|i| Dual::variable(x[i], i));
-        vector(self.0.h(&xs, Dual::constant(*w)).d)
+        vector(in_equation("barrier h", || self.0.h(&xs, Dual::constant(*w))).d)
     }
     fn clf(&self, x: &SVector<f64, N>, w: &f64) -> f64 {
-        self.0.clf(&array(x), *w)
+        in_equation("CLF V", || self.0.clf(&array(x), *w))
     }
     fn grad_clf(&self, x: &SVector<f64, N>, w: &f64) -> SVector<f64, N> {
         let xs: [Dual<f64, N>; N] = core::array::from_fn(|i| Dual::variable(x[i], i));
-        vector(self.0.clf(&xs, Dual::constant(*w)).d)
+        vector(in_equation("CLF V", || self.0.clf(&xs, Dual::constant(*w))).d)
     }
     fn u_ref(&self, x: &SVector<f64, N>, w: &f64) -> f64 {
         self.0.u_ref(&array(x), *w)
@@ -262,6 +265,9 @@ impl<E: Equations<N>, const N: usize> ControlAffine<N> for Derived<E> {
     }
     fn exo_rate_bound(&self) -> f64 {
         self.0.exo_rate()
+    }
+    fn take_model_error(&self) -> Option<String> {
+        take_domain_error().map(|e| e.to_string())
     }
 
     type Region = DerivedRegion<N>;

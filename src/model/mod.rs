@@ -119,6 +119,13 @@ pub trait ControlAffine<const N: usize> {
         dd_max: f64,
     ) -> SVector<f64, N>;
 
+    /// A domain error the model's equations raised since the last call (a function's argument
+    /// outside its domain), naming the function and the equation. Models without such
+    /// functions never raise one.
+    fn take_model_error(&self) -> Option<String> {
+        None
+    }
+
     /// Lie derivatives of h and V along f, g1, g2.
     fn lie(&self, x: &SVector<f64, N>, w: &Self::Exo) -> LieDerivatives {
         let dh = self.grad_h(x, w);

@@ -9,7 +9,7 @@ use dobscc::setup::{ControllerSetup, OUTPUTS, SampledController, check_inputs};
 use dobscc::{Mode, StepOutput};
 
 use super::{input, model_info, output, parameter};
-use fmi2::{Ctx, FmuModel, Kind, ModelInfo, Variable};
+use fmu_core::{FmuModel, Kind, Log, ModelInfo, Variable};
 
 /// The controller FMU of setup `S`.
 pub struct ControllerFmu<S: ControllerSetup> {
@@ -97,6 +97,8 @@ impl<S: ControllerSetup> FmuModel for ControllerFmu<S> {
                 ModelInfo::LOG_CATEGORIES[2],
                 ModelInfo::LOG_CATEGORIES[3],
             ],
+            // A step longer than T_s is refused.
+            Some(S::period(&S::Params::default())),
         )
     }
 
@@ -171,7 +173,7 @@ impl<S: ControllerSetup> FmuModel for ControllerFmu<S> {
         S::validate(&self.params)
     }
 
-    fn tunables_changed(&mut self, ctx: &mut Ctx) -> Result<(), String> {
+    fn tunables_changed(&mut self, log: &dyn Log) -> Result<(), String> {
         // Tunable parameters change the QP only; the observer and its history stay.
         let p = self.params;
         if let Some(c) = self.controller.as_mut() {
@@ -181,13 +183,13 @@ impl<S: ControllerSetup> FmuModel for ControllerFmu<S> {
                 .filter(|s| s.tunable)
                 .map(|s| format!("{} = {}", s.name, (s.get)(&p)))
                 .collect();
-            ctx.event(&format!("tuned: {}", tuned.join(", ")));
+            log.event(&format!("tuned: {}", tuned.join(", ")));
         }
         self.stale = false;
         Ok(())
     }
 
-    fn update(&mut self, time: f64, _ctx: &mut Ctx) -> Result<(), String> {
+    fn update(&mut self, time: f64, _log: &dyn Log) -> Result<(), String> {
         if !self.initialized {
             self.build()?;
         }
@@ -208,18 +210,18 @@ impl<S: ControllerSetup> FmuModel for ControllerFmu<S> {
         Ok(())
     }
 
-    fn exit_initialization(&mut self, time: f64, ctx: &mut Ctx) -> Result<(), String> {
+    fn exit_initialization(&mut self, time: f64, log: &dyn Log) -> Result<(), String> {
         self.stale = true;
         self.build()?;
         for w in S::warnings(&self.params) {
-            ctx.warning(&w);
+            log.warning(&w);
         }
         self.initialized = true;
-        self.update(time, ctx)?;
+        self.update(time, log)?;
         let out = self.out();
         if !out.certified && S::mode(&self.params) != Mode::Scc {
             let hu = S::units().barrier;
-            ctx.warning(&format!(
+            log.warning(&format!(
                 "the run is not certified from its first sample: h(x0) = {:.4} {hu}, h_e(x0, 0) = {:.4} {hu}, qp_status = {} (mode 2 needs h(x0) >= 0 and a certified input; mode 1 needs h_e(x0, 0) > 0: start the observer from a better initial estimate with a smaller initial error bound, or use a smaller beta)",
                 out.h,
                 out.h_e,
@@ -229,7 +231,7 @@ impl<S: ControllerSetup> FmuModel for ControllerFmu<S> {
         Ok(())
     }
 
-    fn do_step(&mut self, time: f64, step: f64, ctx: &mut Ctx) -> Result<(), String> {
+    fn do_step(&mut self, time: f64, step: f64, log: &dyn Log) -> Result<(), String> {
         let t_s = S::period(&self.params);
         if step > t_s * (1.0 + dobscc::controller::HOLD_TOLERANCE) {
             return Err(format!(
@@ -248,21 +250,21 @@ impl<S: ControllerSetup> FmuModel for ControllerFmu<S> {
         };
         let units = S::units();
         if out.qp_status != QpStatus::Solved {
-            ctx.warning(&format!(
+            log.warning(&format!(
                 "t = {time}: no certified input, fallback u = {:.4} {} applied (h = {:.4} {})",
                 out.u, units.input, out.h, units.barrier
             ));
         }
         let controller = self.controller.as_mut().ok_or("controller not built")?;
         if out.class_violation && controller.certified() {
-            ctx.warning(&format!(
+            log.warning(&format!(
                 "t = {time}: the measured disturbance integral is inconsistent with the declared disturbance class (its exosystem, d_max, dd_max): the run is no longer certified"
             ));
         }
         controller.commit(pending);
         self.committed = Some(out);
         self.inputs_fresh = false;
-        ctx.debug(&format!(
+        log.debug(&format!(
             "t = {time}: u = {:.4} {}, h = {:.4} {}, psi = {:.4} {}",
             out.u, units.input, out.h, units.barrier, out.psi, units.barrier_rate
         ));

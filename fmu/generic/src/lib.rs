@@ -1,6 +1,6 @@
 //! The two generic FMUs: [`controller::ControllerFmu`] over any controller setup and
 //! [`plant::PlantFmu`] over any plant; the control math and the models come from `dobscc`, the
-//! FMI 2.0 machinery from `fmi2`. A shared library exports them with
+//! version-neutral FMU vocabulary from `fmu-core`. A shared library exports them with
 //! `fmi2::export_models!(ControllerFmu<MySetup>, PlantFmu<MyPlant>);`.
 
 // `!(x > 0.0)` is how this crate rejects NaN together with out-of-range values.
@@ -12,10 +12,14 @@ pub mod plant;
 use dobscc::params::ParamSpec;
 
 use dobscc::setup::SetupInfo;
-use fmi2::{Causality, Kind, ModelInfo, Variability, Variable};
+use fmu_core::{Causality, Kind, ModelInfo, Variability, Variable};
 
 /// The FMI identity of a setup: its name is the model name and the library's identifier.
-pub fn model_info(i: &SetupInfo, log_categories: [&'static str; 4]) -> ModelInfo {
+pub fn model_info(
+    i: &SetupInfo,
+    log_categories: [&'static str; 4],
+    max_step: Option<f64>,
+) -> ModelInfo {
     ModelInfo {
         model_name: i.name,
         identifier: i.name,
@@ -26,6 +30,7 @@ pub fn model_info(i: &SetupInfo, log_categories: [&'static str; 4]) -> ModelInfo
         default_step: i.default_step,
         log_categories,
         can_handle_variable_step: true,
+        max_step,
     }
 }
 

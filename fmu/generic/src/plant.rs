@@ -3,7 +3,7 @@
 use dobscc::setup::PlantSetup;
 
 use super::{input, model_info, output, parameter};
-use fmi2::{Ctx, FmuModel, Kind, ModelInfo, Variable};
+use fmu_core::{FmuModel, Kind, Log, ModelInfo, Variable};
 
 /// The plant FMU of `P`.
 #[derive(Clone)]
@@ -16,7 +16,7 @@ pub struct PlantFmu<P: PlantSetup> {
 
 impl<P: PlantSetup> FmuModel for PlantFmu<P> {
     fn info() -> ModelInfo {
-        model_info(P::info(), ModelInfo::LOG_CATEGORIES)
+        model_info(P::info(), ModelInfo::LOG_CATEGORIES, None)
     }
 
     fn variables() -> Vec<Variable<Self>> {
@@ -68,27 +68,27 @@ impl<P: PlantSetup> FmuModel for PlantFmu<P> {
         P::validate(&self.params)
     }
 
-    fn tunables_changed(&mut self, _ctx: &mut Ctx) -> Result<(), String> {
+    fn tunables_changed(&mut self, _log: &dyn Log) -> Result<(), String> {
         Ok(())
     }
 
-    fn update(&mut self, time: f64, _ctx: &mut Ctx) -> Result<(), String> {
+    fn update(&mut self, time: f64, _log: &dyn Log) -> Result<(), String> {
         if !self.initialized {
             self.plant = P::start(&self.params, time);
         }
         Ok(())
     }
 
-    fn exit_initialization(&mut self, time: f64, _ctx: &mut Ctx) -> Result<(), String> {
+    fn exit_initialization(&mut self, time: f64, _log: &dyn Log) -> Result<(), String> {
         self.plant = P::start(&self.params, time);
         self.initialized = true;
         Ok(())
     }
 
-    fn do_step(&mut self, time: f64, step: f64, ctx: &mut Ctx) -> Result<(), String> {
+    fn do_step(&mut self, time: f64, step: f64, log: &dyn Log) -> Result<(), String> {
         self.plant.advance(time, step, self.u)?;
         if let Some(note) = self.plant.after_step() {
-            ctx.debug(&note);
+            log.debug(&note);
         }
         Ok(())
     }

@@ -1,0 +1,227 @@
+//! The FMI vocabulary that does not depend on the standard's version: a model's variable table
+//! ([`Variable`]), identity ([`ModelInfo`]), behaviour ([`FmuModel`]) and logging ([`Log`]), the
+//! units its variables carry ([`units`]) and the checks a model passes when it is registered
+//! ([`check`]). The FMI 2.0 adapter (crate `fmi2-export`) exports any [`FmuModel`] through the
+//! fmi2 C ABI and writes its modelDescription.xml; an FMI 3.0 adapter stands on the same ground.
+
+pub mod check;
+pub mod units;
+
+/// FMI variable type (only the ones this layer supports).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    Real,
+    Integer,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    Input,
+    Output,
+    Local,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variability {
+    Fixed,
+    Tunable,
+    Discrete,
+    Continuous,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Initial {
+    Exact,
+    Calculated,
+}
+
+/// Read and write access of one variable on a model `M`.
+pub type Getter<M> = Box<dyn Fn(&M) -> f64 + Send + Sync>;
+pub type Setter<M> = Box<dyn Fn(&mut M, f64) + Send + Sync>;
+/// A per-value check beyond min/max (e.g. a strict bound), with the message to log.
+pub type Check = Box<dyn Fn(f64) -> Result<(), String> + Send + Sync>;
+
+/// One row of a model's variable table: everything the XML, the docs and get/set need.
+pub struct Variable<M> {
+    pub name: String,
+    pub kind: Kind,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub unit: &'static str,
+    pub description: String,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    /// Start value (parameters and inputs).
+    pub start: Option<f64>,
+    /// Names of the inputs an output depends on directly (ModelStructure).
+    pub depends_on: Vec<&'static str>,
+    pub get: Getter<M>,
+    pub set: Option<Setter<M>>,
+    pub check: Option<Check>,
+}
+
+impl<M> Variable<M> {
+    pub fn initial(&self) -> Option<Initial> {
+        match self.causality {
+            Causality::Parameter => Some(Initial::Exact),
+            Causality::Output | Causality::Local => Some(Initial::Calculated),
+            Causality::Input => None,
+        }
+    }
+}
+
+/// One row of a variable table without its accessors.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VariableInfo {
+    pub name: String,
+    pub kind: Kind,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub unit: &'static str,
+    pub description: String,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    pub start: Option<f64>,
+    pub depends_on: Vec<&'static str>,
+    pub settable: bool,
+}
+
+impl VariableInfo {
+    pub fn of<M>(v: &Variable<M>) -> Self {
+        Self {
+            name: v.name.clone(),
+            kind: v.kind,
+            causality: v.causality,
+            variability: v.variability,
+            unit: v.unit,
+            description: v.description.clone(),
+            min: v.min,
+            max: v.max,
+            start: v.start,
+            depends_on: v.depends_on.clone(),
+            settable: v.set.is_some(),
+        }
+    }
+}
+
+/// Identity and capabilities of a model.
+#[derive(Clone, Copy, Debug)]
+pub struct ModelInfo {
+    pub model_name: &'static str,
+    /// modelIdentifier: the shared library's name inside the FMU.
+    pub identifier: &'static str,
+    pub description: &'static str,
+    pub version: &'static str,
+    pub default_start: f64,
+    pub default_stop: f64,
+    pub default_step: f64,
+    /// What each of the adapters' four log categories (events, warnings, errors, all) reports
+    /// for this model.
+    pub log_categories: [&'static str; 4],
+    /// canHandleVariableCommunicationStepSize.
+    pub can_handle_variable_step: bool,
+    /// The longest communication step the model accepts at its defaults (a sampled controller:
+    /// its period), None when any step is accepted.
+    pub max_step: Option<f64>,
+}
+
+impl ModelInfo {
+    /// Descriptions of the log categories that fit any model.
+    pub const LOG_CATEGORIES: [&'static str; 4] = [
+        "Initialization, resets, parameter changes and other events",
+        "Warnings: results outside what the model guarantees",
+        "Errors: illegal call sequences, invalid values, refused steps",
+        "Everything, including per-step diagnostics",
+    ];
+}
+
+/// Where a model reports what happened: the FMI version's logger (category and status are the
+/// adapter's business).
+pub trait Log {
+    /// Initialization, resets, parameter changes and other events.
+    fn event(&self, msg: &str);
+    /// Results outside what the model guarantees.
+    fn warning(&self, msg: &str);
+    fn error(&self, msg: &str);
+    /// Per-step diagnostics.
+    fn debug(&self, msg: &str);
+}
+
+/// A co-simulation model. All methods run inside `catch_unwind`; errors are messages the
+/// adapter logs and turns into the FMI version's error status.
+pub trait FmuModel: Clone + Send + 'static {
+    fn info() -> ModelInfo;
+    /// The variable table; value reference = position.
+    fn variables() -> Vec<Variable<Self>>;
+    /// A fresh model with every variable at its start value.
+    fn new() -> Self;
+    /// Checks the parameters together (ranges are checked per set from the table).
+    fn validate(&self) -> Result<(), String>;
+    /// Called when a tunable parameter changed between steps.
+    fn tunables_changed(&mut self, log: &dyn Log) -> Result<(), String>;
+    /// Recomputes outputs after inputs or parameters changed (lazy, before a read).
+    fn update(&mut self, time: f64, log: &dyn Log) -> Result<(), String>;
+    /// Leaves Initialization Mode at `time`.
+    fn exit_initialization(&mut self, time: f64, log: &dyn Log) -> Result<(), String>;
+    /// Advances from `time` over `step`.
+    fn do_step(&mut self, time: f64, step: f64, log: &dyn Log) -> Result<(), String>;
+    /// Dynamic state as numbers (parameters included), for FMU state serialization.
+    fn save(&self, out: &mut Vec<f64>);
+    /// Restores what `save` wrote.
+    fn load(&mut self, data: &[f64]) -> Result<(), String>;
+}
+
+/// FNV-1a 64-bit.
+pub fn fnv1a(bytes: &[u8], seed: u64) -> u64 {
+    bytes.iter().fold(seed, |h, b| {
+        (h ^ *b as u64).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+/// The path of an fmuResourceLocation URI: `file:/p`, `file:///p`, `file:////p` and
+/// `file://localhost/p`, percent-decoded. Other schemes give None.
+pub fn resource_path(uri: &str) -> Option<std::path::PathBuf> {
+    let rest = uri.strip_prefix("file:")?;
+    let rest = rest.strip_prefix("//localhost").unwrap_or(rest);
+    let trimmed = rest.trim_start_matches('/');
+    let bytes = format!("/{trimmed}").into_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] == b'%'
+            && i + 2 < bytes.len()
+            && let Ok(b) = u8::from_str_radix(std::str::from_utf8(&bytes[i + 1..i + 3]).ok()?, 16)
+        {
+            out.push(b);
+            i += 3;
+        } else {
+            out.push(bytes[i]);
+            i += 1;
+        }
+    }
+    Some(std::path::PathBuf::from(String::from_utf8(out).ok()?))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::resource_path;
+    use std::path::PathBuf;
+
+    #[test]
+    fn resource_uris_of_every_form_are_accepted() {
+        for uri in [
+            "file:/tmp/a%20b/resources",
+            "file:///tmp/a%20b/resources",
+            "file:////tmp/a%20b/resources",
+            "file://localhost/tmp/a%20b/resources",
+        ] {
+            assert_eq!(
+                resource_path(uri),
+                Some(PathBuf::from("/tmp/a b/resources")),
+                "{uri}"
+            );
+        }
+        assert_eq!(resource_path("http://x/y"), None);
+    }
+}
