@@ -1,48 +1,141 @@
-//! The command line that writes the files an FMU is packaged from, for any library's registered
-//! models: `<bin> <MODEL> <xml|md|html|guid|signature>` or `<bin> --list`. A cdylib crate adds a
-//! binary whose `main` is [`files_main`].
+//! The command line that writes a library's FMUs and the files they are built from, for any
+//! library's registered models. A cdylib crate adds a binary whose `main` is [`files_main`]:
+//! - `<bin> package --library LIB.so --out DIR [--readme-dir DIR]`: one `DIR/<model>.fmu` per
+//!   registered model (modelDescription.xml, binaries/linux64/<model>.so,
+//!   documentation/index.html and, when `--readme-dir/<model>/README.md` exists, its README);
+//! - `<bin> <MODEL> <xml|md|html|guid|signature>` or `<bin> --list`.
+//!
+//! Nothing is written while a registered model fails its registration checks.
 
+use std::io::Write;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+
+use crate::ModelEntry;
 
 /// Runs the command line over [`crate::registry`] with the process arguments.
 pub fn files_main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
+    match run(&args) {
+        Ok(text) => {
+            print!("{text}");
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("{e}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn run(args: &[String]) -> Result<String, String> {
     let registry = crate::registry();
-    // Nothing is packaged while a registered model fails its checks.
     let problems: Vec<String> = registry.iter().flat_map(|e| (e.problems)()).collect();
     if let Some(first) = problems.first() {
-        eprintln!("{first}");
-        return ExitCode::from(2);
-    }
-    if args.first().map(String::as_str) == Some("--list") {
-        for e in &registry {
-            println!("{}", e.identifier);
-        }
-        return ExitCode::SUCCESS;
+        return Err(first.clone());
     }
     let names: Vec<&str> = registry.iter().map(|e| e.identifier).collect();
+    match args.first().map(String::as_str) {
+        Some("--list") => return Ok(names.iter().map(|n| format!("{n}\n")).collect()),
+        Some("package") => return package(&registry, &args[1..]),
+        _ => {}
+    }
     let (Some(model), Some(what)) = (args.first(), args.get(1)) else {
-        eprintln!(
-            "usage: <{}> <xml|md|html|guid|signature> | --list",
+        return Err(format!(
+            "usage: <{}> <xml|md|html|guid|signature> | --list | package --library LIB --out DIR [--readme-dir DIR]",
             names.join("|")
-        );
-        return ExitCode::from(2);
+        ));
     };
-    let Some(e) = registry.iter().find(|e| e.identifier == model) else {
-        eprintln!("unknown model '{model}' (models: {})", names.join(", "));
-        return ExitCode::from(2);
-    };
-    let text = match what.as_str() {
+    let e = registry
+        .iter()
+        .find(|e| e.identifier == model)
+        .ok_or_else(|| format!("unknown model '{model}' (models: {})", names.join(", ")))?;
+    Ok(match what.as_str() {
         "xml" => (e.model_description)(),
         "md" => (e.variables_markdown)(),
         "html" => (e.documentation_html)(),
         "guid" => format!("{}\n", (e.guid)()),
         "signature" => format!("{}\n", (e.signature)()),
         _ => {
-            eprintln!("unknown output '{what}' (xml, md, html, guid, signature)");
-            return ExitCode::from(2);
+            return Err(format!(
+                "unknown output '{what}' (xml, md, html, guid, signature)"
+            ));
         }
-    };
-    print!("{text}");
-    ExitCode::SUCCESS
+    })
+}
+
+fn package(registry: &[ModelEntry], args: &[String]) -> Result<String, String> {
+    let (mut library, mut out, mut readmes) = (None, None, None);
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        let mut value = || it.next().cloned().ok_or(format!("{a} needs a value"));
+        match a.as_str() {
+            "--library" => library = Some(PathBuf::from(value()?)),
+            "--out" => out = Some(PathBuf::from(value()?)),
+            "--readme-dir" => readmes = Some(PathBuf::from(value()?)),
+            other => return Err(format!("package: unknown argument '{other}'")),
+        }
+    }
+    let library = library.ok_or("package needs --library LIB.so")?;
+    let out = out.ok_or("package needs --out DIR")?;
+    let binary =
+        std::fs::read(&library).map_err(|e| format!("cannot read {}: {e}", library.display()))?;
+    std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let mut report = String::new();
+    for e in registry {
+        let readme = readmes
+            .as_ref()
+            .map(|d| d.join(e.identifier).join("README.md"))
+            .filter(|p| p.is_file());
+        let dest = out.join(format!("{}.fmu", e.identifier));
+        write_fmu(e, &binary, readme.as_deref(), &dest)
+            .map_err(|err| format!("cannot write {}: {err}", dest.display()))?;
+        report.push_str(&format!("wrote {}\n", dest.display()));
+    }
+    Ok(report)
+}
+
+/// One FMU archive: its entries in a fixed order, deflated, with fixed times (the same library
+/// gives the same bytes).
+fn write_fmu(
+    e: &ModelEntry,
+    binary: &[u8],
+    readme: Option<&Path>,
+    dest: &Path,
+) -> Result<(), String> {
+    let mut entries: Vec<(String, Vec<u8>)> = vec![
+        (
+            "modelDescription.xml".into(),
+            (e.model_description)().into_bytes(),
+        ),
+        (
+            format!("binaries/linux64/{}.so", e.identifier),
+            binary.to_vec(),
+        ),
+        (
+            "documentation/index.html".into(),
+            (e.documentation_html)().into_bytes(),
+        ),
+    ];
+    if let Some(path) = readme {
+        let text = std::fs::read(path).map_err(|err| format!("{}: {err}", path.display()))?;
+        entries.push(("documentation/README.md".into(), text));
+    }
+    let temporary = dest.with_extension("fmu.part");
+    let file = std::fs::File::create(&temporary).map_err(|err| err.to_string())?;
+    let mut zip = zip::ZipWriter::new(file);
+    let options = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated);
+    for (name, bytes) in &entries {
+        let mode = if name.starts_with("binaries/") {
+            0o755
+        } else {
+            0o644
+        };
+        zip.start_file(name.as_str(), options.unix_permissions(mode))
+            .map_err(|err| err.to_string())?;
+        zip.write_all(bytes).map_err(|err| err.to_string())?;
+    }
+    zip.finish().map_err(|err| err.to_string())?;
+    std::fs::rename(&temporary, dest).map_err(|err| err.to_string())
 }
