@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Closed-loop co-simulation of a controller FMU and its plant FMU with fmpy's FMU2Slave
-(DobsccAcc + AccVehicle by default, DobsccServo + ServoPlant with --model servo).
+(DobsccAcc + AccVehicle by default, any registered model with --model NAME: `dobscc models`).
 
 Per communication point t_k = k T: read the plant outputs, set the controller inputs, read the
 controller output u (direct feedthrough: u_k from x(t_k)), set the plant input, step both FMUs
@@ -10,16 +10,18 @@ from t_k over T. Neither the controller nor the plant is re-implemented here.
         --csv out/dobscc.csv --summary out/dobscc.json
     python3 scripts/cosim.py --model servo --stop 5
 
-Any other pair is wired by name (the controller's inputs are the plant outputs of the same
-names, the plant's input u the controller's output u), with the columns read from the model
-descriptions.
+Every model but the ACC is wired by name (the controller's inputs are the plant outputs of the
+same names, the plant's input u the controller's output u), with the columns read from the
+model descriptions; the pairs come from the registry (`dobscc models`).
 """
 
 import argparse
 import csv
+import functools
 import json
 import os
 import shutil
+import subprocess
 import sys
 
 try:
@@ -42,8 +44,22 @@ from ctypes import byref  # noqa: E402
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 FMU_DIR = os.path.join(ROOT, "target", "fmu")
 MODES = {"scc": 0, "dobscc": 1, "dobscc-sampled": 2}
-# Registered controller/plant pairs.
-PAIRS = {"acc": ("DobsccAcc", "AccVehicle"), "servo": ("DobsccServo", "ServoPlant")}
+CLI = os.path.join(ROOT, "target", "release", "dobscc")
+
+
+@functools.lru_cache(maxsize=None)
+def pairs():
+    """The registered models: name -> (controller FMU, plant FMU, default stop time), from
+    `dobscc models` (built on first use)."""
+    if not os.path.exists(CLI):
+        subprocess.run(["cargo", "build", "--release", "--quiet", "--bin", "dobscc"], cwd=ROOT,
+                       check=True)
+    text = subprocess.run([CLI, "models"], check=True, capture_output=True, text=True).stdout
+    out = {}
+    for line in text.splitlines():
+        name, controller, plant, stop = line.split("\t")
+        out[name] = (controller, plant, float(stop))
+    return out
 # The paper's Section V as published: its barrier (30), the harmonic disturbance model, a lead
 # at constant speed assumed to brake at most at 3 m/s^2 (mode 2 only).
 PAPER = {"barrier": 0, "exo_bias": 0, "a_lead_max": 3.0}
@@ -239,15 +255,15 @@ def run(mode="dobscc-sampled", T=0.01, stop=20.0, overrides=None, fmu_dir=FMU_DI
 
 
 def run_pair(model, mode="dobscc-sampled", T=None, stop=None, overrides=None, fmu_dir=FMU_DIR):
-    """Any controller/plant pair wired by name; returns (columns, rows, summary). T defaults to
-    the controller's T_s, stop to 5 s."""
-    ctrl_name, plant_name = PAIRS[model]
+    """Any registered controller/plant pair wired by name; returns (columns, rows, summary). T
+    defaults to the controller's T_s, stop to the model's default run length."""
+    ctrl_name, plant_name, default_stop = pairs()[model]
     ctrl = Fmu(os.path.join(fmu_dir, ctrl_name + ".fmu"), "controller")
     plant = Fmu(os.path.join(fmu_dir, plant_name + ".fmu"), "plant")
     overrides = dict(overrides or {})
     try:
         T = float(ctrl.vars["T_s"].start) if T is None else T
-        stop = 5.0 if stop is None else stop
+        stop = default_stop if stop is None else stop
         if not (T > 0 and stop >= T):
             raise ValueError(f"--T {T} must be > 0 and --stop {stop} at least one step")
         for key in ("T_s", "ctrl.T_s"):
@@ -331,12 +347,13 @@ def parse_set(items):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--model", default="acc", choices=sorted(PAIRS),
-                    help="controller/plant pair (acc: DobsccAcc + AccVehicle, servo: DobsccServo + ServoPlant)")
+    ap.add_argument("--model", default="acc",
+                    help="a registered model (`dobscc models`: acc, servo, dc_motor, ...)")
     ap.add_argument("--mode", default="dobscc-sampled", choices=sorted(MODES))
     ap.add_argument("--T", type=float, default=None,
                     help="communication step = controller T_s (s; default the controller's T_s)")
-    ap.add_argument("--stop", type=float, default=None, help="stop time (s; acc 20, servo 5)")
+    ap.add_argument("--stop", type=float, default=None,
+                    help="stop time (s; the model's default run length)")
     ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                     help="FMI variable override (bare, ctrl.NAME, veh.NAME or plant.NAME)")
     ap.add_argument("--paper", action="store_true",
@@ -345,6 +362,9 @@ def main(argv=None):
     ap.add_argument("--csv", help="CSV of every communication point")
     ap.add_argument("--summary", help="JSON summary")
     a = ap.parse_args(argv)
+    if a.model not in pairs():
+        print(f"cosim: unknown model '{a.model}' ({', '.join(pairs())})", file=sys.stderr)
+        return 2
     try:
         if a.model != "acc":
             if a.paper:
@@ -361,6 +381,10 @@ def main(argv=None):
                 period = float(given[-1]) if given else 0.01
             rows, summary = run(a.mode, period,
                                 20.0 if a.stop is None else a.stop, overrides, a.fmu_dir)
+    except FileNotFoundError as e:
+        print(f"cosim: {e.filename} does not exist: build the FMUs with scripts/build-fmu",
+              file=sys.stderr)
+        return 2
     except (KeyError, ValueError, FmuError) as e:
         print(f"cosim: {e.args[0] if e.args else e}", file=sys.stderr)
         return 2

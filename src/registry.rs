@@ -68,6 +68,8 @@ pub trait Model: Sync {
             .iter()
             .any(|p| p.name == bare && scope.is_none_or(|s| s == p.scope))
     }
+    /// Length of a run when the request gives none (s).
+    fn default_t_end(&self) -> f64;
     /// The native closed loop.
     fn run(&self, request: &RunRequest) -> Result<RunReport, String>;
 }
@@ -247,6 +249,9 @@ impl<S: ControllerSetup, P: PlantSetup> Model for Pair<S, P> {
         let mut rows = rows_of("ctrl", S::params());
         rows.extend(rows_of("plant", P::params()));
         rows
+    }
+    fn default_t_end(&self) -> f64 {
+        self.t_end
     }
     fn run(&self, r: &RunRequest) -> Result<RunReport, String> {
         let (ctrl, plant) = self.configure(r)?;

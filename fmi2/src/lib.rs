@@ -72,6 +72,8 @@ pub struct ModelEntry {
     pub model_description: fn() -> String,
     /// The variable table without its accessors (for checks and tools).
     pub describe: fn() -> Vec<VariableInfo>,
+    /// The model's one-line description.
+    pub describe_model: fn() -> String,
     /// The registration checks of [`check::problems`].
     pub problems: fn() -> Vec<String>,
     pub variables_markdown: fn() -> String,
@@ -87,6 +89,7 @@ pub fn entry<M: FmuModel>() -> ModelEntry {
         model_description: || xml::model_description::<M>(&guid::<M>()),
         describe: || M::variables().iter().map(VariableInfo::of).collect(),
         problems: check::problems::<M>,
+        describe_model: || M::info().description.to_string(),
         variables_markdown: xml::variables_markdown::<M>,
         documentation_html: xml::documentation_html::<M>,
         signature: || {

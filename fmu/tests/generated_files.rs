@@ -181,13 +181,14 @@ fn guid_changes_with_the_interface() {
     assert_ne!(guid::<Probe<0>>(), guid::<Probe<2>>(), "a changed unit");
 }
 
-fn replace_section(text: &str, name: &str, body: &str) -> String {
+/// The section of model `name` replaced by `body`; a model registered since is appended under
+/// its own heading (no hand edit of the document for a new model).
+fn replace_section(text: &str, name: &str, description: &str, body: &str) -> String {
     let begin = format!("<!-- BEGIN GENERATED {name} -->\n");
     let end = format!("<!-- END GENERATED {name} -->");
-    let a = text
-        .find(&begin)
-        .unwrap_or_else(|| panic!("docs/variables.md lacks marker {begin}"))
-        + begin.len();
+    let Some(a) = text.find(&begin).map(|a| a + begin.len()) else {
+        return format!("{text}\n## {name}\n\n{description}.\n\n{begin}{body}{end}\n");
+    };
     let b = text[a..]
         .find(&end)
         .unwrap_or_else(|| panic!("docs/variables.md lacks marker {end}"))
@@ -200,7 +201,8 @@ fn documented_variable_tables_match_the_variable_tables() {
     let path = root().join("docs").join("variables.md");
     let text = std::fs::read_to_string(&path).unwrap();
     let fresh = dobscc_fmu::registry().iter().fold(text, |text, e| {
-        replace_section(&text, e.identifier, &(e.variables_markdown)())
+        let description = (e.describe_model)();
+        replace_section(&text, e.identifier, &description, &(e.variables_markdown)())
     });
     check_file(&path, &fresh);
 }

@@ -11,6 +11,7 @@ use dobscc::registry::{self, RunRequest};
 const USAGE: &str = "dobscc simulate [--model NAME] [--paper] [--mode scc|dobscc|dobscc-sampled] [--set NAME=VALUE]... [--t-end SECONDS] [--csv FILE] [--json]
        dobscc sweep --scenarios IN.csv --out OUT.csv [--jobs N]
        dobscc params [--model NAME]
+       dobscc models
        dobscc --help | --version";
 
 const AFTER_HELP: &str = "NAME is a controller or plant parameter (see `dobscc params`); a name both have sets both,
@@ -41,6 +42,8 @@ enum Command {
         #[arg(long, default_value = "acc", value_parser = model_names())]
         model: String,
     },
+    /// Lists the registered models: name, controller FMU, plant FMU, default run length (s).
+    Models,
     /// One native run per scenario row, in parallel, results in input order.
     Sweep {
         /// The scenario table: a column per parameter (ctrl.NAME, plant.NAME or NAME) and any of
@@ -253,6 +256,18 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Simulate(args) => simulate(args),
         Command::Params { model } => params(&model),
+        Command::Models => {
+            for m in registry::MODELS {
+                println!(
+                    "{}\t{}\t{}\t{}",
+                    m.name(),
+                    m.controller().name,
+                    m.plant().name,
+                    m.default_t_end()
+                );
+            }
+            Ok(())
+        }
         Command::Sweep {
             scenarios,
             out,

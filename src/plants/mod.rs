@@ -1,8 +1,9 @@
 //! The plants dobscc ships, each a [`crate::contract::Plant`] (and a test plant): the adaptive
-//! cruise control of the paper's Section V and a position-limited servo joint. The core above
-//! knows none of them.
+//! cruise control of the paper's Section V, a position-limited servo joint and a speed-limited
+//! DC motor (the plant of docs/own-model.md). The core above knows none of them.
 
 pub mod acc;
+pub mod dc_motor;
 pub mod servo;
 
 /// Every registered model, one line each: `"name": controller setup, plant, default run length
@@ -14,6 +15,7 @@ macro_rules! for_each_model {
         $callback! {
             "acc": $crate::plants::acc::AccSetup, $crate::plants::acc::AccPlant, 20.0 => $crate::plants::acc::AccEntry;
             "servo": $crate::plants::servo::ServoSetup, $crate::plants::servo::ServoPlant, 5.0;
+            "dc_motor": $crate::plants::dc_motor::DcMotorSetup, $crate::plants::dc_motor::DcMotorPlant, 1.0;
         }
     };
 }

@@ -47,3 +47,26 @@ def test_the_users_closed_loop_keeps_the_limit(thermal_fmus):
     for s in (c, p):
         s.terminate()
         s.freeInstance()
+
+
+# The fourth plant, the DC motor of docs/own-model.md, registered by one line: its FMUs are
+# built with the others and run through the registry-driven fmpy loop and fmpy simulate.
+sys.path.insert(0, os.path.join(ROOT, "scripts"))
+import cosim  # noqa: E402
+
+
+def test_the_guides_motor_runs_through_its_fmus_and_keeps_its_limit(fmu_dir):
+    assert "dc_motor" in cosim.pairs()
+    columns, rows, summary = cosim.run_pair("dc_motor", fmu_dir=fmu_dir)
+    assert summary["certified"] and summary["qp_infeasible_steps"] == 0, summary
+    assert summary["max"]["w_peak"] <= 300.0, summary
+    assert summary["final"]["w"] > 295.0, summary
+    assert columns[:4] == ["t", "w", "w_peak", "d"], columns
+    _, _, scc = cosim.run_pair("dc_motor", mode="scc", fmu_dir=fmu_dir)
+    assert scc["max"]["w_peak"] > 300.0, scc
+
+
+@pytest.mark.parametrize("name", ["DobsccDcMotor", "DcMotorPlant"])
+def test_the_guides_motor_fmus_simulate_alone(fmu_dir, name):
+    r = fmpy.simulate_fmu(os.path.join(fmu_dir, name + ".fmu"))
+    assert len(r) > 100

@@ -76,9 +76,12 @@ impl Model for AccEntry {
         rows.extend(rows_of("plant", VEHICLE_PARAMS));
         rows
     }
+    fn default_t_end(&self) -> f64 {
+        20.0
+    }
     fn run(&self, r: &RunRequest) -> Result<RunReport, String> {
         let (ctrl, veh) = Self::configure(r)?;
-        let result = simulate(&ctrl, &veh, r.t_end.unwrap_or(20.0))?;
+        let result = simulate(&ctrl, &veh, r.t_end.unwrap_or(self.default_t_end()))?;
         let mut csv = String::with_capacity(result.rows.len() * 200);
         csv.push_str(CSV_HEADER);
         csv.push('\n');

@@ -1,0 +1,93 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="DcMotorPlant" guid="{0bc5debd-9179-abf2-75e9-36166d1aa7b7}" description="DC motor J w&apos; = k_t i - b w + d(t) with a harmonic load torque, integrated with RK4 sub-steps" version="0.3.0" generationTool="fmi2-export 0.3.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="DcMotorPlant" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="A">
+      <BaseUnit A="1"/>
+    </Unit>
+    <Unit name="rad/s">
+      <BaseUnit s="-1" rad="1"/>
+    </Unit>
+    <Unit name="N.m">
+      <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
+    <Unit name="kg.m2">
+      <BaseUnit kg="1" m="2"/>
+    </Unit>
+    <Unit name="N.m.s/rad">
+      <BaseUnit kg="1" m="2" s="-1" rad="-1"/>
+    </Unit>
+    <Unit name="N.m/A">
+      <BaseUnit kg="1" m="2" s="-2" A="-1"/>
+    </Unit>
+    <Unit name="Hz">
+      <BaseUnit s="-1"/>
+    </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Initialization, resets, parameter changes and other events"/>
+    <Category name="logStatusWarning" description="Warnings: results outside what the model guarantees"/>
+    <Category name="logStatusError" description="Errors: illegal call sequences, invalid values, refused steps"/>
+    <Category name="logAll" description="Everything, including per-step diagnostics"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="1" stepSize="0.001"/>
+  <ModelVariables>
+    <ScalarVariable name="u" valueReference="0" description="Armature current" causality="input" variability="continuous">
+      <Real unit="A" min="-10000" max="10000" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="w" valueReference="1" description="Motor speed" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="w_peak" valueReference="2" description="Highest speed over the last step (RK4 sub-step points)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="d" valueReference="3" description="True load torque" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N.m"/>
+    </ScalarVariable>
+    <ScalarVariable name="J" valueReference="4" description="Rotor inertia" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" min="0.000000001" max="1000" start="0.0001"/>
+    </ScalarVariable>
+    <ScalarVariable name="b" valueReference="5" description="Viscous friction" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m.s/rad" min="0" max="1000" start="0.0001"/>
+    </ScalarVariable>
+    <ScalarVariable name="k_t" valueReference="6" description="Torque constant" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m/A" min="0.000001" max="1000" start="0.05"/>
+    </ScalarVariable>
+    <ScalarVariable name="w0" valueReference="7" description="Initial speed" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" min="-100000" max="100000" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="dist_amp" valueReference="8" description="Amplitude of the disturbance d = dist_bias + dist_amp cos(2 pi dist_freq t + dist_phase)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m" min="-1000000000" max="1000000000" start="0.05"/>
+    </ScalarVariable>
+    <ScalarVariable name="dist_freq" valueReference="9" description="Frequency of the disturbance" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Hz" min="0" max="10000" start="5"/>
+    </ScalarVariable>
+    <ScalarVariable name="dist_phase" valueReference="10" description="Phase of the disturbance" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" min="-1000" max="1000" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="dist_bias" valueReference="11" description="Constant part of the disturbance" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m" min="-1000000000" max="1000000000" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="max_substep" valueReference="12" description="Largest RK4 sub-step inside a communication step (peaks are taken over the sub-step points)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0" max="1" start="0.0001"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="2" dependencies=""/>
+      <Unknown index="3" dependencies=""/>
+      <Unknown index="4" dependencies=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="2" dependencies="5 6 7 8 9 10 11 12 13" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="3" dependencies="5 6 7 8 9 10 11 12 13" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="4" dependencies="5 6 7 8 9 10 11 12 13" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
