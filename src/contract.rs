@@ -36,9 +36,9 @@ pub trait Plant<const N: usize>: Sized + 'static {
     type Gain: ObserverGain<N, 2> + Clone + core::fmt::Debug + Send + 'static;
 
     /// The table [`crate::params!`] wrote.
-    fn params() -> &'static [ParamSpec<Self::Params>];
+    const PARAMS: &'static [ParamSpec<Self::Params>];
     /// The measurements of one sample, in order, with their physical ranges.
-    fn inputs() -> &'static [InputSpec];
+    const INPUTS: &'static [InputSpec];
     /// The state x and the exogenous signal w (0 if none) from the measurements.
     fn split(measured: &[f64]) -> (SVector<f64, N>, f64);
     fn model(p: &Self::Params) -> Self::Model;
@@ -46,7 +46,7 @@ pub trait Plant<const N: usize>: Sized + 'static {
     /// The observer's injection L = s(x) g2(x), constant by Lemma 1; its poles are those of
     /// A - L C. The default evaluates it at the inputs' start values.
     fn injection(p: &Self::Params) -> SVector<f64, 2> {
-        let starts: Vec<f64> = Self::inputs().iter().map(|i| i.start).collect();
+        let starts: Vec<f64> = Self::INPUTS.iter().map(|i| i.start).collect();
         let (x, _) = Self::split(&starts);
         Self::gain(p).s(&x) * Self::model(p).g2(&x)
     }
@@ -252,17 +252,17 @@ impl<T: Plant<N>, const N: usize> ControllerSetup for Dobscc<T, N> {
         &T::INFO
     }
     fn params() -> &'static [ParamSpec<T::Params>] {
-        T::params()
+        T::PARAMS
     }
     fn inputs() -> &'static [InputSpec] {
-        T::inputs()
+        T::INPUTS
     }
     fn units() -> &'static OutputUnits {
         &T::UNITS
     }
     /// The ranges of every row, the shared conditions, then the plant's own.
     fn validate(p: &T::Params) -> Result<(), String> {
-        check_all(T::params(), p)?;
+        check_all(T::PARAMS, p)?;
         p.tuning().check(&T::UNITS)?;
         T::check(p)
     }

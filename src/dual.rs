@@ -205,6 +205,34 @@ impl Scalar for Interval {
     }
 }
 
+/// The elementary functions of a jet type with a `chain` method (the chain rule over
+/// [`taylor`]).
+macro_rules! elementary_by_chain_rule {
+    () => {
+        fn recip(self) -> Self {
+            self.chain(Function::Recip)
+        }
+        fn sqrt(self) -> Self {
+            self.chain(Function::Sqrt)
+        }
+        fn exp(self) -> Self {
+            self.chain(Function::Exp)
+        }
+        fn ln(self) -> Self {
+            self.chain(Function::Ln)
+        }
+        fn sin(self) -> Self {
+            self.chain(Function::Sin)
+        }
+        fn cos(self) -> Self {
+            self.chain(Function::Cos)
+        }
+        fn powf(self, p: f64) -> Self {
+            self.chain(Function::Powf(p))
+        }
+    };
+}
+
 /// A value with its derivatives along `K` directions.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Dual<S, const K: usize> {
@@ -329,27 +357,7 @@ impl<S: Scalar, const K: usize> Scalar for Dual<S, K> {
             d: core::array::from_fn(|i| two_v * self.d[i]),
         }
     }
-    fn recip(self) -> Self {
-        self.chain(Function::Recip)
-    }
-    fn sqrt(self) -> Self {
-        self.chain(Function::Sqrt)
-    }
-    fn exp(self) -> Self {
-        self.chain(Function::Exp)
-    }
-    fn ln(self) -> Self {
-        self.chain(Function::Ln)
-    }
-    fn sin(self) -> Self {
-        self.chain(Function::Sin)
-    }
-    fn cos(self) -> Self {
-        self.chain(Function::Cos)
-    }
-    fn powf(self, p: f64) -> Self {
-        self.chain(Function::Powf(p))
-    }
+    elementary_by_chain_rule!();
     fn is_single(&self) -> bool {
         self.v.is_single() && self.d.iter().all(|d| d.is_single())
     }
@@ -492,27 +500,7 @@ impl<S: Scalar> Scalar for Jet2<S> {
             d2: self.d2.div_const(k),
         }
     }
-    fn recip(self) -> Self {
-        self.chain(Function::Recip)
-    }
-    fn sqrt(self) -> Self {
-        self.chain(Function::Sqrt)
-    }
-    fn exp(self) -> Self {
-        self.chain(Function::Exp)
-    }
-    fn ln(self) -> Self {
-        self.chain(Function::Ln)
-    }
-    fn sin(self) -> Self {
-        self.chain(Function::Sin)
-    }
-    fn cos(self) -> Self {
-        self.chain(Function::Cos)
-    }
-    fn powf(self, p: f64) -> Self {
-        self.chain(Function::Powf(p))
-    }
+    elementary_by_chain_rule!();
     fn is_single(&self) -> bool {
         self.v.is_single() && self.d1.is_single() && self.d2.is_single()
     }

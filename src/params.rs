@@ -23,45 +23,6 @@ pub struct ParamSpec<S> {
 }
 
 impl<S> ParamSpec<S> {
-    /// A fixed Real parameter in `[min, max]` (either bound may be None), read and written by
-    /// `get` and `set`; refine with [`Self::tunable`], [`Self::integer`], [`Self::above_min`].
-    pub const fn real(
-        name: &'static str,
-        unit: &'static str,
-        description: &'static str,
-        (min, max): (Option<f64>, Option<f64>),
-        get: fn(&S) -> f64,
-        set: fn(&mut S, f64),
-    ) -> Self {
-        Self {
-            name,
-            unit,
-            description: description.trim_ascii(),
-            min,
-            max,
-            strict_min: false,
-            integer: false,
-            tunable: false,
-            get,
-            set,
-        }
-    }
-    /// May change between steps.
-    pub const fn tunable(mut self) -> Self {
-        self.tunable = true;
-        self
-    }
-    /// Whole numbers only (an FMI Integer).
-    pub const fn integer(mut self) -> Self {
-        self.integer = true;
-        self
-    }
-    /// The minimum itself is excluded.
-    pub const fn above_min(mut self) -> Self {
-        self.strict_min = true;
-        self
-    }
-
     /// Checks `value` against the range; the error names the parameter.
     pub fn check(&self, value: f64) -> Result<(), ParamError> {
         let error = |kind| {
@@ -212,6 +173,26 @@ pub struct InputSpec {
     pub start: f64,
     pub min: f64,
     pub max: f64,
+}
+
+impl InputSpec {
+    /// An input starting at `start` within `[min, max]`.
+    pub const fn new(
+        name: &'static str,
+        unit: &'static str,
+        description: &'static str,
+        start: f64,
+        [min, max]: [f64; 2],
+    ) -> Self {
+        Self {
+            name,
+            unit,
+            description,
+            start,
+            min,
+            max,
+        }
+    }
 }
 
 /// Why a parameter value was refused.

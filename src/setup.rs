@@ -214,6 +214,22 @@ pub struct SetupInfo {
     pub default_step: f64,
 }
 
+impl SetupInfo {
+    /// A model called `name`, whose default experiment runs `(stop, step)` seconds.
+    pub const fn new(
+        name: &'static str,
+        description: &'static str,
+        (default_stop, default_step): (f64, f64),
+    ) -> Self {
+        Self {
+            name,
+            description,
+            default_stop,
+            default_step,
+        }
+    }
+}
+
 /// A controller for one plant with its parameter table and measurements.
 pub trait ControllerSetup: 'static {
     type Params: Copy + Default + PartialEq + core::fmt::Debug + Send + Sync + 'static;

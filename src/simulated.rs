@@ -33,6 +33,16 @@ pub struct StateOutput {
     pub description: &'static str,
 }
 
+impl StateOutput {
+    pub const fn new(name: &'static str, unit: &'static str, description: &'static str) -> Self {
+        Self {
+            name,
+            unit,
+            description,
+        }
+    }
+}
+
 /// What a test plant states.
 pub trait SimulatedPlant<const N: usize>: Sized + 'static {
     const INFO: SetupInfo;
@@ -49,7 +59,7 @@ pub trait SimulatedPlant<const N: usize>: Sized + 'static {
     type Params: HasWave + Copy + Default + PartialEq + core::fmt::Debug + Send + Sync + 'static;
     type Equations: Equations<N>;
 
-    fn params() -> &'static [ParamSpec<Self::Params>];
+    const PARAMS: &'static [ParamSpec<Self::Params>];
     /// The plant's equations with its true parameters.
     fn equations(p: &Self::Params) -> Self::Equations;
     fn initial_state(p: &Self::Params) -> [f64; N];
@@ -84,7 +94,7 @@ impl<T: SimulatedPlant<N>, const N: usize> PlantSetup for Simulated<T, N> {
         &T::INFO
     }
     fn params() -> &'static [ParamSpec<T::Params>] {
-        T::params()
+        T::PARAMS
     }
     fn input() -> &'static InputSpec {
         &T::INPUT
@@ -113,7 +123,7 @@ impl<T: SimulatedPlant<N>, const N: usize> PlantSetup for Simulated<T, N> {
         out
     }
     fn validate(p: &T::Params) -> Result<(), String> {
-        Ok(check_all(T::params(), p)?)
+        Ok(check_all(T::PARAMS, p)?)
     }
     fn start(p: &T::Params, t0: f64) -> Self {
         let x = SVector::from(T::initial_state(p));

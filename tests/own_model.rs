@@ -110,7 +110,7 @@ fn the_motor_runs_in_a_sweep_beside_the_acc() {
         &scenarios,
         "id,model,mode,t_end,ctrl.w_ref,plant.dist_amp\n\
          1,dc_motor,dobscc-sampled,0.5,,\n\
-         2,dc_motor,scc,0.5,,0.05\n\
+         2,dc_motor,scc,1,,0.05\n\
          3,dc_motor,dobscc-sampled,0.5,250,\n\
          4,acc,dobscc-sampled,2,,\n",
     )

@@ -205,35 +205,29 @@ dobscc::params! {
     }
 }
 
-static INPUTS: [InputSpec; 1] = [InputSpec {
-    name: "level",
-    unit: "m",
-    description: "Measured level",
-    start: 1.0,
-    min: -10.0,
-    max: 1e3,
-}];
+static INPUTS: [InputSpec; 1] = [InputSpec::new(
+    "level",
+    "m",
+    "Measured level",
+    1.0,
+    [-10.0, 1e3],
+)];
 
 struct Tank;
 
 impl Plant<1> for Tank {
-    const INFO: SetupInfo = SetupInfo {
-        name: "TankController",
-        description: "Level limiter of a tank with a square-root outflow",
-        default_stop: 60.0,
-        default_step: 0.2,
-    };
+    const INFO: SetupInfo = SetupInfo::new(
+        "TankController",
+        "Level limiter of a tank with a square-root outflow",
+        (60.0, 0.2),
+    );
     const UNITS: OutputUnits = UNITS;
     type Params = TankParams;
     type Model = Derived<TankEquations>;
     type Gain = TankGain;
 
-    fn params() -> &'static [ParamSpec<TankParams>] {
-        TANK_PARAMS
-    }
-    fn inputs() -> &'static [InputSpec] {
-        &INPUTS
-    }
+    const PARAMS: &'static [ParamSpec<TankParams>] = TANK_PARAMS;
+    const INPUTS: &'static [InputSpec] = &INPUTS;
     fn split(y: &[f64]) -> (SVector<f64, 1>, f64) {
         (SVector::from([y[0]]), 0.0)
     }
@@ -270,44 +264,19 @@ dobscc::params! {
 struct Vessel;
 
 impl SimulatedPlant<1> for Vessel {
-    const INFO: SetupInfo = SetupInfo {
-        name: "TankPlant",
-        description: "Tank A h' = q - k sqrt(h) + d",
-        default_stop: 60.0,
-        default_step: 0.2,
-    };
-    const INPUT: InputSpec = InputSpec {
-        name: "q",
-        unit: "m3/s",
-        description: "Pump flow",
-        start: 0.0,
-        min: -1e3,
-        max: 1e3,
-    };
-    const STATES: [StateOutput; 1] = [StateOutput {
-        name: "level",
-        unit: "m",
-        description: "Level",
-    }];
+    const INFO: SetupInfo =
+        SetupInfo::new("TankPlant", "Tank A h' = q - k sqrt(h) + d", (60.0, 0.2));
+    const INPUT: InputSpec = InputSpec::new("q", "m3/s", "Pump flow", 0.0, [-1e3, 1e3]);
+    const STATES: [StateOutput; 1] = [StateOutput::new("level", "m", "Level")];
     const PEAK: (usize, StateOutput) = (
         0,
-        StateOutput {
-            name: "level_peak",
-            unit: "m",
-            description: "Highest level over the last step",
-        },
+        StateOutput::new("level_peak", "m", "Highest level over the last step"),
     );
-    const DISTURBANCE: StateOutput = StateOutput {
-        name: "d",
-        unit: "m3/s",
-        description: "Disturbance inflow",
-    };
+    const DISTURBANCE: StateOutput = StateOutput::new("d", "m3/s", "Disturbance inflow");
     type Params = VesselParams;
     type Equations = TankEquations;
 
-    fn params() -> &'static [ParamSpec<VesselParams>] {
-        VESSEL_PARAMS
-    }
+    const PARAMS: &'static [ParamSpec<VesselParams>] = VESSEL_PARAMS;
     fn equations(p: &VesselParams) -> TankEquations {
         TankEquations {
             area: p.area,

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="DobsccDcMotor" guid="{f6d3e2c5-cbbb-67bb-113e-93f6f7ca98be}" description="DOBSCC speed limiter of a DC motor (the plant of docs/own-model.md)" version="0.3.0" generationTool="fmi2-export 0.3.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="DobsccDcMotor" guid="{996f2233-ad66-71ae-6711-2ed757bfadad}" description="DOBSCC speed limiter of a DC motor (the plant of docs/own-model.md)" version="0.3.0" generationTool="fmi2-export 0.3.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="DobsccDcMotor" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad/s">
@@ -126,7 +126,7 @@
       <Real unit="1/s" min="0" max="1000000" start="50"/>
     </ScalarVariable>
     <ScalarVariable name="sigma" valueReference="22" description="CLF rate sigma (mode 2: sigma_d = 1 - exp(-sigma T_s))" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="1/s" min="0" max="1000000" start="20"/>
+      <Real unit="1/s" min="0" max="1000000" start="5"/>
     </ScalarVariable>
     <ScalarVariable name="beta_e" valueReference="23" description="Observer error decay rate beta_e of Lemma 1 used by mode 1 (2 beta_e &gt; beta_c)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" min="0" max="1000000" start="50"/>

@@ -133,6 +133,40 @@ impl core::fmt::Display for StepError {
     }
 }
 
+/// What the observer step of a sample gives.
+struct ObserverStep<const Q: usize> {
+    xi_hat: SVector<f64, Q>,
+    envelope: ErrorEnvelope<Q>,
+    new_design: Option<ObserverDesign<Q>>,
+    class_violation: bool,
+}
+
+/// What the certificate (or no certificate) of a sample gives.
+struct Certified {
+    phi: f64,
+    psi: f64,
+    /// The applied input when the fallback overrides u_bar + k_d d_hat.
+    fallback_command: Option<f64>,
+    hint: Option<BoundaryHint>,
+}
+
+/// Every real output of a sample (those of [`crate::setup::OUTPUTS`]) and the observer state
+/// must be finite: a sample that is not is not committed.
+fn check_outputs<const Q: usize>(
+    out: &StepOutput,
+    xi_hat: &SVector<f64, Q>,
+) -> Result<(), StepError> {
+    for o in crate::setup::OUTPUTS.iter().filter(|o| !o.is_flag()) {
+        if !(o.get)(out).is_finite() {
+            return Err(StepError::NonFiniteOutput(o.name));
+        }
+    }
+    if xi_hat.iter().any(|v| !v.is_finite()) {
+        return Err(StepError::NonFiniteOutput("observer state"));
+    }
+    Ok(())
+}
+
 /// Relative tolerance on a communication step: holds up to `T_s (1 + HOLD_TOLERANCE)` are
 /// accepted (a master's `t_{k+1} - t_k` rounds) and the certificate covers exactly that long.
 pub const HOLD_TOLERANCE: f64 = 1e-6;
@@ -372,7 +406,8 @@ where
         self.evaluate_with(&mut ExactSolver, t, x, w)
     }
 
-    /// [`Controller::evaluate`] with another QP solver.
+    /// [`Controller::evaluate`] with another QP solver: the observer step, the nominal QP of
+    /// the mode, the certificate (mode 2) or the fallback, and the output checks.
     pub fn evaluate_with(
         &self,
         solver: &mut impl QpSolver,
@@ -389,80 +424,166 @@ where
         // A domain error left by an earlier, failed evaluation is not this sample's.
         let _ = self.model.take_model_error();
         let c = &self.config;
-        // Observer (8), sampled: advance over the last hold, or only predict when the plant may
-        // have left its model during it.
-        let mut new_design = None;
-        let mut class_violation = false;
-        let (xi_hat, envelope) = match &self.last {
-            None => (c.xi_hat0, self.envelope),
-            Some(last) => {
-                let dt = t - last.t;
-                if !(dt > 0.0) {
-                    return Err(StepError::TimeNotIncreasing {
-                        previous: last.t,
-                        now: t,
-                    });
-                }
-                let (design, is_new) = self.observer.design_for(dt).map_err(StepError::Observer)?;
-                if is_new {
-                    new_design = Some(design);
-                }
-                let in_model = self
-                    .model
-                    .follows_model((&last.x, &last.w), (x, w), last.u, dt);
-                if c.mode == Mode::DobsccSampled && !self.model.exo_consistent(&last.w, w, dt) {
-                    class_violation = true;
-                }
-                let (y, f, k, q) = if in_model && !design.predicts_only {
-                    let measured = DisturbanceObserver::<Q>::disturbance_integral(
-                        &self.model,
-                        &self.gain,
-                        (&last.x, &last.w),
-                        (x, w),
-                        last.u,
-                        dt,
-                    );
-                    let y = measured.y;
-                    let q = DisturbanceObserver::<Q>::quadrature_error_bound(
-                        &self.model,
-                        &self.gain,
-                        &last.x,
-                        &last.w,
-                        dt,
-                        (c.d_max, c.dd_max),
-                    ) + measured.rounding;
-                    let innovation = y - (design.c_gamma * self.observer.xi_hat)[0];
-                    if !self.envelope.innovation_consistent(
-                        &self.observer.exo,
-                        &design,
-                        innovation,
-                        q,
-                    ) {
-                        class_violation = true;
-                    }
-                    (Some(y), design.f, design.k, q)
-                } else {
-                    (None, design.phi, SVector::zeros(), 0.0)
-                };
-                let env = self
-                    .envelope
-                    .advanced(&self.observer.exo, &f, &k, q)
-                    .map_err(StepError::Observer)?;
-                (self.observer.advanced(&design, y), env)
-            }
-        };
-        let d_hat = (self.observer.exo.c * xi_hat)[0];
-        let e_bound = envelope.bound(&self.observer.exo);
+        let observed = self.observer_step(t, x, w)?;
+        let d_hat = (self.observer.exo.c * observed.xi_hat)[0];
+        let e_bound = observed.envelope.bound(&self.observer.exo);
         let lie = self.model.lie(x, w);
-        let k_d = self.model.k_d(x);
         let (u_min, u_max) = self.model.input_bounds();
         let compensation = if c.mode == Mode::Scc {
             0.0
         } else {
-            k_d * d_hat
+            self.model.k_d(x) * d_hat
         };
+        let qp = self.nominal_qp(x, w, &lie, compensation);
+        let mut sol = solver.solve(&qp);
+        // Where the certificate starts: h(x_k) rounded down.
+        let h_low = self.model.h_lower(x, w);
+        let mut held = Certified {
+            phi: 0.0,
+            psi: 0.0,
+            fallback_command: None,
+            hint: self.hint,
+        };
+        if c.mode == Mode::DobsccSampled {
+            held = self.certify(
+                x,
+                w,
+                &qp,
+                &mut sol,
+                &lie,
+                (h_low, compensation, d_hat, e_bound),
+            );
+        } else if sol.status != QpStatus::Solved {
+            Self::fallback(&qp, &lie, &mut sol);
+        }
+        let u_command = held
+            .fallback_command
+            .unwrap_or_else(|| (sol.u + compensation).clamp(u_min, u_max));
+        let u = self.applied(u_command);
+        let h_e = match c.mode {
+            Mode::Scc => lie.h,
+            _ => lie.h - 0.5 * c.beta * e_bound * e_bound,
+        };
+        let certified = !observed.class_violation
+            && self.still_certified(sol.status == QpStatus::Solved, h_e, h_low);
+        let out = StepOutput {
+            u,
+            u_command,
+            u_bar: sol.u,
+            d_hat,
+            h: lie.h,
+            h_e,
+            clf: lie.v,
+            delta: sol.delta,
+            phi: held.phi,
+            psi: held.psi,
+            e_bound,
+            qp_status: sol.status,
+            cbf_active: sol.cbf_active,
+            certified,
+            class_violation: observed.class_violation,
+            lie,
+        };
+        if let Some(e) = self.model.take_model_error() {
+            return Err(StepError::Model(e));
+        }
+        check_outputs(&out, &observed.xi_hat)?;
+        Ok((
+            out,
+            Pending {
+                sample: Sample { t, x: *x, w: *w, u },
+                xi_hat: observed.xi_hat,
+                envelope: observed.envelope,
+                new_design: observed.new_design,
+                command: u_command,
+                certified,
+                hint: held.hint,
+            },
+        ))
+    }
 
-        // CBF right-hand side: (13) or the nominal one; mode 2 certifies the hold instead.
+    /// The sampled observer (8): advanced over the last hold, or only predicting when the plant
+    /// may have left its model during it; with the class checks of the measurements.
+    fn observer_step(
+        &self,
+        t: f64,
+        x: &SVector<f64, N>,
+        w: &M::Exo,
+    ) -> Result<ObserverStep<Q>, StepError> {
+        let c = &self.config;
+        let Some(last) = &self.last else {
+            return Ok(ObserverStep {
+                xi_hat: c.xi_hat0,
+                envelope: self.envelope,
+                new_design: None,
+                class_violation: false,
+            });
+        };
+        let dt = t - last.t;
+        if !(dt > 0.0) {
+            return Err(StepError::TimeNotIncreasing {
+                previous: last.t,
+                now: t,
+            });
+        }
+        let (design, is_new) = self.observer.design_for(dt).map_err(StepError::Observer)?;
+        let in_model = self
+            .model
+            .follows_model((&last.x, &last.w), (x, w), last.u, dt);
+        let mut class_violation =
+            c.mode == Mode::DobsccSampled && !self.model.exo_consistent(&last.w, w, dt);
+        let (y, f, k, q) = if in_model && !design.predicts_only {
+            let measured = DisturbanceObserver::<Q>::disturbance_integral(
+                &self.model,
+                &self.gain,
+                (&last.x, &last.w),
+                (x, w),
+                last.u,
+                dt,
+            );
+            let q = DisturbanceObserver::<Q>::quadrature_error_bound(
+                &self.model,
+                &self.gain,
+                &last.x,
+                &last.w,
+                dt,
+                (c.d_max, c.dd_max),
+            ) + measured.rounding;
+            let innovation = measured.y - (design.c_gamma * self.observer.xi_hat)[0];
+            if !self
+                .envelope
+                .innovation_consistent(&self.observer.exo, &design, innovation, q)
+            {
+                class_violation = true;
+            }
+            (Some(measured.y), design.f, design.k, q)
+        } else {
+            (None, design.phi, SVector::zeros(), 0.0)
+        };
+        let envelope = self
+            .envelope
+            .advanced(&self.observer.exo, &f, &k, q)
+            .map_err(StepError::Observer)?;
+        Ok(ObserverStep {
+            xi_hat: self.observer.advanced(&design, y),
+            envelope,
+            new_design: is_new.then_some(design),
+            class_violation,
+        })
+    }
+
+    /// The CBF-CLF QP (17) of the mode: the CBF of (13) (mode 1) or the nominal one (mode 0);
+    /// mode 2 certifies the hold instead and takes the discrete CLF of (29). Omega is shifted
+    /// so that u = u_bar + k_d d_hat stays in [u_min, u_max] (Remark 6).
+    fn nominal_qp(
+        &self,
+        x: &SVector<f64, N>,
+        w: &M::Exo,
+        lie: &LieDerivatives,
+        compensation: f64,
+    ) -> CbfClfQp {
+        let c = &self.config;
+        let (u_min, u_max) = self.model.input_bounds();
         let mut cbf_b = -c.beta_c * lie.h - lie.lf_h;
         let mut cbf_a = lie.lg1_h;
         let mut sigma = c.sigma;
@@ -479,8 +600,7 @@ where
                 sigma = (1.0 - (-c.sigma * c.period).exp()) / c.period;
             }
         }
-        // Remark 6: Omega shifted so that u = u_bar + k_d d_hat stays in [u_min, u_max].
-        let qp = CbfClfQp {
+        CbfClfQp {
             h_weight: c.h_weight,
             u_ref: self.model.u_ref(x, w),
             mu: c.mu,
@@ -490,133 +610,92 @@ where
             clf_b: -sigma * lie.v - lie.lf_v,
             u_lo: u_min - compensation,
             u_hi: u_max - compensation,
+        }
+    }
+
+    /// Mode 2 (21): the QP's input if the hold certificate psi holds for it, else the certified
+    /// input nearest to it, else the fallback (the model's safest input, or the input with the
+    /// largest certificate). `sample` is (h(x_k) rounded down, k_d d_hat, d_hat, e_bound).
+    fn certify(
+        &self,
+        x: &SVector<f64, N>,
+        w: &M::Exo,
+        qp: &CbfClfQp,
+        sol: &mut crate::qp::QpSolution,
+        lie: &LieDerivatives,
+        (h_low, compensation, d_hat, e_bound): (f64, f64, f64, f64),
+    ) -> Certified {
+        let c = &self.config;
+        let (u_min, u_max) = self.model.input_bounds();
+        let cert = self.hold_certificate(x, w, h_low, compensation, d_hat, e_bound);
+        let preferred = if sol.status == QpStatus::Solved && sol.u.is_finite() {
+            sol.u
+        } else {
+            qp.u_ref.clamp(qp.u_lo, qp.u_hi)
         };
-        let mut sol = solver.solve(&qp);
-        let (mut phi, mut psi) = (0.0, 0.0);
+        let psi_of = cert.psi_fn();
+        let found = feasible_input(&psi_of, preferred, qp.u_lo, qp.u_hi, self.hint);
+        let mut psi = found.psi;
         let mut fallback_command = None;
-        let mut hint = self.hint;
-        // Where the certificate starts: h(x_k) rounded down.
-        let h_low = self.model.h_lower(x, w);
-        if c.mode == Mode::DobsccSampled {
-            let cert = self.hold_certificate(x, w, h_low, compensation, d_hat, e_bound);
-            let preferred = if sol.status == QpStatus::Solved && sol.u.is_finite() {
-                sol.u
-            } else {
-                qp.u_ref.clamp(qp.u_lo, qp.u_hi)
-            };
-            let psi_of = cert.psi_fn();
-            let found = feasible_input(&psi_of, preferred, qp.u_lo, qp.u_hi, self.hint);
-            hint = found.hint;
-            psi = found.psi;
-            let u = match found.search {
-                Search::Preferred => preferred,
-                Search::Boundary(u) => {
-                    sol.cbf_active = true;
-                    u
-                }
-                Search::Infeasible(best) => {
-                    // Fallback: the model's safest input (full braking for the ACC), else the
-                    // input with the largest certificate.
-                    sol.status = QpStatus::Infeasible;
-                    sol.cbf_active = true;
-                    match self.model.safest_input(x, w) {
-                        Some(u) => {
-                            fallback_command = Some(u.clamp(u_min, u_max));
-                            psi = psi_of(u - compensation);
-                            u - compensation
-                        }
-                        None => best,
+        let u = match found.search {
+            Search::Preferred => preferred,
+            Search::Boundary(u) => {
+                sol.cbf_active = true;
+                u
+            }
+            Search::Infeasible(best) => {
+                sol.status = QpStatus::Infeasible;
+                sol.cbf_active = true;
+                match self.model.safest_input(x, w) {
+                    Some(u) => {
+                        fallback_command = Some(u.clamp(u_min, u_max));
+                        psi = psi_of(u - compensation);
+                        u - compensation
                     }
+                    None => best,
                 }
-            };
-            if sol.status != QpStatus::Infeasible {
-                sol.status = QpStatus::Solved;
             }
-            sol.u = u;
-            sol.delta = qp.slack_for(u);
-            phi = lie.lf_h + lie.lg1_h * u + c.beta_c * lie.h - psi;
-        } else if sol.status != QpStatus::Solved {
-            // Fallback: the input in Omega that maximises h' (full braking for the ACC).
-            let u = if lie.lg1_h < 0.0 {
-                qp.u_lo
-            } else if lie.lg1_h > 0.0 {
-                qp.u_hi
-            } else {
-                qp.u_ref.clamp(qp.u_lo, qp.u_hi)
-            };
-            sol.u = u;
-            sol.delta = qp.slack_for(u);
-            sol.cbf_active = true;
-        }
-        let u_command =
-            fallback_command.unwrap_or_else(|| (sol.u + compensation).clamp(u_min, u_max));
-        let u = self.applied(u_command);
-        let h_e = match c.mode {
-            Mode::Scc => lie.h,
-            _ => lie.h - 0.5 * c.beta * e_bound * e_bound,
         };
-        let solved = sol.status == QpStatus::Solved;
-        let certified = !class_violation
-            && match (c.mode, self.count == 0) {
-                (Mode::DobsccContinuous, true) => h_e > 0.0,
-                (Mode::DobsccContinuous, false) => self.certified,
-                // SCC ignores the disturbance: it makes no safety claim under one.
-                (Mode::Scc, _) => false,
-                // h(x_k) >= 0 at every sample is implied by the certificate in class; checking
-                // it (rounded down) catches a plant outside the class at no cost.
-                (Mode::DobsccSampled, true) => h_low >= 0.0 && solved,
-                (Mode::DobsccSampled, false) => self.certified && solved && h_low >= 0.0,
-            };
-        let out = StepOutput {
-            u,
-            u_command,
-            u_bar: sol.u,
-            d_hat,
-            h: lie.h,
-            h_e,
-            clf: lie.v,
-            delta: sol.delta,
-            phi,
+        if sol.status != QpStatus::Infeasible {
+            sol.status = QpStatus::Solved;
+        }
+        sol.u = u;
+        sol.delta = qp.slack_for(u);
+        Certified {
+            phi: lie.lf_h + lie.lg1_h * u + c.beta_c * lie.h - psi,
             psi,
-            e_bound,
-            qp_status: sol.status,
-            cbf_active: sol.cbf_active,
-            certified,
-            class_violation,
-            lie,
+            fallback_command,
+            hint: found.hint,
+        }
+    }
+
+    /// Modes 0 and 1 without a QP solution: the input in Omega that maximises h' (full braking
+    /// for the ACC).
+    fn fallback(qp: &CbfClfQp, lie: &LieDerivatives, sol: &mut crate::qp::QpSolution) {
+        let u = if lie.lg1_h < 0.0 {
+            qp.u_lo
+        } else if lie.lg1_h > 0.0 {
+            qp.u_hi
+        } else {
+            qp.u_ref.clamp(qp.u_lo, qp.u_hi)
         };
-        if let Some(e) = self.model.take_model_error() {
-            return Err(StepError::Model(e));
+        sol.u = u;
+        sol.delta = qp.slack_for(u);
+        sol.cbf_active = true;
+    }
+
+    /// Whether the run is still certified after this sample (before the class checks).
+    fn still_certified(&self, solved: bool, h_e: f64, h_low: f64) -> bool {
+        match (self.config.mode, self.count == 0) {
+            (Mode::DobsccContinuous, true) => h_e > 0.0,
+            (Mode::DobsccContinuous, false) => self.certified,
+            // SCC ignores the disturbance: it makes no safety claim under one.
+            (Mode::Scc, _) => false,
+            // h(x_k) >= 0 at every sample is implied by the certificate in class; checking it
+            // (rounded down) catches a plant outside the class at no cost.
+            (Mode::DobsccSampled, true) => h_low >= 0.0 && solved,
+            (Mode::DobsccSampled, false) => self.certified && solved && h_low >= 0.0,
         }
-        for (what, v) in [
-            ("input u", out.u),
-            ("nominal input u_bar", out.u_bar),
-            ("disturbance estimate d_hat", out.d_hat),
-            ("barrier h", out.h),
-            ("CLF V", out.clf),
-            ("slack delta", out.delta),
-            ("margin phi", out.phi),
-            ("error bound e_bound", out.e_bound),
-        ] {
-            if !v.is_finite() {
-                return Err(StepError::NonFiniteOutput(what));
-            }
-        }
-        if xi_hat.iter().any(|v| !v.is_finite()) {
-            return Err(StepError::NonFiniteOutput("observer state"));
-        }
-        Ok((
-            out,
-            Pending {
-                sample: Sample { t, x: *x, w: *w, u },
-                xi_hat,
-                envelope,
-                new_design,
-                command: u_command,
-                certified,
-                hint,
-            },
-        ))
     }
 
     /// The hold certificate of the sample (see [`margin`]): the window the command applies over,

@@ -103,7 +103,7 @@ crate::params! {
         w_max "w_max": "rad/s" = 300.0, [-1e5, 1e5];
         /// Speed reference (may lie above w_max)
         w_ref "w_ref": "rad/s" = 400.0, [-1e5, 1e5], tunable;
-        @qp { beta_c: 50.0, sigma: 20.0, beta_e: 50.0, beta: 1e-3, mu: 1e-6, H: 1.0, omega: 10.0 * std::f64::consts::PI }
+        @qp { beta_c: 50.0, sigma: 5.0, beta_e: 50.0, beta: 1e-3, mu: 1e-6, H: 1.0, omega: 10.0 * std::f64::consts::PI }
         /// Observer gain, first coefficient of r(x)
         l_1 "l_1": "1/s" = 200.0, [-1e9, 1e9];
         /// Observer gain, second coefficient of r(x)
@@ -112,14 +112,13 @@ crate::params! {
     }
 }
 
-static INPUTS: [InputSpec; 1] = [InputSpec {
-    name: "w",
-    unit: "rad/s",
-    description: "Measured motor speed",
-    start: 0.0,
-    min: -1e5,
-    max: 1e5,
-}];
+static INPUTS: [InputSpec; 1] = [InputSpec::new(
+    "w",
+    "rad/s",
+    "Measured motor speed",
+    0.0,
+    [-1e5, 1e5],
+)];
 
 /// 5. The plant contract.
 pub struct DcMotor;
@@ -128,23 +127,18 @@ pub struct DcMotor;
 pub type DcMotorSetup = Dobscc<DcMotor, 1>;
 
 impl Plant<1> for DcMotor {
-    const INFO: SetupInfo = SetupInfo {
-        name: "DobsccDcMotor",
-        description: "DOBSCC speed limiter of a DC motor (the plant of docs/own-model.md)",
-        default_stop: 1.0,
-        default_step: 0.001,
-    };
+    const INFO: SetupInfo = SetupInfo::new(
+        "DobsccDcMotor",
+        "DOBSCC speed limiter of a DC motor (the plant of docs/own-model.md)",
+        (1.0, 0.001),
+    );
     const UNITS: OutputUnits = UNITS;
     type Params = DcMotorParams;
     type Model = Derived<DcMotorEquations>;
     type Gain = DcMotorGain;
 
-    fn params() -> &'static [ParamSpec<DcMotorParams>] {
-        DC_MOTOR_PARAMS
-    }
-    fn inputs() -> &'static [InputSpec] {
-        &INPUTS
-    }
+    const PARAMS: &'static [ParamSpec<DcMotorParams>] = DC_MOTOR_PARAMS;
+    const INPUTS: &'static [InputSpec] = &INPUTS;
     fn split(y: &[f64]) -> (SVector<f64, 1>, f64) {
         (SVector::from([y[0]]), 0.0)
     }
@@ -196,44 +190,26 @@ pub struct DcMotorRig;
 pub type DcMotorPlant = Simulated<DcMotorRig, 1>;
 
 impl SimulatedPlant<1> for DcMotorRig {
-    const INFO: SetupInfo = SetupInfo {
-        name: "DcMotorPlant",
-        description: "DC motor J w' = k_t i - b w + d(t) with a harmonic load torque, integrated with RK4 sub-steps",
-        default_stop: 1.0,
-        default_step: 0.001,
-    };
-    const INPUT: InputSpec = InputSpec {
-        name: "u",
-        unit: "A",
-        description: "Armature current",
-        start: 0.0,
-        min: -1e4,
-        max: 1e4,
-    };
-    const STATES: [StateOutput; 1] = [StateOutput {
-        name: "w",
-        unit: "rad/s",
-        description: "Motor speed",
-    }];
+    const INFO: SetupInfo = SetupInfo::new(
+        "DcMotorPlant",
+        "DC motor J w' = k_t i - b w + d(t) with a harmonic load torque, integrated with RK4 sub-steps",
+        (1.0, 0.001),
+    );
+    const INPUT: InputSpec = InputSpec::new("u", "A", "Armature current", 0.0, [-1e4, 1e4]);
+    const STATES: [StateOutput; 1] = [StateOutput::new("w", "rad/s", "Motor speed")];
     const PEAK: (usize, StateOutput) = (
         0,
-        StateOutput {
-            name: "w_peak",
-            unit: "rad/s",
-            description: "Highest speed over the last step (RK4 sub-step points)",
-        },
+        StateOutput::new(
+            "w_peak",
+            "rad/s",
+            "Highest speed over the last step (RK4 sub-step points)",
+        ),
     );
-    const DISTURBANCE: StateOutput = StateOutput {
-        name: "d",
-        unit: "N.m",
-        description: "True load torque",
-    };
+    const DISTURBANCE: StateOutput = StateOutput::new("d", "N.m", "True load torque");
     type Params = DcMotorPlantParams;
     type Equations = DcMotorEquations;
 
-    fn params() -> &'static [ParamSpec<DcMotorPlantParams>] {
-        DC_MOTOR_PLANT_PARAMS
-    }
+    const PARAMS: &'static [ParamSpec<DcMotorPlantParams>] = DC_MOTOR_PLANT_PARAMS;
     fn equations(p: &DcMotorPlantParams) -> DcMotorEquations {
         DcMotor::model(&DcMotorParams {
             j: p.j,

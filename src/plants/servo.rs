@@ -280,22 +280,14 @@ crate::params! {
 
 /// The servo's measurements.
 pub static SERVO_INPUTS: [InputSpec; 2] = [
-    InputSpec {
-        name: "theta",
-        unit: "rad",
-        description: "Measured joint angle",
-        start: 0.0,
-        min: -1e4,
-        max: 1e4,
-    },
-    InputSpec {
-        name: "theta_dot",
-        unit: "rad/s",
-        description: "Measured joint speed",
-        start: 0.0,
-        min: -1e5,
-        max: 1e5,
-    },
+    InputSpec::new("theta", "rad", "Measured joint angle", 0.0, [-1e4, 1e4]),
+    InputSpec::new(
+        "theta_dot",
+        "rad/s",
+        "Measured joint speed",
+        0.0,
+        [-1e5, 1e5],
+    ),
 ];
 
 impl ServoControllerParams {
@@ -341,24 +333,20 @@ pub type ServoSetup = Dobscc<Servo, 2>;
 pub type ServoController = DobsccController<Servo, 2>;
 
 impl Plant<2> for Servo {
-    const INFO: SetupInfo = SetupInfo {
-        name: "DobsccServo",
-        description: "Disturbance-observer-based safety-critical position-limited servo controller (CBF-CLF QP, nonlinear disturbance observer, sampled-data certificate)",
+    const INFO: SetupInfo =
         // 1000 steps of T_s (fmpy doubles its output interval above 1000 points).
-        default_stop: 1.0,
-        default_step: 0.001,
-    };
+        SetupInfo::new(
+            "DobsccServo",
+            "Disturbance-observer-based safety-critical position-limited servo controller (CBF-CLF QP, nonlinear disturbance observer, sampled-data certificate)",
+            (1.0, 0.001),
+        );
     const UNITS: OutputUnits = SERVO_UNITS;
     type Params = ServoControllerParams;
     type Model = ServoModel;
     type Gain = ServoObserverGain;
 
-    fn params() -> &'static [ParamSpec<ServoControllerParams>] {
-        SERVO_CONTROLLER_PARAMS
-    }
-    fn inputs() -> &'static [InputSpec] {
-        &SERVO_INPUTS
-    }
+    const PARAMS: &'static [ParamSpec<ServoControllerParams>] = SERVO_CONTROLLER_PARAMS;
+    const INPUTS: &'static [InputSpec] = &SERVO_INPUTS;
     fn split(y: &[f64]) -> (ServoState, f64) {
         (vector![y[0], y[1]], 0.0)
     }
@@ -411,51 +399,35 @@ pub type ServoPlant = Simulated<ServoJoint, 2>;
 pub const SERVO_U_LIMIT: f64 = 1e6;
 
 impl SimulatedPlant<2> for ServoJoint {
-    const INFO: SetupInfo = SetupInfo {
-        name: "ServoPlant",
-        description: "Servo joint J theta'' = u - b theta' + d(t) with a harmonic disturbance torque, integrated with RK4 sub-steps",
-        default_stop: 5.0,
-        default_step: 0.001,
-    };
-    const INPUT: InputSpec = InputSpec {
-        name: "u",
-        unit: "N.m",
-        description: "Torque applied to the joint",
-        start: 0.0,
-        min: -SERVO_U_LIMIT,
-        max: SERVO_U_LIMIT,
-    };
+    const INFO: SetupInfo = SetupInfo::new(
+        "ServoPlant",
+        "Servo joint J theta'' = u - b theta' + d(t) with a harmonic disturbance torque, integrated with RK4 sub-steps",
+        (5.0, 0.001),
+    );
+    const INPUT: InputSpec = InputSpec::new(
+        "u",
+        "N.m",
+        "Torque applied to the joint",
+        0.0,
+        [-SERVO_U_LIMIT, SERVO_U_LIMIT],
+    );
     const STATES: [StateOutput; 2] = [
-        StateOutput {
-            name: "theta",
-            unit: "rad",
-            description: "Joint angle",
-        },
-        StateOutput {
-            name: "theta_dot",
-            unit: "rad/s",
-            description: "Joint speed",
-        },
+        StateOutput::new("theta", "rad", "Joint angle"),
+        StateOutput::new("theta_dot", "rad/s", "Joint speed"),
     ];
     const PEAK: (usize, StateOutput) = (
         0,
-        StateOutput {
-            name: "theta_peak",
-            unit: "rad",
-            description: "Largest angle over the last communication step (RK4 sub-step points)",
-        },
+        StateOutput::new(
+            "theta_peak",
+            "rad",
+            "Largest angle over the last communication step (RK4 sub-step points)",
+        ),
     );
-    const DISTURBANCE: StateOutput = StateOutput {
-        name: "d",
-        unit: "N.m",
-        description: "True disturbance torque",
-    };
+    const DISTURBANCE: StateOutput = StateOutput::new("d", "N.m", "True disturbance torque");
     type Params = ServoPlantParams;
     type Equations = ServoModel;
 
-    fn params() -> &'static [ParamSpec<ServoPlantParams>] {
-        SERVO_PLANT_PARAMS
-    }
+    const PARAMS: &'static [ParamSpec<ServoPlantParams>] = SERVO_PLANT_PARAMS;
     fn equations(p: &ServoPlantParams) -> ServoModel {
         ServoModel {
             j: p.j,

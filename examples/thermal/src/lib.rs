@@ -125,14 +125,13 @@ dobscc::params! {
     }
 }
 
-static INPUTS: [InputSpec; 1] = [InputSpec {
-    name: "T",
-    unit: "K",
-    description: "Measured chamber temperature",
-    start: 293.15,
-    min: 0.0,
-    max: 1e4,
-}];
+static INPUTS: [InputSpec; 1] = [InputSpec::new(
+    "T",
+    "K",
+    "Measured chamber temperature",
+    293.15,
+    [0.0, 1e4],
+)];
 
 /// 5. The plant contract: identity, tables, model, gain and what the core cannot know.
 pub struct Thermal;
@@ -140,23 +139,18 @@ pub struct Thermal;
 pub type ThermalSetup = Dobscc<Thermal, 1>;
 
 impl Plant<1> for Thermal {
-    const INFO: SetupInfo = SetupInfo {
-        name: "ThermalController",
-        description: "DOBSCC temperature limiter of a thermal chamber (worked example)",
-        default_stop: 50.0,
-        default_step: 0.05,
-    };
+    const INFO: SetupInfo = SetupInfo::new(
+        "ThermalController",
+        "DOBSCC temperature limiter of a thermal chamber (worked example)",
+        (50.0, 0.05),
+    );
     const UNITS: OutputUnits = UNITS;
     type Params = ThermalParams;
     type Model = Derived<ThermalModel>;
     type Gain = ThermalGain;
 
-    fn params() -> &'static [ParamSpec<ThermalParams>] {
-        THERMAL_PARAMS
-    }
-    fn inputs() -> &'static [InputSpec] {
-        &INPUTS
-    }
+    const PARAMS: &'static [ParamSpec<ThermalParams>] = THERMAL_PARAMS;
+    const INPUTS: &'static [InputSpec] = &INPUTS;
     fn split(y: &[f64]) -> (SVector<f64, 1>, f64) {
         (SVector::from([y[0]]), 0.0)
     }
@@ -205,44 +199,32 @@ pub struct Chamber;
 pub type ChamberPlant = Simulated<Chamber, 1>;
 
 impl SimulatedPlant<1> for Chamber {
-    const INFO: SetupInfo = SetupInfo {
-        name: "ThermalPlant",
-        description: "Thermal chamber C T' = -k (T - T_amb) + u + d(t) (worked example)",
-        default_stop: 50.0,
-        default_step: 0.05,
-    };
-    const INPUT: InputSpec = InputSpec {
-        name: "u",
-        unit: "W",
-        description: "Heat flow applied to the chamber",
-        start: 0.0,
-        min: -1e9,
-        max: 1e9,
-    };
-    const STATES: [StateOutput; 1] = [StateOutput {
-        name: "T",
-        unit: "K",
-        description: "Chamber temperature",
-    }];
+    const INFO: SetupInfo = SetupInfo::new(
+        "ThermalPlant",
+        "Thermal chamber C T' = -k (T - T_amb) + u + d(t) (worked example)",
+        (50.0, 0.05),
+    );
+    const INPUT: InputSpec = InputSpec::new(
+        "u",
+        "W",
+        "Heat flow applied to the chamber",
+        0.0,
+        [-1e9, 1e9],
+    );
+    const STATES: [StateOutput; 1] = [StateOutput::new("T", "K", "Chamber temperature")];
     const PEAK: (usize, StateOutput) = (
         0,
-        StateOutput {
-            name: "T_peak",
-            unit: "K",
-            description: "Highest temperature over the last step (RK4 sub-step points)",
-        },
+        StateOutput::new(
+            "T_peak",
+            "K",
+            "Highest temperature over the last step (RK4 sub-step points)",
+        ),
     );
-    const DISTURBANCE: StateOutput = StateOutput {
-        name: "d",
-        unit: "W",
-        description: "True disturbance heat flow",
-    };
+    const DISTURBANCE: StateOutput = StateOutput::new("d", "W", "True disturbance heat flow");
     type Params = ChamberParams;
     type Equations = ThermalModel;
 
-    fn params() -> &'static [ParamSpec<ChamberParams>] {
-        CHAMBER_PARAMS
-    }
+    const PARAMS: &'static [ParamSpec<ChamberParams>] = CHAMBER_PARAMS;
     fn equations(p: &ChamberParams) -> ThermalModel {
         Thermal::model(&ThermalParams {
             c: p.c,

@@ -211,30 +211,21 @@ impl AccControllerParams {
 
 /// The controller's measurements (speed, gap, lead speed), in this order.
 pub static CONTROLLER_INPUTS: [InputSpec; 3] = [
-    InputSpec {
-        name: "v",
-        unit: "m/s",
-        description: "Measured follower speed",
-        start: 20.0,
-        min: -50.0,
-        max: 150.0,
-    },
-    InputSpec {
-        name: "z",
-        unit: "m",
-        description: "Measured gap to the lead vehicle",
-        start: 100.0,
-        min: -1e4,
-        max: 1e6,
-    },
-    InputSpec {
-        name: "v_l",
-        unit: "m/s",
-        description: "Measured lead vehicle speed",
-        start: 14.0,
-        min: -50.0,
-        max: 150.0,
-    },
+    InputSpec::new("v", "m/s", "Measured follower speed", 20.0, [-50.0, 150.0]),
+    InputSpec::new(
+        "z",
+        "m",
+        "Measured gap to the lead vehicle",
+        100.0,
+        [-1e4, 1e6],
+    ),
+    InputSpec::new(
+        "v_l",
+        "m/s",
+        "Measured lead vehicle speed",
+        14.0,
+        [-50.0, 150.0],
+    ),
 ];
 
 /// Checks a measurement (v, z, v_l) against [`CONTROLLER_INPUTS`].
@@ -255,25 +246,21 @@ pub type AccController = DobsccController<Acc, 3>;
 pub type AccPending = DobsccPending<3>;
 
 impl Plant<3> for Acc {
-    const INFO: SetupInfo = SetupInfo {
-        name: "DobsccAcc",
-        description: "Disturbance-observer-based safety-critical adaptive cruise controller (CBF-CLF QP, nonlinear disturbance observer, sampled-data margin)",
+    const INFO: SetupInfo =
         // 1000 steps of T_s: fmpy doubles its output interval (the communication step) above
         // 1000 points, and a step longer than T_s is refused, so `fmpy simulate` runs the FMU.
-        default_stop: 10.0,
-        default_step: 0.01,
-    };
+        SetupInfo::new(
+            "DobsccAcc",
+            "Disturbance-observer-based safety-critical adaptive cruise controller (CBF-CLF QP, nonlinear disturbance observer, sampled-data margin)",
+            (10.0, 0.01),
+        );
     const UNITS: OutputUnits = ACC_UNITS;
     type Params = AccControllerParams;
     type Model = AccModel;
     type Gain = AccObserverGain;
 
-    fn params() -> &'static [crate::params::ParamSpec<AccControllerParams>] {
-        CONTROLLER_PARAMS
-    }
-    fn inputs() -> &'static [InputSpec] {
-        &CONTROLLER_INPUTS
-    }
+    const PARAMS: &'static [crate::params::ParamSpec<AccControllerParams>] = CONTROLLER_PARAMS;
+    const INPUTS: &'static [InputSpec] = &CONTROLLER_INPUTS;
     fn split(y: &[f64]) -> (SVector<f64, 3>, f64) {
         (vector![0.0, y[0], y[1]], y[2])
     }
