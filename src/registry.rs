@@ -21,6 +21,9 @@ pub struct RunRequest {
     pub sets: Vec<(String, f64)>,
     /// Length of the run (s); the model's default when absent.
     pub t_end: Option<f64>,
+    /// Whether the report carries the CSV of every sample (formatting it costs more than the
+    /// run).
+    pub csv: bool,
 }
 
 /// What a run shows, in the forms the front ends write.
@@ -30,8 +33,8 @@ pub struct RunReport {
     pub line: String,
     /// The summary as one JSON object.
     pub json: String,
-    /// One row per sample.
-    pub csv: String,
+    /// One row per sample, when the request asked for it.
+    pub csv: Option<String>,
     /// The cells of [`SWEEP_COLUMNS`] (empty where the model does not report the figure).
     pub sweep_cells: Vec<String>,
 }
@@ -188,7 +191,13 @@ impl<S: ControllerSetup, P: PlantSetup> Pair<S, P> {
         Ok((ctrl, plant))
     }
 
-    fn report(&self, result: &PairResult, ctrl: &S::Params, t_end: f64) -> RunReport {
+    fn report(
+        &self,
+        result: &PairResult,
+        ctrl: &S::Params,
+        r: &RunRequest,
+        t_end: f64,
+    ) -> RunReport {
         let period = S::period(ctrl);
         let mode = S::mode(ctrl).name();
         let outputs = P::outputs();
@@ -229,7 +238,7 @@ impl<S: ControllerSetup, P: PlantSetup> Pair<S, P> {
         RunReport {
             line,
             json: result.json::<P>(self.name, mode, period, t_end),
-            csv: result.csv(),
+            csv: r.csv.then(|| result.csv()),
             sweep_cells,
         }
     }
@@ -257,7 +266,7 @@ impl<S: ControllerSetup, P: PlantSetup> Model for Pair<S, P> {
         let (ctrl, plant) = self.configure(r)?;
         let t_end = r.t_end.unwrap_or(self.t_end);
         let result = simulate_pair::<S, P>(&ctrl, &plant, t_end)?;
-        Ok(self.report(&result, &ctrl, t_end))
+        Ok(self.report(&result, &ctrl, r, t_end))
     }
 }
 

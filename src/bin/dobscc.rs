@@ -146,6 +146,7 @@ fn simulate(args: Simulate) -> Result<(), String> {
         mode: args.mode.map(|m| m as u8 as f64),
         sets: Vec::new(),
         t_end: args.t_end,
+        csv: args.csv.is_some(),
     };
     for text in &args.sets {
         let (name, value) = assignment(text)?;
@@ -160,8 +161,8 @@ fn simulate(args: Simulate) -> Result<(), String> {
         return Err(format!("--t-end {t} must be in (0, 1e6]"));
     }
     let report = model.run(&request)?;
-    if let Some(path) = &args.csv {
-        std::fs::write(path, &report.csv).map_err(|e| format!("cannot write {path}: {e}"))?;
+    if let (Some(path), Some(csv)) = (&args.csv, &report.csv) {
+        std::fs::write(path, csv).map_err(|e| format!("cannot write {path}: {e}"))?;
     }
     println!(
         "{}",

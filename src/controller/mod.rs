@@ -152,6 +152,7 @@ struct Certified {
 
 /// Every real output of a sample (those of [`crate::setup::OUTPUTS`]) and the observer state
 /// must be finite: a sample that is not is not committed.
+#[inline]
 fn check_outputs<const Q: usize>(
     out: &StepOutput,
     xi_hat: &SVector<f64, Q>,
@@ -504,6 +505,7 @@ where
 
     /// The sampled observer (8): advanced over the last hold, or only predicting when the plant
     /// may have left its model during it; with the class checks of the measurements.
+    #[inline]
     fn observer_step(
         &self,
         t: f64,
@@ -575,6 +577,7 @@ where
     /// The CBF-CLF QP (17) of the mode: the CBF of (13) (mode 1) or the nominal one (mode 0);
     /// mode 2 certifies the hold instead and takes the discrete CLF of (29). Omega is shifted
     /// so that u = u_bar + k_d d_hat stays in [u_min, u_max] (Remark 6).
+    #[inline]
     fn nominal_qp(
         &self,
         x: &SVector<f64, N>,
@@ -616,6 +619,7 @@ where
     /// Mode 2 (21): the QP's input if the hold certificate psi holds for it, else the certified
     /// input nearest to it, else the fallback (the model's safest input, or the input with the
     /// largest certificate). `sample` is (h(x_k) rounded down, k_d d_hat, d_hat, e_bound).
+    #[inline]
     fn certify(
         &self,
         x: &SVector<f64, N>,
@@ -685,6 +689,7 @@ where
     }
 
     /// Whether the run is still certified after this sample (before the class checks).
+    #[inline]
     fn still_certified(&self, solved: bool, h_e: f64, h_low: f64) -> bool {
         match (self.config.mode, self.count == 0) {
             (Mode::DobsccContinuous, true) => h_e > 0.0,

@@ -82,13 +82,16 @@ impl Model for AccEntry {
     fn run(&self, r: &RunRequest) -> Result<RunReport, String> {
         let (ctrl, veh) = Self::configure(r)?;
         let result = simulate(&ctrl, &veh, r.t_end.unwrap_or(self.default_t_end()))?;
-        let mut csv = String::with_capacity(result.rows.len() * 200);
-        csv.push_str(CSV_HEADER);
-        csv.push('\n');
-        for row in &result.rows {
-            csv.push_str(&row.csv());
+        let csv = r.csv.then(|| {
+            let mut csv = String::with_capacity(result.rows.len() * 200);
+            csv.push_str(CSV_HEADER);
             csv.push('\n');
-        }
+            for row in &result.rows {
+                csv.push_str(&row.csv());
+                csv.push('\n');
+            }
+            csv
+        });
         let s = &result.summary;
         let line = format!(
             "mode {} T_s {} s: min h {:.6} m at t = {:.3} s, final v {:.4} m/s, final z {:.3} m, u in [{:.1}, {:.1}] N, {} infeasible QP steps, h(x0) = {:.3} m ({})",

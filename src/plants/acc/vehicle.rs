@@ -77,6 +77,7 @@ impl AccVehicle {
     }
 
     /// Safety function h with the vehicle's own constants (`barrier` selects the formula).
+    #[inline]
     pub fn barrier(&self, x: &AccState, t: f64) -> f64 {
         self.barrier_with_lead(x, self.lead_speed(t))
     }
