@@ -8,9 +8,12 @@ h = 0), and OUT/summary.md. A rerun with the same spec and output folder skips f
     scripts/safety-map --preset smoke --out out/map-smoke --workers 2
     scripts/safety-map --spec my.json --out out/map --scheduler tcp://HOST:8786
 
-A spec (JSON): {"modes": [...], "t_end": 10, "chunk": 50, "x": "ctrl.T_s", "y": "veh.dist_amp",
-"grid": {"ctrl.T_s": [0.01, 0.05], "veh.dist_amp": [0, 100, 200]}, "fixed": {"veh.v0": 20},
-"sample": {"n": 100, "seed": 1, "uniform": {"veh.dist_phase": [0, 6.283]}}}
+A spec (JSON): {"model": "acc", "modes": [...], "t_end": 10, "chunk": 50, "x": "ctrl.T_s",
+"y": "veh.dist_amp", "grid": {"ctrl.T_s": [0.01, 0.05], "veh.dist_amp": [0, 100, 200]},
+"fixed": {"veh.v0": 20}, "sample": {"n": 100, "seed": 1, "uniform": {"veh.dist_phase": [0, 6.283]}}}
+"model" is any registered model (`dobscc models`; the ACC when absent): its parameters are
+ctrl.NAME and plant.NAME (veh.NAME for the ACC's vehicle). The conservativeness map (final gap
+over the gap at h = 0) is the ACC's.
 """
 
 import argparse
@@ -47,6 +50,12 @@ PRESETS = {
         "grid": {"ctrl.T_s": [0.001, 0.005, 0.01, 0.02, 0.05, 0.1],
                  "veh.dist_amp": [0, 25, 50, 75, 100, 125, 150, 175, 200]},
     },
+    # A model of the registry other than the ACC: the DC motor of docs/own-model.md.
+    "dc-motor": {
+        "model": "dc_motor", "h_unit": "rad/s", "modes": MODES, "t_end": 1.0, "chunk": 24,
+        "x": "ctrl.T_s", "y": "plant.dist_amp",
+        "grid": {"ctrl.T_s": [0.0005, 0.001, 0.002], "plant.dist_amp": [0, 0.025, 0.05]},
+    },
     "paper-start": {
         "modes": MODES, "t_end": 20.0, "chunk": 60, "fixed": PAPER,
         "x": "veh.z0", "y": "veh.v0",
@@ -73,6 +82,8 @@ def scenarios(spec):
             for draw in draws:
                 row = {"mode": mode, "t_end": spec.get("t_end", 20.0), **spec.get("fixed", {}),
                        **dict(zip(names, combo)), **draw}
+                if "model" in spec:
+                    row["model"] = spec["model"]
                 row["id"] = len(rows)
                 rows.append(row)
     return rows
@@ -117,20 +128,30 @@ def run_chunk_fmu(fmu_dir, text):
     rows = list(csv.DictReader(io.StringIO(text)))
     out = []
     for r in rows:
-        overrides = {k: float(v) for k, v in r.items() if k not in ("id", "mode", "t_end") and v != ""}
-        T = overrides.pop("ctrl.T_s", 0.01)
+        model = r.get("model") or "acc"
+        overrides = {k: float(v) for k, v in r.items()
+                     if k not in ("id", "mode", "t_end", "model") and v != ""}
+        T = overrides.pop("ctrl.T_s", 0.01 if model == "acc" else None)
         started = time.perf_counter()
         try:
-            _, s = cosim.run(r["mode"], T, float(r["t_end"]), overrides, fmu_dir=fmu_dir)
-            res = {"status": "ok", "error": "", "min_h": s["min_h"], "t_min_h": s["t_min_h"],
-                   "final_v": s["final_v"], "final_z": s["final_z"],
-                   "qp_infeasible_steps": s["qp_infeasible_steps"],
-                   "e_bound_violations": s["e_bound_violations"], "certified": int(s["certified"]),
-                   "h0": s["h0"]}
+            if model == "acc":
+                _, s = cosim.run(r["mode"], T, float(r["t_end"]), overrides, fmu_dir=fmu_dir)
+                res = {"status": "ok", "error": "", "min_h": s["min_h"], "t_min_h": s["t_min_h"],
+                       "final_v": s["final_v"], "final_z": s["final_z"],
+                       "qp_infeasible_steps": s["qp_infeasible_steps"],
+                       "e_bound_violations": s["e_bound_violations"],
+                       "certified": int(s["certified"]), "h0": s["h0"]}
+            else:
+                _, rows_, s = cosim.run_pair(model, r["mode"], T, float(r["t_end"]), overrides,
+                                             fmu_dir=fmu_dir)
+                h = "ctrl_h" if "ctrl_h" in rows_[0] else "h"
+                res = {"status": "ok", "error": "", "min_h": s["min_h"],
+                       "qp_infeasible_steps": s["qp_infeasible_steps"],
+                       "certified": int(s["certified"]), "h0": rows_[0][h]}
         except Exception as e:  # a refused configuration keeps its message
             res = {"status": "error", "error": str(e)}
         res["wall_time_s"] = time.perf_counter() - started
-        out.append({**r, "ctrl.T_s": T, **res})
+        out.append({**r, **({"ctrl.T_s": T} if T is not None else {}), **res})
     buf = io.StringIO()
     cols = list(out[0].keys()) if out else []
     for row in out:
@@ -152,12 +173,12 @@ def gap_at_zero(row):
     return 2.0 + t_h * v + v * v / (2 * b_e) - v_l * v_l / (2 * 9.0)
 
 
-def parameter_units(binary):
-    """{name: unit} of every parameter from `dobscc params` (ctrl.NAME, veh.NAME and bare NAME,
-    the controller's first), for the maps' axis labels."""
+def parameter_units(binary, model="acc"):
+    """{name: unit} of every parameter from `dobscc params --model` (ctrl.NAME, plant.NAME,
+    veh.NAME and bare NAME, the controller's first), for the maps' axis labels."""
     try:
-        text = subprocess.run([binary, "params"], capture_output=True, text=True,
-                              check=True).stdout
+        text = subprocess.run([binary, "params", "--model", model], capture_output=True,
+                              text=True, check=True).stdout
     except (OSError, subprocess.CalledProcessError):
         return {}
     units, prefix = {}, None
@@ -168,6 +189,8 @@ def parameter_units(binary):
         parts = line.split(None, 3)
         if prefix and len(parts) >= 3 and parts[0] != "NAME":
             units[prefix + parts[0]] = parts[2]
+            if prefix == "veh.":
+                units["plant." + parts[0]] = parts[2]
             units.setdefault(parts[0], parts[2])
     return units
 
@@ -183,7 +206,8 @@ def pretty_unit(unit):
 
 def axis_label(key, units):
     """`veh.dist_amp` -> `dist_amp, vehicle (kg)`."""
-    owner = {"ctrl": "controller", "veh": "vehicle"}.get(key.split(".")[0]) if "." in key else None
+    owner = {"ctrl": "controller", "veh": "vehicle", "plant": "plant"}.get(key.split(".")[0]) \
+        if "." in key else None
     name = key.split(".", 1)[-1]
     unit = units.get(key) or units.get(name)
     text = f"{name}, {owner}" if owner else name
@@ -203,11 +227,12 @@ def heat_maps(results, spec, out, units=None):
     modes = [m for m in spec["modes"] if any(r["mode"] == m for r in ok)]
     units = units or {}
     plt.rcParams.update({"svg.hashsalt": "dobscc", "svg.fonttype": "none"})
-    for metric, title, fname, bar in (
-            ("min_h", "min h between samples, worst over the other axes", "heatmap_min_h.png",
-             "min h between samples (m)"),
-            ("ratio", "final gap / gap at h = 0", "heatmap_conservativeness.png",
-             "final gap / gap at h = 0 (1)")):
+    maps = [("min_h", "min h between samples, worst over the other axes", "heatmap_min_h.png",
+             f"min h between samples ({pretty_unit(spec.get('h_unit', 'm'))})")]
+    if spec.get("model", "acc") == "acc":
+        maps.append(("ratio", "final gap / gap at h = 0", "heatmap_conservativeness.png",
+                     "final gap / gap at h = 0 (1)"))
+    for metric, title, fname, bar in maps:
         grids = {}
         for mode in modes:
             grid = np.full((len(ys), len(xs)), np.nan)
@@ -231,7 +256,7 @@ def heat_maps(results, spec, out, units=None):
                     ax.add_patch(matplotlib.patches.Rectangle((j - 0.5, i - 0.5), 1, 1, fill=False,
                                                               hatch="xx", lw=0, color="k"))
                 for r in ok:
-                    if r["mode"] == mode and float(r["h0"]) < 0:
+                    if r["mode"] == mode and r.get("h0") not in ("", None) and float(r["h0"]) < 0:
                         ax.plot(xs.index(float(r[xk])), ys.index(float(r[yk])), "o", color="0.5",
                                 ms=4)
             else:
@@ -254,8 +279,9 @@ def heat_maps(results, spec, out, units=None):
 
 
 def summary(results, spec):
+    unit = spec.get("h_unit", "m")
     lines = ["| mode | runs | refused | start outside the safe set (h(x0) < 0) | unsafe from h(x0) >= 0 "
-             "| with fallback | not certified | worst min h from h(x0) >= 0 (m) |",
+             f"| with fallback | not certified | worst min h from h(x0) >= 0 ({unit}) |",
              "|---|---|---|---|---|---|---|---|"]
     worst_rows = []
     for mode in spec["modes"]:
@@ -359,7 +385,7 @@ def main(argv=None):
         w = csv.DictWriter(f, fieldnames=cols, lineterminator="\n")
         w.writeheader()
         w.writerows(results)
-    heat_maps(results, spec, a.out, parameter_units(a.binary))
+    heat_maps(results, spec, a.out, parameter_units(a.binary, spec.get("model", "acc")))
     text = summary(results, spec)
     with open(os.path.join(a.out, "summary.md"), "w") as f:
         f.write(text)

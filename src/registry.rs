@@ -235,6 +235,7 @@ impl<S: ControllerSetup, P: PlantSetup> Pair<S, P> {
         put("e_bound_violations", result.e_bound_violations.to_string());
         put("certified", (result.certified as u8).to_string());
         put("max_abs_e_after_2s", num(result.max_abs_e_after_2s));
+        put("h0", num(result.h0));
         RunReport {
             line,
             json: result.json::<P>(self.name, mode, period, t_end),

@@ -170,6 +170,8 @@ pub struct PairResult {
     /// Plant outputs at t_end (after the last step).
     pub plant_final: Vec<f64>,
     pub min_h_samples: f64,
+    /// h at the first sample (the start: the claim needs h(x0) >= 0).
+    pub h0: f64,
     pub max_abs_e_after_2s: f64,
     /// Samples where |d - d_hat| exceeded the certified bound.
     pub e_bound_violations: usize,
@@ -268,6 +270,7 @@ pub fn simulate_pair<S: ControllerSetup, P: PlantSetup>(
         plant_max: read(&p),
         plant_final: Vec::new(),
         min_h_samples: f64::INFINITY,
+        h0: f64::NAN,
         max_abs_e_after_2s: 0.0,
         e_bound_violations: 0,
     };
@@ -287,6 +290,9 @@ pub fn simulate_pair<S: ControllerSetup, P: PlantSetup>(
         result.e_bound_violations += (e > out.e_bound * (1.0 + 1e-9) + 1e-9) as usize;
         result.fallbacks += (out.qp_status != QpStatus::Solved) as usize;
         result.min_h_samples = result.min_h_samples.min(out.h);
+        if result.rows.is_empty() {
+            result.h0 = out.h;
+        }
         result.rows.push(PairRow {
             t,
             plant: y,

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="DobsccDcMotor" guid="{996f2233-ad66-71ae-6711-2ed757bfadad}" description="DOBSCC speed limiter of a DC motor (the plant of docs/own-model.md)" version="0.3.0" generationTool="fmi2-export 0.3.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="DobsccDcMotor" guid="{69784544-85f4-394e-6fc4-57684cbd880f}" description="DOBSCC speed limiter of a DC motor (the plant of docs/own-model.md)" version="0.3.0" generationTool="fmi2-export 0.3.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="DobsccDcMotor" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad/s">
@@ -132,7 +132,7 @@
       <Real unit="1/s" min="0" max="1000000" start="50"/>
     </ScalarVariable>
     <ScalarVariable name="beta" valueReference="24" description="Weight beta of h_e = h - beta e^2/2 (12), used by mode 1" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/(s.N2.m2)" min="0" max="1000000000000" start="0.001"/>
+      <Real unit="rad/(s.N2.m2)" min="0" max="1000000000000" start="1000"/>
     </ScalarVariable>
     <ScalarVariable name="mu" valueReference="25" description="Penalty mu of the CLF slack delta in the QP (17)" causality="parameter" variability="tunable" initial="exact">
       <Real unit="s6/rad4" min="0" max="1000000000000" start="0.000001"/>

@@ -103,7 +103,7 @@ crate::params! {
         w_max "w_max": "rad/s" = 300.0, [-1e5, 1e5];
         /// Speed reference (may lie above w_max)
         w_ref "w_ref": "rad/s" = 400.0, [-1e5, 1e5], tunable;
-        @qp { beta_c: 50.0, sigma: 5.0, beta_e: 50.0, beta: 1e-3, mu: 1e-6, H: 1.0, omega: 10.0 * std::f64::consts::PI }
+        @qp { beta_c: 50.0, sigma: 5.0, beta_e: 50.0, beta: 1e3, mu: 1e-6, H: 1.0, omega: 10.0 * std::f64::consts::PI }
         /// Observer gain, first coefficient of r(x)
         l_1 "l_1": "1/s" = 200.0, [-1e9, 1e9];
         /// Observer gain, second coefficient of r(x)

@@ -98,3 +98,26 @@ def test_safety_map_without_out_writes_out_safety_map(dobscc_cli, tmp_path):
     assert r.returncode == 0, r.stderr
     assert (tmp_path / "out" / "safety-map" / "results.csv").exists()
     assert (tmp_path / "out" / "safety-map" / "heatmap_min_h.svg").exists()
+
+
+def test_a_map_of_another_registered_model(dobscc_cli, tmp_path):
+    """The DC motor (registered by one line) through the same map, its axes labelled from its
+    own parameter table; only the ACC has the conservativeness map."""
+    r = subprocess.run([sys.executable, SCRIPT, "--preset", "dc-motor", "--out", str(tmp_path),
+                        "--workers", "2", "--binary", dobscc_cli], capture_output=True, text=True,
+                       timeout=600)
+    assert r.returncode == 0, r.stderr
+    with open(tmp_path / "results.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 27 and all(r["status"] == "ok" and r["model"] == "dc_motor" for r in rows)
+    sampled = [r for r in rows if r["mode"] == "dobscc-sampled"]
+    assert all(float(r["h0"]) >= 0 and float(r["min_h"]) >= 0 and r["certified"] == "1"
+               for r in sampled), sampled
+    assert any(float(r["min_h"]) < 0 for r in rows if r["mode"] == "scc")
+    assert (tmp_path / "heatmap_min_h.png").exists()
+    assert not (tmp_path / "heatmap_conservativeness.png").exists()
+    assert "(rad/s) |" in (tmp_path / "summary.md").read_text()
+    sys.path.insert(0, os.path.dirname(SCRIPT))
+    import safety_map
+    units = safety_map.parameter_units(dobscc_cli, "dc_motor")
+    assert safety_map.axis_label("plant.dist_amp", units) == "dist_amp, plant (N·m)"
