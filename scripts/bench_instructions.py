@@ -5,7 +5,7 @@ wall time on a shared machine is not). Run by `scripts/bench` after building `do
 
 For every model of the CLI and every configuration, in mode scc and dobscc-sampled:
 - run: the whole `dobscc simulate` of 20 s (ACC) or 5 s (servo), plant and I/O included, per step;
-- controller: the same run collecting only inside `Controller::evaluate`, per step;
+- controller: the same run collecting only inside the controller's step (sample and commit), per step;
 - on the barrier: one sample whose certificate is active, evaluated 1,000 times (warm-started),
   per evaluation (examples/on_barrier.rs);
 and, per column, beyond SCC = dobscc-sampled minus scc.
@@ -22,9 +22,9 @@ ON_BARRIER = os.path.join(ROOT, "target", "release", "examples", "on_barrier")
 OUT = os.path.join(ROOT, "target", "bench")
 COUNT = 1000
 
-# The controller's sample: `Controller::evaluate`, inlined into the generic closed loop's
-# `SampledController::step` for the models other than the ACC.
-ACC_SAMPLE = "*Controller*::evaluate"
+# The controller's sample, evaluated and committed: the ACC's `DobsccController::step` (its
+# native loop), the generic closed loop's `SampledController::step` for the other models.
+ACC_SAMPLE = "*DobsccController*::step"
 GENERIC_SAMPLE = "*SampledController::step"
 
 # (model, configuration name, CLI arguments, run length s, period s, the sample's function)

@@ -84,17 +84,25 @@ def time_value(t):
     return round(t, 9)
 
 
+def logger_callbacks(log):
+    """fmi2CallbackFunctions whose logger calls `log(env, name, status, category, message)`,
+    with fmpy's allocator and its logger proxy (which formats the message); keep both returned
+    objects alive as long as any FMU uses them."""
+    callbacks = fmi2CallbackFunctions()
+    logger = fmi2CallbackLoggerTYPE(log)
+    callbacks.logger = logger
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    addLoggerProxy(byref(callbacks))
+    return callbacks, logger
+
+
 class Messages:
     """The FMU's log, kept to turn a failed call into one line naming the FMU and the reason."""
 
     def __init__(self):
         self.errors = []
-        self.callbacks = fmi2CallbackFunctions()
-        self._logger = fmi2CallbackLoggerTYPE(self._log)
-        self.callbacks.logger = self._logger
-        self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        addLoggerProxy(byref(self.callbacks))
+        self.callbacks, self._logger = logger_callbacks(self._log)
 
     @staticmethod
     def shared():
@@ -182,6 +190,26 @@ def split_overrides(overrides, ctrl, plant):
     return out
 
 
+def start_pair(ctrl, plant, mode, T, stop, sets):
+    """Instantiates both FMUs, sets the mode, the period T and the overrides, and initializes
+    them for a run of `stop` seconds; returns the number of steps of T."""
+    for f in (ctrl, plant):
+        f.instantiate()
+    ctrl.set("mode", MODES[mode] if mode in MODES else int(mode))
+    ctrl.set("T_s", T)
+    for fmu, key in ((ctrl, "ctrl"), (plant, "veh")):
+        for name, value in sets[key].items():
+            fmu.set(name, value)
+    steps = int(round(stop / T))
+    for f in (ctrl, plant):
+        f.call(lambda s=f.slave: s.setupExperiment(startTime=0.0, stopTime=steps * T + T))
+        f.call(f.slave.enterInitializationMode)
+    for f in (ctrl, plant):
+        f.call(f.slave.exitInitializationMode)
+        f.initialized = True
+    return steps
+
+
 def run(mode="dobscc-sampled", T=0.01, stop=20.0, overrides=None, fmu_dir=FMU_DIR,
         step_sizes=None):
     """Runs the closed loop; returns (rows, summary). `step_sizes` (each <= T, as a master with
@@ -201,21 +229,8 @@ def run(mode="dobscc-sampled", T=0.01, stop=20.0, overrides=None, fmu_dir=FMU_DI
     plant = Fmu(os.path.join(fmu_dir, "AccVehicle.fmu"), "vehicle")
     try:
         sets = split_overrides(overrides, ctrl, plant)
-        for f in (ctrl, plant):
-            f.instantiate()
-        ctrl.set("mode", MODES[mode] if mode in MODES else int(mode))
-        ctrl.set("T_s", T)
-        for fmu, key in ((ctrl, "ctrl"), (plant, "veh")):
-            for name, value in sets[key].items():
-                fmu.set(name, value)
-        steps = int(round(stop / T))
-        for f in (ctrl, plant):
-            f.call(lambda s=f.slave: s.setupExperiment(startTime=0.0, stopTime=steps * T + T))
-            f.call(f.slave.enterInitializationMode)
+        steps = start_pair(ctrl, plant, mode, T, stop, sets)
         rows = []
-        for f in (ctrl, plant):
-            f.call(f.slave.exitInitializationMode)
-            f.initialized = True
         x = dict(zip(PLANT_OUT, plant.get_reals(PLANT_OUT)))
         t = 0.0
         for h in (step_sizes if step_sizes is not None else [T] * steps):
@@ -279,20 +294,7 @@ def run_pair(model, mode="dobscc-sampled", T=None, stop=None, overrides=None, fm
         missing = [n for n in measured if n not in reals[plant]]
         if missing:
             raise KeyError(f"{plant_name} has no output {missing[0]!r} for {ctrl_name}")
-        for f in (ctrl, plant):
-            f.instantiate()
-        ctrl.set("mode", MODES[mode] if mode in MODES else int(mode))
-        ctrl.set("T_s", T)
-        for fmu, key in ((ctrl, "ctrl"), (plant, "veh")):
-            for name, value in sets[key].items():
-                fmu.set(name, value)
-        steps = int(round(stop / T))
-        for f in (ctrl, plant):
-            f.call(lambda s=f.slave: s.setupExperiment(startTime=0.0, stopTime=steps * T + T))
-            f.call(f.slave.enterInitializationMode)
-        for f in (ctrl, plant):
-            f.call(f.slave.exitInitializationMode)
-            f.initialized = True
+        steps = start_pair(ctrl, plant, mode, T, stop, sets)
         ctrl_cols = [n if n not in reals[plant] else "ctrl_" + n for n in reals[ctrl] + ints]
         columns = ["t", *reals[plant], *ctrl_cols]
         rows, t = [], 0.0

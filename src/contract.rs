@@ -15,7 +15,7 @@ use crate::controller::{
 };
 use crate::model::{ControlAffine, ObserverGain};
 use crate::observer::{Exosystem, injection_poles};
-use crate::params::{InputSpec, ParamSpec, check_all};
+use crate::params::{InputSpec, ParamSpec, ParamStruct, Table, check_all};
 use crate::qp::QpSolver;
 use crate::setup::{ControllerSetup, OutputUnits, SampledController, SetupInfo};
 use crate::tuning::{DisturbanceModel, HasTuning};
@@ -26,8 +26,9 @@ pub trait Plant<const N: usize>: Sized + 'static {
     const INFO: SetupInfo;
     /// Units of u, d, h, V and what derives from them.
     const UNITS: OutputUnits;
-    /// Every parameter, written with [`crate::params!`] (the shared groups included).
-    type Params: HasTuning + Copy + Default + PartialEq + core::fmt::Debug + Send + Sync + 'static;
+    /// Every parameter, written with [`crate::params!`] (the shared groups included; the
+    /// macro also gives the struct its table).
+    type Params: HasTuning + Table + ParamStruct;
     type Model: ControlAffine<N, Exo = f64, Region: Send>
         + Clone
         + core::fmt::Debug
@@ -35,8 +36,6 @@ pub trait Plant<const N: usize>: Sized + 'static {
         + 'static;
     type Gain: ObserverGain<N, 2> + Clone + core::fmt::Debug + Send + 'static;
 
-    /// The table [`crate::params!`] wrote.
-    const PARAMS: &'static [ParamSpec<Self::Params>];
     /// The measurements of one sample, in order, with their physical ranges.
     const INPUTS: &'static [InputSpec];
     /// The state x and the exogenous signal w (0 if none) from the measurements.
@@ -252,7 +251,7 @@ impl<T: Plant<N>, const N: usize> ControllerSetup for Dobscc<T, N> {
         &T::INFO
     }
     fn params() -> &'static [ParamSpec<T::Params>] {
-        T::PARAMS
+        T::Params::table()
     }
     fn inputs() -> &'static [InputSpec] {
         T::INPUTS
@@ -262,7 +261,7 @@ impl<T: Plant<N>, const N: usize> ControllerSetup for Dobscc<T, N> {
     }
     /// The ranges of every row, the shared conditions, then the plant's own.
     fn validate(p: &T::Params) -> Result<(), String> {
-        check_all(T::PARAMS, p)?;
+        check_all(T::Params::table(), p)?;
         p.tuning().check(&T::UNITS)?;
         T::check(p)
     }

@@ -142,6 +142,19 @@ impl Row {
     }
 }
 
+/// A parameter struct with its table (written by [`params!`]).
+pub trait Table: Sized + 'static {
+    fn table() -> &'static [ParamSpec<Self>];
+}
+
+/// What every parameter struct is: a plain value, shared between threads.
+pub trait ParamStruct:
+    Copy + Default + PartialEq + core::fmt::Debug + Send + Sync + 'static
+{
+}
+
+impl<T: Copy + Default + PartialEq + core::fmt::Debug + Send + Sync + 'static> ParamStruct for T {}
+
 /// Looks a parameter up by name.
 pub fn find<'a, S>(table: &'a [ParamSpec<S>], name: &str) -> Option<&'a ParamSpec<S>> {
     table.iter().find(|p| p.name == name)
@@ -438,6 +451,12 @@ macro_rules! params {
                 );
             )*
         };
+
+        impl $crate::params::Table for $name {
+            fn table() -> &'static [$crate::params::ParamSpec<Self>] {
+                $table
+            }
+        }
 
         /// The parameter table, in declaration order.
         $vis static $table: &[$crate::params::ParamSpec<$name>] = &[$(

@@ -232,7 +232,7 @@ impl SetupInfo {
 
 /// A controller for one plant with its parameter table and measurements.
 pub trait ControllerSetup: 'static {
-    type Params: Copy + Default + PartialEq + core::fmt::Debug + Send + Sync + 'static;
+    type Params: crate::params::ParamStruct;
     type Controller: SampledController;
 
     fn info() -> &'static SetupInfo;
@@ -305,7 +305,7 @@ impl<P> PlantOutput<P> {
 /// A plant the controller is tested against: integrates one hold with the input held and
 /// reports what happened between samples.
 pub trait PlantSetup: Clone + Send + Sized + 'static {
-    type Params: Copy + Default + PartialEq + core::fmt::Debug + Send + Sync + 'static;
+    type Params: crate::params::ParamStruct;
 
     fn info() -> &'static SetupInfo;
     fn params() -> &'static [ParamSpec<Self::Params>];

@@ -7,7 +7,7 @@ use core::marker::PhantomData;
 use nalgebra::SVector;
 
 use crate::model::derived::Equations;
-use crate::params::{InputSpec, ParamSpec, check_all};
+use crate::params::{InputSpec, ParamSpec, ParamStruct, Table, check_all};
 use crate::setup::{PlantOutput, PlantSetup, SetupInfo};
 use crate::sim::{Wave, rk4_harmonic_hold};
 
@@ -56,10 +56,9 @@ pub trait SimulatedPlant<const N: usize>: Sized + 'static {
     /// The true disturbance's output (name, unit, meaning).
     const DISTURBANCE: StateOutput;
     /// Every parameter, written with [`crate::params!`] (the `@wave` group included).
-    type Params: HasWave + Copy + Default + PartialEq + core::fmt::Debug + Send + Sync + 'static;
+    type Params: HasWave + Table + ParamStruct;
     type Equations: Equations<N>;
 
-    const PARAMS: &'static [ParamSpec<Self::Params>];
     /// The plant's equations with its true parameters.
     fn equations(p: &Self::Params) -> Self::Equations;
     fn initial_state(p: &Self::Params) -> [f64; N];
@@ -94,7 +93,7 @@ impl<T: SimulatedPlant<N>, const N: usize> PlantSetup for Simulated<T, N> {
         &T::INFO
     }
     fn params() -> &'static [ParamSpec<T::Params>] {
-        T::PARAMS
+        T::Params::table()
     }
     fn input() -> &'static InputSpec {
         &T::INPUT
@@ -123,7 +122,7 @@ impl<T: SimulatedPlant<N>, const N: usize> PlantSetup for Simulated<T, N> {
         out
     }
     fn validate(p: &T::Params) -> Result<(), String> {
-        Ok(check_all(T::PARAMS, p)?)
+        Ok(check_all(T::Params::table(), p)?)
     }
     fn start(p: &T::Params, t0: f64) -> Self {
         let x = SVector::from(T::initial_state(p));

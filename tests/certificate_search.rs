@@ -127,14 +127,9 @@ fn acc_warm_start_changes_no_input() {
         ..defaults
     };
     let emergency = AccVehicleParams {
-        v0: 30.0,
-        v_l0: 30.0,
-        z0: 90.0,
-        lead_profile: 1.0,
-        brake_t0: 5.0,
-        brake_decel: 9.0,
-        v_l_min: 0.0,
-        ..vehicle_for(&emergency_ctrl)
+        barrier: emergency_ctrl.barrier,
+        a_lead_max: emergency_ctrl.a_lead_max,
+        ..AccVehicleParams::emergency_stop()
     };
     acc_run(emergency_ctrl, emergency, 20.0, "emergency stop");
 }

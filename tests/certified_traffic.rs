@@ -171,16 +171,7 @@ fn emergency_stop_from_30_at_9_keeps_the_standstill_gap() {
         v_d: 35.0,
         ..Default::default()
     };
-    let veh = AccVehicleParams {
-        v0: 30.0,
-        v_l0: 30.0,
-        z0: 90.0,
-        lead_profile: 1.0,
-        brake_t0: 5.0,
-        brake_decel: 9.0,
-        v_l_min: 0.0,
-        ..Default::default()
-    };
+    let veh = AccVehicleParams::emergency_stop();
     let r = simulate(&ctrl, &veh, 25.0).unwrap();
     let s = &r.summary;
     assert!(s.min_h >= 0.0, "min h {}", s.min_h);

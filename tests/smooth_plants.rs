@@ -11,7 +11,7 @@ use dobscc::model::ObserverGain;
 use dobscc::model::check::Rng;
 use dobscc::model::derived::{Derived, Equations};
 use dobscc::nalgebra::{SMatrix, SVector};
-use dobscc::params::{InputSpec, ParamSpec};
+use dobscc::params::InputSpec;
 use dobscc::setup::{ControllerSetup, OutputUnits, SampledController, SetupInfo};
 use dobscc::sim::simulate_pair;
 use dobscc::simulated::{Simulated, SimulatedPlant, StateOutput};
@@ -226,7 +226,6 @@ impl Plant<1> for Tank {
     type Model = Derived<TankEquations>;
     type Gain = TankGain;
 
-    const PARAMS: &'static [ParamSpec<TankParams>] = TANK_PARAMS;
     const INPUTS: &'static [InputSpec] = &INPUTS;
     fn split(y: &[f64]) -> (SVector<f64, 1>, f64) {
         (SVector::from([y[0]]), 0.0)
@@ -276,7 +275,6 @@ impl SimulatedPlant<1> for Vessel {
     type Params = VesselParams;
     type Equations = TankEquations;
 
-    const PARAMS: &'static [ParamSpec<VesselParams>] = VESSEL_PARAMS;
     fn equations(p: &VesselParams) -> TankEquations {
         TankEquations {
             area: p.area,

@@ -60,14 +60,8 @@ pub mod allowed {
         StepFailed,
         Terminated,
     ]);
-    pub const SET_STATE: u32 = mask(&[
-        Instantiated,
-        InitializationMode,
-        StepComplete,
-        StepFailed,
-        Terminated,
-        Error,
-    ]);
+    /// fmi2SetFMUstate: in every state (a state saved before an error restores it).
+    pub const SET_STATE: u32 = ANY;
     pub const DO_STEP: u32 = mask(&[StepComplete]);
     pub const STATUS: u32 = mask(&[StepComplete, StepFailed, Terminated]);
     pub const NEVER: u32 = 0;

@@ -133,6 +133,10 @@ impl core::fmt::Display for StepError {
     }
 }
 
+/// A sample's outputs and what committing it changes, or why it was refused.
+pub type Evaluated<const N: usize, const Q: usize, W> =
+    Result<(StepOutput, Pending<N, Q, W>), StepError>;
+
 /// What the observer step of a sample gives.
 struct ObserverStep<const Q: usize> {
     xi_hat: SVector<f64, Q>,
@@ -395,12 +399,7 @@ where
     /// makes one result the controller's history.
     ///
     /// [`commit`]: Controller::commit
-    pub fn evaluate(
-        &self,
-        t: f64,
-        x: &SVector<f64, N>,
-        w: &M::Exo,
-    ) -> Result<(StepOutput, Pending<N, Q, M::Exo>), StepError>
+    pub fn evaluate(&self, t: f64, x: &SVector<f64, N>, w: &M::Exo) -> Evaluated<N, Q, M::Exo>
     where
         M::Exo: ExoFinite,
     {
@@ -415,7 +414,7 @@ where
         t: f64,
         x: &SVector<f64, N>,
         w: &M::Exo,
-    ) -> Result<(StepOutput, Pending<N, Q, M::Exo>), StepError>
+    ) -> Evaluated<N, Q, M::Exo>
     where
         M::Exo: ExoFinite,
     {

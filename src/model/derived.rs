@@ -102,6 +102,16 @@ fn hull<const N: usize>(pieces: &[Piece<N>]) -> [Interval; N] {
     })
 }
 
+/// One hold (or piece of one): the exogenous signal's box, the length, the input and the
+/// disturbance.
+#[derive(Clone, Copy)]
+struct Hold {
+    w: Interval,
+    duration: f64,
+    u: Interval,
+    d: Interval,
+}
+
 /// Iterations of the enclosure search before a hold is declared unbounded.
 const ENCLOSURE_ITERATIONS: usize = 30;
 
@@ -128,10 +138,7 @@ impl<E> Derived<E> {
     fn enclosure<const N: usize>(
         &self,
         start: &[Interval; N],
-        w: Interval,
-        duration: f64,
-        u: Interval,
-        d: Interval,
+        Hold { w, duration, u, d }: Hold,
     ) -> Option<[Interval; N]>
     where
         E: Equations<N>,
@@ -192,10 +199,7 @@ impl<E> Derived<E> {
     fn pieces<const N: usize>(
         &self,
         start: &[Interval; N],
-        w: Interval,
-        duration: f64,
-        u: Interval,
-        d: Interval,
+        Hold { w, duration, u, d }: Hold,
     ) -> Option<Vec<Piece<N>>>
     where
         E: Equations<N>,
@@ -205,7 +209,13 @@ impl<E> Derived<E> {
             let mut from = *start;
             let mut boxes = Vec::with_capacity(n);
             for _ in 0..n {
-                let Some(b) = self.enclosure(&from, w, tau, u, d) else {
+                let piece = Hold {
+                    w,
+                    duration: tau,
+                    u,
+                    d,
+                };
+                let Some(b) = self.enclosure(&from, piece) else {
                     continue 'count;
                 };
                 let rate = self.field(&b, w, u, d);
@@ -296,7 +306,7 @@ impl<E: Equations<N>, const N: usize> ControlAffine<N> for Derived<E> {
         }
         let rho = self.0.exo_rate();
         let w = start.w.sweep(Interval::new(-rho, rho), duration);
-        let Some(boxes) = self.pieces(&start.x, w, duration, u, d) else {
+        let Some(boxes) = self.pieces(&start.x, Hold { w, duration, u, d }) else {
             return unbounded;
         };
         let hdot_min = boxes
@@ -332,7 +342,13 @@ impl<E: Equations<N>, const N: usize> ControlAffine<N> for Derived<E> {
         let rho = self.0.exo_rate();
         let wb = Interval::point(*w).sweep(Interval::new(-rho, rho), period);
         let start: [Interval; N] = core::array::from_fn(|i| Interval::point(x[i]));
-        let Some(boxes) = self.pieces(&start, wb, period, u, d) else {
+        let hold = Hold {
+            w: wb,
+            duration: period,
+            u,
+            d,
+        };
+        let Some(boxes) = self.pieces(&start, hold) else {
             return infinite;
         };
         let b = hull(&boxes);

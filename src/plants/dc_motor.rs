@@ -11,7 +11,7 @@ use crate::contract::{Dobscc, Plant};
 use crate::dual::Scalar;
 use crate::model::ObserverGain;
 use crate::model::derived::{Derived, Equations};
-use crate::params::{InputSpec, ParamSpec, Row};
+use crate::params::{InputSpec, Row};
 use crate::setup::{OutputUnits, SetupInfo};
 use crate::simulated::{Simulated, SimulatedPlant, StateOutput};
 
@@ -137,7 +137,6 @@ impl Plant<1> for DcMotor {
     type Model = Derived<DcMotorEquations>;
     type Gain = DcMotorGain;
 
-    const PARAMS: &'static [ParamSpec<DcMotorParams>] = DC_MOTOR_PARAMS;
     const INPUTS: &'static [InputSpec] = &INPUTS;
     fn split(y: &[f64]) -> (SVector<f64, 1>, f64) {
         (SVector::from([y[0]]), 0.0)
@@ -209,7 +208,6 @@ impl SimulatedPlant<1> for DcMotorRig {
     type Params = DcMotorPlantParams;
     type Equations = DcMotorEquations;
 
-    const PARAMS: &'static [ParamSpec<DcMotorPlantParams>] = DC_MOTOR_PLANT_PARAMS;
     fn equations(p: &DcMotorPlantParams) -> DcMotorEquations {
         DcMotor::model(&DcMotorParams {
             j: p.j,

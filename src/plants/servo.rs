@@ -20,7 +20,7 @@ use crate::dual::Scalar;
 use crate::interval::Interval;
 use crate::model::{ControlAffine, HoldSegment, ObserverGain};
 use crate::observer::{Exosystem, injection_poles};
-use crate::params::{InputSpec, ParamSpec, Row};
+use crate::params::{InputSpec, Row};
 use crate::setup::{ControllerSetup, OutputUnits, SetupInfo};
 use crate::simulated::{Simulated, SimulatedPlant, StateOutput};
 use crate::tuning::{DisturbanceModel, HasTuning};
@@ -345,7 +345,6 @@ impl Plant<2> for Servo {
     type Model = ServoModel;
     type Gain = ServoObserverGain;
 
-    const PARAMS: &'static [ParamSpec<ServoControllerParams>] = SERVO_CONTROLLER_PARAMS;
     const INPUTS: &'static [InputSpec] = &SERVO_INPUTS;
     fn split(y: &[f64]) -> (ServoState, f64) {
         (vector![y[0], y[1]], 0.0)
@@ -427,7 +426,6 @@ impl SimulatedPlant<2> for ServoJoint {
     type Params = ServoPlantParams;
     type Equations = ServoModel;
 
-    const PARAMS: &'static [ParamSpec<ServoPlantParams>] = SERVO_PLANT_PARAMS;
     fn equations(p: &ServoPlantParams) -> ServoModel {
         ServoModel {
             j: p.j,
@@ -447,13 +445,8 @@ mod tests {
     #[test]
     fn hold_bound_is_below_h_dot_on_sampled_trajectories() {
         let m = ServoModel::default();
-        let mut seed = 5u64;
-        let mut rand = move || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::model::check::Rng::new(5);
+        let mut rand = move || rng.unit();
         for &period in &[0.001, 0.01, 0.1] {
             for _ in 0..300 {
                 let x = vector![rand() * 1.2, 20.0 * rand() - 10.0];

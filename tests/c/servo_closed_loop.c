@@ -60,15 +60,7 @@ int main(void) {
         certified = certified && r.certified;
         double hs = 0.001 / substeps;
         for (int i = 0; i < substeps; i++) {
-            double ti = t + i * hs, k1[2], k2[2], k3[2], k4[2], y[2];
-            rhs(ti, x, r.u, k1);
-            for (int j = 0; j < 2; j++) y[j] = x[j] + 0.5 * hs * k1[j];
-            rhs(ti + 0.5 * hs, y, r.u, k2);
-            for (int j = 0; j < 2; j++) y[j] = x[j] + 0.5 * hs * k2[j];
-            rhs(ti + 0.5 * hs, y, r.u, k3);
-            for (int j = 0; j < 2; j++) y[j] = x[j] + hs * k3[j];
-            rhs(ti + hs, y, r.u, k4);
-            for (int j = 0; j < 2; j++) x[j] += hs / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+            rk4_step2(rhs, t + i * hs, x, r.u, hs);
             if (x[0] > peak) peak = x[0];
         }
     }

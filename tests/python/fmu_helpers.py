@@ -2,14 +2,14 @@
 
 import os
 import shutil
-from ctypes import byref
+import sys
 
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
-from fmpy.fmi1 import calloc, free
-from fmpy.logging import addLoggerProxy
+from fmpy.fmi2 import FMU2Slave
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))
+from cosim import logger_callbacks  # noqa: E402
 
 
 # fmpy's native logger proxy keeps the last Python logger it was given in a global: a Log that
@@ -24,12 +24,7 @@ class Log:
     def __init__(self):
         _ALIVE.append(self)
         self.messages = []
-        self.callbacks = fmi2CallbackFunctions()
-        self._logger = fmi2CallbackLoggerTYPE(self._log)
-        self.callbacks.logger = self._logger
-        self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        addLoggerProxy(byref(self.callbacks))
+        self.callbacks, self._logger = logger_callbacks(self._log)
 
     def _log(self, env, name, status, category, message):
         self.messages.append((status, (category or b"").decode(), message.decode()))

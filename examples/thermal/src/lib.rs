@@ -14,7 +14,7 @@ use dobscc::dual::Scalar;
 use dobscc::model::ObserverGain;
 use dobscc::model::derived::{Derived, Equations};
 use dobscc::nalgebra::{SMatrix, SVector};
-use dobscc::params::{InputSpec, ParamSpec, Row};
+use dobscc::params::{InputSpec, Row};
 use dobscc::setup::{OutputUnits, SetupInfo};
 use dobscc::simulated::{Simulated, SimulatedPlant, StateOutput};
 use dobscc_fmu_generic::{controller::ControllerFmu, plant::PlantFmu};
@@ -149,7 +149,6 @@ impl Plant<1> for Thermal {
     type Model = Derived<ThermalModel>;
     type Gain = ThermalGain;
 
-    const PARAMS: &'static [ParamSpec<ThermalParams>] = THERMAL_PARAMS;
     const INPUTS: &'static [InputSpec] = &INPUTS;
     fn split(y: &[f64]) -> (SVector<f64, 1>, f64) {
         (SVector::from([y[0]]), 0.0)
@@ -224,7 +223,6 @@ impl SimulatedPlant<1> for Chamber {
     type Params = ChamberParams;
     type Equations = ThermalModel;
 
-    const PARAMS: &'static [ParamSpec<ChamberParams>] = CHAMBER_PARAMS;
     fn equations(p: &ChamberParams) -> ThermalModel {
         Thermal::model(&ThermalParams {
             c: p.c,

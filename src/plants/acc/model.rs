@@ -638,13 +638,8 @@ mod tests {
     fn hold_bound_is_below_h_dot_on_sampled_trajectories() {
         // Euler-integrated trajectories with a disturbance and a lead acceleration drawn inside
         // the declared intervals; h' along them never falls below the segment's bound.
-        let mut seed = 11u64;
-        let mut rand = move || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::model::check::Rng::new(11);
+        let mut rand = move || rng.unit();
         for m in models() {
             let (u_min, u_max) = m.input_bounds();
             for (x, w) in states() {

@@ -259,7 +259,6 @@ impl Plant<3> for Acc {
     type Model = AccModel;
     type Gain = AccObserverGain;
 
-    const PARAMS: &'static [crate::params::ParamSpec<AccControllerParams>] = CONTROLLER_PARAMS;
     const INPUTS: &'static [InputSpec] = &CONTROLLER_INPUTS;
     fn split(y: &[f64]) -> (SVector<f64, 3>, f64) {
         (vector![0.0, y[0], y[1]], y[2])
@@ -395,6 +394,21 @@ impl AccVehicleParams {
     pub fn paper() -> Self {
         Self {
             barrier: 0.0,
+            ..Self::default()
+        }
+    }
+
+    /// The emergency stop: both cars at 30 m/s, 90 m apart, the lead braking at 9 m/s^2 from
+    /// t = 5 s to a standstill (with the controller at v_d = 35 m/s, the README's row).
+    pub fn emergency_stop() -> Self {
+        Self {
+            v0: 30.0,
+            v_l0: 30.0,
+            z0: 90.0,
+            lead_profile: 1.0,
+            brake_t0: 5.0,
+            brake_decel: 9.0,
+            v_l_min: 0.0,
             ..Self::default()
         }
     }

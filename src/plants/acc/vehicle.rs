@@ -7,6 +7,7 @@ use nalgebra::vector;
 
 use super::model::{AccState, P, V, Z};
 use super::params::{AccControllerParams, AccVehicleParams, VEHICLE_PARAMS};
+use crate::controller::StepOutput;
 use crate::params::{InputSpec, ParamSpec};
 use crate::qp::QpStatus;
 use crate::setup::{PlantOutput, PlantSetup, SetupInfo};
@@ -194,7 +195,8 @@ pub struct HoldReport {
     pub z_min_stopped: f64,
 }
 
-/// One sample of the closed loop; `h_min` is over the hold that starts at `t`.
+/// One sample of the closed loop: the vehicle at the sample, the controller's outputs
+/// (readable as fields of the row) and `h_min`, the smallest h over the hold that starts at `t`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Row {
     pub t: f64,
@@ -202,21 +204,16 @@ pub struct Row {
     pub v: f64,
     pub z: f64,
     pub v_l: f64,
-    pub u: f64,
-    pub u_bar: f64,
     pub dtheta: f64,
-    pub d_hat: f64,
-    pub h: f64,
     pub h_min: f64,
-    pub h_e: f64,
-    pub clf: f64,
-    pub delta: f64,
-    pub phi: f64,
-    pub psi: f64,
-    pub e_bound: f64,
-    pub qp_status: QpStatus,
-    pub cbf_active: bool,
-    pub certified: bool,
+    pub out: StepOutput,
+}
+
+impl core::ops::Deref for Row {
+    type Target = StepOutput;
+    fn deref(&self) -> &StepOutput {
+        &self.out
+    }
 }
 
 /// The columns of a run, shared with `scripts/cosim.py` (the FMU loop writes the same file).
@@ -396,21 +393,9 @@ pub fn simulate_with_steps(
             v: x[V],
             z: x[Z],
             v_l,
-            u: out.u,
-            u_bar: out.u_bar,
             dtheta: plant.disturbance(t),
-            d_hat: out.d_hat,
-            h: out.h,
             h_min,
-            h_e: out.h_e,
-            clf: out.clf,
-            delta: out.delta,
-            phi: out.phi,
-            psi: out.psi,
-            e_bound: out.e_bound,
-            qp_status: out.qp_status,
-            cbf_active: out.cbf_active,
-            certified: out.certified,
+            out,
         });
         t += dt;
     }
