@@ -172,7 +172,7 @@ impl<S: ControllerSetup, P: PlantSetup> Pair<S, P> {
     pub fn configure(&self, r: &RunRequest) -> Result<(S::Params, P::Params), String> {
         if r.paper {
             return Err(format!(
-                "--paper applies to the ACC only, not --model {}",
+                "--paper: model {} has no published configuration to start from",
                 self.name
             ));
         }
@@ -293,6 +293,11 @@ pub fn model(name: &str) -> Result<&'static dyn Model, String> {
         .copied()
         .find(|m| m.name() == name)
         .ok_or_else(|| format!("unknown model '{name}' ({})", names().join(", ")))
+}
+
+/// The model front ends use when none is named: the first registered.
+pub fn default_model() -> &'static dyn Model {
+    MODELS[0]
 }
 
 /// The names of every registered model.

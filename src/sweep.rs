@@ -72,7 +72,10 @@ fn scenario_setup(
             .map(|i| cells[i].as_str())
             .filter(|c| !c.is_empty())
     };
-    let model = registry::model(cell("model").unwrap_or("acc"))?;
+    let model = match cell("model") {
+        Some(name) => registry::model(name)?,
+        None => registry::default_model(),
+    };
     let mut request = RunRequest::default();
     for (name, cell) in header.iter().zip(cells) {
         if cell.is_empty() || name == "id" || name == "model" {
