@@ -120,29 +120,17 @@ pub struct ObserverDesign<const Q: usize> {
     pub predicts_only: bool,
 }
 
-#[derive(Clone, Debug, PartialEq)]
+/// Why the observer cannot be designed or advanced.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum ObserverError {
+    #[error("the disturbance model is not observable from the samples: {0}")]
     NotObservable(String),
+    #[error("the observer error dynamics (9) are not exponentially stable (decay rate {0})")]
     NotStable(f64),
+    #[error("sampling period {0} must be finite and > 0")]
     BadPeriod(f64),
+    #[error("observer design failed: {0}")]
     Numerical(String),
-}
-
-impl core::fmt::Display for ObserverError {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self {
-            Self::NotObservable(why) => write!(
-                f,
-                "the disturbance model is not observable from the samples: {why}"
-            ),
-            Self::NotStable(r) => write!(
-                f,
-                "the observer error dynamics (9) are not exponentially stable (decay rate {r})"
-            ),
-            Self::BadPeriod(t) => write!(f, "sampling period {t} must be finite and > 0"),
-            Self::Numerical(why) => write!(f, "observer design failed: {why}"),
-        }
-    }
 }
 
 fn to_dmatrix<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> DMatrix<f64> {
@@ -559,8 +547,15 @@ impl<const Q: usize> ErrorEnvelope<Q> {
         }
         if out.is_valid() {
             Ok(out)
+        } else if !q.is_finite() {
+            Err(ObserverError::Numerical(format!(
+                "the error envelope is not finite after this hold: the bound q = {q} on the observer's quadrature error is not, because the model's curvature bound |(f + g1 u)''| over the hold is not finite (the derived box of a hold this long does not close, or a component depends on the exogenous signal): shorten T_s, or give the model hand-written bounds"
+            )))
         } else {
-            Err(ObserverError::Numerical("error envelope not finite".into()))
+            Err(ObserverError::Numerical(format!(
+                "the error envelope is not finite after this hold (quadrature error bound q = {q}, gain |K| = {}): the observer's poles or T_s put the error beyond the numeric range",
+                k.norm()
+            )))
         }
     }
 

@@ -209,7 +209,8 @@ impl InputSpec {
 }
 
 /// Why a parameter value was refused.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{}", self.message())]
 pub struct ParamError {
     pub name: &'static str,
     pub value: f64,
@@ -244,25 +245,21 @@ impl ParamError {
     }
 }
 
-impl core::fmt::Display for ParamError {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+impl ParamError {
+    fn message(&self) -> String {
         let (name, value, range) = (self.name, self.value, &self.range);
         match &self.kind {
-            ParamErrorKind::NotFinite => write!(f, "{name} = {value} is not finite"),
-            ParamErrorKind::NotInteger => write!(f, "{name} = {value} must be an integer"),
+            ParamErrorKind::NotFinite => format!("{name} = {value} is not finite"),
+            ParamErrorKind::NotInteger => format!("{name} = {value} must be an integer"),
             ParamErrorKind::BelowMin { min, strict } => {
                 let op = if *strict { ">" } else { ">=" };
-                write!(f, "{name} = {value} must be {op} {min}{range}")
+                format!("{name} = {value} must be {op} {min}{range}")
             }
-            ParamErrorKind::AboveMax { max } => {
-                write!(f, "{name} = {value} must be <= {max}{range}")
-            }
-            ParamErrorKind::Unknown => write!(f, "unknown parameter '{range}'"),
+            ParamErrorKind::AboveMax { max } => format!("{name} = {value} must be <= {max}{range}"),
+            ParamErrorKind::Unknown => format!("unknown parameter '{range}'"),
         }
     }
 }
-
-impl std::error::Error for ParamError {}
 
 impl From<ParamError> for String {
     fn from(e: ParamError) -> String {

@@ -328,3 +328,72 @@ fn a_level_outside_the_model_is_refused_naming_the_square_root() {
     // A level well inside the domain samples again.
     c.step(0.0, &[1.0]).expect("a sample at 1 m");
 }
+
+/// `x' = x^2 + u + d`: a finite escape within a long hold, where no box closes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Escape;
+
+impl Equations<1> for Escape {
+    fn f<S: Scalar>(&self, x: &[S; 1], _w: S) -> [S; 1] {
+        [x[0].square()]
+    }
+    fn g1<S: Scalar>(&self, _x: &[S; 1]) -> [S; 1] {
+        [S::constant(1.0)]
+    }
+    fn g2<S: Scalar>(&self, _x: &[S; 1]) -> [S; 1] {
+        [S::constant(1.0)]
+    }
+    fn h<S: Scalar>(&self, x: &[S; 1], _w: S) -> S {
+        S::constant(10.0) - x[0]
+    }
+    fn clf<S: Scalar>(&self, x: &[S; 1], _w: S) -> S {
+        x[0].square()
+    }
+    fn u_ref(&self, _x: &[f64; 1], _w: f64) -> f64 {
+        0.0
+    }
+    fn input_set(&self) -> (f64, f64) {
+        (-1.0, 1.0)
+    }
+}
+
+#[test]
+fn an_unbounded_hold_names_the_bound_and_the_fix() {
+    use dobscc::controller::Controller;
+    use dobscc::observer::{Exosystem, injection_poles};
+    use dobscc::tuning::{DisturbanceModel, HasTuning};
+    let p = TankParams {
+        t_s: 2.0,
+        omega: 0.3,
+        ..TankParams::default()
+    };
+    let exo = Exosystem::harmonic(p.omega);
+    let poles = injection_poles(&exo, &SVector::from([p.l_1, p.l_2]));
+    let gain = TankGain {
+        l_1: p.l_1,
+        l_2: p.l_2,
+        area: 1.0,
+    };
+    let config = p.tuning().config(DisturbanceModel::Harmonic);
+    let mut c = Controller::new(Derived(Escape), gain, exo, poles, config).expect("controller");
+    // The certificate of a 2 s hold from x = 0.5 (escape at t = 2) has no finite bound.
+    let x = SVector::from([0.5]);
+    let text = c
+        .step(0.0, &x, &0.0)
+        .expect_err("unbounded hold")
+        .to_string();
+    assert!(
+        text.contains("no finite bound on h' over a hold of 2 s"),
+        "{text}"
+    );
+    assert!(text.contains("shorten T_s"), "{text}");
+    // Mode 1 has no certificate: the observer's quadrature bound is what is not finite.
+    let mut config = p.tuning().config(DisturbanceModel::Harmonic);
+    config.mode = dobscc::Mode::DobsccContinuous;
+    let mut c = Controller::new(Derived(Escape), gain, exo, poles, config).expect("controller");
+    c.step(0.0, &x, &0.0)
+        .expect("the first sample has no hold behind it");
+    let text = c.step(2.0, &x, &0.0).expect_err("unbounded").to_string();
+    assert!(text.contains("curvature bound"), "{text}");
+    assert!(text.contains("shorten T_s"), "{text}");
+}

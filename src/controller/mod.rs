@@ -81,56 +81,39 @@ pub struct ControllerConfig<const Q: usize> {
     pub xi_hat0: SVector<f64, Q>,
 }
 
-#[derive(Clone, Debug, PartialEq)]
+/// Why a controller was not built.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum ConfigError {
+    /// A parameter or a condition between parameters (the message names them).
+    #[error("{0}")]
     Invalid(String),
-    Observer(ObserverError),
+    #[error(transparent)]
+    Observer(#[from] ObserverError),
 }
 
-impl core::fmt::Display for ConfigError {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self {
-            Self::Invalid(s) => f.write_str(s),
-            Self::Observer(e) => write!(f, "{e}"),
-        }
-    }
-}
-
-#[derive(Clone, Debug, PartialEq)]
+/// Why a sample was refused (it is not committed).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum StepError {
+    #[error("measured state or exogenous input is NaN or infinite")]
     NonFiniteInput,
     /// A result was NaN or infinite (the sample is not committed).
+    #[error(
+        "the sample produced a non-finite {0}; measurements or parameters are beyond the model's numeric range"
+    )]
     NonFiniteOutput(&'static str),
-    TimeNotIncreasing {
-        previous: f64,
-        now: f64,
-    },
-    Observer(ObserverError),
+    #[error("sample time {now} does not advance past the previous sample {previous}")]
+    TimeNotIncreasing { previous: f64, now: f64 },
+    #[error(transparent)]
+    Observer(#[from] ObserverError),
+    /// Mode 2: no finite bound on h' over the hold from this state.
+    #[error(
+        "no finite bound on h' over a hold of {period} s from this state (the set a hold can reach does not close: a finite escape, or a hold too long for one box): shorten T_s, or give the model hand-written bounds"
+    )]
+    HoldUnbounded { period: f64 },
     /// The model's equations left a function's domain (e.g. the square root of a negative
     /// level over the hold): the model does not describe the plant there.
+    #[error("{0}")]
     Model(String),
-}
-
-impl core::fmt::Display for StepError {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self {
-            Self::NonFiniteInput => {
-                f.write_str("measured state or exogenous input is NaN or infinite")
-            }
-            Self::NonFiniteOutput(what) => write!(
-                f,
-                "the sample produced a non-finite {what}; measurements or parameters are beyond the model's numeric range"
-            ),
-            Self::TimeNotIncreasing { previous, now } => {
-                write!(
-                    f,
-                    "sample time {now} does not advance past the previous sample {previous}"
-                )
-            }
-            Self::Observer(e) => write!(f, "{e}"),
-            Self::Model(e) => write!(f, "{e}"),
-        }
-    }
 }
 
 /// A sample's outputs and what committing it changes, or why it was refused.
@@ -320,8 +303,7 @@ where
                 }
             }
         }
-        let observer = DisturbanceObserver::new(exo, poles, c.period, c.xi_hat0)
-            .map_err(ConfigError::Observer)?;
+        let observer = DisturbanceObserver::new(exo, poles, c.period, c.xi_hat0)?;
         Ok(Self {
             model,
             gain,
@@ -487,6 +469,9 @@ where
         if let Some(e) = self.model.take_model_error() {
             return Err(StepError::Model(e));
         }
+        if c.mode == Mode::DobsccSampled && held.psi == f64::NEG_INFINITY {
+            return Err(StepError::HoldUnbounded { period: c.period });
+        }
         check_outputs(&out, &observed.xi_hat)?;
         Ok((
             out,
@@ -527,7 +512,7 @@ where
                 now: t,
             });
         }
-        let (design, is_new) = self.observer.design_for(dt).map_err(StepError::Observer)?;
+        let (design, is_new) = self.observer.design_for(dt)?;
         let in_model = self
             .model
             .follows_model((&last.x, &last.w), (x, w), last.u, dt);
@@ -561,10 +546,7 @@ where
         } else {
             (None, design.phi, SVector::zeros(), 0.0)
         };
-        let envelope = self
-            .envelope
-            .advanced(&self.observer.exo, &f, &k, q)
-            .map_err(StepError::Observer)?;
+        let envelope = self.envelope.advanced(&self.observer.exo, &f, &k, q)?;
         Ok(ObserverStep {
             xi_hat: self.observer.advanced(&design, y),
             envelope,
