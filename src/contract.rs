@@ -69,6 +69,31 @@ pub struct Dobscc<T, const N: usize>(PhantomData<fn() -> T>);
 type Model<T, const N: usize> = <T as Plant<N>>::Model;
 type Gain<T, const N: usize> = <T as Plant<N>>::Gain;
 
+/// The harmonic exosystem (31) of `p` and the continuous poles of its observer error, those
+/// of A - L C with L = s g2 (9).
+fn harmonic_observer<T: Plant<N>, const N: usize>(
+    p: &T::Params,
+) -> (Exosystem<2>, [Complex<f64>; 2]) {
+    let exo = Exosystem::harmonic(p.tuning().omega);
+    let poles = injection_poles(&exo, &T::injection(p));
+    (exo, poles)
+}
+
+impl<T: Plant<N>, const N: usize> Dobscc<T, N> {
+    /// The controller of `p` over another model of the same plant, with the harmonic
+    /// disturbance model (e.g. `Derived(equations)` in place of hand-written bounds): the gain,
+    /// observer and tuning of the registered controller.
+    pub fn harmonic_over<M: ControlAffine<N>>(
+        p: &T::Params,
+        model: M,
+    ) -> Result<Controller<M, T::Gain, N, 2, 2>, ConfigError> {
+        Self::validate(p).map_err(ConfigError::Invalid)?;
+        let (exo, poles) = harmonic_observer::<T, N>(p);
+        let config = p.tuning().config(DisturbanceModel::Harmonic);
+        Controller::new(model, T::gain(p), exo, poles, config)
+    }
+}
+
 /// The sampled controller of plant `T` under either disturbance model (a run-time choice of
 /// the exosystem's dimension).
 // One value per controller instance, stepped in place: the variants differ by a 3x3 block.
@@ -119,8 +144,7 @@ impl<T: Plant<N>, const N: usize> DobsccController<T, N> {
     pub fn new(p: &T::Params) -> Result<Self, ConfigError> {
         let tuning = p.tuning();
         let (model, gain) = (T::model(p), T::gain(p));
-        let exo = Exosystem::harmonic(tuning.omega);
-        let poles = injection_poles(&exo, &T::injection(p));
+        let (exo, poles) = harmonic_observer::<T, N>(p);
         match T::disturbance_model(p) {
             d @ DisturbanceModel::Harmonic => {
                 Controller::new(model, gain, exo, poles, tuning.config(d)).map(Self::Harmonic)
@@ -161,15 +185,6 @@ impl<T: Plant<N>, const N: usize> DobsccController<T, N> {
 
     pub fn model(&self) -> &T::Model {
         either!(self, c => &c.model)
-    }
-    pub fn model_mut(&mut self) -> &mut T::Model {
-        either!(self, c => &mut c.model)
-    }
-    pub fn mode(&self) -> Mode {
-        either!(self, c => c.config.mode)
-    }
-    pub fn period(&self) -> f64 {
-        either!(self, c => c.config.period)
     }
 
     pub fn commit(&mut self, pending: DobsccPending<N>) {

@@ -112,6 +112,7 @@ pub fn rows_of<S: Default>(scope: &'static str, table: &[ParamSpec<S>]) -> Vec<P
 }
 
 /// Sets `name = value` in the controller or plant parameters (both when both have the name).
+/// An unknown name is refused with the closest names of the table(s) it was looked up in.
 pub fn assign<C, P>(
     tables: (&[ParamSpec<C>], &[ParamSpec<P>]),
     (ctrl, plant): (&mut C, &mut P),
@@ -120,33 +121,49 @@ pub fn assign<C, P>(
 ) -> Result<(), String> {
     let (ctrl_table, plant_table) = tables;
     let (scope, bare) = split_scope(name);
-    let in_ctrl = find(ctrl_table, bare).is_some();
-    let in_plant = find(plant_table, bare).is_some();
-    match scope {
-        Some("ctrl") => Ok(set_by_name(ctrl_table, ctrl, bare, value)?),
-        Some(_) => Ok(set_by_name(plant_table, plant, bare, value)?),
-        None if !in_ctrl && !in_plant => {
-            let mut names: Vec<&str> = ctrl_table.iter().map(|p| p.name).collect();
-            for p in plant_table {
-                if !names.contains(&p.name) {
-                    names.push(p.name);
-                }
-            }
-            Err(format!(
-                "unknown parameter '{name}'; parameters: {}",
-                names.join(", ")
-            ))
+    let in_ctrl = scope != Some("plant") && find(ctrl_table, bare).is_some();
+    let in_plant = scope != Some("ctrl") && find(plant_table, bare).is_some();
+    if !in_ctrl && !in_plant {
+        let mut names: Vec<&str> = Vec::new();
+        if scope != Some("plant") {
+            names.extend(ctrl_table.iter().map(|p| p.name));
         }
-        None => {
-            if in_ctrl {
-                set_by_name(ctrl_table, ctrl, bare, value)?;
-            }
-            if in_plant {
-                set_by_name(plant_table, plant, bare, value)?;
-            }
-            Ok(())
+        if scope != Some("ctrl") {
+            names.extend(plant_table.iter().map(|p| p.name));
         }
+        return Err(unknown_parameter(name, bare, names));
     }
+    if in_ctrl {
+        set_by_name(ctrl_table, ctrl, bare, value)?;
+    }
+    if in_plant {
+        set_by_name(plant_table, plant, bare, value)?;
+    }
+    Ok(())
+}
+
+/// "unknown parameter" with the names closest to `bare`, then every name (once each).
+fn unknown_parameter(name: &str, bare: &str, mut names: Vec<&str>) -> String {
+    let mut seen = Vec::new();
+    names.retain(|n| {
+        let first = !seen.contains(n);
+        seen.push(*n);
+        first
+    });
+    let close: Vec<&str> = names
+        .iter()
+        .copied()
+        .filter(|n| strsim::levenshtein(n, bare) <= 2 || strsim::jaro_winkler(n, bare) > 0.85)
+        .collect();
+    let hint = if close.is_empty() {
+        String::new()
+    } else {
+        format!(" (did you mean {}?)", close.join(", "))
+    };
+    format!(
+        "unknown parameter '{name}'{hint}; parameters: {}",
+        names.join(", ")
+    )
 }
 
 /// A controller setup and its plant as a registered model, run through the generic closed loop.

@@ -113,32 +113,6 @@ fn assignment(text: &str) -> Result<(String, f64), String> {
     Ok((name.to_string(), number))
 }
 
-/// An unknown parameter's message with the closest names the model has.
-fn unknown_parameter(model: &dyn registry::Model, name: &str) -> String {
-    let (_, bare) = registry::split_scope(name);
-    let rows = model.parameters();
-    let mut names: Vec<&str> = Vec::new();
-    for r in &rows {
-        if !names.contains(&r.name) {
-            names.push(r.name);
-        }
-    }
-    let close: Vec<&str> = names
-        .iter()
-        .copied()
-        .filter(|n| strsim::levenshtein(n, bare) <= 2 || strsim::jaro_winkler(n, bare) > 0.85)
-        .collect();
-    let hint = if close.is_empty() {
-        String::new()
-    } else {
-        format!(" (did you mean {}?)", close.join(", "))
-    };
-    format!(
-        "unknown parameter '{name}'{hint}; parameters: {}",
-        names.join(", ")
-    )
-}
-
 fn simulate(args: Simulate) -> Result<(), String> {
     let model = registry::model(&args.model)?;
     let mut request = RunRequest {
@@ -149,11 +123,7 @@ fn simulate(args: Simulate) -> Result<(), String> {
         csv: args.csv.is_some(),
     };
     for text in &args.sets {
-        let (name, value) = assignment(text)?;
-        if !model.has_parameter(&name) {
-            return Err(unknown_parameter(model, &name));
-        }
-        request.sets.push((name, value));
+        request.sets.push(assignment(text)?);
     }
     if let Some(t) = args.t_end
         && !(t.is_finite() && t > 0.0 && t <= 1e6)

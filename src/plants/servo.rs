@@ -19,11 +19,9 @@ use crate::controller::{ConfigError, Controller};
 use crate::dual::Scalar;
 use crate::interval::Interval;
 use crate::model::{ControlAffine, HoldSegment, ObserverGain};
-use crate::observer::{Exosystem, injection_poles};
 use crate::params::{InputSpec, Row};
 use crate::setup::{ControllerSetup, OutputUnits, SetupInfo};
 use crate::simulated::{Simulated, SimulatedPlant, StateOutput};
-use crate::tuning::{DisturbanceModel, HasTuning};
 
 pub type ServoState = Vector2<f64>;
 
@@ -314,12 +312,7 @@ impl ServoControllerParams {
         &self,
         model: M,
     ) -> Result<Controller<M, ServoObserverGain, 2, 2, 2>, ConfigError> {
-        ServoSetup::validate(self).map_err(ConfigError::Invalid)?;
-        let tuning = self.tuning();
-        let exo = Exosystem::harmonic(tuning.omega);
-        let poles = injection_poles(&exo, &Servo::injection(self));
-        let config = tuning.config(DisturbanceModel::Harmonic);
-        Controller::new(model, Servo::gain(self), exo, poles, config)
+        ServoSetup::harmonic_over(self, model)
     }
 }
 
