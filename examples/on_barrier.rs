@@ -66,6 +66,7 @@ fn acc(config: &str, mode: &str, count: usize) {
     let set_mode = |c: &mut AccController| match c {
         AccController::Harmonic(c) => c.config.mode = mode,
         AccController::BiasHarmonic(c) => c.config.mode = mode,
+        AccController::BoundedRate(c) => c.config.mode = mode,
     };
     set_mode(&mut c);
     let active = measured(count, || {

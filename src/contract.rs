@@ -52,6 +52,10 @@ pub trait Plant<const N: usize>: Sized + 'static {
     fn disturbance_model(_p: &Self::Params) -> DisturbanceModel {
         DisturbanceModel::Harmonic
     }
+    /// The plant's dead time in samples (see [`crate::controller::ControllerConfig::delay_steps`]).
+    fn delay_steps(_p: &Self::Params) -> usize {
+        0
+    }
     /// The plant's own conditions between parameters (the ranges and the shared conditions are
     /// checked before).
     fn check(_p: &Self::Params) -> Result<(), String> {
@@ -101,6 +105,7 @@ impl<T: Plant<N>, const N: usize> Dobscc<T, N> {
 pub enum DobsccController<T: Plant<N>, const N: usize> {
     Harmonic(Controller<Model<T, N>, Gain<T, N>, N, 2, 2>),
     BiasHarmonic(Controller<Model<T, N>, Gain<T, N>, N, 2, 3>),
+    BoundedRate(Controller<Model<T, N>, Gain<T, N>, N, 2, 1>),
 }
 
 impl<T: Plant<N>, const N: usize> Clone for DobsccController<T, N> {
@@ -108,6 +113,7 @@ impl<T: Plant<N>, const N: usize> Clone for DobsccController<T, N> {
         match self {
             Self::Harmonic(c) => Self::Harmonic(c.clone()),
             Self::BiasHarmonic(c) => Self::BiasHarmonic(c.clone()),
+            Self::BoundedRate(c) => Self::BoundedRate(c.clone()),
         }
     }
 }
@@ -117,6 +123,7 @@ impl<T: Plant<N>, const N: usize> core::fmt::Debug for DobsccController<T, N> {
         match self {
             Self::Harmonic(c) => c.fmt(f),
             Self::BiasHarmonic(c) => c.fmt(f),
+            Self::BoundedRate(c) => c.fmt(f),
         }
     }
 }
@@ -126,6 +133,7 @@ impl<T: Plant<N>, const N: usize> core::fmt::Debug for DobsccController<T, N> {
 pub enum DobsccPending<const N: usize> {
     Harmonic(Pending<N, 2, f64>),
     BiasHarmonic(Pending<N, 3, f64>),
+    BoundedRate(Pending<N, 1, f64>),
 }
 
 /// `$e` for whichever variant `$self` is, with the controller bound to `$c`.
@@ -134,6 +142,7 @@ macro_rules! either {
         match $self {
             DobsccController::Harmonic($c) => $e,
             DobsccController::BiasHarmonic($c) => $e,
+            DobsccController::BoundedRate($c) => $e,
         }
     };
 }
@@ -145,22 +154,40 @@ impl<T: Plant<N>, const N: usize> DobsccController<T, N> {
         let tuning = p.tuning();
         let (model, gain) = (T::model(p), T::gain(p));
         let (exo, poles) = harmonic_observer::<T, N>(p);
+        // The bias, or a bounded-rate disturbance, decays at the rate of the harmonic's slowest
+        // pole.
+        let rate = -poles[0].re.max(poles[1].re);
+        let delay_steps = T::delay_steps(p);
+        fn config<const Q: usize>(
+            tuning: &crate::tuning::DobsccTuning,
+            d: DisturbanceModel,
+            delay_steps: usize,
+        ) -> crate::controller::ControllerConfig<Q> {
+            crate::controller::ControllerConfig {
+                delay_steps,
+                ..tuning.config(d)
+            }
+        }
         match T::disturbance_model(p) {
             d @ DisturbanceModel::Harmonic => {
-                Controller::new(model, gain, exo, poles, tuning.config(d)).map(Self::Harmonic)
+                Controller::new(model, gain, exo, poles, config(&tuning, d, delay_steps)).map(Self::Harmonic)
             }
-            d @ DisturbanceModel::BiasHarmonic { .. } => {
-                // The bias decays at the rate of the harmonic's slowest pole.
-                let rate = -poles[0].re.max(poles[1].re);
-                Controller::new(
-                    model,
-                    gain,
-                    Exosystem::bias_harmonic(tuning.omega),
-                    [poles[0], poles[1], Complex::new(-rate, 0.0)],
-                    tuning.config(d),
-                )
-                .map(Self::BiasHarmonic)
-            }
+            d @ DisturbanceModel::BiasHarmonic { .. } => Controller::new(
+                model,
+                gain,
+                Exosystem::bias_harmonic(tuning.omega),
+                [poles[0], poles[1], Complex::new(-rate, 0.0)],
+                config(&tuning, d, delay_steps),
+            )
+            .map(Self::BiasHarmonic),
+            d @ DisturbanceModel::BoundedRate => Controller::new(
+                model,
+                gain,
+                Exosystem::constant(),
+                [Complex::new(-rate, 0.0)],
+                config(&tuning, d, delay_steps),
+            )
+            .map(Self::BoundedRate),
         }
     }
 
@@ -180,6 +207,9 @@ impl<T: Plant<N>, const N: usize> DobsccController<T, N> {
             Self::BiasHarmonic(c) => c
                 .evaluate_with(solver, t, x, &w)
                 .map(|(o, p)| (o, DobsccPending::BiasHarmonic(p))),
+            Self::BoundedRate(c) => c
+                .evaluate_with(solver, t, x, &w)
+                .map(|(o, p)| (o, DobsccPending::BoundedRate(p))),
         }
     }
 
@@ -191,6 +221,7 @@ impl<T: Plant<N>, const N: usize> DobsccController<T, N> {
         match (self, pending) {
             (Self::Harmonic(c), DobsccPending::Harmonic(p)) => c.commit(p),
             (Self::BiasHarmonic(c), DobsccPending::BiasHarmonic(p)) => c.commit(p),
+            (Self::BoundedRate(c), DobsccPending::BoundedRate(p)) => c.commit(p),
             _ => {}
         }
     }
@@ -277,7 +308,7 @@ impl<T: Plant<N>, const N: usize> ControllerSetup for Dobscc<T, N> {
     /// The ranges of every row, the shared conditions, then the plant's own.
     fn validate(p: &T::Params) -> Result<(), String> {
         check_all(T::Params::table(), p)?;
-        p.tuning().check(&T::UNITS)?;
+        p.tuning().check(&T::UNITS, T::disturbance_model(p))?;
         T::check(p)
     }
     fn warnings(p: &T::Params) -> Vec<String> {

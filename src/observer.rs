@@ -502,13 +502,15 @@ impl<const Q: usize> ErrorEnvelope<Q> {
     }
 
     /// After one hold with error transition `f`, gain `k` and quadrature bound `q` (K = 0, q = 0
-    /// for a prediction-only hold).
+    /// for a prediction-only hold), and `process`, a bound on what the true exosystem state moved
+    /// beyond (7) during the hold (a bounded-rate disturbance: `|xi_{k+1} - Phi xi_k| <= dd_max
+    /// dt`; 0 for a disturbance that follows (7)): `e_{k+1} = F e_k - K n_k + w_k`, `|w_k| <= process`.
     pub fn advanced(
         &self,
         exo: &Exosystem<Q>,
         f: &SMatrix<f64, Q, Q>,
         k: &SVector<f64, Q>,
-        q: f64,
+        (q, process): (f64, f64),
     ) -> Result<Self, ObserverError> {
         let p = f * self.m_hat;
         let n = p.norm();
@@ -523,17 +525,18 @@ impl<const Q: usize> ErrorEnvelope<Q> {
             noise: self.noise * n,
             radii: self.radii,
         };
-        // The hold's noise K n, |n| <= q, in the coordinates of m_hat: |m_hat^-1 K| q.
+        // The hold's noise K n + w, |n| <= q, |w| <= process, in the coordinates of m_hat:
+        // |m_hat^-1 K| q + |m_hat^-1| process.
         let mut out = match moved.m_hat.try_inverse() {
             Some(inv) if inv.norm() <= REBASE_CONDITION => Self {
-                noise: moved.noise + (inv * k).norm() * q,
+                noise: moved.noise + (inv * k).norm() * q + inv.norm() * process,
                 ..moved
             },
             _ => {
                 let base = moved.rebased(exo);
-                // After a rebase m_hat = I / sqrt(Q), so m_hat^-1 K = sqrt(Q) K.
+                // After a rebase m_hat = I / sqrt(Q), so m_hat^-1 = sqrt(Q) I.
                 Self {
-                    noise: (Q as f64).sqrt() * k.norm() * q,
+                    noise: (Q as f64).sqrt() * (k.norm() * q + process),
                     ..base
                 }
             }
@@ -782,9 +785,9 @@ mod tests {
             let y = (!predict).then(|| (d.c_gamma * xi)[0]);
             obs.xi_hat = obs.advanced(&d, y);
             env = if predict {
-                env.advanced(&exo, &d.phi, &SVector::zeros(), 0.0).unwrap()
+                env.advanced(&exo, &d.phi, &SVector::zeros(), (0.0, 0.0)).unwrap()
             } else {
-                env.advanced(&exo, &d.f, &d.k, 0.0).unwrap()
+                env.advanced(&exo, &d.f, &d.k, (0.0, 0.0)).unwrap()
             };
             xi = d.phi * xi;
         }
@@ -812,7 +815,7 @@ mod tests {
         for k in 0..500 {
             let y = (d.c_gamma * xi)[0] + q;
             obs.xi_hat = obs.advanced(&d, Some(y));
-            env = env.advanced(&exo, &d.f, &d.k, q).unwrap();
+            env = env.advanced(&exo, &d.f, &d.k, (q, 0.0)).unwrap();
             xi = d.phi * xi;
             let e = (exo.c * (xi - obs.xi_hat))[0].abs();
             worst = worst.max(e);
@@ -833,7 +836,7 @@ mod tests {
         let env = ErrorEnvelope::<2>::new([0.0; MAX_BLOCKS]);
         let f = SMatrix::<f64, 2, 2>::new(1.0, 0.0, 0.0, 1e-9);
         let k = vector![1.0, 0.0];
-        let next = env.advanced(&exo, &f, &k, 1.0).unwrap();
+        let next = env.advanced(&exo, &f, &k, (1.0, 0.0)).unwrap();
         assert!(
             (next.m_hat * (Q2_SQRT)).is_identity(1e-12),
             "rebased: {:?}",

@@ -41,15 +41,24 @@ pub enum DisturbanceModel {
     Harmonic,
     /// A constant bias with |bias| <= `bias_max` plus that harmonic.
     BiasHarmonic { bias_max: f64 },
+    /// Any waveform with |d| <= d_max and |d'| <= dd_max (class 2): the observer models d as
+    /// constant over a hold and its envelope grows by what d may move,
+    /// `e(t) <= e(0) exp(-l t) + dd_max / l (1 - exp(-l t))` in continuous time.
+    BoundedRate,
 }
 
 impl DisturbanceModel {
     /// The bound on the bias part (0 for the harmonic model).
     pub fn bias_max(self) -> f64 {
         match self {
-            Self::Harmonic => 0.0,
+            Self::Harmonic | Self::BoundedRate => 0.0,
             Self::BiasHarmonic { bias_max } => bias_max,
         }
+    }
+
+    /// Whether the disturbance follows a harmonic of known frequency (classes 0 and 1).
+    pub fn is_harmonic(self) -> bool {
+        !matches!(self, Self::BoundedRate)
     }
 }
 
@@ -59,7 +68,7 @@ impl DobsccTuning {
     }
 
     /// The conditions that tie the shared rows together (their ranges are checked by the table).
-    pub fn check(&self, units: &OutputUnits) -> Result<(), String> {
+    pub fn check(&self, units: &OutputUnits, model: DisturbanceModel) -> Result<(), String> {
         if !(2.0 * self.beta_e > self.beta_c) {
             return Err(format!(
                 "Theorem 1 needs 2 beta_e > beta_c > 0 (beta_e = {}, beta_c = {})",
@@ -67,6 +76,7 @@ impl DobsccTuning {
             ));
         }
         if self.mode() == Mode::DobsccSampled
+            && model.is_harmonic()
             && self.dd_max < self.omega * self.d_max * (1.0 - 1e-12)
         {
             return Err(format!(
@@ -102,7 +112,7 @@ impl DobsccTuning {
     }
 
     /// The controller configuration for a disturbance model with `Q` exosystem states (2 for
-    /// the harmonic, 3 for bias plus harmonic, the bias first).
+    /// the harmonic, 3 for bias plus harmonic, the bias first, 1 for a bounded rate).
     pub fn config<const Q: usize>(&self, model: DisturbanceModel) -> ControllerConfig<Q> {
         let bias_max = model.bias_max();
         let mut xi_err0 = [0.0; MAX_BLOCKS];
@@ -112,15 +122,21 @@ impl DobsccTuning {
             xi_err0[..2].copy_from_slice(&[bias_max, self.xi_err0_max]);
             class_radii[..2].copy_from_slice(&[bias_max, self.d_max]);
             (xi_hat0[1], xi_hat0[2]) = (self.xi_hat0_1, self.xi_hat0_2);
-        } else {
+        } else if Q == 2 {
             xi_err0[0] = self.xi_err0_max;
             class_radii[0] = self.d_max;
             (xi_hat0[0], xi_hat0[1]) = (self.xi_hat0_1, self.xi_hat0_2);
+        } else {
+            xi_err0[0] = self.xi_err0_max;
+            class_radii[0] = self.d_max;
+            xi_hat0[0] = self.xi_hat0_1;
         }
         ControllerConfig {
             mode: self.mode(),
             period: self.t_s,
             latency_steps: self.latency_steps as usize,
+            delay_steps: 0,
+            bounded_rate: !model.is_harmonic(),
             beta_c: self.beta_c,
             sigma: self.sigma,
             beta_e: self.beta_e,

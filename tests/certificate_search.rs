@@ -86,6 +86,7 @@ fn acc_run(ctrl: AccControllerParams, veh: AccVehicleParams, t_end: f64, what: &
     match ctrl.build().expect("valid controller") {
         AccController::Harmonic(mut c) => drive(&mut c, veh, period, t_end, what),
         AccController::BiasHarmonic(mut c) => drive(&mut c, veh, period, t_end, what),
+        AccController::BoundedRate(mut c) => drive(&mut c, veh, period, t_end, what),
     }
 }
 

@@ -26,6 +26,8 @@ fn controller(mode: Mode) -> Controller<ServoModel, ServoObserverGain, 2, 2, 2> 
         mode,
         period: 0.001,
         latency_steps: 0,
+        delay_steps: 0,
+        bounded_rate: false,
         beta_c: 20.0,
         sigma: 10.0,
         beta_e: 20.0,

@@ -61,6 +61,8 @@ pub struct DobsccStepResult {
     pub psi: c_double,
     /// 1 while the run is certified from its first sample (as the FMU's precondition_ok).
     pub certified: c_int,
+    /// Mode 2: lower bound on the barrier the certificate keeps, at the sample (h otherwise).
+    pub h_cert: c_double,
 }
 
 /// The controller of one registered model, its parameter table and measurements erased.
@@ -265,6 +267,7 @@ fn result_of(o: &StepOutput) -> DobsccStepResult {
         qp_status: (o.qp_status != QpStatus::Solved) as c_int,
         psi: o.psi,
         certified: o.certified as c_int,
+        h_cert: o.h_cert,
     }
 }
 

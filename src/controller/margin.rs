@@ -42,6 +42,8 @@ pub struct HoldCertificate<'a, M: ControlAffine<N>, const N: usize> {
     pub compensation: f64,
     /// Where d lies during the window.
     pub d_window: Interval,
+    /// When the window starts (s): the sample's time plus the holds before it.
+    pub start_time: f64,
 }
 
 impl<'a, M: ControlAffine<N>, const N: usize> HoldCertificate<'a, M, N> {
@@ -64,6 +66,7 @@ impl<'a, M: ControlAffine<N>, const N: usize> HoldCertificate<'a, M, N> {
             window,
             compensation,
             d_window,
+            start_time: 0.0,
         }
     }
 

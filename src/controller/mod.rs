@@ -55,6 +55,13 @@ pub struct ControllerConfig<const Q: usize> {
     /// 1: a master that reads outputs after the step applies it one period late). The margin
     /// then covers `(1 + latency_steps) T` and the observer uses the input actually applied.
     pub latency_steps: usize,
+    /// The plant's dead time in samples: a command reaches the plant's actuator this many
+    /// periods after the controller outputs it. The certificate's window starts that much
+    /// later, after the commands in flight; the output u is not delayed (the plant delays it).
+    pub delay_steps: usize,
+    /// The disturbance is only known to move at most at dd_max (class 2, bounded rate), not
+    /// to follow the exosystem (7): the envelope grows by what it may have moved in each hold.
+    pub bounded_rate: bool,
     /// CBF rate beta_c (13).
     pub beta_c: f64,
     /// CLF rate sigma (17); mode 2 uses sigma_d = 1 - exp(-sigma T).
@@ -110,6 +117,12 @@ pub enum StepError {
         "no finite bound on h' over a hold of {period} s from this state (the set a hold can reach does not close: a finite escape, or a hold too long for one box): shorten T_s, or give the model hand-written bounds"
     )]
     HoldUnbounded { period: f64 },
+    /// A plant with a dead time is sampled at T_s exactly (its commands in flight are counted
+    /// in samples).
+    #[error(
+        "a step of {dt} s with a dead time: the controller covers commands in flight of whole samples and must be stepped at T_s = {period} s exactly"
+    )]
+    DelayNeedsPeriod { dt: f64, period: f64 },
     /// The model's equations left a function's domain (e.g. the square root of a negative
     /// level over the hold): the model does not describe the plant there.
     #[error("{0}")]
@@ -132,9 +145,36 @@ struct ObserverStep<const Q: usize> {
 struct Certified {
     phi: f64,
     psi: f64,
+    /// The certified window of this sample (when its input is certified).
+    window: Option<CertifiedWindow>,
     /// The applied input when the fallback overrides u_bar + k_d d_hat.
     fallback_command: Option<f64>,
     hint: Option<BoundaryHint>,
+}
+
+/// What a certified sample guarantees over its window: `h(t) >= h_start exp(-beta_c (t -
+/// start))` for t in `[start, start + len]`. The next sample's window starts inside it when
+/// commands are in flight (latency, dead time), so that sample may start from this bound
+/// instead of sweeping its own measurement over the commands in flight (which would charge the
+/// worst case of the lead and the disturbance over the whole dead time again).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CertifiedWindow {
+    pub start: f64,
+    pub len: f64,
+    pub h_start: f64,
+}
+
+impl CertifiedWindow {
+    /// The guaranteed lower bound on h at `t`, if t is inside the window.
+    fn bound_at(&self, t: f64, beta_c: f64) -> Option<f64> {
+        let tol = 1e-9 * (1.0 + t.abs());
+        (self.start - tol <= t && t <= self.start + self.len + tol && self.h_start >= 0.0).then(
+            || {
+                let decay = (-beta_c * (t - self.start).max(0.0)).exp() * (1.0 - 1e-12);
+                crate::interval::mul_down(self.h_start, decay)
+            },
+        )
+    }
 }
 
 /// Every real output of a sample (those of [`crate::setup::OUTPUTS`]) and the observer state
@@ -161,7 +201,9 @@ pub const HOLD_TOLERANCE: f64 = 1e-6;
 
 /// Largest supported `latency_steps`.
 pub const MAX_LATENCY: usize = 4;
-const RING: usize = MAX_LATENCY + 1;
+/// Largest supported `delay_steps`.
+pub const MAX_DELAY_STEPS: usize = 64;
+const RING: usize = MAX_LATENCY + MAX_DELAY_STEPS + 1;
 
 /// Everything one sample computes.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -174,6 +216,10 @@ pub struct StepOutput {
     pub u_bar: f64,
     pub d_hat: f64,
     pub h: f64,
+    /// Mode 2: a lower bound at the sample on the barrier the certificate keeps (h rounded
+    /// down, or a tighter set of the model's, e.g. one that accounts for an actuator's force in
+    /// flight); h otherwise.
+    pub h_cert: f64,
     /// h_e = h - beta e_bar^2 / 2 with the decaying certified error bound e_bar (mode 1, 2); h for SCC.
     pub h_e: f64,
     pub clf: f64,
@@ -216,6 +262,7 @@ pub struct Pending<const N: usize, const Q: usize, W> {
     command: f64,
     certified: bool,
     hint: Option<BoundaryHint>,
+    window: Option<CertifiedWindow>,
 }
 
 /// A DOBSCC controller for model `M` with observer gain `G`.
@@ -233,6 +280,8 @@ pub struct Controller<M: ControlAffine<N>, G, const N: usize, const P: usize, co
     certified: bool,
     /// Where the last certificate search found its boundary (the next one starts there).
     hint: Option<BoundaryHint>,
+    /// The last sample's certified window.
+    window: Option<CertifiedWindow>,
 }
 
 impl<M, G, const N: usize, const P: usize, const Q: usize> Controller<M, G, N, P, Q>
@@ -276,6 +325,12 @@ where
                 c.latency_steps
             ));
         }
+        if c.delay_steps > MAX_DELAY_STEPS {
+            return bad(format!(
+                "the dead time is {} samples; at most {MAX_DELAY_STEPS} are supported (raise T_s)",
+                c.delay_steps
+            ));
+        }
         if !(2.0 * c.beta_e > c.beta_c) {
             return bad(format!(
                 "Theorem 1 needs 2 beta_e > beta_c > 0, got beta_e = {}, beta_c = {}",
@@ -315,6 +370,7 @@ where
             count: 0,
             certified: true,
             hint: None,
+            window: None,
         })
     }
 
@@ -352,6 +408,7 @@ where
         self.count = 0;
         self.certified = true;
         self.hint = None;
+        self.window = None;
     }
 
     /// The input a sample with this command applies now: the command of `latency_steps`
@@ -405,6 +462,7 @@ where
         }
         // A domain error left by an earlier, failed evaluation is not this sample's.
         let _ = self.model.take_model_error();
+        self.model.check_state(x, w).map_err(StepError::Model)?;
         let c = &self.config;
         let observed = self.observer_step(t, x, w)?;
         let d_hat = (self.observer.exo.c * observed.xi_hat)[0];
@@ -418,16 +476,24 @@ where
         };
         let qp = self.nominal_qp(x, w, &lie, compensation);
         let mut sol = solver.solve(&qp);
-        // Where the certificate starts: h(x_k) rounded down.
-        let h_low = self.model.h_lower(x, w);
+        // Where the certificate starts: its barrier at x_k rounded down, given d_k in
+        // d_hat +- e_bound.
+        let d_now = Interval::around(d_hat, e_bound);
+        let h_low = if c.mode == Mode::DobsccSampled {
+            self.model.h_lower_given(x, w, d_now)
+        } else {
+            self.model.h_lower(x, w)
+        };
         let mut held = Certified {
             phi: 0.0,
             psi: 0.0,
+            window: None,
             fallback_command: None,
             hint: self.hint,
         };
         if c.mode == Mode::DobsccSampled {
             held = self.certify(
+                t,
                 x,
                 w,
                 &qp,
@@ -454,6 +520,11 @@ where
             u_bar: sol.u,
             d_hat,
             h: lie.h,
+            h_cert: if c.mode == Mode::DobsccSampled {
+                h_low
+            } else {
+                lie.h
+            },
             h_e,
             clf: lie.v,
             delta: sol.delta,
@@ -483,6 +554,7 @@ where
                 command: u_command,
                 certified,
                 hint: held.hint,
+                window: held.window.filter(|_| certified),
             },
         ))
     }
@@ -512,6 +584,12 @@ where
                 now: t,
             });
         }
+        if c.delay_steps > 0 && (dt - c.period).abs() > HOLD_TOLERANCE * c.period {
+            return Err(StepError::DelayNeedsPeriod {
+                dt,
+                period: c.period,
+            });
+        }
         let (design, is_new) = self.observer.design_for(dt)?;
         let in_model = self
             .model
@@ -535,6 +613,11 @@ where
                 dt,
                 (c.d_max, c.dd_max),
             ) + measured.rounding;
+            // Beyond (7): a bounded-rate disturbance moves by at most dd_max dt over the hold
+            // and its integral departs from dt d_k by at most dd_max dt^2 / 2; a lumped
+            // parameter error by what the model bounds from the measurements.
+            let (moved, integral) = self.unmodelled_change((&last.x, &last.w), (x, w), dt);
+            let q = q + integral;
             let innovation = measured.y - (design.c_gamma * self.observer.xi_hat)[0];
             if !self
                 .envelope
@@ -542,9 +625,10 @@ where
             {
                 class_violation = true;
             }
-            (Some(measured.y), design.f, design.k, q)
+            (Some(measured.y), design.f, design.k, (q, moved))
         } else {
-            (None, design.phi, SVector::zeros(), 0.0)
+            let (moved, _) = self.unmodelled_change((&last.x, &last.w), (x, w), dt);
+            (None, design.phi, SVector::zeros(), (0.0, moved))
         };
         let envelope = self.envelope.advanced(&self.observer.exo, &f, &k, q)?;
         Ok(ObserverStep {
@@ -553,6 +637,20 @@ where
             new_design: is_new.then_some(design),
             class_violation,
         })
+    }
+
+    /// How far the disturbance may move beyond the exosystem (7) over a hold of `dt`: its
+    /// change, and the departure of its integral from `dt` times its value at the start.
+    fn unmodelled_change(
+        &self,
+        sample0: (&SVector<f64, N>, &M::Exo),
+        sample1: (&SVector<f64, N>, &M::Exo),
+        dt: f64,
+    ) -> (f64, f64) {
+        let c = &self.config;
+        let rate = if c.bounded_rate { c.dd_max } else { 0.0 };
+        let lumped = self.model.lumped_change_bound(sample0, sample1, dt);
+        (rate * dt + lumped, rate * dt * dt / 2.0 + lumped * dt)
     }
 
     /// The CBF-CLF QP (17) of the mode: the CBF of (13) (mode 1) or the nominal one (mode 0);
@@ -603,6 +701,7 @@ where
     #[inline]
     fn certify(
         &self,
+        t: f64,
         x: &SVector<f64, N>,
         w: &M::Exo,
         qp: &CbfClfQp,
@@ -612,7 +711,7 @@ where
     ) -> Certified {
         let c = &self.config;
         let (u_min, u_max) = self.model.input_bounds();
-        let cert = self.hold_certificate(x, w, h_low, compensation, d_hat, e_bound);
+        let cert = self.hold_certificate(t, x, w, h_low, compensation, (d_hat, e_bound));
         let preferred = if sol.status == QpStatus::Solved && sol.u.is_finite() {
             sol.u
         } else {
@@ -649,6 +748,11 @@ where
         Certified {
             phi: lie.lf_h + lie.lg1_h * u + c.beta_c * lie.h - psi,
             psi,
+            window: (psi >= 0.0).then_some(CertifiedWindow {
+                start: cert.start_time,
+                len: cert.window,
+                h_start: cert.h_start,
+            }),
             fallback_command,
             hint: found.hint,
         }
@@ -685,51 +789,67 @@ where
     }
 
     /// The hold certificate of the sample (see [`margin`]): the window the command applies over,
-    /// after the inputs already decided when `latency_steps > 0`.
+    /// after the inputs already decided (`latency_steps`) and in flight (`delay_steps`).
     fn hold_certificate<'a>(
         &'a self,
+        t: f64,
         x: &SVector<f64, N>,
         w: &M::Exo,
         h: f64,
         compensation: f64,
-        d_hat: f64,
-        e_bound: f64,
+        (d_hat, e_bound): (f64, f64),
     ) -> HoldCertificate<'a, M, N> {
         let c = &self.config;
-        let lat = c.latency_steps;
+        let (lat, delay, k) = (c.latency_steps, c.delay_steps, self.count);
         let d_class = Interval::new(-c.d_max, c.d_max);
         let hold = c.period * (1.0 + HOLD_TOLERANCE);
-        let horizon = hold * (1 + lat) as f64;
-        let d_window = Interval::around(d_hat, e_bound + c.dd_max * horizon).clip(d_class);
-        let cert = |window| {
-            HoldCertificate::new(
-                &self.model,
-                (x, w),
-                h,
-                c.beta_c,
-                window,
-                compensation,
-                d_window,
-            )
+        // The plant applies, over hold j, the controller's output of hold j - delay (the
+        // resting input before the first), which is the command of sample j - delay - lat (the
+        // first command before that many exist).
+        let resting = self.model.resting_input(x).map(Interval::point).unwrap_or_else(|| {
+            let (lo, hi) = self.model.input_bounds();
+            Interval::new(lo, hi)
+        });
+        let source = |j: usize| -> Option<usize> {
+            (j >= delay).then(|| (j - delay).saturating_sub(lat))
         };
-        if lat == 0 || self.count == 0 {
-            // The command applies from now (or, at the first sample, for every hold up to
-            // L + 1 periods).
-            cert(horizon)
-        } else {
-            let decided = (self.count..self.count + lat)
-                .map(|j| self.commands[j.saturating_sub(lat) % RING])
-                .fold(Interval::new(f64::INFINITY, f64::NEG_INFINITY), |acc, u| {
-                    acc.hull(Interval::point(u))
-                });
-            // Over the L holds before the window, |d(t) - d_hat_k| <= e_bar_k + dd_max (t - t_k)
-            // too: the disturbance is as close to the estimate there as in the window (bounding
-            // it by the class alone lets a car held at standstill against a large disturbance
-            // drive off in the bound, and refuses every input).
-            let pre = hold * lat as f64;
-            let d_pre = Interval::around(d_hat, e_bound + c.dd_max * pre).clip(d_class);
-            cert(hold).after_decided(pre, decided, d_pre)
+        // This sample's command applies over holds first..first + len.
+        let first = if k == 0 { delay } else { k + lat + delay };
+        let len = if k == 0 { lat + 1 } else { 1 };
+        let window = hold * len as f64;
+        let pre = hold * (first - k) as f64;
+        let d_window = Interval::around(d_hat, e_bound + c.dd_max * (pre + window)).clip(d_class);
+        let mut cert = HoldCertificate::new(
+            &self.model,
+            (x, w),
+            h,
+            c.beta_c,
+            window,
+            compensation,
+            d_window,
+        );
+        cert.window_start = self.model.region_given(x, w, Interval::around(d_hat, e_bound));
+        // Over the holds before the window, |d(t) - d_hat_k| <= e_bar_k + dd_max (t - t_k)
+        // too: the disturbance is as close to the estimate there as in the window (bounding it
+        // by the class alone lets a car held at standstill against a large disturbance drive
+        // off in the bound, and refuses every input). Each hold is swept with its own input.
+        let d_pre = Interval::around(d_hat, e_bound + c.dd_max * pre).clip(d_class);
+        for j in k..first {
+            let u = match source(j) {
+                None => resting,
+                Some(i) => Interval::point(self.commands[i % RING]),
+            };
+            cert = cert.after_decided(hold, u, d_pre);
         }
+        cert.start_time = t + pre;
+        // The last certified window guarantees h at this window's start when it covers it.
+        if k > 0
+            && first > k
+            && let Some(carried) = self.window.and_then(|w| w.bound_at(t + pre, c.beta_c))
+        {
+            cert.h_start = cert.h_start.max(carried);
+        }
+        cert
     }
 
     /// Makes an evaluated sample part of the controller's history.
@@ -743,6 +863,7 @@ where
         self.count += 1;
         self.certified = pending.certified;
         self.hint = pending.hint;
+        self.window = pending.window;
         self.last = Some(pending.sample);
     }
 
@@ -766,6 +887,7 @@ where
             count: self.count,
             certified: self.certified,
             hint: self.hint,
+            window: self.window,
         }
     }
 
@@ -804,6 +926,15 @@ where
         {
             return bad("certificate search hint is not finite");
         }
+        if let Some(w) = s.window
+            && !(w.start.is_finite()
+                && w.len.is_finite()
+                && w.len >= 0.0
+                && w.h_start.is_finite()
+                && w.h_start >= 0.0)
+        {
+            return bad("certified window is not finite");
+        }
         self.last = s.last.map(|(t, x, w, u)| Sample { t, x, w, u });
         self.observer.xi_hat = s.xi_hat;
         self.envelope = s.envelope;
@@ -811,6 +942,7 @@ where
         self.count = s.count;
         self.certified = s.certified;
         self.hint = s.hint;
+        self.window = s.window;
         Ok(())
     }
 }
@@ -826,11 +958,12 @@ pub struct ControllerSnapshot<const N: usize, const Q: usize, W> {
     pub certified: bool,
     /// Only a starting guess of the next search (any finite value is safe).
     pub hint: Option<BoundaryHint>,
+    pub window: Option<CertifiedWindow>,
 }
 
 impl<const N: usize, const Q: usize> ControllerSnapshot<N, Q, f64> {
     /// Numbers written by [`Self::encode`].
-    pub const LEN: usize = 1 + N + 3 + Q + Q * Q + 2 + MAX_BLOCKS + RING + 1 + 1 + 4;
+    pub const LEN: usize = 1 + N + 3 + Q + Q * Q + 2 + MAX_BLOCKS + RING + 1 + 1 + 4 + 4;
 
     /// The snapshot as a flat list of numbers (flags as 0/1).
     pub fn encode(&self, out: &mut Vec<f64>) {
@@ -853,6 +986,10 @@ impl<const N: usize, const Q: usize> ControllerSnapshot<N, Q, f64> {
             dslope: 0.0,
         });
         out.extend([h.u, h.slope, h.du, h.dslope]);
+        match self.window {
+            Some(w) => out.extend([1.0, w.start, w.len, w.h_start]),
+            None => out.extend([0.0; 4]),
+        }
     }
 
     /// Reads what [`Self::encode`] wrote; flags must be 0 or 1 and the count a small integer.
@@ -900,6 +1037,12 @@ impl<const N: usize, const Q: usize> ControllerSnapshot<N, Q, f64> {
             du: h[2],
             dslope: h[3],
         });
+        let w = take(4);
+        let window = flag(w[0])?.then_some(CertifiedWindow {
+            start: w[1],
+            len: w[2],
+            h_start: w[3],
+        });
         Ok(Self {
             last: has_last.then_some((twu[0], x, twu[1], twu[2])),
             xi_hat,
@@ -913,6 +1056,7 @@ impl<const N: usize, const Q: usize> ControllerSnapshot<N, Q, f64> {
             count: count as usize,
             certified,
             hint,
+            window,
         })
     }
 }

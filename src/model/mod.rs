@@ -89,6 +89,46 @@ pub trait ControlAffine<const N: usize> {
         move |u| self.hold_segment(start, duration, u, d)
     }
 
+    /// A measured state the model cannot describe (e.g. a force beyond the actuator's
+    /// saturation), as a message naming the measurement; the sample is refused.
+    fn check_state(&self, _x: &SVector<f64, N>, _w: &Self::Exo) -> Result<(), String> {
+        Ok(())
+    }
+
+    /// The region at the sample given what the observer knows of the disturbance now, `d` in
+    /// `d_now` (the estimate and its certified error bound): a model whose reachable set
+    /// depends on the disturbance's present value (e.g. an acceleration through a lagging
+    /// actuator) uses it. The default ignores it.
+    fn region_given(&self, x: &SVector<f64, N>, w: &Self::Exo, _d_now: Interval) -> Self::Region {
+        self.region_at(x, w)
+    }
+
+    /// A lower bound on the barrier the certificate keeps, at the sample, given `d` in `d_now`
+    /// (see [`ControlAffine::region_given`]). The default is [`ControlAffine::h_lower`].
+    fn h_lower_given(&self, x: &SVector<f64, N>, w: &Self::Exo, _d_now: Interval) -> f64 {
+        self.h_lower(x, w)
+    }
+
+    /// The input the plant's actuator holds before the first sample, for a plant with a dead
+    /// time (the commands in flight when the controller starts). `None`: anything in the
+    /// input bounds.
+    fn resting_input(&self, _x: &SVector<f64, N>) -> Option<f64> {
+        None
+    }
+
+    /// A bound on how far the disturbance the observer sees moved over the hold from sample 0
+    /// to sample 1 beyond the declared class, from the measurements: the part a model lumps
+    /// into d when its parameters are only known to an interval (e.g. a mass error times a
+    /// measured force change). 0 for a model with exact parameters.
+    fn lumped_change_bound(
+        &self,
+        _sample0: (&SVector<f64, N>, &Self::Exo),
+        _sample1: (&SVector<f64, N>, &Self::Exo),
+        _dt: f64,
+    ) -> f64 {
+        0.0
+    }
+
     /// False when two successive measurements of the exogenous signals contradict their declared
     /// rate bound (the signals left the class the certificate assumes).
     fn exo_consistent(&self, _w0: &Self::Exo, _w1: &Self::Exo, _dt: f64) -> bool {

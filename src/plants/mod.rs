@@ -3,6 +3,7 @@
 //! DC motor (the plant of docs/own-model.md). The core above knows none of them.
 
 pub mod acc;
+pub mod acc_lag;
 pub mod dc_motor;
 pub mod servo;
 
@@ -16,6 +17,7 @@ macro_rules! for_each_model {
             "acc": $crate::plants::acc::AccSetup, $crate::plants::acc::AccPlant, 20.0 => $crate::plants::acc::AccEntry;
             "servo": $crate::plants::servo::ServoSetup, $crate::plants::servo::ServoPlant, 5.0;
             "dc_motor": $crate::plants::dc_motor::DcMotorSetup, $crate::plants::dc_motor::DcMotorPlant, 1.0;
+            "acc_lag": $crate::plants::acc_lag::AccLagSetup, $crate::plants::acc_lag::AccVehicleLag, 20.0;
         }
     };
 }

@@ -346,7 +346,7 @@ impl<S: ControllerSetup> FmuModel for ControllerFmu<S> {
 }
 
 /// Outputs of a held sample, as saved.
-const HELD_LEN: usize = 13;
+const HELD_LEN: usize = 14;
 
 fn held_numbers(o: &StepOutput) -> [f64; HELD_LEN] {
     [
@@ -363,6 +363,7 @@ fn held_numbers(o: &StepOutput) -> [f64; HELD_LEN] {
         o.e_bound,
         (o.qp_status != QpStatus::Solved) as u8 as f64 + 2.0 * o.cbf_active as u8 as f64,
         o.certified as u8 as f64,
+        o.h_cert,
     ]
 }
 
@@ -398,6 +399,7 @@ fn held_from(h: &[f64], (u_min, u_max): (f64, f64)) -> Result<StepOutput, String
         },
         cbf_active: flags as u8 & 2 != 0,
         certified: h[12] != 0.0,
+        h_cert: h[13],
         ..Default::default()
     })
 }

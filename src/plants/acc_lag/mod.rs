@@ -1,0 +1,12 @@
+//! Adaptive cruise control through a powertrain: the ACC of Section V with a first-order lag
+//! between the commanded and the delivered force, a dead time, a mass known to an interval and
+//! a disturbance of bounded rate ([`model`]), its parameters and contract ([`params`]) and the
+//! vehicle it is tested against ([`vehicle`]).
+
+pub mod model;
+pub mod params;
+pub mod vehicle;
+
+pub use model::{AccLagModel, AccLagObserverGain, AccLagRegion, AccLagState};
+pub use params::*;
+pub use vehicle::{AccVehicleLag, AccVehicleLagParams};

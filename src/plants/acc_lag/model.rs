@@ -1,0 +1,498 @@
+//! Adaptive cruise control through a powertrain: `x = [p, v, z, F]`,
+//! `m_true v' = F - F_r(v) + g d(t)`, `z' = v_l - v`, `F' = (sat(u(t - D)) - F) / tau` with the
+//! lag tau anywhere in `[tau_min, tau_max]`, the true mass anywhere in `[m_min, m_max]`, the
+//! actuator saturating at `-c_d m_true g` and `c_a m_true g`, and the dead time D a whole number
+//! of samples (the controller's window starts after the commands in flight).
+//!
+//! Two barriers (docs/margin.md, "Actuator lag"):
+//! - the promise, the braking-distance barrier of the ACC,
+//!   `h = z - d_0 - T_h v - v^2 / (2 b_e) + v_l^2 / (2 a_lead_max)`, `b_e = c_d g - g d_max / m_min`
+//!   (the braking deceleration guaranteed for the worst mass and disturbance);
+//! - the set the certificate keeps, `h_lag = z - d_0 - T_h (v + tau_max a+) - q^2 / (2 b_q) +
+//!   v_l^2 / (2 a_lead_max)`, `q = v + tau_max (a + b_q)+`, where `a = v'` is the acceleration now
+//!   (the measured force and the observer's estimate of d give it). Under full braking `a`
+//!   relaxes towards `-a_b <= -b_e` at the rate `1 / tau`, so q, the speed the car would have
+//!   once the force has settled, falls at least at `b_q = b_e - tau_max (F_r' |a| + g dd_max) /
+//!   m_min`: the car stops within `q^2 / (2 b_q)` and `h_lag' >= 0`. `h_lag <= h` (q >= v,
+//!   b_q <= b_e), so `h_lag >= 0` keeps the promise. The relative degree 2 (u reaches h only
+//!   through F) is absorbed in the construction: h_lag sees F through a.
+//!
+//! The observer estimates the disturbance the nominal mass m sees, `d~ = d + (m - m_true) a /
+//! g` (so `a = (F - F_r + g d~) / m` exactly, whatever the true mass); the part of its change
+//! that comes from the mass error is bounded from the measured force change
+//! ([`ControlAffine::lumped_change_bound`]).
+
+use nalgebra::{SMatrix, SVector, Vector4, vector};
+
+use crate::interval::Interval;
+use crate::model::{ControlAffine, HoldSegment, ObserverGain};
+
+pub type AccLagState = Vector4<f64>;
+
+/// Indices into the state `[p, v, z, F]`.
+pub const P: usize = 0;
+pub const V: usize = 1;
+pub const Z: usize = 2;
+pub const F: usize = 3;
+
+/// Below this speed (m/s) at either end of a hold the car may have been held at standstill.
+pub const STANDSTILL_SPEED: f64 = 0.05;
+
+/// The vehicle and its powertrain as the controller knows them: nominal values and the
+/// intervals the certificate covers.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AccLagModel {
+    /// Nominal mass (the observer's).
+    pub m: f64,
+    pub m_min: f64,
+    pub m_max: f64,
+    pub g: f64,
+    pub f0: f64,
+    pub f1: f64,
+    pub f2: f64,
+    pub c_a: f64,
+    pub c_d: f64,
+    pub t_h: f64,
+    pub v_d: f64,
+    /// Speed gain of the reference force u_ref = F_r(v) - m k_v (v - v_d).
+    pub k_v: f64,
+    pub d_standstill: f64,
+    pub a_lead_max: f64,
+    pub tau_min: f64,
+    pub tau_max: f64,
+    /// Bound on the whole true disturbance |d| (kg).
+    pub d_max: f64,
+    /// Bound on its rate |d'| (kg/s).
+    pub dd_max: f64,
+    /// b_e of the promise.
+    pub b_e: f64,
+    /// b_q of the certificate's set.
+    pub b_q: f64,
+    /// Largest |a| the certificate's b_q accounts for (the drag's share of b_e - b_q).
+    pub accel_max: f64,
+}
+
+impl AccLagModel {
+    /// Rolling and aerodynamic resistance `F_r = f0 + f1 v + f2 v^2`.
+    pub fn drag(&self, v: f64) -> f64 {
+        self.f0 + self.f1 * v + self.f2 * v * v
+    }
+
+    /// `[1 / m_max, 1 / m_min]`.
+    fn inverse_mass(&self) -> Interval {
+        Interval::point(1.0) / Interval::new(self.m_min, self.m_max)
+    }
+
+    /// The force the powertrain can deliver: `[-c_d m_max g, c_a m_max g]`.
+    fn force_range(&self) -> Interval {
+        Interval::new(
+            -self.c_d * self.m_max * self.g,
+            self.c_a * self.m_max * self.g,
+        )
+    }
+
+    /// What a command in `u` becomes after the saturation `[-c_d m_true g, c_a m_true g]`, for
+    /// any true mass.
+    fn saturated(&self, u: Interval) -> Interval {
+        let (lo_d, hi_d) = (-self.c_d * self.m_max * self.g, -self.c_d * self.m_min * self.g);
+        let (lo_a, hi_a) = (self.c_a * self.m_min * self.g, self.c_a * self.m_max * self.g);
+        Interval::new(u.lo.clamp(lo_d, lo_a), u.hi.clamp(hi_d, hi_a))
+    }
+
+    /// `(sat(u) - F_0) / m_true` over the true masses (sat depends on the mass): the extremes lie
+    /// at the ends of [m_min, m_max] or where a saturation limit crosses u, since the quotient is
+    /// monotone in m between those.
+    fn pull_over_masses(&self, u: Interval, force: Interval) -> Interval {
+        let at = |m: f64| {
+            let (lo, hi) = (-self.c_d * m * self.g, self.c_a * m * self.g);
+            (Interval::new(u.lo.clamp(lo, hi), u.hi.clamp(lo, hi)) - force).div_pos(m)
+        };
+        let mut out = at(self.m_min).hull(at(self.m_max));
+        for end in [u.lo, u.hi] {
+            for m in [-end / (self.c_d * self.g), end / (self.c_a * self.g)] {
+                if m > self.m_min && m < self.m_max {
+                    out = out.hull(at(m));
+                }
+            }
+        }
+        out
+    }
+
+    /// Accelerations possible from the force and the speed alone, `(F - F_r(v) + g d) /
+    /// m_true` with |d| <= d_max.
+    fn physical_accel(&self, v: Interval, force: Interval) -> Interval {
+        let drag = v.max_with(0.0).quadratic(self.f0, self.f1, self.f2);
+        let dist = Interval::new(-self.d_max, self.d_max).scale(self.g);
+        (force - drag + dist) * self.inverse_mass()
+    }
+
+    /// A bound on |v'| over a hold of `period` from speed `v`: a fixed point of `a >= (|F|max +
+    /// g d_max + F_r(|v| + a T)) / m_min`.
+    pub fn accel_bound(&self, v: f64, period: f64) -> f64 {
+        let force = self.force_range().mag();
+        let bound = |a: f64| {
+            let s = v.abs() + a * period;
+            (force + self.g * self.d_max + self.drag(s)) / self.m_min
+        };
+        let mut a = bound(0.0);
+        for _ in 0..64 {
+            let next = bound(a);
+            if next <= a {
+                return a;
+            }
+            a = next * (1.0 + 1e-9);
+        }
+        f64::INFINITY
+    }
+
+    /// The certificate's barrier over a box: `h_lag` decreases with v (v >= 0) and with a, so
+    /// its lower end is at the fast end and the largest acceleration.
+    fn lag_barrier(&self, v: Interval, z: Interval, a: Interval, v_l: Interval) -> Interval {
+        let tau = self.tau_max;
+        let v = v.max_with(0.0);
+        let a_up = Interval::point(a.hi);
+        let reaction = (v + a_up.max_with(0.0).scale(tau)).scale(self.t_h);
+        let q = v + (a_up + self.b_q).max_with(0.0).scale(tau);
+        z - Interval::point(self.d_standstill) - reaction - q.square().div_pos(2.0 * self.b_q)
+            + v_l.square().div_pos(2.0 * self.a_lead_max)
+    }
+
+    /// The promise h over a box.
+    fn promise(&self, v: Interval, z: Interval, v_l: Interval) -> Interval {
+        z - Interval::point(self.d_standstill)
+            - v.scale(self.t_h)
+            - v.square().div_pos(2.0 * self.b_e)
+            + v_l.square().div_pos(2.0 * self.a_lead_max)
+    }
+}
+
+/// The reachable box of what h_lag' depends on.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AccLagRegion {
+    pub v: Interval,
+    /// Delivered force F.
+    pub force: Interval,
+    /// `a = (F - F_r(v) + g d) / m_true`, the acceleration while the car moves (the one its
+    /// forces would give when it is held at standstill).
+    pub accel: Interval,
+    pub v_l: Interval,
+}
+
+impl ControlAffine<4> for AccLagModel {
+    /// The lead vehicle's speed v_l (m/s).
+    type Exo = f64;
+
+    /// The nominal model (the observer reads only the v row; F's row uses the lag's midpoint).
+    fn f(&self, x: &AccLagState, v_l: &f64) -> AccLagState {
+        let tau = 0.5 * (self.tau_min + self.tau_max);
+        vector![
+            x[V],
+            (x[F] - self.drag(x[V])) / self.m,
+            v_l - x[V],
+            -x[F] / tau
+        ]
+    }
+    fn g1(&self, _x: &AccLagState) -> AccLagState {
+        vector![0.0, 0.0, 0.0, 2.0 / (self.tau_min + self.tau_max)]
+    }
+    fn g2(&self, _x: &AccLagState) -> AccLagState {
+        vector![0.0, self.g / self.m, 0.0, 0.0]
+    }
+    /// The promise, the braking-distance barrier.
+    fn h(&self, x: &AccLagState, v_l: &f64) -> f64 {
+        x[Z] - self.d_standstill - self.t_h * x[V] - x[V] * x[V] / (2.0 * self.b_e)
+            + v_l * v_l / (2.0 * self.a_lead_max)
+    }
+    fn h_lower(&self, x: &AccLagState, v_l: &f64) -> f64 {
+        self.promise(
+            Interval::point(x[V]),
+            Interval::point(x[Z]),
+            Interval::point(*v_l),
+        )
+        .lo
+    }
+    /// The certificate's set h_lag at the sample, with the acceleration from the measured force
+    /// and `d~` in `d_now`.
+    fn h_lower_given(&self, x: &AccLagState, v_l: &f64, d_now: Interval) -> f64 {
+        let r = self.region_given(x, v_l, d_now);
+        self.lag_barrier(r.v, Interval::point(x[Z]), r.accel, r.v_l).lo
+    }
+    fn grad_h(&self, x: &AccLagState, _v_l: &f64) -> AccLagState {
+        vector![0.0, -(self.t_h + x[V] / self.b_e), 1.0, 0.0]
+    }
+    fn clf(&self, x: &AccLagState, _v_l: &f64) -> f64 {
+        (x[V] - self.v_d).powi(2)
+    }
+    fn grad_clf(&self, x: &AccLagState, _v_l: &f64) -> AccLagState {
+        vector![0.0, 2.0 * (x[V] - self.v_d), 0.0, 0.0]
+    }
+    /// The force that settles the speed at v_d with the rate k_v: u reaches V only through the
+    /// lag, so the QP's CLF row does not move u and the reference does the tracking.
+    fn u_ref(&self, x: &AccLagState, _v_l: &f64) -> f64 {
+        self.drag(x[V].max(0.0)) - self.m * self.k_v * (x[V] - self.v_d)
+    }
+    /// Commands up to the saturation of the heaviest car: the actuator clips them to the true
+    /// mass's.
+    fn input_bounds(&self) -> (f64, f64) {
+        let r = self.force_range();
+        (r.lo, r.hi)
+    }
+    /// g1 k_d = -g2 has no solution here (d enters v', u enters F'); the compensation cancels
+    /// d at steady state, and the certificate bounds the hold with d and u apart.
+    fn k_d(&self, _x: &AccLagState) -> f64 {
+        -self.g
+    }
+    fn safest_input(&self, _x: &AccLagState, _v_l: &f64) -> Option<f64> {
+        Some(self.input_bounds().0)
+    }
+    fn exo_rate_bound(&self) -> f64 {
+        self.a_lead_max
+    }
+
+    type Region = AccLagRegion;
+
+    /// Without the observer: the acceleration from the force and the class alone.
+    fn region_at(&self, x: &AccLagState, v_l: &f64) -> AccLagRegion {
+        let (v, force) = (Interval::point(x[V]), Interval::point(x[F]));
+        AccLagRegion {
+            v,
+            force,
+            accel: self.physical_accel(v, force),
+            v_l: Interval::point(*v_l),
+        }
+    }
+
+    /// `a = (F - F_r(v) + g d~) / m` with the nominal mass, exact for any true mass, clipped to
+    /// what the force allows.
+    fn region_given(&self, x: &AccLagState, v_l: &f64, d_now: Interval) -> AccLagRegion {
+        let mut r = self.region_at(x, v_l);
+        let drag = r.v.max_with(0.0).quadratic(self.f0, self.f1, self.f2);
+        let observed = (r.force - drag + d_now.scale(self.g)).div_pos(self.m);
+        r.accel = observed.clip(r.accel);
+        r
+    }
+
+    /// The delivered force must lie within the saturation of the heaviest car.
+    fn check_state(&self, x: &AccLagState, _v_l: &f64) -> Result<(), String> {
+        let r = self.force_range();
+        let tol = 1e-9 * r.mag();
+        if x[F] < r.lo - tol || x[F] > r.hi + tol {
+            return Err(format!(
+                "measured F = {} N is outside the powertrain's saturation [-c_d m_max g, c_a m_max g] = [{}, {}] N",
+                x[F], r.lo, r.hi
+            ));
+        }
+        Ok(())
+    }
+
+    fn resting_input(&self, x: &AccLagState) -> Option<f64> {
+        Some(x[F])
+    }
+
+    /// h_lag' over the box reachable in the segment (module docs):
+    /// `h_lag' >= -v - T_h (v' + tau a' [a > 0]) - (q / b_q) (v' + tau a' [a + b_q > 0])`, the
+    /// lead's terms being >= 0 for any lead within its rate bound, with
+    /// `tau a' = (tau_max / tau) (sat(u) - F) / m_true - tau_max (F_r'(v) v' - g d') / m_true`.
+    /// The force moves monotonically from F_0 towards sat(u), by at most the fraction
+    /// `1 - exp(-T / tau_min)` of the way.
+    fn hold_segment(
+        &self,
+        start: &AccLagRegion,
+        duration: f64,
+        u: Interval,
+        d: Interval,
+    ) -> HoldSegment<AccLagRegion> {
+        let target = self.saturated(u);
+        let reach = if self.tau_min > 0.0 {
+            // 1 - exp(-T / tau_min), rounded up.
+            (-(-duration / self.tau_min).exp_m1() * (1.0 + 1e-12)).min(1.0)
+        } else {
+            1.0
+        };
+        let moved = (target - start.force) * Interval::new(0.0, reach);
+        let force = (start.force + moved).clip(self.force_range());
+        // (sat(u) - F_0) / m_true, with the mass that saturates and the one that divides tied.
+        let pull_0 = self.pull_over_masses(u, start.force);
+        let inv_m = self.inverse_mass();
+        let dist_rate = Interval::new(-self.dd_max, self.dd_max).scale(self.g);
+        let slope = |v: Interval| Interval::new(self.f1, self.f1) + v.max_with(0.0).scale(2.0 * self.f2);
+        // Speeds first from the physical accelerations, then the observed one carried along:
+        // `a(t) = a_0 + (F(t) - F_0) / m_true + int (g d' - F_r' v') / m_true`.
+        let a_bound = self.accel_bound(start.v.hi.max(0.0), duration);
+        let mut v = start
+            .v
+            .sweep(Interval::new(-a_bound, a_bound), duration)
+            .max_with(0.0);
+        let mut accel = self.physical_accel(v, force);
+        // At v = 0 the brakes may hold the car: v' = 0 with any a <= 0.
+        let speed_rate = |v: Interval, accel: Interval| {
+            if v.lo <= 0.0 {
+                accel.hull(Interval::point(0.0))
+            } else {
+                accel
+            }
+        };
+        for _ in 0..2 {
+            let drift = (dist_rate - slope(v) * speed_rate(v, accel)) * inv_m;
+            accel = (start.accel
+                + pull_0 * Interval::new(0.0, reach)
+                + drift * Interval::new(0.0, duration))
+                .clip(self.physical_accel(v, force));
+            v = start
+                .v
+                .sweep(speed_rate(v, accel), duration)
+                .max_with(0.0)
+                .clip(v);
+        }
+        let v_rate = speed_rate(v, accel);
+        let lag_ratio = Interval::new(
+            1.0,
+            if self.tau_min > 0.0 {
+                self.tau_max / self.tau_min * (1.0 + 1e-15)
+            } else {
+                f64::INFINITY
+            },
+        );
+        // sat(u) - F(t) lies between (1 - reach) and 1 times sat(u) - F_0: F moves towards the
+        // target, by at most the fraction `reach` of the way.
+        let pull = pull_0 * Interval::new(1.0 - reach, 1.0) * lag_ratio;
+        let drift = ((dist_rate - slope(v) * v_rate) * inv_m).scale(self.tau_max);
+        let tau_rate = pull + drift;
+        // The same v' + tau_max a' with a's dependence on F kept: while the car moves,
+        // `v' + tau_max a' = (sat(u) - F_r + g d) / m_true + (tau_max / tau - 1) (sat(u) - F) /
+        // m_true + drift`. With an exactly known mass the observer's d is the true one.
+        let d_true = if self.m_min == self.m_max {
+            d.clip(Interval::new(-self.d_max, self.d_max))
+        } else {
+            Interval::new(-self.d_max, self.d_max)
+        };
+        let drag = v.quadratic(self.f0, self.f1, self.f2);
+        let direct = if v.lo > 0.0 {
+            self.pull_over_masses(u, drag - d_true.scale(self.g))
+                + pull_0 * Interval::new(1.0 - reach, 1.0) * (lag_ratio + -1.0)
+                + drift
+        } else {
+            Interval::new(f64::NEG_INFINITY, f64::INFINITY)
+        };
+        // d/dt of `v + tau_max (a - threshold)+`: v' where a <= threshold, v' + tau_max a' above;
+        // the two parts of the box are bounded apart (v' is largest where a is).
+        let gated = |threshold: f64| {
+            let below = (accel.lo <= threshold)
+                .then(|| speed_rate(v, Interval::new(accel.lo, accel.hi.min(threshold))));
+            let above = (accel.hi > threshold).then(|| {
+                (speed_rate(v, Interval::new(accel.lo.max(threshold), accel.hi)) + tau_rate)
+                    .clip(direct)
+            });
+            match (below, above) {
+                (Some(x), Some(y)) => x.hull(y),
+                (Some(x), None) | (None, Some(x)) => x,
+                (None, None) => Interval::point(f64::NAN),
+            }
+        };
+        let reaction_rate = gated(0.0);
+        let q_rate = gated(-self.b_q);
+        let q = v + (accel + self.b_q).max_with(0.0).scale(self.tau_max);
+        let hdot = -(Interval::point(v.hi)
+            + reaction_rate.scale(self.t_h)
+            + (q * q_rate).div_pos(self.b_q))
+        .hi;
+        let lead = self.a_lead_max;
+        HoldSegment {
+            hdot_min: if hdot.is_nan() {
+                f64::NEG_INFINITY
+            } else {
+                hdot
+            },
+            reached: AccLagRegion {
+                v,
+                force,
+                accel,
+                v_l: start
+                    .v_l
+                    .sweep(Interval::new(-lead, lead), duration)
+                    .max_with(0.0),
+            },
+        }
+    }
+
+    /// The lead's speed changes by at most a_lead_max dt between samples and is never negative.
+    fn exo_consistent(&self, v_l0: &f64, v_l1: &f64, dt: f64) -> bool {
+        let tol = 1e-9 * (1.0 + v_l0.abs());
+        *v_l1 >= -tol && (v_l1 - v_l0).abs() <= self.a_lead_max * dt * (1.0 + 1e-9) + tol
+    }
+
+    /// The car may have stopped during the hold if either sample is slow or the strongest
+    /// deceleration could have brought it to rest between them.
+    fn follows_model(
+        &self,
+        (x0, _): (&AccLagState, &f64),
+        (x1, _): (&AccLagState, &f64),
+        _u: f64,
+        dt: f64,
+    ) -> bool {
+        let decel = (self.drag(x0[V].max(0.0)) + self.c_d * self.m_max * self.g
+            + self.g * self.d_max)
+            / self.m_min;
+        x0[V].min(x1[V]) > STANDSTILL_SPEED && x0[V] - decel * dt > STANDSTILL_SPEED
+    }
+
+    /// `d~ = d + (m - m_true) a / g` changes over the hold by `|m - m_true| |delta a| / g` beyond
+    /// d itself, with `|delta a| <= (|delta F| + F_r' A dt + g dd_max dt) / m_min`: the force
+    /// moves monotonically between the samples (the command is constant over a hold), so its
+    /// change is the measured one.
+    fn lumped_change_bound(
+        &self,
+        (x0, _): (&AccLagState, &f64),
+        (x1, _): (&AccLagState, &f64),
+        dt: f64,
+    ) -> f64 {
+        let spread = (self.m - self.m_min).max(self.m_max - self.m);
+        if spread == 0.0 {
+            return 0.0;
+        }
+        let a = self.accel_bound(x0[V].max(x1[V]).max(0.0), dt);
+        let speed = x0[V].abs().max(x1[V].abs()) + a * dt;
+        let drag_slope = self.f1 + 2.0 * self.f2 * speed;
+        let da = ((x1[F] - x0[F]).abs() + drag_slope * a * dt + self.g * self.dd_max * dt)
+            / self.m_min;
+        spread * da / self.g * (1.0 + 1e-9)
+    }
+
+    /// Along a hold the observer reads `f_v = (F - F_r(v)) / m`:
+    /// `f_v'' = (F'' - F_r'' v'^2 - F_r' v'') / m`, `|F'| <= |u - F| / tau_min`,
+    /// `|F''| <= |u - F| / tau_min^2`.
+    fn drift_curvature_bound(
+        &self,
+        x: &AccLagState,
+        _v_l: &f64,
+        period: f64,
+        _d_max: f64,
+        dd_max: f64,
+    ) -> AccLagState {
+        let a = self.accel_bound(x[V], period);
+        let speed = x[V].abs() + a * period;
+        let span = self.force_range().width();
+        let tau = self.tau_min.max(1e-6);
+        let (f_rate, f_curv) = (span / tau, span / (tau * tau));
+        let drag_slope = self.f1 + 2.0 * self.f2 * speed;
+        let jerk = (f_rate + drag_slope * a + self.g * dd_max) / self.m_min;
+        let curv = (f_curv + 2.0 * self.f2 * a * a + drag_slope * jerk) / self.m;
+        vector![f64::INFINITY, curv, f64::INFINITY, f64::INFINITY]
+    }
+}
+
+/// The observer gain r(x) = [l_1 v; l_2 v] of the ACC: it reads only the speed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AccLagObserverGain {
+    pub l_1: f64,
+    pub l_2: f64,
+}
+
+impl ObserverGain<4, 2> for AccLagObserverGain {
+    fn r(&self, x: &AccLagState) -> SVector<f64, 2> {
+        vector![self.l_1 * x[V], self.l_2 * x[V]]
+    }
+    fn s(&self, _x: &AccLagState) -> SMatrix<f64, 2, 4> {
+        SMatrix::<f64, 2, 4>::new(0.0, self.l_1, 0.0, 0.0, 0.0, self.l_2, 0.0, 0.0)
+    }
+}

@@ -1,0 +1,301 @@
+//! The parameters of the ACC through a powertrain (controller and vehicle), its measurements
+//! and its plant contract.
+
+use nalgebra::{SVector, vector};
+
+use super::model::{AccLagModel, AccLagObserverGain};
+use crate::contract::{Dobscc, DobsccController, Plant};
+use crate::controller::Mode;
+use crate::params::{InputSpec, Row};
+use crate::plants::acc::{ACC_UNITS, rows as acc};
+use crate::setup::{OutputUnits, SetupInfo};
+use crate::tuning::{DisturbanceModel, HasTuning};
+
+/// The rows the controller's and the vehicle's tables share (beside the ACC's physics rows).
+pub mod rows {
+    use super::Row;
+
+    pub const C_A: Row = Row::new(
+        "c_a",
+        "1",
+        "Largest traction force as a fraction of m g: the powertrain saturates at c_a m g (true mass)",
+        1.0,
+        [1e-3, 10.0],
+    );
+    pub const C_D: Row = Row::new(
+        "c_d",
+        "1",
+        "Largest braking force as a fraction of m g: the brakes saturate at -c_d m g (true mass)",
+        1.0,
+        [1e-3, 10.0],
+    );
+    pub const INPUT_DELAY: Row = Row::new(
+        "input_delay",
+        "s",
+        "Dead time D between a command and the powertrain acting on it (a whole number of T_s for the controller)",
+        0.0,
+        [0.0, 2.0],
+    );
+    pub const M_MIN: Row = Row::new(
+        "m_min",
+        "kg",
+        "Lightest mass the certificate covers (b_e uses it)",
+        1500.0,
+        [1.0, 1e6],
+    );
+    pub const D_MAX: Row = Row::new(
+        "d_max",
+        "kg",
+        "Declared bound on the disturbance (force g d): the whole |d| for the bounded-rate class, the harmonic's amplitude otherwise; b_e = c_d g - g d_max / m_min",
+        300.0,
+        [0.0, 1e6],
+    );
+}
+
+crate::params! {
+    /// Every tuning value of the ACC controller through a powertrain. The defaults: the ACC of
+    /// Section V with a powertrain lag anywhere in [0.2, 0.5] s, a mass anywhere in
+    /// [1500, 2100] kg and a disturbance of any waveform with |d| <= 300 kg, |d'| <= 100 kg/s.
+    pub struct AccLagControllerParams in ACC_LAG_CONTROLLER_PARAMS, units ACC_UNITS {
+        @sampling { mode: 2.0, T_s: 0.01 }
+        /// Nominal mass (the observer's model)
+        m = acc::M;
+        g = acc::G;
+        f0 = acc::F0;
+        f1 = acc::F1;
+        f2 = acc::F2;
+        c_a = rows::C_A;
+        c_d = rows::C_D;
+        t_h = acc::T_H;
+        /// Desired speed of the CLF V = (v - v_d)^2
+        v_d "v_d": "m/s" = 24.0, [0.0, 200.0], tunable;
+        /// Speed gain of the reference force u_ref = F_r(v) - m k_v (v - v_d)
+        k_v "k_v": "1/s" = 1.0, [0.0, 100.0], tunable;
+        @qp {
+            beta_c: 5.0, sigma: 5.0, beta_e: 10.0, beta: 1.0 / 300.0, mu: 2e-2,
+            H: 2.0 / (1650.0 * 1650.0), omega: 2.0 * std::f64::consts::PI,
+        }
+        /// Observer gain: first coefficient of r(x) = [l_1 v; l_2 v]
+        l_1 "l_1": "kg.s/m" = 3363.9, [0.0, 1e9], above_min;
+        /// Observer gain: second coefficient of r(x) = [l_1 v; l_2 v]
+        l_2 "l_2": "kg/m" = 16819.5, [0.0, 1e9], above_min;
+        @class { xi_err0_max: 300.0, d_max: 300.0, dd_max: 100.0 }
+        /// Disturbance model: 0 = harmonic of frequency omega (31); 1 = constant bias plus that harmonic, |bias| <= d_bias_max; 2 = bounded rate: any waveform with |d| <= d_max, |d'| <= dd_max
+        disturbance_model "disturbance_model": "1" = 2.0, [0.0, 2.0], integer;
+        /// Declared bound on the constant part of the disturbance (disturbance_model 1); also in b_e
+        d_bias_max "d_bias_max": "kg" = 0.0, [0.0, 1e6];
+        d_standstill = acc::D_STANDSTILL;
+        a_lead_max = acc::A_LEAD_MAX;
+        /// Shortest powertrain lag the certificate covers
+        tau_min "tau_min": "s" = 0.2, [0.0, 10.0], above_min;
+        /// Longest powertrain lag the certificate covers
+        tau_max "tau_max": "s" = 0.5, [0.0, 10.0], above_min;
+        input_delay = rows::INPUT_DELAY;
+        m_min = rows::M_MIN;
+        /// Heaviest mass the certificate covers
+        m_max "m_max": "kg" = 2100.0, [1.0, 1e6];
+    }
+}
+
+/// The controller's measurements (speed, gap, lead speed, delivered force), in this order.
+pub static ACC_LAG_INPUTS: [InputSpec; 4] = [
+    InputSpec::new("v", "m/s", "Measured follower speed", 20.0, [-50.0, 150.0]),
+    InputSpec::new(
+        "z",
+        "m",
+        "Measured gap to the lead vehicle",
+        100.0,
+        [-1e4, 1e6],
+    ),
+    InputSpec::new(
+        "v_l",
+        "m/s",
+        "Measured lead vehicle speed",
+        14.0,
+        [-50.0, 150.0],
+    ),
+    InputSpec::new(
+        "F",
+        "N",
+        "Force the powertrain delivers now (wheel torque over wheel radius); within the saturation [-c_d m_max g, c_a m_max g]",
+        0.0,
+        [-1e7, 1e7],
+    ),
+];
+
+/// The ACC through a powertrain as a plant of the contract.
+pub struct AccLag;
+
+/// The controller for every front end (the `DobsccAccLag` FMU, the CLI, the C API).
+pub type AccLagSetup = Dobscc<AccLag, 4>;
+
+/// The controller with its disturbance model.
+pub type AccLagController = DobsccController<AccLag, 4>;
+
+impl AccLagControllerParams {
+    pub fn disturbance(&self) -> DisturbanceModel {
+        match self.disturbance_model as i64 {
+            0 => DisturbanceModel::Harmonic,
+            1 => DisturbanceModel::BiasHarmonic {
+                bias_max: self.d_bias_max,
+            },
+            _ => DisturbanceModel::BoundedRate,
+        }
+    }
+
+    /// The bound on the whole |d|: d_max, plus the bias bound for model 1.
+    pub fn disturbance_bound(&self) -> f64 {
+        self.d_max + self.disturbance().bias_max()
+    }
+
+    /// b_e = c_d g - g |d|max / m_min: the braking deceleration guaranteed for the lightest car
+    /// (its brakes saturate lowest) under the strongest disturbance.
+    pub fn braking_decel(&self) -> f64 {
+        self.c_d * self.g - self.g * self.disturbance_bound() / self.m_min
+    }
+
+    /// The dead time in samples, when it is a whole number of them.
+    pub fn delay_steps(&self) -> Option<usize> {
+        let n = self.input_delay / self.t_s;
+        let k = n.round();
+        ((n - k).abs() <= 1e-6 * n.max(1.0)).then_some(k as usize)
+    }
+
+    pub fn model(&self) -> AccLagModel {
+        let b_e = self.braking_decel();
+        let accel_max = (self.c_d * self.m_max * self.g
+            + self.g * self.disturbance_bound()
+            + self.f0
+            + self.f1 * DESIGN_SPEED
+            + self.f2 * DESIGN_SPEED * DESIGN_SPEED)
+            / self.m_min;
+        let drag_slope = self.f1 + 2.0 * self.f2 * DESIGN_SPEED;
+        let b_q = b_e - self.tau_max * (drag_slope * accel_max + self.g * self.dd_max) / self.m_min;
+        AccLagModel {
+            m: self.m,
+            m_min: self.m_min,
+            m_max: self.m_max,
+            g: self.g,
+            f0: self.f0,
+            f1: self.f1,
+            f2: self.f2,
+            c_a: self.c_a,
+            c_d: self.c_d,
+            t_h: self.t_h,
+            v_d: self.v_d,
+            k_v: self.k_v,
+            d_standstill: self.d_standstill,
+            a_lead_max: self.a_lead_max,
+            tau_min: self.tau_min,
+            tau_max: self.tau_max,
+            d_max: self.disturbance_bound(),
+            dd_max: self.dd_max,
+            b_e,
+            b_q,
+            accel_max,
+        }
+    }
+
+    pub fn build(&self) -> Result<AccLagController, crate::controller::ConfigError> {
+        <AccLagSetup as crate::setup::ControllerSetup>::build(self)
+    }
+
+    pub fn validate(&self) -> Result<(), String> {
+        <AccLagSetup as crate::setup::ControllerSetup>::validate(self)
+    }
+}
+
+/// The speed up to which b_q accounts for the drag's slope (m/s): the certificate stays sound
+/// above it (every hold is bounded by interval arithmetic), full braking may then no longer
+/// keep h_lag' >= 0 on the boundary.
+pub const DESIGN_SPEED: f64 = 50.0;
+
+impl Plant<4> for AccLag {
+    const INFO: SetupInfo = SetupInfo::new(
+        "DobsccAccLag",
+        "Disturbance-observer-based safety-critical adaptive cruise controller for a vehicle with a powertrain lag, a dead time, an uncertain mass and a disturbance of bounded rate (certified from the first sample)",
+        (10.0, 0.01),
+    );
+    const UNITS: OutputUnits = ACC_UNITS;
+    type Params = AccLagControllerParams;
+    type Model = AccLagModel;
+    type Gain = AccLagObserverGain;
+
+    const INPUTS: &'static [InputSpec] = &ACC_LAG_INPUTS;
+    fn split(y: &[f64]) -> (SVector<f64, 4>, f64) {
+        (vector![0.0, y[0], y[1], y[3]], y[2])
+    }
+    fn model(p: &AccLagControllerParams) -> AccLagModel {
+        p.model()
+    }
+    fn gain(p: &AccLagControllerParams) -> AccLagObserverGain {
+        AccLagObserverGain {
+            l_1: p.l_1,
+            l_2: p.l_2,
+        }
+    }
+    /// s g2 = [l_1, l_2] g / m.
+    fn injection(p: &AccLagControllerParams) -> SVector<f64, 2> {
+        vector![p.l_1, p.l_2] * (p.g / p.m)
+    }
+    fn disturbance_model(p: &AccLagControllerParams) -> DisturbanceModel {
+        p.disturbance()
+    }
+    fn delay_steps(p: &AccLagControllerParams) -> usize {
+        p.delay_steps().unwrap_or(0)
+    }
+    /// Configurations the certificate cannot cover, refused with the parameter that makes them.
+    fn check(p: &AccLagControllerParams) -> Result<(), String> {
+        if p.tuning().mode() != Mode::DobsccSampled {
+            return Err(format!(
+                "mode = {}: the powertrain model is certified in mode 2 only (u reaches h through the lag: the continuous constraint of modes 0 and 1 has no input in it)",
+                p.mode
+            ));
+        }
+        if p.tau_min > p.tau_max {
+            return Err(format!(
+                "tau_min = {} s is above tau_max = {} s",
+                p.tau_min, p.tau_max
+            ));
+        }
+        if !(p.m_min <= p.m && p.m <= p.m_max) {
+            return Err(format!(
+                "the nominal mass m = {} kg is outside [m_min, m_max] = [{}, {}] kg",
+                p.m, p.m_min, p.m_max
+            ));
+        }
+        match p.delay_steps() {
+            None => {
+                return Err(format!(
+                    "input_delay = {} s is not a whole number of T_s = {} s (the controller covers a dead time of whole samples: choose T_s that divides it)",
+                    p.input_delay, p.t_s
+                ));
+            }
+            Some(n) if n > crate::controller::MAX_DELAY_STEPS => {
+                return Err(format!(
+                    "input_delay = {} s is {n} samples of T_s = {} s; at most {} are supported (raise T_s)",
+                    p.input_delay,
+                    p.t_s,
+                    crate::controller::MAX_DELAY_STEPS
+                ));
+            }
+            Some(_) => {}
+        }
+        let b_e = p.braking_decel();
+        if !(b_e > 0.0) {
+            return Err(format!(
+                "d_max = {} kg: the braking authority c_d g = {:.4} m/s2 cannot dominate the declared disturbance g d_max / m_min (b_e = {b_e:.4} m/s2 <= 0)",
+                p.disturbance_bound(),
+                p.c_d * p.g
+            ));
+        }
+        let b_q = p.model().b_q;
+        if !(b_q > 0.0) {
+            return Err(format!(
+                "tau_max = {} s: over the lag the disturbance's rate dd_max = {} kg/s and the drag use up the whole braking deceleration b_e = {b_e:.4} m/s2 (b_q = {b_q:.4} m/s2 <= 0): lower tau_max or dd_max",
+                p.tau_max, p.dd_max
+            ));
+        }
+        Ok(())
+    }
+}

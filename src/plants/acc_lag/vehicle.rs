@@ -1,0 +1,499 @@
+//! The vehicle DobsccAccLag is tested against: the follower through a first-order powertrain
+//! lag with a dead time, its true mass, a road grade with rolling hills, gusts and the lead
+//! profiles of the ACC's vehicle, integrated with RK4 sub-steps.
+
+use nalgebra::{Vector4, vector};
+
+use super::model::{F, P, V, Z};
+use super::params::rows;
+use crate::params::{InputSpec, ParamSpec};
+use crate::plants::acc::rows as acc;
+use crate::setup::{PlantOutput, PlantSetup, SetupInfo};
+use crate::sim::rk4_step;
+
+crate::params! {
+    /// Every parameter of the vehicle with a powertrain. The defaults: the ACC's vehicle
+    /// (1650 kg, x0 = [0, 20, 100], lead at 14 m/s) with a 0.3 s lag and no disturbance.
+    pub struct AccVehicleLagParams in ACC_VEHICLE_LAG_PARAMS {
+        /// True mass of the vehicle
+        m = acc::M;
+        g = acc::G;
+        f0 = acc::F0;
+        f1 = acc::F1;
+        f2 = acc::F2;
+        c_a = rows::C_A;
+        c_d = rows::C_D;
+        /// Time constant of the powertrain: F' = (sat(u(t - D)) - F) / tau_act (0: F follows at once)
+        tau_act "tau_act": "s" = 0.3, [0.0, 10.0];
+        input_delay = rows::INPUT_DELAY;
+        /// Initial position of the follower
+        p0 "p0": "m" = 0.0, [-1e9, 1e9];
+        /// Initial speed of the follower (the powertrain starts delivering the force that holds it)
+        v0 "v0": "m/s" = 20.0, [0.0, 150.0];
+        /// Initial gap to the lead vehicle
+        z0 "z0": "m" = 100.0, [0.0, 1e5];
+        /// Lead vehicle speed (constant, or before braking)
+        v_l0 "v_l0": "m/s" = 14.0, [0.0, 150.0];
+        /// Lead speed profile: 0 = constant v_l0; 1 = brakes at brake_decel from brake_t0 down to v_l_min; 2 = stop-and-go from brake_t0 (brake to v_l_min, hold lead_hold, accelerate at lead_accel to v_l0, hold lead_hold, repeat); 3 = a braking pulse from brake_t0: the deceleration ramps to brake_decel over brake_ramp, holds lead_hold, ramps back over brake_ramp (speed floored at v_l_min)
+        lead_profile "lead_profile": "1" = 0.0, [0.0, 3.0], integer;
+        /// Time the lead vehicle starts braking (lead_profile 1-3)
+        brake_t0 "brake_t0": "s" = 5.0, [0.0, 1e6];
+        /// Lead vehicle deceleration (lead_profile 1-3)
+        brake_decel "brake_decel": "m/s2" = 3.0, [1e-3, 100.0];
+        /// Lead speed at which braking stops (lead_profile 1-3)
+        v_l_min "v_l_min": "m/s" = 0.0, [0.0, 150.0];
+        /// Lead vehicle acceleration back to v_l0 (lead_profile 2)
+        lead_accel "lead_accel": "m/s2" = 1.5, [1e-3, 100.0];
+        /// Time the lead holds its low and its high speed (lead_profile 2), or its deceleration (3)
+        lead_hold "lead_hold": "s" = 2.0, [0.0, 1e6];
+        /// Time over which the lead's deceleration ramps in and out (lead_profile 3)
+        brake_ramp "brake_ramp": "s" = 1.0, [1e-3, 1e3];
+        /// Road grade (rise over run; > 0 uphill): the force -m g grade
+        grade "grade": "1" = 0.0, [-0.5, 0.5];
+        /// Amplitude of rolling hills: grade + hill_amp sin(2 pi p / hill_len)
+        hill_amp "hill_amp": "1" = 0.0, [-0.5, 0.5];
+        /// Wavelength of the rolling hills
+        hill_len "hill_len": "m" = 200.0, [1.0, 1e6];
+        /// Amplitude of the harmonic disturbance dist_bias + dist_amp cos(2 pi dist_freq t + dist_phase) (force g d)
+        dist_amp "dist_amp": "kg" = 0.0, [-1e6, 1e6];
+        /// Frequency of the harmonic disturbance
+        dist_freq "dist_freq": "Hz" = 1.0, [0.0, 1e3];
+        /// Phase of the harmonic disturbance
+        dist_phase "dist_phase": "rad" = 0.0, [-1e3, 1e3];
+        /// Constant part of the disturbance (a drag or mass error)
+        dist_bias "dist_bias": "kg" = 0.0, [-1e6, 1e6];
+        /// Gusts: gust_amp / sqrt(n) sum_i sin(2 pi f_i t + phi_i), n = gust_count, f_i and phi_i drawn from gust_seed (f_i uniform in (0, gust_freq_max]); |d'| <= 2 pi gust_freq_max gust_amp sqrt(n)
+        gust_amp "gust_amp": "kg" = 0.0, [0.0, 1e6];
+        /// Number of sines in the gusts
+        gust_count "gust_count": "1" = 4.0, [1.0, 16.0], integer;
+        /// Highest gust frequency
+        gust_freq_max "gust_freq_max": "Hz" = 0.5, [1e-3, 100.0];
+        /// Seed of the gust frequencies and phases
+        gust_seed "gust_seed": "1" = 1.0, [0.0, 1e9], integer;
+        /// Largest RK4 sub-step inside a communication step (h_min and z_min are taken over sub-step points)
+        max_substep "max_substep": "s" = 1e-3, [1e-6, 0.1];
+        t_h = acc::T_H;
+        d_standstill = acc::D_STANDSTILL;
+        a_lead_max = acc::A_LEAD_MAX;
+        d_max = rows::D_MAX;
+        m_min = rows::M_MIN;
+    }
+}
+
+/// Largest number of RK4 sub-steps in one step.
+pub const MAX_SUBSTEPS: f64 = 2e6;
+/// Largest speed (m/s) the plant integrates.
+pub const MAX_SPEED: f64 = 1e4;
+/// Largest |u| the plant accepts (N).
+pub const U_LIMIT: f64 = 1e8;
+/// Speed (m/s) below which the follower counts as stopped.
+pub const STOPPED: f64 = 0.1;
+
+impl AccVehicleLagParams {
+    /// b_e of the promise the vehicle reports: c_d g - g d_max / m_min.
+    pub fn braking_decel(&self) -> f64 {
+        self.c_d * self.g - self.g * self.d_max / self.m_min
+    }
+
+    pub fn validate(&self) -> Result<(), String> {
+        crate::params::check_all(ACC_VEHICLE_LAG_PARAMS, self)?;
+        if !(self.braking_decel() > 0.0) {
+            return Err(format!(
+                "b_e = c_d g - g d_max / m_min = {:.4} m/s2 must be > 0 (the h the vehicle reports)",
+                self.braking_decel()
+            ));
+        }
+        Ok(())
+    }
+
+    /// The emergency stop: both cars at 30 m/s, 90 m apart, the lead braking at 9 m/s^2 from
+    /// t = 5 s to a standstill.
+    pub fn emergency_stop() -> Self {
+        Self {
+            v0: 30.0,
+            v_l0: 30.0,
+            z0: 90.0,
+            lead_profile: 1.0,
+            brake_t0: 5.0,
+            brake_decel: 9.0,
+            v_l_min: 0.0,
+            ..Self::default()
+        }
+    }
+
+    /// Lead speed at t.
+    pub fn lead_speed(&self, t: f64) -> f64 {
+        let low = self.v_l_min.min(self.v_l0);
+        let s = t - self.brake_t0;
+        if s <= 0.0 {
+            return self.v_l0;
+        }
+        match self.lead_profile as i64 {
+            1 => (self.v_l0 - self.brake_decel * s).max(low),
+            2 => {
+                let drop = self.v_l0 - low;
+                let (t_b, t_a) = (drop / self.brake_decel, drop / self.lead_accel);
+                let cycle = t_b + t_a + 2.0 * self.lead_hold;
+                let s = s % cycle.max(1e-9);
+                if s < t_b {
+                    self.v_l0 - self.brake_decel * s
+                } else if s < t_b + self.lead_hold {
+                    low
+                } else if s < t_b + self.lead_hold + t_a {
+                    low + self.lead_accel * (s - t_b - self.lead_hold)
+                } else {
+                    self.v_l0
+                }
+            }
+            3 => {
+                let (d, r, h) = (self.brake_decel, self.brake_ramp, self.lead_hold);
+                let drop = if s < r {
+                    d * s * s / (2.0 * r)
+                } else if s < r + h {
+                    d * r / 2.0 + d * (s - r)
+                } else if s < 2.0 * r + h {
+                    let u = s - r - h;
+                    d * r / 2.0 + d * h + d * (u - u * u / (2.0 * r))
+                } else {
+                    d * r + d * h
+                };
+                (self.v_l0 - drop).max(low)
+            }
+            _ => self.v_l0,
+        }
+    }
+
+    /// The gusts' frequencies (Hz) and phases, drawn from the seed.
+    fn gusts(&self) -> Vec<(f64, f64)> {
+        let mut rng = crate::model::check::Rng::new(self.gust_seed as u64);
+        (0..self.gust_count as usize)
+            .map(|_| {
+                let f = self.gust_freq_max * (1.0 - rng.unit());
+                (f, rng.range(0.0, std::f64::consts::TAU))
+            })
+            .collect()
+    }
+}
+
+/// The vehicle: x = [p, v, z, F], the commands in flight and what the last step showed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AccVehicleLag {
+    pub params: AccVehicleLagParams,
+    pub x: Vector4<f64>,
+    pub time: f64,
+    /// The force the powertrain held before the first command (the dead time's pipeline).
+    pub resting: f64,
+    /// Commands (time given, value) not yet superseded at the powertrain.
+    pub in_flight: Vec<(f64, f64)>,
+    gusts: Vec<(f64, f64)>,
+    pub last: StepReport,
+}
+
+/// What one step showed at its sub-step points (the start included).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepReport {
+    pub h_min: f64,
+    pub t_h_min: f64,
+    pub z_min: f64,
+    /// Smallest gap while both stood still (infinite if they did not).
+    pub z_min_stopped: f64,
+}
+
+impl AccVehicleLag {
+    pub fn new(params: AccVehicleLagParams, t0: f64) -> Self {
+        let gusts = params.gusts();
+        let mut vehicle = Self {
+            params,
+            x: vector![params.p0, params.v0, params.z0, 0.0],
+            time: t0,
+            resting: 0.0,
+            in_flight: Vec::new(),
+            gusts,
+            last: StepReport {
+                h_min: f64::INFINITY,
+                t_h_min: t0,
+                z_min: params.z0,
+                z_min_stopped: f64::INFINITY,
+            },
+        };
+        // At rest: the force that holds v0 against the drag and the disturbance.
+        let v = params.v0;
+        let hold = params.f0 + params.f1 * v + params.f2 * v * v
+            - params.g * vehicle.disturbance(t0, params.p0);
+        vehicle.resting = vehicle.saturate(hold);
+        vehicle.x[F] = vehicle.resting;
+        vehicle.last.h_min = vehicle.h();
+        vehicle
+    }
+
+    fn saturate(&self, u: f64) -> f64 {
+        let p = &self.params;
+        u.clamp(-p.c_d * p.m * p.g, p.c_a * p.m * p.g)
+    }
+
+    /// The true disturbance d (kg, force g d) at time t and position p: the grade's and the
+    /// hills' share of the weight, the harmonic, the bias and the gusts.
+    pub fn disturbance(&self, t: f64, position: f64) -> f64 {
+        let p = &self.params;
+        let tau = std::f64::consts::TAU;
+        let slope = p.grade + p.hill_amp * (tau * position / p.hill_len).sin();
+        let gusts: f64 = self
+            .gusts
+            .iter()
+            .map(|(f, phi)| (tau * f * t + phi).sin())
+            .sum::<f64>()
+            * p.gust_amp
+            / (self.gusts.len().max(1) as f64).sqrt();
+        -p.m * slope + p.dist_bias + p.dist_amp * (tau * p.dist_freq * t + p.dist_phase).cos() + gusts
+    }
+
+    /// The promise h = z - d_0 - T_h v - v^2 / (2 b_e) + v_l^2 / (2 a_lead_max).
+    fn barrier(&self, x: &Vector4<f64>, v_l: f64) -> f64 {
+        let p = &self.params;
+        x[Z] - p.d_standstill - p.t_h * x[V] - x[V] * x[V] / (2.0 * p.braking_decel())
+            + v_l * v_l / (2.0 * p.a_lead_max)
+    }
+
+    pub fn h(&self) -> f64 {
+        self.barrier(&self.x, self.params.lead_speed(self.time))
+    }
+
+    /// The target of the powertrain at time s: the latest command given at least D before s.
+    fn target_at(&self, s: f64) -> f64 {
+        let delay = self.params.input_delay;
+        let tol = 1e-9 * (1.0 + s.abs());
+        self.in_flight
+            .iter()
+            .rev()
+            .find(|(t, _)| t + delay <= s + tol)
+            .map_or(self.resting, |(_, u)| self.saturate(*u))
+    }
+
+    /// Integrates from `t` over `dt` with the command `u` given at `t`; on error the state is
+    /// unchanged.
+    pub fn advance(&mut self, t: f64, dt: f64, u: f64) -> Result<(), String> {
+        if !(u.is_finite() && t.is_finite() && dt.is_finite()) {
+            return Err(format!("input u = {u} or step {t} + {dt} is not finite"));
+        }
+        let p = self.params;
+        let count = (dt / p.max_substep).ceil().max(1.0);
+        if !(count <= MAX_SUBSTEPS) {
+            return Err(format!(
+                "step of {dt} s needs {count:.3e} RK4 sub-steps of at most max_substep = {} s, more than {MAX_SUBSTEPS:.0e}",
+                p.max_substep
+            ));
+        }
+        let mut next = self.clone();
+        next.in_flight.push((t, u));
+        // Commands superseded before now - D are no longer needed (keep the one in force).
+        let horizon = t - p.input_delay;
+        let tol = 1e-9 * (1.0 + t.abs());
+        while next.in_flight.len() > 1 && next.in_flight[1].0 <= horizon + tol {
+            next.in_flight.remove(0);
+        }
+        let v_l0 = p.lead_speed(t);
+        let mut report = StepReport {
+            h_min: next.barrier(&next.x, v_l0),
+            t_h_min: t,
+            z_min: next.x[Z],
+            z_min_stopped: if next.x[V] <= STOPPED && v_l0 <= 0.0 {
+                next.x[Z]
+            } else {
+                f64::INFINITY
+            },
+        };
+        // Sub-step boundaries: every switch of the target inside the step, then uniform pieces.
+        let mut cuts = vec![t];
+        for (tc, _) in &next.in_flight {
+            let s = tc + p.input_delay;
+            if s > t + tol && s < t + dt - tol {
+                cuts.push(s);
+            }
+        }
+        cuts.push(t + dt);
+        let mut x = next.x;
+        for w in cuts.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            let target = next.target_at(0.5 * (a + b));
+            let n = ((b - a) / p.max_substep).ceil().max(1.0) as usize;
+            let hstep = (b - a) / n as f64;
+            let rhs = |s: f64, y: &Vector4<f64>| {
+                let v = y[V].max(0.0);
+                let drag = p.f0 + p.f1 * v + p.f2 * v * v;
+                let mut accel = (y[F] - drag + p.g * next.disturbance(s, y[P])) / p.m;
+                if y[V] <= 0.0 && accel < 0.0 {
+                    accel = 0.0;
+                }
+                let force_rate = if p.tau_act > 0.0 {
+                    (target - y[F]) / p.tau_act
+                } else {
+                    0.0
+                };
+                vector![v, accel, p.lead_speed(s) - v, force_rate]
+            };
+            if p.tau_act == 0.0 {
+                x[F] = target;
+            }
+            for i in 0..n {
+                let s = a + i as f64 * hstep;
+                x = rk4_step(rhs, s, &x, hstep);
+                x[V] = x[V].max(0.0);
+                if !(x.iter().all(|c| c.is_finite()) && x[V] <= MAX_SPEED) {
+                    return Err(format!(
+                        "the vehicle state left the numeric range (v = {}) under u = {u} N",
+                        x[V]
+                    ));
+                }
+                let s_end = s + hstep;
+                let v_l = p.lead_speed(s_end);
+                let h = next.barrier(&x, v_l);
+                if h < report.h_min {
+                    (report.h_min, report.t_h_min) = (h, s_end);
+                }
+                report.z_min = report.z_min.min(x[Z]);
+                if x[V] <= STOPPED && v_l <= 0.0 {
+                    report.z_min_stopped = report.z_min_stopped.min(x[Z]);
+                }
+            }
+        }
+        next.x = x;
+        next.time = t + dt;
+        next.last = report;
+        *self = next;
+        Ok(())
+    }
+}
+
+static INFO: SetupInfo = SetupInfo::new(
+    "AccVehicleLag",
+    "Follower vehicle with a first-order powertrain lag, a dead time, its true mass, road grade with rolling hills, gusts and a lead vehicle, integrated with RK4 sub-steps",
+    (20.0, 0.01),
+);
+
+static INPUT: InputSpec = InputSpec::new(
+    "u",
+    "N",
+    "Commanded wheel force (the powertrain delivers it after input_delay through the lag tau_act, saturated at -c_d m g and c_a m g)",
+    0.0,
+    [-U_LIMIT, U_LIMIT],
+);
+
+impl PlantSetup for AccVehicleLag {
+    type Params = AccVehicleLagParams;
+
+    fn info() -> &'static SetupInfo {
+        &INFO
+    }
+    fn params() -> &'static [ParamSpec<AccVehicleLagParams>] {
+        ACC_VEHICLE_LAG_PARAMS
+    }
+    fn input() -> &'static InputSpec {
+        &INPUT
+    }
+    fn outputs() -> Vec<PlantOutput<Self>> {
+        vec![
+            PlantOutput::new("p", "m", "Follower position", |m: &Self| m.x[P]),
+            PlantOutput::new("v", "m/s", "Follower speed", |m: &Self| m.x[V]),
+            PlantOutput::new("z", "m", "Gap to the lead vehicle", |m: &Self| m.x[Z]),
+            PlantOutput::new("v_l", "m/s", "Lead vehicle speed", |m: &Self| {
+                m.params.lead_speed(m.time)
+            }),
+            PlantOutput::new(
+                "F",
+                "N",
+                "Force the powertrain delivers now",
+                |m: &Self| m.x[F],
+            ),
+            PlantOutput::new(
+                "dtheta",
+                "kg",
+                "True disturbance d (force g d on the follower: grade, hills, harmonic, bias, gusts)",
+                |m: &Self| m.disturbance(m.time, m.x[P]),
+            ),
+            PlantOutput::new(
+                "h",
+                "m",
+                "The promise h = z - d_standstill - T_h v - v^2/(2 b_e) + v_l^2/(2 a_lead_max), b_e = c_d g - g d_max / m_min",
+                |m: &Self| m.h(),
+            ),
+            PlantOutput::new(
+                "h_min",
+                "m",
+                "Minimum of h over the last communication step (RK4 sub-step points)",
+                |m: &Self| m.last.h_min,
+            ),
+            PlantOutput::new(
+                "z_min",
+                "m",
+                "Smallest gap over the last communication step (RK4 sub-step points)",
+                |m: &Self| m.last.z_min,
+            ),
+        ]
+    }
+    fn validate(p: &AccVehicleLagParams) -> Result<(), String> {
+        p.validate()
+    }
+    fn start(p: &AccVehicleLagParams, t0: f64) -> Self {
+        Self::new(*p, t0)
+    }
+    fn parameters(&self) -> &AccVehicleLagParams {
+        &self.params
+    }
+    fn advance(&mut self, t: f64, dt: f64, u: f64) -> Result<(), String> {
+        AccVehicleLag::advance(self, t, dt, u)
+    }
+    fn true_disturbance(&self) -> f64 {
+        self.disturbance(self.time, self.x[P])
+    }
+    fn after_step(&self) -> Option<String> {
+        (self.last.h_min < 0.0).then(|| {
+            format!(
+                "h = {:.6} m < 0 at t = {}: outside the safe set",
+                self.last.h_min, self.last.t_h_min
+            )
+        })
+    }
+    /// [time, h_min, z_min, p, v, z, F, resting, n, (t_i, u_i) * n].
+    fn save(&self, out: &mut Vec<f64>) {
+        out.extend([self.time, self.last.h_min, self.last.z_min]);
+        out.extend(self.x.iter());
+        out.push(self.resting);
+        out.push(self.in_flight.len() as f64);
+        for (t, u) in &self.in_flight {
+            out.extend([*t, *u]);
+        }
+    }
+    fn load(&mut self, r: &[f64]) -> Result<(), String> {
+        let bad = |what: &str| Err(format!("serialized AccVehicleLag state: {what}"));
+        if r.len() < 9 || r.iter().any(|v| !v.is_finite()) {
+            return bad("too short or not finite");
+        }
+        let n = r[8];
+        if !(n >= 0.0 && n.fract() == 0.0 && r.len() == 9 + 2 * n as usize) {
+            return bad("the commands in flight do not match their count");
+        }
+        if !(0.0..=MAX_SPEED).contains(&r[4]) || r[3].abs() > 1e12 || r[5].abs() > 1e12 {
+            return bad("vehicle state out of range");
+        }
+        let p = &self.params;
+        let limit = p.c_a.max(p.c_d) * p.m * p.g * (1.0 + 1e-9);
+        if r[6].abs() > limit || r[7].abs() > limit {
+            return bad("force beyond the saturation");
+        }
+        let flight: Vec<(f64, f64)> = r[9..].chunks(2).map(|c| (c[0], c[1])).collect();
+        if flight.iter().any(|(_, u)| u.abs() > U_LIMIT) {
+            return bad("a command in flight beyond the input range");
+        }
+        self.time = r[0];
+        self.last = StepReport {
+            h_min: r[1],
+            t_h_min: r[0],
+            z_min: r[2],
+            z_min_stopped: f64::INFINITY,
+        };
+        self.x = vector![r[3], r[4], r[5], r[6]];
+        self.resting = r[7];
+        self.in_flight = flight;
+        Ok(())
+    }
+}
