@@ -554,7 +554,8 @@ where
                 command: u_command,
                 certified,
                 hint: held.hint,
-                window: held.window.filter(|_| certified),
+                // A window's guarantee needs only its own start bound and psi >= 0 in class.
+                window: held.window.filter(|_| !observed.class_violation),
             },
         ))
     }
@@ -594,8 +595,20 @@ where
         let in_model = self
             .model
             .follows_model((&last.x, &last.w), (x, w), last.u, dt);
-        let mut class_violation =
-            c.mode == Mode::DobsccSampled && !self.model.exo_consistent(&last.w, w, dt);
+        // The input the plant applied over the last hold: the command of `delay + latency`
+        // samples before it (the resting input, unknown here, before the first).
+        let hold = self.count - 1;
+        let applied = (hold >= c.delay_steps).then(|| {
+            self.commands[(hold - c.delay_steps).saturating_sub(c.latency_steps) % RING]
+        });
+        let mut class_violation = c.mode == Mode::DobsccSampled
+            && !(self.model.exo_consistent(&last.w, w, dt)
+                && self.model.input_response_consistent(
+                    (&last.x, &last.w),
+                    (x, w),
+                    applied,
+                    dt,
+                ));
         let (y, f, k, q) = if in_model && !design.predicts_only {
             let measured = DisturbanceObserver::<Q>::disturbance_integral(
                 &self.model,

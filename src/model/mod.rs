@@ -89,6 +89,21 @@ pub trait ControlAffine<const N: usize> {
         move |u| self.hold_segment(start, duration, u, d)
     }
 
+    /// False when the measured states contradict the model's response to the input the plant
+    /// applied over the hold from sample 0 to sample 1 (`applied`; `None` when the controller
+    /// does not know it, e.g. the commands in flight before its first sample): for an actuator
+    /// with a declared lag, a force that moved faster or slower than the lag allows. The run is
+    /// then outside the declared class.
+    fn input_response_consistent(
+        &self,
+        _sample0: (&SVector<f64, N>, &Self::Exo),
+        _sample1: (&SVector<f64, N>, &Self::Exo),
+        _applied: Option<f64>,
+        _dt: f64,
+    ) -> bool {
+        true
+    }
+
     /// A measured state the model cannot describe (e.g. a force beyond the actuator's
     /// saturation), as a message naming the measurement; the sample is refused.
     fn check_state(&self, _x: &SVector<f64, N>, _w: &Self::Exo) -> Result<(), String> {

@@ -421,6 +421,32 @@ impl ControlAffine<4> for AccLagModel {
         *v_l1 >= -tol && (v_l1 - v_l0).abs() <= self.a_lead_max * dt * (1.0 + 1e-9) + tol
     }
 
+    /// The delivered force moves from F_0 towards sat(u) by the fraction `1 - exp(-dt / tau)` of
+    /// the way for a lag tau in [tau_min, tau_max]: a measured F_1 outside that range (beyond
+    /// rounding) shows a powertrain outside the class (a slower or faster lag, a longer dead
+    /// time, a saturation of a mass outside [m_min, m_max]).
+    fn input_response_consistent(
+        &self,
+        (x0, _): (&AccLagState, &f64),
+        (x1, _): (&AccLagState, &f64),
+        applied: Option<f64>,
+        dt: f64,
+    ) -> bool {
+        let Some(u) = applied else { return true };
+        let fraction = |tau: f64| {
+            if tau > 0.0 {
+                -(-dt / tau).exp_m1()
+            } else {
+                1.0
+            }
+        };
+        let reach = Interval::new(fraction(self.tau_max), fraction(self.tau_min));
+        let moved = (self.saturated(Interval::point(u)) - Interval::point(x0[F])) * reach;
+        let expected = moved + x0[F];
+        let tol = 1e-6 * (x0[F].abs() + u.abs()) + 1e-3;
+        expected.lo - tol <= x1[F] && x1[F] <= expected.hi + tol
+    }
+
     /// The car may have stopped during the hold if either sample is slow or the strongest
     /// deceleration could have brought it to rest between them.
     fn follows_model(
@@ -447,7 +473,11 @@ impl ControlAffine<4> for AccLagModel {
         dt: f64,
     ) -> f64 {
         let spread = (self.m - self.m_min).max(self.m_max - self.m);
-        if spread == 0.0 {
+        // Held at standstill the whole hold (both samples stopped, and a force that cannot move
+        // the car even with the strongest disturbance at both, so along the monotone path in
+        // between): a = 0 throughout, and d~ = d.
+        let held = |x: &AccLagState| x[V] <= 0.0 && x[F] + self.g * self.d_max < self.f0;
+        if spread == 0.0 || (held(x0) && held(x1)) {
             return 0.0;
         }
         let a = self.accel_bound(x0[V].max(x1[V]).max(0.0), dt);
