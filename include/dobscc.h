@@ -54,6 +54,8 @@ typedef struct DobsccStepResult {
   double psi;
   // 1 while the run is certified from its first sample (as the FMU's precondition_ok).
   int certified;
+  // Mode 2: lower bound on the barrier the certificate keeps, at the sample (h otherwise).
+  double h_cert;
 } DobsccStepResult;
 
 // One instance of the QP (17)/(29): minimise `h_weight (u - u_ref)^2 + mu delta^2` subject to

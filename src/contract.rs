@@ -170,7 +170,8 @@ impl<T: Plant<N>, const N: usize> DobsccController<T, N> {
         }
         match T::disturbance_model(p) {
             d @ DisturbanceModel::Harmonic => {
-                Controller::new(model, gain, exo, poles, config(&tuning, d, delay_steps)).map(Self::Harmonic)
+                Controller::new(model, gain, exo, poles, config(&tuning, d, delay_steps))
+                    .map(Self::Harmonic)
             }
             d @ DisturbanceModel::BiasHarmonic { .. } => Controller::new(
                 model,

@@ -785,7 +785,8 @@ mod tests {
             let y = (!predict).then(|| (d.c_gamma * xi)[0]);
             obs.xi_hat = obs.advanced(&d, y);
             env = if predict {
-                env.advanced(&exo, &d.phi, &SVector::zeros(), (0.0, 0.0)).unwrap()
+                env.advanced(&exo, &d.phi, &SVector::zeros(), (0.0, 0.0))
+                    .unwrap()
             } else {
                 env.advanced(&exo, &d.f, &d.k, (0.0, 0.0)).unwrap()
             };

@@ -267,6 +267,10 @@ impl From<ParamError> for String {
     }
 }
 
+/// The description of the shared `d_max` row (a plant's test vehicle that reports h with it
+/// declares the same row).
+pub const D_MAX_DESCRIPTION: &str = "Declared bound on the disturbance: the amplitude of the harmonic (disturbance models 0 and 1), the whole |d| (bounded rate, model 2)";
+
 /// One declaration per parameter: writes the struct (one `f64` field per row, documented by
 /// the row's description), its `Default` (the rows' defaults) and a static table of
 /// [`ParamSpec`] in declaration order (the order of the FMU's value references).
@@ -385,7 +389,7 @@ macro_rules! params {
             (xi_hat0_1, $crate::params::Row::new("xi_hat0_1", $units.disturbance, "Observer initial estimate of the harmonic part of the disturbance", 0.0, [-1e6, 1e6]), "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
             (xi_hat0_2, $crate::params::Row::new("xi_hat0_2", $units.disturbance_rate, "Observer initial estimate of the disturbance rate", 0.0, [-1e9, 1e9]), "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
             (xi_err0_max, $crate::params::Row::new("xi_err0_max", $units.disturbance, "Declared bound on the initial error of the harmonic estimate, sqrt(e^2 + (e'/omega)^2) (a bias estimate starts at 0, its error within the bias bound)", $e0, [0.0, 1e6]), "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
-            (d_max, $crate::params::Row::new("d_max", $units.disturbance, "Declared bound on the amplitude of the harmonic disturbance", $d_max, [0.0, 1e6]), "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
+            (d_max, $crate::params::Row::new("d_max", $units.disturbance, $crate::params::D_MAX_DESCRIPTION, $d_max, [0.0, 1e6]), "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
             (dd_max, $crate::params::Row::new("dd_max", $units.disturbance_rate, "Declared disturbance rate bound |d'| <= dd_max (at least omega d_max for the harmonic class)", $dd_max, [0.0, 1e9]), "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
         ] $($rest)*);
     };

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AccVehicle" guid="{899a0bc4-aa5a-e6cc-1043-a2ed9eba0b99}" description="Follower vehicle of adaptive cruise control with a lead vehicle and a road/aerodynamic disturbance, integrated with RK4 sub-steps" version="0.3.0" generationTool="fmi2-export 0.3.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="AccVehicle" guid="{18ca032d-01b2-9c41-2451-c5127ba6f2ca}" description="Follower vehicle of adaptive cruise control with a lead vehicle and a road/aerodynamic disturbance, integrated with RK4 sub-steps" version="0.3.0" generationTool="fmi2-export 0.3.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="AccVehicle" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="N">
@@ -134,7 +134,7 @@
     <ScalarVariable name="a_lead_max" valueReference="29" description="Strongest braking (and acceleration) of the lead vehicle, |v_l&apos;| &lt;= a_lead_max, to a standstill: in the braking-distance barrier, and as the rate bound of v_l in mode 2" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s2" min="0.001" max="100" start="9"/>
     </ScalarVariable>
-    <ScalarVariable name="d_max" valueReference="30" description="Declared bound on the amplitude of the harmonic disturbance" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="d_max" valueReference="30" description="Declared bound on the disturbance: the amplitude of the harmonic (disturbance models 0 and 1), the whole |d| (bounded rate, model 2)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="0" max="1000000" start="200"/>
     </ScalarVariable>
     <ScalarVariable name="d_bias_max" valueReference="31" description="Declared bound on the constant part of the disturbance (road grade, mass or drag error); also in b_e" causality="parameter" variability="fixed" initial="exact">

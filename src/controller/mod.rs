@@ -493,9 +493,7 @@ where
         };
         if c.mode == Mode::DobsccSampled {
             held = self.certify(
-                t,
-                x,
-                w,
+                (t, x, w),
                 &qp,
                 &mut sol,
                 &lie,
@@ -598,17 +596,13 @@ where
         // The input the plant applied over the last hold: the command of `delay + latency`
         // samples before it (the resting input, unknown here, before the first).
         let hold = self.count - 1;
-        let applied = (hold >= c.delay_steps).then(|| {
-            self.commands[(hold - c.delay_steps).saturating_sub(c.latency_steps) % RING]
-        });
+        let applied = (hold >= c.delay_steps)
+            .then(|| self.commands[(hold - c.delay_steps).saturating_sub(c.latency_steps) % RING]);
         let mut class_violation = c.mode == Mode::DobsccSampled
             && !(self.model.exo_consistent(&last.w, w, dt)
-                && self.model.input_response_consistent(
-                    (&last.x, &last.w),
-                    (x, w),
-                    applied,
-                    dt,
-                ));
+                && self
+                    .model
+                    .input_response_consistent((&last.x, &last.w), (x, w), applied, dt));
         let (y, f, k, q) = if in_model && !design.predicts_only {
             let measured = DisturbanceObserver::<Q>::disturbance_integral(
                 &self.model,
@@ -714,9 +708,7 @@ where
     #[inline]
     fn certify(
         &self,
-        t: f64,
-        x: &SVector<f64, N>,
-        w: &M::Exo,
+        (t, x, w): (f64, &SVector<f64, N>, &M::Exo),
         qp: &CbfClfQp,
         sol: &mut crate::qp::QpSolution,
         lie: &LieDerivatives,
@@ -819,13 +811,16 @@ where
         // The plant applies, over hold j, the controller's output of hold j - delay (the
         // resting input before the first), which is the command of sample j - delay - lat (the
         // first command before that many exist).
-        let resting = self.model.resting_input(x).map(Interval::point).unwrap_or_else(|| {
-            let (lo, hi) = self.model.input_bounds();
-            Interval::new(lo, hi)
-        });
-        let source = |j: usize| -> Option<usize> {
-            (j >= delay).then(|| (j - delay).saturating_sub(lat))
-        };
+        let resting = self
+            .model
+            .resting_input(x)
+            .map(Interval::point)
+            .unwrap_or_else(|| {
+                let (lo, hi) = self.model.input_bounds();
+                Interval::new(lo, hi)
+            });
+        let source =
+            |j: usize| -> Option<usize> { (j >= delay).then(|| (j - delay).saturating_sub(lat)) };
         // This sample's command applies over holds first..first + len.
         let first = if k == 0 { delay } else { k + lat + delay };
         let len = if k == 0 { lat + 1 } else { 1 };
@@ -841,7 +836,9 @@ where
             compensation,
             d_window,
         );
-        cert.window_start = self.model.region_given(x, w, Interval::around(d_hat, e_bound));
+        cert.window_start = self
+            .model
+            .region_given(x, w, Interval::around(d_hat, e_bound));
         // Over the holds before the window, |d(t) - d_hat_k| <= e_bar_k + dd_max (t - t_k)
         // too: the disturbance is as close to the estimate there as in the window (bounding it
         // by the class alone lets a car held at standstill against a large disturbance drive

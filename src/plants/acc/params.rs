@@ -83,7 +83,7 @@ pub mod rows {
     pub const D_MAX: Row = Row::new(
         "d_max",
         "kg",
-        "Declared bound on the amplitude of the harmonic disturbance",
+        crate::params::D_MAX_DESCRIPTION,
         200.0,
         [0.0, 1e6],
     );

@@ -94,8 +94,14 @@ impl AccLagModel {
     /// What a command in `u` becomes after the saturation `[-c_d m_true g, c_a m_true g]`, for
     /// any true mass.
     fn saturated(&self, u: Interval) -> Interval {
-        let (lo_d, hi_d) = (-self.c_d * self.m_max * self.g, -self.c_d * self.m_min * self.g);
-        let (lo_a, hi_a) = (self.c_a * self.m_min * self.g, self.c_a * self.m_max * self.g);
+        let (lo_d, hi_d) = (
+            -self.c_d * self.m_max * self.g,
+            -self.c_d * self.m_min * self.g,
+        );
+        let (lo_a, hi_a) = (
+            self.c_a * self.m_min * self.g,
+            self.c_a * self.m_max * self.g,
+        );
         Interval::new(u.lo.clamp(lo_d, lo_a), u.hi.clamp(hi_d, hi_a))
     }
 
@@ -215,7 +221,8 @@ impl ControlAffine<4> for AccLagModel {
     /// and `d~` in `d_now`.
     fn h_lower_given(&self, x: &AccLagState, v_l: &f64, d_now: Interval) -> f64 {
         let r = self.region_given(x, v_l, d_now);
-        self.lag_barrier(r.v, Interval::point(x[Z]), r.accel, r.v_l).lo
+        self.lag_barrier(r.v, Interval::point(x[Z]), r.accel, r.v_l)
+            .lo
     }
     fn grad_h(&self, x: &AccLagState, _v_l: &f64) -> AccLagState {
         vector![0.0, -(self.t_h + x[V] / self.b_e), 1.0, 0.0]
@@ -315,7 +322,8 @@ impl ControlAffine<4> for AccLagModel {
         let pull_0 = self.pull_over_masses(u, start.force);
         let inv_m = self.inverse_mass();
         let dist_rate = Interval::new(-self.dd_max, self.dd_max).scale(self.g);
-        let slope = |v: Interval| Interval::new(self.f1, self.f1) + v.max_with(0.0).scale(2.0 * self.f2);
+        let slope =
+            |v: Interval| Interval::new(self.f1, self.f1) + v.max_with(0.0).scale(2.0 * self.f2);
         // Speeds first from the physical accelerations, then the observed one carried along:
         // `a(t) = a_0 + (F(t) - F_0) / m_true + int (g d' - F_r' v') / m_true`.
         let a_bound = self.accel_bound(start.v.hi.max(0.0), duration);
@@ -337,7 +345,7 @@ impl ControlAffine<4> for AccLagModel {
             accel = (start.accel
                 + pull_0 * Interval::new(0.0, reach)
                 + drift * Interval::new(0.0, duration))
-                .clip(self.physical_accel(v, force));
+            .clip(self.physical_accel(v, force));
             v = start
                 .v
                 .sweep(speed_rate(v, accel), duration)
@@ -456,9 +464,9 @@ impl ControlAffine<4> for AccLagModel {
         _u: f64,
         dt: f64,
     ) -> bool {
-        let decel = (self.drag(x0[V].max(0.0)) + self.c_d * self.m_max * self.g
-            + self.g * self.d_max)
-            / self.m_min;
+        let decel =
+            (self.drag(x0[V].max(0.0)) + self.c_d * self.m_max * self.g + self.g * self.d_max)
+                / self.m_min;
         x0[V].min(x1[V]) > STANDSTILL_SPEED && x0[V] - decel * dt > STANDSTILL_SPEED
     }
 
@@ -483,8 +491,8 @@ impl ControlAffine<4> for AccLagModel {
         let a = self.accel_bound(x0[V].max(x1[V]).max(0.0), dt);
         let speed = x0[V].abs().max(x1[V].abs()) + a * dt;
         let drag_slope = self.f1 + 2.0 * self.f2 * speed;
-        let da = ((x1[F] - x0[F]).abs() + drag_slope * a * dt + self.g * self.dd_max * dt)
-            / self.m_min;
+        let da =
+            ((x1[F] - x0[F]).abs() + drag_slope * a * dt + self.g * self.dd_max * dt) / self.m_min;
         spread * da / self.g * (1.0 + 1e-9)
     }
 

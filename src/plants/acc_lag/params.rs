@@ -46,7 +46,7 @@ pub mod rows {
     pub const D_MAX: Row = Row::new(
         "d_max",
         "kg",
-        "Declared bound on the disturbance (force g d): the whole |d| for the bounded-rate class, the harmonic's amplitude otherwise; b_e = c_d g - g d_max / m_min",
+        crate::params::D_MAX_DESCRIPTION,
         300.0,
         [0.0, 1e6],
     );

@@ -244,7 +244,10 @@ impl AccVehicleLag {
             .sum::<f64>()
             * p.gust_amp
             / (self.gusts.len().max(1) as f64).sqrt();
-        -p.m * slope + p.dist_bias + p.dist_amp * (tau * p.dist_freq * t + p.dist_phase).cos() + gusts
+        -p.m * slope
+            + p.dist_bias
+            + p.dist_amp * (tau * p.dist_freq * t + p.dist_phase).cos()
+            + gusts
     }
 
     /// The promise h = z - d_0 - T_h v - v^2 / (2 b_e) + v_l^2 / (2 a_lead_max).
@@ -398,12 +401,9 @@ impl PlantSetup for AccVehicleLag {
             PlantOutput::new("v_l", "m/s", "Lead vehicle speed", |m: &Self| {
                 m.params.lead_speed(m.time)
             }),
-            PlantOutput::new(
-                "F",
-                "N",
-                "Force the powertrain delivers now",
-                |m: &Self| m.x[F],
-            ),
+            PlantOutput::new("F", "N", "Force the powertrain delivers now", |m: &Self| {
+                m.x[F]
+            }),
             PlantOutput::new(
                 "dtheta",
                 "kg",

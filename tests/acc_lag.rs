@@ -1,0 +1,327 @@
+//! The ACC through a powertrain (DobsccAccLag): certified from the first sample on vehicles
+//! inside its class (lag, dead time, mass, bounded-rate disturbance, lead), checked on the
+//! continuous trajectory between samples, and reporting itself uncertified outside it.
+
+use dobscc::plants::acc_lag::{
+    AccLagControllerParams, AccLagSetup, AccVehicleLag, AccVehicleLagParams,
+};
+use dobscc::setup::{ControllerSetup, PlantSetup, SampledController};
+use dobscc::sim::{PairResult, simulate_pair};
+
+/// The emergency stop of the ACC's README row: both at 30 m/s, 100 m apart, the lead braking
+/// at 9 m/s^2 from t = 5 s to a standstill, the controller wanting 35 m/s.
+fn emergency_stop() -> (AccLagControllerParams, AccVehicleLagParams) {
+    let ctrl = AccLagControllerParams {
+        v_d: 35.0,
+        ..Default::default()
+    };
+    let veh = AccVehicleLagParams {
+        z0: 100.0,
+        ..AccVehicleLagParams::emergency_stop()
+    };
+    (ctrl, veh)
+}
+
+fn column(r: &PairResult, name: &str) -> usize {
+    r.columns
+        .iter()
+        .position(|c| c == name)
+        .unwrap_or_else(|| panic!("no column {name}"))
+        - 1
+}
+
+/// h >= 0 at every sub-step, the gap while both stand still >= d_standstill, certified at
+/// every sample.
+fn assert_certified_and_safe(what: &str, ctrl: &AccLagControllerParams, r: &PairResult) {
+    let (h_min, v, v_l, z) = (
+        column(r, "h_min"),
+        column(r, "v"),
+        column(r, "v_l"),
+        column(r, "z"),
+    );
+    assert!(r.certified, "{what}: not certified");
+    assert_eq!(r.fallbacks, 0, "{what}: samples without a certified input");
+    assert!(
+        r.plant_min[h_min] >= 0.0,
+        "{what}: min h {}",
+        r.plant_min[h_min]
+    );
+    let stopped = r
+        .rows
+        .iter()
+        .filter(|row| row.plant[v] <= 0.1 && row.plant[v_l] <= 0.0)
+        .map(|row| row.plant[z])
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        stopped >= ctrl.d_standstill,
+        "{what}: stopped gap {stopped} below d_standstill"
+    );
+}
+
+#[test]
+fn an_emergency_stop_is_certified_over_the_lag_dead_time_mass_and_period_class() {
+    let mut runs = 0;
+    for t_s in [0.01, 0.05, 0.1] {
+        for tau in [0.2, 0.5] {
+            for delay in [0.0, 0.2] {
+                for m in [1500.0, 2100.0] {
+                    let (mut ctrl, mut veh) = emergency_stop();
+                    ctrl.t_s = t_s;
+                    ctrl.input_delay = delay;
+                    (veh.tau_act, veh.input_delay, veh.m) = (tau, delay, m);
+                    let what = format!("T_s {t_s}, lag {tau} s, dead time {delay} s, mass {m} kg");
+                    let r = simulate_pair::<AccLagSetup, AccVehicleLag>(&ctrl, &veh, 30.0)
+                        .unwrap_or_else(|e| panic!("{what}: {e}"));
+                    assert_certified_and_safe(&what, &ctrl, &r);
+                    // Both stopped by the end.
+                    assert!(
+                        r.plant_final[column(&r, "v")] <= 0.1,
+                        "{what}: still moving"
+                    );
+                    runs += 1;
+                }
+            }
+        }
+    }
+    assert_eq!(runs, 24);
+}
+
+#[test]
+fn grades_gusts_and_rolling_hills_inside_the_bounded_rate_class_are_certified() {
+    // 8 % either way with gusts: |d| <= 2100 * 0.08 + 100 = 268 kg <= d_max = 300 kg and
+    // |d'| <= 2 pi 0.05 * 100 * 2 + hills = 63 kg/s <= dd_max = 100 kg/s.
+    for grade in [0.08, -0.08] {
+        for m in [1500.0, 2100.0] {
+            let (ctrl, mut veh) = emergency_stop();
+            (veh.grade, veh.m, veh.tau_act) = (grade, m, 0.4);
+            (veh.gust_amp, veh.gust_freq_max, veh.gust_count) = (100.0, 0.05, 4.0);
+            let what = format!("grade {grade}, mass {m} kg");
+            let r = simulate_pair::<AccLagSetup, AccVehicleLag>(&ctrl, &veh, 30.0)
+                .unwrap_or_else(|e| panic!("{what}: {e}"));
+            assert_certified_and_safe(&what, &ctrl, &r);
+        }
+    }
+    // A 60 s stop-and-go over rolling hills (4 % over 300 m) with a 0.2 s dead time.
+    let ctrl = AccLagControllerParams {
+        input_delay: 0.2,
+        ..Default::default()
+    };
+    let veh = AccVehicleLagParams {
+        v0: 14.0,
+        z0: 60.0,
+        lead_profile: 2.0,
+        brake_t0: 5.0,
+        brake_decel: 4.0,
+        lead_accel: 2.0,
+        lead_hold: 3.0,
+        hill_amp: 0.04,
+        hill_len: 300.0,
+        input_delay: 0.2,
+        tau_act: 0.3,
+        ..Default::default()
+    };
+    let r = simulate_pair::<AccLagSetup, AccVehicleLag>(&ctrl, &veh, 60.0).unwrap();
+    assert_certified_and_safe("stop-and-go over hills", &ctrl, &r);
+}
+
+#[test]
+fn the_connected_truck_braking_pulse_is_certified_with_half_a_second_of_dead_time() {
+    // Molnar, Alan, Kiss, Ames and Orosz: both at 15 m/s, the lead's deceleration ramps to
+    // 10 m/s^2 over t = 3-4 s, holds to 4.5 s and ramps back by 5.5 s; dead time 0.5 s, lag
+    // 0.25 s. The mass is known here (the mass interval with half a second of dead time is
+    // not certified: docs/margin.md).
+    let ctrl = AccLagControllerParams {
+        v_d: 15.0,
+        a_lead_max: 10.0,
+        input_delay: 0.5,
+        m_min: 1650.0,
+        m_max: 1650.0,
+        ..Default::default()
+    };
+    let veh = AccVehicleLagParams {
+        v0: 15.0,
+        v_l0: 15.0,
+        z0: 60.0,
+        lead_profile: 3.0,
+        brake_t0: 3.0,
+        brake_decel: 10.0,
+        brake_ramp: 1.0,
+        lead_hold: 0.5,
+        a_lead_max: 10.0,
+        input_delay: 0.5,
+        tau_act: 0.25,
+        m_min: 1650.0,
+        ..Default::default()
+    };
+    let r = simulate_pair::<AccLagSetup, AccVehicleLag>(&ctrl, &veh, 20.0).unwrap();
+    assert_certified_and_safe("braking pulse", &ctrl, &r);
+}
+
+/// A vehicle of this test's own, integrated by explicit Euler at 0.1 ms (the lag exactly) with
+/// the lag, dead time and mass written out here: h >= 0 at every step.
+fn own_vehicle_run(ctrl: &AccLagControllerParams, tau: f64, delay: f64, m: f64) -> (f64, bool) {
+    let mut c = AccLagSetup::build(ctrl).expect("valid controller");
+    let (g, dt) = (9.81, 1e-4);
+    let per_sample = (ctrl.t_s / dt).round() as usize;
+    let drag = |v: f64| 0.1 + 5.0 * v + 0.25 * v * v;
+    let b_e = ctrl.braking_decel();
+    let (mut v, mut z, mut v_l) = (30.0_f64, 100.0_f64, 30.0_f64);
+    let mut force = drag(v);
+    let mut pipeline = std::collections::VecDeque::new();
+    let delay_ticks = (delay / dt).round() as usize;
+    let mut target = force;
+    let mut min_h = f64::INFINITY;
+    let mut u = 0.0;
+    for tick in 0..(25.0 / dt) as usize {
+        let t = tick as f64 * dt;
+        if tick % per_sample == 0 {
+            u = c.step(t, &[v, z, v_l, force]).expect("sample").u;
+        }
+        pipeline.push_back(u);
+        if pipeline.len() > delay_ticks {
+            target = pipeline.pop_front().unwrap();
+        }
+        let sat = target.clamp(-m * g, m * g);
+        let lead_accel = if t >= 5.0 && v_l > 0.0 { -9.0 } else { 0.0 };
+        let mut accel = (force - drag(v)) / m;
+        if v <= 0.0 && accel < 0.0 {
+            accel = 0.0;
+        }
+        // The lag's exact response to a target held over the tick.
+        force = sat + (force - sat) * (-dt / tau).exp();
+        z += (v_l - v) * dt;
+        v = (v + accel * dt).max(0.0);
+        v_l = (v_l + lead_accel * dt).max(0.0);
+        let h = z - 2.0 - 1.8 * v - v * v / (2.0 * b_e) + v_l * v_l / 18.0;
+        min_h = min_h.min(h);
+    }
+    (min_h, c.certified())
+}
+
+#[test]
+fn a_vehicle_integrated_independently_stays_safe_and_certified() {
+    for (tau, delay, m) in [(0.2, 0.0, 1500.0), (0.5, 0.2, 2100.0), (0.35, 0.1, 1650.0)] {
+        let ctrl = AccLagControllerParams {
+            v_d: 35.0,
+            input_delay: delay,
+            ..Default::default()
+        };
+        let (min_h, certified) = own_vehicle_run(&ctrl, tau, delay, m);
+        assert!(min_h >= 0.0, "lag {tau}, dead time {delay}: min h {min_h}");
+        assert!(certified, "lag {tau}, dead time {delay}: not certified");
+    }
+}
+
+#[test]
+fn a_powertrain_outside_the_class_makes_the_run_uncertified() {
+    for (what, tweak) in [
+        ("lag above tau_max", (1.0, 0.0)),
+        ("lag below tau_min", (0.1, 0.0)),
+        ("dead time longer than declared", (0.3, 0.3)),
+    ] {
+        let (ctrl, mut veh) = emergency_stop();
+        (veh.tau_act, veh.input_delay) = tweak;
+        let r = simulate_pair::<AccLagSetup, AccVehicleLag>(&ctrl, &veh, 30.0).unwrap();
+        assert!(!r.certified, "{what}: still certified");
+    }
+    // Gusts faster than dd_max: |d'| up to 2 pi 3 * 150 * 2 = 5655 kg/s.
+    let (ctrl, mut veh) = emergency_stop();
+    (veh.gust_amp, veh.gust_freq_max) = (150.0, 3.0);
+    let r = simulate_pair::<AccLagSetup, AccVehicleLag>(&ctrl, &veh, 30.0).unwrap();
+    assert!(!r.certified, "fast gusts: still certified");
+}
+
+#[test]
+fn configurations_the_certificate_cannot_cover_are_refused_naming_the_parameter() {
+    let base = AccLagControllerParams::default();
+    let refused = |p: AccLagControllerParams, name: &str| {
+        let e = p.validate().expect_err(name);
+        assert!(e.contains(name), "{name}: {e}");
+        assert!(!e.contains('\n'), "one line: {e}");
+    };
+    refused(
+        AccLagControllerParams {
+            tau_min: 0.6,
+            ..base
+        },
+        "tau_min",
+    );
+    refused(AccLagControllerParams { m: 1400.0, ..base }, "m_min");
+    refused(
+        AccLagControllerParams {
+            input_delay: 0.015,
+            ..base
+        },
+        "input_delay",
+    );
+    refused(
+        AccLagControllerParams {
+            input_delay: 1.0,
+            ..base
+        },
+        "input_delay",
+    );
+    refused(
+        AccLagControllerParams {
+            tau_max: 9.0,
+            ..base
+        },
+        "tau_max",
+    );
+    refused(AccLagControllerParams { mode: 1.0, ..base }, "mode");
+    refused(
+        AccLagControllerParams {
+            d_max: 1600.0,
+            xi_err0_max: 1600.0,
+            ..base
+        },
+        "d_max",
+    );
+}
+
+#[test]
+fn a_measured_force_beyond_the_saturation_is_refused() {
+    let mut c = AccLagSetup::build(&AccLagControllerParams::default()).unwrap();
+    let e = c
+        .step(0.0, &[20.0, 100.0, 14.0, 3e4])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("measured F") && e.contains("saturation"), "{e}");
+    // A sample at a step other than T_s with a dead time.
+    let p = AccLagControllerParams {
+        input_delay: 0.2,
+        ..Default::default()
+    };
+    let mut c = AccLagSetup::build(&p).unwrap();
+    c.step(0.0, &[20.0, 100.0, 14.0, 200.0]).unwrap();
+    let e = c
+        .step(0.005, &[20.0, 100.0, 14.0, 200.0])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("T_s"), "{e}");
+}
+
+#[test]
+fn the_vehicle_plant_saves_and_restores_its_commands_in_flight() {
+    let p = AccVehicleLagParams {
+        input_delay: 0.2,
+        ..Default::default()
+    };
+    let mut a = AccVehicleLag::start(&p, 0.0);
+    for k in 0..30 {
+        PlantSetup::advance(&mut a, k as f64 * 0.01, 0.01, 1000.0 * (k % 7) as f64).unwrap();
+    }
+    let mut saved = Vec::new();
+    a.save(&mut saved);
+    let mut b = AccVehicleLag::start(&p, 0.0);
+    b.load(&saved).unwrap();
+    for k in 30..60 {
+        let u = -500.0 * (k % 5) as f64;
+        PlantSetup::advance(&mut a, k as f64 * 0.01, 0.01, u).unwrap();
+        PlantSetup::advance(&mut b, k as f64 * 0.01, 0.01, u).unwrap();
+    }
+    assert_eq!(a.x, b.x);
+    let mut bad = saved.clone();
+    bad[8] += 1.0;
+    assert!(b.load(&bad).is_err());
+}
