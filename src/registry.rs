@@ -247,7 +247,19 @@ impl<S: ControllerSetup, P: PlantSetup> Pair<S, P> {
             let i = SWEEP_COLUMNS.iter().position(|c| *c == column);
             sweep_cells[i.expect("a sweep column")] = text;
         };
-        put("min_h", num(result.min_h_samples));
+        // Figures a plant reports by name: h between samples, speed, gap.
+        let output = |name: &str| outputs.iter().position(|o| o.name == name);
+        let min_h = output("h_min").map_or(result.min_h_samples, |i| result.plant_min[i]);
+        put("min_h", num(min_h));
+        if let Some(i) = output("v") {
+            put("final_v", num(result.plant_final[i]));
+        }
+        if let Some(i) = output("z") {
+            put("final_z", num(result.plant_final[i]));
+        }
+        if let Some(i) = output("z_min").or(output("z")) {
+            put("min_z", num(result.plant_min[i]));
+        }
         put("qp_infeasible_steps", result.fallbacks.to_string());
         put("e_bound_violations", result.e_bound_violations.to_string());
         put("certified", (result.certified as u8).to_string());

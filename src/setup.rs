@@ -115,14 +115,6 @@ pub static OUTPUTS: &[OutputSpec] = &[
         get: |o| o.h,
     },
     OutputSpec {
-        name: "h_cert",
-        quantity: Quantity::Barrier,
-        description: "Mode 2: a lower bound at the sample on the barrier the certificate keeps (h rounded down, or a tighter set of the model's that accounts for an actuator's force in flight, whose h_cert >= 0 implies h >= 0); >= 0 at the first sample and at every sample of a certified run. h in modes 0 and 1",
-        feedthrough: true,
-        after_parameters: false,
-        get: |o| o.h_cert,
-    },
-    OutputSpec {
         name: "h_e",
         quantity: Quantity::Barrier,
         description: "h_e = h - beta e_bar^2 / 2 (12) with the certified error bound e_bar = e_bound (Theorem 1's quantity; mode 2 does not need it)",
@@ -185,6 +177,14 @@ pub static OUTPUTS: &[OutputSpec] = &[
         feedthrough: true,
         after_parameters: true,
         get: |o| o.psi,
+    },
+    OutputSpec {
+        name: "h_cert",
+        quantity: Quantity::Barrier,
+        description: "Mode 2: a lower bound at the sample on the barrier the certificate keeps (h rounded down, or a tighter set of the model's that accounts for an actuator's force in flight, whose h_cert >= 0 implies h >= 0); >= 0 at the first sample and at every sample of a certified run. h in modes 0 and 1",
+        feedthrough: true,
+        after_parameters: false,
+        get: |o| o.h_cert,
     },
 ];
 

@@ -187,7 +187,8 @@ def test_step_longer_than_T_s_is_refused(models):
 def test_two_instances_stepped_alternately_match_each_run_alone(models, names):
     # The second pair has another disturbance, so any state shared between instances would show.
     amp = float(models[names[1]].vars["dist_amp"].start)
-    other = {"dist_amp": 0.6 * amp, "dist_phase": 0.5}
+    # (A plant whose default disturbance is 0 gets one.)
+    other = {"dist_amp": 0.6 * amp if amp else 50.0, "dist_phase": 0.5}
     alone = [pair(models, "a", names=names), pair(models, "b", other, names=names)]
     alone_a, _ = closed_loop(alone[0], 300)
     alone_b, _ = closed_loop(alone[1], 300)

@@ -320,26 +320,29 @@ impl AccVehicleLag {
             let target = next.target_at(0.5 * (a + b));
             let n = ((b - a) / p.max_substep).ceil().max(1.0) as usize;
             let hstep = (b - a) / n as f64;
+            // The lag's exact response to the target held from a: F(s) = target + (F_a -
+            // target) exp(-(s - a) / tau_act); the rest by RK4 with F(s) known.
+            let f_a = x[F];
+            let force = |s: f64| {
+                if p.tau_act > 0.0 {
+                    target + (f_a - target) * (-(s - a) / p.tau_act).exp()
+                } else {
+                    target
+                }
+            };
             let rhs = |s: f64, y: &Vector4<f64>| {
                 let v = y[V].max(0.0);
                 let drag = p.f0 + p.f1 * v + p.f2 * v * v;
-                let mut accel = (y[F] - drag + p.g * next.disturbance(s, y[P])) / p.m;
+                let mut accel = (force(s) - drag + p.g * next.disturbance(s, y[P])) / p.m;
                 if y[V] <= 0.0 && accel < 0.0 {
                     accel = 0.0;
                 }
-                let force_rate = if p.tau_act > 0.0 {
-                    (target - y[F]) / p.tau_act
-                } else {
-                    0.0
-                };
-                vector![v, accel, p.lead_speed(s) - v, force_rate]
+                vector![v, accel, p.lead_speed(s) - v, 0.0]
             };
-            if p.tau_act == 0.0 {
-                x[F] = target;
-            }
             for i in 0..n {
                 let s = a + i as f64 * hstep;
                 x = rk4_step(rhs, s, &x, hstep);
+                x[F] = force(s + hstep);
                 x[V] = x[V].max(0.0);
                 if !(x.iter().all(|c| c.is_finite()) && x[V] <= MAX_SPEED) {
                     return Err(format!(
