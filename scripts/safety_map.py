@@ -10,7 +10,10 @@ h = 0), and OUT/summary.md. A rerun with the same spec and output folder skips f
 
 A spec (JSON): {"model": "acc", "modes": [...], "t_end": 10, "chunk": 50, "x": "ctrl.T_s",
 "y": "veh.dist_amp", "grid": {"ctrl.T_s": [0.01, 0.05], "veh.dist_amp": [0, 100, 200]},
-"fixed": {"veh.v0": 20}, "sample": {"n": 100, "seed": 1, "uniform": {"veh.dist_phase": [0, 6.283]}}}
+"fixed": {"veh.v0": 20}, "sample": {"n": 100, "seed": 1, "uniform": {"veh.dist_phase": [0, 6.283]},
+"choice": {"ctrl.T_s": [0.01, 0.1]}, "derived": {"veh.z0": "20 + 3 * v0"}}}
+A sample draws each "uniform" name from its range and each "choice" name from its list; a
+"derived" name is an expression of the drawn values, each by its last name component.
 "model" is any registered model (`dobscc models`; the ACC when absent): its parameters are
 ctrl.NAME and plant.NAME (veh.NAME for the ACC's vehicle). The conservativeness map (final gap
 over the gap at h = 0) is the ACC's.
@@ -50,6 +53,29 @@ PRESETS = {
         "grid": {"ctrl.T_s": [0.001, 0.005, 0.01, 0.02, 0.05, 0.1],
                  "veh.dist_amp": [0, 25, 50, 75, 100, 125, 150, 175, 200]},
     },
+    # The ACC through a powertrain: 2,000 seeded in-class runs (lag, dead time, mass, grade,
+    # hills, gusts, lead profiles, speeds; docs/margin.md), a start inside the certified set.
+    # |d| <= 2100 (0.07 + 0.03) + 80 = 290 kg, |d'| <= 69 + 50 kg/s.
+    "acc-lag": {
+        "model": "acc_lag", "modes": ["dobscc-sampled"], "t_end": 25.0, "chunk": 100,
+        "x": "ctrl.T_s", "y": "input_delay",
+        "fixed": {"ctrl.v_d": 35.0, "plant.gust_freq_max": 0.05},
+        "sample": {
+            "n": 2000, "seed": 2026,
+            "choice": {"ctrl.T_s": [0.01, 0.05, 0.1], "input_delay": [0.0, 0.1, 0.2],
+                       "plant.lead_profile": [1, 2, 3]},
+            "uniform": {"plant.tau_act": [0.21, 0.49], "plant.m": [1500, 2100],
+                        "plant.grade": [-0.07, 0.07], "plant.hill_amp": [0, 0.03],
+                        "plant.hill_len": [200, 600], "plant.gust_amp": [0, 80],
+                        "plant.gust_seed": [0, 999], "plant.brake_t0": [1, 8],
+                        "plant.brake_decel": [1, 9], "plant.brake_ramp": [0.2, 2],
+                        "plant.lead_accel": [0.5, 3], "plant.lead_hold": [0.5, 4],
+                        "plant.v0": [5, 30], "plant.v_l0": [5, 30]},
+            "derived": {"plant.z0": "20 + 2.5 * v0 + max(v0 * v0 / 15 - v_l0 * v_l0 / 18, 0)"
+                                    " + 50 * input_delay",
+                        "plant.gust_seed": "float(int(gust_seed))"},
+        },
+    },
     # A model of the registry other than the ACC: the DC motor of docs/own-model.md.
     "dc-motor": {
         "model": "dc_motor", "h_unit": "rad/s", "modes": MODES, "t_end": 1.0, "chunk": 24,
@@ -74,8 +100,15 @@ def scenarios(spec):
     draws = [{}]
     if sample:
         rng = random.Random(sample.get("seed", 0))
-        draws = [{k: rng.uniform(*v) for k, v in sample.get("uniform", {}).items()}
-                 for _ in range(sample["n"])]
+        draws = []
+        for _ in range(sample["n"]):
+            draw = {k: rng.uniform(*v) for k, v in sample.get("uniform", {}).items()}
+            draw.update({k: rng.choice(v) for k, v in sample.get("choice", {}).items()})
+            for k, expr in sample.get("derived", {}).items():
+                names = {name.split(".")[-1]: value for name, value in draw.items()}
+                draw[k] = eval(expr, {"__builtins__": {}, "max": max, "min": min,
+                                      "float": float, "int": int}, names)
+            draws.append(draw)
     rows = []
     for mode in spec.get("modes", ["dobscc-sampled"]):
         for combo in combos:

@@ -325,3 +325,55 @@ fn the_vehicle_plant_saves_and_restores_its_commands_in_flight() {
     bad[8] += 1.0;
     assert!(b.load(&bad).is_err());
 }
+
+/// One in-class scenario drawn from `rng`: T_s, dead time, true lag and mass, grade, hills,
+/// gusts, lead profile, speeds, and a starting gap inside the certificate's set.
+fn in_class_draw(
+    rng: &mut dobscc::model::check::Rng,
+) -> (AccLagControllerParams, AccVehicleLagParams) {
+    let t_s = [0.01, 0.05, 0.1][(rng.unit() * 3.0) as usize % 3];
+    let delay = [0.0, 0.1, 0.2][(rng.unit() * 3.0) as usize % 3];
+    let (v0, v_l0) = (rng.range(5.0, 30.0), rng.range(5.0, 30.0));
+    let ctrl = AccLagControllerParams {
+        t_s,
+        input_delay: delay,
+        v_d: 35.0,
+        ..Default::default()
+    };
+    // |d| <= 2100 (0.07 + 0.03) + 80 = 290 kg; |d'| <= 2100 * 0.03 * 2 pi * 35 / 200 + 2 pi
+    // 0.05 * 80 * 2 = 69 + 50 kg/s.
+    let veh = AccVehicleLagParams {
+        tau_act: rng.range(0.21, 0.49),
+        input_delay: delay,
+        m: rng.range(1500.0, 2100.0),
+        grade: rng.range(-0.07, 0.07),
+        hill_amp: rng.range(0.0, 0.03),
+        hill_len: rng.range(200.0, 600.0),
+        gust_amp: rng.range(0.0, 80.0),
+        gust_freq_max: 0.05,
+        gust_seed: (rng.unit() * 1000.0).floor(),
+        lead_profile: [1.0, 2.0, 3.0][(rng.unit() * 3.0) as usize % 3],
+        brake_t0: rng.range(1.0, 8.0),
+        brake_decel: rng.range(1.0, 9.0),
+        brake_ramp: rng.range(0.2, 2.0),
+        lead_accel: rng.range(0.5, 3.0),
+        lead_hold: rng.range(0.5, 4.0),
+        v0,
+        v_l0,
+        z0: 20.0 + 2.5 * v0 + (v0 * v0 / 15.0 - v_l0 * v_l0 / 18.0).max(0.0) + 10.0 * delay / 0.2,
+        ..Default::default()
+    };
+    (ctrl, veh)
+}
+
+#[test]
+fn a_seeded_sweep_of_in_class_runs_has_no_unsafe_and_no_uncertified_run() {
+    let mut rng = dobscc::model::check::Rng::new(2026);
+    for i in 0..40 {
+        let (ctrl, veh) = in_class_draw(&mut rng);
+        let what = format!("run {i}: {ctrl:?} {veh:?}");
+        let r = simulate_pair::<AccLagSetup, AccVehicleLag>(&ctrl, &veh, 25.0)
+            .unwrap_or_else(|e| panic!("{what}: {e}"));
+        assert_certified_and_safe(&what, &ctrl, &r);
+    }
+}

@@ -121,3 +121,28 @@ def test_a_map_of_another_registered_model(dobscc_cli, tmp_path):
     import safety_map
     units = safety_map.parameter_units(dobscc_cli, "dc_motor")
     assert safety_map.axis_label("plant.dist_amp", units) == "dist_amp, plant (N·m)"
+
+
+def test_the_powertrain_preset_at_a_smaller_size_has_no_unsafe_and_no_uncertified_run(
+        dobscc_cli, tmp_path):
+    """The acc-lag preset (2,000 seeded in-class runs) with another seed and 60 runs: every run
+    certified at every sample, h >= 0 between samples."""
+    import json
+    sys.path.insert(0, os.path.dirname(SCRIPT))
+    import safety_map
+    spec = json.loads(json.dumps(safety_map.PRESETS["acc-lag"]))
+    spec["sample"].update({"n": 60, "seed": 7})
+    spec["chunk"] = 30
+    path = tmp_path / "spec.json"
+    path.write_text(json.dumps(spec))
+    r = subprocess.run([sys.executable, SCRIPT, "--spec", str(path), "--out", str(tmp_path / "map"),
+                        "--workers", "2", "--binary", dobscc_cli], capture_output=True, text=True,
+                       timeout=600)
+    assert r.returncode == 0, r.stderr
+    with open(tmp_path / "map" / "results.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 60 and all(r["status"] == "ok" for r in rows), rows[:2]
+    assert {r["input_delay"] for r in rows} == {"0.0", "0.1", "0.2"}
+    bad = [r for r in rows if not (float(r["min_h"]) >= 0 and r["certified"] == "1"
+                                   and r["qp_infeasible_steps"] == "0")]
+    assert not bad, bad[:1]
