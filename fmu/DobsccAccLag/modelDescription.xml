@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="DobsccAccLag" guid="{82be4e08-c64d-f9fc-8497-1caf5fea92d1}" description="Disturbance-observer-based safety-critical adaptive cruise controller for a vehicle with a powertrain lag, a dead time, an uncertain mass and a disturbance of bounded rate (certified from the first sample)" version="0.3.0" generationTool="fmi2-export 0.3.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="DobsccAccLag" guid="{ed35b202-52d4-b016-7c17-8bb68491866f}" description="Disturbance-observer-based safety-critical adaptive cruise controller for a vehicle with a powertrain lag, a dead time, an uncertain mass and a disturbance of bounded rate (certified from the first sample)" version="0.3.0" generationTool="fmi2-export 0.3.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="DobsccAccLag" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m/s">
@@ -113,119 +113,119 @@
     <ScalarVariable name="precondition_ok" valueReference="14" description="1 while the run is certified from its first sample: mode 2, h(x0) &gt;= 0, every sample so far had a certified input (no fallback) and every measured disturbance integral was consistent with the declared class; mode 1, Theorem 1&apos;s precondition h_e(x0, 0) &gt; 0; mode 0, always 0 (SCC makes no claim under a disturbance)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <ScalarVariable name="h_cert" valueReference="15" description="Mode 2: a lower bound at the sample on the barrier the certificate keeps (h rounded down, or a tighter set of the model&apos;s that accounts for an actuator&apos;s force in flight, whose h_cert &gt;= 0 implies h &gt;= 0); &gt;= 0 at the first sample and at every sample of a certified run. h in modes 0 and 1" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m"/>
-    </ScalarVariable>
-    <ScalarVariable name="mode" valueReference="16" description="Controller: 0 = SCC (nominal CBF-CLF QP), 1 = DOBSCC with the continuous constraint (13) as published, 2 = sampled-data DOBSCC (21) certified over the whole hold" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="mode" valueReference="15" description="Controller: 0 = SCC (nominal CBF-CLF QP), 1 = DOBSCC with the continuous constraint (13) as published, 2 = sampled-data DOBSCC (21) certified over the whole hold" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="2" start="2"/>
     </ScalarVariable>
-    <ScalarVariable name="latency_steps" valueReference="17" description="Steps between a sample and the application of its input: 0 = u applied in the step it was computed for (masters that set inputs, then read u), 1 = applied one step late (Jacobi masters such as libcosim read u after the step); the certificate covers the inputs already decided and the observer uses the input actually applied" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="latency_steps" valueReference="16" description="Steps between a sample and the application of its input: 0 = u applied in the step it was computed for (masters that set inputs, then read u), 1 = applied one step late (Jacobi masters such as libcosim read u after the step); the certificate covers the inputs already decided and the observer uses the input actually applied" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="4" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="T_s" valueReference="18" description="Sampling period T: the longest hold covered by the certificate; a communication step longer than T_s is refused" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="T_s" valueReference="17" description="Sampling period T: the longest hold covered by the certificate; a communication step longer than T_s is refused" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" max="10" start="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="m" valueReference="19" description="Vehicle mass" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="m" valueReference="18" description="Vehicle mass" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="1" max="1000000" start="1650"/>
     </ScalarVariable>
-    <ScalarVariable name="g" valueReference="20" description="Gravitational acceleration" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="g" valueReference="19" description="Gravitational acceleration" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s2" min="0.1" max="100" start="9.81"/>
     </ScalarVariable>
-    <ScalarVariable name="f0" valueReference="21" description="Rolling resistance constant of F_r = f0 + f1 v + f2 v^2" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="f0" valueReference="20" description="Rolling resistance constant of F_r = f0 + f1 v + f2 v^2" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N" min="0" max="100000" start="0.1"/>
     </ScalarVariable>
-    <ScalarVariable name="f1" valueReference="22" description="Linear drag coefficient of F_r" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="f1" valueReference="21" description="Linear drag coefficient of F_r" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.s/m" min="0" max="10000" start="5"/>
     </ScalarVariable>
-    <ScalarVariable name="f2" valueReference="23" description="Quadratic drag coefficient of F_r" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="f2" valueReference="22" description="Quadratic drag coefficient of F_r" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.s2/m2" min="0" max="1000" start="0.25"/>
     </ScalarVariable>
-    <ScalarVariable name="c_a" valueReference="24" description="Largest traction force as a fraction of m g: the powertrain saturates at c_a m g (true mass)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="c_a" valueReference="23" description="Largest traction force as a fraction of m g: the powertrain saturates at c_a m g (true mass)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.001" max="10" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="c_d" valueReference="25" description="Largest braking force as a fraction of m g: the brakes saturate at -c_d m g (true mass)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="c_d" valueReference="24" description="Largest braking force as a fraction of m g: the brakes saturate at -c_d m g (true mass)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.001" max="10" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="T_h" valueReference="26" description="Lookahead (time headway) T_h in h" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="T_h" valueReference="25" description="Lookahead (time headway) T_h in h" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" max="100" start="1.8"/>
     </ScalarVariable>
-    <ScalarVariable name="v_d" valueReference="27" description="Desired speed of the CLF V = (v - v_d)^2" causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="v_d" valueReference="26" description="Desired speed of the CLF V = (v - v_d)^2" causality="parameter" variability="tunable" initial="exact">
       <Real unit="m/s" min="0" max="200" start="24"/>
     </ScalarVariable>
-    <ScalarVariable name="k_v" valueReference="28" description="Speed gain of the reference force u_ref = F_r(v) - m k_v (v - v_d)" causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="k_v" valueReference="27" description="Speed gain of the reference force u_ref = F_r(v) - m k_v (v - v_d)" causality="parameter" variability="tunable" initial="exact">
       <Real unit="1/s" min="0" max="100" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="beta_c" valueReference="29" description="CBF rate beta_c; Theorem 1 needs 2 beta_e &gt; beta_c &gt; 0" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="beta_c" valueReference="28" description="CBF rate beta_c; Theorem 1 needs 2 beta_e &gt; beta_c &gt; 0" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" min="0" max="1000000" start="5"/>
     </ScalarVariable>
-    <ScalarVariable name="sigma" valueReference="30" description="CLF rate sigma (mode 2: sigma_d = 1 - exp(-sigma T_s))" causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="sigma" valueReference="29" description="CLF rate sigma (mode 2: sigma_d = 1 - exp(-sigma T_s))" causality="parameter" variability="tunable" initial="exact">
       <Real unit="1/s" min="0" max="1000000" start="5"/>
     </ScalarVariable>
-    <ScalarVariable name="beta_e" valueReference="31" description="Observer error decay rate beta_e of Lemma 1 used by mode 1 (2 beta_e &gt; beta_c)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="beta_e" valueReference="30" description="Observer error decay rate beta_e of Lemma 1 used by mode 1 (2 beta_e &gt; beta_c)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" min="0" max="1000000" start="10"/>
     </ScalarVariable>
-    <ScalarVariable name="beta" valueReference="32" description="Weight beta of h_e = h - beta e^2/2 (12), used by mode 1" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="beta" valueReference="31" description="Weight beta of h_e = h - beta e^2/2 (12), used by mode 1" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/kg2" min="0" max="1000000000000" start="0.0033333333333333335"/>
     </ScalarVariable>
-    <ScalarVariable name="mu" valueReference="33" description="Penalty mu of the CLF slack delta in the QP (17)" causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="mu" valueReference="32" description="Penalty mu of the CLF slack delta in the QP (17)" causality="parameter" variability="tunable" initial="exact">
       <Real unit="s6/m4" min="0" max="1000000000000" start="0.02"/>
     </ScalarVariable>
-    <ScalarVariable name="H" valueReference="34" description="Weight H of (u_bar - u_ref)^2 in the QP (17)" causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="H" valueReference="33" description="Weight H of (u_bar - u_ref)^2 in the QP (17)" causality="parameter" variability="tunable" initial="exact">
       <Real unit="1/N2" min="0" max="1000000000000" start="0.0000007346189164370983"/>
     </ScalarVariable>
-    <ScalarVariable name="omega" valueReference="35" description="Angular frequency of the harmonic disturbance model A = [0 1; -omega^2 0], C = [1 0] (31)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="omega" valueReference="34" description="Angular frequency of the harmonic disturbance model A = [0 1; -omega^2 0], C = [1 0] (31)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" min="0" max="100000" start="6.283185307179586"/>
     </ScalarVariable>
-    <ScalarVariable name="l_1" valueReference="36" description="Observer gain: first coefficient of r(x) = [l_1 v; l_2 v]" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="l_1" valueReference="35" description="Observer gain: first coefficient of r(x) = [l_1 v; l_2 v]" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg.s/m" min="0" max="1000000000" start="3363.9"/>
     </ScalarVariable>
-    <ScalarVariable name="l_2" valueReference="37" description="Observer gain: second coefficient of r(x) = [l_1 v; l_2 v]" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="l_2" valueReference="36" description="Observer gain: second coefficient of r(x) = [l_1 v; l_2 v]" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg/m" min="0" max="1000000000" start="16819.5"/>
     </ScalarVariable>
-    <ScalarVariable name="xi_hat0_1" valueReference="38" description="Observer initial estimate of the harmonic part of the disturbance" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="xi_hat0_1" valueReference="37" description="Observer initial estimate of the harmonic part of the disturbance" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="-1000000" max="1000000" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="xi_hat0_2" valueReference="39" description="Observer initial estimate of the disturbance rate" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="xi_hat0_2" valueReference="38" description="Observer initial estimate of the disturbance rate" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg/s" min="-1000000000" max="1000000000" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="xi_err0_max" valueReference="40" description="Declared bound on the initial error of the harmonic estimate, sqrt(e^2 + (e&apos;/omega)^2) (a bias estimate starts at 0, its error within the bias bound)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="xi_err0_max" valueReference="39" description="Declared bound on the initial error of the harmonic estimate, sqrt(e^2 + (e&apos;/omega)^2) (a bias estimate starts at 0, its error within the bias bound)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="0" max="1000000" start="300"/>
     </ScalarVariable>
-    <ScalarVariable name="d_max" valueReference="41" description="Declared bound on the disturbance: the amplitude of the harmonic (disturbance models 0 and 1), the whole |d| (bounded rate, model 2)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="d_max" valueReference="40" description="Declared bound on the disturbance: the amplitude of the harmonic (disturbance models 0 and 1), the whole |d| (bounded rate, model 2)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="0" max="1000000" start="300"/>
     </ScalarVariable>
-    <ScalarVariable name="dd_max" valueReference="42" description="Declared disturbance rate bound |d&apos;| &lt;= dd_max (at least omega d_max for the harmonic class)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="dd_max" valueReference="41" description="Declared disturbance rate bound |d&apos;| &lt;= dd_max (at least omega d_max for the harmonic class)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg/s" min="0" max="1000000000" start="100"/>
     </ScalarVariable>
-    <ScalarVariable name="disturbance_model" valueReference="43" description="Disturbance model: 0 = harmonic of frequency omega (31); 1 = constant bias plus that harmonic, |bias| &lt;= d_bias_max; 2 = bounded rate: any waveform with |d| &lt;= d_max, |d&apos;| &lt;= dd_max" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="disturbance_model" valueReference="42" description="Disturbance model: 0 = harmonic of frequency omega (31); 1 = constant bias plus that harmonic, |bias| &lt;= d_bias_max; 2 = bounded rate: any waveform with |d| &lt;= d_max, |d&apos;| &lt;= dd_max" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="2" start="2"/>
     </ScalarVariable>
-    <ScalarVariable name="d_bias_max" valueReference="44" description="Declared bound on the constant part of the disturbance (disturbance_model 1); also in b_e" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="d_bias_max" valueReference="43" description="Declared bound on the constant part of the disturbance (disturbance_model 1); also in b_e" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="0" max="1000000" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="d_standstill" valueReference="45" description="Gap kept at standstill (braking-distance barrier)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="d_standstill" valueReference="44" description="Gap kept at standstill (braking-distance barrier)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" max="1000" start="2"/>
     </ScalarVariable>
-    <ScalarVariable name="a_lead_max" valueReference="46" description="Strongest braking (and acceleration) of the lead vehicle, |v_l&apos;| &lt;= a_lead_max, to a standstill: in the braking-distance barrier, and as the rate bound of v_l in mode 2" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="a_lead_max" valueReference="45" description="Strongest braking (and acceleration) of the lead vehicle, |v_l&apos;| &lt;= a_lead_max, to a standstill: in the braking-distance barrier, and as the rate bound of v_l in mode 2" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s2" min="0.001" max="100" start="9"/>
     </ScalarVariable>
-    <ScalarVariable name="tau_min" valueReference="47" description="Shortest powertrain lag the certificate covers" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="tau_min" valueReference="46" description="Shortest powertrain lag the certificate covers" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" max="10" start="0.2"/>
     </ScalarVariable>
-    <ScalarVariable name="tau_max" valueReference="48" description="Longest powertrain lag the certificate covers" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="tau_max" valueReference="47" description="Longest powertrain lag the certificate covers" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" max="10" start="0.5"/>
     </ScalarVariable>
-    <ScalarVariable name="input_delay" valueReference="49" description="Dead time D between a command and the powertrain acting on it (a whole number of T_s for the controller)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="input_delay" valueReference="48" description="Dead time D between a command and the powertrain acting on it (a whole number of T_s for the controller)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" max="2" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="m_min" valueReference="50" description="Lightest mass the certificate covers (b_e uses it)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="m_min" valueReference="49" description="Lightest mass the certificate covers (b_e uses it)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="1" max="1000000" start="1500"/>
     </ScalarVariable>
-    <ScalarVariable name="m_max" valueReference="51" description="Heaviest mass the certificate covers" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="m_max" valueReference="50" description="Heaviest mass the certificate covers" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="1" max="1000000" start="2100"/>
     </ScalarVariable>
-    <ScalarVariable name="psi" valueReference="52" description="Mode 2: psi(u_bar), the certified lower bound on h&apos; + beta_c h over the hold (&gt;= 0 when qp_status = 0); 0 otherwise" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="psi" valueReference="51" description="Mode 2: psi(u_bar), the certified lower bound on h&apos; + beta_c h over the hold (&gt;= 0 when qp_status = 0); 0 otherwise" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="h_cert" valueReference="52" description="Mode 2: a lower bound at the sample on the barrier the certificate keeps (h rounded down, or a tighter set of the model&apos;s that accounts for an actuator&apos;s force in flight, whose h_cert &gt;= 0 implies h &gt;= 0); &gt;= 0 at the first sample and at every sample of a certified run. h in modes 0 and 1" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
@@ -241,23 +241,23 @@
       <Unknown index="13" dependencies=""/>
       <Unknown index="14" dependencies="1 2 3 4" dependenciesKind="dependent dependent dependent dependent"/>
       <Unknown index="15" dependencies="1 2 3 4" dependenciesKind="dependent dependent dependent dependent"/>
-      <Unknown index="16" dependencies="1 2 3 4" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="52" dependencies="1 2 3 4" dependenciesKind="dependent dependent dependent dependent"/>
       <Unknown index="53" dependencies="1 2 3 4" dependenciesKind="dependent dependent dependent dependent"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="5" dependencies="1 2 3 4 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="6" dependencies="1 2 3 4 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="7" dependencies="1 2 3 4 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="8" dependencies="1 2 3 4 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="9" dependencies="1 2 3 4 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="10" dependencies="1 2 3 4 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="11" dependencies="1 2 3 4 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="12" dependencies="1 2 3 4 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="13" dependencies="17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="14" dependencies="1 2 3 4 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="15" dependencies="1 2 3 4 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="16" dependencies="1 2 3 4 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="53" dependencies="1 2 3 4 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="5" dependencies="1 2 3 4 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="6" dependencies="1 2 3 4 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="7" dependencies="1 2 3 4 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="8" dependencies="1 2 3 4 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="9" dependencies="1 2 3 4 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="10" dependencies="1 2 3 4 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="11" dependencies="1 2 3 4 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="12" dependencies="1 2 3 4 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="13" dependencies="16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="14" dependencies="1 2 3 4 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="15" dependencies="1 2 3 4 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="52" dependencies="1 2 3 4 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="53" dependencies="1 2 3 4 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="DobsccDcMotor" guid="{fd9f8ce8-16ce-2886-2f94-87bb7134875f}" description="DOBSCC speed limiter of a DC motor (the plant of docs/own-model.md)" version="0.3.0" generationTool="fmi2-export 0.3.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="DobsccDcMotor" guid="{35133239-c8b2-853b-4bf4-128d45524bd2}" description="DOBSCC speed limiter of a DC motor (the plant of docs/own-model.md)" version="0.3.0" generationTool="fmi2-export 0.3.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="DobsccDcMotor" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad/s">
@@ -95,80 +95,80 @@
     <ScalarVariable name="precondition_ok" valueReference="11" description="1 while the run is certified from its first sample: mode 2, h(x0) &gt;= 0, every sample so far had a certified input (no fallback) and every measured disturbance integral was consistent with the declared class; mode 1, Theorem 1&apos;s precondition h_e(x0, 0) &gt; 0; mode 0, always 0 (SCC makes no claim under a disturbance)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <ScalarVariable name="h_cert" valueReference="12" description="Mode 2: a lower bound at the sample on the barrier the certificate keeps (h rounded down, or a tighter set of the model&apos;s that accounts for an actuator&apos;s force in flight, whose h_cert &gt;= 0 implies h &gt;= 0); &gt;= 0 at the first sample and at every sample of a certified run. h in modes 0 and 1" causality="output" variability="continuous" initial="calculated">
-      <Real unit="rad/s"/>
-    </ScalarVariable>
-    <ScalarVariable name="mode" valueReference="13" description="Controller: 0 = SCC (nominal CBF-CLF QP), 1 = DOBSCC with the continuous constraint (13) as published, 2 = sampled-data DOBSCC (21) certified over the whole hold" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="mode" valueReference="12" description="Controller: 0 = SCC (nominal CBF-CLF QP), 1 = DOBSCC with the continuous constraint (13) as published, 2 = sampled-data DOBSCC (21) certified over the whole hold" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="2" start="2"/>
     </ScalarVariable>
-    <ScalarVariable name="latency_steps" valueReference="14" description="Steps between a sample and the application of its input: 0 = u applied in the step it was computed for (masters that set inputs, then read u), 1 = applied one step late (Jacobi masters such as libcosim read u after the step); the certificate covers the inputs already decided and the observer uses the input actually applied" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="latency_steps" valueReference="13" description="Steps between a sample and the application of its input: 0 = u applied in the step it was computed for (masters that set inputs, then read u), 1 = applied one step late (Jacobi masters such as libcosim read u after the step); the certificate covers the inputs already decided and the observer uses the input actually applied" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="4" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="T_s" valueReference="15" description="Sampling period T: the longest hold covered by the certificate; a communication step longer than T_s is refused" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="T_s" valueReference="14" description="Sampling period T: the longest hold covered by the certificate; a communication step longer than T_s is refused" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" max="10" start="0.001"/>
     </ScalarVariable>
-    <ScalarVariable name="J" valueReference="16" description="Rotor inertia" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="J" valueReference="15" description="Rotor inertia" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg.m2" min="0.000000001" max="1000" start="0.0001"/>
     </ScalarVariable>
-    <ScalarVariable name="b" valueReference="17" description="Viscous friction" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="b" valueReference="16" description="Viscous friction" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m.s/rad" min="0" max="1000" start="0.0001"/>
     </ScalarVariable>
-    <ScalarVariable name="k_t" valueReference="18" description="Torque constant" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="k_t" valueReference="17" description="Torque constant" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m/A" min="0.000001" max="1000" start="0.05"/>
     </ScalarVariable>
-    <ScalarVariable name="i_max" valueReference="19" description="Current limit |i| &lt;= i_max" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="i_max" valueReference="18" description="Current limit |i| &lt;= i_max" causality="parameter" variability="fixed" initial="exact">
       <Real unit="A" min="0" max="10000" start="5"/>
     </ScalarVariable>
-    <ScalarVariable name="w_max" valueReference="20" description="Speed limit: safe set w &lt;= w_max" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="w_max" valueReference="19" description="Speed limit: safe set w &lt;= w_max" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" min="-100000" max="100000" start="300"/>
     </ScalarVariable>
-    <ScalarVariable name="w_ref" valueReference="21" description="Speed reference (may lie above w_max)" causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="w_ref" valueReference="20" description="Speed reference (may lie above w_max)" causality="parameter" variability="tunable" initial="exact">
       <Real unit="rad/s" min="-100000" max="100000" start="400"/>
     </ScalarVariable>
-    <ScalarVariable name="beta_c" valueReference="22" description="CBF rate beta_c; Theorem 1 needs 2 beta_e &gt; beta_c &gt; 0" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="beta_c" valueReference="21" description="CBF rate beta_c; Theorem 1 needs 2 beta_e &gt; beta_c &gt; 0" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" min="0" max="1000000" start="50"/>
     </ScalarVariable>
-    <ScalarVariable name="sigma" valueReference="23" description="CLF rate sigma (mode 2: sigma_d = 1 - exp(-sigma T_s))" causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="sigma" valueReference="22" description="CLF rate sigma (mode 2: sigma_d = 1 - exp(-sigma T_s))" causality="parameter" variability="tunable" initial="exact">
       <Real unit="1/s" min="0" max="1000000" start="5"/>
     </ScalarVariable>
-    <ScalarVariable name="beta_e" valueReference="24" description="Observer error decay rate beta_e of Lemma 1 used by mode 1 (2 beta_e &gt; beta_c)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="beta_e" valueReference="23" description="Observer error decay rate beta_e of Lemma 1 used by mode 1 (2 beta_e &gt; beta_c)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" min="0" max="1000000" start="50"/>
     </ScalarVariable>
-    <ScalarVariable name="beta" valueReference="25" description="Weight beta of h_e = h - beta e^2/2 (12), used by mode 1" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="beta" valueReference="24" description="Weight beta of h_e = h - beta e^2/2 (12), used by mode 1" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/(s.N2.m2)" min="0" max="1000000000000" start="1000"/>
     </ScalarVariable>
-    <ScalarVariable name="mu" valueReference="26" description="Penalty mu of the CLF slack delta in the QP (17)" causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="mu" valueReference="25" description="Penalty mu of the CLF slack delta in the QP (17)" causality="parameter" variability="tunable" initial="exact">
       <Real unit="s6/rad4" min="0" max="1000000000000" start="0.000001"/>
     </ScalarVariable>
-    <ScalarVariable name="H" valueReference="27" description="Weight H of (u_bar - u_ref)^2 in the QP (17)" causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="H" valueReference="26" description="Weight H of (u_bar - u_ref)^2 in the QP (17)" causality="parameter" variability="tunable" initial="exact">
       <Real unit="1/A2" min="0" max="1000000000000" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="omega" valueReference="28" description="Angular frequency of the harmonic disturbance model A = [0 1; -omega^2 0], C = [1 0] (31)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="omega" valueReference="27" description="Angular frequency of the harmonic disturbance model A = [0 1; -omega^2 0], C = [1 0] (31)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" min="0" max="100000" start="31.41592653589793"/>
     </ScalarVariable>
-    <ScalarVariable name="l_1" valueReference="29" description="Observer gain, first coefficient of r(x)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="l_1" valueReference="28" description="Observer gain, first coefficient of r(x)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" min="-1000000000" max="1000000000" start="200"/>
     </ScalarVariable>
-    <ScalarVariable name="l_2" valueReference="30" description="Observer gain, second coefficient of r(x)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="l_2" valueReference="29" description="Observer gain, second coefficient of r(x)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s2" min="-1000000000" max="1000000000" start="9013"/>
     </ScalarVariable>
-    <ScalarVariable name="xi_hat0_1" valueReference="31" description="Observer initial estimate of the harmonic part of the disturbance" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="xi_hat0_1" valueReference="30" description="Observer initial estimate of the harmonic part of the disturbance" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m" min="-1000000" max="1000000" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="xi_hat0_2" valueReference="32" description="Observer initial estimate of the disturbance rate" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="xi_hat0_2" valueReference="31" description="Observer initial estimate of the disturbance rate" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m/s" min="-1000000000" max="1000000000" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="xi_err0_max" valueReference="33" description="Declared bound on the initial error of the harmonic estimate, sqrt(e^2 + (e&apos;/omega)^2) (a bias estimate starts at 0, its error within the bias bound)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="xi_err0_max" valueReference="32" description="Declared bound on the initial error of the harmonic estimate, sqrt(e^2 + (e&apos;/omega)^2) (a bias estimate starts at 0, its error within the bias bound)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m" min="0" max="1000000" start="0.05"/>
     </ScalarVariable>
-    <ScalarVariable name="d_max" valueReference="34" description="Declared bound on the disturbance: the amplitude of the harmonic (disturbance models 0 and 1), the whole |d| (bounded rate, model 2)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="d_max" valueReference="33" description="Declared bound on the disturbance: the amplitude of the harmonic (disturbance models 0 and 1), the whole |d| (bounded rate, model 2)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m" min="0" max="1000000" start="0.05"/>
     </ScalarVariable>
-    <ScalarVariable name="dd_max" valueReference="35" description="Declared disturbance rate bound |d&apos;| &lt;= dd_max (at least omega d_max for the harmonic class)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="dd_max" valueReference="34" description="Declared disturbance rate bound |d&apos;| &lt;= dd_max (at least omega d_max for the harmonic class)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m/s" min="0" max="1000000000" start="1.5707963267948966"/>
     </ScalarVariable>
-    <ScalarVariable name="psi" valueReference="36" description="Mode 2: psi(u_bar), the certified lower bound on h&apos; + beta_c h over the hold (&gt;= 0 when qp_status = 0); 0 otherwise" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="psi" valueReference="35" description="Mode 2: psi(u_bar), the certified lower bound on h&apos; + beta_c h over the hold (&gt;= 0 when qp_status = 0); 0 otherwise" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="h_cert" valueReference="36" description="Mode 2: a lower bound at the sample on the barrier the certificate keeps (h rounded down, or a tighter set of the model&apos;s that accounts for an actuator&apos;s force in flight, whose h_cert &gt;= 0 implies h &gt;= 0); &gt;= 0 at the first sample and at every sample of a certified run. h in modes 0 and 1" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
@@ -184,23 +184,23 @@
       <Unknown index="10" dependencies=""/>
       <Unknown index="11" dependencies="1" dependenciesKind="dependent"/>
       <Unknown index="12" dependencies="1" dependenciesKind="dependent"/>
-      <Unknown index="13" dependencies="1" dependenciesKind="dependent"/>
+      <Unknown index="36" dependencies="1" dependenciesKind="dependent"/>
       <Unknown index="37" dependencies="1" dependenciesKind="dependent"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="2" dependencies="1 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="3" dependencies="1 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="4" dependencies="1 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="5" dependencies="1 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="6" dependencies="1 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="7" dependencies="1 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="8" dependencies="1 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="9" dependencies="1 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="10" dependencies="14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="11" dependencies="1 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="12" dependencies="1 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="13" dependencies="1 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="37" dependencies="1 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="2" dependencies="1 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="3" dependencies="1 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="4" dependencies="1 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="5" dependencies="1 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="6" dependencies="1 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="7" dependencies="1 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="8" dependencies="1 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="9" dependencies="1 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="10" dependencies="13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="11" dependencies="1 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="12" dependencies="1 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="36" dependencies="1 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="37" dependencies="1 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="DobsccServo" guid="{9afde55a-8994-ab57-6bf0-1b2414abdd1a}" description="Disturbance-observer-based safety-critical position-limited servo controller (CBF-CLF QP, nonlinear disturbance observer, sampled-data certificate)" version="0.3.0" generationTool="fmi2-export 0.3.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="DobsccServo" guid="{9340eabb-7cb6-74ed-6c34-b1cf36d3ae74}" description="Disturbance-observer-based safety-critical position-limited servo controller (CBF-CLF QP, nonlinear disturbance observer, sampled-data certificate)" version="0.3.0" generationTool="fmi2-export 0.3.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="DobsccServo" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -92,83 +92,83 @@
     <ScalarVariable name="precondition_ok" valueReference="12" description="1 while the run is certified from its first sample: mode 2, h(x0) &gt;= 0, every sample so far had a certified input (no fallback) and every measured disturbance integral was consistent with the declared class; mode 1, Theorem 1&apos;s precondition h_e(x0, 0) &gt; 0; mode 0, always 0 (SCC makes no claim under a disturbance)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <ScalarVariable name="h_cert" valueReference="13" description="Mode 2: a lower bound at the sample on the barrier the certificate keeps (h rounded down, or a tighter set of the model&apos;s that accounts for an actuator&apos;s force in flight, whose h_cert &gt;= 0 implies h &gt;= 0); &gt;= 0 at the first sample and at every sample of a certified run. h in modes 0 and 1" causality="output" variability="continuous" initial="calculated">
-      <Real unit="rad"/>
-    </ScalarVariable>
-    <ScalarVariable name="mode" valueReference="14" description="Controller: 0 = SCC (nominal CBF-CLF QP), 1 = DOBSCC with the continuous constraint (13) as published, 2 = sampled-data DOBSCC (21) certified over the whole hold" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="mode" valueReference="13" description="Controller: 0 = SCC (nominal CBF-CLF QP), 1 = DOBSCC with the continuous constraint (13) as published, 2 = sampled-data DOBSCC (21) certified over the whole hold" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="2" start="2"/>
     </ScalarVariable>
-    <ScalarVariable name="latency_steps" valueReference="15" description="Steps between a sample and the application of its input: 0 = u applied in the step it was computed for (masters that set inputs, then read u), 1 = applied one step late (Jacobi masters such as libcosim read u after the step); the certificate covers the inputs already decided and the observer uses the input actually applied" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="latency_steps" valueReference="14" description="Steps between a sample and the application of its input: 0 = u applied in the step it was computed for (masters that set inputs, then read u), 1 = applied one step late (Jacobi masters such as libcosim read u after the step); the certificate covers the inputs already decided and the observer uses the input actually applied" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="4" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="T_s" valueReference="16" description="Sampling period T: the longest hold covered by the certificate; a communication step longer than T_s is refused" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="T_s" valueReference="15" description="Sampling period T: the longest hold covered by the certificate; a communication step longer than T_s is refused" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" max="10" start="0.001"/>
     </ScalarVariable>
-    <ScalarVariable name="J" valueReference="17" description="Joint inertia" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="J" valueReference="16" description="Joint inertia" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg.m2" min="0.000001" max="1000" start="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="b" valueReference="18" description="Viscous friction" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="b" valueReference="17" description="Viscous friction" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m.s/rad" min="0" max="1000" start="0.1"/>
     </ScalarVariable>
-    <ScalarVariable name="u_max" valueReference="19" description="Torque limit |u| &lt;= u_max" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="u_max" valueReference="18" description="Torque limit |u| &lt;= u_max" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m" min="0" max="10000" start="2"/>
     </ScalarVariable>
-    <ScalarVariable name="theta_max" valueReference="20" description="Position limit: safe set theta &lt;= theta_max" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="theta_max" valueReference="19" description="Position limit: safe set theta &lt;= theta_max" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" min="-1000" max="1000" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="theta_ref" valueReference="21" description="Position reference of the CLF (may lie beyond theta_max: the barrier stops the joint)" causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="theta_ref" valueReference="20" description="Position reference of the CLF (may lie beyond theta_max: the barrier stops the joint)" causality="parameter" variability="tunable" initial="exact">
       <Real unit="rad" min="-1000" max="1000" start="1.5"/>
     </ScalarVariable>
-    <ScalarVariable name="k" valueReference="22" description="CLF gain: V = (theta_dot + k (theta - theta_ref))^2" causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="k" valueReference="21" description="CLF gain: V = (theta_dot + k (theta - theta_ref))^2" causality="parameter" variability="tunable" initial="exact">
       <Real unit="1/s" min="0" max="10000" start="5"/>
     </ScalarVariable>
-    <ScalarVariable name="t_h" valueReference="23" description="Reaction time in h = theta_max - theta - t_h w - w^2 / (2 a_e), w = max(theta_dot, 0)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="t_h" valueReference="22" description="Reaction time in h = theta_max - theta - t_h w - w^2 / (2 a_e), w = max(theta_dot, 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" max="10" start="0.02"/>
     </ScalarVariable>
-    <ScalarVariable name="beta_c" valueReference="24" description="CBF rate beta_c; Theorem 1 needs 2 beta_e &gt; beta_c &gt; 0" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="beta_c" valueReference="23" description="CBF rate beta_c; Theorem 1 needs 2 beta_e &gt; beta_c &gt; 0" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" min="0" max="1000000" start="20"/>
     </ScalarVariable>
-    <ScalarVariable name="sigma" valueReference="25" description="CLF rate sigma (mode 2: sigma_d = 1 - exp(-sigma T_s))" causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="sigma" valueReference="24" description="CLF rate sigma (mode 2: sigma_d = 1 - exp(-sigma T_s))" causality="parameter" variability="tunable" initial="exact">
       <Real unit="1/s" min="0" max="1000000" start="10"/>
     </ScalarVariable>
-    <ScalarVariable name="beta_e" valueReference="26" description="Observer error decay rate beta_e of Lemma 1 used by mode 1 (2 beta_e &gt; beta_c)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="beta_e" valueReference="25" description="Observer error decay rate beta_e of Lemma 1 used by mode 1 (2 beta_e &gt; beta_c)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" min="0" max="1000000" start="20"/>
     </ScalarVariable>
-    <ScalarVariable name="beta" valueReference="27" description="Weight beta of h_e = h - beta e^2/2 (12), used by mode 1" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="beta" valueReference="26" description="Weight beta of h_e = h - beta e^2/2 (12), used by mode 1" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/(N.m)2" min="0" max="1000000000000" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="mu" valueReference="28" description="Penalty mu of the CLF slack delta in the QP (17)" causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="mu" valueReference="27" description="Penalty mu of the CLF slack delta in the QP (17)" causality="parameter" variability="tunable" initial="exact">
       <Real unit="s6/rad4" min="0" max="1000000000000" start="0.0001"/>
     </ScalarVariable>
-    <ScalarVariable name="H" valueReference="29" description="Weight H of (u_bar - u_ref)^2 in the QP (17)" causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="H" valueReference="28" description="Weight H of (u_bar - u_ref)^2 in the QP (17)" causality="parameter" variability="tunable" initial="exact">
       <Real unit="1/(N.m)2" min="0" max="1000000000000" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="omega" valueReference="30" description="Angular frequency of the harmonic disturbance model A = [0 1; -omega^2 0], C = [1 0] (31)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="omega" valueReference="29" description="Angular frequency of the harmonic disturbance model A = [0 1; -omega^2 0], C = [1 0] (31)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" min="0" max="100000" start="12.566370614359172"/>
     </ScalarVariable>
-    <ScalarVariable name="l_1" valueReference="31" description="Observer gain: r(x) = [l_1 J theta_dot; l_2 J theta_dot]" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="l_1" valueReference="30" description="Observer gain: r(x) = [l_1 J theta_dot; l_2 J theta_dot]" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" min="-1000000000" max="1000000000" start="40"/>
     </ScalarVariable>
-    <ScalarVariable name="l_2" valueReference="32" description="Observer gain: second coefficient of r(x)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="l_2" valueReference="31" description="Observer gain: second coefficient of r(x)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s2" min="-1000000000" max="1000000000" start="400"/>
     </ScalarVariable>
-    <ScalarVariable name="xi_hat0_1" valueReference="33" description="Observer initial estimate of the harmonic part of the disturbance" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="xi_hat0_1" valueReference="32" description="Observer initial estimate of the harmonic part of the disturbance" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m" min="-1000000" max="1000000" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="xi_hat0_2" valueReference="34" description="Observer initial estimate of the disturbance rate" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="xi_hat0_2" valueReference="33" description="Observer initial estimate of the disturbance rate" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m/s" min="-1000000000" max="1000000000" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="xi_err0_max" valueReference="35" description="Declared bound on the initial error of the harmonic estimate, sqrt(e^2 + (e&apos;/omega)^2) (a bias estimate starts at 0, its error within the bias bound)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="xi_err0_max" valueReference="34" description="Declared bound on the initial error of the harmonic estimate, sqrt(e^2 + (e&apos;/omega)^2) (a bias estimate starts at 0, its error within the bias bound)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m" min="0" max="1000000" start="0.5"/>
     </ScalarVariable>
-    <ScalarVariable name="d_max" valueReference="36" description="Declared bound on the disturbance: the amplitude of the harmonic (disturbance models 0 and 1), the whole |d| (bounded rate, model 2)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="d_max" valueReference="35" description="Declared bound on the disturbance: the amplitude of the harmonic (disturbance models 0 and 1), the whole |d| (bounded rate, model 2)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m" min="0" max="1000000" start="0.5"/>
     </ScalarVariable>
-    <ScalarVariable name="dd_max" valueReference="37" description="Declared disturbance rate bound |d&apos;| &lt;= dd_max (at least omega d_max for the harmonic class)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="dd_max" valueReference="36" description="Declared disturbance rate bound |d&apos;| &lt;= dd_max (at least omega d_max for the harmonic class)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m/s" min="0" max="1000000000" start="6.283185307179586"/>
     </ScalarVariable>
-    <ScalarVariable name="psi" valueReference="38" description="Mode 2: psi(u_bar), the certified lower bound on h&apos; + beta_c h over the hold (&gt;= 0 when qp_status = 0); 0 otherwise" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="psi" valueReference="37" description="Mode 2: psi(u_bar), the certified lower bound on h&apos; + beta_c h over the hold (&gt;= 0 when qp_status = 0); 0 otherwise" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="h_cert" valueReference="38" description="Mode 2: a lower bound at the sample on the barrier the certificate keeps (h rounded down, or a tighter set of the model&apos;s that accounts for an actuator&apos;s force in flight, whose h_cert &gt;= 0 implies h &gt;= 0); &gt;= 0 at the first sample and at every sample of a certified run. h in modes 0 and 1" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
@@ -184,23 +184,23 @@
       <Unknown index="11" dependencies=""/>
       <Unknown index="12" dependencies="1 2" dependenciesKind="dependent dependent"/>
       <Unknown index="13" dependencies="1 2" dependenciesKind="dependent dependent"/>
-      <Unknown index="14" dependencies="1 2" dependenciesKind="dependent dependent"/>
+      <Unknown index="38" dependencies="1 2" dependenciesKind="dependent dependent"/>
       <Unknown index="39" dependencies="1 2" dependenciesKind="dependent dependent"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="3" dependencies="1 2 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="4" dependencies="1 2 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="5" dependencies="1 2 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="6" dependencies="1 2 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="7" dependencies="1 2 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="8" dependencies="1 2 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="9" dependencies="1 2 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="10" dependencies="1 2 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="11" dependencies="15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="12" dependencies="1 2 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="13" dependencies="1 2 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="14" dependencies="1 2 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="39" dependencies="1 2 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="3" dependencies="1 2 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="4" dependencies="1 2 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="5" dependencies="1 2 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="6" dependencies="1 2 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="7" dependencies="1 2 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="8" dependencies="1 2 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="9" dependencies="1 2 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="10" dependencies="1 2 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="11" dependencies="14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="12" dependencies="1 2 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="13" dependencies="1 2 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="38" dependencies="1 2 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="39" dependencies="1 2 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>
