@@ -143,5 +143,44 @@ fn bench(cr: &mut Criterion) {
     cr.bench_function("qp/clarabel", |b| b.iter(|| clarabel.solve(black_box(&qp))));
 }
 
-criterion_group!(benches, bench, servo);
+/// The ACC through a powertrain (DobsccAccLag) along a whole run: the measurements of its
+/// default closed loop (20 s, 2,000 samples) replayed into a fresh controller; the time per
+/// iteration over 2,000 is the average step.
+fn acc_lag(cr: &mut Criterion) {
+    use dobscc::plants::acc_lag::{AccLagControllerParams, AccLagSetup, AccVehicleLag};
+    use dobscc::setup::{ControllerSetup, SampledController};
+    let p = AccLagControllerParams::default();
+    for (name, delay) in [
+        ("acc_lag/run-2000-samples", 0.0),
+        ("acc_lag/run-2000-samples-dead-time-0.2s", 0.2),
+    ] {
+        let p = AccLagControllerParams {
+            input_delay: delay,
+            ..p
+        };
+        let veh = dobscc::plants::acc_lag::AccVehicleLagParams {
+            input_delay: delay,
+            ..Default::default()
+        };
+        let run = dobscc::sim::simulate_pair::<AccLagSetup, AccVehicleLag>(&p, &veh, 20.0).unwrap();
+        let col = |n: &str| run.columns.iter().position(|c| c == n).unwrap() - 1;
+        let (v, z, v_l, f) = (col("v"), col("z"), col("v_l"), col("F"));
+        let samples: Vec<(f64, [f64; 4])> = run
+            .rows
+            .iter()
+            .map(|r| (r.t, [r.plant[v], r.plant[z], r.plant[v_l], r.plant[f]]))
+            .collect();
+        let fresh = AccLagSetup::build(&p).unwrap();
+        cr.bench_function(name, |b| {
+            b.iter(|| {
+                let mut c = fresh.clone();
+                for (t, m) in &samples {
+                    black_box(c.step(*t, black_box(m)).unwrap());
+                }
+            })
+        });
+    }
+}
+
+criterion_group!(benches, bench, servo, acc_lag);
 criterion_main!(benches);

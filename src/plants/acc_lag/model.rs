@@ -126,10 +126,33 @@ impl AccLagModel {
 
     /// Accelerations possible from the force and the speed alone, `(F - F_r(v) + g d) /
     /// m_true` with |d| <= d_max.
-    fn physical_accel(&self, v: Interval, force: Interval) -> Interval {
+    fn physical_accel(&self, v: Interval, force: Interval, inv_m: Interval) -> Interval {
         let drag = v.max_with(0.0).quadratic(self.f0, self.f1, self.f2);
         let dist = Interval::new(-self.d_max, self.d_max).scale(self.g);
-        (force - drag + dist) * self.inverse_mass()
+        (force - drag + dist) * inv_m
+    }
+
+    fn hold_shared(&self, start: &AccLagRegion, duration: f64, d: Interval) -> HoldShared {
+        let lead = self.a_lead_max;
+        HoldShared {
+            inv_m: self.inverse_mass(),
+            reach: if self.tau_min > 0.0 {
+                (-(-duration / self.tau_min).exp_m1() * (1.0 + 1e-12)).min(1.0)
+            } else {
+                1.0
+            },
+            a_bound: self.accel_bound(start.v.hi.max(0.0), duration),
+            // With an exactly known mass the observer's d is the true one.
+            d_true: if self.m_min == self.m_max {
+                d.clip(Interval::new(-self.d_max, self.d_max))
+            } else {
+                Interval::new(-self.d_max, self.d_max)
+            },
+            v_l: start
+                .v_l
+                .sweep(Interval::new(-lead, lead), duration)
+                .max_with(0.0),
+        }
     }
 
     /// A bound on |v'| over a hold of `period` from speed `v`: a fixed point of `a >= (|F|max +
@@ -170,6 +193,19 @@ impl AccLagModel {
             - v.square().div_pos(2.0 * self.b_e)
             + v_l.square().div_pos(2.0 * self.a_lead_max)
     }
+}
+
+/// What a hold's bound shares across the inputs the certificate's search tries.
+#[derive(Clone, Copy, Debug)]
+struct HoldShared {
+    inv_m: Interval,
+    /// 1 - exp(-T / tau_min), rounded up: the largest fraction of the way F moves.
+    reach: f64,
+    /// A bound on |v'| over the hold.
+    a_bound: f64,
+    /// The true disturbance over the hold.
+    d_true: Interval,
+    v_l: Interval,
 }
 
 /// The reachable box of what h_lag' depends on.
@@ -264,7 +300,7 @@ impl ControlAffine<4> for AccLagModel {
         AccLagRegion {
             v,
             force,
-            accel: self.physical_accel(v, force),
+            accel: self.physical_accel(v, force, self.inverse_mass()),
             v_l: Interval::point(*v_l),
         }
     }
@@ -309,118 +345,19 @@ impl ControlAffine<4> for AccLagModel {
         u: Interval,
         d: Interval,
     ) -> HoldSegment<AccLagRegion> {
-        let target = self.saturated(u);
-        let reach = if self.tau_min > 0.0 {
-            // 1 - exp(-T / tau_min), rounded up.
-            (-(-duration / self.tau_min).exp_m1() * (1.0 + 1e-12)).min(1.0)
-        } else {
-            1.0
-        };
-        let moved = (target - start.force) * Interval::new(0.0, reach);
-        let force = (start.force + moved).clip(self.force_range());
-        // (sat(u) - F_0) / m_true, with the mass that saturates and the one that divides tied.
-        let pull_0 = self.pull_over_masses(u, start.force);
-        let inv_m = self.inverse_mass();
-        let dist_rate = Interval::new(-self.dd_max, self.dd_max).scale(self.g);
-        let slope =
-            |v: Interval| Interval::new(self.f1, self.f1) + v.max_with(0.0).scale(2.0 * self.f2);
-        // Speeds first from the physical accelerations, then the observed one carried along:
-        // `a(t) = a_0 + (F(t) - F_0) / m_true + int (g d' - F_r' v') / m_true`.
-        let a_bound = self.accel_bound(start.v.hi.max(0.0), duration);
-        let mut v = start
-            .v
-            .sweep(Interval::new(-a_bound, a_bound), duration)
-            .max_with(0.0);
-        let mut accel = self.physical_accel(v, force);
-        // At v = 0 the brakes may hold the car: v' = 0 with any a <= 0.
-        let speed_rate = |v: Interval, accel: Interval| {
-            if v.lo <= 0.0 {
-                accel.hull(Interval::point(0.0))
-            } else {
-                accel
-            }
-        };
-        for _ in 0..2 {
-            let drift = (dist_rate - slope(v) * speed_rate(v, accel)) * inv_m;
-            accel = (start.accel
-                + pull_0 * Interval::new(0.0, reach)
-                + drift * Interval::new(0.0, duration))
-            .clip(self.physical_accel(v, force));
-            v = start
-                .v
-                .sweep(speed_rate(v, accel), duration)
-                .max_with(0.0)
-                .clip(v);
-        }
-        let v_rate = speed_rate(v, accel);
-        let lag_ratio = Interval::new(
-            1.0,
-            if self.tau_min > 0.0 {
-                self.tau_max / self.tau_min * (1.0 + 1e-15)
-            } else {
-                f64::INFINITY
-            },
-        );
-        // sat(u) - F(t) lies between (1 - reach) and 1 times sat(u) - F_0: F moves towards the
-        // target, by at most the fraction `reach` of the way.
-        let pull = pull_0 * Interval::new(1.0 - reach, 1.0) * lag_ratio;
-        let drift = ((dist_rate - slope(v) * v_rate) * inv_m).scale(self.tau_max);
-        let tau_rate = pull + drift;
-        // The same v' + tau_max a' with a's dependence on F kept: while the car moves,
-        // `v' + tau_max a' = (sat(u) - F_r + g d) / m_true + (tau_max / tau - 1) (sat(u) - F) /
-        // m_true + drift`. With an exactly known mass the observer's d is the true one.
-        let d_true = if self.m_min == self.m_max {
-            d.clip(Interval::new(-self.d_max, self.d_max))
-        } else {
-            Interval::new(-self.d_max, self.d_max)
-        };
-        let drag = v.quadratic(self.f0, self.f1, self.f2);
-        let direct = if v.lo > 0.0 {
-            self.pull_over_masses(u, drag - d_true.scale(self.g))
-                + pull_0 * Interval::new(1.0 - reach, 1.0) * (lag_ratio + -1.0)
-                + drift
-        } else {
-            Interval::new(f64::NEG_INFINITY, f64::INFINITY)
-        };
-        // d/dt of `v + tau_max (a - threshold)+`: v' where a <= threshold, v' + tau_max a' above;
-        // the two parts of the box are bounded apart (v' is largest where a is).
-        let gated = |threshold: f64| {
-            let below = (accel.lo <= threshold)
-                .then(|| speed_rate(v, Interval::new(accel.lo, accel.hi.min(threshold))));
-            let above = (accel.hi > threshold).then(|| {
-                (speed_rate(v, Interval::new(accel.lo.max(threshold), accel.hi)) + tau_rate)
-                    .clip(direct)
-            });
-            match (below, above) {
-                (Some(x), Some(y)) => x.hull(y),
-                (Some(x), None) | (None, Some(x)) => x,
-                (None, None) => Interval::point(f64::NAN),
-            }
-        };
-        let reaction_rate = gated(0.0);
-        let q_rate = gated(-self.b_q);
-        let q = v + (accel + self.b_q).max_with(0.0).scale(self.tau_max);
-        let hdot = -(Interval::point(v.hi)
-            + reaction_rate.scale(self.t_h)
-            + (q * q_rate).div_pos(self.b_q))
-        .hi;
-        let lead = self.a_lead_max;
-        HoldSegment {
-            hdot_min: if hdot.is_nan() {
-                f64::NEG_INFINITY
-            } else {
-                hdot
-            },
-            reached: AccLagRegion {
-                v,
-                force,
-                accel,
-                v_l: start
-                    .v_l
-                    .sweep(Interval::new(-lead, lead), duration)
-                    .max_with(0.0),
-            },
-        }
+        self.segment(start, duration, u, &self.hold_shared(start, duration, d))
+    }
+
+    /// What does not depend on the input (the masses, the lag's reach, the speed bound, the
+    /// lead) once per window.
+    fn hold_segments<'a>(
+        &'a self,
+        start: &'a AccLagRegion,
+        duration: f64,
+        d: Interval,
+    ) -> impl Fn(Interval) -> HoldSegment<AccLagRegion> + 'a {
+        let shared = self.hold_shared(start, duration, d);
+        move |u| self.segment(start, duration, u, &shared)
     }
 
     /// The lead's speed changes by at most a_lead_max dt between samples and is never negative.
@@ -516,6 +453,116 @@ impl ControlAffine<4> for AccLagModel {
         let jerk = (f_rate + drag_slope * a + self.g * dd_max) / self.m_min;
         let curv = (f_curv + 2.0 * self.f2 * a * a + drag_slope * jerk) / self.m;
         vector![f64::INFINITY, curv, f64::INFINITY, f64::INFINITY]
+    }
+}
+
+impl AccLagModel {
+    /// [`ControlAffine::hold_segment`] with what the inputs share computed.
+    fn segment(
+        &self,
+        start: &AccLagRegion,
+        duration: f64,
+        u: Interval,
+        shared: &HoldShared,
+    ) -> HoldSegment<AccLagRegion> {
+        let (reach, inv_m) = (shared.reach, shared.inv_m);
+        let target = self.saturated(u);
+        let moved = (target - start.force) * Interval::new(0.0, reach);
+        let force = (start.force + moved).clip(self.force_range());
+        // (sat(u) - F_0) / m_true, with the mass that saturates and the one that divides tied.
+        let pull_0 = self.pull_over_masses(u, start.force);
+        let dist_rate = Interval::new(-self.dd_max, self.dd_max).scale(self.g);
+        let slope =
+            |v: Interval| Interval::new(self.f1, self.f1) + v.max_with(0.0).scale(2.0 * self.f2);
+        // Speeds first from the physical accelerations, then the observed one carried along:
+        // `a(t) = a_0 + (F(t) - F_0) / m_true + int (g d' - F_r' v') / m_true`.
+        let a_bound = shared.a_bound;
+        let mut v = start
+            .v
+            .sweep(Interval::new(-a_bound, a_bound), duration)
+            .max_with(0.0);
+        let mut accel = self.physical_accel(v, force, inv_m);
+        // At v = 0 the brakes may hold the car: v' = 0 with any a <= 0.
+        let speed_rate = |v: Interval, accel: Interval| {
+            if v.lo <= 0.0 {
+                accel.hull(Interval::point(0.0))
+            } else {
+                accel
+            }
+        };
+        for _ in 0..2 {
+            let drift = (dist_rate - slope(v) * speed_rate(v, accel)) * inv_m;
+            accel = (start.accel
+                + pull_0 * Interval::new(0.0, reach)
+                + drift * Interval::new(0.0, duration))
+            .clip(self.physical_accel(v, force, inv_m));
+            v = start
+                .v
+                .sweep(speed_rate(v, accel), duration)
+                .max_with(0.0)
+                .clip(v);
+        }
+        let v_rate = speed_rate(v, accel);
+        let lag_ratio = Interval::new(
+            1.0,
+            if self.tau_min > 0.0 {
+                self.tau_max / self.tau_min * (1.0 + 1e-15)
+            } else {
+                f64::INFINITY
+            },
+        );
+        // sat(u) - F(t) lies between (1 - reach) and 1 times sat(u) - F_0: F moves towards the
+        // target, by at most the fraction `reach` of the way.
+        let pull = pull_0 * Interval::new(1.0 - reach, 1.0) * lag_ratio;
+        let drift = ((dist_rate - slope(v) * v_rate) * inv_m).scale(self.tau_max);
+        let tau_rate = pull + drift;
+        // The same v' + tau_max a' with a's dependence on F kept: while the car moves,
+        // `v' + tau_max a' = (sat(u) - F_r + g d) / m_true + (tau_max / tau - 1) (sat(u) - F) /
+        // m_true + drift`. With an exactly known mass the observer's d is the true one.
+        let d_true = shared.d_true;
+        let drag = v.quadratic(self.f0, self.f1, self.f2);
+        let direct = if v.lo > 0.0 {
+            self.pull_over_masses(u, drag - d_true.scale(self.g))
+                + pull_0 * Interval::new(1.0 - reach, 1.0) * (lag_ratio + -1.0)
+                + drift
+        } else {
+            Interval::new(f64::NEG_INFINITY, f64::INFINITY)
+        };
+        // d/dt of `v + tau_max (a - threshold)+`: v' where a <= threshold, v' + tau_max a' above;
+        // the two parts of the box are bounded apart (v' is largest where a is).
+        let gated = |threshold: f64| {
+            let below = (accel.lo <= threshold)
+                .then(|| speed_rate(v, Interval::new(accel.lo, accel.hi.min(threshold))));
+            let above = (accel.hi > threshold).then(|| {
+                (speed_rate(v, Interval::new(accel.lo.max(threshold), accel.hi)) + tau_rate)
+                    .clip(direct)
+            });
+            match (below, above) {
+                (Some(x), Some(y)) => x.hull(y),
+                (Some(x), None) | (None, Some(x)) => x,
+                (None, None) => Interval::point(f64::NAN),
+            }
+        };
+        let reaction_rate = gated(0.0);
+        let q_rate = gated(-self.b_q);
+        let q = v + (accel + self.b_q).max_with(0.0).scale(self.tau_max);
+        let hdot = -(Interval::point(v.hi)
+            + reaction_rate.scale(self.t_h)
+            + (q * q_rate).div_pos(self.b_q))
+        .hi;
+        HoldSegment {
+            hdot_min: if hdot.is_nan() {
+                f64::NEG_INFINITY
+            } else {
+                hdot
+            },
+            reached: AccLagRegion {
+                v,
+                force,
+                accel,
+                v_l: shared.v_l,
+            },
+        }
     }
 }
 

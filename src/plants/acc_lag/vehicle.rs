@@ -236,18 +236,28 @@ impl AccVehicleLag {
     pub fn disturbance(&self, t: f64, position: f64) -> f64 {
         let p = &self.params;
         let tau = std::f64::consts::TAU;
-        let slope = p.grade + p.hill_amp * (tau * position / p.hill_len).sin();
-        let gusts: f64 = self
-            .gusts
-            .iter()
-            .map(|(f, phi)| (tau * f * t + phi).sin())
-            .sum::<f64>()
-            * p.gust_amp
-            / (self.gusts.len().max(1) as f64).sqrt();
-        -p.m * slope
-            + p.dist_bias
-            + p.dist_amp * (tau * p.dist_freq * t + p.dist_phase).cos()
-            + gusts
+        // (A term of amplitude 0 is skipped: the sines are most of the plant's cost.)
+        let hills = if p.hill_amp != 0.0 {
+            p.hill_amp * (tau * position / p.hill_len).sin()
+        } else {
+            0.0
+        };
+        let gusts: f64 = if p.gust_amp != 0.0 {
+            self.gusts
+                .iter()
+                .map(|(f, phi)| (tau * f * t + phi).sin())
+                .sum::<f64>()
+                * p.gust_amp
+                / (self.gusts.len().max(1) as f64).sqrt()
+        } else {
+            0.0
+        };
+        let harmonic = if p.dist_amp != 0.0 {
+            p.dist_amp * (tau * p.dist_freq * t + p.dist_phase).cos()
+        } else {
+            0.0
+        };
+        -p.m * (p.grade + hills) + p.dist_bias + harmonic + gusts
     }
 
     /// The promise h = z - d_0 - T_h v - v^2 / (2 b_e) + v_l^2 / (2 a_lead_max).
