@@ -90,19 +90,27 @@ fn an_emergency_stop_is_certified_over_the_lag_dead_time_mass_and_period_class()
 fn grades_gusts_and_rolling_hills_inside_the_bounded_rate_class_are_certified() {
     // 8 % either way with gusts: |d| <= 2100 * 0.08 + 100 = 268 kg <= d_max = 300 kg and
     // |d'| <= 2 pi 0.05 * 100 * 2 + hills = 63 kg/s <= dd_max = 100 kg/s.
-    for grade in [0.08, -0.08] {
-        for m in [1500.0, 2100.0] {
-            let (ctrl, mut veh) = emergency_stop();
-            (veh.grade, veh.m, veh.tau_act) = (grade, m, 0.4);
-            (veh.gust_amp, veh.gust_freq_max, veh.gust_count) = (100.0, 0.05, 4.0);
-            let what = format!("grade {grade}, mass {m} kg");
-            let r = simulate_pair::<AccLagSetup, AccVehicleLag>(&ctrl, &veh, 30.0)
-                .unwrap_or_else(|e| panic!("{what}: {e}"));
-            assert_certified_and_safe(&what, &ctrl, &r);
+    for t_s in [0.01, 0.05, 0.1] {
+        for grade in [0.08, -0.08] {
+            for m in [1500.0, 2100.0] {
+                let (mut ctrl, mut veh) = emergency_stop();
+                ctrl.t_s = t_s;
+                (veh.grade, veh.m, veh.tau_act) = (grade, m, 0.4);
+                (veh.gust_amp, veh.gust_freq_max, veh.gust_count) = (100.0, 0.05, 4.0);
+                let what = format!("T_s {t_s}, grade {grade}, mass {m} kg");
+                let r = simulate_pair::<AccLagSetup, AccVehicleLag>(&ctrl, &veh, 30.0)
+                    .unwrap_or_else(|e| panic!("{what}: {e}"));
+                assert_certified_and_safe(&what, &ctrl, &r);
+            }
         }
+        stop_and_go_over_hills(t_s);
     }
-    // A 60 s stop-and-go over rolling hills (4 % over 300 m) with a 0.2 s dead time.
+}
+
+/// A 60 s stop-and-go over rolling hills (4 % over 300 m) with a 0.2 s dead time.
+fn stop_and_go_over_hills(t_s: f64) {
     let ctrl = AccLagControllerParams {
+        t_s,
         input_delay: 0.2,
         ..Default::default()
     };
@@ -121,7 +129,7 @@ fn grades_gusts_and_rolling_hills_inside_the_bounded_rate_class_are_certified() 
         ..Default::default()
     };
     let r = simulate_pair::<AccLagSetup, AccVehicleLag>(&ctrl, &veh, 60.0).unwrap();
-    assert_certified_and_safe("stop-and-go over hills", &ctrl, &r);
+    assert_certified_and_safe(&format!("T_s {t_s}: stop-and-go over hills"), &ctrl, &r);
 }
 
 #[test]
@@ -376,4 +384,68 @@ fn a_seeded_sweep_of_in_class_runs_has_no_unsafe_and_no_uncertified_run() {
             .unwrap_or_else(|e| panic!("{what}: {e}"));
         assert_certified_and_safe(&what, &ctrl, &r);
     }
+}
+
+#[test]
+fn without_a_lag_the_powertrain_controller_is_dobscc_acc() {
+    use dobscc::plants::acc::{AccControllerParams, AccVehicle, AccVehicleParams};
+    let acc_params = AccControllerParams::default();
+    let lag_params = AccLagControllerParams {
+        tau_min: 0.0,
+        tau_max: 0.0,
+        m_min: acc_params.m,
+        m_max: acc_params.m,
+        disturbance_model: 1.0,
+        d_max: acc_params.d_max,
+        d_bias_max: acc_params.d_bias_max,
+        dd_max: acc_params.dd_max,
+        xi_err0_max: acc_params.xi_err0_max,
+        ..Default::default()
+    };
+    let mut acc = acc_params.build().unwrap();
+    let mut lag = AccLagSetup::build(&lag_params).unwrap();
+    let mut plant = AccVehicle::new(AccVehicleParams::emergency_stop());
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * (1.0 + a.abs().max(b.abs()));
+    let mut t = 0.0;
+    for k in 0..2500 {
+        let (v, z, v_l) = (plant.x[1], plant.x[2], plant.lead_speed(t));
+        let a = acc.step(t, v, z, v_l).unwrap();
+        // F is ignored: a different value every sample.
+        let b = lag.step(t, &[v, z, v_l, 100.0 * k as f64]).unwrap();
+        for (name, x, y) in [
+            ("u", a.u, b.u),
+            ("u_bar", a.u_bar, b.u_bar),
+            ("d_hat", a.d_hat, b.d_hat),
+            ("h", a.h, b.h),
+            ("h_cert", a.h_cert, b.h_cert),
+            ("V", a.clf, b.clf),
+            ("psi", a.psi, b.psi),
+            ("e_bound", a.e_bound, b.e_bound),
+        ] {
+            assert!(close(x, y), "t = {t}: {name} {x} vs {y}");
+        }
+        assert_eq!(
+            (a.qp_status, a.certified),
+            (b.qp_status, b.certified),
+            "t = {t}"
+        );
+        plant.advance(t, 0.01, b.u).unwrap();
+        t += 0.01;
+    }
+    assert!(lag.certified());
+    // Only one mass without a lag, and no lag that may be instantaneous.
+    let e = AccLagControllerParams {
+        m_min: 1500.0,
+        ..lag_params
+    }
+    .validate()
+    .unwrap_err();
+    assert!(e.contains("m_min"), "{e}");
+    let e = AccLagControllerParams {
+        tau_min: 0.0,
+        ..Default::default()
+    }
+    .validate()
+    .unwrap_err();
+    assert!(e.contains("tau_min"), "{e}");
 }

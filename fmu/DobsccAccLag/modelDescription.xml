@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="DobsccAccLag" guid="{ed35b202-52d4-b016-7c17-8bb68491866f}" description="Disturbance-observer-based safety-critical adaptive cruise controller for a vehicle with a powertrain lag, a dead time, an uncertain mass and a disturbance of bounded rate (certified from the first sample)" version="0.3.0" generationTool="fmi2-export 0.3.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="DobsccAccLag" guid="{3b3b5715-cc85-7668-cc49-eca8f91b8cdd}" description="Disturbance-observer-based safety-critical adaptive cruise controller for a vehicle with a powertrain lag, a dead time, an uncertain mass and a disturbance of bounded rate (certified from the first sample)" version="0.3.0" generationTool="fmi2-export 0.3.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="DobsccAccLag" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m/s">
@@ -206,7 +206,7 @@
     <ScalarVariable name="a_lead_max" valueReference="45" description="Strongest braking (and acceleration) of the lead vehicle, |v_l&apos;| &lt;= a_lead_max, to a standstill: in the braking-distance barrier, and as the rate bound of v_l in mode 2" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s2" min="0.001" max="100" start="9"/>
     </ScalarVariable>
-    <ScalarVariable name="tau_min" valueReference="46" description="Shortest powertrain lag the certificate covers" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="tau_min" valueReference="46" description="Shortest powertrain lag the certificate covers (tau_min = tau_max = 0: no lag, the ACC&apos;s model)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" max="10" start="0.2"/>
     </ScalarVariable>
     <ScalarVariable name="tau_max" valueReference="47" description="Longest powertrain lag the certificate covers" causality="parameter" variability="fixed" initial="exact">

@@ -3,10 +3,12 @@
 //! a disturbance of bounded rate ([`model`]), its parameters and contract ([`params`]) and the
 //! vehicle it is tested against ([`vehicle`]).
 
+pub mod instant;
 pub mod model;
 pub mod params;
 pub mod vehicle;
 
+pub use instant::{PowertrainModel, PowertrainRegion};
 pub use model::{AccLagModel, AccLagObserverGain, AccLagRegion, AccLagState};
 pub use params::*;
 pub use vehicle::{AccVehicleLag, AccVehicleLagParams};

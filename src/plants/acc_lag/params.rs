@@ -3,11 +3,13 @@
 
 use nalgebra::{SVector, vector};
 
+use super::instant::PowertrainModel;
 use super::model::{AccLagModel, AccLagObserverGain};
 use crate::contract::{Dobscc, DobsccController, Plant};
 use crate::controller::Mode;
 use crate::params::{InputSpec, Row};
 use crate::plants::acc::{ACC_UNITS, rows as acc};
+use crate::plants::acc::{AccModel, Barrier};
 use crate::setup::{OutputUnits, SetupInfo};
 use crate::tuning::{DisturbanceModel, HasTuning};
 
@@ -86,10 +88,10 @@ crate::params! {
         d_bias_max "d_bias_max": "kg" = 0.0, [0.0, 1e6];
         d_standstill = acc::D_STANDSTILL;
         a_lead_max = acc::A_LEAD_MAX;
-        /// Shortest powertrain lag the certificate covers
-        tau_min "tau_min": "s" = 0.2, [0.0, 10.0], above_min;
+        /// Shortest powertrain lag the certificate covers (tau_min = tau_max = 0: no lag, the ACC's model)
+        tau_min "tau_min": "s" = 0.2, [0.0, 10.0];
         /// Longest powertrain lag the certificate covers
-        tau_max "tau_max": "s" = 0.5, [0.0, 10.0], above_min;
+        tau_max "tau_max": "s" = 0.5, [0.0, 10.0];
         input_delay = rows::INPUT_DELAY;
         m_min = rows::M_MIN;
         /// Heaviest mass the certificate covers
@@ -161,7 +163,31 @@ impl AccLagControllerParams {
         ((n - k).abs() <= 1e-6 * n.max(1.0)).then_some(k as usize)
     }
 
-    pub fn model(&self) -> AccLagModel {
+    /// The controller's model: through the lag, or the ACC's (30) when tau_max = 0.
+    pub fn model(&self) -> PowertrainModel {
+        if self.tau_max == 0.0 {
+            PowertrainModel::Instant(AccModel {
+                m: self.m,
+                g: self.g,
+                f0: self.f0,
+                f1: self.f1,
+                f2: self.f2,
+                c_a: self.c_a,
+                c_d: self.c_d,
+                t_h: self.t_h,
+                v_d: self.v_d,
+                barrier: Barrier::BrakingDistance,
+                d_standstill: self.d_standstill,
+                a_lead_max: self.a_lead_max,
+                b_e: self.braking_decel(),
+            })
+        } else {
+            PowertrainModel::Lag(self.lag_model())
+        }
+    }
+
+    /// The model through the lag.
+    pub fn lag_model(&self) -> AccLagModel {
         let b_e = self.braking_decel();
         let accel_max = (self.c_d * self.m_max * self.g
             + self.g * self.disturbance_bound()
@@ -218,14 +244,14 @@ impl Plant<4> for AccLag {
     );
     const UNITS: OutputUnits = ACC_UNITS;
     type Params = AccLagControllerParams;
-    type Model = AccLagModel;
+    type Model = PowertrainModel;
     type Gain = AccLagObserverGain;
 
     const INPUTS: &'static [InputSpec] = &ACC_LAG_INPUTS;
     fn split(y: &[f64]) -> (SVector<f64, 4>, f64) {
         (vector![0.0, y[0], y[1], y[3]], y[2])
     }
-    fn model(p: &AccLagControllerParams) -> AccLagModel {
+    fn model(p: &AccLagControllerParams) -> PowertrainModel {
         p.model()
     }
     fn gain(p: &AccLagControllerParams) -> AccLagObserverGain {
@@ -289,7 +315,23 @@ impl Plant<4> for AccLag {
                 p.c_d * p.g
             ));
         }
-        let b_q = p.model().b_q;
+        if p.tau_max == 0.0 {
+            // The ACC's model: one mass.
+            if !(p.m_min == p.m && p.m == p.m_max) {
+                return Err(format!(
+                    "tau_max = 0: a powertrain without a lag is the ACC's model, which knows one mass; set m_min = m_max = m (now [{}, {}] kg, m = {} kg)",
+                    p.m_min, p.m_max, p.m
+                ));
+            }
+            return Ok(());
+        }
+        if p.tau_min == 0.0 {
+            return Err(format!(
+                "tau_min = 0 with tau_max = {} s: a lag that may be instantaneous leaves the force's rate unbounded; set tau_min > 0, or tau_min = tau_max = 0 for a powertrain without a lag",
+                p.tau_max
+            ));
+        }
+        let b_q = p.lag_model().b_q;
         if !(b_q > 0.0) {
             return Err(format!(
                 "tau_max = {} s: over the lag the disturbance's rate dd_max = {} kg/s and the drag use up the whole braking deceleration b_e = {b_e:.4} m/s2 (b_q = {b_q:.4} m/s2 <= 0): lower tau_max or dd_max",
