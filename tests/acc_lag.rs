@@ -449,3 +449,108 @@ fn without_a_lag_the_powertrain_controller_is_dobscc_acc() {
     .unwrap_err();
     assert!(e.contains("tau_min"), "{e}");
 }
+
+/// The ARCH-COMP AINNCS adaptive cruise control benchmark's plant, integrated here (RK4 at
+/// 1 ms): `x' = v, v' = g, g' = -2 g + 2 a - mu v^2` for both cars, mu = 1e-4, the lead at
+/// a = -2 m/s^2 (held at rest once stopped), control period 0.1 s, the spec
+/// `x_rel >= 10 + 1.4 v_ego`. Per unit mass, with `F = m g_ego` measured: a lag of 0.5 s with its
+/// drag inside (`f2_lag = m mu`). Returns the smallest spec margin and whether every sample
+/// was certified.
+fn arch_comp_run(
+    ctrl: &AccLagControllerParams,
+    x_lead: f64,
+    v_lead: f64,
+    x_ego: f64,
+    v_ego: f64,
+) -> (f64, bool) {
+    let mu = 1e-4;
+    let mut c = AccLagSetup::build(ctrl).expect("valid controller");
+    let rhs = |y: &[f64; 6], a_ego: f64| {
+        let lead_stopped = y[1] <= 0.0 && y[2] <= 0.0;
+        let lead = if lead_stopped {
+            [0.0, 0.0, 0.0]
+        } else {
+            [y[1], y[2], -2.0 * y[2] + 2.0 * -2.0 - mu * y[1] * y[1]]
+        };
+        [
+            lead[0],
+            lead[1],
+            lead[2],
+            y[4],
+            y[5],
+            -2.0 * y[5] + 2.0 * a_ego - mu * y[4] * y[4],
+        ]
+    };
+    let mut y = [x_lead, v_lead, 0.0, x_ego, v_ego, 0.0];
+    let (dt, per_sample) = (1e-3, 100);
+    let mut margin = f64::INFINITY;
+    let mut certified = true;
+    let mut a_ego = 0.0;
+    for tick in 0..60_000 {
+        if tick % per_sample == 0 {
+            let t = tick as f64 * dt;
+            let out = c
+                .step(t, &[y[4], y[0] - y[3], y[1].max(0.0), ctrl.m * y[5]])
+                .expect("sample");
+            certified &= out.certified && out.qp_status == dobscc::qp::QpStatus::Solved;
+            a_ego = out.u / ctrl.m;
+        }
+        let add = |a: &[f64; 6], k: &[f64; 6], h: f64| core::array::from_fn(|i| a[i] + h * k[i]);
+        let k1 = rhs(&y, a_ego);
+        let k2 = rhs(&add(&y, &k1, dt / 2.0), a_ego);
+        let k3 = rhs(&add(&y, &k2, dt / 2.0), a_ego);
+        let k4 = rhs(&add(&y, &k3, dt), a_ego);
+        y = core::array::from_fn(|i| y[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
+        if y[1] < 0.0 {
+            (y[1], y[2]) = (0.0, 0.0);
+        }
+        margin = margin.min((y[0] - y[3]) - (10.0 + 1.4 * y[4]));
+    }
+    (margin, certified)
+}
+
+#[test]
+fn the_arch_comp_acc_benchmark_is_certified_over_its_initial_set_and_holds_its_spec_for_60_s() {
+    let m = 1.0;
+    let ctrl = AccLagControllerParams {
+        t_s: 0.1,
+        m,
+        m_min: m,
+        m_max: m,
+        f0: 0.0,
+        f1: 0.0,
+        f2: 0.0,
+        f2_lag: m * 1e-4,
+        tau_min: 0.5,
+        tau_max: 0.5,
+        d_max: 0.0,
+        dd_max: 0.0,
+        xi_err0_max: 0.0,
+        d_standstill: 10.0,
+        t_h: 1.4,
+        v_d: 30.0,
+        // The benchmark's gains scaled to a unit mass: the ACC's injection s g2.
+        l_1: 3363.9 / 1650.0,
+        l_2: 16819.5 / 1650.0,
+        h_weight: 2.0,
+        ..Default::default()
+    };
+    let mut runs = 0;
+    for x_lead in [90.0, 110.0] {
+        for v_lead in [32.0, 32.2] {
+            for x_ego in [10.0, 11.0] {
+                for v_ego in [30.0, 30.2] {
+                    let (margin, certified) = arch_comp_run(&ctrl, x_lead, v_lead, x_ego, v_ego);
+                    let what =
+                        format!("x_lead {x_lead}, v_lead {v_lead}, x_ego {x_ego}, v_ego {v_ego}");
+                    assert!(certified, "{what}: not certified");
+                    assert!(margin >= 0.0, "{what}: spec margin {margin}");
+                    runs += 1;
+                }
+            }
+        }
+    }
+    let (margin, certified) = arch_comp_run(&ctrl, 100.0, 32.1, 10.5, 30.1);
+    assert!(certified && margin >= 0.0, "centre: {margin}");
+    assert_eq!(runs, 16);
+}

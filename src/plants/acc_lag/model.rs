@@ -60,6 +60,8 @@ pub struct AccLagModel {
     pub a_lead_max: f64,
     pub tau_min: f64,
     pub tau_max: f64,
+    /// Quadratic drag inside the lag: `F' = (sat(u(t - D)) - F) / tau - f2_lag v^2`.
+    pub f2_lag: f64,
     /// Bound on the whole true disturbance |d| (kg).
     pub d_max: f64,
     /// Bound on its rate |d'| (kg/s).
@@ -122,6 +124,14 @@ impl AccLagModel {
             }
         }
         out
+    }
+
+    /// `tau f2_lag v^2` over the lags and the speeds: how far the lag's own drag moves its target.
+    fn lag_drag(&self, v: Interval) -> Interval {
+        if self.f2_lag == 0.0 {
+            return Interval::point(0.0);
+        }
+        v.square().scale(self.f2_lag) * Interval::new(self.tau_min, self.tau_max)
     }
 
     /// Accelerations possible from the force and the speed alone, `(F - F_r(v) + g d) /
@@ -386,7 +396,16 @@ impl ControlAffine<4> for AccLagModel {
             }
         };
         let reach = Interval::new(fraction(self.tau_max), fraction(self.tau_min));
-        let moved = (self.saturated(Interval::point(u)) - Interval::point(x0[F])) * reach;
+        let a = self.accel_bound(x0[V].max(x1[V]).max(0.0), dt);
+        let speeds = Interval::new(x0[V].min(x1[V]), x0[V].max(x1[V]))
+            .sweep(Interval::new(-a, a), dt)
+            .max_with(0.0);
+        let target = if self.f2_lag == 0.0 {
+            self.saturated(Interval::point(u))
+        } else {
+            self.saturated(Interval::point(u)) - self.lag_drag(speeds)
+        };
+        let moved = (target - Interval::point(x0[F])) * reach;
         let expected = moved + x0[F];
         let tol = 1e-6 * (x0[F].abs() + u.abs()) + 1e-3;
         expected.lo - tol <= x1[F] && x1[F] <= expected.hi + tol
@@ -448,7 +467,11 @@ impl ControlAffine<4> for AccLagModel {
         let speed = x[V].abs() + a * period;
         let span = self.force_range().width();
         let tau = self.tau_min.max(1e-6);
-        let (f_rate, f_curv) = (span / tau, span / (tau * tau));
+        let lag_drag = self.f2_lag * speed * speed;
+        let (f_rate, f_curv) = (
+            span / tau + lag_drag,
+            span / (tau * tau) + lag_drag / tau + 2.0 * self.f2_lag * speed * a,
+        );
         let drag_slope = self.f1 + 2.0 * self.f2 * speed;
         let jerk = (f_rate + drag_slope * a + self.g * dd_max) / self.m_min;
         let curv = (f_curv + 2.0 * self.f2 * a * a + drag_slope * jerk) / self.m;
@@ -466,21 +489,30 @@ impl AccLagModel {
         shared: &HoldShared,
     ) -> HoldSegment<AccLagRegion> {
         let (reach, inv_m) = (shared.reach, shared.inv_m);
-        let target = self.saturated(u);
+        let a_bound = shared.a_bound;
+        let crude = start
+            .v
+            .sweep(Interval::new(-a_bound, a_bound), duration)
+            .max_with(0.0);
+        // The lag's own drag moves its target: F tends to sat(u) - tau f2_lag v^2.
+        let offset = self.lag_drag(crude);
+        // x + offset, exact without the lag's drag.
+        let shifted = |x: Interval| if self.f2_lag == 0.0 { x } else { x + offset };
+        let target = if self.f2_lag == 0.0 {
+            self.saturated(u)
+        } else {
+            self.saturated(u) - offset
+        };
         let moved = (target - start.force) * Interval::new(0.0, reach);
         let force = (start.force + moved).clip(self.force_range());
         // (sat(u) - F_0) / m_true, with the mass that saturates and the one that divides tied.
-        let pull_0 = self.pull_over_masses(u, start.force);
+        let pull_0 = self.pull_over_masses(u, shifted(start.force));
         let dist_rate = Interval::new(-self.dd_max, self.dd_max).scale(self.g);
         let slope =
             |v: Interval| Interval::new(self.f1, self.f1) + v.max_with(0.0).scale(2.0 * self.f2);
         // Speeds first from the physical accelerations, then the observed one carried along:
         // `a(t) = a_0 + (F(t) - F_0) / m_true + int (g d' - F_r' v') / m_true`.
-        let a_bound = shared.a_bound;
-        let mut v = start
-            .v
-            .sweep(Interval::new(-a_bound, a_bound), duration)
-            .max_with(0.0);
+        let mut v = crude;
         let mut accel = self.physical_accel(v, force, inv_m);
         // At v = 0 the brakes may hold the car: v' = 0 with any a <= 0.
         let speed_rate = |v: Interval, accel: Interval| {
@@ -513,7 +545,13 @@ impl AccLagModel {
         );
         // sat(u) - F(t) lies between (1 - reach) and 1 times sat(u) - F_0: F moves towards the
         // target, by at most the fraction `reach` of the way.
-        let pull = pull_0 * Interval::new(1.0 - reach, 1.0) * lag_ratio;
+        // (With the lag's drag the target moves: the box of F instead.)
+        let pull_base = if self.f2_lag == 0.0 {
+            pull_0 * Interval::new(1.0 - reach, 1.0)
+        } else {
+            self.pull_over_masses(u, shifted(force))
+        };
+        let pull = pull_base * lag_ratio;
         let drift = ((dist_rate - slope(v) * v_rate) * inv_m).scale(self.tau_max);
         let tau_rate = pull + drift;
         // The same v' + tau_max a' with a's dependence on F kept: while the car moves,
@@ -522,8 +560,8 @@ impl AccLagModel {
         let d_true = shared.d_true;
         let drag = v.quadratic(self.f0, self.f1, self.f2);
         let direct = if v.lo > 0.0 {
-            self.pull_over_masses(u, drag - d_true.scale(self.g))
-                + pull_0 * Interval::new(1.0 - reach, 1.0) * (lag_ratio + -1.0)
+            self.pull_over_masses(u, shifted(drag - d_true.scale(self.g)))
+                + pull_base * (lag_ratio + -1.0)
                 + drift
         } else {
             Interval::new(f64::NEG_INFINITY, f64::INFINITY)

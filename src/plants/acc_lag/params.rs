@@ -92,6 +92,8 @@ crate::params! {
         tau_min "tau_min": "s" = 0.2, [0.0, 10.0];
         /// Longest powertrain lag the certificate covers
         tau_max "tau_max": "s" = 0.5, [0.0, 10.0];
+        /// Quadratic drag inside the powertrain's lag: F' = (sat(u(t - D)) - F) / tau - f2_lag v^2 (the ARCH-COMP ACC benchmark's vehicle, per unit mass, has m mu = 1e-4)
+        f2_lag "f2_lag": "N.s/m2" = 0.0, [0.0, 1e4];
         input_delay = rows::INPUT_DELAY;
         m_min = rows::M_MIN;
         /// Heaviest mass the certificate covers
@@ -214,6 +216,7 @@ impl AccLagControllerParams {
             a_lead_max: self.a_lead_max,
             tau_min: self.tau_min,
             tau_max: self.tau_max,
+            f2_lag: self.f2_lag,
             d_max: self.disturbance_bound(),
             dd_max: self.dd_max,
             b_e,
