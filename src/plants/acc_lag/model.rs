@@ -427,7 +427,7 @@ impl ControlAffine<4> for AccLagModel {
     }
 
     /// `d~ = d + (m - m_true) a / g` changes over the hold by `|m - m_true| |delta a| / g` beyond
-    /// d itself, with `|delta a| <= (|delta F| + F_r' A dt + g dd_max dt) / m_min`: the force
+    /// d itself, with `|delta a| <= (|delta F| + F_r' A dt + g dd_max dt) / m_true`: the force
     /// moves monotonically between the samples (the command is constant over a hold), so its
     /// change is the measured one.
     fn lumped_change_bound(
@@ -447,9 +447,11 @@ impl ControlAffine<4> for AccLagModel {
         let a = self.accel_bound(x0[V].max(x1[V]).max(0.0), dt);
         let speed = x0[V].abs().max(x1[V].abs()) + a * dt;
         let drag_slope = self.f1 + 2.0 * self.f2 * speed;
-        let da =
-            ((x1[F] - x0[F]).abs() + drag_slope * a * dt + self.g * self.dd_max * dt) / self.m_min;
-        spread * da / self.g * (1.0 + 1e-9)
+        // |m - m_true| |delta a| / g with |delta a| <= (|delta F| + ...) / m_true: the largest
+        // |m - m_true| / m_true is at an end of [m_min, m_max].
+        let ratio = ((self.m - self.m_min) / self.m_min).max((self.m_max - self.m) / self.m_max);
+        let change = (x1[F] - x0[F]).abs() + drag_slope * a * dt + self.g * self.dd_max * dt;
+        ratio * change / self.g * (1.0 + 1e-9)
     }
 
     /// Along a hold the observer reads `f_v = (F - F_r(v)) / m`:
