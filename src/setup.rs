@@ -72,6 +72,8 @@ pub struct OutputSpec {
     /// Listed after the parameters in the FMU (added later; value references stay stable).
     pub after_parameters: bool,
     pub get: fn(&StepOutput) -> f64,
+    /// The inverse of `get` (a flag from 0 or 1): restores a held output.
+    pub set: fn(&mut StepOutput, f64),
 }
 
 impl OutputSpec {
@@ -89,6 +91,7 @@ pub static OUTPUTS: &[OutputSpec] = &[
         feedthrough: true,
         after_parameters: false,
         get: |o| o.u,
+        set: |o, v| o.u = v,
     },
     OutputSpec {
         name: "u_bar",
@@ -97,6 +100,7 @@ pub static OUTPUTS: &[OutputSpec] = &[
         feedthrough: true,
         after_parameters: false,
         get: |o| o.u_bar,
+        set: |o, v| o.u_bar = v,
     },
     OutputSpec {
         name: "d_hat",
@@ -105,6 +109,7 @@ pub static OUTPUTS: &[OutputSpec] = &[
         feedthrough: true,
         after_parameters: false,
         get: |o| o.d_hat,
+        set: |o, v| o.d_hat = v,
     },
     OutputSpec {
         name: "h",
@@ -113,6 +118,7 @@ pub static OUTPUTS: &[OutputSpec] = &[
         feedthrough: true,
         after_parameters: false,
         get: |o| o.h,
+        set: |o, v| o.h = v,
     },
     OutputSpec {
         name: "h_e",
@@ -121,6 +127,7 @@ pub static OUTPUTS: &[OutputSpec] = &[
         feedthrough: true,
         after_parameters: false,
         get: |o| o.h_e,
+        set: |o, v| o.h_e = v,
     },
     OutputSpec {
         name: "V",
@@ -129,6 +136,7 @@ pub static OUTPUTS: &[OutputSpec] = &[
         feedthrough: true,
         after_parameters: false,
         get: |o| o.clf,
+        set: |o, v| o.clf = v,
     },
     OutputSpec {
         name: "delta",
@@ -137,6 +145,7 @@ pub static OUTPUTS: &[OutputSpec] = &[
         feedthrough: true,
         after_parameters: false,
         get: |o| o.delta,
+        set: |o, v| o.delta = v,
     },
     OutputSpec {
         name: "phi",
@@ -145,6 +154,7 @@ pub static OUTPUTS: &[OutputSpec] = &[
         feedthrough: true,
         after_parameters: false,
         get: |o| o.phi,
+        set: |o, v| o.phi = v,
     },
     OutputSpec {
         name: "e_bound",
@@ -153,6 +163,7 @@ pub static OUTPUTS: &[OutputSpec] = &[
         feedthrough: false,
         after_parameters: false,
         get: |o| o.e_bound,
+        set: |o, v| o.e_bound = v,
     },
     OutputSpec {
         name: "qp_status",
@@ -161,6 +172,13 @@ pub static OUTPUTS: &[OutputSpec] = &[
         feedthrough: true,
         after_parameters: false,
         get: |o| (o.qp_status != QpStatus::Solved) as u8 as f64,
+        set: |o, v| {
+            o.qp_status = if v != 0.0 {
+                QpStatus::Infeasible
+            } else {
+                QpStatus::Solved
+            }
+        },
     },
     OutputSpec {
         name: "precondition_ok",
@@ -169,6 +187,7 @@ pub static OUTPUTS: &[OutputSpec] = &[
         feedthrough: true,
         after_parameters: false,
         get: |o| o.certified as u8 as f64,
+        set: |o, v| o.certified = v != 0.0,
     },
     OutputSpec {
         name: "psi",
@@ -177,6 +196,7 @@ pub static OUTPUTS: &[OutputSpec] = &[
         feedthrough: true,
         after_parameters: true,
         get: |o| o.psi,
+        set: |o, v| o.psi = v,
     },
     OutputSpec {
         name: "h_cert",
@@ -185,6 +205,7 @@ pub static OUTPUTS: &[OutputSpec] = &[
         feedthrough: true,
         after_parameters: true,
         get: |o| o.h_cert,
+        set: |o, v| o.h_cert = v,
     },
 ];
 

@@ -324,7 +324,7 @@ impl<S: ControllerSetup> FmuModel for ControllerFmu<S> {
         if flag(rest[1], "controller")? {
             let mut ctrl = S::build(&params).map_err(|e| e.to_string())?;
             let body = &rest[2..];
-            let held_len = HELD_LEN + 2;
+            let held_len = held_len() + 2;
             if body.len() < held_len {
                 return Err(format!("serialized {name} controller state too short"));
             }
@@ -345,61 +345,85 @@ impl<S: ControllerSetup> FmuModel for ControllerFmu<S> {
     }
 }
 
-/// Outputs of a held sample, as saved.
-const HELD_LEN: usize = 14;
+/// Outputs of a held sample, as saved: every output of [`OUTPUTS`] (the one declaration),
+/// then the command and whether the CBF was active (held, not outputs).
+fn held_len() -> usize {
+    OUTPUTS.len() + 2
+}
 
-fn held_numbers(o: &StepOutput) -> [f64; HELD_LEN] {
-    [
-        o.u,
-        o.u_command,
-        o.u_bar,
-        o.d_hat,
-        o.h,
-        o.h_e,
-        o.clf,
-        o.delta,
-        o.phi,
-        o.psi,
-        o.e_bound,
-        (o.qp_status != QpStatus::Solved) as u8 as f64 + 2.0 * o.cbf_active as u8 as f64,
-        o.certified as u8 as f64,
-        o.h_cert,
-    ]
+fn held_numbers(o: &StepOutput) -> Vec<f64> {
+    let mut out: Vec<f64> = OUTPUTS.iter().map(|spec| (spec.get)(o)).collect();
+    out.extend([o.u_command, o.cbf_active as u8 as f64]);
+    out
 }
 
 fn held_from(h: &[f64], (u_min, u_max): (f64, f64)) -> Result<StepOutput, String> {
-    if h.len() != HELD_LEN || h.iter().any(|v| !v.is_finite()) {
+    if h.len() != held_len() || h.iter().any(|v| !v.is_finite()) {
         return Err("held outputs are invalid".into());
     }
-    if !(u_min <= h[0] && h[0] <= u_max && u_min <= h[1] && h[1] <= u_max) {
-        return Err("held input outside the input bounds".into());
-    }
-    let flags = h[11];
-    if !(flags == 0.0 || flags == 1.0 || flags == 2.0 || flags == 3.0)
-        || !(h[12] == 0.0 || h[12] == 1.0)
+    let (outputs, rest) = h.split_at(OUTPUTS.len());
+    let flag = |v: f64| v == 0.0 || v == 1.0;
+    if !flag(rest[1])
+        || OUTPUTS
+            .iter()
+            .zip(outputs)
+            .any(|(spec, v)| spec.is_flag() && !flag(*v))
     {
         return Err("held flags are invalid".into());
     }
-    Ok(StepOutput {
-        u: h[0],
-        u_command: h[1],
-        u_bar: h[2],
-        d_hat: h[3],
-        h: h[4],
-        h_e: h[5],
-        clf: h[6],
-        delta: h[7],
-        phi: h[8],
-        psi: h[9],
-        e_bound: h[10],
-        qp_status: if flags as u8 & 1 != 0 {
-            QpStatus::Infeasible
-        } else {
-            QpStatus::Solved
-        },
-        cbf_active: flags as u8 & 2 != 0,
-        certified: h[12] != 0.0,
-        h_cert: h[13],
+    let mut o = StepOutput {
+        u_command: rest[0],
+        cbf_active: rest[1] != 0.0,
         ..Default::default()
-    })
+    };
+    for (spec, v) in OUTPUTS.iter().zip(outputs) {
+        (spec.set)(&mut o, *v);
+    }
+    if !(u_min <= o.u && o.u <= u_max && u_min <= o.u_command && o.u_command <= u_max) {
+        return Err("held input outside the input bounds".into());
+    }
+    Ok(o)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The held encoding is the output table's: every output and the two held extras come back.
+    #[test]
+    fn held_outputs_round_trip_through_the_output_table() {
+        let o = StepOutput {
+            u: 1.5,
+            u_command: -2.5,
+            u_bar: 3.0,
+            d_hat: 4.0,
+            h: 5.0,
+            h_cert: 4.5,
+            h_e: 6.0,
+            clf: 7.0,
+            delta: 8.0,
+            phi: 9.0,
+            psi: 10.0,
+            e_bound: 11.0,
+            qp_status: QpStatus::Infeasible,
+            cbf_active: true,
+            certified: true,
+            ..Default::default()
+        };
+        let numbers = held_numbers(&o);
+        assert_eq!(numbers.len(), held_len());
+        let back = held_from(&numbers, (-10.0, 10.0)).unwrap();
+        for spec in OUTPUTS {
+            assert_eq!((spec.get)(&back), (spec.get)(&o), "{}", spec.name);
+        }
+        assert_eq!((back.u_command, back.cbf_active), (-2.5, true));
+        let mut bad = numbers.clone();
+        let flag = OUTPUTS.iter().position(|s| s.is_flag()).unwrap();
+        bad[flag] = 0.5;
+        assert!(held_from(&bad, (-10.0, 10.0)).is_err());
+        assert!(
+            held_from(&numbers, (-1.0, 1.0)).is_err(),
+            "u beyond the bounds"
+        );
+    }
 }
