@@ -147,6 +147,11 @@ fn c99_program_runs_the_servo_through_the_model_generic_api() {
 }
 
 #[test]
+fn c99_program_runs_the_acc_through_a_powertrain_with_a_dead_time() {
+    run_c_program("acc_lag_closed_loop");
+}
+
+#[test]
 fn c99_program_solves_qps_with_every_solver_and_refuses_bad_arguments() {
     run_c_program("qp_solve");
 }
