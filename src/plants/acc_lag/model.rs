@@ -514,8 +514,6 @@ impl AccLagModel {
             |v: Interval| Interval::new(self.f1, self.f1) + v.max_with(0.0).scale(2.0 * self.f2);
         // Speeds first from the physical accelerations, then the observed one carried along:
         // `a(t) = a_0 + (F(t) - F_0) / m_true + int (g d' - F_r' v') / m_true`.
-        let mut v = crude;
-        let mut accel = self.physical_accel(v, force, inv_m);
         // At v = 0 the brakes may hold the car: v' = 0 with any a <= 0.
         let speed_rate = |v: Interval, accel: Interval| {
             if v.lo <= 0.0 {
@@ -524,18 +522,17 @@ impl AccLagModel {
                 accel
             }
         };
-        for _ in 0..2 {
-            let drift = (dist_rate - slope(v) * speed_rate(v, accel)) * inv_m;
-            accel = (start.accel
-                + pull_0 * Interval::new(0.0, reach)
-                + drift * Interval::new(0.0, duration))
-            .clip(self.physical_accel(v, force, inv_m));
-            v = start
-                .v
-                .sweep(speed_rate(v, accel), duration)
-                .max_with(0.0)
-                .clip(v);
-        }
+        let physical = self.physical_accel(crude, force, inv_m);
+        let drift = (dist_rate - slope(crude) * speed_rate(crude, physical)) * inv_m;
+        let accel = (start.accel
+            + pull_0 * Interval::new(0.0, reach)
+            + drift * Interval::new(0.0, duration))
+        .clip(physical);
+        let v = start
+            .v
+            .sweep(speed_rate(crude, accel), duration)
+            .max_with(0.0)
+            .clip(crude);
         let v_rate = speed_rate(v, accel);
         let lag_ratio = Interval::new(
             1.0,
