@@ -554,3 +554,42 @@ fn the_arch_comp_acc_benchmark_is_certified_over_its_initial_set_and_holds_its_s
     assert!(certified && margin >= 0.0, "centre: {margin}");
     assert_eq!(runs, 16);
 }
+
+/// In-class runs without a dead time under a random sequence of communication steps in
+/// (0, T_s] (a master that steps irregularly): certified at every sample, h >= 0 at every
+/// sub-step of the vehicle.
+#[test]
+fn in_class_runs_under_random_step_sequences_stay_certified_and_safe() {
+    let mut rng = dobscc::model::check::Rng::new(77);
+    let mut runs = 0;
+    while runs < 12 {
+        let (mut ctrl, mut veh) = in_class_draw(&mut rng);
+        if ctrl.input_delay > 0.0 {
+            continue;
+        }
+        (ctrl.input_delay, veh.input_delay) = (0.0, 0.0);
+        let mut c = AccLagSetup::build(&ctrl).expect("valid controller");
+        let mut plant = AccVehicleLag::start(&veh, 0.0);
+        let outputs = AccVehicleLag::outputs();
+        let read = |p: &AccVehicleLag, name: &str| {
+            (outputs.iter().find(|o| o.name == name).unwrap().get)(p)
+        };
+        let (mut t, mut min_h) = (0.0, f64::INFINITY);
+        while t < 20.0 {
+            let measured = ["v", "z", "v_l", "F"].map(|n| read(&plant, n));
+            let out = c
+                .step(t, &measured)
+                .unwrap_or_else(|e| panic!("run {runs} at t = {t}: {e}"));
+            assert!(
+                out.certified && out.qp_status == dobscc::qp::QpStatus::Solved,
+                "run {runs}: not certified at t = {t}: {ctrl:?} {veh:?}"
+            );
+            let dt = ctrl.t_s * rng.range(0.05, 1.0);
+            PlantSetup::advance(&mut plant, t, dt, out.u).unwrap();
+            min_h = min_h.min(read(&plant, "h_min"));
+            t += dt;
+        }
+        assert!(min_h >= 0.0, "run {runs}: min h {min_h}");
+        runs += 1;
+    }
+}
