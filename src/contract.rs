@@ -194,6 +194,7 @@ impl<T: Plant<N>, const N: usize> DobsccController<T, N> {
 
     /// The sample at `t` from the state and the exogenous signal with a QP solver, not yet
     /// committed.
+    #[inline]
     pub fn evaluate_state_with(
         &self,
         solver: &mut impl QpSolver,

@@ -122,14 +122,13 @@ impl DobsccTuning {
             xi_err0[..2].copy_from_slice(&[bias_max, self.xi_err0_max]);
             class_radii[..2].copy_from_slice(&[bias_max, self.d_max]);
             (xi_hat0[1], xi_hat0[2]) = (self.xi_hat0_1, self.xi_hat0_2);
-        } else if Q == 2 {
-            xi_err0[0] = self.xi_err0_max;
-            class_radii[0] = self.d_max;
-            (xi_hat0[0], xi_hat0[1]) = (self.xi_hat0_1, self.xi_hat0_2);
         } else {
             xi_err0[0] = self.xi_err0_max;
             class_radii[0] = self.d_max;
             xi_hat0[0] = self.xi_hat0_1;
+            if Q == 2 {
+                xi_hat0[1] = self.xi_hat0_2;
+            }
         }
         ControllerConfig {
             mode: self.mode(),

@@ -422,6 +422,16 @@ where
         }
     }
 
+    /// The command the plant applies over hold j: the controller's output of hold
+    /// `j - delay_steps`, which is the command of sample `j - delay_steps - latency_steps` (the
+    /// first command before that many exist); `None` before the first output reaches the
+    /// plant (it holds its resting input).
+    fn applied_over(&self, j: usize) -> Option<f64> {
+        let c = &self.config;
+        (j >= c.delay_steps)
+            .then(|| self.commands[(j - c.delay_steps).saturating_sub(c.latency_steps) % RING])
+    }
+
     /// The input applied over the next hold when no new sample is taken: the already decided
     /// command for it when `latency_steps >= 1`, else the last command held.
     pub fn applied_next(&self) -> f64 {
@@ -593,11 +603,9 @@ where
         let in_model = self
             .model
             .follows_model((&last.x, &last.w), (x, w), last.u, dt);
-        // The input the plant applied over the last hold: the command of `delay + latency`
-        // samples before it (the resting input, unknown here, before the first).
-        let hold = self.count - 1;
-        let applied = (hold >= c.delay_steps)
-            .then(|| self.commands[(hold - c.delay_steps).saturating_sub(c.latency_steps) % RING]);
+        // The input the plant applied over the last hold (the resting input, unknown here,
+        // before the first command reached it).
+        let applied = self.applied_over(self.count - 1);
         let mut class_violation = c.mode == Mode::DobsccSampled
             && !(self.model.exo_consistent(&last.w, w, dt)
                 && self
@@ -808,19 +816,6 @@ where
         let (lat, delay, k) = (c.latency_steps, c.delay_steps, self.count);
         let d_class = Interval::new(-c.d_max, c.d_max);
         let hold = c.period * (1.0 + HOLD_TOLERANCE);
-        // The plant applies, over hold j, the controller's output of hold j - delay (the
-        // resting input before the first), which is the command of sample j - delay - lat (the
-        // first command before that many exist).
-        let resting = self
-            .model
-            .resting_input(x)
-            .map(Interval::point)
-            .unwrap_or_else(|| {
-                let (lo, hi) = self.model.input_bounds();
-                Interval::new(lo, hi)
-            });
-        let source =
-            |j: usize| -> Option<usize> { (j >= delay).then(|| (j - delay).saturating_sub(lat)) };
         // This sample's command applies over holds first..first + len.
         let first = if k == 0 { delay } else { k + lat + delay };
         let len = if k == 0 { lat + 1 } else { 1 };
@@ -845,10 +840,17 @@ where
         // off in the bound, and refuses every input). Each hold is swept with its own input.
         let d_pre = Interval::around(d_hat, e_bound + c.dd_max * pre).clip(d_class);
         for j in k..first {
-            let u = match source(j) {
-                None => resting,
-                Some(i) => Interval::point(self.commands[i % RING]),
-            };
+            // Before the first command reaches the plant: its resting input.
+            let u = self
+                .applied_over(j)
+                .map(Interval::point)
+                .unwrap_or_else(|| match self.model.resting_input(x) {
+                    Some(u) => Interval::point(u),
+                    None => {
+                        let (lo, hi) = self.model.input_bounds();
+                        Interval::new(lo, hi)
+                    }
+                });
             cert = cert.after_decided(hold, u, d_pre);
         }
         cert.start_time = t + pre;

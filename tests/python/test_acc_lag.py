@@ -9,7 +9,7 @@ import subprocess
 import sys
 
 from conftest import ROOT
-from fmu_helpers import Log, Model, fmu_path, start
+from fmu_helpers import Log, Model, fails, fmu_path, start
 
 sys.path.insert(0, os.path.join(ROOT, "scripts"))
 import cosim  # noqa: E402
@@ -44,12 +44,7 @@ def test_a_dead_time_of_no_whole_number_of_samples_is_refused_at_initialization(
     s.setReal(m.vr("input_delay"), [0.015])
     s.setupExperiment(startTime=0.0)
     s.enterInitializationMode()
-    try:
-        s.exitInitializationMode()
-        raised = False
-    except Exception:
-        raised = True
-    assert raised and "input_delay" in log.text(), log.text()
+    assert fails(s.exitInitializationMode) and "input_delay" in log.text(), log.text()
     s.freeInstance()
     m.close()
 
@@ -59,11 +54,6 @@ def test_a_measured_force_beyond_the_saturation_is_refused(fmu_dir):
     log = Log()
     s = start(m, log)
     s.setReal(m.vr("F"), [5e4])
-    try:
-        s.doStep(0.0, 0.01)
-        raised = False
-    except Exception:
-        raised = True
-    assert raised and "saturation" in log.text(), log.text()
+    assert fails(s.doStep, 0.0, 0.01) and "saturation" in log.text(), log.text()
     s.freeInstance()
     m.close()

@@ -366,8 +366,7 @@ impl ControlAffine<3> for AccModel {
 
     /// The lead's speed may change by at most a_lead_max dt between samples, and is never negative.
     fn exo_consistent(&self, v_l0: &f64, v_l1: &f64, dt: f64) -> bool {
-        let tol = 1e-9 * (1.0 + v_l0.abs());
-        *v_l1 >= -tol && (v_l1 - v_l0).abs() <= self.exo_rate_bound() * dt * (1.0 + 1e-9) + tol
+        lead_consistent(self.a_lead_max, *v_l0, *v_l1, dt)
     }
 
     /// The car may have stopped during the hold if either sample is slow, or if the strongest
@@ -459,6 +458,13 @@ impl crate::model::derived::Equations<3> for AccModel {
     }
 }
 
+/// Whether two lead speeds `dt` apart agree with `|v_l'| <= a_lead_max` and `v_l >= 0` (beyond
+/// rounding).
+pub fn lead_consistent(a_lead_max: f64, v_l0: f64, v_l1: f64, dt: f64) -> bool {
+    let tol = 1e-9 * (1.0 + v_l0.abs());
+    v_l1 >= -tol && (v_l1 - v_l0).abs() <= a_lead_max * dt * (1.0 + 1e-9) + tol
+}
+
 /// The reachable box of the coordinates h' depends on: follower and lead speed.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AccRegion {
@@ -482,12 +488,16 @@ impl Default for AccObserverGain {
     }
 }
 
-impl ObserverGain<3, 2> for AccObserverGain {
-    fn r(&self, x: &AccState) -> SVector<f64, 2> {
+/// For any state whose second coordinate is the speed (the ACC's `[p, v, z]`, the powertrain
+/// model's `[p, v, z, F]`): the gain reads only the speed.
+impl<const N: usize> ObserverGain<N, 2> for AccObserverGain {
+    fn r(&self, x: &SVector<f64, N>) -> SVector<f64, 2> {
         vector![self.l_1 * x[V], self.l_2 * x[V]]
     }
-    fn s(&self, _x: &AccState) -> SMatrix<f64, 2, 3> {
-        SMatrix::<f64, 2, 3>::new(0.0, self.l_1, 0.0, 0.0, self.l_2, 0.0)
+    fn s(&self, _x: &SVector<f64, N>) -> SMatrix<f64, 2, N> {
+        let mut s = SMatrix::<f64, 2, N>::zeros();
+        (s[(0, V)], s[(1, V)]) = (self.l_1, self.l_2);
+        s
     }
 }
 

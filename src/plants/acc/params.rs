@@ -87,6 +87,34 @@ pub mod rows {
         200.0,
         [0.0, 1e6],
     );
+    pub const P0: Row = Row::new(
+        "p0",
+        "m",
+        "Initial position of the follower",
+        0.0,
+        [-1e9, 1e9],
+    );
+    pub const Z0: Row = Row::new(
+        "z0",
+        "m",
+        "Initial gap to the lead vehicle",
+        100.0,
+        [0.0, 1e5],
+    );
+    pub const V_L0: Row = Row::new(
+        "v_l0",
+        "m/s",
+        "Lead vehicle speed (constant, or before braking)",
+        14.0,
+        [0.0, 150.0],
+    );
+    pub const LEAD_ACCEL: Row = Row::new(
+        "lead_accel",
+        "m/s2",
+        "Lead vehicle acceleration back to v_l0 (lead_profile 2)",
+        1.5,
+        [1e-3, 100.0],
+    );
     pub const D_BIAS_MAX: Row = Row::new(
         "d_bias_max",
         "kg",
@@ -209,24 +237,30 @@ impl AccControllerParams {
     }
 }
 
-/// The controller's measurements (speed, gap, lead speed), in this order.
-pub static CONTROLLER_INPUTS: [InputSpec; 3] = [
-    InputSpec::new("v", "m/s", "Measured follower speed", 20.0, [-50.0, 150.0]),
-    InputSpec::new(
+/// The measurements the ACC's controllers share.
+pub mod inputs {
+    use crate::params::InputSpec;
+
+    pub const V: InputSpec =
+        InputSpec::new("v", "m/s", "Measured follower speed", 20.0, [-50.0, 150.0]);
+    pub const Z: InputSpec = InputSpec::new(
         "z",
         "m",
         "Measured gap to the lead vehicle",
         100.0,
         [-1e4, 1e6],
-    ),
-    InputSpec::new(
+    );
+    pub const V_L: InputSpec = InputSpec::new(
         "v_l",
         "m/s",
         "Measured lead vehicle speed",
         14.0,
         [-50.0, 150.0],
-    ),
-];
+    );
+}
+
+/// The controller's measurements (speed, gap, lead speed), in this order.
+pub static CONTROLLER_INPUTS: [InputSpec; 3] = [inputs::V, inputs::Z, inputs::V_L];
 
 /// Checks a measurement (v, z, v_l) against [`CONTROLLER_INPUTS`].
 pub fn check_measurements(values: [f64; 3]) -> Result<(), String> {
@@ -310,6 +344,7 @@ impl Plant<3> for Acc {
 
 impl AccController {
     /// The sample at `t` from the measured speed, gap and lead speed, not yet committed.
+    #[inline]
     pub fn evaluate(
         &self,
         t: f64,
@@ -321,6 +356,7 @@ impl AccController {
     }
 
     /// [`AccController::evaluate`] with another QP solver.
+    #[inline]
     pub fn evaluate_with(
         &self,
         solver: &mut impl QpSolver,
@@ -351,14 +387,11 @@ crate::params! {
         f2 = rows::F2;
         t_h = rows::T_H;
         c_d = rows::C_D;
-        /// Initial position of the follower
-        p0 "p0": "m" = 0.0, [-1e9, 1e9];
+        p0 = rows::P0;
         /// Initial speed of the follower
         v0 "v0": "m/s" = 20.0, [0.0, 150.0];
-        /// Initial gap to the lead vehicle
-        z0 "z0": "m" = 100.0, [0.0, 1e5];
-        /// Lead vehicle speed (constant, or before braking)
-        v_l0 "v_l0": "m/s" = 14.0, [0.0, 150.0];
+        z0 = rows::Z0;
+        v_l0 = rows::V_L0;
         /// Lead speed profile: 0 = constant v_l0; 1 = brakes at brake_decel from t = brake_t0 down to v_l_min and stays (an emergency stop with v_l_min = 0); 2 = stop-and-go from brake_t0: brake at brake_decel to v_l_min, hold lead_hold, accelerate at lead_accel to v_l0, hold lead_hold, repeat
         lead_profile "lead_profile": "1" = 0.0, [0.0, 2.0], integer;
         /// Time the lead vehicle starts braking (lead_profile 1, 2)
@@ -380,8 +413,7 @@ crate::params! {
         a_lead_max = rows::A_LEAD_MAX;
         d_max = rows::D_MAX;
         d_bias_max = rows::D_BIAS_MAX;
-        /// Lead vehicle acceleration back to v_l0 (lead_profile 2)
-        lead_accel "lead_accel": "m/s2" = 1.5, [1e-3, 100.0];
+        lead_accel = rows::LEAD_ACCEL;
         /// Time the lead holds its low and its high speed (lead_profile 2)
         lead_hold "lead_hold": "s" = 2.0, [0.0, 1e6];
         /// Phase of the disturbance

@@ -40,26 +40,17 @@ impl AccVehicle {
     /// Lead vehicle speed at time t (the profiles of `lead_profile`).
     pub fn lead_speed(&self, t: f64) -> f64 {
         let p = &self.params;
-        let low = p.v_l_min.min(p.v_l0);
-        match p.lead_profile as i64 {
-            1 if t > p.brake_t0 => (p.v_l0 - p.brake_decel * (t - p.brake_t0)).max(low),
-            2 if t > p.brake_t0 => {
-                let drop = p.v_l0 - low;
-                let (t_b, t_a) = (drop / p.brake_decel, drop / p.lead_accel);
-                let cycle = t_b + t_a + 2.0 * p.lead_hold;
-                let s = (t - p.brake_t0) % cycle.max(1e-9);
-                if s < t_b {
-                    p.v_l0 - p.brake_decel * s
-                } else if s < t_b + p.lead_hold {
-                    low
-                } else if s < t_b + p.lead_hold + t_a {
-                    low + p.lead_accel * (s - t_b - p.lead_hold)
-                } else {
-                    p.v_l0
-                }
-            }
-            _ => p.v_l0,
+        LeadProfile {
+            profile: p.lead_profile,
+            v_l0: p.v_l0,
+            v_l_min: p.v_l_min,
+            brake_t0: p.brake_t0,
+            brake_decel: p.brake_decel,
+            accel: p.lead_accel,
+            hold: p.lead_hold,
+            ramp: 0.0,
         }
+        .speed(t)
     }
 
     /// The true disturbance dtheta(t) = dist_bias + dist_amp cos(2 pi dist_freq t + dist_phase).
@@ -178,6 +169,67 @@ impl AccVehicle {
         })?;
         self.x = x;
         Ok(best)
+    }
+}
+
+/// The lead vehicles' speed profiles (the `lead_profile` rows of the ACC's test vehicles).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LeadProfile {
+    /// 0 = constant v_l0; 1 = brakes at brake_decel from brake_t0 down to v_l_min and stays;
+    /// 2 = stop-and-go from brake_t0 (brake to v_l_min, hold, accelerate at `accel` to v_l0,
+    /// hold, repeat); 3 = a braking pulse from brake_t0 (the deceleration ramps to brake_decel
+    /// over `ramp`, holds `hold`, ramps back over `ramp`; speed floored at v_l_min).
+    pub profile: f64,
+    pub v_l0: f64,
+    pub v_l_min: f64,
+    pub brake_t0: f64,
+    pub brake_decel: f64,
+    pub accel: f64,
+    pub hold: f64,
+    pub ramp: f64,
+}
+
+impl LeadProfile {
+    /// The lead's speed at t.
+    pub fn speed(&self, t: f64) -> f64 {
+        let low = self.v_l_min.min(self.v_l0);
+        let s = t - self.brake_t0;
+        if s <= 0.0 {
+            return self.v_l0;
+        }
+        match self.profile as i64 {
+            1 => (self.v_l0 - self.brake_decel * s).max(low),
+            2 => {
+                let drop = self.v_l0 - low;
+                let (t_b, t_a) = (drop / self.brake_decel, drop / self.accel);
+                let cycle = t_b + t_a + 2.0 * self.hold;
+                let s = s % cycle.max(1e-9);
+                if s < t_b {
+                    self.v_l0 - self.brake_decel * s
+                } else if s < t_b + self.hold {
+                    low
+                } else if s < t_b + self.hold + t_a {
+                    low + self.accel * (s - t_b - self.hold)
+                } else {
+                    self.v_l0
+                }
+            }
+            3 => {
+                let (d, r, h) = (self.brake_decel, self.ramp, self.hold);
+                let drop = if s < r {
+                    d * s * s / (2.0 * r)
+                } else if s < r + h {
+                    d * r / 2.0 + d * (s - r)
+                } else if s < 2.0 * r + h {
+                    let u = s - r - h;
+                    d * r / 2.0 + d * h + d * (u - u * u / (2.0 * r))
+                } else {
+                    d * r + d * h
+                };
+                (self.v_l0 - drop).max(low)
+            }
+            _ => self.v_l0,
+        }
     }
 }
 

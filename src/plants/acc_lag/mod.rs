@@ -9,6 +9,6 @@ pub mod params;
 pub mod vehicle;
 
 pub use instant::{PowertrainModel, PowertrainRegion};
-pub use model::{AccLagModel, AccLagObserverGain, AccLagRegion, AccLagState};
+pub use model::{AccLagModel, AccLagRegion, AccLagState};
 pub use params::*;
 pub use vehicle::{AccVehicleLag, AccVehicleLagParams};

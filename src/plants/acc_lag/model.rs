@@ -22,10 +22,10 @@
 //! that comes from the mass error is bounded from the measured force change
 //! ([`ControlAffine::lumped_change_bound`]).
 
-use nalgebra::{SMatrix, SVector, Vector4, vector};
+use nalgebra::{Vector4, vector};
 
 use crate::interval::Interval;
-use crate::model::{ControlAffine, HoldSegment, ObserverGain};
+use crate::model::{ControlAffine, HoldSegment};
 
 pub type AccLagState = Vector4<f64>;
 
@@ -372,8 +372,7 @@ impl ControlAffine<4> for AccLagModel {
 
     /// The lead's speed changes by at most a_lead_max dt between samples and is never negative.
     fn exo_consistent(&self, v_l0: &f64, v_l1: &f64, dt: f64) -> bool {
-        let tol = 1e-9 * (1.0 + v_l0.abs());
-        *v_l1 >= -tol && (v_l1 - v_l0).abs() <= self.a_lead_max * dt * (1.0 + 1e-9) + tol
+        crate::plants::acc::lead_consistent(self.a_lead_max, *v_l0, *v_l1, dt)
     }
 
     /// The delivered force moves from F_0 towards sat(u) by the fraction `1 - exp(-dt / tau)` of
@@ -603,18 +602,91 @@ impl AccLagModel {
     }
 }
 
-/// The observer gain r(x) = [l_1 v; l_2 v] of the ACC: it reads only the speed.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct AccLagObserverGain {
-    pub l_1: f64,
-    pub l_2: f64,
-}
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::check::Rng;
+    use crate::plants::acc_lag::AccLagControllerParams;
 
-impl ObserverGain<4, 2> for AccLagObserverGain {
-    fn r(&self, x: &AccLagState) -> SVector<f64, 2> {
-        vector![self.l_1 * x[V], self.l_2 * x[V]]
-    }
-    fn s(&self, _x: &AccLagState) -> SMatrix<f64, 2, 4> {
-        SMatrix::<f64, 2, 4>::new(0.0, self.l_1, 0.0, 0.0, 0.0, self.l_2, 0.0, 0.0)
+    /// The hold bound against the true dynamics, integrated finely from random states, inputs,
+    /// masses, lags, disturbance ramps and leads: the difference quotient of h_lag along every
+    /// trajectory is above the segment's bound, and every state lies in the reached box.
+    #[test]
+    fn hold_bound_is_below_h_lag_dot_on_sampled_trajectories() {
+        let mut rng = Rng::new(17);
+        let known_mass = AccLagControllerParams {
+            m_min: 1650.0,
+            m_max: 1650.0,
+            ..Default::default()
+        };
+        for p in [AccLagControllerParams::default(), known_mass] {
+            let m = p.lag_model();
+            let (u_lo, u_hi) = m.input_bounds();
+            for i in 0..3000 {
+                let period = [0.01, 0.05, 0.1][i % 3];
+                let m_true = rng.range(m.m_min, m.m_max);
+                let tau = rng.range(m.tau_min, m.tau_max);
+                let (d0, rate) = (
+                    rng.range(-0.8, 0.8) * m.d_max,
+                    rng.range(-1.0, 1.0) * m.dd_max,
+                );
+                let sat = |u: f64| u.clamp(-m.c_d * m_true * m.g, m.c_a * m_true * m.g);
+                let (mut v, mut f) = (rng.range(0.0, 35.0), sat(rng.range(u_lo, u_hi)));
+                let (mut z, mut v_l) = (rng.range(5.0, 120.0), rng.range(0.0, 35.0));
+                let lead_accel = rng.range(-1.0, 1.0) * m.a_lead_max;
+                let u = rng.range(u_lo, u_hi);
+                let accel = |v: f64, f: f64, d: f64| {
+                    let a = (f - m.drag(v.max(0.0)) + m.g * d) / m_true;
+                    if v <= 0.0 && a < 0.0 { 0.0 } else { a }
+                };
+                let a0 = (f - m.drag(v) + m.g * d0) / m_true;
+                let start = AccLagRegion {
+                    v: Interval::point(v),
+                    force: Interval::point(f),
+                    accel: Interval::point(a0),
+                    v_l: Interval::point(v_l),
+                };
+                let d_window = Interval::around(d0, rate.abs() * period);
+                let seg = m.hold_segment(&start, period, Interval::point(u), d_window);
+                let h_lag = |v: f64, z: f64, f: f64, d: f64, v_l: f64| {
+                    let a = (f - m.drag(v.max(0.0)) + m.g * d) / m_true;
+                    let x = |c| Interval::point(c);
+                    m.lag_barrier(x(v), x(z), x(a), x(v_l)).lo
+                };
+                let n = 400;
+                let dt = period / n as f64;
+                for k in 0..n {
+                    let t = k as f64 * dt;
+                    let d = d0 + rate * t;
+                    let h0 = h_lag(v, z, f, d, v_l);
+                    let a_star = (f - m.drag(v.max(0.0)) + m.g * d) / m_true;
+                    let r = &seg.reached;
+                    assert!(
+                        r.v.contains(v) && r.force.contains(f) && r.accel.contains(a_star),
+                        "{i}: state outside the reached box: v {v} F {f} a {a_star} in {r:?}"
+                    );
+                    let a = accel(v, f, d);
+                    let fr = (sat(u) - f) / tau;
+                    let la = if v_l <= 0.0 {
+                        lead_accel.max(0.0)
+                    } else {
+                        lead_accel
+                    };
+                    (v, f, z, v_l) = (
+                        (v + a * dt).max(0.0),
+                        f + fr * dt,
+                        z + (v_l - v) * dt,
+                        (v_l + la * dt).max(0.0),
+                    );
+                    let h1 = h_lag(v, z, f, d + rate * dt, v_l);
+                    let slope = (h1 - h0) / dt;
+                    assert!(
+                        slope >= seg.hdot_min - 1e-2 - 1e-3 * seg.hdot_min.abs(),
+                        "{i}: h_lag' = {slope} below the bound {} (T {period}, v {v}, u {u})",
+                        seg.hdot_min
+                    );
+                }
+            }
+        }
     }
 }

@@ -4,12 +4,12 @@
 use nalgebra::{SVector, vector};
 
 use super::instant::PowertrainModel;
-use super::model::{AccLagModel, AccLagObserverGain};
+use super::model::AccLagModel;
 use crate::contract::{Dobscc, DobsccController, Plant};
 use crate::controller::Mode;
 use crate::params::{InputSpec, Row};
-use crate::plants::acc::{ACC_UNITS, rows as acc};
-use crate::plants::acc::{AccModel, Barrier};
+use crate::plants::acc::{ACC_UNITS, inputs as acc_inputs, rows as acc};
+use crate::plants::acc::{AccModel, AccObserverGain, Barrier};
 use crate::setup::{OutputUnits, SetupInfo};
 use crate::tuning::{DisturbanceModel, HasTuning};
 
@@ -103,21 +103,9 @@ crate::params! {
 
 /// The controller's measurements (speed, gap, lead speed, delivered force), in this order.
 pub static ACC_LAG_INPUTS: [InputSpec; 4] = [
-    InputSpec::new("v", "m/s", "Measured follower speed", 20.0, [-50.0, 150.0]),
-    InputSpec::new(
-        "z",
-        "m",
-        "Measured gap to the lead vehicle",
-        100.0,
-        [-1e4, 1e6],
-    ),
-    InputSpec::new(
-        "v_l",
-        "m/s",
-        "Measured lead vehicle speed",
-        14.0,
-        [-50.0, 150.0],
-    ),
+    acc_inputs::V,
+    acc_inputs::Z,
+    acc_inputs::V_L,
     InputSpec::new(
         "F",
         "N",
@@ -248,7 +236,7 @@ impl Plant<4> for AccLag {
     const UNITS: OutputUnits = ACC_UNITS;
     type Params = AccLagControllerParams;
     type Model = PowertrainModel;
-    type Gain = AccLagObserverGain;
+    type Gain = AccObserverGain;
 
     const INPUTS: &'static [InputSpec] = &ACC_LAG_INPUTS;
     fn split(y: &[f64]) -> (SVector<f64, 4>, f64) {
@@ -257,8 +245,8 @@ impl Plant<4> for AccLag {
     fn model(p: &AccLagControllerParams) -> PowertrainModel {
         p.model()
     }
-    fn gain(p: &AccLagControllerParams) -> AccLagObserverGain {
-        AccLagObserverGain {
+    fn gain(p: &AccLagControllerParams) -> AccObserverGain {
+        AccObserverGain {
             l_1: p.l_1,
             l_2: p.l_2,
         }

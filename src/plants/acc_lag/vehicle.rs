@@ -7,7 +7,7 @@ use nalgebra::{Vector4, vector};
 use super::model::{F, P, V, Z};
 use super::params::rows;
 use crate::params::{InputSpec, ParamSpec};
-use crate::plants::acc::rows as acc;
+use crate::plants::acc::{LeadProfile, rows as acc};
 use crate::setup::{PlantOutput, PlantSetup, SetupInfo};
 use crate::sim::rk4_step;
 
@@ -26,14 +26,11 @@ crate::params! {
         /// Time constant of the powertrain: F' = (sat(u(t - D)) - F) / tau_act (0: F follows at once)
         tau_act "tau_act": "s" = 0.3, [0.0, 10.0];
         input_delay = rows::INPUT_DELAY;
-        /// Initial position of the follower
-        p0 "p0": "m" = 0.0, [-1e9, 1e9];
+        p0 = acc::P0;
         /// Initial speed of the follower (the powertrain starts delivering the force that holds it)
         v0 "v0": "m/s" = 20.0, [0.0, 150.0];
-        /// Initial gap to the lead vehicle
-        z0 "z0": "m" = 100.0, [0.0, 1e5];
-        /// Lead vehicle speed (constant, or before braking)
-        v_l0 "v_l0": "m/s" = 14.0, [0.0, 150.0];
+        z0 = acc::Z0;
+        v_l0 = acc::V_L0;
         /// Lead speed profile: 0 = constant v_l0; 1 = brakes at brake_decel from brake_t0 down to v_l_min; 2 = stop-and-go from brake_t0 (brake to v_l_min, hold lead_hold, accelerate at lead_accel to v_l0, hold lead_hold, repeat); 3 = a braking pulse from brake_t0: the deceleration ramps to brake_decel over brake_ramp, holds lead_hold, ramps back over brake_ramp (speed floored at v_l_min)
         lead_profile "lead_profile": "1" = 0.0, [0.0, 3.0], integer;
         /// Time the lead vehicle starts braking (lead_profile 1-3)
@@ -42,8 +39,7 @@ crate::params! {
         brake_decel "brake_decel": "m/s2" = 3.0, [1e-3, 100.0];
         /// Lead speed at which braking stops (lead_profile 1-3)
         v_l_min "v_l_min": "m/s" = 0.0, [0.0, 150.0];
-        /// Lead vehicle acceleration back to v_l0 (lead_profile 2)
-        lead_accel "lead_accel": "m/s2" = 1.5, [1e-3, 100.0];
+        lead_accel = acc::LEAD_ACCEL;
         /// Time the lead holds its low and its high speed (lead_profile 2), or its deceleration (3)
         lead_hold "lead_hold": "s" = 2.0, [0.0, 1e6];
         /// Time over which the lead's deceleration ramps in and out (lead_profile 3)
@@ -123,44 +119,17 @@ impl AccVehicleLagParams {
 
     /// Lead speed at t.
     pub fn lead_speed(&self, t: f64) -> f64 {
-        let low = self.v_l_min.min(self.v_l0);
-        let s = t - self.brake_t0;
-        if s <= 0.0 {
-            return self.v_l0;
+        LeadProfile {
+            profile: self.lead_profile,
+            v_l0: self.v_l0,
+            v_l_min: self.v_l_min,
+            brake_t0: self.brake_t0,
+            brake_decel: self.brake_decel,
+            accel: self.lead_accel,
+            hold: self.lead_hold,
+            ramp: self.brake_ramp,
         }
-        match self.lead_profile as i64 {
-            1 => (self.v_l0 - self.brake_decel * s).max(low),
-            2 => {
-                let drop = self.v_l0 - low;
-                let (t_b, t_a) = (drop / self.brake_decel, drop / self.lead_accel);
-                let cycle = t_b + t_a + 2.0 * self.lead_hold;
-                let s = s % cycle.max(1e-9);
-                if s < t_b {
-                    self.v_l0 - self.brake_decel * s
-                } else if s < t_b + self.lead_hold {
-                    low
-                } else if s < t_b + self.lead_hold + t_a {
-                    low + self.lead_accel * (s - t_b - self.lead_hold)
-                } else {
-                    self.v_l0
-                }
-            }
-            3 => {
-                let (d, r, h) = (self.brake_decel, self.brake_ramp, self.lead_hold);
-                let drop = if s < r {
-                    d * s * s / (2.0 * r)
-                } else if s < r + h {
-                    d * r / 2.0 + d * (s - r)
-                } else if s < 2.0 * r + h {
-                    let u = s - r - h;
-                    d * r / 2.0 + d * h + d * (u - u * u / (2.0 * r))
-                } else {
-                    d * r + d * h
-                };
-                (self.v_l0 - drop).max(low)
-            }
-            _ => self.v_l0,
-        }
+        .speed(t)
     }
 
     /// The gusts' frequencies (Hz) and phases, drawn from the seed.
