@@ -1,14 +1,16 @@
-//! One FMU instance: the state machine (FMI 2.0 section 4.2.4), get/set dispatch over the
-//! variable table, logging, and FMU state. Every public method returns an fmi2Status; an error
-//! moves the instance to the Error state in one place ([`Instance::fail`]).
+//! One FMU instance: the FMI 2.0 state machine (section 4.2.4) and logger around the
+//! version-neutral [`Engine`] (get/set over the variable table, the committed step, FMU state
+//! bytes). Every public method returns an fmi2Status; an error moves the instance to the Error
+//! state in one place ([`Instance::fail`]).
 
 use std::any::Any;
 use std::ffi::{CStr, CString};
 
-use super::serialize;
+use fmu_core::engine::{Engine, Phase, Snapshot, StateFormat};
+
 use super::types::*;
 use super::xml::LOG_CATEGORIES;
-use super::{Causality, FmuModel, Kind, Log, Variability, Variable};
+use super::{FmuModel, Kind, Log};
 
 /// Instance states of FMI 2.0 co-simulation (StepInProgress never occurs: doStep is synchronous).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -169,13 +171,18 @@ impl fmu_core::Log for Ctx {
 
 /// What an FMU state (fmi2FMUstate) holds.
 #[derive(Clone)]
-pub struct Snapshot<M> {
-    pub model: M,
+pub struct Fmi2Snapshot<M> {
+    pub engine: Snapshot<M>,
     pub state: State,
-    pub time: f64,
-    pub stop_time: Option<f64>,
-    pub last_successful_time: f64,
 }
+
+/// The layout of a serialized fmi2FMUstate (see [`StateFormat`]).
+const STATE_FORMAT: StateFormat = StateFormat {
+    magic: b"FMI2STA\0",
+    version: 2,
+    states: &[1, 2, 4, 8, 16, 32],
+    extra: 0,
+};
 
 /// Model-independent operations the C exports call.
 pub trait Component: Send {
@@ -203,13 +210,8 @@ pub trait Component: Send {
 
 pub struct Instance<M: FmuModel> {
     pub ctx: Ctx,
-    pub model: M,
-    pub vars: Vec<Variable<M>>,
+    pub engine: Engine<M>,
     pub state: State,
-    pub time: f64,
-    pub stop_time: Option<f64>,
-    pub last_successful_time: f64,
-    dirty: bool,
     guid: String,
 }
 
@@ -224,53 +226,35 @@ fn state_name(s: State) -> &'static str {
     }
 }
 
+fn state_from(code: u32) -> State {
+    [
+        State::Instantiated,
+        State::InitializationMode,
+        State::StepComplete,
+        State::StepFailed,
+        State::Terminated,
+        State::Error,
+    ]
+    .into_iter()
+    .find(|s| *s as u32 == code)
+    .unwrap_or(State::Error)
+}
+
 impl<M: FmuModel> Instance<M> {
     pub fn new(ctx: Ctx, guid: String) -> Self {
         Self {
             ctx,
-            model: M::new(),
-            vars: M::variables(),
+            engine: Engine::new(),
             state: State::Instantiated,
-            time: 0.0,
-            stop_time: None,
-            last_successful_time: 0.0,
-            dirty: true,
             guid,
         }
     }
 
-    fn refresh(&mut self, function: &str) -> Result<(), Fmi2Status> {
-        if self.dirty {
-            let time = self.time;
-            if let Err(e) = self.model.update(time, &self.ctx) {
-                return Err(self.fail(function, &e));
-            }
-            self.dirty = false;
-        }
-        Ok(())
-    }
-
-    fn settable(&self, v: &Variable<M>) -> Result<(), String> {
-        let ok = matches!(
-            (v.causality, v.variability, self.state),
-            (Causality::Input, _, _)
-                | (Causality::Parameter, Variability::Tunable, _)
-                | (
-                    Causality::Parameter,
-                    _,
-                    State::Instantiated | State::InitializationMode
-                )
-        );
-        if ok && v.set.is_some() {
-            Ok(())
-        } else if v.causality == Causality::Parameter {
-            Err(format!(
-                "fixed parameter '{}' cannot be set in {}",
-                v.name,
-                state_name(self.state)
-            ))
-        } else {
-            Err(format!("'{}' is an output and cannot be set", v.name))
+    /// Logs an engine's refusal as `function: msg` and moves to Error.
+    fn or_fail(&mut self, function: &str, r: Result<(), String>) -> Fmi2Status {
+        match r {
+            Ok(()) => FMI2_OK,
+            Err(e) => self.fail(function, &e),
         }
     }
 }
@@ -317,39 +301,22 @@ impl<M: FmuModel> Component for Instance<M> {
     }
 
     fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Fmi2Status {
-        const F: &str = "fmi2SetupExperiment";
-        if !start.is_finite() || stop.is_some_and(|s| !s.is_finite() || s < start) {
-            return self.fail(
-                F,
-                &format!("invalid start time {start} or stop time {stop:?}"),
-            );
-        }
-        self.time = start;
-        self.last_successful_time = start;
-        self.stop_time = stop;
-        self.dirty = true;
-        FMI2_OK
+        let r = self.engine.start(start, stop);
+        self.or_fail("fmi2SetupExperiment", r)
     }
 
     fn enter_initialization(&mut self) -> Fmi2Status {
         self.state = State::InitializationMode;
-        self.dirty = true;
+        self.engine.touch();
         FMI2_OK
     }
 
     fn exit_initialization(&mut self) -> Fmi2Status {
-        const F: &str = "fmi2ExitInitializationMode";
-        if let Err(e) = self.model.validate() {
-            return self.fail(F, &e);
+        let r = self.engine.exit_initialization(&self.ctx);
+        if r.is_ok() {
+            self.state = State::StepComplete;
         }
-        let time = self.time;
-        if let Err(e) = self.model.exit_initialization(time, &self.ctx) {
-            return self.fail(F, &e);
-        }
-        self.dirty = true;
-        self.state = State::StepComplete;
-        self.ctx.event(&format!("initialized at t = {time}"));
-        FMI2_OK
+        self.or_fail("fmi2ExitInitializationMode", r)
     }
 
     fn terminate(&mut self) -> Fmi2Status {
@@ -359,151 +326,32 @@ impl<M: FmuModel> Component for Instance<M> {
 
     fn reset(&mut self) -> Fmi2Status {
         // Exactly what fmi2Instantiate built: fresh model, table, clock and state.
-        self.model = M::new();
-        self.vars = M::variables();
+        self.engine.reset();
         self.state = State::Instantiated;
-        self.time = 0.0;
-        self.stop_time = None;
-        self.last_successful_time = 0.0;
-        self.dirty = true;
         self.ctx.event("reset");
         FMI2_OK
     }
 
     fn get(&mut self, function: &str, kind: Kind, vrs: &[u32], out: &mut [f64]) -> Fmi2Status {
-        if vrs.is_empty() {
-            return FMI2_OK;
-        }
-        if self.state != State::Error
-            && let Err(s) = self.refresh(function)
-        {
-            return s;
-        }
-        for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
-            match self.vars.get(*vr as usize) {
-                Some(v) if v.kind == kind => {
-                    let value = (v.get)(&self.model);
-                    if !value.is_finite() && self.state != State::Error {
-                        let msg = format!("'{}' evaluated to {value}, not a finite number", v.name);
-                        return self.fail(function, &msg);
-                    }
-                    *slot = value;
-                }
-                Some(v) => {
-                    let msg = format!(
-                        "value reference {vr} ('{}') is not of type {kind:?}",
-                        v.name
-                    );
-                    return self.fail(function, &msg);
-                }
-                None => return self.fail(function, &format!("unknown value reference {vr}")),
-            }
-        }
-        FMI2_OK
+        let checked = self.state != State::Error;
+        let r = self.engine.get(kind, vrs, out, checked, &self.ctx);
+        self.or_fail(function, r)
     }
 
     fn set(&mut self, function: &str, kind: Kind, vrs: &[u32], values: &[f64]) -> Fmi2Status {
-        let mut tunable_changed = false;
-        for (vr, value) in vrs.iter().zip(values.iter()) {
-            let Some(v) = self.vars.get(*vr as usize) else {
-                return self.fail(function, &format!("unknown value reference {vr}"));
-            };
-            if v.kind != kind {
-                let msg = format!(
-                    "value reference {vr} ('{}') is not of type {kind:?}",
-                    v.name
-                );
-                return self.fail(function, &msg);
-            }
-            if let Err(e) = self.settable(v) {
-                return self.fail(function, &e);
-            }
-            let bad = if !value.is_finite() {
-                Some(format!("'{}' = {value} is not finite", v.name))
-            } else if v.min.is_some_and(|m| *value < m) || v.max.is_some_and(|m| *value > m) {
-                let bound =
-                    |b: Option<f64>, inf: &str| b.map_or(inf.to_string(), |x| x.to_string());
-                let unit = if v.unit == "1" { "" } else { v.unit };
-                Some(format!(
-                    "'{}' = {value} is outside its range [{}, {}] {unit}",
-                    v.name,
-                    bound(v.min, "-inf"),
-                    bound(v.max, "inf"),
-                ))
-            } else {
-                v.check.as_ref().and_then(|c| c(*value).err())
-            };
-            if let Some(msg) = bad {
-                return self.fail(function, &msg);
-            }
-            if let Some(set) = &v.set {
-                set(&mut self.model, *value);
-            }
-            tunable_changed |=
-                v.causality == Causality::Parameter && self.state == State::StepComplete;
-            self.dirty = true;
-        }
-        if tunable_changed {
-            if let Err(e) = self.model.validate() {
-                return self.fail(function, &e);
-            }
-            if let Err(e) = self.model.tunables_changed(&self.ctx) {
-                return self.fail(function, &e);
-            }
-            self.ctx.event("tunable parameters changed");
-        }
-        FMI2_OK
+        let phase = match self.state {
+            State::Instantiated | State::InitializationMode => Phase::Configuring,
+            _ => Phase::Running,
+        };
+        let r = self
+            .engine
+            .set(kind, vrs, values, phase, state_name(self.state), &self.ctx);
+        self.or_fail(function, r)
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> Fmi2Status {
-        const F: &str = "fmi2DoStep";
-        if !(t.is_finite() && h.is_finite() && h > 0.0) {
-            return self.fail(
-                F,
-                &format!("invalid communication point {t} or step size {h}"),
-            );
-        }
-        let tol = 1e-9 * t.abs().max(1.0) + 1e-6 * h;
-        if (t - self.time).abs() > tol {
-            return self.fail(
-                F,
-                &format!(
-                    "communication point {t} differs from the FMU's time {}",
-                    self.time
-                ),
-            );
-        }
-        if let Some(stop) = self.stop_time
-            && t + h > stop + 1e-9 * stop.abs().max(1.0) + 1e-6 * h
-        {
-            return self.fail(F, &format!("step to {} passes the stop time {stop}", t + h));
-        }
-        if let Err(s) = self.refresh(F) {
-            return s;
-        }
-        // A failed step never becomes the model's state: work on a copy, check every output, then
-        // commit. (The copy also keeps a re-entrant call from the logger, refused by the exports,
-        // from ever seeing half a step.)
-        let mut next = self.model.clone();
-        if let Err(e) = next.do_step(t, h, &self.ctx) {
-            return self.fail(F, &e);
-        }
-        if let Some(v) = self
-            .vars
-            .iter()
-            .find(|v| v.causality == Causality::Output && !(v.get)(&next).is_finite())
-        {
-            let msg = format!(
-                "the step left output '{}' non-finite; state not committed",
-                v.name
-            );
-            return self.fail(F, &msg);
-        }
-        self.model = next;
-        self.time = t + h;
-        self.last_successful_time = self.time;
-        self.dirty = true;
-        FMI2_OK
+        let r = self.engine.do_step(t, h, &self.ctx);
+        self.or_fail("fmi2DoStep", r)
     }
 
     fn unsupported(&mut self, function: &str) -> Fmi2Status {
@@ -511,7 +359,7 @@ impl<M: FmuModel> Component for Instance<M> {
     }
 
     fn last_successful_time(&mut self) -> Result<f64, Fmi2Status> {
-        Ok(self.last_successful_time)
+        Ok(self.engine.clock.last_successful_time)
     }
 
     fn terminated(&mut self) -> Result<bool, Fmi2Status> {
@@ -519,43 +367,38 @@ impl<M: FmuModel> Component for Instance<M> {
     }
 
     fn get_fmu_state(&mut self) -> Result<Box<dyn Any + Send>, Fmi2Status> {
-        Ok(Box::new(Snapshot {
-            model: self.model.clone(),
+        Ok(Box::new(Fmi2Snapshot {
+            engine: self.engine.snapshot(),
             state: self.state,
-            time: self.time,
-            stop_time: self.stop_time,
-            last_successful_time: self.last_successful_time,
         }))
     }
 
     fn set_fmu_state(&mut self, state: &(dyn Any + Send)) -> Fmi2Status {
-        const F: &str = "fmi2SetFMUstate";
-        let Some(s) = state.downcast_ref::<Snapshot<M>>() else {
-            return self.fail(F, "the FMU state belongs to another model");
+        let Some(s) = state.downcast_ref::<Fmi2Snapshot<M>>() else {
+            return self.fail("fmi2SetFMUstate", "the FMU state belongs to another model");
         };
-        self.model = s.model.clone();
+        self.engine.restore(&s.engine);
         self.state = s.state;
-        self.time = s.time;
-        self.stop_time = s.stop_time;
-        self.last_successful_time = s.last_successful_time;
-        self.dirty = true;
         FMI2_OK
     }
 
     fn serialize(&mut self, state: &(dyn Any + Send)) -> Result<Vec<u8>, Fmi2Status> {
-        const F: &str = "fmi2SerializeFMUstate";
-        let Some(s) = state.downcast_ref::<Snapshot<M>>() else {
-            return Err(self.fail(F, "the FMU state belongs to another model"));
+        let Some(s) = state.downcast_ref::<Fmi2Snapshot<M>>() else {
+            return Err(self.fail(
+                "fmi2SerializeFMUstate",
+                "the FMU state belongs to another model",
+            ));
         };
-        Ok(serialize::encode(&self.guid, s))
+        Ok(STATE_FORMAT.encode(&self.guid, s.state as u32, &s.engine, &[]))
     }
 
     fn deserialize(&mut self, bytes: &[u8]) -> Result<Box<dyn Any + Send>, Fmi2Status> {
-        const F: &str = "fmi2DeSerializeFMUstate";
-        let mut model = M::new();
-        match serialize::decode(&self.guid, bytes, &mut model) {
-            Ok(s) => Ok(Box::new(s)),
-            Err(e) => Err(self.fail(F, &e)),
+        match STATE_FORMAT.decode::<M>(&self.guid, bytes) {
+            Ok(d) => Ok(Box::new(Fmi2Snapshot {
+                engine: d.snapshot,
+                state: state_from(d.state),
+            })),
+            Err(e) => Err(self.fail("fmi2DeSerializeFMUstate", &e)),
         }
     }
 }

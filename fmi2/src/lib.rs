@@ -4,9 +4,7 @@
 //! callback, FMU state and its serialization, and `modelDescription.xml`.
 
 pub mod exports;
-pub mod files;
 pub mod instance;
-pub mod serialize;
 pub mod types;
 pub mod xml;
 
@@ -28,6 +26,16 @@ unsafe extern "Rust" {
 /// The models registered with [`export_models!`].
 pub fn registry() -> Vec<ModelEntry> {
     __fmi2_export_registry()
+}
+
+/// The files tool over this library's FMI 2.0 models (`fmu_core::files`).
+pub mod files {
+    /// Runs `<bin> package|--list|<MODEL> <what>` over [`crate::registry`].
+    pub fn files_main() -> std::process::ExitCode {
+        let entries: Vec<fmu_core::files::ModelFiles> =
+            crate::registry().iter().map(|e| e.files()).collect();
+        fmu_core::files::main(&entries, "linux64")
+    }
 }
 
 /// Registers the models a cdylib exports (once per library): `fmi2::export_models!(A, B);`.
@@ -80,6 +88,21 @@ pub struct ModelEntry {
     pub documentation_html: fn() -> String,
 }
 
+impl ModelEntry {
+    /// What the files tool needs of this entry.
+    pub fn files(&self) -> fmu_core::files::ModelFiles {
+        fmu_core::files::ModelFiles {
+            identifier: self.identifier,
+            guid: self.guid,
+            model_description: self.model_description,
+            documentation_html: self.documentation_html,
+            variables_markdown: self.variables_markdown,
+            signature: self.signature,
+            problems: self.problems,
+        }
+    }
+}
+
 /// The registry entry of model `M`.
 pub fn entry<M: FmuModel>() -> ModelEntry {
     ModelEntry {
@@ -90,22 +113,8 @@ pub fn entry<M: FmuModel>() -> ModelEntry {
         describe: || M::variables().iter().map(VariableInfo::of).collect(),
         problems: check::problems::<M>,
         describe_model: || M::info().description.to_string(),
-        variables_markdown: xml::variables_markdown::<M>,
-        documentation_html: xml::documentation_html::<M>,
-        signature: || {
-            M::variables()
-                .iter()
-                .map(|v| {
-                    let t = if v.kind == Kind::Real { 'R' } else { 'I' };
-                    let c = match v.causality {
-                        Causality::Parameter => 'p',
-                        Causality::Input => 'i',
-                        Causality::Output => 'o',
-                        Causality::Local => 'l',
-                    };
-                    format!("{t}{c}")
-                })
-                .collect()
-        },
+        variables_markdown: fmu_core::docs::variables_markdown::<M>,
+        documentation_html: fmu_core::docs::documentation_html::<M>,
+        signature: fmu_core::check::signature::<M>,
     }
 }

@@ -187,3 +187,25 @@ mod tests {
         );
     }
 }
+
+/// One code per value reference: type (`R`eal, `I`nteger) then causality (`p`arameter,
+/// `i`nput, `o`utput, `l`ocal), e.g. "RiRoIp" (for test drivers such as the fuzzer).
+pub fn signature<M: FmuModel>() -> String {
+    M::variables()
+        .iter()
+        .map(|v| {
+            let t = if v.kind == crate::Kind::Real {
+                'R'
+            } else {
+                'I'
+            };
+            let c = match v.causality {
+                crate::Causality::Parameter => 'p',
+                crate::Causality::Input => 'i',
+                crate::Causality::Output => 'o',
+                crate::Causality::Local => 'l',
+            };
+            format!("{t}{c}")
+        })
+        .collect()
+}

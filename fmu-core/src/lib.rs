@@ -1,11 +1,20 @@
-//! The FMI vocabulary that does not depend on the standard's version: a model's variable table
+//! The FMU core, apart from any version of the standard: a model's variable table
 //! ([`Variable`]), identity ([`ModelInfo`]), behaviour ([`FmuModel`]) and logging ([`Log`]), the
-//! units its variables carry ([`units`]) and the checks a model passes when it is registered
-//! ([`check`]). The FMI 2.0 adapter (crate `fmi2-export`) exports any [`FmuModel`] through the
-//! fmi2 C ABI and writes its modelDescription.xml; an FMI 3.0 adapter stands on the same ground.
+//! units its variables carry ([`units`]), the checks a model passes when it is registered
+//! ([`check`]), the instance machinery every version shares ([`engine`]: get/set with their
+//! checks, the committed step, the FMU state's bytes), the XML pieces and documentation both
+//! model descriptions share ([`xml`], [`docs`]) and the packager ([`files`]). The adapters
+//! `fmi2-export` (FMI 2.0) and `fmi3-export` (FMI 3.0) add the C ABI and the state machine of
+//! their version.
 
 pub mod check;
+pub mod docs;
+pub mod engine;
+pub mod files;
 pub mod units;
+pub mod xml;
+
+pub use xml::LOG_CATEGORIES;
 
 /// FMI variable type (only the ones this layer supports).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -28,6 +37,30 @@ pub enum Variability {
     Tunable,
     Discrete,
     Continuous,
+}
+
+impl Causality {
+    /// The name the model descriptions use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Causality::Parameter => "parameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+            Causality::Local => "local",
+        }
+    }
+}
+
+impl Variability {
+    /// The name the model descriptions use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Variability::Fixed => "fixed",
+            Variability::Tunable => "tunable",
+            Variability::Discrete => "discrete",
+            Variability::Continuous => "continuous",
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -170,6 +203,30 @@ pub trait FmuModel: Clone + Send + 'static {
     fn save(&self, out: &mut Vec<f64>);
     /// Restores what `save` wrote.
     fn load(&mut self, data: &[f64]) -> Result<(), String>;
+
+    /// The period of the model's time events with the current parameters (a sampled
+    /// controller: its sample period), None for a model without them. An adapter whose master
+    /// handles events (FMI 3.0 event mode) reports them; one that does not steps the model with
+    /// [`FmuModel::do_step`], which samples at every communication point.
+    fn event_period(&self) -> Option<f64> {
+        None
+    }
+
+    /// Switches the model to event-driven sampling (FMI 3.0 `eventModeUsed`): samples are taken
+    /// only by [`FmuModel::time_event`], and outputs hold between them.
+    fn use_time_events(&mut self, _on: bool) {}
+
+    /// The model's time event at `time` (FMI 3.0 `fmi3UpdateDiscreteStates`): a sampled
+    /// controller takes its sample here, from the inputs set now.
+    fn time_event(&mut self, _time: f64, _log: &dyn Log) -> Result<(), String> {
+        Ok(())
+    }
+
+    /// Advances from `time` over `step`, a step with no time event inside (the FMI 3.0 step
+    /// mode between events). A model without events steps as in [`FmuModel::do_step`].
+    fn hold(&mut self, time: f64, step: f64, log: &dyn Log) -> Result<(), String> {
+        self.do_step(time, step, log)
+    }
 }
 
 /// FNV-1a 64-bit.

@@ -1,7 +1,8 @@
 //! The command line that writes a library's FMUs and the files they are built from, for any
-//! library's registered models. A cdylib crate adds a binary whose `main` is [`files_main`]:
+//! library's registered models and any FMI version. A cdylib crate adds a binary whose `main`
+//! calls its adapter's `files_main` (e.g. `fmi2::files::files_main`), which calls [`main`]:
 //! - `<bin> package --library LIB.so --out DIR [--readme-dir DIR]`: one `DIR/<model>.fmu` per
-//!   registered model (modelDescription.xml, binaries/linux64/<model>.so,
+//!   registered model (modelDescription.xml, binaries/<platform>/<model>.so,
 //!   documentation/index.html and, when `--readme-dir/<model>/README.md` exists, its README);
 //! - `<bin> <MODEL> <xml|md|html|guid|signature>` or `<bin> --list`.
 //!
@@ -11,12 +12,25 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use crate::ModelEntry;
+/// What the files tool needs of one registered model, whatever the FMI version.
+pub struct ModelFiles {
+    pub identifier: &'static str,
+    /// GUID (FMI 2.0) or instantiation token (FMI 3.0).
+    pub guid: fn() -> String,
+    pub model_description: fn() -> String,
+    pub documentation_html: fn() -> String,
+    pub variables_markdown: fn() -> String,
+    /// One code per value reference, see the adapters' registries.
+    pub signature: fn() -> String,
+    /// The registration checks of [`crate::check::problems`].
+    pub problems: fn() -> Vec<String>,
+}
 
-/// Runs the command line over [`crate::registry`] with the process arguments.
-pub fn files_main() -> ExitCode {
+/// Runs the command line over `registry` with the process arguments; `platform` is the
+/// binaries folder of this FMI version (`linux64`, `x86_64-linux`).
+pub fn main(registry: &[ModelFiles], platform: &str) -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    match run(&args) {
+    match run(registry, platform, &args) {
         Ok(text) => {
             print!("{text}");
             ExitCode::SUCCESS
@@ -28,8 +42,7 @@ pub fn files_main() -> ExitCode {
     }
 }
 
-fn run(args: &[String]) -> Result<String, String> {
-    let registry = crate::registry();
+fn run(registry: &[ModelFiles], platform: &str, args: &[String]) -> Result<String, String> {
     let problems: Vec<String> = registry.iter().flat_map(|e| (e.problems)()).collect();
     if let Some(first) = problems.first() {
         return Err(first.clone());
@@ -37,7 +50,7 @@ fn run(args: &[String]) -> Result<String, String> {
     let names: Vec<&str> = registry.iter().map(|e| e.identifier).collect();
     match args.first().map(String::as_str) {
         Some("--list") => return Ok(names.iter().map(|n| format!("{n}\n")).collect()),
-        Some("package") => return package(&registry, &args[1..]),
+        Some("package") => return package(registry, platform, &args[1..]),
         _ => {}
     }
     let (Some(model), Some(what)) = (args.first(), args.get(1)) else {
@@ -64,7 +77,7 @@ fn run(args: &[String]) -> Result<String, String> {
     })
 }
 
-fn package(registry: &[ModelEntry], args: &[String]) -> Result<String, String> {
+fn package(registry: &[ModelFiles], platform: &str, args: &[String]) -> Result<String, String> {
     let (mut library, mut out, mut readmes) = (None, None, None);
     let mut it = args.iter();
     while let Some(a) = it.next() {
@@ -88,7 +101,7 @@ fn package(registry: &[ModelEntry], args: &[String]) -> Result<String, String> {
             .map(|d| d.join(e.identifier).join("README.md"))
             .filter(|p| p.is_file());
         let dest = out.join(format!("{}.fmu", e.identifier));
-        write_fmu(e, &binary, readme.as_deref(), &dest)
+        write_fmu(e, platform, &binary, readme.as_deref(), &dest)
             .map_err(|err| format!("cannot write {}: {err}", dest.display()))?;
         report.push_str(&format!("wrote {}\n", dest.display()));
     }
@@ -98,7 +111,8 @@ fn package(registry: &[ModelEntry], args: &[String]) -> Result<String, String> {
 /// One FMU archive: its entries in a fixed order, deflated, with fixed times (the same library
 /// gives the same bytes).
 fn write_fmu(
-    e: &ModelEntry,
+    e: &ModelFiles,
+    platform: &str,
     binary: &[u8],
     readme: Option<&Path>,
     dest: &Path,
@@ -109,7 +123,7 @@ fn write_fmu(
             (e.model_description)().into_bytes(),
         ),
         (
-            format!("binaries/linux64/{}.so", e.identifier),
+            format!("binaries/{platform}/{}.so", e.identifier),
             binary.to_vec(),
         ),
         (
