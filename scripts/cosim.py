@@ -1,14 +1,18 @@
 #!/usr/bin/env python3
-"""Closed-loop co-simulation of a controller FMU and its plant FMU with fmpy's FMU2Slave
-(DobsccAcc + AccVehicle by default, any registered model with --model NAME: `dobscc models`).
+"""Closed-loop co-simulation of a controller FMU and its plant FMU with fmpy's FMU2Slave or
+FMU3Slave (DobsccAcc + AccVehicle by default, any registered model with --model NAME: `dobscc
+models`; FMI 3.0 with --fmi 3, its samples as time events with --event-mode).
 
 Per communication point t_k = k T: read the plant outputs, set the controller inputs, read the
 controller output u (direct feedthrough: u_k from x(t_k)), set the plant input, step both FMUs
-from t_k over T. Neither the controller nor the plant is re-implemented here.
+from t_k over T. With --event-mode the controller takes its sample in fmi3UpdateDiscreteStates
+(Event Mode) and steps in Step Mode; --substeps K steps the plant K times per sample meanwhile.
+Neither the controller nor the plant is re-implemented here.
 
     python3 scripts/cosim.py --mode dobscc-sampled --T 0.01 --stop 20 --set c_a=0.3 \
         --csv out/dobscc.csv --summary out/dobscc.json
     python3 scripts/cosim.py --model servo --stop 5
+    python3 scripts/cosim.py --fmi 3 --event-mode --substeps 10
 
 Every model but the ACC is wired by name (the controller's inputs are the plant outputs of the
 same names, the plant's input u the controller's output u), with the columns read from the
@@ -28,6 +32,7 @@ try:
     from fmpy import extract, read_model_description
     from fmpy.fmi1 import FMICallException
     from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
+    from fmpy.fmi3 import FMU3Slave
     from fmpy.fmi2 import fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE
     from fmpy.fmi1 import calloc, free
     from fmpy.logging import addLoggerProxy
@@ -43,6 +48,7 @@ from ctypes import byref  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 FMU_DIR = os.path.join(ROOT, "target", "fmu")
+FMU3_DIR = os.path.join(ROOT, "target", "fmu3")
 MODES = {"scc": 0, "dobscc": 1, "dobscc-sampled": 2}
 CLI = os.path.join(ROOT, "target", "release", "dobscc")
 
@@ -114,22 +120,37 @@ class Messages:
         if status >= 3:
             self.errors.append(message.decode(errors="replace"))
 
+    def log3(self, env, status, category, message):
+        """The FMI 3.0 logger (no instance name argument: the message carries it)."""
+        if status >= 3:
+            self.errors.append(message.decode(errors="replace"))
+
 
 class Fmu:
-    """One FMU instance with variables addressed by name."""
+    """One FMU instance (FMI 2.0 or 3.0, read from its model description) with variables
+    addressed by name."""
 
     def __init__(self, path, name):
         self.md = read_model_description(path)
         self.dir = extract(path)
         self.vars = {v.name: v for v in self.md.modelVariables}
-        self.slave = FMU2Slave(guid=self.md.guid, unzipDirectory=self.dir,
-                               modelIdentifier=self.md.coSimulation.modelIdentifier,
-                               instanceName=name)
+        self.fmi3 = self.md.fmiVersion.startswith("3")
+        token = self.md.instantiationToken if self.fmi3 else self.md.guid
+        cls = FMU3Slave if self.fmi3 else FMU2Slave
+        self.slave = cls(guid=token, unzipDirectory=self.dir,
+                         modelIdentifier=self.md.coSimulation.modelIdentifier,
+                         instanceName=name)
         self.initialized = False
+        self.event_mode = False
         self.messages = Messages.shared()
 
-    def instantiate(self):
-        self.slave.instantiate(callbacks=self.messages.callbacks)
+    def instantiate(self, event_mode=False, early_return=False):
+        if self.fmi3:
+            self.event_mode = event_mode
+            self.slave.instantiate(eventModeUsed=event_mode, earlyReturnAllowed=early_return,
+                                   logMessage=self.messages.log3)
+        else:
+            self.slave.instantiate(callbacks=self.messages.callbacks)
 
     def call(self, fn, *args):
         seen = len(self.messages.errors)
@@ -144,18 +165,61 @@ class Fmu:
 
     def set(self, name, value):
         v = self.vars[name]
-        if v.type == "Integer":
+        if v.type in ("Integer", "Int32"):
             if float(value) != int(float(value)):
                 raise ValueError(f"{self.md.modelName}: {name} is an Integer, got {value}")
-            self.call(self.slave.setInteger, [v.valueReference], [int(float(value))])
+            self.set_ints([name], [int(float(value))])
         else:
-            self.call(self.slave.setReal, [v.valueReference], [float(value)])
+            self.set_reals([name], [float(value)])
+
+    def _vrs(self, names):
+        return [self.vars[n].valueReference for n in names]
+
+    def set_reals(self, names, values):
+        fn = self.slave.setFloat64 if self.fmi3 else self.slave.setReal
+        self.call(fn, self._vrs(names), list(values))
+
+    def set_ints(self, names, values):
+        fn = self.slave.setInt32 if self.fmi3 else self.slave.setInteger
+        self.call(fn, self._vrs(names), list(values))
 
     def get_reals(self, names):
-        return self.call(self.slave.getReal, [self.vars[n].valueReference for n in names])
+        return self.call(self.slave.getFloat64 if self.fmi3 else self.slave.getReal,
+                         self._vrs(names))
 
     def get_ints(self, names):
-        return self.call(self.slave.getInteger, [self.vars[n].valueReference for n in names])
+        return self.call(self.slave.getInt32 if self.fmi3 else self.slave.getInteger,
+                         self._vrs(names))
+
+    def enter_initialization(self, start, stop):
+        if self.fmi3:
+            self.call(lambda: self.slave.enterInitializationMode(startTime=start, stopTime=stop))
+        else:
+            self.call(lambda: self.slave.setupExperiment(startTime=start, stopTime=stop))
+            self.call(self.slave.enterInitializationMode)
+
+    def exit_initialization(self):
+        self.call(self.slave.exitInitializationMode)
+        self.initialized = True
+
+    def update_discrete_states(self):
+        """Event Mode: the FMU's time event now (a controller's sample); returns its next event
+        time (None when it has none)."""
+        r = self.call(self.slave.updateDiscreteStates)
+        return r[5] if r[4] else None
+
+    def do_step(self, t, h):
+        """One communication step; in event mode from Event Mode (through Step Mode back to
+        Event Mode when the step reached an event). Returns (event, last successful time)."""
+        if not self.fmi3:
+            self.call(self.slave.doStep, t, h)
+            return False, t + h
+        if self.event_mode:
+            self.call(self.slave.enterStepMode)
+        event, _terminate, _early, last = self.call(self.slave.doStep, t, h)
+        if self.event_mode and event:
+            self.call(self.slave.enterEventMode)
+        return event, last
 
     def close(self):
         try:
@@ -190,11 +254,14 @@ def split_overrides(overrides, ctrl, plant):
     return out
 
 
-def start_pair(ctrl, plant, mode, T, stop, sets):
-    """Instantiates both FMUs, sets the mode, the period T and the overrides, and initializes
-    them for a run of `stop` seconds; returns the number of steps of T."""
-    for f in (ctrl, plant):
-        f.instantiate()
+def start_pair(ctrl, plant, mode, T, stop, sets, event_mode=False):
+    """Instantiates both FMUs (the controller in event mode if asked), sets the mode, the period
+    T and the overrides, and initializes them for a run of `stop` seconds; returns the number of
+    steps of T."""
+    if event_mode and not ctrl.fmi3:
+        raise ValueError("--event-mode needs the FMI 3.0 FMUs (--fmi 3)")
+    ctrl.instantiate(event_mode=event_mode)
+    plant.instantiate()
     ctrl.set("mode", MODES[mode] if mode in MODES else int(mode))
     ctrl.set("T_s", T)
     for fmu, key in ((ctrl, "ctrl"), (plant, "veh")):
@@ -202,18 +269,32 @@ def start_pair(ctrl, plant, mode, T, stop, sets):
             fmu.set(name, value)
     steps = int(round(stop / T))
     for f in (ctrl, plant):
-        f.call(lambda s=f.slave: s.setupExperiment(startTime=0.0, stopTime=steps * T + T))
-        f.call(f.slave.enterInitializationMode)
+        f.enter_initialization(0.0, steps * T + T)
     for f in (ctrl, plant):
-        f.call(f.slave.exitInitializationMode)
-        f.initialized = True
+        f.exit_initialization()
     return steps
 
 
+def sample(ctrl, names, values):
+    """The controller's sample from the measurements: set them, then (event mode) the time
+    event that takes it; the outputs read next are the sample's."""
+    ctrl.set_reals(names, values)
+    if ctrl.event_mode:
+        ctrl.update_discrete_states()
+
+
+def step_plant(plant, t, h, substeps):
+    """The plant over [t, t + h] in `substeps` equal communication steps."""
+    for j in range(substeps):
+        plant.do_step(t + j * h / substeps, h / substeps)
+
+
 def run(mode="dobscc-sampled", T=0.01, stop=20.0, overrides=None, fmu_dir=FMU_DIR,
-        step_sizes=None):
+        step_sizes=None, event_mode=False, substeps=1):
     """Runs the closed loop; returns (rows, summary). `step_sizes` (each <= T, as a master with
-    variable steps takes them) replaces the constant communication step T."""
+    variable steps takes them) replaces the constant communication step T; `event_mode` (FMI
+    3.0) samples the controller at its time events, `substeps` steps the plant that many times
+    per sample."""
     overrides = dict(overrides or {})
     if not T > 0:
         raise ValueError(f"the communication step (--T, or the controller's T_s) = {T} s must be > 0")
@@ -229,18 +310,19 @@ def run(mode="dobscc-sampled", T=0.01, stop=20.0, overrides=None, fmu_dir=FMU_DI
     plant = Fmu(os.path.join(fmu_dir, "AccVehicle.fmu"), "vehicle")
     try:
         sets = split_overrides(overrides, ctrl, plant)
-        steps = start_pair(ctrl, plant, mode, T, stop, sets)
+        if event_mode and step_sizes is not None:
+            raise ValueError("in event mode the communication steps are the controller's samples")
+        steps = start_pair(ctrl, plant, mode, T, stop, sets, event_mode)
         rows = []
         x = dict(zip(PLANT_OUT, plant.get_reals(PLANT_OUT)))
         t = 0.0
         for h in (step_sizes if step_sizes is not None else [T] * steps):
-            ctrl.slave.setReal([ctrl.vars[n].valueReference for n in ("v", "z", "v_l")],
-                               [x["v"], x["z"], x["v_l"]])
+            sample(ctrl, ("v", "z", "v_l"), (x["v"], x["z"], x["v_l"]))
             c = dict(zip(CTRL_OUT, ctrl.get_reals(CTRL_OUT)))
             c.update(zip(CTRL_INT, ctrl.get_ints(CTRL_INT)))
             plant.set("u", c["u"])
-            ctrl.call(ctrl.slave.doStep, t, h)
-            plant.call(plant.slave.doStep, t, h)
+            ctrl.do_step(t, h)
+            step_plant(plant, t, h, substeps)
             nxt = dict(zip(PLANT_OUT, plant.get_reals(PLANT_OUT)))
             row = {"t": time_value(t), **{n: x[n] for n in ("p", "v", "z", "v_l", "dtheta", "h")},
                    **c, "h": x["h"], "h_min": nxt["h_min"], "certified": c["precondition_ok"]}
@@ -269,9 +351,11 @@ def run(mode="dobscc-sampled", T=0.01, stop=20.0, overrides=None, fmu_dir=FMU_DI
         plant.close()
 
 
-def run_pair(model, mode="dobscc-sampled", T=None, stop=None, overrides=None, fmu_dir=FMU_DIR):
+def run_pair(model, mode="dobscc-sampled", T=None, stop=None, overrides=None, fmu_dir=FMU_DIR,
+             event_mode=False, substeps=1):
     """Any registered controller/plant pair wired by name; returns (columns, rows, summary). T
-    defaults to the controller's T_s, stop to the model's default run length."""
+    defaults to the controller's T_s, stop to the model's default run length; `event_mode` and
+    `substeps` as in `run`."""
     ctrl_name, plant_name, default_stop = pairs()[model]
     ctrl = Fmu(os.path.join(fmu_dir, ctrl_name + ".fmu"), "controller")
     plant = Fmu(os.path.join(fmu_dir, plant_name + ".fmu"), "plant")
@@ -289,24 +373,24 @@ def run_pair(model, mode="dobscc-sampled", T=None, stop=None, overrides=None, fm
                                ctrl, plant)
         measured = [v.name for v in ctrl.md.modelVariables if v.causality == "input"]
         outputs = {f: [v for v in f.md.modelVariables if v.causality == "output"] for f in (ctrl, plant)}
-        reals = {f: [v.name for v in outputs[f] if v.type == "Real"] for f in (ctrl, plant)}
-        ints = [v.name for v in outputs[ctrl] if v.type == "Integer"]
+        reals = {f: [v.name for v in outputs[f] if v.type in ("Real", "Float64")]
+                 for f in (ctrl, plant)}
+        ints = [v.name for v in outputs[ctrl] if v.type in ("Integer", "Int32")]
         missing = [n for n in measured if n not in reals[plant]]
         if missing:
             raise KeyError(f"{plant_name} has no output {missing[0]!r} for {ctrl_name}")
-        steps = start_pair(ctrl, plant, mode, T, stop, sets)
+        steps = start_pair(ctrl, plant, mode, T, stop, sets, event_mode)
         ctrl_cols = [n if n not in reals[plant] else "ctrl_" + n for n in reals[ctrl] + ints]
         columns = ["t", *reals[plant], *ctrl_cols]
         rows, t = [], 0.0
         y = dict(zip(reals[plant], plant.get_reals(reals[plant])))
         lo, hi = dict(y), dict(y)
         for _ in range(steps):
-            ctrl.call(ctrl.slave.setReal, [ctrl.vars[n].valueReference for n in measured],
-                      [y[n] for n in measured])
+            sample(ctrl, measured, [y[n] for n in measured])
             c = list(ctrl.get_reals(reals[ctrl])) + list(ctrl.get_ints(ints))
             plant.set("u", c[reals[ctrl].index("u")])
-            ctrl.call(ctrl.slave.doStep, t, T)
-            plant.call(plant.slave.doStep, t, T)
+            ctrl.do_step(t, T)
+            step_plant(plant, t, T, substeps)
             rows.append(dict(zip(columns, [time_value(t), *y.values(), *c])))
             y = dict(zip(reals[plant], plant.get_reals(reals[plant])))
             for n, v in y.items():
@@ -360,10 +444,22 @@ def main(argv=None):
                     help="FMI variable override (bare, ctrl.NAME, veh.NAME or plant.NAME)")
     ap.add_argument("--paper", action="store_true",
                     help="the paper's Section V as published (barrier 0, harmonic model)")
-    ap.add_argument("--fmu-dir", default=FMU_DIR)
+    ap.add_argument("--fmi", choices=("2", "3"), default="2",
+                    help="FMI version of the FMUs (2: target/fmu, 3: target/fmu3)")
+    ap.add_argument("--event-mode", action="store_true",
+                    help="FMI 3.0: the controller's samples as time events (Event Mode)")
+    ap.add_argument("--substeps", type=int, default=1,
+                    help="plant communication steps per controller sample (default 1)")
+    ap.add_argument("--fmu-dir", default=None,
+                    help="where the FMUs are (default target/fmu, or target/fmu3 with --fmi 3)")
     ap.add_argument("--csv", help="CSV of every communication point")
     ap.add_argument("--summary", help="JSON summary")
     a = ap.parse_args(argv)
+    if a.fmu_dir is None:
+        a.fmu_dir = FMU3_DIR if a.fmi == "3" else FMU_DIR
+    if a.substeps < 1:
+        print(f"cosim: --substeps {a.substeps} must be at least 1", file=sys.stderr)
+        return 2
     if a.model not in pairs():
         print(f"cosim: unknown model '{a.model}' ({', '.join(pairs())})", file=sys.stderr)
         return 2
@@ -372,7 +468,7 @@ def main(argv=None):
             if a.paper:
                 raise ValueError("--paper applies to the ACC only")
             columns, rows, summary = run_pair(a.model, a.mode, a.T, a.stop, parse_set(a.set),
-                                              a.fmu_dir)
+                                              a.fmu_dir, a.event_mode, a.substeps)
         else:
             columns = COLUMNS
             overrides = {**(PAPER if a.paper else {}), **parse_set(a.set)}
@@ -381,8 +477,8 @@ def main(argv=None):
                 # No --T: the controller's T_s (set or default) is the communication step.
                 given = [overrides[k] for k in ("T_s", "ctrl.T_s") if k in overrides]
                 period = float(given[-1]) if given else 0.01
-            rows, summary = run(a.mode, period,
-                                20.0 if a.stop is None else a.stop, overrides, a.fmu_dir)
+            rows, summary = run(a.mode, period, 20.0 if a.stop is None else a.stop, overrides,
+                                a.fmu_dir, event_mode=a.event_mode, substeps=a.substeps)
     except FileNotFoundError as e:
         print(f"cosim: {e.filename} does not exist: build the FMUs with scripts/build-fmu",
               file=sys.stderr)

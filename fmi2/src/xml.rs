@@ -63,7 +63,7 @@ pub fn model_description<M: FmuModel>(guid: &str) -> String {
             ],
         )),
     );
-    unit_definitions(&mut w, &vars);
+    unit_definitions(&mut w, &vars, &[]);
     log_categories(&mut w, &info);
     default_experiment(&mut w, &info);
     write(&mut w, Event::Start(BytesStart::new("ModelVariables")));

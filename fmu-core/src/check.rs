@@ -15,6 +15,11 @@ pub fn problems<M: FmuModel>() -> Vec<String> {
     let name = info.model_name;
     let mut out = Vec::new();
     for (i, v) in vars.iter().enumerate() {
+        if v.name == "time" {
+            out.push(format!(
+                "{name}: variable 'time' (value reference {i}) takes the name of the independent variable FMI 3.0 declares; rename it"
+            ));
+        }
         if let Some(first) = vars[..i].iter().position(|w| w.name == v.name) {
             out.push(format!(
                 "{name}: variable '{}' is declared twice (value references {first} and {i}); names must be unique",

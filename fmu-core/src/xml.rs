@@ -42,10 +42,19 @@ pub fn used_units<M>(vars: &[Variable<M>]) -> Vec<(&'static str, units::Exponent
     out
 }
 
-/// `<UnitDefinitions>`: every unit of the table with its SI base exponents.
-pub fn unit_definitions<M>(w: &mut Writer<Vec<u8>>, vars: &[Variable<M>]) {
+/// `<UnitDefinitions>`: every unit of the table, then the `extra` ones it does not use, with
+/// their SI base exponents.
+pub fn unit_definitions<M>(w: &mut Writer<Vec<u8>>, vars: &[Variable<M>], extra: &[&'static str]) {
     write(w, Event::Start(BytesStart::new("UnitDefinitions")));
-    for (name, exps) in used_units(vars) {
+    let mut all = used_units(vars);
+    for unit in extra {
+        if !all.iter().any(|(u, _)| u == unit) {
+            let e =
+                units::exponents(unit).unwrap_or_else(|| panic!("'{unit}' is not a unit symbol"));
+            all.push((unit, e));
+        }
+    }
+    for (name, exps) in all {
         let attrs: Vec<(&str, String)> = units::BASE
             .iter()
             .zip(exps.iter())

@@ -26,6 +26,9 @@ pub struct ControllerFmu<S: ControllerSetup> {
     inputs_fresh: bool,
     /// Outputs of the last committed sample, reported (held) until new inputs arrive.
     committed: Option<StepOutput>,
+    /// Samples are time events (FMI 3.0 event mode): taken only by `time_event`, the outputs
+    /// held between them whatever inputs arrive.
+    time_events: bool,
     setup: PhantomData<fn() -> S>,
 }
 
@@ -41,6 +44,7 @@ impl<S: ControllerSetup> Clone for ControllerFmu<S> {
             pending: self.pending.clone(),
             inputs_fresh: self.inputs_fresh,
             committed: self.committed,
+            time_events: self.time_events,
             setup: PhantomData,
         }
     }
@@ -76,6 +80,40 @@ impl<S: ControllerSetup> ControllerFmu<S> {
         check_inputs(S::inputs(), &self.measured)?;
         c.evaluate(time, &self.measured)
             .map_err(|e| format!("t = {time}: {e}"))
+    }
+
+    /// Takes the sample at `time` and commits it: evaluated at the first read after the
+    /// inputs were set, or now (no read, held outputs read without new inputs, a time event).
+    fn take_sample(&mut self, time: f64, log: &dyn Log) -> Result<(), String> {
+        let (out, pending) = match self.pending.take() {
+            Some(p) => (self.out(), p),
+            None => {
+                let (o, p) = self.sample(time)?;
+                self.out = Some(o);
+                (o, p)
+            }
+        };
+        let units = S::units();
+        if out.qp_status != QpStatus::Solved {
+            log.warning(&format!(
+                "t = {time}: no certified input, fallback u = {:.4} {} applied (h = {:.4} {})",
+                out.u, units.input, out.h, units.barrier
+            ));
+        }
+        let controller = self.controller.as_mut().ok_or("controller not built")?;
+        if out.class_violation && controller.certified() {
+            log.warning(&format!(
+                "t = {time}: the measured disturbance integral is inconsistent with the declared disturbance class (its exosystem, d_max, dd_max): the run is no longer certified"
+            ));
+        }
+        controller.commit(pending);
+        self.committed = Some(out);
+        self.inputs_fresh = false;
+        log.debug(&format!(
+            "t = {time}: u = {:.4} {}, h = {:.4} {}, psi = {:.4} {}",
+            out.u, units.input, out.h, units.barrier, out.psi, units.barrier_rate
+        ));
+        Ok(())
     }
 
     fn build(&mut self) -> Result<&mut S::Controller, String> {
@@ -165,6 +203,7 @@ impl<S: ControllerSetup> FmuModel for ControllerFmu<S> {
             pending: None,
             inputs_fresh: false,
             committed: None,
+            time_events: false,
             setup: PhantomData,
         }
     }
@@ -194,6 +233,12 @@ impl<S: ControllerSetup> FmuModel for ControllerFmu<S> {
             self.build()?;
         }
         let c = self.controller.as_ref().ok_or("controller not built")?;
+        if let (true, Some(held)) = (self.time_events, self.committed) {
+            // Between time events: the sample's outputs, the input it applies over this hold.
+            self.out = Some(held);
+            self.pending = None;
+            return Ok(());
+        }
         if let (false, Some(held)) = (self.inputs_fresh, self.committed) {
             // No new measurement since the last step (a Jacobi master reading after doStep):
             // report the last sample, with the input already decided for the next hold.
@@ -238,39 +283,25 @@ impl<S: ControllerSetup> FmuModel for ControllerFmu<S> {
                 "communication step {step} s exceeds T_s = {t_s} s: the sampled-data certificate only covers holds up to T_s; step at most T_s (fmpy coarsens its output grid above 1000 points: pass --output-interval {t_s})"
             ));
         }
-        // The sample of this communication point: evaluated at the first read after the inputs
-        // were set, or now (no read, or held outputs read without new inputs).
-        let (out, pending) = match self.pending.take() {
-            Some(p) => (self.out(), p),
-            None => {
-                let (o, p) = self.sample(time)?;
-                self.out = Some(o);
-                (o, p)
-            }
-        };
-        let units = S::units();
-        if out.qp_status != QpStatus::Solved {
-            log.warning(&format!(
-                "t = {time}: no certified input, fallback u = {:.4} {} applied (h = {:.4} {})",
-                out.u, units.input, out.h, units.barrier
-            ));
-        }
-        let controller = self.controller.as_mut().ok_or("controller not built")?;
-        if out.class_violation && controller.certified() {
-            log.warning(&format!(
-                "t = {time}: the measured disturbance integral is inconsistent with the declared disturbance class (its exosystem, d_max, dd_max): the run is no longer certified"
-            ));
-        }
-        controller.commit(pending);
-        self.committed = Some(out);
-        self.inputs_fresh = false;
-        log.debug(&format!(
-            "t = {time}: u = {:.4} {}, h = {:.4} {}, psi = {:.4} {}",
-            out.u, units.input, out.h, units.barrier, out.psi, units.barrier_rate
-        ));
-        Ok(())
+        self.take_sample(time, log)
     }
 
+    fn event_period(&self) -> Option<f64> {
+        Some(S::period(&self.params))
+    }
+
+    fn use_time_events(&mut self, on: bool) {
+        self.time_events = on;
+    }
+
+    fn time_event(&mut self, time: f64, log: &dyn Log) -> Result<(), String> {
+        self.take_sample(time, log)
+    }
+
+    /// Between samples the controller only holds its input.
+    fn hold(&mut self, _time: f64, _step: f64, _log: &dyn Log) -> Result<(), String> {
+        Ok(())
+    }
     fn save(&self, out: &mut Vec<f64>) {
         out.extend(S::params().iter().map(|p| (p.get)(&self.params)));
         out.extend(&self.measured);

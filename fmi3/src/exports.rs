@@ -1,0 +1,777 @@
+//! The fmi3 C functions (every one of fmi3Functions.h, so any importer binds them all). Each
+//! one taking an instance is declared by [`fmi3_function!`] with the states it may be called
+//! in, converts pointers to slices, runs inside `catch_unwind`, and never lets a panic or a
+//! NULL pointer cross the boundary. Model Exchange, Scheduled Execution, clocks and
+//! derivatives are not provided: those calls log why and return fmi3Error.
+
+use std::any::Any;
+use std::cell::UnsafeCell;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use libc::{c_char, size_t};
+
+use super::instance::{Component, Ctx, Options, allowed, c_str};
+use super::types::*;
+use super::{Kind, Log};
+
+/// What an fmi3Instance points to. Only shared references to it are ever made: the component
+/// is reached through the `UnsafeCell` by the one call that holds `busy`, so a call re-entering
+/// from the master's logger is refused instead of aliasing the instance.
+struct Handle {
+    busy: AtomicBool,
+    /// A copy of the instance's logger, for refusing re-entrant calls.
+    log: Ctx,
+    component: UnsafeCell<Box<dyn Component>>,
+}
+
+/// Largest element count accepted for any array argument (value references, categories, bytes
+/// of a serialized state): nothing is allocated or sliced for more.
+pub const MAX_COUNT: usize = 1 << 24;
+
+thread_local! {
+    /// Set while an fmi3 call runs on this thread.
+    static IN_CALL: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Panics inside an fmi3 call are caught and reported through the logger; the default hook
+/// would also print them on the host's stderr. Panics elsewhere keep the hook they had.
+pub fn quiet_panics() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !IN_CALL.with(|c| c.get()) {
+                previous(info)
+            }
+        }))
+    });
+}
+
+/// What an fmi3FMUState points to.
+struct StateBox(Box<dyn Any + Send>);
+
+fn panic_text(p: Box<dyn Any + Send>) -> String {
+    p.downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| p.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".into())
+}
+
+/// Runs `f` on the instance behind `c` when its state is in `mask`; NULL, a re-entrant call or
+/// an illegal call sequence gives fmi3Error, a panic gives fmi3Error with a log.
+fn with(
+    c: Fmi3Instance,
+    function: &str,
+    mask: u32,
+    f: impl FnOnce(&mut dyn Component) -> Fmi3Status,
+) -> Fmi3Status {
+    if c.is_null() {
+        return FMI3_ERROR;
+    }
+    // SAFETY: a non-NULL instance was returned by fmi3InstantiateCoSimulation and not yet
+    // freed (FMI 3.0 section 2.3.1); only shared references to the Handle exist.
+    let handle = unsafe { &*(c as *const Handle) };
+    if handle.busy.swap(true, Ordering::Acquire) {
+        handle.log.error(&format!(
+            "{function}: refused, called while another call on this instance is running (from the logger callback?)"
+        ));
+        return FMI3_ERROR;
+    }
+    // SAFETY: `busy` was false and is now ours: no other reference to the component exists
+    // until it is released below.
+    let component = unsafe { &mut *handle.component.get() };
+    IN_CALL.with(|c| c.set(true));
+    let run = || match component.check(function, mask) {
+        Ok(()) => f(component.as_mut()),
+        Err(status) => status,
+    };
+    let status = match catch_unwind(AssertUnwindSafe(run)) {
+        Ok(status) => status,
+        Err(p) => {
+            let msg = panic_text(p);
+            catch_unwind(AssertUnwindSafe(|| {
+                component.fail(function, &format!("internal error (panic): {msg}"))
+            }))
+            .unwrap_or(FMI3_ERROR)
+        }
+    };
+    IN_CALL.with(|c| c.set(false));
+    handle.busy.store(false, Ordering::Release);
+    status
+}
+
+/// One fmi3 function taking an instance: its C name, the arguments, the states it may be
+/// called in (a mask of [`allowed`]) and its body, run by [`with`]. The generated export is
+/// `unsafe extern "C"`: its contract is the FMI standard's (an instance from
+/// fmi3InstantiateCoSimulation, arrays of the stated length); every pointer is still checked
+/// for NULL before use.
+macro_rules! fmi3_function {
+    ($(#[$doc:meta])* fn $name:ident($c:ident: Fmi3Instance $(, $arg:ident: $ty:ty)* $(,)?) [$mask:ident] |$comp:tt| $body:expr) => {
+        $(#[$doc])*
+        /// # Safety
+        /// The instance is NULL or from fmi3InstantiateCoSimulation and not freed; pointer
+        /// arguments are NULL or valid for the sizes passed with them (FMI 3.0).
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $name($c: Fmi3Instance $(, $arg: $ty)*) -> Fmi3Status {
+            with($c, stringify!($name), allowed::$mask, |$comp| $body)
+        }
+    };
+}
+
+/// fmi3 functions this FMU does not provide: each logs that and returns fmi3Error.
+macro_rules! fmi3_unsupported {
+    ($(fn $name:ident($($arg:ident: $ty:ty),* $(,)?);)+) => {$(
+        fmi3_function! {
+            fn $name(c: Fmi3Instance $(, $arg: $ty)*) [ANY] |comp| comp.unsupported(stringify!($name))
+        }
+    )+};
+}
+
+/// Getters and setters of variable types this FMU has none of: only empty requests succeed.
+macro_rules! fmi3_no_variables {
+    ($mask:ident: $(fn $name:ident($($arg:ident: $ty:ty),* $(,)?);)+) => {$(
+        fmi3_function! {
+            fn $name(c: Fmi3Instance, vr: *const Fmi3ValueReference, nvr: size_t $(, $arg: $ty)*) [$mask] |comp| no_variables(comp, stringify!($name), vr, nvr)
+        }
+    )+};
+}
+
+/// A slice from a C array; None when the pointer is NULL but n > 0.
+///
+/// # Safety
+/// `p` is NULL or points to `n` valid elements.
+unsafe fn slice<'a, T>(p: *const T, n: size_t) -> Option<&'a [T]> {
+    if n == 0 {
+        Some(&[])
+    } else if p.is_null() || n > MAX_COUNT {
+        None
+    } else {
+        // SAFETY: guaranteed by the caller.
+        Some(unsafe { std::slice::from_raw_parts(p, n) })
+    }
+}
+
+/// # Safety
+/// `p` is NULL or points to `n` writable elements.
+unsafe fn slice_mut<'a, T>(p: *mut T, n: size_t) -> Option<&'a mut [T]> {
+    if n == 0 {
+        Some(&mut [])
+    } else if p.is_null() || n > MAX_COUNT {
+        None
+    } else {
+        // SAFETY: guaranteed by the caller.
+        Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
+    }
+}
+
+fn null_arg(comp: &mut dyn Component, function: &str, what: &str) -> Fmi3Status {
+    comp.fail(function, &format!("{what} is NULL"))
+}
+
+/// Refuses an element count beyond [`MAX_COUNT`] before anything is sliced or allocated.
+fn too_many(comp: &mut dyn Component, function: &str, what: &str, n: size_t) -> Option<Fmi3Status> {
+    (n > MAX_COUNT).then(|| {
+        comp.fail(
+            function,
+            &format!("{what} = {n} exceeds the limit {MAX_COUNT}"),
+        )
+    })
+}
+
+/// Writes `value` through `p` when it is not NULL (optional out-arguments).
+///
+/// # Safety
+/// `p` is NULL or valid for a write.
+unsafe fn put<T>(p: *mut T, value: T) {
+    if !p.is_null() {
+        // SAFETY: guaranteed by the caller.
+        unsafe { *p = value };
+    }
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi3GetVersion() -> *const c_char {
+    c"3.0".as_ptr()
+}
+
+fmi3_function! {
+    fn fmi3SetDebugLogging(c: Fmi3Instance, logging_on: Fmi3Boolean, n_categories: size_t, categories: *const Fmi3String) [ANY] |comp| {
+        if let Some(s) = too_many(comp, "fmi3SetDebugLogging", "nCategories", n_categories) {
+            return s;
+        }
+        // SAFETY: the master passes n_categories valid strings (or NULL with 0).
+        let Some(cats) = (unsafe { slice(categories, n_categories) }) else {
+            return null_arg(comp, "fmi3SetDebugLogging", "categories");
+        };
+        // SAFETY: each element is NULL or a NUL-terminated string.
+        let names: Vec<String> = cats.iter().filter_map(|p| unsafe { c_str(*p) }).collect();
+        comp.set_debug_logging(logging_on, &names)
+    }
+}
+
+/// Creates an instance of the registered model whose token is `token`; NULL (with a log) when
+/// anything is missing or unknown.
+fn instantiate(
+    name: Option<String>,
+    token: Option<String>,
+    resources: Option<String>,
+    ctx: Ctx,
+    options: Options,
+) -> Fmi3Instance {
+    let Some(name) = name.filter(|n| !n.is_empty()) else {
+        ctx.error("fmi3InstantiateCoSimulation: instanceName is NULL or empty");
+        return std::ptr::null_mut();
+    };
+    let Some(token) = token else {
+        ctx.error("fmi3InstantiateCoSimulation: instantiationToken is NULL");
+        return std::ptr::null_mut();
+    };
+    let Some(entry) = crate::registry().into_iter().find(|e| (e.token)() == token) else {
+        ctx.error(&format!(
+            "fmi3InstantiateCoSimulation: instantiation token {token} does not match this FMU's modelDescription.xml"
+        ));
+        return std::ptr::null_mut();
+    };
+    if let Some(path) = &resources {
+        ctx.debug(&format!("resources at {path:?}"));
+    }
+    ctx.event(&format!(
+        "instantiated {} as '{name}' (eventModeUsed = {}, earlyReturnAllowed = {})",
+        entry.identifier, options.event_mode_used, options.early_return_allowed
+    ));
+    quiet_panics();
+    let handle = Box::new(Handle {
+        busy: AtomicBool::new(false),
+        log: ctx.clone(),
+        component: UnsafeCell::new((entry.create)(ctx, token, options)),
+    });
+    Box::into_raw(handle) as Fmi3Instance
+}
+
+/// # Safety
+/// The strings are NULL or NUL-terminated; `required_intermediate` is NULL or holds `n_required`
+/// value references (FMI 3.0).
+#[unsafe(no_mangle)]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
+    instance_name: Fmi3String,
+    instantiation_token: Fmi3String,
+    resource_path: Fmi3String,
+    _visible: Fmi3Boolean,
+    logging_on: Fmi3Boolean,
+    event_mode_used: Fmi3Boolean,
+    early_return_allowed: Fmi3Boolean,
+    _required_intermediate: *const Fmi3ValueReference,
+    n_required: size_t,
+    instance_environment: Fmi3InstanceEnvironment,
+    log_message: Fmi3LogMessageCallback,
+    _intermediate_update: Fmi3IntermediateUpdateCallback,
+) -> Fmi3Instance {
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: the strings are NULL or NUL-terminated (FMI 3.0 section 2.3.1).
+        let (name, token, resources) = unsafe {
+            (
+                c_str(instance_name),
+                c_str(instantiation_token),
+                c_str(resource_path),
+            )
+        };
+        let ctx = Ctx::new(
+            log_message,
+            instance_environment,
+            name.as_deref().unwrap_or("?"),
+            logging_on,
+        );
+        if n_required > 0 {
+            ctx.error(
+                "fmi3InstantiateCoSimulation: this FMU provides no intermediate update (requiredIntermediateVariables must be empty)",
+            );
+            return std::ptr::null_mut();
+        }
+        let options = Options {
+            event_mode_used,
+            early_return_allowed,
+        };
+        instantiate(name, token, resources, ctx, options)
+    }));
+    result.unwrap_or(std::ptr::null_mut())
+}
+
+/// Model Exchange is not provided: NULL, with a log.
+///
+/// # Safety
+/// The strings are NULL or NUL-terminated.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3InstantiateModelExchange(
+    instance_name: Fmi3String,
+    _instantiation_token: Fmi3String,
+    _resource_path: Fmi3String,
+    _visible: Fmi3Boolean,
+    logging_on: Fmi3Boolean,
+    instance_environment: Fmi3InstanceEnvironment,
+    log_message: Fmi3LogMessageCallback,
+) -> Fmi3Instance {
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: NULL or NUL-terminated.
+        let name = unsafe { c_str(instance_name) }.unwrap_or_default();
+        Ctx::new(log_message, instance_environment, &name, logging_on)
+            .error("fmi3InstantiateModelExchange: this FMU supports co-simulation only");
+    }));
+    std::ptr::null_mut()
+}
+
+/// Scheduled Execution is not provided: NULL, with a log.
+///
+/// # Safety
+/// The strings are NULL or NUL-terminated.
+#[unsafe(no_mangle)]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
+    instance_name: Fmi3String,
+    _instantiation_token: Fmi3String,
+    _resource_path: Fmi3String,
+    _visible: Fmi3Boolean,
+    logging_on: Fmi3Boolean,
+    instance_environment: Fmi3InstanceEnvironment,
+    log_message: Fmi3LogMessageCallback,
+    _clock_update: Fmi3ClockUpdateCallback,
+    _lock_preemption: Fmi3PreemptionCallback,
+    _unlock_preemption: Fmi3PreemptionCallback,
+) -> Fmi3Instance {
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: NULL or NUL-terminated.
+        let name = unsafe { c_str(instance_name) }.unwrap_or_default();
+        Ctx::new(log_message, instance_environment, &name, logging_on)
+            .error("fmi3InstantiateScheduledExecution: this FMU supports co-simulation only");
+    }));
+    std::ptr::null_mut()
+}
+
+/// # Safety
+/// `c` is NULL or from fmi3InstantiateCoSimulation and not yet freed.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3FreeInstance(c: Fmi3Instance) {
+    if c.is_null() {
+        return;
+    }
+    // SAFETY: a non-NULL instance came from fmi3InstantiateCoSimulation and is not yet freed.
+    let handle = unsafe { &*(c as *const Handle) };
+    if handle.busy.swap(true, Ordering::Acquire) {
+        handle.log.error(
+            "fmi3FreeInstance: refused, called while another call on this instance is running",
+        );
+        return;
+    }
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: `c` came from Box::into_raw in fmi3InstantiateCoSimulation and is freed once
+        // (FMI contract); no other call is running on it (busy was false).
+        drop(unsafe { Box::from_raw(c as *mut Handle) });
+    }));
+}
+
+fmi3_function! {
+    fn fmi3EnterInitializationMode(c: Fmi3Instance, _tolerance_defined: Fmi3Boolean, _tolerance: Fmi3Float64, start_time: Fmi3Float64, stop_time_defined: Fmi3Boolean, stop_time: Fmi3Float64) [ENTER_INIT] |comp| {
+        comp.enter_initialization(start_time, stop_time_defined.then_some(stop_time))
+    }
+}
+
+fmi3_function! {
+    fn fmi3ExitInitializationMode(c: Fmi3Instance) [EXIT_INIT] |comp| comp.exit_initialization()
+}
+
+fmi3_function! {
+    fn fmi3EnterEventMode(c: Fmi3Instance) [ENTER_EVENT] |comp| comp.enter_event_mode()
+}
+
+fmi3_function! {
+    fn fmi3EnterStepMode(c: Fmi3Instance) [ENTER_STEP] |comp| comp.enter_step_mode()
+}
+
+fmi3_function! {
+    fn fmi3Terminate(c: Fmi3Instance) [TERMINATE] |comp| comp.terminate()
+}
+
+fmi3_function! {
+    fn fmi3Reset(c: Fmi3Instance) [ANY] |comp| comp.reset()
+}
+
+fmi3_function! {
+    fn fmi3UpdateDiscreteStates(c: Fmi3Instance, discrete_states_need_update: *mut Fmi3Boolean, terminate_simulation: *mut Fmi3Boolean, nominals_changed: *mut Fmi3Boolean, values_changed: *mut Fmi3Boolean, next_event_time_defined: *mut Fmi3Boolean, next_event_time: *mut Fmi3Float64) [UPDATE_DISCRETE] |comp| {
+        match comp.update_discrete_states() {
+            Ok(r) => {
+                // SAFETY: each out-argument is NULL or points to the master's variable.
+                unsafe {
+                    put(discrete_states_need_update, r.discrete_states_need_update);
+                    put(terminate_simulation, r.terminate_simulation);
+                    put(nominals_changed, false);
+                    put(values_changed, false);
+                    put(next_event_time_defined, r.next_event_time.is_some());
+                    put(next_event_time, r.next_event_time.unwrap_or(0.0));
+                }
+                FMI3_OK
+            }
+            Err(s) => s,
+        }
+    }
+}
+
+fmi3_function! {
+    fn fmi3DoStep(c: Fmi3Instance, current_communication_point: Fmi3Float64, communication_step_size: Fmi3Float64, _no_set_fmu_state_prior: Fmi3Boolean, event_handling_needed: *mut Fmi3Boolean, terminate_simulation: *mut Fmi3Boolean, early_return: *mut Fmi3Boolean, last_successful_time: *mut Fmi3Float64) [DO_STEP] |comp| {
+        if event_handling_needed.is_null() || terminate_simulation.is_null() || early_return.is_null() || last_successful_time.is_null() {
+            return null_arg(comp, "fmi3DoStep", "an out-argument (eventHandlingNeeded, terminateSimulation, earlyReturn, lastSuccessfulTime)");
+        }
+        match comp.do_step(current_communication_point, communication_step_size) {
+            Ok(r) => {
+                // SAFETY: checked non-NULL; they point to the master's variables.
+                unsafe {
+                    *event_handling_needed = r.event_handling_needed;
+                    *terminate_simulation = r.terminate_simulation;
+                    *early_return = r.early_return;
+                    *last_successful_time = r.last_successful_time;
+                }
+                FMI3_OK
+            }
+            Err(s) => s,
+        }
+    }
+}
+
+fn get_values<T: Copy>(
+    comp: &mut dyn Component,
+    function: &str,
+    kind: Kind,
+    (vr, nvr): (*const Fmi3ValueReference, size_t),
+    (value, n_values): (*mut T, size_t),
+    convert: fn(f64) -> T,
+) -> Fmi3Status {
+    if let Some(s) = too_many(comp, function, "nValueReferences", nvr) {
+        return s;
+    }
+    if n_values != nvr {
+        let msg = format!(
+            "nValues = {n_values} but nValueReferences = {nvr} (every variable is a scalar)"
+        );
+        return comp.fail(function, &msg);
+    }
+    // SAFETY: the master passes nvr value references and room for nvr values.
+    let (Some(vrs), Some(out)) = (unsafe { slice(vr, nvr) }, unsafe { slice_mut(value, nvr) })
+    else {
+        return null_arg(comp, function, "valueReferences or values");
+    };
+    let mut tmp = vec![0.0; nvr];
+    let status = comp.get(function, kind, vrs, &mut tmp);
+    if status == FMI3_OK {
+        for (o, v) in out.iter_mut().zip(tmp) {
+            *o = convert(v);
+        }
+    }
+    status
+}
+
+fn set_values<T: Copy>(
+    comp: &mut dyn Component,
+    function: &str,
+    kind: Kind,
+    (vr, nvr): (*const Fmi3ValueReference, size_t),
+    (value, n_values): (*const T, size_t),
+    convert: fn(T) -> f64,
+) -> Fmi3Status {
+    if let Some(s) = too_many(comp, function, "nValueReferences", nvr) {
+        return s;
+    }
+    if n_values != nvr {
+        let msg = format!(
+            "nValues = {n_values} but nValueReferences = {nvr} (every variable is a scalar)"
+        );
+        return comp.fail(function, &msg);
+    }
+    // SAFETY: the master passes nvr value references and nvr values.
+    let (Some(vrs), Some(vals)) = (unsafe { slice(vr, nvr) }, unsafe { slice(value, nvr) }) else {
+        return null_arg(comp, function, "valueReferences or values");
+    };
+    let vals: Vec<f64> = vals.iter().map(|v| convert(*v)).collect();
+    comp.set(function, kind, vrs, &vals)
+}
+
+/// Variables of a type this FMU has none of: only empty requests succeed.
+fn no_variables(
+    comp: &mut dyn Component,
+    function: &str,
+    vr: *const Fmi3ValueReference,
+    nvr: size_t,
+) -> Fmi3Status {
+    if nvr == 0 {
+        return FMI3_OK;
+    }
+    // SAFETY: the master passes nvr value references.
+    let first = unsafe { slice(vr, nvr) }.and_then(|s| s.first().copied());
+    comp.fail(
+        function,
+        &format!("unknown value reference {first:?}: this FMU has no variables of this type"),
+    )
+}
+
+fmi3_function! {
+    fn fmi3GetFloat64(c: Fmi3Instance, vr: *const Fmi3ValueReference, nvr: size_t, values: *mut Fmi3Float64, n_values: size_t) [GET] |comp| get_values(comp, "fmi3GetFloat64", Kind::Real, (vr, nvr), (values, n_values), |v| v)
+}
+
+fmi3_function! {
+    fn fmi3GetInt32(c: Fmi3Instance, vr: *const Fmi3ValueReference, nvr: size_t, values: *mut Fmi3Int32, n_values: size_t) [GET] |comp| get_values(comp, "fmi3GetInt32", Kind::Integer, (vr, nvr), (values, n_values), |v| v as i32)
+}
+
+fmi3_function! {
+    fn fmi3SetFloat64(c: Fmi3Instance, vr: *const Fmi3ValueReference, nvr: size_t, values: *const Fmi3Float64, n_values: size_t) [SET] |comp| set_values(comp, "fmi3SetFloat64", Kind::Real, (vr, nvr), (values, n_values), |v| v)
+}
+
+fmi3_function! {
+    fn fmi3SetInt32(c: Fmi3Instance, vr: *const Fmi3ValueReference, nvr: size_t, values: *const Fmi3Int32, n_values: size_t) [SET] |comp| set_values(comp, "fmi3SetInt32", Kind::Integer, (vr, nvr), (values, n_values), |v| v as f64)
+}
+
+fmi3_no_variables! { GET:
+    fn fmi3GetFloat32(_values: *mut f32, _n: size_t);
+    fn fmi3GetInt8(_values: *mut i8, _n: size_t);
+    fn fmi3GetUInt8(_values: *mut u8, _n: size_t);
+    fn fmi3GetInt16(_values: *mut i16, _n: size_t);
+    fn fmi3GetUInt16(_values: *mut u16, _n: size_t);
+    fn fmi3GetUInt32(_values: *mut u32, _n: size_t);
+    fn fmi3GetInt64(_values: *mut i64, _n: size_t);
+    fn fmi3GetUInt64(_values: *mut u64, _n: size_t);
+    fn fmi3GetBoolean(_values: *mut Fmi3Boolean, _n: size_t);
+    fn fmi3GetString(_values: *mut Fmi3String, _n: size_t);
+    fn fmi3GetBinary(_sizes: *mut size_t, _values: *mut *const Fmi3Byte, _n: size_t);
+}
+
+fmi3_no_variables! { SET:
+    fn fmi3SetFloat32(_values: *const f32, _n: size_t);
+    fn fmi3SetInt8(_values: *const i8, _n: size_t);
+    fn fmi3SetUInt8(_values: *const u8, _n: size_t);
+    fn fmi3SetInt16(_values: *const i16, _n: size_t);
+    fn fmi3SetUInt16(_values: *const u16, _n: size_t);
+    fn fmi3SetUInt32(_values: *const u32, _n: size_t);
+    fn fmi3SetInt64(_values: *const i64, _n: size_t);
+    fn fmi3SetUInt64(_values: *const u64, _n: size_t);
+    fn fmi3SetBoolean(_values: *const Fmi3Boolean, _n: size_t);
+    fn fmi3SetString(_values: *const Fmi3String, _n: size_t);
+    fn fmi3SetBinary(_sizes: *const size_t, _values: *const *const Fmi3Byte, _n: size_t);
+}
+
+fmi3_no_variables! { ANY:
+    fn fmi3GetClock(_values: *mut Fmi3Boolean);
+    fn fmi3SetClock(_values: *const Fmi3Boolean);
+    fn fmi3GetIntervalDecimal(_intervals: *mut f64, _qualifiers: *mut libc::c_int);
+    fn fmi3GetIntervalFraction(_counters: *mut u64, _resolutions: *mut u64, _qualifiers: *mut libc::c_int);
+    fn fmi3GetShiftDecimal(_shifts: *mut f64);
+    fn fmi3GetShiftFraction(_counters: *mut u64, _resolutions: *mut u64);
+    fn fmi3SetIntervalDecimal(_intervals: *const f64);
+    fn fmi3SetIntervalFraction(_counters: *const u64, _resolutions: *const u64);
+    fn fmi3SetShiftDecimal(_shifts: *const f64);
+    fn fmi3SetShiftFraction(_counters: *const u64, _resolutions: *const u64);
+}
+
+fmi3_function! {
+    fn fmi3GetNumberOfVariableDependencies(c: Fmi3Instance, vr: Fmi3ValueReference, n: *mut size_t) [ANY] |comp| {
+        if n.is_null() {
+            return null_arg(comp, "fmi3GetNumberOfVariableDependencies", "nDependencies");
+        }
+        match comp.dependencies("fmi3GetNumberOfVariableDependencies", vr) {
+            Ok(deps) => {
+                // SAFETY: checked non-NULL.
+                unsafe { *n = deps.len() };
+                FMI3_OK
+            }
+            Err(s) => s,
+        }
+    }
+}
+
+fmi3_function! {
+    fn fmi3GetVariableDependencies(c: Fmi3Instance, dependent: Fmi3ValueReference, element_of_dependent: *mut size_t, independents: *mut Fmi3ValueReference, element_of_independents: *mut size_t, kinds: *mut Fmi3DependencyKind, n: size_t) [ANY] |comp| {
+        const F: &str = "fmi3GetVariableDependencies";
+        let deps = match comp.dependencies(F, dependent) {
+            Ok(d) => d,
+            Err(s) => return s,
+        };
+        if n != deps.len() {
+            let msg = format!("nDependencies = {n}, the variable has {}", deps.len());
+            return comp.fail(F, &msg);
+        }
+        // SAFETY: the master passes four arrays of n elements.
+        let arrays = unsafe {
+            (
+                slice_mut(element_of_dependent, n),
+                slice_mut(independents, n),
+                slice_mut(element_of_independents, n),
+                slice_mut(kinds, n),
+            )
+        };
+        let (Some(e_dep), Some(ind), Some(e_ind), Some(k)) = arrays else {
+            return null_arg(comp, F, "an output array");
+        };
+        for (i, d) in deps.iter().enumerate() {
+            e_dep[i] = 0;
+            ind[i] = *d;
+            e_ind[i] = 0;
+            k[i] = FMI3_DEPENDENT;
+        }
+        FMI3_OK
+    }
+}
+
+/// Puts `snapshot` into the slot `*state`: a new state when it holds NULL, else the existing
+/// one is overwritten in place (fmi3GetFMUState / fmi3DeserializeFMUState semantics).
+///
+/// # Safety
+/// `state` is a valid pointer whose target is NULL or a state created by this library.
+unsafe fn store_state(state: *mut Fmi3FmuState, snapshot: Box<dyn Any + Send>) {
+    // SAFETY: guaranteed by the caller.
+    unsafe {
+        if (*state).is_null() {
+            *state = Box::into_raw(Box::new(StateBox(snapshot))) as Fmi3FmuState;
+        } else {
+            (*((*state) as *mut StateBox)).0 = snapshot;
+        }
+    }
+}
+
+/// The state behind an fmi3FMUState, or None for NULL.
+///
+/// # Safety
+/// `state` is NULL or was created by this library and not freed.
+unsafe fn state_ref<'a>(state: Fmi3FmuState) -> Option<&'a (dyn Any + Send)> {
+    if state.is_null() {
+        None
+    } else {
+        // SAFETY: guaranteed by the caller.
+        Some(unsafe { &*(*(state as *const StateBox)).0 })
+    }
+}
+
+fmi3_function! {
+    fn fmi3GetFMUState(c: Fmi3Instance, state: *mut Fmi3FmuState) [GET_STATE] |comp| {
+        if state.is_null() {
+            return null_arg(comp, "fmi3GetFMUState", "FMUState");
+        }
+        match comp.get_fmu_state() {
+            Ok(snapshot) => {
+                // SAFETY: checked non-NULL; the master passes a slot holding NULL or a state
+                // this library created (FMI 3.0 section 2.3.6.4).
+                unsafe { store_state(state, snapshot) };
+                FMI3_OK
+            }
+            Err(s) => s,
+        }
+    }
+}
+
+fmi3_function! {
+    fn fmi3SetFMUState(c: Fmi3Instance, state: Fmi3FmuState) [SET_STATE] |comp| {
+        // SAFETY: `state` was returned by fmi3GetFMUState or fmi3DeserializeFMUState.
+        match unsafe { state_ref(state) } {
+            Some(s) => comp.set_fmu_state(s),
+            None => null_arg(comp, "fmi3SetFMUState", "FMUState"),
+        }
+    }
+}
+
+fmi3_function! {
+    fn fmi3FreeFMUState(c: Fmi3Instance, state: *mut Fmi3FmuState) [ANY] |_| {
+        // SAFETY: `state` is NULL or points to NULL or to a state this library created.
+        unsafe {
+            if !state.is_null() && !(*state).is_null() {
+                drop(Box::from_raw((*state) as *mut StateBox));
+                *state = std::ptr::null_mut();
+            }
+        }
+        FMI3_OK
+    }
+}
+
+fmi3_function! {
+    fn fmi3SerializedFMUStateSize(c: Fmi3Instance, state: Fmi3FmuState, size: *mut size_t) [SET_STATE] |comp| {
+        // SAFETY: `state` was created by this library.
+        let Some(s) = (unsafe { state_ref(state) }) else {
+            return null_arg(comp, "fmi3SerializedFMUStateSize", "FMUState");
+        };
+        if size.is_null() {
+            return null_arg(comp, "fmi3SerializedFMUStateSize", "size");
+        }
+        match comp.serialize(s) {
+            Ok(bytes) => {
+                // SAFETY: `size` is a valid, non-NULL pointer.
+                unsafe { *size = bytes.len() };
+                FMI3_OK
+            }
+            Err(st) => st,
+        }
+    }
+}
+
+fmi3_function! {
+    fn fmi3SerializeFMUState(c: Fmi3Instance, state: Fmi3FmuState, bytes: *mut Fmi3Byte, size: size_t) [SET_STATE] |comp| {
+        // SAFETY: `state` was created by this library.
+        let Some(s) = (unsafe { state_ref(state) }) else {
+            return null_arg(comp, "fmi3SerializeFMUState", "FMUState");
+        };
+        let data = match comp.serialize(s) {
+            Ok(d) => d,
+            Err(st) => return st,
+        };
+        if size < data.len() {
+            return comp.fail(
+                "fmi3SerializeFMUState",
+                &format!("buffer of {size} bytes, {} needed", data.len()),
+            );
+        }
+        // SAFETY: `bytes` has room for `size` bytes (checked >= data.len()).
+        let Some(out) = (unsafe { slice_mut(bytes, data.len()) }) else {
+            return null_arg(comp, "fmi3SerializeFMUState", "serializedState");
+        };
+        out.copy_from_slice(&data);
+        FMI3_OK
+    }
+}
+
+fmi3_function! {
+    fn fmi3DeserializeFMUState(c: Fmi3Instance, bytes: *const Fmi3Byte, size: size_t, state: *mut Fmi3FmuState) [SET_STATE] |comp| {
+        if let Some(s) = too_many(comp, "fmi3DeserializeFMUState", "size", size) {
+            return s;
+        }
+        // SAFETY: `bytes` holds `size` bytes.
+        let Some(data) = (unsafe { slice(bytes, size) }) else {
+            return null_arg(comp, "fmi3DeserializeFMUState", "serializedState");
+        };
+        if state.is_null() {
+            return null_arg(comp, "fmi3DeserializeFMUState", "FMUState");
+        }
+        match comp.deserialize(data) {
+            Ok(snapshot) => {
+                // SAFETY: checked non-NULL; the master passes a slot holding NULL or a state
+                // this library created.
+                unsafe { store_state(state, snapshot) };
+                FMI3_OK
+            }
+            Err(s) => s,
+        }
+    }
+}
+
+fmi3_unsupported! {
+    fn fmi3GetDirectionalDerivative(_unknowns: *const Fmi3ValueReference, _n_unknowns: size_t, _knowns: *const Fmi3ValueReference, _n_knowns: size_t, _seed: *const f64, _n_seed: size_t, _sensitivity: *mut f64, _n_sensitivity: size_t);
+    fn fmi3GetAdjointDerivative(_unknowns: *const Fmi3ValueReference, _n_unknowns: size_t, _knowns: *const Fmi3ValueReference, _n_knowns: size_t, _seed: *const f64, _n_seed: size_t, _sensitivity: *mut f64, _n_sensitivity: size_t);
+    fn fmi3EnterConfigurationMode();
+    fn fmi3ExitConfigurationMode();
+    fn fmi3EvaluateDiscreteStates();
+    fn fmi3GetOutputDerivatives(_vr: *const Fmi3ValueReference, _nvr: size_t, _orders: *const Fmi3Int32, _values: *mut f64, _n_values: size_t);
+    fn fmi3ActivateModelPartition(_clock: Fmi3ValueReference, _activation_time: f64);
+    fn fmi3EnterContinuousTimeMode();
+    fn fmi3CompletedIntegratorStep(_no_prior: Fmi3Boolean, _enter_event_mode: *mut Fmi3Boolean, _terminate: *mut Fmi3Boolean);
+    fn fmi3SetTime(_time: f64);
+    fn fmi3SetContinuousStates(_x: *const f64, _nx: size_t);
+    fn fmi3GetContinuousStateDerivatives(_dx: *mut f64, _nx: size_t);
+    fn fmi3GetEventIndicators(_z: *mut f64, _nz: size_t);
+    fn fmi3GetContinuousStates(_x: *mut f64, _nx: size_t);
+    fn fmi3GetNominalsOfContinuousStates(_nominals: *mut f64, _nx: size_t);
+    fn fmi3GetNumberOfEventIndicators(_n: *mut size_t);
+    fn fmi3GetNumberOfContinuousStates(_n: *mut size_t);
+}

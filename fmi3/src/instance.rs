@@ -1,0 +1,589 @@
+//! One FMU instance: the FMI 3.0 co-simulation state machine (with event mode and early
+//! return) and logger around the version-neutral [`Engine`] of `fmu-core`, the same engine the
+//! FMI 2.0 adapter runs. Every public method returns an fmi3Status; an error moves the instance
+//! to the Error state in one place ([`Instance::fail`]).
+//!
+//! Time events: a model with an [`FmuModel::event_period`] (a sampled controller) takes its
+//! samples as time events when the master instantiated it with `eventModeUsed`: the sample is
+//! taken in `fmi3UpdateDiscreteStates`, which reports the next one as `nextEventTime`; a step
+//! that reaches it sets `eventHandlingNeeded`, one that would pass it returns early at it (with
+//! `earlyReturnAllowed`) or is refused. Without event mode every communication point is a
+//! sample, as in FMI 2.0, and a step longer than the period returns early after one period
+//! when the master allows it.
+
+use std::any::Any;
+use std::ffi::{CStr, CString};
+
+use fmu_core::engine::{Engine, Phase, Snapshot, StateFormat};
+
+use super::types::*;
+use super::xml::TIME_VR;
+use super::{FmuModel, Kind, LOG_CATEGORIES, Log};
+
+/// Instance states of FMI 3.0 co-simulation that this layer uses (no structural parameters,
+/// so no Configuration Mode; doStep never discards, so no Step Discarded).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum State {
+    Instantiated = 1,
+    InitializationMode = 2,
+    EventMode = 4,
+    StepMode = 8,
+    Terminated = 16,
+    Error = 32,
+}
+
+const STATES: [State; 6] = [
+    State::Instantiated,
+    State::InitializationMode,
+    State::EventMode,
+    State::StepMode,
+    State::Terminated,
+    State::Error,
+];
+
+/// States in which each function may be called: the whole state machine in one table.
+pub mod allowed {
+    use super::State::*;
+    const fn mask(states: &[super::State]) -> u32 {
+        let mut m = 0;
+        let mut i = 0;
+        while i < states.len() {
+            m |= states[i] as u32;
+            i += 1;
+        }
+        m
+    }
+    pub const ANY: u32 = mask(&[
+        Instantiated,
+        InitializationMode,
+        EventMode,
+        StepMode,
+        Terminated,
+        Error,
+    ]);
+    pub const ENTER_INIT: u32 = mask(&[Instantiated]);
+    pub const EXIT_INIT: u32 = mask(&[InitializationMode]);
+    /// Only with `eventModeUsed` (checked by the instance).
+    pub const ENTER_EVENT: u32 = mask(&[StepMode]);
+    pub const ENTER_STEP: u32 = mask(&[EventMode]);
+    pub const UPDATE_DISCRETE: u32 = mask(&[EventMode]);
+    pub const TERMINATE: u32 = mask(&[EventMode, StepMode]);
+    pub const GET: u32 = mask(&[InitializationMode, EventMode, StepMode, Terminated, Error]);
+    pub const SET: u32 = mask(&[Instantiated, InitializationMode, EventMode, StepMode]);
+    pub const GET_STATE: u32 = mask(&[
+        Instantiated,
+        InitializationMode,
+        EventMode,
+        StepMode,
+        Terminated,
+    ]);
+    /// fmi3SetFMUState: in every state (a state saved before an error restores it).
+    pub const SET_STATE: u32 = ANY;
+    pub const DO_STEP: u32 = mask(&[StepMode]);
+}
+
+/// Logging through the master's callback, honouring loggingOn and the enabled categories.
+/// Errors are always reported; everything else only with logging on.
+#[derive(Clone)]
+pub struct Ctx {
+    logger: Fmi3LogMessageCallback,
+    env: Fmi3InstanceEnvironment,
+    name: String,
+    logging_on: bool,
+    enabled: [bool; 4],
+}
+
+// SAFETY: the instance environment is an opaque pointer owned by the master, only passed back
+// to its own logger; the FMI standard lets an instance be used from one thread at a time.
+unsafe impl Send for Ctx {}
+
+impl Ctx {
+    pub fn new(
+        logger: Fmi3LogMessageCallback,
+        env: Fmi3InstanceEnvironment,
+        name: &str,
+        logging_on: bool,
+    ) -> Self {
+        Self {
+            logger,
+            env,
+            name: name.replace('\0', ""),
+            logging_on,
+            enabled: [true; 4],
+        }
+    }
+
+    /// Enables the named categories (all when empty); returns the names it does not know.
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Vec<String> {
+        self.logging_on = on;
+        if categories.is_empty() {
+            self.enabled = [true; 4];
+            return Vec::new();
+        }
+        let mut enabled = [false; 4];
+        let mut unknown = Vec::new();
+        for c in categories {
+            match LOG_CATEGORIES.iter().position(|n| n == c) {
+                Some(i) => enabled[i] = true,
+                None => unknown.push(c.clone()),
+            }
+        }
+        self.enabled = enabled;
+        unknown
+    }
+
+    /// Logs whatever the logging settings (for a warning the master must see).
+    pub fn emit_forced(&self, status: Fmi3Status, category: usize, msg: &str) {
+        self.emit_with(status, category, msg, true);
+    }
+
+    fn emit(&self, status: Fmi3Status, category: usize, msg: &str) {
+        self.emit_with(status, category, msg, false);
+    }
+
+    fn emit_with(&self, status: Fmi3Status, category: usize, msg: &str, force: bool) {
+        let Some(logger) = self.logger else { return };
+        let forced = force || status >= FMI3_ERROR;
+        if !forced && !(self.logging_on && (self.enabled[category] || self.enabled[3])) {
+            return;
+        }
+        let cat = CString::new(LOG_CATEGORIES[category]).unwrap_or_default();
+        // FMI 3.0 has no instance name argument: the message carries it.
+        let text =
+            CString::new(format!("[{}] {}", self.name, msg.replace('\0', " "))).unwrap_or_default();
+        // SAFETY: the logger comes from the master's fmi3Instantiate* call; both strings are
+        // valid NUL-terminated C strings that outlive the call (FMI 3.0 passes the message as
+        // data, never as a format).
+        unsafe { logger(self.env, status, cat.as_ptr(), text.as_ptr()) };
+    }
+}
+
+/// The categories of [`LOG_CATEGORIES`]: events, warnings, errors, everything.
+impl fmu_core::Log for Ctx {
+    fn event(&self, msg: &str) {
+        self.emit(FMI3_OK, 0, msg);
+    }
+    fn warning(&self, msg: &str) {
+        self.emit(FMI3_WARNING, 1, msg);
+    }
+    fn error(&self, msg: &str) {
+        self.emit(FMI3_ERROR, 2, msg);
+    }
+    fn debug(&self, msg: &str) {
+        self.emit(FMI3_OK, 3, msg);
+    }
+}
+
+/// How the master instantiated the FMU.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Options {
+    pub event_mode_used: bool,
+    pub early_return_allowed: bool,
+}
+
+/// What an FMU state (fmi3FMUState) holds.
+#[derive(Clone)]
+pub struct Fmi3Snapshot<M> {
+    pub engine: Snapshot<M>,
+    pub state: State,
+    pub next_event: Option<f64>,
+}
+
+/// The layout of a serialized fmi3FMUState (see [`StateFormat`]); the extra numbers are
+/// `[next_event_defined, next_event]`.
+const STATE_FORMAT: StateFormat = StateFormat {
+    magic: b"FMI3STA\0",
+    version: 1,
+    states: &[1, 2, 4, 8, 16, 32],
+    extra: 2,
+};
+
+/// Model-independent operations the C exports call.
+pub trait Component: Send {
+    fn ctx(&self) -> &Ctx;
+    /// Logs `function: msg` and moves the instance to Error (the one escalation path).
+    fn fail(&mut self, function: &str, msg: &str) -> Fmi3Status;
+    fn check(&mut self, function: &str, mask: u32) -> Result<(), Fmi3Status>;
+    fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Fmi3Status;
+    fn enter_initialization(&mut self, start: f64, stop: Option<f64>) -> Fmi3Status;
+    fn exit_initialization(&mut self) -> Fmi3Status;
+    fn enter_event_mode(&mut self) -> Fmi3Status;
+    fn enter_step_mode(&mut self) -> Fmi3Status;
+    fn update_discrete_states(&mut self) -> Result<EventReport, Fmi3Status>;
+    fn terminate(&mut self) -> Fmi3Status;
+    fn reset(&mut self) -> Fmi3Status;
+    fn get(&mut self, function: &str, kind: Kind, vrs: &[u32], out: &mut [f64]) -> Fmi3Status;
+    fn set(&mut self, function: &str, kind: Kind, vrs: &[u32], values: &[f64]) -> Fmi3Status;
+    fn do_step(&mut self, t: f64, h: f64) -> Result<StepReport, Fmi3Status>;
+    /// The value references `vr` depends on directly (ModelStructure).
+    fn dependencies(&mut self, function: &str, vr: u32) -> Result<Vec<u32>, Fmi3Status>;
+    fn unsupported(&mut self, function: &str) -> Fmi3Status;
+    fn get_fmu_state(&mut self) -> Result<Box<dyn Any + Send>, Fmi3Status>;
+    fn set_fmu_state(&mut self, state: &(dyn Any + Send)) -> Fmi3Status;
+    fn serialize(&mut self, state: &(dyn Any + Send)) -> Result<Vec<u8>, Fmi3Status>;
+    fn deserialize(&mut self, bytes: &[u8]) -> Result<Box<dyn Any + Send>, Fmi3Status>;
+}
+
+pub struct Instance<M: FmuModel> {
+    pub ctx: Ctx,
+    pub engine: Engine<M>,
+    pub state: State,
+    pub options: Options,
+    /// The model's next time event, once its first sample is taken (event mode).
+    pub next_event: Option<f64>,
+    token: String,
+}
+
+fn state_name(s: State) -> &'static str {
+    match s {
+        State::Instantiated => "Instantiated",
+        State::InitializationMode => "Initialization Mode",
+        State::EventMode => "Event Mode",
+        State::StepMode => "Step Mode",
+        State::Terminated => "Terminated",
+        State::Error => "Error",
+    }
+}
+
+/// Two communication points are the same instant (the tolerance of the FMI 2.0 adapter's
+/// clock check).
+fn same_time(a: f64, b: f64, step: f64) -> bool {
+    (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1.0) + 1e-6 * step.abs()
+}
+
+impl<M: FmuModel> Instance<M> {
+    pub fn new(ctx: Ctx, token: String, options: Options) -> Self {
+        let mut engine = Engine::<M>::new();
+        engine.model.use_time_events(options.event_mode_used);
+        Self {
+            ctx,
+            engine,
+            state: State::Instantiated,
+            options,
+            next_event: None,
+            token,
+        }
+    }
+
+    fn or_fail(&mut self, function: &str, r: Result<(), String>) -> Fmi3Status {
+        match r {
+            Ok(()) => FMI3_OK,
+            Err(e) => self.fail(function, &e),
+        }
+    }
+
+    /// Whether samples are time events here: event mode and a model with a period.
+    fn period(&self) -> Option<f64> {
+        self.engine
+            .model
+            .event_period()
+            .filter(|_| self.options.event_mode_used)
+    }
+
+    /// Takes the model's time event at the current time.
+    fn take_event(&mut self, period: f64) -> Result<(), String> {
+        let t = self.engine.clock.time;
+        self.engine
+            .commit_with(t, 0.0, &self.ctx, |m, log| m.time_event(t, log))?;
+        self.engine.clock.time = t;
+        self.next_event = Some(t + period);
+        Ok(())
+    }
+
+    /// Whether the model's sample at the current time is due and not yet taken.
+    fn event_due(&self, step: f64) -> bool {
+        let t = self.engine.clock.time;
+        self.next_event
+            .is_none_or(|te| te <= t || same_time(te, t, step))
+    }
+}
+
+impl<M: FmuModel> Component for Instance<M> {
+    fn ctx(&self) -> &Ctx {
+        &self.ctx
+    }
+
+    fn fail(&mut self, function: &str, msg: &str) -> Fmi3Status {
+        self.ctx
+            .error(&format!("{} {function}: {msg}", M::info().identifier));
+        self.state = State::Error;
+        FMI3_ERROR
+    }
+
+    fn check(&mut self, function: &str, mask: u32) -> Result<(), Fmi3Status> {
+        if self.state as u32 & mask == 0 {
+            let msg = format!(
+                "illegal call sequence (called in {})",
+                state_name(self.state)
+            );
+            return Err(self.fail(function, &msg));
+        }
+        Ok(())
+    }
+
+    fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Fmi3Status {
+        let unknown = self.ctx.set_debug_logging(on, categories);
+        if unknown.is_empty() {
+            return FMI3_OK;
+        }
+        self.ctx.emit_forced(
+            FMI3_WARNING,
+            1,
+            &format!(
+                "{} fmi3SetDebugLogging: unknown log categories {unknown:?} ignored (known: {})",
+                M::info().identifier,
+                LOG_CATEGORIES.join(", ")
+            ),
+        );
+        FMI3_WARNING
+    }
+
+    fn enter_initialization(&mut self, start: f64, stop: Option<f64>) -> Fmi3Status {
+        if let Err(e) = self.engine.start(start, stop) {
+            return self.fail("fmi3EnterInitializationMode", &e);
+        }
+        self.state = State::InitializationMode;
+        FMI3_OK
+    }
+
+    fn exit_initialization(&mut self) -> Fmi3Status {
+        let r = self.engine.exit_initialization(&self.ctx);
+        if r.is_ok() {
+            self.next_event = None;
+            self.state = if self.options.event_mode_used {
+                State::EventMode
+            } else {
+                State::StepMode
+            };
+        }
+        self.or_fail("fmi3ExitInitializationMode", r)
+    }
+
+    fn enter_event_mode(&mut self) -> Fmi3Status {
+        if !self.options.event_mode_used {
+            return self.fail(
+                "fmi3EnterEventMode",
+                "the FMU was instantiated with eventModeUsed = false",
+            );
+        }
+        self.state = State::EventMode;
+        FMI3_OK
+    }
+
+    fn enter_step_mode(&mut self) -> Fmi3Status {
+        self.state = State::StepMode;
+        FMI3_OK
+    }
+
+    fn update_discrete_states(&mut self) -> Result<EventReport, Fmi3Status> {
+        if let Some(period) = self.period()
+            && self.event_due(0.0)
+            && let Err(e) = self.take_event(period)
+        {
+            return Err(self.fail("fmi3UpdateDiscreteStates", &e));
+        }
+        Ok(EventReport {
+            discrete_states_need_update: false,
+            terminate_simulation: false,
+            next_event_time: self.period().and(self.next_event),
+        })
+    }
+
+    fn terminate(&mut self) -> Fmi3Status {
+        self.state = State::Terminated;
+        FMI3_OK
+    }
+
+    fn reset(&mut self) -> Fmi3Status {
+        // Exactly what fmi3InstantiateCoSimulation built.
+        self.engine.reset();
+        self.engine
+            .model
+            .use_time_events(self.options.event_mode_used);
+        self.state = State::Instantiated;
+        self.next_event = None;
+        self.ctx.event("reset");
+        FMI3_OK
+    }
+
+    fn get(&mut self, function: &str, kind: Kind, vrs: &[u32], out: &mut [f64]) -> Fmi3Status {
+        let checked = self.state != State::Error;
+        if kind == Kind::Real && vrs.contains(&TIME_VR) {
+            // The independent variable, read one by one beside the table's.
+            for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
+                let r = if *vr == TIME_VR {
+                    *slot = self.engine.clock.time;
+                    Ok(())
+                } else {
+                    let mut one = [0.0];
+                    let r = self.engine.get(kind, &[*vr], &mut one, checked, &self.ctx);
+                    *slot = one[0];
+                    r
+                };
+                if r.is_err() {
+                    return self.or_fail(function, r);
+                }
+            }
+            return FMI3_OK;
+        }
+        let r = self.engine.get(kind, vrs, out, checked, &self.ctx);
+        self.or_fail(function, r)
+    }
+
+    fn set(&mut self, function: &str, kind: Kind, vrs: &[u32], values: &[f64]) -> Fmi3Status {
+        let phase = match self.state {
+            State::Instantiated | State::InitializationMode => Phase::Configuring,
+            _ => Phase::Running,
+        };
+        let r = self
+            .engine
+            .set(kind, vrs, values, phase, state_name(self.state), &self.ctx);
+        self.or_fail(function, r)
+    }
+
+    fn do_step(&mut self, t: f64, h: f64) -> Result<StepReport, Fmi3Status> {
+        const F: &str = "fmi3DoStep";
+        if let Err(e) = self.engine.check_step(t, h) {
+            return Err(self.fail(F, &e));
+        }
+        let mut report = StepReport::default();
+        let mut step = h;
+        let r = match self.period() {
+            Some(period) => {
+                // Event mode: the sample of this instant, if the master skipped
+                // fmi3UpdateDiscreteStates; then the hold up to the next sample at most.
+                if self.event_due(h)
+                    && let Err(e) = self.take_event(period)
+                {
+                    return Err(self.fail(F, &e));
+                }
+                let next = self.next_event.unwrap_or(t + period);
+                let end = t + h;
+                if end > next && !same_time(end, next, h) {
+                    if !self.options.early_return_allowed {
+                        let msg = format!(
+                            "the step from {t} to {end} s passes the sample at {next} s: with eventModeUsed a step ends at the time event the FMU reported (nextEventTime), or instantiate with earlyReturnAllowed"
+                        );
+                        return Err(self.fail(F, &msg));
+                    }
+                    step = next - t;
+                    report.early_return = true;
+                }
+                let reaches = same_time(t + step, next, h);
+                report.event_handling_needed = reaches;
+                let r = self
+                    .engine
+                    .commit_with(t, step, &self.ctx, |m, log| m.hold(t, step, log));
+                if r.is_ok() && reaches {
+                    self.engine.clock.time = next;
+                    self.engine.clock.last_successful_time = next;
+                }
+                r
+            }
+            None => {
+                // Plain stepping: every communication point is a sample (as in FMI 2.0); a
+                // step longer than a sampled model's period ends after one period when the
+                // master allows early return.
+                if let Some(period) = self.engine.model.event_period()
+                    && self.options.early_return_allowed
+                    && h > period
+                    && !same_time(h, period, h)
+                {
+                    step = period;
+                    report.early_return = true;
+                }
+                self.engine.do_step(t, step, &self.ctx)
+            }
+        };
+        if let Err(e) = r {
+            return Err(self.fail(F, &e));
+        }
+        report.last_successful_time = self.engine.clock.last_successful_time;
+        Ok(report)
+    }
+
+    fn dependencies(&mut self, function: &str, vr: u32) -> Result<Vec<u32>, Fmi3Status> {
+        let vars = &self.engine.vars;
+        let Some(v) = vars.get(vr as usize) else {
+            return Err(self.fail(function, &format!("unknown value reference {vr}")));
+        };
+        Ok(v.depends_on
+            .iter()
+            .filter_map(|n| vars.iter().position(|w| w.name == *n))
+            .map(|i| i as u32)
+            .collect())
+    }
+
+    fn unsupported(&mut self, function: &str) -> Fmi3Status {
+        self.fail(function, "not supported by this FMU")
+    }
+
+    fn get_fmu_state(&mut self) -> Result<Box<dyn Any + Send>, Fmi3Status> {
+        Ok(Box::new(Fmi3Snapshot {
+            engine: self.engine.snapshot(),
+            state: self.state,
+            next_event: self.next_event,
+        }))
+    }
+
+    fn set_fmu_state(&mut self, state: &(dyn Any + Send)) -> Fmi3Status {
+        let Some(s) = state.downcast_ref::<Fmi3Snapshot<M>>() else {
+            return self.fail("fmi3SetFMUState", "the FMU state belongs to another model");
+        };
+        self.engine.restore(&s.engine);
+        self.engine
+            .model
+            .use_time_events(self.options.event_mode_used);
+        self.state = s.state;
+        self.next_event = s.next_event;
+        FMI3_OK
+    }
+
+    fn serialize(&mut self, state: &(dyn Any + Send)) -> Result<Vec<u8>, Fmi3Status> {
+        let Some(s) = state.downcast_ref::<Fmi3Snapshot<M>>() else {
+            return Err(self.fail(
+                "fmi3SerializeFMUState",
+                "the FMU state belongs to another model",
+            ));
+        };
+        let extra = [
+            s.next_event.is_some() as u8 as f64,
+            s.next_event.unwrap_or(0.0),
+        ];
+        Ok(STATE_FORMAT.encode(&self.token, s.state as u32, &s.engine, &extra))
+    }
+
+    fn deserialize(&mut self, bytes: &[u8]) -> Result<Box<dyn Any + Send>, Fmi3Status> {
+        const F: &str = "fmi3DeserializeFMUState";
+        let d = match STATE_FORMAT.decode::<M>(&self.token, bytes) {
+            Ok(d) => d,
+            Err(e) => return Err(self.fail(F, &e)),
+        };
+        let (flag, next) = (d.extra[0], d.extra[1]);
+        if !(flag == 0.0 || flag == 1.0) || !next.is_finite() {
+            return Err(self.fail(F, "serialized state has an invalid next event time"));
+        }
+        let state = STATES
+            .into_iter()
+            .find(|s| *s as u32 == d.state)
+            .unwrap_or(State::Error);
+        Ok(Box::new(Fmi3Snapshot {
+            engine: d.snapshot,
+            state,
+            next_event: (flag == 1.0).then_some(next),
+        }))
+    }
+}
+
+/// Reads a C string, or None for NULL.
+///
+/// # Safety
+/// `p` is NULL or a valid NUL-terminated string.
+pub unsafe fn c_str(p: Fmi3String) -> Option<String> {
+    if p.is_null() {
+        None
+    } else {
+        // SAFETY: guaranteed by the caller.
+        Some(unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned())
+    }
+}
