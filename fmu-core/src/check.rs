@@ -103,6 +103,28 @@ pub fn check<M: FmuModel>() -> Result<(), String> {
     }
 }
 
+/// One code per value reference: type (`R`eal, `I`nteger) then causality (`p`arameter,
+/// `i`nput, `o`utput, `l`ocal), e.g. "RiRoIp" (for test drivers such as the fuzzer).
+pub fn signature<M: FmuModel>() -> String {
+    M::variables()
+        .iter()
+        .map(|v| {
+            let t = if v.kind == crate::Kind::Real {
+                'R'
+            } else {
+                'I'
+            };
+            let c = match v.causality {
+                crate::Causality::Parameter => 'p',
+                crate::Causality::Input => 'i',
+                crate::Causality::Output => 'o',
+                crate::Causality::Local => 'l',
+            };
+            format!("{t}{c}")
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -191,26 +213,4 @@ mod tests {
                 .contains("(and 3 more problems)")
         );
     }
-}
-
-/// One code per value reference: type (`R`eal, `I`nteger) then causality (`p`arameter,
-/// `i`nput, `o`utput, `l`ocal), e.g. "RiRoIp" (for test drivers such as the fuzzer).
-pub fn signature<M: FmuModel>() -> String {
-    M::variables()
-        .iter()
-        .map(|v| {
-            let t = if v.kind == crate::Kind::Real {
-                'R'
-            } else {
-                'I'
-            };
-            let c = match v.causality {
-                crate::Causality::Parameter => 'p',
-                crate::Causality::Input => 'i',
-                crate::Causality::Output => 'o',
-                crate::Causality::Local => 'l',
-            };
-            format!("{t}{c}")
-        })
-        .collect()
 }

@@ -1,0 +1,343 @@
+/* Random FMI 3.0 call sequences against one model of a co-simulation library, as a hostile
+ * master would make them: valid sequences most of the time (plain stepping and event mode, with
+ * and without early return, so the run gets deep into stepping and sampling), interleaved with
+ * calls in the wrong state, bad value references, huge or mismatched counts, extreme and
+ * non-finite values, absurd step sizes, FMU states restored across instances, mutated serialized
+ * states, unknown log categories, resets and re-instantiation.
+ *
+ *   fmi3_fuzz LIBRARY TOKEN SIGNATURE CALLS SEED
+ *
+ * SIGNATURE has two letters per value reference: type (R, I) and causality (p, i, o, l).
+ * Exits 0 after CALLS calls; 3 when a call runs longer than 2 s (a hang); 4 when a call returned
+ * fmi3OK with a non-finite Float64 or accepted a huge count; a crash is the process dying.
+ * Prints the call count and the status histogram. */
+#define _POSIX_C_SOURCE 200809L
+#include <dlfcn.h>
+#include <math.h>
+#include <signal.h>
+#include <stdbool.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+typedef void *inst_t;
+typedef void *state_t;
+typedef int status_t;
+typedef void (*log_t)(void *, status_t, const char *, const char *);
+
+static inst_t (*instantiate)(const char *, const char *, const char *, bool, bool, bool, bool,
+                             const uint32_t *, size_t, void *, log_t, void *);
+static void (*free_instance)(inst_t);
+static status_t (*set_debug_logging)(inst_t, bool, size_t, const char *const *);
+static status_t (*enter_init)(inst_t, bool, double, double, bool, double);
+static status_t (*exit_init)(inst_t), (*terminate)(inst_t), (*reset)(inst_t),
+    (*enter_event)(inst_t), (*enter_step)(inst_t);
+static status_t (*update_discrete)(inst_t, bool *, bool *, bool *, bool *, bool *, double *);
+static status_t (*get_f64)(inst_t, const uint32_t *, size_t, double *, size_t);
+static status_t (*set_f64)(inst_t, const uint32_t *, size_t, const double *, size_t);
+static status_t (*get_i32)(inst_t, const uint32_t *, size_t, int32_t *, size_t);
+static status_t (*set_i32)(inst_t, const uint32_t *, size_t, const int32_t *, size_t);
+static status_t (*get_bool)(inst_t, const uint32_t *, size_t, bool *, size_t);
+static status_t (*do_step)(inst_t, double, double, bool, bool *, bool *, bool *, double *);
+static status_t (*get_state)(inst_t, state_t *), (*set_state)(inst_t, state_t),
+    (*free_state)(inst_t, state_t *);
+static status_t (*state_size)(inst_t, state_t, size_t *);
+static status_t (*serialize)(inst_t, state_t, unsigned char *, size_t);
+static status_t (*deserialize)(inst_t, const unsigned char *, size_t, state_t *);
+static status_t (*n_dependencies)(inst_t, uint32_t, size_t *);
+
+static uint64_t rng;
+static uint64_t next_u64(void) {
+    rng ^= rng << 13;
+    rng ^= rng >> 7;
+    rng ^= rng << 17;
+    return rng;
+}
+static unsigned below(unsigned n) { return (unsigned)(next_u64() % n); }
+static double unit(void) { return (double)(next_u64() >> 11) / 9007199254740992.0; }
+
+static void on_alarm(int sig) {
+    (void)sig;
+    static const char msg[] = "fmi3_fuzz: HANG (a call ran longer than 2 s)\n";
+    if (write(2, msg, sizeof msg - 1) < 0) _exit(5);
+    _exit(3);
+}
+
+static long messages = 0;
+static void logger(void *env, status_t status, const char *category, const char *message) {
+    (void)env;
+    (void)status;
+    (void)category;
+    (void)strlen(message);
+    messages++;
+}
+
+static void *sym(void *lib, const char *name) {
+    void *p = dlsym(lib, name);
+    if (!p) {
+        fprintf(stderr, "fmi3_fuzz: missing symbol %s\n", name);
+        exit(2);
+    }
+    return p;
+}
+
+static double pick_value(void) {
+    static const double pool[] = {0.0, 1.0, -1.0, 2.0, 20.0, 100.0, 14.0, 0.01, 0.1, 1650.0,
+                                  1e-12, 1e12, 1e300, -1e300, 5e-324, 1e-300, 0.5, 9.0};
+    switch (below(8)) {
+    case 0: return NAN;
+    case 1: return below(2) ? INFINITY : -INFINITY;
+    case 2: return (unit() - 0.5) * 200.0;
+    default: return pool[below(sizeof pool / sizeof pool[0])];
+    }
+}
+
+#define INSTANCES 3
+#define BLOB 65536
+
+int main(int argc, char **argv) {
+    if (argc != 6) {
+        fprintf(stderr, "usage: fmi3_fuzz LIBRARY TOKEN SIGNATURE CALLS SEED\n");
+        return 2;
+    }
+    void *lib = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
+    if (!lib) {
+        fprintf(stderr, "fmi3_fuzz: %s\n", dlerror());
+        return 2;
+    }
+    const char *token = argv[2], *sig = argv[3];
+    long calls = atol(argv[4]);
+    rng = strtoull(argv[5], NULL, 10) * 2654435761u + 88172645463325252ull;
+    size_t nvars = strlen(sig) / 2;
+    if (nvars == 0) {
+        fprintf(stderr, "fmi3_fuzz: empty signature\n");
+        return 2;
+    }
+    uint32_t inputs[64], outputs_r[64], params[128];
+    size_t ni = 0, no = 0, np = 0;
+    for (size_t i = 0; i < nvars && i < 128; i++) {
+        char t = sig[2 * i], c = sig[2 * i + 1];
+        if (c == 'i' && ni < 64) inputs[ni++] = (uint32_t)i;
+        if (c == 'o' && t == 'R' && no < 64) outputs_r[no++] = (uint32_t)i;
+        if (c == 'p') params[np++] = (uint32_t)i;
+    }
+    if (np == 0) params[np++] = 0;
+    *(void **)&instantiate = sym(lib, "fmi3InstantiateCoSimulation");
+    *(void **)&free_instance = sym(lib, "fmi3FreeInstance");
+    *(void **)&set_debug_logging = sym(lib, "fmi3SetDebugLogging");
+    *(void **)&enter_init = sym(lib, "fmi3EnterInitializationMode");
+    *(void **)&exit_init = sym(lib, "fmi3ExitInitializationMode");
+    *(void **)&enter_event = sym(lib, "fmi3EnterEventMode");
+    *(void **)&enter_step = sym(lib, "fmi3EnterStepMode");
+    *(void **)&update_discrete = sym(lib, "fmi3UpdateDiscreteStates");
+    *(void **)&terminate = sym(lib, "fmi3Terminate");
+    *(void **)&reset = sym(lib, "fmi3Reset");
+    *(void **)&get_f64 = sym(lib, "fmi3GetFloat64");
+    *(void **)&set_f64 = sym(lib, "fmi3SetFloat64");
+    *(void **)&get_i32 = sym(lib, "fmi3GetInt32");
+    *(void **)&set_i32 = sym(lib, "fmi3SetInt32");
+    *(void **)&get_bool = sym(lib, "fmi3GetBoolean");
+    *(void **)&do_step = sym(lib, "fmi3DoStep");
+    *(void **)&get_state = sym(lib, "fmi3GetFMUState");
+    *(void **)&set_state = sym(lib, "fmi3SetFMUState");
+    *(void **)&free_state = sym(lib, "fmi3FreeFMUState");
+    *(void **)&state_size = sym(lib, "fmi3SerializedFMUStateSize");
+    *(void **)&serialize = sym(lib, "fmi3SerializeFMUState");
+    *(void **)&deserialize = sym(lib, "fmi3DeserializeFMUState");
+    *(void **)&n_dependencies = sym(lib, "fmi3GetNumberOfVariableDependencies");
+    signal(SIGALRM, on_alarm);
+
+    inst_t inst[INSTANCES] = {0};
+    state_t states[INSTANCES] = {0};
+    double clock[INSTANCES] = {0};
+    status_t last[INSTANCES] = {0};
+    static unsigned char blob[BLOB];
+    size_t blob_len = 0;
+    long histogram[5] = {0};
+    long done = 0;
+
+    while (done < calls) {
+        int k = (int)below(INSTANCES);
+        inst_t c = inst[k];
+        status_t st = 0;
+        unsigned op = below(100);
+        bool a = false, b = false, e = false, f = false, g = false;
+        double last_time = 0.0;
+        alarm(2);
+        if (c && last[k] >= 3 && below(3)) {
+            /* a master recovers from fmi3Error by resetting (or restoring a state) */
+            if (states[k] && below(2)) {
+                last[k] = set_state(c, states[k]);
+            } else {
+                reset(c);
+                clock[k] = 0.0;
+                enter_init(c, false, 0.0, 0.0, false, 0.0);
+                last[k] = exit_init(c);
+            }
+            done++;
+            alarm(0);
+            continue;
+        }
+        if (!c) {
+            const char *tk = below(20) ? token : "{bad-token}";
+            bool event_mode = below(2), early = below(2);
+            uint32_t req = 0;
+            inst[k] = instantiate(below(30) ? "fuzz" : (below(2) ? "" : NULL), tk, "/tmp/",
+                                  false, below(2), event_mode, early, below(40) ? NULL : &req,
+                                  below(40) ? 0 : 1, NULL, below(50) ? logger : NULL, NULL);
+            clock[k] = 0.0;
+            if (inst[k] && below(2)) {
+                enter_init(inst[k], false, 0.0, 0.0, below(2), 1e3);
+                if (below(4)) {
+                    uint32_t vr = params[below((unsigned)np)];
+                    if (sig[2 * vr] == 'R') {
+                        double v = below(3) ? 0.0 : pick_value();
+                        if (v != 0.0) set_f64(inst[k], &vr, 1, &v, 1);
+                    }
+                }
+                exit_init(inst[k]);
+            }
+            done++;
+            alarm(0);
+            continue;
+        }
+        if (op < 26 && ni > 0) {
+            /* the normal loop: inputs, outputs, a step at the FMU's clock */
+            double vals[64];
+            for (size_t i = 0; i < ni; i++)
+                vals[i] = below(20) ? 14.0 + 10.0 * unit() + (i == 1 ? 60.0 : 0.0) : pick_value();
+            st = set_f64(c, inputs, ni, vals, below(30) ? ni : ni + 1);
+        } else if (op < 38 && no > 0) {
+            double out[64];
+            st = get_f64(c, outputs_r, no, out, no);
+            if (st == 0)
+                for (size_t i = 0; i < no; i++)
+                    if (!isfinite(out[i])) {
+                        fprintf(stderr, "fmi3_fuzz: output vr %u = %g with fmi3OK\n",
+                                outputs_r[i], out[i]);
+                        return 4;
+                    }
+        } else if (op < 52) {
+            static const double steps[] = {0.01, 0.01, 0.001, 0.005, 0.003, 1e-5, 0.02, 1e4,
+                                           1e300, -1.0, 0.0};
+            double h = below(4) ? steps[below(3)] : steps[below(sizeof steps / sizeof steps[0])];
+            if (!below(10)) h = unit() * 0.012;
+            double t = below(10) ? clock[k] : pick_value();
+            st = do_step(c, t, h, true, below(40) ? &a : NULL, &b, &e, &last_time);
+            if (st == 0) clock[k] = last_time;
+        } else if (op < 60) {
+            /* event mode: enter, update (the sample), back to step mode */
+            switch (below(3)) {
+            case 0: st = enter_event(c); break;
+            case 1: st = update_discrete(c, &a, &b, below(2) ? &e : NULL, &f, &g, &last_time); break;
+            default: st = enter_step(c); break;
+            }
+        } else if (op < 65) {
+            uint32_t vr = below(5) ? params[below((unsigned)np)] : (uint32_t)below((unsigned)nvars + 4);
+            if (sig[2 * (vr % nvars)] == 'I') {
+                int32_t v = (int32_t)below(6) - 1;
+                st = set_i32(c, &vr, 1, &v, 1);
+            } else {
+                double v = pick_value();
+                st = set_f64(c, &vr, 1, &v, 1);
+            }
+        } else if (op < 69) {
+            uint32_t vrs[4];
+            double out[4];
+            int32_t iout[4];
+            for (int i = 0; i < 4; i++)
+                vrs[i] = below(8) ? below((unsigned)nvars + 2) : 0x7fffffffu;
+            size_t n = 1 + below(4);
+            st = below(2) ? get_f64(c, vrs, n, out, n) : get_i32(c, vrs, n, iout, n);
+        } else if (op < 71) {
+            uint32_t vr = 0;
+            double v = 0;
+            size_t n = below(2) ? ((size_t)1 << 33) : (SIZE_MAX / 4);
+            st = below(2) ? get_f64(c, &vr, n, &v, n) : set_f64(c, &vr, n, &v, n);
+            if (st == 0) {
+                fprintf(stderr, "fmi3_fuzz: huge count accepted\n");
+                return 4;
+            }
+        } else if (op < 73) {
+            st = below(2) ? get_f64(c, NULL, 1 + below(3), NULL, 2) : set_f64(c, NULL, 2, NULL, 2);
+            get_bool(c, NULL, 0, NULL, 0);
+            size_t n = 0;
+            n_dependencies(c, (uint32_t)below((unsigned)nvars + 2), below(4) ? &n : NULL);
+        } else if (op < 78) {
+            int j = (int)below(INSTANCES);
+            if (below(2)) {
+                st = get_state(c, &states[k]);
+            } else if (states[j] && inst[j]) {
+                /* a state of another instance: fine if same model, refused otherwise */
+                st = set_state(c, states[j]);
+            }
+        } else if (op < 83) {
+            if (states[k]) {
+                size_t n = 0;
+                st = state_size(c, states[k], &n);
+                if (st == 0 && n <= BLOB) {
+                    st = serialize(c, states[k], blob, below(10) ? n : n / 2);
+                    if (st == 0) blob_len = n;
+                }
+            }
+        } else if (op < 88) {
+            if (blob_len > 0) {
+                static unsigned char mutated[BLOB];
+                memcpy(mutated, blob, blob_len);
+                size_t len = blob_len;
+                switch (below(4)) {
+                case 0: break;
+                case 1: mutated[below((unsigned)len)] ^= (unsigned char)(1u << below(8)); break;
+                case 2: len = below((unsigned)len); break;
+                default: {
+                    /* overwrite one payload double and leave the checksum stale */
+                    if (len < 48) break;
+                    size_t at = 24 + 8 * below((unsigned)((len - 32) / 8));
+                    double v = pick_value();
+                    memcpy(mutated + at, &v, 8);
+                }
+                }
+                state_t s = NULL;
+                st = deserialize(c, mutated, len, &s);
+                if (st == 0 && s) {
+                    st = set_state(c, s);
+                    free_state(c, &s);
+                }
+            }
+        } else if (op < 91) {
+            const char *cats[] = {"logEvents", "logVerbose", "logAll", "logStatusError", "?"};
+            st = set_debug_logging(c, below(2), below(4), cats + below(2));
+        } else if (op < 93) {
+            st = reset(c);
+            clock[k] = 0.0;
+            if (below(2)) {
+                enter_init(c, false, 0.0, 0.0, false, 0.0);
+                exit_init(c);
+            }
+        } else if (op < 95) {
+            st = terminate(c);
+        } else if (op < 98) {
+            st = below(2) ? enter_init(c, below(2), pick_value(), pick_value(), 1, pick_value())
+                          : exit_init(c);
+        } else {
+            if (states[k]) free_state(c, &states[k]);
+            free_instance(c);
+            inst[k] = NULL;
+            states[k] = NULL;
+        }
+        alarm(0);
+        last[k] = st;
+        if (st >= 0 && st <= 4) histogram[st]++;
+        done++;
+    }
+    for (int k = 0; k < INSTANCES; k++)
+        if (inst[k]) {
+            if (states[k]) free_state(inst[k], &states[k]);
+            free_instance(inst[k]);
+        }
+    printf("fmi3_fuzz: %ld calls, status ok %ld warning %ld discard %ld error %ld fatal %ld, %ld log messages\n",
+           done, histogram[0], histogram[1], histogram[2], histogram[3], histogram[4], messages);
+    return 0;
+}
