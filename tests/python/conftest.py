@@ -19,9 +19,11 @@ def fmu_dir():
 
 @pytest.fixture(scope="session")
 def thermal_fmus():
-    """The worked example's FMUs (examples/thermal), packaged once per session."""
+    """The worked example's FMUs (examples/thermal), packaged once per session, both FMI
+    versions (target/fmu and target/fmu3)."""
     subprocess.run([os.path.join(ROOT, "scripts", "build-fmu"), "--package", "thermal-chamber",
-                    "--files-bin", "thermal-fmu-files"], check=True, stdout=subprocess.DEVNULL)
+                    "--files-bin", "thermal-fmu-files", "--fmi3-files-bin", "thermal-fmu3-files"],
+                   check=True, stdout=subprocess.DEVNULL)
     d = os.path.join(ROOT, "target", "fmu")
     return {n: os.path.join(d, n + ".fmu") for n in ("ThermalController", "ThermalPlant")}
 

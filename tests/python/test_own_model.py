@@ -70,3 +70,45 @@ def test_the_guides_motor_runs_through_its_fmus_and_keeps_its_limit(fmu_dir):
 def test_the_guides_motor_fmus_simulate_alone(fmu_dir, name):
     r = fmpy.simulate_fmu(os.path.join(fmu_dir, name + ".fmu"))
     assert len(r) > 100
+
+
+@pytest.mark.parametrize("name", ["ThermalController", "ThermalPlant"])
+def test_the_users_fmi3_fmus_validate_and_simulate(thermal_fmus, name):
+    path = os.path.join(ROOT, "target", "fmu3", name + ".fmu")
+    assert validate_fmu(path) == []
+    r = fmpy.simulate_fmu(path, stop_time=5.0, output_interval=0.05, use_event_mode=True,
+                          early_return_allowed=True)
+    assert r["time"][-1] == pytest.approx(5.0)
+
+
+def test_the_users_fmi3_closed_loop_in_event_mode_equals_its_fmi2_loop(thermal_fmus):
+    from test_fmi3 import Fmu3
+    fmu3 = os.path.join(ROOT, "target", "fmu3")
+    c = Fmu3(os.path.join(fmu3, "ThermalController.fmu"), event_mode=True)
+    p = Fmu3(os.path.join(fmu3, "ThermalPlant.fmu"))
+    cm, pm = Model(thermal_fmus["ThermalController"]), Model(thermal_fmus["ThermalPlant"])
+    c2, p2 = start(cm), start(pm)
+    try:
+        c.init()
+        p.init()
+        inputs = [v.name for v in c.md.modelVariables if v.causality == "input"]
+        T, t = 0.05, 0.0
+        for _ in range(400):
+            c.s.setFloat64(c.vr(*inputs), p.s.getFloat64(p.vr(*inputs)))
+            c.s.updateDiscreteStates()
+            u = c.s.getFloat64(c.vr("u"))[0]
+            p.s.setFloat64(p.vr("u"), [u])
+            c.s.enterStepMode()
+            c.s.doStep(t, T)
+            p.s.doStep(t, T)
+            c.s.enterEventMode()
+            loop_step(cm, c2, pm, p2, t, T)
+            t += T
+            assert abs(p.s.getFloat64(p.vr("T"))[0] - p2.getReal(pm.vr("T"))[0]) <= 1e-9
+        assert p.s.getFloat64(p.vr("T_peak"))[0] <= float(cm.vars["T_max"].start)
+    finally:
+        c.close()
+        p.close()
+        for s in (c2, p2):
+            s.terminate()
+            s.freeInstance()

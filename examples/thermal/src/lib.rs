@@ -237,5 +237,6 @@ impl SimulatedPlant<1> for Chamber {
     }
 }
 
-// 7. One line: both as FMUs of this library.
+// 7. One line per FMI version: both as FMUs of this library (FMI 2.0 and FMI 3.0).
 fmi2::export_models!(ControllerFmu<ThermalSetup>, PlantFmu<ChamberPlant>);
+fmi3::export_models!(ControllerFmu<ThermalSetup>, PlantFmu<ChamberPlant>);
