@@ -28,11 +28,14 @@ def fmu3_dir(fmu_dir):
 
 
 _ERRORS = []
+_MESSAGES = []
 
 
 def _log(env, status, category, message):
+    text = message.decode(errors="replace")
+    _MESSAGES.append((status, category.decode(), text))
     if status >= 3:
-        _ERRORS.append(message.decode(errors="replace"))
+        _ERRORS.append(text)
 
 
 class Fmu3:
@@ -132,8 +135,8 @@ def test_acc_closed_loop_through_fmi3_equals_fmi2(fmu_dir, fmu3_dir, event_mode)
     r3, s3 = cosim.run(stop=20.0, fmu_dir=fmu3_dir, event_mode=event_mode)
     assert len(r2) == len(r3) == 2000
     worst = max(abs(a[k] - b[k]) for a, b in zip(r2, r3) for k in a)
-    assert worst <= 1e-9, worst
-    assert s3["certified"] and s3["min_h"] == pytest.approx(s2["min_h"], abs=1e-9)
+    assert worst <= 1e-12, worst
+    assert s3["certified"] and s3["min_h"] == pytest.approx(s2["min_h"], abs=1e-12)
 
 
 @pytest.mark.parametrize("model", ["servo", "acc_lag", "dc_motor"])
@@ -286,3 +289,148 @@ def test_cosim_cli_runs_the_fmi3_loop_in_event_mode(fmu3_dir, tmp_path):
     r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "cosim.py"),
                         "--event-mode", "--stop", "1"], capture_output=True, text=True)
     assert r.returncode == 2 and "--fmi 3" in r.stderr
+
+
+# The robustness suite of the FMI 2.0 FMUs (test_fmi_robustness.py), over the FMI 3.0 boundary.
+
+def outputs(f):
+    return [v.name for v in f.md.modelVariables if v.causality == "output" and v.type == "Float64"]
+
+
+def inputs(f):
+    return [v.name for v in f.md.modelVariables if v.causality == "input"]
+
+
+def plain_run(f, t0, steps):
+    """`steps` communication steps of the default step from t0 at the inputs' start values;
+    the outputs after each."""
+    h = float(f.md.defaultExperiment.stepSize)
+    rows = []
+    for k in range(steps):
+        names = inputs(f)
+        f.s.setFloat64(f.vr(*names), [float(f.vars[n].start) * (1 + 0.01 * k) for n in names])
+        rows.append(list(f.s.getFloat64(f.vr(*outputs(f)))))
+        f.s.doStep(t0 + k * h, h)
+    return rows
+
+
+@pytest.mark.parametrize("model", REGISTERED)
+def test_fmi3_nan_and_infinite_values_are_refused_for_every_real_variable(fmu3_dir, model):
+    md = read_model_description(fmu_path(fmu3_dir, model))
+    for v in md.modelVariables:
+        if v.type != "Float64" or v.causality not in ("input", "parameter"):
+            continue
+        for bad in (float("nan"), float("inf"), -float("inf")):
+            f = Fmu3(fmu_path(fmu3_dir, model))
+            try:
+                assert fails(f.s.setFloat64, [v.valueReference], [bad]), (v.name, bad)
+                assert "not finite" in _ERRORS[-1], _ERRORS[-1]
+            finally:
+                f.close()
+
+
+@pytest.mark.parametrize("model", REGISTERED)
+def test_fmi3_calls_in_the_wrong_state_return_error(fmu3_dir, model):
+    path = fmu_path(fmu3_dir, model)
+    for call in (lambda f: f.s.doStep(0.0, 0.001),
+                 lambda f: f.s.exitInitializationMode(),
+                 lambda f: f.s.updateDiscreteStates(),
+                 lambda f: f.s.enterStepMode(),
+                 lambda f: f.s.getFloat64(f.vr(outputs(f)[0]))):
+        f = Fmu3(path)
+        try:
+            assert fails(call, f)
+            assert "illegal call sequence" in _ERRORS[-1], _ERRORS[-1]
+        finally:
+            f.close()
+    f = Fmu3(path)
+    try:
+        f.init()
+        assert fails(f.s.enterInitializationMode)
+    finally:
+        f.close()
+
+
+@pytest.mark.parametrize("model", REGISTERED)
+def test_fmi3_truncated_corrupted_or_foreign_state_is_refused(fmu3_dir, model):
+    f = Fmu3(fmu_path(fmu3_dir, model))
+    other = "AccVehicle" if model != "AccVehicle" else "DobsccAcc"
+    g = Fmu3(fmu_path(fmu3_dir, other))
+    try:
+        f.init()
+        g.init()
+        blob = bytes(f.s.serializeFMUState(f.s.getFMUState()))
+        foreign = bytes(g.s.serializeFMUState(g.s.getFMUState()))
+        for bad, why in ((blob[:-9], "short"), (blob[:30], "short"),
+                         (blob[:50] + bytes([blob[50] ^ 4]) + blob[51:], "corrupted"),
+                         (foreign, "another model"), (b"FMI2STA\0" + blob[8:], "magic")):
+            assert fails(f.s.deserializeFMUState, bad), why
+    finally:
+        f.close()
+        g.close()
+
+
+@pytest.mark.parametrize("model", REGISTERED)
+def test_fmi3_reset_and_a_second_instance_repeat_the_run(fmu3_dir, model):
+    path = fmu_path(fmu3_dir, model)
+    f, g = Fmu3(path), Fmu3(path, name="second")
+    try:
+        f.init()
+        g.init()
+        first = plain_run(f, 0.0, 30)
+        f.s.reset()
+        f.init()
+        again = plain_run(f, 0.0, 30)
+        other = plain_run(g, 0.0, 30)
+        assert first == again == other
+    finally:
+        f.close()
+        g.close()
+
+
+@pytest.mark.parametrize("model", ["DobsccAcc", "AccVehicle", "DobsccServo", "DobsccAccLag"])
+def test_fmi3_plain_state_resumes_bit_identically_in_another_process(fmu3_dir, model, tmp_path):
+    path = fmu_path(fmu3_dir, model)
+    f = Fmu3(path)
+    try:
+        f.init()
+        plain_run(f, 0.0, 20)
+        blob = bytes(f.s.serializeFMUState(f.s.getFMUState()))
+        (tmp_path / "s.bin").write_bytes(blob)
+        h = float(f.md.defaultExperiment.stepSize)
+        here = plain_run(f, 20 * h, 20)
+        code = f"""
+import json, sys
+sys.path.insert(0, {os.path.dirname(os.path.abspath(__file__))!r})
+sys.path.insert(0, {os.path.join(ROOT, 'scripts')!r})
+from test_fmi3 import Fmu3, plain_run
+f = Fmu3({path!r})
+f.s.setFMUState(f.s.deserializeFMUState(open({str(tmp_path / 's.bin')!r}, 'rb').read()))
+print(json.dumps(plain_run(f, 20 * {h!r}, 20)))
+"""
+        out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
+                             text=True)
+        assert json.loads(out.stdout) == here
+    finally:
+        f.close()
+
+
+def test_fmi3_unknown_log_category_is_a_warning_and_logging_filters(fmu3_dir):
+    f = Fmu3(fmu_path(fmu3_dir, "DobsccAcc"))
+    try:
+        seen = len(_MESSAGES)
+        f.s.setDebugLogging(True, ["logEvents", "noSuchCategory"])
+        f.init()
+        new = _MESSAGES[seen:]
+        assert any(st == 1 and "noSuchCategory" in m for st, _, m in new), new
+        assert any(c == "logEvents" and "initialized at t = 0" in m for _, c, m in new), new
+        assert not [c for _, c, _ in new if c == "logAll"], "logAll is off"
+    finally:
+        f.close()
+    g = Fmu3(fmu_path(fmu3_dir, "DobsccAcc"))
+    try:
+        seen = len(_MESSAGES)
+        g.init()
+        assert _MESSAGES[seen:] == [], "logging off: nothing below an error"
+    finally:
+        g.close()
