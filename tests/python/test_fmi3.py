@@ -3,6 +3,7 @@ the FMI 2.0 FMUs, simulated by fmpy with and without event mode, the closed loop
 FMI 2.0 loops, the samples on the time events, refusals and FMU states across processes."""
 
 import json
+import shutil
 import os
 import subprocess
 import sys
@@ -434,3 +435,15 @@ def test_fmi3_unknown_log_category_is_a_warning_and_logging_filters(fmu3_dir):
         assert _MESSAGES[seen:] == [], "logging off: nothing below an error"
     finally:
         g.close()
+
+
+def test_reference_fmusim_runs_every_fmi3_fmu_alone(fmu3_dir, thermal_fmus):
+    """The Reference-FMUs' fmusim, where one is installed ($FMUSIM or PATH): no package
+    registry distributes it, so a machine without it skips this test and says so."""
+    fmusim = os.environ.get("FMUSIM") or shutil.which("fmusim")
+    if not fmusim:
+        pytest.skip("no fmusim here ($FMUSIM or PATH): build it from the Reference-FMUs sources")
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "fmusim_check.py"),
+                        "--fmusim", fmusim, "--fmu-dir", fmu3_dir], capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert r.stdout.count("| ok |") >= 2 * len(REGISTERED)
