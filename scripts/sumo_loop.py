@@ -230,7 +230,7 @@ class Driven:
                     self.recoveries.append(event)
             if not ok and self.certified:
                 self.certified = False
-                if first and leader_id != self.leader:
+                if first and leader_id != self.leader and self.leader != "<start>":
                     cause = (f"new leader {leader_id or '(none in range)'} at gap {z:.2f} m, "
                              f"h = {h:.2f} m (cut-in, lane change or departure)")
                 elif self.lead_events and self.lead_events[-1]["t"] == round(t_k, 9):
@@ -238,6 +238,9 @@ class Driven:
                     how = (f"its speed jumped by {e['speed_jump']} m/s (Euler update)"
                            if "speed_jump" in e else f"it braked at {-e['accel']} m/s2")
                     cause = f"lead {e['leader']} left the class: {how}"
+                elif self.leader == "<start>":
+                    cause = (f"its takeover at gap {z:.2f} m to {leader_id or 'no leader'}, "
+                             f"h = {h:.2f} m: no certified input in its first step")
                 else:
                     cause = f"h = {h:.3f} m: no certified input, or measurements outside the class"
                 self.why = f"t = {t_k + s:.2f} s: {cause}"
@@ -313,6 +316,25 @@ def place(traci, vid, lane, target):
         lane, length = to, traci.lane.getLength(to)
     traci.vehicle.moveTo(vid, lane, min(max(target, 0.0), length))
     return lane, min(target, length)
+
+
+def origin(traci, vid, driven, origins):
+    """Where `vid` started on the road, measured from the start of the first departed
+    vehicle's first edge (for the time-space diagram; 0 where the road does not connect)."""
+    if vid not in origins:
+        edge = traci.vehicle.getRoadID(vid)
+        pos = traci.vehicle.getLanePosition(vid) - driven
+        ref = origins.setdefault("", edge)
+        at = 0.0
+        if edge != ref and not edge.startswith(":"):
+            try:
+                at = traci.simulation.getDistanceRoad(ref, 0.0, edge, 0.0, True)
+            except Exception:  # unreachable: libsumo raises its TraCIException
+                at = 0.0
+            if not (0.0 <= at < 1e7):
+                at = 0.0
+        origins[vid] = at + pos
+    return origins[vid]
 
 
 def end_time(traci, stop):
@@ -405,7 +427,7 @@ def run_dobscc(a, profiles):
     from fmpy import read_model_description  # noqa: F401  (fails early without fmpy)
     traci = start_sumo(a.sumocfg, a.step_length, [])
     dt = traci.simulation.getDeltaT()
-    driven, traces, leaders_seen, finished = {}, {}, {}, []
+    driven, traces, leaders_seen, finished, origins = {}, {}, {}, [], {}
     collisions, t_end = set(), end_time(traci, a.stop)
     seen_vtype = False
     try:
@@ -500,11 +522,14 @@ def run_dobscc(a, profiles):
                 d.placed = place(traci, vid, lane, pos + d.p - p_then) + (d.p,)
                 traci.vehicle.setPreviousSpeed(vid, d.v)
                 traci.vehicle.setSpeed(vid, d.v)
-                traces.setdefault(vid, []).append((round(t_k + dt, 9), d.odo0 + d.p, d.v))
+                traces.setdefault(vid, []).append(
+                    (round(t_k + dt, 9), origin(traci, vid, d.odo0 + d.p, origins) + d.p, d.v))
             for vid in ids:
                 if vid not in driven:
+                    odo = traci.vehicle.getDistance(vid)
                     traces.setdefault(vid, []).append(
-                        (round(t_k + dt, 9), traci.vehicle.getDistance(vid), traci.vehicle.getSpeed(vid)))
+                        (round(t_k + dt, 9), origin(traci, vid, odo, origins) + odo,
+                         traci.vehicle.getSpeed(vid)))
         if not seen_vtype:
             raise ScenarioError(f"{a.sumocfg}: no vehicle of vType '{a.vtype}' departed")
     finally:
@@ -533,7 +558,7 @@ def run_sumo_model(a, profiles, model):
                                                  + [add.name])]
     traci = start_sumo(a.sumocfg, a.step_length, extra)
     dt = traci.simulation.getDeltaT()
-    rec, traces, leaders, collisions, last_acc = {}, {}, {}, set(), {}
+    rec, traces, leaders, collisions, origins = {}, {}, {}, set(), {}
     t_end = end_time(traci, a.stop)
     try:
         while traci.simulation.getMinExpectedNumber() > 0:
@@ -553,8 +578,10 @@ def run_sumo_model(a, profiles, model):
             collisions |= {(c.collider, c.victim) for c in traci.simulation.getCollisions()}
             ids = traci.vehicle.getIDList()
             for vid in ids:
+                odo = traci.vehicle.getDistance(vid)
                 traces.setdefault(vid, []).append(
-                    (round(t_k + dt, 9), traci.vehicle.getDistance(vid), traci.vehicle.getSpeed(vid)))
+                    (round(t_k + dt, 9), origin(traci, vid, odo, origins) + odo,
+                     traci.vehicle.getSpeed(vid)))
                 if vid not in rec:
                     continue
                 r = rec[vid]
@@ -597,7 +624,7 @@ def plots(traces, driven_ids, out):
     ax.plot([], [], color="tab:blue", label="dobscc")
     ax.plot([], [], color="0.5", label="SUMO")
     ax.set_xlabel("t (s)")
-    ax.set_ylabel("distance driven (m)")
+    ax.set_ylabel("position along the road (m)")
     ax.set_title("time-space diagram")
     ax.legend()
     fig.tight_layout()

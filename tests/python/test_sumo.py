@@ -69,7 +69,7 @@ def test_highway_cut_ins_are_recoveries_and_nobody_collides(sumo_ready, tmp_path
     cut = [v for v in s["vehicles"] if v["recoveries"]]
     assert cut, "the highway makes at least one start outside the safe set"
     for v in cut:
-        assert not v["certified"] and "new leader" in v["why"], v
+        assert not v["certified"] and ("new leader" in v["why"] or "takeover" in v["why"]), v
         assert all(r["h"] < 0 for r in v["recoveries"])
     for v in s["vehicles"]:
         assert v["min_gap"] > 0, v
@@ -121,3 +121,17 @@ def test_bad_input_is_one_line_and_exit_2(sumo_ready, tmp_path):
         assert r.returncode == 2, (args, r.stderr)
         lines = [l for l in r.stderr.splitlines() if l.strip()]
         assert len(lines) == 1 and words in lines[0], (args, r.stderr)
+
+
+def test_readme_sumo_table_is_the_measured_one():
+    """The README's table comes from scripts/sumo_results.py (which rewrites it) and shows no
+    dobscc collision at any SUMO step in any bundled scenario."""
+    text = open(os.path.join(ROOT, "README.md")).read()
+    block = text.split("<!-- BEGIN SUMO -->")[1].split("<!-- END SUMO -->")[0]
+    rows = [r for r in block.splitlines() if r.startswith("| ") and not r.startswith("| scenario")]
+    seen = {(r.split("|")[1].strip(), r.split("|")[2].strip()) for r in rows}
+    assert seen == {(s, t) for s in ("platoon", "highway", "ring") for t in ("0.01", "0.1", "1.0")}
+    for r in rows:
+        assert r.split("|")[3].strip().startswith("0 ("), r
+    assert os.path.getsize(os.path.join(ROOT, "docs", "figures", "sumo_platoon_time_space.png")) > 10000
+    assert "| platoon |" in open(os.path.join(ROOT, "docs", "sumo-results.md")).read()
