@@ -195,7 +195,10 @@ class Driven:
         self.leader_changes = []
         self.lead_events = []
         self.leader = "<start>"
-        self.trace = []  # (t, distance driven, speed)
+        # SUMO's odometer at the takeover, and where the vehicle was last put in SUMO
+        # ((lane, position, our distance then), set by the loop)
+        self.odo0 = 0.0
+        self.placed = None
 
     def barrier(self, z, v, v_l):
         return z - self.d0 - self.T_h * v - v * v / (2 * self.b_e) + v_l * v_l / (2 * self.a_l)
@@ -449,7 +452,6 @@ def run_dobscc(a, profiles):
                 driven[vid] = Driven(vid, a.model, a.fmu_dir, {**limits, **a.sets}, v0, v_d, t_k,
                                      a.substeps)
                 driven[vid].odo0 = traci.vehicle.getDistance(vid)
-                driven[vid].placed = None
             for vid, pts in profiles.items():
                 if vid in traci.vehicle.getIDList():
                     traci.vehicle.setSpeedMode(vid, 0)

@@ -2,102 +2,29 @@
 //! the states it may be called in (the Reference FMUs' pattern), converts pointers to slices,
 //! runs inside `catch_unwind`, and never lets a panic or a NULL pointer cross the boundary.
 
-use std::any::Any;
-use std::cell::UnsafeCell;
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use std::sync::atomic::{AtomicBool, Ordering};
+
+use fmu_core::boundary::{
+    self, c_str, null_arg, slice, slice_mut, state_ref, store_state, too_many,
+};
 
 use libc::{c_char, c_int, size_t};
 
-use super::instance::{Component, Ctx, allowed, c_str};
+use super::instance::{Component, Ctx, allowed};
+
 use super::types::*;
 use super::{Kind, Log, resource_path};
+pub use fmu_core::boundary::{MAX_COUNT, quiet_panics};
 
-/// What an fmi2Component points to. Only shared references to it are ever made: the component
-/// is reached through the `UnsafeCell` by the one call that holds `busy`, so a call re-entering
-/// from the master's logger is refused instead of aliasing the instance.
-struct Handle {
-    busy: AtomicBool,
-    /// A copy of the instance's logger, for refusing re-entrant calls.
-    log: Ctx,
-    component: UnsafeCell<Box<dyn Component>>,
-}
-
-/// Largest element count accepted for any array argument (value references, categories, bytes
-/// of a serialized state): nothing is allocated or sliced for more.
-pub const MAX_COUNT: usize = 1 << 24;
-
-thread_local! {
-    /// Set while an fmi2 call runs on this thread.
-    static IN_CALL: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-}
-
-/// Panics inside an fmi2 call are caught and reported through the logger; the default hook
-/// would also print them on the host's stderr. Panics elsewhere in the host keep the hook they
-/// had.
-pub fn quiet_panics() {
-    static ONCE: std::sync::Once = std::sync::Once::new();
-    ONCE.call_once(|| {
-        let previous = std::panic::take_hook();
-        std::panic::set_hook(Box::new(move |info| {
-            if !IN_CALL.with(|c| c.get()) {
-                previous(info)
-            }
-        }))
-    });
-}
-
-/// What an fmi2FMUstate points to.
-struct StateBox(Box<dyn Any + Send>);
-
-fn panic_text(p: Box<dyn Any + Send>) -> String {
-    p.downcast_ref::<&str>()
-        .map(|s| s.to_string())
-        .or_else(|| p.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "unknown panic".into())
-}
-
-/// Runs `f` on the instance behind `c` when its state is in `mask`; NULL, a re-entrant call or
-/// an illegal call sequence gives fmi2Error, a panic gives fmi2Error with a log.
+/// Runs `f` on the instance behind `c` when its state is in `mask` (the shared boundary of
+/// `fmu_core::boundary`: NULL, re-entry, the state check and panics handled there).
 fn with(
     c: Fmi2Component,
     function: &str,
     mask: u32,
-    f: impl FnOnce(&mut dyn Component) -> Fmi2Status,
+    f: impl FnOnce(&mut (dyn Component + 'static)) -> Fmi2Status,
 ) -> Fmi2Status {
-    if c.is_null() {
-        return FMI2_ERROR;
-    }
-    // SAFETY: a non-NULL component was returned by fmi2Instantiate and not yet freed (FMI 2.0
-    // section 2.1.5); only shared references to the Handle exist.
-    let handle = unsafe { &*(c as *const Handle) };
-    if handle.busy.swap(true, Ordering::Acquire) {
-        handle.log.error(&format!(
-            "{function}: refused, called while another call on this instance is running (from the logger callback?)"
-        ));
-        return FMI2_ERROR;
-    }
-    // SAFETY: `busy` was false and is now ours: no other reference to the component exists
-    // until it is released below.
-    let component = unsafe { &mut *handle.component.get() };
-    IN_CALL.with(|c| c.set(true));
-    let run = || match component.check(function, mask) {
-        Ok(()) => f(component.as_mut()),
-        Err(status) => status,
-    };
-    let status = match catch_unwind(AssertUnwindSafe(run)) {
-        Ok(status) => status,
-        Err(p) => {
-            let msg = panic_text(p);
-            catch_unwind(AssertUnwindSafe(|| {
-                component.fail(function, &format!("internal error (panic): {msg}"))
-            }))
-            .unwrap_or(FMI2_ERROR)
-        }
-    };
-    IN_CALL.with(|c| c.set(false));
-    handle.busy.store(false, Ordering::Release);
-    status
+    boundary::with::<dyn Component>(c, function, mask, f)
 }
 
 /// One fmi2 function taking a component: its C name, the arguments, the states it may be
@@ -116,48 +43,6 @@ macro_rules! fmi2_function {
             with($c, stringify!($name), allowed::$mask, |$comp| $body)
         }
     };
-}
-
-/// A slice from a C array; None when the pointer is NULL but n > 0.
-///
-/// # Safety
-/// `p` is NULL or points to `n` valid elements.
-unsafe fn slice<'a, T>(p: *const T, n: size_t) -> Option<&'a [T]> {
-    if n == 0 {
-        Some(&[])
-    } else if p.is_null() || n > MAX_COUNT {
-        None
-    } else {
-        // SAFETY: guaranteed by the caller.
-        Some(unsafe { std::slice::from_raw_parts(p, n) })
-    }
-}
-
-/// # Safety
-/// `p` is NULL or points to `n` writable elements.
-unsafe fn slice_mut<'a, T>(p: *mut T, n: size_t) -> Option<&'a mut [T]> {
-    if n == 0 {
-        Some(&mut [])
-    } else if p.is_null() || n > MAX_COUNT {
-        None
-    } else {
-        // SAFETY: guaranteed by the caller.
-        Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
-    }
-}
-
-fn null_arg(comp: &mut dyn Component, function: &str, what: &str) -> Fmi2Status {
-    comp.fail(function, &format!("{what} is NULL"))
-}
-
-/// Refuses an element count beyond [`MAX_COUNT`] before anything is sliced or allocated.
-fn too_many(comp: &mut dyn Component, function: &str, what: &str, n: size_t) -> Option<Fmi2Status> {
-    (n > MAX_COUNT).then(|| {
-        comp.fail(
-            function,
-            &format!("{what} = {n} exceeds the limit {MAX_COUNT}"),
-        )
-    })
 }
 
 #[unsafe(no_mangle)]
@@ -238,13 +123,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
             ctx.debug(&format!("resources at {:?}", resource_path(uri)));
         }
         ctx.event(&format!("instantiated {} as '{name}'", entry.identifier));
-        quiet_panics();
-        let handle = Box::new(Handle {
-            busy: AtomicBool::new(false),
-            log: ctx.clone(),
-            component: UnsafeCell::new((entry.create)(ctx, guid)),
-        });
-        Box::into_raw(handle) as Fmi2Component
+        boundary::into_raw::<dyn Component>(Box::new(ctx.clone()), (entry.create)(ctx, guid))
     }));
     result.unwrap_or(std::ptr::null_mut())
 }
@@ -253,22 +132,9 @@ pub unsafe extern "C" fn fmi2Instantiate(
 /// `c` is NULL or from fmi2Instantiate and not yet freed.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
-    if c.is_null() {
-        return;
-    }
-    // SAFETY: a non-NULL component came from fmi2Instantiate and is not yet freed.
-    let handle = unsafe { &*(c as *const Handle) };
-    if handle.busy.swap(true, Ordering::Acquire) {
-        handle.log.error(
-            "fmi2FreeInstance: refused, called while another call on this instance is running",
-        );
-        return;
-    }
-    let _ = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: `c` came from Box::into_raw in fmi2Instantiate and is freed once (FMI contract);
-        // no other call is running on it (busy was false).
-        drop(unsafe { Box::from_raw(c as *mut Handle) });
-    }));
+    // SAFETY: `c` is NULL or came from into_raw::<dyn Component> in the instantiate function
+    // and is not yet freed (FMI contract).
+    unsafe { boundary::free::<dyn Component>(c, "fmi2FreeInstance") }
 }
 
 fmi2_function! {
@@ -418,35 +284,6 @@ fmi2_function! {
 }
 }
 
-/// Puts `snapshot` into the slot `*state`: a new state when it holds NULL, else the existing
-/// one is overwritten in place (fmi2GetFMUstate / fmi2DeSerializeFMUstate semantics).
-///
-/// # Safety
-/// `state` is a valid pointer whose target is NULL or a state created by this library.
-unsafe fn store_state(state: *mut Fmi2FmuState, snapshot: Box<dyn Any + Send>) {
-    // SAFETY: guaranteed by the caller.
-    unsafe {
-        if (*state).is_null() {
-            *state = Box::into_raw(Box::new(StateBox(snapshot))) as Fmi2FmuState;
-        } else {
-            (*((*state) as *mut StateBox)).0 = snapshot;
-        }
-    }
-}
-
-/// The state behind an fmi2FMUstate, or None for NULL.
-///
-/// # Safety
-/// `state` is NULL or was created by this library and not freed.
-unsafe fn state_ref<'a>(state: Fmi2FmuState) -> Option<&'a (dyn Any + Send)> {
-    if state.is_null() {
-        None
-    } else {
-        // SAFETY: guaranteed by the caller.
-        Some(unsafe { &*(*(state as *const StateBox)).0 })
-    }
-}
-
 fmi2_function! {
     fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FmuState) [SET_STATE] |comp| {
     // SAFETY: `state` was returned by fmi2GetFMUstate or fmi2DeSerializeFMUstate.
@@ -460,12 +297,7 @@ fmi2_function! {
 fmi2_function! {
     fn fmi2FreeFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) [ANY] |_| {
     // SAFETY: `state` is NULL or points to NULL or to a state this library created.
-        unsafe {
-            if !state.is_null() && !(*state).is_null() {
-                drop(Box::from_raw((*state) as *mut StateBox));
-                *state = std::ptr::null_mut();
-            }
-        }
+        unsafe { boundary::free_state(state) };
         FMI2_OK
 }
 }

@@ -4,8 +4,11 @@
 //! state in one place ([`Instance::fail`]).
 
 use std::any::Any;
-use std::ffi::{CStr, CString};
+use std::ffi::CString;
 
+use fmu_core::LogFilter;
+use fmu_core::boundary::Guarded;
+pub use fmu_core::boundary::c_str;
 use fmu_core::engine::{Engine, Phase, Snapshot, StateFormat};
 
 use super::types::*;
@@ -76,8 +79,7 @@ pub struct Ctx {
     logger: Fmi2CallbackLogger,
     env: Fmi2ComponentEnvironment,
     name: CString,
-    logging_on: bool,
-    enabled: [bool; 4],
+    filter: LogFilter,
 }
 
 // SAFETY: the component environment is an opaque pointer owned by the master, only passed back
@@ -95,29 +97,13 @@ impl Ctx {
             logger,
             env,
             name: CString::new(name.replace('\0', "")).unwrap_or_default(),
-            logging_on,
-            enabled: [true; 4],
+            filter: LogFilter::new(logging_on),
         }
     }
 
-    /// Enables the named categories (all when empty); returns the names it does not know, which
-    /// are ignored.
+    /// Enables the named categories (all when empty); returns the names it does not know.
     pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Vec<String> {
-        self.logging_on = on;
-        if categories.is_empty() {
-            self.enabled = [true; 4];
-            return Vec::new();
-        }
-        let mut enabled = [false; 4];
-        let mut unknown = Vec::new();
-        for c in categories {
-            match LOG_CATEGORIES.iter().position(|n| n == c) {
-                Some(i) => enabled[i] = true,
-                None => unknown.push(c.clone()),
-            }
-        }
-        self.enabled = enabled;
-        unknown
+        self.filter.set(on, categories)
     }
 
     /// Logs whatever the logging settings (for a warning the master must see).
@@ -131,8 +117,7 @@ impl Ctx {
 
     fn emit_with(&self, status: Fmi2Status, category: usize, msg: &str, force: bool) {
         let Some(logger) = self.logger else { return };
-        let forced = force || status >= FMI2_ERROR;
-        if !forced && !(self.logging_on && (self.enabled[category] || self.enabled[3])) {
+        if !self.filter.passes(category, force || status >= FMI2_ERROR) {
             return;
         }
         let cat = CString::new(LOG_CATEGORIES[category]).unwrap_or_default();
@@ -185,10 +170,8 @@ const STATE_FORMAT: StateFormat = StateFormat {
 };
 
 /// Model-independent operations the C exports call.
-pub trait Component: Send {
+pub trait Component: Guarded {
     fn ctx(&self) -> &Ctx;
-    /// Logs `function: msg` and moves the instance to Error (the one escalation path).
-    fn fail(&mut self, function: &str, msg: &str) -> Fmi2Status;
     fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Fmi2Status;
     fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Fmi2Status;
     fn enter_initialization(&mut self) -> Fmi2Status;
@@ -199,7 +182,6 @@ pub trait Component: Send {
     fn set(&mut self, function: &str, kind: Kind, vrs: &[u32], values: &[f64]) -> Fmi2Status;
     fn do_step(&mut self, t: f64, h: f64) -> Fmi2Status;
     fn unsupported(&mut self, function: &str) -> Fmi2Status;
-    fn check(&mut self, function: &str, mask: u32) -> Result<(), Fmi2Status>;
     fn last_successful_time(&mut self) -> Result<f64, Fmi2Status>;
     fn terminated(&mut self) -> Result<bool, Fmi2Status>;
     fn get_fmu_state(&mut self) -> Result<Box<dyn Any + Send>, Fmi2Status>;
@@ -259,11 +241,8 @@ impl<M: FmuModel> Instance<M> {
     }
 }
 
-impl<M: FmuModel> Component for Instance<M> {
-    fn ctx(&self) -> &Ctx {
-        &self.ctx
-    }
-
+/// The boundary's view of an instance: the state check and the one escalation path.
+impl<M: FmuModel> Guarded for Instance<M> {
     fn fail(&mut self, function: &str, msg: &str) -> Fmi2Status {
         self.ctx
             .error(&format!("{} {function}: {msg}", M::info().identifier));
@@ -280,6 +259,12 @@ impl<M: FmuModel> Component for Instance<M> {
             return Err(self.fail(function, &msg));
         }
         Ok(())
+    }
+}
+
+impl<M: FmuModel> Component for Instance<M> {
+    fn ctx(&self) -> &Ctx {
+        &self.ctx
     }
 
     fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Fmi2Status {
@@ -400,18 +385,5 @@ impl<M: FmuModel> Component for Instance<M> {
             })),
             Err(e) => Err(self.fail("fmi2DeSerializeFMUstate", &e)),
         }
-    }
-}
-
-/// Reads a C string, or None for NULL.
-///
-/// # Safety
-/// `p` is NULL or a valid NUL-terminated string.
-pub unsafe fn c_str(p: Fmi2String) -> Option<String> {
-    if p.is_null() {
-        None
-    } else {
-        // SAFETY: guaranteed by the caller.
-        Some(unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned())
     }
 }

@@ -4,101 +4,29 @@
 //! NULL pointer cross the boundary. Model Exchange, Scheduled Execution, clocks and
 //! derivatives are not provided: those calls log why and return fmi3Error.
 
-use std::any::Any;
-use std::cell::UnsafeCell;
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use std::sync::atomic::{AtomicBool, Ordering};
+
+use fmu_core::boundary::{
+    self, c_str, null_arg, slice, slice_mut, state_ref, store_state, too_many,
+};
 
 use libc::{c_char, size_t};
 
-use super::instance::{Component, Ctx, Options, allowed, c_str};
+use super::instance::{Component, Ctx, Options, allowed};
+
 use super::types::*;
 use super::{Kind, Log};
+pub use fmu_core::boundary::{MAX_COUNT, quiet_panics};
 
-/// What an fmi3Instance points to. Only shared references to it are ever made: the component
-/// is reached through the `UnsafeCell` by the one call that holds `busy`, so a call re-entering
-/// from the master's logger is refused instead of aliasing the instance.
-struct Handle {
-    busy: AtomicBool,
-    /// A copy of the instance's logger, for refusing re-entrant calls.
-    log: Ctx,
-    component: UnsafeCell<Box<dyn Component>>,
-}
-
-/// Largest element count accepted for any array argument (value references, categories, bytes
-/// of a serialized state): nothing is allocated or sliced for more.
-pub const MAX_COUNT: usize = 1 << 24;
-
-thread_local! {
-    /// Set while an fmi3 call runs on this thread.
-    static IN_CALL: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-}
-
-/// Panics inside an fmi3 call are caught and reported through the logger; the default hook
-/// would also print them on the host's stderr. Panics elsewhere keep the hook they had.
-pub fn quiet_panics() {
-    static ONCE: std::sync::Once = std::sync::Once::new();
-    ONCE.call_once(|| {
-        let previous = std::panic::take_hook();
-        std::panic::set_hook(Box::new(move |info| {
-            if !IN_CALL.with(|c| c.get()) {
-                previous(info)
-            }
-        }))
-    });
-}
-
-/// What an fmi3FMUState points to.
-struct StateBox(Box<dyn Any + Send>);
-
-fn panic_text(p: Box<dyn Any + Send>) -> String {
-    p.downcast_ref::<&str>()
-        .map(|s| s.to_string())
-        .or_else(|| p.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "unknown panic".into())
-}
-
-/// Runs `f` on the instance behind `c` when its state is in `mask`; NULL, a re-entrant call or
-/// an illegal call sequence gives fmi3Error, a panic gives fmi3Error with a log.
+/// Runs `f` on the instance behind `c` when its state is in `mask` (the shared boundary of
+/// `fmu_core::boundary`: NULL, re-entry, the state check and panics handled there).
 fn with(
     c: Fmi3Instance,
     function: &str,
     mask: u32,
-    f: impl FnOnce(&mut dyn Component) -> Fmi3Status,
+    f: impl FnOnce(&mut (dyn Component + 'static)) -> Fmi3Status,
 ) -> Fmi3Status {
-    if c.is_null() {
-        return FMI3_ERROR;
-    }
-    // SAFETY: a non-NULL instance was returned by fmi3InstantiateCoSimulation and not yet
-    // freed (FMI 3.0 section 2.3.1); only shared references to the Handle exist.
-    let handle = unsafe { &*(c as *const Handle) };
-    if handle.busy.swap(true, Ordering::Acquire) {
-        handle.log.error(&format!(
-            "{function}: refused, called while another call on this instance is running (from the logger callback?)"
-        ));
-        return FMI3_ERROR;
-    }
-    // SAFETY: `busy` was false and is now ours: no other reference to the component exists
-    // until it is released below.
-    let component = unsafe { &mut *handle.component.get() };
-    IN_CALL.with(|c| c.set(true));
-    let run = || match component.check(function, mask) {
-        Ok(()) => f(component.as_mut()),
-        Err(status) => status,
-    };
-    let status = match catch_unwind(AssertUnwindSafe(run)) {
-        Ok(status) => status,
-        Err(p) => {
-            let msg = panic_text(p);
-            catch_unwind(AssertUnwindSafe(|| {
-                component.fail(function, &format!("internal error (panic): {msg}"))
-            }))
-            .unwrap_or(FMI3_ERROR)
-        }
-    };
-    IN_CALL.with(|c| c.set(false));
-    handle.busy.store(false, Ordering::Release);
-    status
+    boundary::with::<dyn Component>(c, function, mask, f)
 }
 
 /// One fmi3 function taking an instance: its C name, the arguments, the states it may be
@@ -135,48 +63,6 @@ macro_rules! fmi3_no_variables {
             fn $name(c: Fmi3Instance, vr: *const Fmi3ValueReference, nvr: size_t $(, $arg: $ty)*) [$mask] |comp| no_variables(comp, stringify!($name), vr, nvr)
         }
     )+};
-}
-
-/// A slice from a C array; None when the pointer is NULL but n > 0.
-///
-/// # Safety
-/// `p` is NULL or points to `n` valid elements.
-unsafe fn slice<'a, T>(p: *const T, n: size_t) -> Option<&'a [T]> {
-    if n == 0 {
-        Some(&[])
-    } else if p.is_null() || n > MAX_COUNT {
-        None
-    } else {
-        // SAFETY: guaranteed by the caller.
-        Some(unsafe { std::slice::from_raw_parts(p, n) })
-    }
-}
-
-/// # Safety
-/// `p` is NULL or points to `n` writable elements.
-unsafe fn slice_mut<'a, T>(p: *mut T, n: size_t) -> Option<&'a mut [T]> {
-    if n == 0 {
-        Some(&mut [])
-    } else if p.is_null() || n > MAX_COUNT {
-        None
-    } else {
-        // SAFETY: guaranteed by the caller.
-        Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
-    }
-}
-
-fn null_arg(comp: &mut dyn Component, function: &str, what: &str) -> Fmi3Status {
-    comp.fail(function, &format!("{what} is NULL"))
-}
-
-/// Refuses an element count beyond [`MAX_COUNT`] before anything is sliced or allocated.
-fn too_many(comp: &mut dyn Component, function: &str, what: &str, n: size_t) -> Option<Fmi3Status> {
-    (n > MAX_COUNT).then(|| {
-        comp.fail(
-            function,
-            &format!("{what} = {n} exceeds the limit {MAX_COUNT}"),
-        )
-    })
 }
 
 /// Writes `value` through `p` when it is not NULL (optional out-arguments).
@@ -240,13 +126,7 @@ fn instantiate(
         "instantiated {} as '{name}' (eventModeUsed = {}, earlyReturnAllowed = {})",
         entry.identifier, options.event_mode_used, options.early_return_allowed
     ));
-    quiet_panics();
-    let handle = Box::new(Handle {
-        busy: AtomicBool::new(false),
-        log: ctx.clone(),
-        component: UnsafeCell::new((entry.create)(ctx, token, options)),
-    });
-    Box::into_raw(handle) as Fmi3Instance
+    boundary::into_raw::<dyn Component>(Box::new(ctx.clone()), (entry.create)(ctx, token, options))
 }
 
 /// # Safety
@@ -352,22 +232,9 @@ pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
 /// `c` is NULL or from fmi3InstantiateCoSimulation and not yet freed.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3FreeInstance(c: Fmi3Instance) {
-    if c.is_null() {
-        return;
-    }
-    // SAFETY: a non-NULL instance came from fmi3InstantiateCoSimulation and is not yet freed.
-    let handle = unsafe { &*(c as *const Handle) };
-    if handle.busy.swap(true, Ordering::Acquire) {
-        handle.log.error(
-            "fmi3FreeInstance: refused, called while another call on this instance is running",
-        );
-        return;
-    }
-    let _ = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: `c` came from Box::into_raw in fmi3InstantiateCoSimulation and is freed once
-        // (FMI contract); no other call is running on it (busy was false).
-        drop(unsafe { Box::from_raw(c as *mut Handle) });
-    }));
+    // SAFETY: `c` is NULL or came from into_raw::<dyn Component> in the instantiate function
+    // and is not yet freed (FMI contract).
+    unsafe { boundary::free::<dyn Component>(c, "fmi3FreeInstance") }
 }
 
 fmi3_function! {
@@ -618,35 +485,6 @@ fmi3_function! {
     }
 }
 
-/// Puts `snapshot` into the slot `*state`: a new state when it holds NULL, else the existing
-/// one is overwritten in place (fmi3GetFMUState / fmi3DeserializeFMUState semantics).
-///
-/// # Safety
-/// `state` is a valid pointer whose target is NULL or a state created by this library.
-unsafe fn store_state(state: *mut Fmi3FmuState, snapshot: Box<dyn Any + Send>) {
-    // SAFETY: guaranteed by the caller.
-    unsafe {
-        if (*state).is_null() {
-            *state = Box::into_raw(Box::new(StateBox(snapshot))) as Fmi3FmuState;
-        } else {
-            (*((*state) as *mut StateBox)).0 = snapshot;
-        }
-    }
-}
-
-/// The state behind an fmi3FMUState, or None for NULL.
-///
-/// # Safety
-/// `state` is NULL or was created by this library and not freed.
-unsafe fn state_ref<'a>(state: Fmi3FmuState) -> Option<&'a (dyn Any + Send)> {
-    if state.is_null() {
-        None
-    } else {
-        // SAFETY: guaranteed by the caller.
-        Some(unsafe { &*(*(state as *const StateBox)).0 })
-    }
-}
-
 fmi3_function! {
     fn fmi3GetFMUState(c: Fmi3Instance, state: *mut Fmi3FmuState) [GET_STATE] |comp| {
         if state.is_null() {
@@ -677,12 +515,7 @@ fmi3_function! {
 fmi3_function! {
     fn fmi3FreeFMUState(c: Fmi3Instance, state: *mut Fmi3FmuState) [ANY] |_| {
         // SAFETY: `state` is NULL or points to NULL or to a state this library created.
-        unsafe {
-            if !state.is_null() && !(*state).is_null() {
-                drop(Box::from_raw((*state) as *mut StateBox));
-                *state = std::ptr::null_mut();
-            }
-        }
+        unsafe { boundary::free_state(state) };
         FMI3_OK
     }
 }

@@ -12,8 +12,11 @@
 //! when the master allows it.
 
 use std::any::Any;
-use std::ffi::{CStr, CString};
+use std::ffi::CString;
 
+use fmu_core::LogFilter;
+use fmu_core::boundary::Guarded;
+pub use fmu_core::boundary::c_str;
 use fmu_core::engine::{Engine, Phase, Snapshot, StateFormat};
 
 use super::types::*;
@@ -89,8 +92,7 @@ pub struct Ctx {
     logger: Fmi3LogMessageCallback,
     env: Fmi3InstanceEnvironment,
     name: String,
-    logging_on: bool,
-    enabled: [bool; 4],
+    filter: LogFilter,
 }
 
 // SAFETY: the instance environment is an opaque pointer owned by the master, only passed back
@@ -108,28 +110,13 @@ impl Ctx {
             logger,
             env,
             name: name.replace('\0', ""),
-            logging_on,
-            enabled: [true; 4],
+            filter: LogFilter::new(logging_on),
         }
     }
 
     /// Enables the named categories (all when empty); returns the names it does not know.
     pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Vec<String> {
-        self.logging_on = on;
-        if categories.is_empty() {
-            self.enabled = [true; 4];
-            return Vec::new();
-        }
-        let mut enabled = [false; 4];
-        let mut unknown = Vec::new();
-        for c in categories {
-            match LOG_CATEGORIES.iter().position(|n| n == c) {
-                Some(i) => enabled[i] = true,
-                None => unknown.push(c.clone()),
-            }
-        }
-        self.enabled = enabled;
-        unknown
+        self.filter.set(on, categories)
     }
 
     /// Logs whatever the logging settings (for a warning the master must see).
@@ -143,8 +130,7 @@ impl Ctx {
 
     fn emit_with(&self, status: Fmi3Status, category: usize, msg: &str, force: bool) {
         let Some(logger) = self.logger else { return };
-        let forced = force || status >= FMI3_ERROR;
-        if !forced && !(self.logging_on && (self.enabled[category] || self.enabled[3])) {
+        if !self.filter.passes(category, force || status >= FMI3_ERROR) {
             return;
         }
         let cat = CString::new(LOG_CATEGORIES[category]).unwrap_or_default();
@@ -199,11 +185,8 @@ const STATE_FORMAT: StateFormat = StateFormat {
 };
 
 /// Model-independent operations the C exports call.
-pub trait Component: Send {
+pub trait Component: Guarded {
     fn ctx(&self) -> &Ctx;
-    /// Logs `function: msg` and moves the instance to Error (the one escalation path).
-    fn fail(&mut self, function: &str, msg: &str) -> Fmi3Status;
-    fn check(&mut self, function: &str, mask: u32) -> Result<(), Fmi3Status>;
     fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Fmi3Status;
     fn enter_initialization(&mut self, start: f64, stop: Option<f64>) -> Fmi3Status;
     fn exit_initialization(&mut self) -> Fmi3Status;
@@ -298,11 +281,8 @@ impl<M: FmuModel> Instance<M> {
     }
 }
 
-impl<M: FmuModel> Component for Instance<M> {
-    fn ctx(&self) -> &Ctx {
-        &self.ctx
-    }
-
+/// The boundary's view of an instance: the state check and the one escalation path.
+impl<M: FmuModel> Guarded for Instance<M> {
     fn fail(&mut self, function: &str, msg: &str) -> Fmi3Status {
         self.ctx
             .error(&format!("{} {function}: {msg}", M::info().identifier));
@@ -319,6 +299,12 @@ impl<M: FmuModel> Component for Instance<M> {
             return Err(self.fail(function, &msg));
         }
         Ok(())
+    }
+}
+
+impl<M: FmuModel> Component for Instance<M> {
+    fn ctx(&self) -> &Ctx {
+        &self.ctx
     }
 
     fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Fmi3Status {
@@ -572,18 +558,5 @@ impl<M: FmuModel> Component for Instance<M> {
             state,
             next_event: (flag == 1.0).then_some(next),
         }))
-    }
-}
-
-/// Reads a C string, or None for NULL.
-///
-/// # Safety
-/// `p` is NULL or a valid NUL-terminated string.
-pub unsafe fn c_str(p: Fmi3String) -> Option<String> {
-    if p.is_null() {
-        None
-    } else {
-        // SAFETY: guaranteed by the caller.
-        Some(unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned())
     }
 }

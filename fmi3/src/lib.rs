@@ -45,17 +45,7 @@ macro_rules! export_models {
 /// The instantiation token: a hash of the model description without it, so it changes
 /// whenever the interface does.
 pub fn token<M: FmuModel>() -> String {
-    let xml = xml::model_description::<M>("");
-    let a = fnv1a(xml.as_bytes(), 0xcbf2_9ce4_8422_2325);
-    let b = fnv1a(xml.as_bytes(), 0x6c62_272e_07bb_0142);
-    format!(
-        "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
-        a >> 32,
-        (a >> 16) & 0xffff,
-        a & 0xffff,
-        b >> 48,
-        b & 0xffff_ffff_ffff
-    )
+    fmu_core::xml::identity(&xml::model_description::<M>(""))
 }
 
 /// How the library creates an instance of one of its models.

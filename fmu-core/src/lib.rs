@@ -7,6 +7,7 @@
 //! `fmi2-export` (FMI 2.0) and `fmi3-export` (FMI 3.0) add the C ABI and the state machine of
 //! their version.
 
+pub mod boundary;
 pub mod check;
 pub mod docs;
 pub mod engine;
@@ -167,6 +168,49 @@ impl ModelInfo {
         "Errors: illegal call sequences, invalid values, refused steps",
         "Everything, including per-step diagnostics",
     ];
+}
+
+/// Which messages reach the master's logger: `loggingOn` and the enabled categories of
+/// [`LOG_CATEGORIES`] (fmi2SetDebugLogging, fmi3SetDebugLogging). Errors always pass.
+#[derive(Clone, Copy, Debug)]
+pub struct LogFilter {
+    logging_on: bool,
+    enabled: [bool; 4],
+}
+
+impl LogFilter {
+    pub fn new(logging_on: bool) -> Self {
+        Self {
+            logging_on,
+            enabled: [true; 4],
+        }
+    }
+
+    /// Enables the named categories (all when empty); returns the names it does not know, which
+    /// are ignored.
+    pub fn set(&mut self, on: bool, categories: &[String]) -> Vec<String> {
+        self.logging_on = on;
+        if categories.is_empty() {
+            self.enabled = [true; 4];
+            return Vec::new();
+        }
+        let mut enabled = [false; 4];
+        let mut unknown = Vec::new();
+        for c in categories {
+            match LOG_CATEGORIES.iter().position(|n| n == c) {
+                Some(i) => enabled[i] = true,
+                None => unknown.push(c.clone()),
+            }
+        }
+        self.enabled = enabled;
+        unknown
+    }
+
+    /// Whether a message of `category` (an index into [`LOG_CATEGORIES`]) passes; `forced`
+    /// (an error, a warning the master must see) always does.
+    pub fn passes(&self, category: usize, forced: bool) -> bool {
+        forced || (self.logging_on && (self.enabled[category] || self.enabled[3]))
+    }
 }
 
 /// Where a model reports what happened: the FMI version's logger (category and status are the

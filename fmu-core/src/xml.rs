@@ -100,3 +100,18 @@ pub fn default_experiment(w: &mut Writer<Vec<u8>>, info: &ModelInfo) {
         )),
     );
 }
+
+/// A GUID-shaped identity of a model description: two FNV-1a hashes of its text (so it changes
+/// whenever the interface does). FMI 2.0's guid and FMI 3.0's instantiationToken.
+pub fn identity(description: &str) -> String {
+    let a = crate::fnv1a(description.as_bytes(), 0xcbf2_9ce4_8422_2325);
+    let b = crate::fnv1a(description.as_bytes(), 0x6c62_272e_07bb_0142);
+    format!(
+        "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
+        a >> 32,
+        (a >> 16) & 0xffff,
+        a & 0xffff,
+        b >> 48,
+        b & 0xffff_ffff_ffff
+    )
+}

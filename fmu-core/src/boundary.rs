@@ -1,0 +1,253 @@
+//! What the C boundary of every FMI version shares: the handle behind an instance pointer (one
+//! call at a time, a re-entrant call refused), panics caught and logged, slices from C arrays
+//! with their NULL and count checks, FMU state boxes and C strings. The adapters' exports are
+//! thin functions over these; this module and the adapters' exports are the only unsafe code.
+
+use std::any::Any;
+use std::cell::UnsafeCell;
+use std::ffi::CStr;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use libc::{c_char, c_void, size_t};
+
+use crate::Log;
+
+/// A status as both versions' C ABIs return it (their status enums are C ints, with Error 3).
+pub type Status = libc::c_int;
+pub const ERROR: Status = 3;
+
+/// Largest element count accepted for any array argument (value references, categories, bytes
+/// of a serialized state): nothing is allocated or sliced for more.
+pub const MAX_COUNT: usize = 1 << 24;
+
+/// The part of an adapter's instance the boundary needs.
+pub trait Guarded: Send {
+    /// Whether `function` may be called in the instance's state (`mask` of the adapter's
+    /// states); logs and returns the error status when not.
+    fn check(&mut self, function: &str, mask: u32) -> Result<(), Status>;
+    /// Logs `function: msg`, moves the instance to its error state, returns the error status.
+    fn fail(&mut self, function: &str, msg: &str) -> Status;
+}
+
+/// What an instance pointer points to. Only shared references to it are ever made: the
+/// component is reached through the `UnsafeCell` by the one call that holds `busy`, so a call
+/// re-entering from the master's logger is refused instead of aliasing the instance.
+pub struct Handle<C: ?Sized> {
+    busy: AtomicBool,
+    /// A copy of the instance's logger, for refusing re-entrant calls.
+    log: Box<dyn Log + Send>,
+    component: UnsafeCell<Box<C>>,
+}
+
+thread_local! {
+    /// Set while an FMI call runs on this thread.
+    static IN_CALL: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Panics inside an FMI call are caught and reported through the logger; the default hook
+/// would also print them on the host's stderr. Panics elsewhere in the host keep the hook they
+/// had.
+pub fn quiet_panics() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !IN_CALL.with(|c| c.get()) {
+                previous(info)
+            }
+        }))
+    });
+}
+
+fn panic_text(p: Box<dyn Any + Send>) -> String {
+    p.downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| p.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".into())
+}
+
+/// A new instance pointer owning `component` (freed by [`free`]).
+pub fn into_raw<C: ?Sized>(log: Box<dyn Log + Send>, component: Box<C>) -> *mut c_void {
+    quiet_panics();
+    Box::into_raw(Box::new(Handle {
+        busy: AtomicBool::new(false),
+        log,
+        component: UnsafeCell::new(component),
+    })) as *mut c_void
+}
+
+/// Runs `f` on the instance behind `instance` when its state is in `mask`: NULL, a re-entrant
+/// call or an illegal call sequence gives the error status, a panic the error status with a
+/// log.
+pub fn with<C: Guarded + ?Sized>(
+    instance: *mut c_void,
+    function: &str,
+    mask: u32,
+    f: impl FnOnce(&mut C) -> Status,
+) -> Status {
+    if instance.is_null() {
+        return ERROR;
+    }
+    // SAFETY: a non-NULL instance was returned by the adapter's instantiate (into_raw of a
+    // Handle<C>) and not yet freed (FMI contract); only shared references to the Handle exist.
+    let handle = unsafe { &*(instance as *const Handle<C>) };
+    if handle.busy.swap(true, Ordering::Acquire) {
+        handle.log.error(&format!(
+            "{function}: refused, called while another call on this instance is running (from the logger callback?)"
+        ));
+        return ERROR;
+    }
+    // SAFETY: `busy` was false and is now ours: no other reference to the component exists
+    // until it is released below.
+    let component = unsafe { &mut *handle.component.get() };
+    IN_CALL.with(|c| c.set(true));
+    let run = || match component.check(function, mask) {
+        Ok(()) => f(component.as_mut()),
+        Err(status) => status,
+    };
+    let status = match catch_unwind(AssertUnwindSafe(run)) {
+        Ok(status) => status,
+        Err(p) => {
+            let msg = panic_text(p);
+            catch_unwind(AssertUnwindSafe(|| {
+                component.fail(function, &format!("internal error (panic): {msg}"))
+            }))
+            .unwrap_or(ERROR)
+        }
+    };
+    IN_CALL.with(|c| c.set(false));
+    handle.busy.store(false, Ordering::Release);
+    status
+}
+
+/// Frees the instance behind `instance` (NULL: nothing); refused while a call runs on it.
+///
+/// # Safety
+/// `instance` is NULL or from [`into_raw`] with the same `C`, and not yet freed.
+pub unsafe fn free<C: ?Sized>(instance: *mut c_void, function: &str) {
+    if instance.is_null() {
+        return;
+    }
+    // SAFETY: guaranteed by the caller.
+    let handle = unsafe { &*(instance as *const Handle<C>) };
+    if handle.busy.swap(true, Ordering::Acquire) {
+        handle.log.error(&format!(
+            "{function}: refused, called while another call on this instance is running"
+        ));
+        return;
+    }
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: `instance` came from Box::into_raw in into_raw and is freed once (FMI
+        // contract); no other call is running on it (busy was false).
+        drop(unsafe { Box::from_raw(instance as *mut Handle<C>) });
+    }));
+}
+
+/// A slice from a C array; None when the pointer is NULL but n > 0, or n is above
+/// [`MAX_COUNT`].
+///
+/// # Safety
+/// `p` is NULL or points to `n` valid elements.
+pub unsafe fn slice<'a, T>(p: *const T, n: size_t) -> Option<&'a [T]> {
+    if n == 0 {
+        Some(&[])
+    } else if p.is_null() || n > MAX_COUNT {
+        None
+    } else {
+        // SAFETY: guaranteed by the caller.
+        Some(unsafe { std::slice::from_raw_parts(p, n) })
+    }
+}
+
+/// # Safety
+/// `p` is NULL or points to `n` writable elements.
+pub unsafe fn slice_mut<'a, T>(p: *mut T, n: size_t) -> Option<&'a mut [T]> {
+    if n == 0 {
+        Some(&mut [])
+    } else if p.is_null() || n > MAX_COUNT {
+        None
+    } else {
+        // SAFETY: guaranteed by the caller.
+        Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
+    }
+}
+
+/// `what is NULL`, logged as the call's error.
+pub fn null_arg<C: Guarded + ?Sized>(comp: &mut C, function: &str, what: &str) -> Status {
+    comp.fail(function, &format!("{what} is NULL"))
+}
+
+/// Refuses an element count beyond [`MAX_COUNT`] before anything is sliced or allocated.
+pub fn too_many<C: Guarded + ?Sized>(
+    comp: &mut C,
+    function: &str,
+    what: &str,
+    n: size_t,
+) -> Option<Status> {
+    (n > MAX_COUNT).then(|| {
+        comp.fail(
+            function,
+            &format!("{what} = {n} exceeds the limit {MAX_COUNT}"),
+        )
+    })
+}
+
+/// What an FMU state pointer points to.
+struct StateBox(Box<dyn Any + Send>);
+
+/// Puts `snapshot` into the slot `*state`: a new state when it holds NULL, else the existing
+/// one is overwritten in place (GetFMUState / DeserializeFMUState semantics of both versions).
+///
+/// # Safety
+/// `state` is a valid pointer whose target is NULL or a state created by this function.
+pub unsafe fn store_state(state: *mut *mut c_void, snapshot: Box<dyn Any + Send>) {
+    // SAFETY: guaranteed by the caller.
+    unsafe {
+        if (*state).is_null() {
+            *state = Box::into_raw(Box::new(StateBox(snapshot))) as *mut c_void;
+        } else {
+            (*((*state) as *mut StateBox)).0 = snapshot;
+        }
+    }
+}
+
+/// The state behind an FMU state pointer, or None for NULL.
+///
+/// # Safety
+/// `state` is NULL or was created by [`store_state`] and not freed.
+pub unsafe fn state_ref<'a>(state: *mut c_void) -> Option<&'a (dyn Any + Send)> {
+    if state.is_null() {
+        None
+    } else {
+        // SAFETY: guaranteed by the caller.
+        Some(unsafe { &*(*(state as *const StateBox)).0 })
+    }
+}
+
+/// Frees the state in the slot `*state` and sets it to NULL (NULL slot or state: nothing).
+///
+/// # Safety
+/// `state` is NULL or points to NULL or to a state created by [`store_state`].
+pub unsafe fn free_state(state: *mut *mut c_void) {
+    // SAFETY: guaranteed by the caller.
+    unsafe {
+        if !state.is_null() && !(*state).is_null() {
+            drop(Box::from_raw((*state) as *mut StateBox));
+            *state = std::ptr::null_mut();
+        }
+    }
+}
+
+/// Reads a C string, or None for NULL.
+///
+/// # Safety
+/// `p` is NULL or a valid NUL-terminated string.
+pub unsafe fn c_str(p: *const c_char) -> Option<String> {
+    if p.is_null() {
+        None
+    } else {
+        // SAFETY: guaranteed by the caller.
+        Some(unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned())
+    }
+}
