@@ -516,6 +516,12 @@ impl<M: FmuModel> Component for Instance<M> {
         let Some(s) = state.downcast_ref::<Fmi3Snapshot<M>>() else {
             return self.fail("fmi3SetFMUState", "the FMU state belongs to another model");
         };
+        if s.state == State::EventMode && !self.options.event_mode_used {
+            return self.fail(
+                "fmi3SetFMUState",
+                "the FMU state was saved in Event Mode; this instance was instantiated with eventModeUsed = false",
+            );
+        }
         self.engine.restore(&s.engine);
         self.engine
             .model

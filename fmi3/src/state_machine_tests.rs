@@ -461,5 +461,19 @@ fn fmu_states_round_trip_through_bytes_and_refuse_corruption() {
             FMI3_ERROR
         );
         assert!(last_error().contains("corrupted"), "{}", last_error());
+        // A state saved in Event Mode does not restore into an instance without event mode.
+        let plain = Run::new(false, false);
+        let mut s: Fmi3FmuState = std::ptr::null_mut();
+        assert_eq!(
+            fmi3DeserializeFMUState(plain.inst, bytes.as_ptr(), size, &mut s),
+            FMI3_OK
+        );
+        assert_eq!(fmi3SetFMUState(plain.inst, s), FMI3_ERROR);
+        assert!(
+            last_error().contains("eventModeUsed = false"),
+            "{}",
+            last_error()
+        );
+        fmi3FreeFMUState(plain.inst, &mut s);
     }
 }
