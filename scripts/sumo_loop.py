@@ -71,6 +71,15 @@ def read_profiles(path):
     return out
 
 
+def apply_profiles(traci, profiles, t):
+    """Every scripted vehicle on the network drives at its profile's speed for time t."""
+    ids = traci.vehicle.getIDList()
+    for vid, points in profiles.items():
+        if vid in ids:
+            traci.vehicle.setSpeedMode(vid, 0)
+            traci.vehicle.setSpeed(vid, profile_speed(points, t))
+
+
 def profile_speed(points, t):
     """The scripted speed at t: linear between points (constant acceleration)."""
     if t <= points[0][0]:
@@ -452,10 +461,7 @@ def run_dobscc(a, profiles):
                 driven[vid] = Driven(vid, a.model, a.fmu_dir, {**limits, **a.sets}, v0, v_d, t_k,
                                      a.substeps)
                 driven[vid].odo0 = traci.vehicle.getDistance(vid)
-            for vid, pts in profiles.items():
-                if vid in traci.vehicle.getIDList():
-                    traci.vehicle.setSpeedMode(vid, 0)
-                    traci.vehicle.setSpeed(vid, profile_speed(pts, t_k + dt))
+            apply_profiles(traci, profiles, t_k + dt)
             for vid in list(driven):
                 if vid not in traci.vehicle.getIDList():
                     # arrived (or removed by SUMO): its record is complete
@@ -572,10 +578,7 @@ def run_sumo_model(a, profiles, model):
                     traci.vehicle.setType(vid, tid)
                     rec[vid] = {"id": vid, "min_gap": math.inf, "min_ttc": math.inf,
                                 "max_jerk": 0.0, "stopped_gap": math.inf}
-            for vid, pts in profiles.items():
-                if vid in traci.vehicle.getIDList():
-                    traci.vehicle.setSpeedMode(vid, 0)
-                    traci.vehicle.setSpeed(vid, profile_speed(pts, t_k + dt))
+            apply_profiles(traci, profiles, t_k + dt)
             traci.simulation.step()
             collisions |= {(c.collider, c.victim) for c in traci.simulation.getCollisions()}
             ids = traci.vehicle.getIDList()
@@ -605,11 +608,17 @@ def run_sumo_model(a, profiles, model):
         r["max_jerk"] = max_jerk(traces.get(vid, []))
     vehicles = [{k: fin(v) if isinstance(v, float) else v for k, v in r.items()} for r in rec.values()]
     chains = platoon_order({v: leaders.get(v) for v in rec})
-    return {"model": model, "collisions": len(collisions), "vehicles": vehicles,
+    return comparison_row(model, len(collisions), vehicles,
+                          max((v["max_jerk"] for v in vehicles), default=None),
+                          string_stability(traces, chains[0]) if chains else None)
+
+
+def comparison_row(model, collisions, vehicles, jerk, stability):
+    """One row of the comparison: a model's collisions and its vehicles' worst figures."""
+    return {"model": model, "collisions": collisions, "vehicles": vehicles,
             "min_gap": min((v["min_gap"] for v in vehicles if v["min_gap"] is not None), default=None),
             "min_ttc": min((v["min_ttc"] for v in vehicles if v["min_ttc"] is not None), default=None),
-            "max_jerk": max((v["max_jerk"] for v in vehicles), default=None),
-            "string_stability": string_stability(traces, chains[0]) if chains else None}
+            "max_jerk": jerk, "string_stability": stability}
 
 
 def plots(traces, driven_ids, out):
@@ -664,16 +673,12 @@ def markdown(summary):
 
 
 def parse_sets(items):
-    out = {}
-    for item in items:
-        name, sep, value = item.partition("=")
-        if not sep:
-            raise ScenarioError(f"--set expects NAME=VALUE, got '{item}'")
-        try:
-            out[name] = float(value)
-        except ValueError:
-            raise ScenarioError(f"--set {name}: '{value}' is not a number")
-    return out
+    """NAME=VALUE pairs, read as scripts/cosim.py reads them."""
+    import cosim
+    try:
+        return cosim.parse_set(items)
+    except SystemExit as e:
+        raise ScenarioError(str(e))
 
 
 def main(argv=None):
@@ -726,14 +731,11 @@ def main(argv=None):
                    "string_stability": [{"platoon": c, "amplification": string_stability(traces, c)}
                                         for c in chains]}
         if compare:
-            ours = [v for v in vehicles]
-            summary["compare"] = [{
-                "model": "dobscc", "collisions": collisions, "vehicles": ours,
-                "min_gap": min((v["min_gap"] for v in ours if v["min_gap"] is not None), default=None),
-                "min_ttc": min((v["min_ttc"] for v in ours if v["min_ttc"] is not None), default=None),
-                "max_jerk": round(max((max_jerk(traces[v]) for v in done if v in traces), default=0.0), 4),
-                "string_stability": summary["string_stability"][0]["amplification"]
-                if summary["string_stability"] else None}]
+            summary["compare"] = [comparison_row(
+                "dobscc", collisions, vehicles,
+                round(max((max_jerk(traces[v]) for v in done if v in traces), default=0.0), 4),
+                summary["string_stability"][0]["amplification"]
+                if summary["string_stability"] else None)]
             summary["compare"] += [run_sumo_model(a, profiles, m) for m in compare]
         plots(traces, done, a.out)
     except ScenarioError as e:
