@@ -4,9 +4,7 @@
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
-use fmu_core::boundary::{
-    self, c_str, null_arg, slice, slice_mut, state_ref, store_state, too_many,
-};
+use fmu_core::boundary::{self, c_str, null_arg, slice, slice_mut, too_many};
 
 use libc::{c_char, c_int, size_t};
 
@@ -269,29 +267,16 @@ fmi2_function! {
 
 fmi2_function! {
     fn fmi2GetFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) [GET_STATE] |comp| {
-        if state.is_null() {
-            return null_arg(comp, "fmi2GetFMUstate", "FMUstate");
-        }
-        match comp.get_fmu_state() {
-            Ok(snapshot) => {
-                // SAFETY: checked non-NULL; the master passes a slot holding NULL or a state
-                // this library created (FMI 2.0 section 2.1.8).
-                unsafe { store_state(state, snapshot) };
-                FMI2_OK
-            }
-            Err(s) => s,
-        }
-}
+        // SAFETY: the master passes NULL or a slot holding NULL or a state of this library.
+        unsafe { boundary::get_state(comp, "fmi2GetFMUstate", "FMUstate", state) }
+    }
 }
 
 fmi2_function! {
     fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FmuState) [SET_STATE] |comp| {
-    // SAFETY: `state` was returned by fmi2GetFMUstate or fmi2DeSerializeFMUstate.
-        match unsafe { state_ref(state) } {
-            Some(s) => comp.set_fmu_state(s),
-            None => null_arg(comp, "fmi2SetFMUstate", "FMUstate"),
-        }
-}
+        // SAFETY: `state` is NULL or was returned by this library and not freed.
+        unsafe { boundary::set_state(comp, "fmi2SetFMUstate", "FMUstate", state) }
+    }
 }
 
 fmi2_function! {
@@ -304,71 +289,23 @@ fmi2_function! {
 
 fmi2_function! {
     fn fmi2SerializedFMUstateSize(c: Fmi2Component, state: Fmi2FmuState, size: *mut size_t) [SET_STATE] |comp| {
-    // SAFETY: `state` was created by this library.
-        let Some(s) = (unsafe { state_ref(state) }) else {
-            return null_arg(comp, "fmi2SerializedFMUstateSize", "FMUstate");
-        };
-        if size.is_null() {
-            return null_arg(comp, "fmi2SerializedFMUstateSize", "size");
-        }
-        match comp.serialize(s) {
-            Ok(bytes) => {
-                // SAFETY: `size` is a valid, non-NULL pointer.
-                unsafe { *size = bytes.len() };
-                FMI2_OK
-            }
-            Err(st) => st,
-        }
-}
+        // SAFETY: `state` as in SetFMUState; `size` is NULL or valid.
+        unsafe { boundary::state_size(comp, "fmi2SerializedFMUstateSize", "FMUstate", state, size) }
+    }
 }
 
 fmi2_function! {
     fn fmi2SerializeFMUstate(c: Fmi2Component, state: Fmi2FmuState, bytes: *mut Fmi2Byte, size: size_t) [SET_STATE] |comp| {
-    // SAFETY: `state` was created by this library.
-        let Some(s) = (unsafe { state_ref(state) }) else {
-            return null_arg(comp, "fmi2SerializeFMUstate", "FMUstate");
-        };
-        let data = match comp.serialize(s) {
-            Ok(d) => d,
-            Err(st) => return st,
-        };
-        if size < data.len() {
-            return comp.fail(
-                "fmi2SerializeFMUstate",
-                &format!("buffer of {size} bytes, {} needed", data.len()),
-            );
-        }
-    // SAFETY: `bytes` has room for `size` bytes (checked >= data.len()).
-        let Some(out) = (unsafe { slice_mut(bytes as *mut u8, data.len()) }) else {
-            return null_arg(comp, "fmi2SerializeFMUstate", "serializedState");
-        };
-        out.copy_from_slice(&data);
-        FMI2_OK
-}
+        // SAFETY: `state` as in SetFMUState; `bytes` has room for `size` bytes.
+        unsafe { boundary::serialize_state(comp, "fmi2SerializeFMUstate", "FMUstate", state, bytes as *mut u8, size) }
+    }
 }
 
 fmi2_function! {
     fn fmi2DeSerializeFMUstate(c: Fmi2Component, bytes: *const Fmi2Byte, size: size_t, state: *mut Fmi2FmuState) [SET_STATE] |comp| {
-        if let Some(s) = too_many(comp, "fmi2DeSerializeFMUstate", "size", size) {
-            return s;
-        }
-    // SAFETY: `bytes` holds `size` bytes.
-        let Some(data) = (unsafe { slice(bytes as *const u8, size) }) else {
-            return null_arg(comp, "fmi2DeSerializeFMUstate", "serializedState");
-        };
-        if state.is_null() {
-            return null_arg(comp, "fmi2DeSerializeFMUstate", "FMUstate");
-        }
-        match comp.deserialize(data) {
-            Ok(snapshot) => {
-                // SAFETY: checked non-NULL; the master passes a slot holding NULL or a state
-                // this library created (FMI 2.0 section 2.1.8).
-                unsafe { store_state(state, snapshot) };
-                FMI2_OK
-            }
-            Err(s) => s,
-        }
-}
+        // SAFETY: `bytes` holds `size` bytes; `state` as in GetFMUState.
+        unsafe { boundary::deserialize_state(comp, "fmi2DeSerializeFMUstate", "FMUstate", bytes as *const u8, size, state) }
+    }
 }
 
 fmi2_function! {

@@ -7,8 +7,8 @@ use std::any::Any;
 use std::ffi::CString;
 
 use fmu_core::LogFilter;
-use fmu_core::boundary::Guarded;
 pub use fmu_core::boundary::c_str;
+use fmu_core::boundary::{FmuStates, Guarded};
 use fmu_core::engine::{Engine, Phase, Snapshot, StateFormat};
 
 use super::types::*;
@@ -170,7 +170,7 @@ const STATE_FORMAT: StateFormat = StateFormat {
 };
 
 /// Model-independent operations the C exports call.
-pub trait Component: Guarded {
+pub trait Component: FmuStates {
     fn ctx(&self) -> &Ctx;
     fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Fmi2Status;
     fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Fmi2Status;
@@ -184,10 +184,6 @@ pub trait Component: Guarded {
     fn unsupported(&mut self, function: &str) -> Fmi2Status;
     fn last_successful_time(&mut self) -> Result<f64, Fmi2Status>;
     fn terminated(&mut self) -> Result<bool, Fmi2Status>;
-    fn get_fmu_state(&mut self) -> Result<Box<dyn Any + Send>, Fmi2Status>;
-    fn set_fmu_state(&mut self, state: &(dyn Any + Send)) -> Fmi2Status;
-    fn serialize(&mut self, state: &(dyn Any + Send)) -> Result<Vec<u8>, Fmi2Status>;
-    fn deserialize(&mut self, bytes: &[u8]) -> Result<Box<dyn Any + Send>, Fmi2Status>;
 }
 
 pub struct Instance<M: FmuModel> {
@@ -350,7 +346,10 @@ impl<M: FmuModel> Component for Instance<M> {
     fn terminated(&mut self) -> Result<bool, Fmi2Status> {
         Ok(self.state == State::Terminated)
     }
+}
 
+/// FMU states of this version: the engine's snapshot and the instance state.
+impl<M: FmuModel> FmuStates for Instance<M> {
     fn get_fmu_state(&mut self) -> Result<Box<dyn Any + Send>, Fmi2Status> {
         Ok(Box::new(Fmi2Snapshot {
             engine: self.engine.snapshot(),

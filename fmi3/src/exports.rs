@@ -6,9 +6,7 @@
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
-use fmu_core::boundary::{
-    self, c_str, null_arg, slice, slice_mut, state_ref, store_state, too_many,
-};
+use fmu_core::boundary::{self, c_str, null_arg, slice, slice_mut, too_many};
 
 use libc::{c_char, size_t};
 
@@ -487,28 +485,15 @@ fmi3_function! {
 
 fmi3_function! {
     fn fmi3GetFMUState(c: Fmi3Instance, state: *mut Fmi3FmuState) [GET_STATE] |comp| {
-        if state.is_null() {
-            return null_arg(comp, "fmi3GetFMUState", "FMUState");
-        }
-        match comp.get_fmu_state() {
-            Ok(snapshot) => {
-                // SAFETY: checked non-NULL; the master passes a slot holding NULL or a state
-                // this library created (FMI 3.0 section 2.3.6.4).
-                unsafe { store_state(state, snapshot) };
-                FMI3_OK
-            }
-            Err(s) => s,
-        }
+        // SAFETY: the master passes NULL or a slot holding NULL or a state of this library.
+        unsafe { boundary::get_state(comp, "fmi3GetFMUState", "FMUState", state) }
     }
 }
 
 fmi3_function! {
     fn fmi3SetFMUState(c: Fmi3Instance, state: Fmi3FmuState) [SET_STATE] |comp| {
-        // SAFETY: `state` was returned by fmi3GetFMUState or fmi3DeserializeFMUState.
-        match unsafe { state_ref(state) } {
-            Some(s) => comp.set_fmu_state(s),
-            None => null_arg(comp, "fmi3SetFMUState", "FMUState"),
-        }
+        // SAFETY: `state` is NULL or was returned by this library and not freed.
+        unsafe { boundary::set_state(comp, "fmi3SetFMUState", "FMUState", state) }
     }
 }
 
@@ -522,70 +507,22 @@ fmi3_function! {
 
 fmi3_function! {
     fn fmi3SerializedFMUStateSize(c: Fmi3Instance, state: Fmi3FmuState, size: *mut size_t) [SET_STATE] |comp| {
-        // SAFETY: `state` was created by this library.
-        let Some(s) = (unsafe { state_ref(state) }) else {
-            return null_arg(comp, "fmi3SerializedFMUStateSize", "FMUState");
-        };
-        if size.is_null() {
-            return null_arg(comp, "fmi3SerializedFMUStateSize", "size");
-        }
-        match comp.serialize(s) {
-            Ok(bytes) => {
-                // SAFETY: `size` is a valid, non-NULL pointer.
-                unsafe { *size = bytes.len() };
-                FMI3_OK
-            }
-            Err(st) => st,
-        }
+        // SAFETY: `state` as in SetFMUState; `size` is NULL or valid.
+        unsafe { boundary::state_size(comp, "fmi3SerializedFMUStateSize", "FMUState", state, size) }
     }
 }
 
 fmi3_function! {
     fn fmi3SerializeFMUState(c: Fmi3Instance, state: Fmi3FmuState, bytes: *mut Fmi3Byte, size: size_t) [SET_STATE] |comp| {
-        // SAFETY: `state` was created by this library.
-        let Some(s) = (unsafe { state_ref(state) }) else {
-            return null_arg(comp, "fmi3SerializeFMUState", "FMUState");
-        };
-        let data = match comp.serialize(s) {
-            Ok(d) => d,
-            Err(st) => return st,
-        };
-        if size < data.len() {
-            return comp.fail(
-                "fmi3SerializeFMUState",
-                &format!("buffer of {size} bytes, {} needed", data.len()),
-            );
-        }
-        // SAFETY: `bytes` has room for `size` bytes (checked >= data.len()).
-        let Some(out) = (unsafe { slice_mut(bytes, data.len()) }) else {
-            return null_arg(comp, "fmi3SerializeFMUState", "serializedState");
-        };
-        out.copy_from_slice(&data);
-        FMI3_OK
+        // SAFETY: `state` as in SetFMUState; `bytes` has room for `size` bytes.
+        unsafe { boundary::serialize_state(comp, "fmi3SerializeFMUState", "FMUState", state, bytes, size) }
     }
 }
 
 fmi3_function! {
     fn fmi3DeserializeFMUState(c: Fmi3Instance, bytes: *const Fmi3Byte, size: size_t, state: *mut Fmi3FmuState) [SET_STATE] |comp| {
-        if let Some(s) = too_many(comp, "fmi3DeserializeFMUState", "size", size) {
-            return s;
-        }
-        // SAFETY: `bytes` holds `size` bytes.
-        let Some(data) = (unsafe { slice(bytes, size) }) else {
-            return null_arg(comp, "fmi3DeserializeFMUState", "serializedState");
-        };
-        if state.is_null() {
-            return null_arg(comp, "fmi3DeserializeFMUState", "FMUState");
-        }
-        match comp.deserialize(data) {
-            Ok(snapshot) => {
-                // SAFETY: checked non-NULL; the master passes a slot holding NULL or a state
-                // this library created.
-                unsafe { store_state(state, snapshot) };
-                FMI3_OK
-            }
-            Err(s) => s,
-        }
+        // SAFETY: `bytes` holds `size` bytes; `state` as in GetFMUState.
+        unsafe { boundary::deserialize_state(comp, "fmi3DeserializeFMUState", "FMUState", bytes, size, state) }
     }
 }
 

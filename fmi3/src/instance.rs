@@ -15,8 +15,8 @@ use std::any::Any;
 use std::ffi::CString;
 
 use fmu_core::LogFilter;
-use fmu_core::boundary::Guarded;
 pub use fmu_core::boundary::c_str;
+use fmu_core::boundary::{FmuStates, Guarded};
 use fmu_core::engine::{Engine, Phase, Snapshot, StateFormat};
 
 use super::types::*;
@@ -185,7 +185,7 @@ const STATE_FORMAT: StateFormat = StateFormat {
 };
 
 /// Model-independent operations the C exports call.
-pub trait Component: Guarded {
+pub trait Component: FmuStates {
     fn ctx(&self) -> &Ctx;
     fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Fmi3Status;
     fn enter_initialization(&mut self, start: f64, stop: Option<f64>) -> Fmi3Status;
@@ -201,10 +201,6 @@ pub trait Component: Guarded {
     /// The value references `vr` depends on directly (ModelStructure).
     fn dependencies(&mut self, function: &str, vr: u32) -> Result<Vec<u32>, Fmi3Status>;
     fn unsupported(&mut self, function: &str) -> Fmi3Status;
-    fn get_fmu_state(&mut self) -> Result<Box<dyn Any + Send>, Fmi3Status>;
-    fn set_fmu_state(&mut self, state: &(dyn Any + Send)) -> Fmi3Status;
-    fn serialize(&mut self, state: &(dyn Any + Send)) -> Result<Vec<u8>, Fmi3Status>;
-    fn deserialize(&mut self, bytes: &[u8]) -> Result<Box<dyn Any + Send>, Fmi3Status>;
 }
 
 pub struct Instance<M: FmuModel> {
@@ -503,7 +499,10 @@ impl<M: FmuModel> Component for Instance<M> {
     fn unsupported(&mut self, function: &str) -> Fmi3Status {
         self.fail(function, "not supported by this FMU")
     }
+}
 
+/// FMU states of this version: the engine's snapshot and the instance state.
+impl<M: FmuModel> FmuStates for Instance<M> {
     fn get_fmu_state(&mut self) -> Result<Box<dyn Any + Send>, Fmi3Status> {
         Ok(Box::new(Fmi3Snapshot {
             engine: self.engine.snapshot(),

@@ -251,3 +251,149 @@ pub unsafe fn c_str(p: *const c_char) -> Option<String> {
         Some(unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned())
     }
 }
+
+/// OK in both versions' status enums.
+pub const OK: Status = 0;
+
+/// An instance's FMU states, as both versions' state functions reach them.
+pub trait FmuStates: Guarded {
+    fn get_fmu_state(&mut self) -> Result<Box<dyn Any + Send>, Status>;
+    fn set_fmu_state(&mut self, state: &(dyn Any + Send)) -> Status;
+    fn serialize(&mut self, state: &(dyn Any + Send)) -> Result<Vec<u8>, Status>;
+    fn deserialize(&mut self, bytes: &[u8]) -> Result<Box<dyn Any + Send>, Status>;
+}
+
+/// The body of GetFMUState: a new state in `*state`, or the one there overwritten. `word` is
+/// the version's name for an FMU state in messages (`FMUstate`, `FMUState`).
+///
+/// # Safety
+/// `state` is NULL or a valid slot holding NULL or a state of [`store_state`].
+pub unsafe fn get_state<C: FmuStates + ?Sized>(
+    comp: &mut C,
+    function: &str,
+    word: &str,
+    state: *mut *mut c_void,
+) -> Status {
+    if state.is_null() {
+        return null_arg(comp, function, word);
+    }
+    match comp.get_fmu_state() {
+        Ok(snapshot) => {
+            // SAFETY: checked non-NULL; the rest is guaranteed by the caller.
+            unsafe { store_state(state, snapshot) };
+            OK
+        }
+        Err(s) => s,
+    }
+}
+
+/// The body of SetFMUState.
+///
+/// # Safety
+/// `state` is NULL or a state of [`store_state`] not yet freed.
+pub unsafe fn set_state<C: FmuStates + ?Sized>(
+    comp: &mut C,
+    function: &str,
+    word: &str,
+    state: *mut c_void,
+) -> Status {
+    // SAFETY: guaranteed by the caller.
+    match unsafe { state_ref(state) } {
+        Some(s) => comp.set_fmu_state(s),
+        None => null_arg(comp, function, word),
+    }
+}
+
+/// The body of SerializedFMUStateSize.
+///
+/// # Safety
+/// `state` as in [`set_state`]; `size` is NULL or valid for a write.
+pub unsafe fn state_size<C: FmuStates + ?Sized>(
+    comp: &mut C,
+    function: &str,
+    word: &str,
+    state: *mut c_void,
+    size: *mut size_t,
+) -> Status {
+    // SAFETY: guaranteed by the caller.
+    let Some(s) = (unsafe { state_ref(state) }) else {
+        return null_arg(comp, function, word);
+    };
+    if size.is_null() {
+        return null_arg(comp, function, "size");
+    }
+    match comp.serialize(s) {
+        Ok(bytes) => {
+            // SAFETY: checked non-NULL.
+            unsafe { *size = bytes.len() };
+            OK
+        }
+        Err(st) => st,
+    }
+}
+
+/// The body of SerializeFMUState: the state's bytes into a buffer of `size` bytes.
+///
+/// # Safety
+/// `state` as in [`set_state`]; `bytes` is NULL or has room for `size` bytes.
+pub unsafe fn serialize_state<C: FmuStates + ?Sized>(
+    comp: &mut C,
+    function: &str,
+    word: &str,
+    state: *mut c_void,
+    bytes: *mut u8,
+    size: size_t,
+) -> Status {
+    // SAFETY: guaranteed by the caller.
+    let Some(s) = (unsafe { state_ref(state) }) else {
+        return null_arg(comp, function, word);
+    };
+    let data = match comp.serialize(s) {
+        Ok(d) => d,
+        Err(st) => return st,
+    };
+    if size < data.len() {
+        return comp.fail(
+            function,
+            &format!("buffer of {size} bytes, {} needed", data.len()),
+        );
+    }
+    // SAFETY: `bytes` has room for `size` >= data.len() bytes (guaranteed by the caller).
+    let Some(out) = (unsafe { slice_mut(bytes, data.len()) }) else {
+        return null_arg(comp, function, "serializedState");
+    };
+    out.copy_from_slice(&data);
+    OK
+}
+
+/// The body of DeserializeFMUState: a state from `size` untrusted bytes into `*state`.
+///
+/// # Safety
+/// `bytes` is NULL or holds `size` bytes; `state` as in [`get_state`].
+pub unsafe fn deserialize_state<C: FmuStates + ?Sized>(
+    comp: &mut C,
+    function: &str,
+    word: &str,
+    bytes: *const u8,
+    size: size_t,
+    state: *mut *mut c_void,
+) -> Status {
+    if let Some(s) = too_many(comp, function, "size", size) {
+        return s;
+    }
+    // SAFETY: guaranteed by the caller.
+    let Some(data) = (unsafe { slice(bytes, size) }) else {
+        return null_arg(comp, function, "serializedState");
+    };
+    if state.is_null() {
+        return null_arg(comp, function, word);
+    }
+    match comp.deserialize(data) {
+        Ok(snapshot) => {
+            // SAFETY: checked non-NULL; the rest is guaranteed by the caller.
+            unsafe { store_state(state, snapshot) };
+            OK
+        }
+        Err(s) => s,
+    }
+}
