@@ -65,6 +65,51 @@ pub trait Plant<const N: usize>: Sized + 'static {
     fn warnings(_p: &Self::Params) -> Vec<String> {
         Vec::new()
     }
+    /// Whether the class can be certified at the period T_s (mode 2): the plant runs the
+    /// manoeuvres that define its class with the built controller `c` on its own model, and
+    /// names the parameter to change when one loses its certificate. Run once per parameter
+    /// set when a controller is built ([`ControllerSetup::build`]); the default runs none.
+    fn period_check(_p: &Self::Params, _c: &DobsccController<Self, N>) -> Result<(), String> {
+        Ok(())
+    }
+}
+
+/// The verdicts of [`Plant::period_check`] by model name and parameter values: an FMU that is
+/// reset or re-instantiated with the same parameters does not run the manoeuvres again.
+static PERIOD_CHECKS: std::sync::Mutex<Vec<PeriodVerdict>> = std::sync::Mutex::new(Vec::new());
+
+/// Model name, parameter values (bits), verdict.
+type PeriodVerdict = (&'static str, Vec<u64>, Result<(), String>);
+
+/// Verdicts kept at most (the oldest goes first).
+const PERIOD_CHECKS_KEPT: usize = 64;
+
+fn period_check_cached<T: Plant<N>, const N: usize>(
+    p: &T::Params,
+    c: &DobsccController<T, N>,
+) -> Result<(), String> {
+    let key: Vec<u64> = T::Params::table()
+        .iter()
+        .map(|row| (row.get)(p).to_bits())
+        .collect();
+    let name = T::INFO.name;
+    // A poisoned lock only means another thread panicked while holding it; the list is
+    // still a list of finished verdicts.
+    let lookup = |list: &Vec<PeriodVerdict>| {
+        list.iter()
+            .find(|(n, k, _)| *n == name && *k == key)
+            .map(|(_, _, v)| v.clone())
+    };
+    if let Some(v) = lookup(&PERIOD_CHECKS.lock().unwrap_or_else(|e| e.into_inner())) {
+        return v;
+    }
+    let verdict = T::period_check(p, c);
+    let mut list = PERIOD_CHECKS.lock().unwrap_or_else(|e| e.into_inner());
+    if list.len() >= PERIOD_CHECKS_KEPT {
+        drop(list.remove(0));
+    }
+    list.push((name, key, verdict.clone()));
+    verdict
 }
 
 /// The controller of plant `T` with `N` states, for every front end.
@@ -318,9 +363,14 @@ impl<T: Plant<N>, const N: usize> ControllerSetup for Dobscc<T, N> {
         out.extend(T::warnings(p));
         out
     }
+    /// Validated, built, and (mode 2) its period checked against the plant's class.
     fn build(p: &T::Params) -> Result<Self::Controller, ConfigError> {
         Self::validate(p).map_err(ConfigError::Invalid)?;
-        DobsccController::new(p)
+        let c = DobsccController::new(p)?;
+        if p.tuning().mode() == Mode::DobsccSampled {
+            period_check_cached::<T, N>(p, &c).map_err(ConfigError::Invalid)?;
+        }
+        Ok(c)
     }
     fn tune(c: &mut Self::Controller, p: &T::Params) {
         c.tune(p)

@@ -226,6 +226,18 @@ pub fn simulate_pair<S: ControllerSetup, P: PlantSetup>(
     t_end: f64,
 ) -> Result<PairResult, String> {
     S::validate(ctrl)?;
+    let controller = S::build(ctrl).map_err(|e| e.to_string())?;
+    simulate_built::<S, P>(controller, ctrl, plant, t_end)
+}
+
+/// [`simulate_pair`] with a controller already built from `ctrl` (e.g. one that skipped the
+/// checks of [`ControllerSetup::build`], to see what they refuse).
+pub fn simulate_built<S: ControllerSetup, P: PlantSetup>(
+    mut controller: S::Controller,
+    ctrl: &S::Params,
+    plant: &P::Params,
+    t_end: f64,
+) -> Result<PairResult, String> {
     P::validate(plant)?;
     if !(t_end.is_finite() && t_end > 0.0) {
         return Err(format!("t_end = {t_end} must be finite and > 0"));
@@ -247,7 +259,6 @@ pub fn simulate_pair<S: ControllerSetup, P: PlantSetup>(
                 })
         })
         .collect::<Result<_, _>>()?;
-    let mut controller = S::build(ctrl).map_err(|e| e.to_string())?;
     let mut p = P::start(plant, 0.0);
     let period = S::period(ctrl);
     let mut columns = vec!["t".to_string()];

@@ -137,13 +137,16 @@ fn the_connected_truck_braking_pulse_is_certified_with_half_a_second_of_dead_tim
     // Molnar, Alan, Kiss, Ames and Orosz: both at 15 m/s, the lead's deceleration ramps to
     // 10 m/s^2 over t = 3-4 s, holds to 4.5 s and ramps back by 5.5 s; dead time 0.5 s, lag
     // 0.25 s. The mass is known here (the mass interval with half a second of dead time is
-    // not certified: docs/margin.md).
+    // not certified: docs/margin.md), and beta_c is 1/s: at the default 5/s, h may fall with
+    // a time constant of 0.2 s, faster than a command 0.5 s in flight can answer, and the
+    // controller is refused when it is built (the next test).
     let ctrl = AccLagControllerParams {
         v_d: 15.0,
         a_lead_max: 10.0,
         input_delay: 0.5,
         m_min: 1650.0,
         m_max: 1650.0,
+        beta_c: 1.0,
         ..Default::default()
     };
     let veh = AccVehicleLagParams {
@@ -163,6 +166,100 @@ fn the_connected_truck_braking_pulse_is_certified_with_half_a_second_of_dead_tim
     };
     let r = simulate_pair::<AccLagSetup, AccVehicleLag>(&ctrl, &veh, 20.0).unwrap();
     assert_certified_and_safe("braking pulse", &ctrl, &r);
+}
+
+/// The approach to a stopped lead from `v0` (a gap `z0`), with a constant disturbance `d`
+/// pushing the car on, through the vehicle plant and a controller built without the period
+/// check: the number of samples without a certified input, and the smallest h.
+fn unchecked_approach(ctrl: &AccLagControllerParams, v0: f64, z0: f64, d: f64) -> (usize, f64) {
+    let veh = AccVehicleLagParams {
+        tau_act: ctrl.tau_max,
+        input_delay: ctrl.input_delay,
+        m: ctrl.m,
+        v0,
+        v_l0: 0.0,
+        z0,
+        dist_bias: d,
+        ..Default::default()
+    };
+    let c = dobscc::contract::DobsccController::new(ctrl).expect("valid parameters");
+    let r = dobscc::sim::simulate_built::<AccLagSetup, AccVehicleLag>(c, ctrl, &veh, 35.0)
+        .expect("runs");
+    (r.fallbacks, r.plant_min[column(&r, "h_min")])
+}
+
+#[test]
+fn a_class_that_cannot_be_certified_at_its_period_is_refused_when_built_naming_the_parameter() {
+    let base = AccLagControllerParams {
+        v_d: 35.0,
+        ..Default::default()
+    };
+    let refused = |p: &AccLagControllerParams, name: &str| {
+        let e = AccLagSetup::build(p)
+            .map(|_| ())
+            .expect_err(name)
+            .to_string();
+        assert!(e.starts_with(name), "{name}: {e}");
+        assert!(!e.contains('\n'), "one line: {e}");
+        e
+    };
+    // Periods: certified up to 0.1 s here, refused from 0.2 s.
+    for t_s in [0.01, 0.05, 0.1] {
+        let p = AccLagControllerParams { t_s, ..base };
+        assert!(AccLagSetup::build(&p).is_ok(), "T_s {t_s}");
+    }
+    for t_s in [0.2, 0.5, 1.0, 10.0] {
+        refused(&AccLagControllerParams { t_s, ..base }, "T_s");
+    }
+    // The mass interval at 0.15 s (certified with a known mass).
+    refused(&AccLagControllerParams { t_s: 0.15, ..base }, "m_min");
+    // Half a second of dead time: the barrier rate of the default tuning with a known mass,
+    // the dead time itself with the mass interval.
+    let molnar = AccLagControllerParams {
+        v_d: 15.0,
+        a_lead_max: 10.0,
+        input_delay: 0.5,
+        m_min: 1650.0,
+        m_max: 1650.0,
+        ..Default::default()
+    };
+    let e = refused(&molnar, "beta_c");
+    assert!(e.contains("certified with beta_c = 1"), "{e}");
+    assert!(
+        AccLagSetup::build(&AccLagControllerParams {
+            beta_c: 1.0,
+            ..molnar
+        })
+        .is_ok()
+    );
+    refused(
+        &AccLagControllerParams {
+            input_delay: 0.5,
+            ..base
+        },
+        "input_delay",
+    );
+}
+
+#[test]
+fn what_the_period_check_refuses_loses_its_certificate_on_the_vehicle() {
+    // The manoeuvre of the check, run on the vehicle plant with the check skipped: T_s = 0.2 s
+    // loses the certificate approaching a stopped lead from 25 m/s with 300 kg pushing (the
+    // barrier stays >= 0: the fallback brakes), 0.1 s keeps it.
+    let z0 = |p: &AccLagControllerParams, v0: f64| {
+        p.d_standstill + 2.0 * p.t_h * v0 + v0 * v0 / 4.0 + 10.0
+    };
+    let at = |t_s: f64| AccLagControllerParams {
+        t_s,
+        v_d: 35.0,
+        ..Default::default()
+    };
+    let (refused, accepted) = (at(0.2), at(0.1));
+    let (lost, h) = unchecked_approach(&refused, 25.0, z0(&refused, 25.0), refused.d_max);
+    assert!(lost > 0, "T_s 0.2: every sample certified (min h {h})");
+    let (lost, h) = unchecked_approach(&accepted, 25.0, z0(&accepted, 25.0), accepted.d_max);
+    assert_eq!(lost, 0, "T_s 0.1: {lost} samples without a certificate");
+    assert!(h >= 0.0, "T_s 0.1: min h {h}");
 }
 
 /// A vehicle of this test's own, integrated by explicit Euler at 0.1 ms (the lag exactly) with

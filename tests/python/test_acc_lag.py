@@ -49,6 +49,25 @@ def test_a_dead_time_of_no_whole_number_of_samples_is_refused_at_initialization(
     m.close()
 
 
+def test_a_period_the_class_cannot_be_certified_at_is_refused_at_initialization(fmu_dir):
+    m = Model(fmu_path(fmu_dir, "DobsccAccLag"))
+    for t_s, refused in ((0.2, True), (0.1, False)):
+        log = Log()
+        s = m.slave(f"T_s {t_s}")
+        s.instantiate(callbacks=log.callbacks, loggingOn=True)
+        s.setReal(m.vr("T_s"), [t_s])
+        s.setupExperiment(startTime=0.0)
+        s.enterInitializationMode()
+        if refused:
+            assert fails(s.exitInitializationMode), t_s
+            assert f"T_s = {t_s} s: the class cannot be certified" in log.text(), log.text()
+        else:
+            s.exitInitializationMode()
+            s.doStep(0.0, t_s)
+        s.freeInstance()
+    m.close()
+
+
 def test_a_measured_force_beyond_the_saturation_is_refused(fmu_dir):
     m = Model(fmu_path(fmu_dir, "DobsccAccLag"))
     log = Log()

@@ -261,6 +261,9 @@ impl Plant<4> for AccLag {
     fn delay_steps(p: &AccLagControllerParams) -> usize {
         p.delay_steps().unwrap_or(0)
     }
+    fn period_check(p: &AccLagControllerParams, c: &AccLagController) -> Result<(), String> {
+        super::probe::period_check(p, c)
+    }
     /// Configurations the certificate cannot cover, refused with the parameter that makes them.
     fn check(p: &AccLagControllerParams) -> Result<(), String> {
         if p.tuning().mode() != Mode::DobsccSampled {
