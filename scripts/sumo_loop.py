@@ -435,19 +435,34 @@ def platoon_order(leaders):
     return sorted(chains, key=len, reverse=True)
 
 
+def sumo_steps(traci, stop):
+    """The start time of every SUMO step up to `stop` (or while vehicles are expected), with
+    the vehicles that departed in it."""
+    t_end = end_time(traci, stop)
+    while traci.simulation.getMinExpectedNumber() > 0:
+        t_k = traci.simulation.getTime()
+        if t_end is not None and t_k >= t_end - 1e-9:
+            return
+        yield t_k, traci.simulation.getDepartedIDList()
+
+
+def trace_sumo_vehicle(traci, traces, origins, vid, t):
+    """A point (t, position along the plot's axis, speed) of a vehicle SUMO drives."""
+    odo = traci.vehicle.getDistance(vid)
+    traces.setdefault(vid, []).append(
+        (round(t, 9), origin(traci, vid, odo, origins) + odo, traci.vehicle.getSpeed(vid)))
+
+
 def run_dobscc(a, profiles):
     from fmpy import read_model_description  # noqa: F401  (fails early without fmpy)
     traci = start_sumo(a.sumocfg, a.step_length, [])
     dt = traci.simulation.getDeltaT()
     driven, traces, leaders_seen, finished, origins = {}, {}, {}, [], {}
-    collisions, t_end = set(), end_time(traci, a.stop)
+    collisions = set()
     seen_vtype = False
     try:
-        while traci.simulation.getMinExpectedNumber() > 0:
-            t_k = traci.simulation.getTime()
-            if t_end is not None and t_k >= t_end - 1e-9:
-                break
-            for vid in traci.simulation.getDepartedIDList():
+        for t_k, departed in sumo_steps(traci, a.stop):
+            for vid in departed:
                 if traci.vehicle.getTypeID(vid) != a.vtype:
                     continue
                 seen_vtype = True
@@ -534,10 +549,7 @@ def run_dobscc(a, profiles):
                     (round(t_k + dt, 9), origin(traci, vid, d.odo0 + d.p, origins) + d.p, d.v))
             for vid in ids:
                 if vid not in driven:
-                    odo = traci.vehicle.getDistance(vid)
-                    traces.setdefault(vid, []).append(
-                        (round(t_k + dt, 9), origin(traci, vid, odo, origins) + odo,
-                         traci.vehicle.getSpeed(vid)))
+                    trace_sumo_vehicle(traci, traces, origins, vid, t_k + dt)
         if not seen_vtype:
             raise ScenarioError(f"{a.sumocfg}: no vehicle of vType '{a.vtype}' departed")
     finally:
@@ -567,13 +579,9 @@ def run_sumo_model(a, profiles, model):
     traci = start_sumo(a.sumocfg, a.step_length, extra)
     dt = traci.simulation.getDeltaT()
     rec, traces, leaders, collisions, origins = {}, {}, {}, set(), {}
-    t_end = end_time(traci, a.stop)
     try:
-        while traci.simulation.getMinExpectedNumber() > 0:
-            t_k = traci.simulation.getTime()
-            if t_end is not None and t_k >= t_end - 1e-9:
-                break
-            for vid in traci.simulation.getDepartedIDList():
+        for t_k, departed in sumo_steps(traci, a.stop):
+            for vid in departed:
                 if traci.vehicle.getTypeID(vid) == a.vtype:
                     traci.vehicle.setType(vid, tid)
                     rec[vid] = {"id": vid, "min_gap": math.inf, "min_ttc": math.inf,
@@ -583,10 +591,7 @@ def run_sumo_model(a, profiles, model):
             collisions |= {(c.collider, c.victim) for c in traci.simulation.getCollisions()}
             ids = traci.vehicle.getIDList()
             for vid in ids:
-                odo = traci.vehicle.getDistance(vid)
-                traces.setdefault(vid, []).append(
-                    (round(t_k + dt, 9), origin(traci, vid, odo, origins) + odo,
-                     traci.vehicle.getSpeed(vid)))
+                trace_sumo_vehicle(traci, traces, origins, vid, t_k + dt)
                 if vid not in rec:
                     continue
                 r = rec[vid]

@@ -5,7 +5,7 @@
 
 use nalgebra::SVector;
 
-use crate::controller::{ControllerConfig, Mode};
+use crate::controller::{ControllerConfig, Mode, Rates};
 use crate::observer::MAX_BLOCKS;
 use crate::setup::OutputUnits;
 
@@ -15,12 +15,7 @@ pub struct DobsccTuning {
     pub mode: f64,
     pub t_s: f64,
     pub latency_steps: f64,
-    pub beta_c: f64,
-    pub sigma: f64,
-    pub beta_e: f64,
-    pub beta: f64,
-    pub mu: f64,
-    pub h_weight: f64,
+    pub rates: Rates,
     pub omega: f64,
     pub xi_hat0_1: f64,
     pub xi_hat0_2: f64,
@@ -69,12 +64,7 @@ impl DobsccTuning {
 
     /// The conditions that tie the shared rows together (their ranges are checked by the table).
     pub fn check(&self, units: &OutputUnits, model: DisturbanceModel) -> Result<(), String> {
-        if !(2.0 * self.beta_e > self.beta_c) {
-            return Err(format!(
-                "Theorem 1 needs 2 beta_e > beta_c > 0 (beta_e = {}, beta_c = {})",
-                self.beta_e, self.beta_c
-            ));
-        }
+        self.rates.check()?;
         if self.mode() == Mode::DobsccSampled
             && model.is_harmonic()
             && self.dd_max < self.omega * self.d_max * (1.0 - 1e-12)
@@ -136,12 +126,7 @@ impl DobsccTuning {
             latency_steps: self.latency_steps as usize,
             delay_steps: 0,
             bounded_rate: !model.is_harmonic(),
-            beta_c: self.beta_c,
-            sigma: self.sigma,
-            beta_e: self.beta_e,
-            beta: self.beta,
-            mu: self.mu,
-            h_weight: self.h_weight,
+            rates: self.rates,
             d_max: self.d_max + bias_max,
             dd_max: self.dd_max,
             xi_err0,
@@ -152,8 +137,8 @@ impl DobsccTuning {
 
     /// Applies the tunable shared rows (sigma, mu, H) to a running configuration.
     pub fn tune<const Q: usize>(&self, config: &mut ControllerConfig<Q>) {
-        config.sigma = self.sigma;
-        config.mu = self.mu;
-        config.h_weight = self.h_weight;
+        config.rates.sigma = self.rates.sigma;
+        config.rates.mu = self.rates.mu;
+        config.rates.h_weight = self.rates.h_weight;
     }
 }

@@ -3,7 +3,7 @@
 //! d = 0.5 cos(2 pi 2 t) N m, theta_max = 1 rad, theta_ref = 1.5 rad, T_s = 0.001 s). The plant is
 //! integrated here with RK4 sub-steps and theta is checked at every one of them.
 
-use dobscc::controller::{Controller, ControllerConfig, Mode};
+use dobscc::controller::{Controller, ControllerConfig, Mode, Rates};
 use dobscc::nalgebra::{Complex, Vector2, vector};
 use dobscc::observer::{Exosystem, MAX_BLOCKS, injection_poles};
 use dobscc::plants::servo::{ServoModel, ServoObserverGain};
@@ -28,12 +28,14 @@ fn controller(mode: Mode) -> Controller<ServoModel, ServoObserverGain, 2, 2, 2> 
         latency_steps: 0,
         delay_steps: 0,
         bounded_rate: false,
-        beta_c: 20.0,
-        sigma: 10.0,
-        beta_e: 20.0,
-        beta: 1.0,
-        mu: 1e-4,
-        h_weight: 1.0,
+        rates: Rates {
+            beta_c: 20.0,
+            sigma: 10.0,
+            beta_e: 20.0,
+            beta: 1.0,
+            mu: 1e-4,
+            h_weight: 1.0,
+        },
         d_max: model.d_max,
         dd_max: OMEGA * model.d_max,
         xi_err0,

@@ -4,7 +4,7 @@
 use quick_xml::Writer;
 use quick_xml::events::{BytesEnd, BytesStart, Event};
 
-use crate::{Kind, ModelInfo, Variable, units};
+use crate::{Causality, Initial, Kind, ModelInfo, Variable, units};
 
 /// The log categories of every model, in the order of [`ModelInfo::log_categories`] (which
 /// describes them for one model).
@@ -114,4 +114,141 @@ pub fn identity(description: &str) -> String {
         b >> 48,
         b & 0xffff_ffff_ffff
     )
+}
+
+/// A writer with the XML declaration written.
+pub fn document() -> Writer<Vec<u8>> {
+    let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
+    write(
+        &mut w,
+        Event::Decl(quick_xml::events::BytesDecl::new(
+            "1.0",
+            Some("UTF-8"),
+            None,
+        )),
+    );
+    w
+}
+
+/// The document's text, with a final newline.
+pub fn finish(w: Writer<Vec<u8>>) -> String {
+    let mut text = String::from_utf8(w.into_inner()).expect("quick-xml writes UTF-8");
+    text.push('\n');
+    text
+}
+
+/// The attributes of `fmiModelDescription` both versions give in this order after the version
+/// and identity attributes: modelName, the identity (`id_name` = GUID or token), description,
+/// version, generationTool (`tool`: the exporting crate and its version), the fixed
+/// generation date and the naming convention.
+pub fn description_attributes(
+    info: &ModelInfo,
+    fmi_version: &str,
+    (id_name, id): (&'static str, &str),
+    tool: String,
+) -> Vec<(&'static str, String)> {
+    vec![
+        ("fmiVersion", fmi_version.into()),
+        ("modelName", info.model_name.into()),
+        (id_name, id.into()),
+        ("description", info.description.into()),
+        ("version", info.version.into()),
+        ("generationTool", tool),
+        ("generationDateAndTime", GENERATION_DATE.into()),
+        ("variableNamingConvention", "flat".into()),
+    ]
+}
+
+/// Fixed so that the same table always gives the same bytes (and GUID or token).
+pub const GENERATION_DATE: &str = "2026-01-01T00:00:00Z";
+
+/// A variable's name, value reference, description, causality, variability and initial.
+pub fn variable_attributes<M>(vr: usize, v: &Variable<M>) -> Vec<(&'static str, String)> {
+    let mut attrs = vec![
+        ("name", v.name.clone()),
+        ("valueReference", vr.to_string()),
+        ("description", v.description.clone()),
+        ("causality", v.causality.name().into()),
+        ("variability", v.variability.name().into()),
+    ];
+    if let Some(initial) = v.initial() {
+        attrs.push((
+            "initial",
+            match initial {
+                Initial::Exact => "exact",
+                Initial::Calculated => "calculated",
+            }
+            .into(),
+        ));
+    }
+    attrs
+}
+
+/// A variable's unit (Reals), min, max and start (unless calculated), in its type's syntax.
+pub fn type_attributes<M>(v: &Variable<M>) -> Vec<(&'static str, String)> {
+    let real = v.kind == Kind::Real;
+    let fmt = |x: f64| {
+        if real {
+            num(x)
+        } else {
+            format!("{}", x as i64)
+        }
+    };
+    let mut attrs = Vec::new();
+    if real {
+        attrs.push(("unit", v.unit.into()));
+    }
+    if let Some(min) = v.min {
+        attrs.push(("min", fmt(min)));
+    }
+    if let Some(max) = v.max {
+        attrs.push(("max", fmt(max)));
+    }
+    if v.initial() != Some(Initial::Calculated)
+        && let Some(start) = v.start
+    {
+        attrs.push(("start", fmt(start)));
+    }
+    attrs
+}
+
+/// The outputs with the positions of what they depend on: in Continuous Time Mode the inputs
+/// they list, in Initialization Mode (`initial`) those and every parameter (initial = exact),
+/// never an input they do not list. Positions in the table (from 0), sorted.
+pub fn output_dependencies<M>(vars: &[Variable<M>], initial: bool) -> Vec<(usize, Vec<usize>)> {
+    let position = |name: &str| {
+        vars.iter()
+            .position(|v| v.name == name)
+            .unwrap_or_else(|| panic!("dependency '{name}' is not a variable"))
+    };
+    let parameters: Vec<usize> = vars
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Parameter)
+        .map(|(i, _)| i)
+        .collect();
+    vars.iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Output)
+        .map(|(i, v)| {
+            let mut deps: Vec<usize> = v.depends_on.iter().map(|n| position(n)).collect();
+            if initial {
+                deps.extend(&parameters);
+                deps.sort_unstable();
+            }
+            (i, deps)
+        })
+        .collect()
+}
+
+/// One `Unknown` element (`tag`) of ModelStructure: `key` (index or valueReference) `id`, its
+/// dependencies and their kinds.
+pub fn unknown<'a>(tag: &'a str, (key, id): (&'static str, usize), deps: &[usize]) -> Event<'a> {
+    let text: Vec<String> = deps.iter().map(|d| d.to_string()).collect();
+    let kinds: Vec<&str> = deps.iter().map(|_| "dependent").collect();
+    let mut attrs = vec![(key, id.to_string()), ("dependencies", text.join(" "))];
+    if !kinds.is_empty() {
+        attrs.push(("dependenciesKind", kinds.join(" ")));
+    }
+    Event::Empty(elem(tag, &attrs))
 }

@@ -4,27 +4,14 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// The cdylib of this profile, rebuilt first: `cargo test` links the rlib and leaves the cdylib
-/// as it was.
+#[path = "support/native.rs"]
+mod native;
+
+/// The FMI 2.0 cdylib of this profile (rebuilt once per test process).
 fn library() -> PathBuf {
-    static BUILD: std::sync::Once = std::sync::Once::new();
-    // target/<profile>/deps/<this test> -> target/<profile>/libdobscc_fmu.so
-    let exe = std::env::current_exe().unwrap();
-    let dir = exe.parent().unwrap().parent().unwrap();
-    BUILD.call_once(|| {
-        let mut cmd = Command::new(env!("CARGO"));
-        cmd.args(["build", "--quiet", "-p", "dobscc-fmu", "--lib"]);
-        if dir.ends_with("release") {
-            cmd.arg("--release");
-        }
-        assert!(
-            cmd.status().expect("cargo runs").success(),
-            "building the cdylib failed"
-        );
-    });
-    let lib = dir.join("libdobscc_fmu.so");
-    assert!(lib.exists(), "{} not built", lib.display());
-    lib
+    static LIB: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    LIB.get_or_init(|| native::library("dobscc-fmu", "libdobscc_fmu.so"))
+        .clone()
 }
 
 const FMI2_FUNCTIONS: [&str; 34] = [
@@ -66,18 +53,9 @@ const FMI2_FUNCTIONS: [&str; 34] = [
 
 #[test]
 fn library_exports_all_34_fmi2_functions() {
-    let out = Command::new("nm")
-        .args(["-D", "--defined-only"])
-        .arg(library())
-        .output()
-        .expect("nm runs");
-    let text = String::from_utf8_lossy(&out.stdout);
-    let exported: Vec<&str> = text
-        .lines()
-        .filter_map(|l| l.split_whitespace().nth(2))
-        .collect();
+    let exported = native::exported_symbols(&library());
     for f in FMI2_FUNCTIONS {
-        assert!(exported.contains(&f), "{f} is not exported");
+        assert!(exported.iter().any(|e| e == f), "{f} is not exported");
     }
     for f in [
         "dobscc_controller_new",
@@ -92,7 +70,7 @@ fn library_exports_all_34_fmi2_functions() {
         "dobscc_qp_solve",
         "dobscc_qp_solver_free",
     ] {
-        assert!(exported.contains(&f), "{f} is not exported");
+        assert!(exported.iter().any(|e| e == f), "{f} is not exported");
     }
 }
 
@@ -156,52 +134,11 @@ fn c99_program_solves_qps_with_every_solver_and_refuses_bad_arguments() {
     run_c_program("qp_solve");
 }
 
-/// Calls per model of the seeded fuzz run (`DOBSCC_FUZZ_CALLS` overrides; `scripts/fuzz` runs
-/// a million under AddressSanitizer where the toolchain allows).
-fn fuzz_calls() -> String {
-    std::env::var("DOBSCC_FUZZ_CALLS").unwrap_or_else(|_| "100000".into())
-}
-
 #[test]
 fn random_fmi_call_sequences_for_every_registered_model() {
-    let lib = library();
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
-    let out = std::env::temp_dir().join(format!("dobscc-fmi-fuzz-{}", std::process::id()));
-    let status = Command::new("gcc")
-        .args(["-std=c99", "-O1", "-g", "-Wall", "-Wextra", "-Werror"])
-        .arg(root.join("tests/c/fmi_fuzz.c"))
-        .arg("-o")
-        .arg(&out)
-        .args(["-ldl", "-lm"])
-        .status()
-        .expect("gcc runs");
-    assert!(status.success(), "fmi_fuzz.c does not compile");
-    for entry in dobscc_fmu::registry() {
-        for seed in ["1", "2"] {
-            let run = Command::new(&out)
-                .arg(&lib)
-                .arg((entry.guid)())
-                .arg((entry.signature)())
-                .arg(fuzz_calls())
-                .arg(seed)
-                .output()
-                .expect("fmi_fuzz runs");
-            let text = String::from_utf8_lossy(&run.stdout);
-            let err = String::from_utf8_lossy(&run.stderr);
-            assert!(
-                run.status.success(),
-                "{} seed {seed}: {:?}\n{text}{err}",
-                entry.identifier,
-                run.status
-            );
-            assert!(text.contains("calls"), "{text}");
-            assert!(
-                err.is_empty(),
-                "{}: nothing on stderr: {err}",
-                entry.identifier
-            );
-            println!("{} seed {seed}: {text}", entry.identifier);
-        }
-    }
-    let _ = std::fs::remove_file(out);
+    let models: Vec<_> = dobscc_fmu::registry()
+        .iter()
+        .map(|e| (e.identifier.to_string(), (e.guid)(), (e.signature)()))
+        .collect();
+    native::fuzz_every_model("fmi_fuzz", &library(), &models);
 }

@@ -45,6 +45,50 @@ impl Mode {
     }
 }
 
+/// The rates and weights of the CBF (13), the CLF and the QP (17), and Theorem 1's observer
+/// rate: every plant's shared tuning rows, checked here once.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Rates {
+    /// CBF rate beta_c (13).
+    pub beta_c: f64,
+    /// CLF rate sigma (17); mode 2 uses sigma_d = 1 - exp(-sigma T).
+    pub sigma: f64,
+    /// Observer decay rate beta_e (Lemma 1).
+    pub beta_e: f64,
+    /// Weight beta of h_e = h - beta V_e (12).
+    pub beta: f64,
+    /// Slack penalty mu (17).
+    pub mu: f64,
+    /// Input weight H (17).
+    pub h_weight: f64,
+}
+
+impl Rates {
+    /// Each finite and > 0, and Theorem 1's `2 beta_e > beta_c`; the error names the row.
+    pub fn check(&self) -> Result<(), String> {
+        let positive = [
+            ("beta_c", self.beta_c),
+            ("sigma", self.sigma),
+            ("beta_e", self.beta_e),
+            ("beta", self.beta),
+            ("mu", self.mu),
+            ("H", self.h_weight),
+        ];
+        for (name, value) in positive {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(format!("{name} = {value} must be finite and > 0"));
+            }
+        }
+        if !(2.0 * self.beta_e > self.beta_c) {
+            return Err(format!(
+                "Theorem 1 needs 2 beta_e > beta_c > 0 (beta_e = {}, beta_c = {})",
+                self.beta_e, self.beta_c
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// Tuning of the controller (Section III-IV).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ControllerConfig<const Q: usize> {
@@ -62,18 +106,8 @@ pub struct ControllerConfig<const Q: usize> {
     /// The disturbance is only known to move at most at dd_max (class 2, bounded rate), not
     /// to follow the exosystem (7): the envelope grows by what it may have moved in each hold.
     pub bounded_rate: bool,
-    /// CBF rate beta_c (13).
-    pub beta_c: f64,
-    /// CLF rate sigma (17); mode 2 uses sigma_d = 1 - exp(-sigma T).
-    pub sigma: f64,
-    /// Observer decay rate beta_e (Lemma 1).
-    pub beta_e: f64,
-    /// Weight beta of h_e = h - beta V_e (12).
-    pub beta: f64,
-    /// Slack penalty mu (17).
-    pub mu: f64,
-    /// Input weight H (17).
-    pub h_weight: f64,
+    /// The rates and weights of the CBF, the CLF and the QP.
+    pub rates: Rates,
     /// Declared bound on the whole disturbance, |d| <= d_max (bias and harmonic together).
     pub d_max: f64,
     /// Declared rate bound |d'| <= dd_max (the disturbance moving under the held compensation).
@@ -300,20 +334,10 @@ where
     ) -> Result<Self, ConfigError> {
         let c = &config;
         let bad = |s: String| Err(ConfigError::Invalid(s));
-        let positive = [
-            ("T_s", c.period),
-            ("beta_c", c.beta_c),
-            ("sigma", c.sigma),
-            ("beta_e", c.beta_e),
-            ("beta", c.beta),
-            ("mu", c.mu),
-            ("H", c.h_weight),
-        ];
-        for (name, value) in positive {
-            if !(value.is_finite() && value > 0.0) {
-                return bad(format!("{name} = {value} must be finite and > 0"));
-            }
+        if !(c.period.is_finite() && c.period > 0.0) {
+            return bad(format!("T_s = {} must be finite and > 0", c.period));
         }
+        c.rates.check().map_err(ConfigError::Invalid)?;
         for (name, value) in [("d_max", c.d_max), ("dd_max", c.dd_max)] {
             if !(value.is_finite() && value >= 0.0) {
                 return bad(format!("{name} = {value} must be finite and >= 0"));
@@ -329,12 +353,6 @@ where
             return bad(format!(
                 "the dead time is {} samples; at most {MAX_DELAY_STEPS} are supported (raise T_s)",
                 c.delay_steps
-            ));
-        }
-        if !(2.0 * c.beta_e > c.beta_c) {
-            return bad(format!(
-                "Theorem 1 needs 2 beta_e > beta_c > 0, got beta_e = {}, beta_c = {}",
-                c.beta_e, c.beta_c
             ));
         }
         if c.xi_hat0.iter().any(|v| !v.is_finite()) {
@@ -518,7 +536,7 @@ where
         let u = self.applied(u_command);
         let h_e = match c.mode {
             Mode::Scc => lie.h,
-            _ => lie.h - 0.5 * c.beta * e_bound * e_bound,
+            _ => lie.h - 0.5 * c.rates.beta * e_bound * e_bound,
         };
         let certified = !observed.class_violation
             && self.still_certified(sol.status == QpStatus::Solved, h_e, h_low);
@@ -681,26 +699,27 @@ where
     ) -> CbfClfQp {
         let c = &self.config;
         let (u_min, u_max) = self.model.input_bounds();
-        let mut cbf_b = -c.beta_c * lie.h - lie.lf_h;
+        let mut cbf_b = -c.rates.beta_c * lie.h - lie.lf_h;
         let mut cbf_a = lie.lg1_h;
-        let mut sigma = c.sigma;
+        let mut sigma = c.rates.sigma;
         match c.mode {
             Mode::Scc => {}
             Mode::DobsccContinuous => {
-                cbf_b += lie.lg2_h.powi(2) / (2.0 * c.beta * (2.0 * c.beta_e - c.beta_c));
+                cbf_b += lie.lg2_h.powi(2)
+                    / (2.0 * c.rates.beta * (2.0 * c.rates.beta_e - c.rates.beta_c));
             }
             Mode::DobsccSampled => {
                 (cbf_a, cbf_b) = (0.0, f64::NEG_INFINITY);
                 // Discrete CLF of (29), V(x_{k+1}) - V(x_k) <= -sigma_d V(x_k) + delta, with the
                 // first-order prediction V(x_{k+1}) ~ V + T (Lf V + Lg1 V u_bar) and
                 // sigma_d = 1 - exp(-sigma T), slack per unit time.
-                sigma = (1.0 - (-c.sigma * c.period).exp()) / c.period;
+                sigma = (1.0 - (-c.rates.sigma * c.period).exp()) / c.period;
             }
         }
         CbfClfQp {
-            h_weight: c.h_weight,
+            h_weight: c.rates.h_weight,
             u_ref: self.model.u_ref(x, w),
-            mu: c.mu,
+            mu: c.rates.mu,
             cbf_a,
             cbf_b,
             clf_a: lie.lg1_v,
@@ -759,7 +778,7 @@ where
         sol.u = u;
         sol.delta = qp.slack_for(u);
         Certified {
-            phi: lie.lf_h + lie.lg1_h * u + c.beta_c * lie.h - psi,
+            phi: lie.lf_h + lie.lg1_h * u + c.rates.beta_c * lie.h - psi,
             psi,
             window: (psi >= 0.0).then_some(CertifiedWindow {
                 start: cert.start_time,
@@ -826,7 +845,7 @@ where
             &self.model,
             (x, w),
             h,
-            c.beta_c,
+            c.rates.beta_c,
             window,
             compensation,
             d_window,
@@ -857,7 +876,9 @@ where
         // The last certified window guarantees h at this window's start when it covers it.
         if k > 0
             && first > k
-            && let Some(carried) = self.window.and_then(|w| w.bound_at(t + pre, c.beta_c))
+            && let Some(carried) = self
+                .window
+                .and_then(|w| w.bound_at(t + pre, c.rates.beta_c))
         {
             cert.h_start = cert.h_start.max(carried);
         }

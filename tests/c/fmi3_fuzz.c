@@ -12,15 +12,9 @@
  * fmi3OK with a non-finite Float64 or accepted a huge count; a crash is the process dying.
  * Prints the call count and the status histogram. */
 #define _POSIX_C_SOURCE 200809L
-#include <dlfcn.h>
-#include <math.h>
-#include <signal.h>
+#define FUZZ_NAME "fmi3_fuzz"
 #include <stdbool.h>
-#include <stdint.h>
-#include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
-#include <unistd.h>
+#include "fuzz_common.h"
 
 typedef void *inst_t;
 typedef void *state_t;
@@ -48,23 +42,6 @@ static status_t (*serialize)(inst_t, state_t, unsigned char *, size_t);
 static status_t (*deserialize)(inst_t, const unsigned char *, size_t, state_t *);
 static status_t (*n_dependencies)(inst_t, uint32_t, size_t *);
 
-static uint64_t rng;
-static uint64_t next_u64(void) {
-    rng ^= rng << 13;
-    rng ^= rng >> 7;
-    rng ^= rng << 17;
-    return rng;
-}
-static unsigned below(unsigned n) { return (unsigned)(next_u64() % n); }
-static double unit(void) { return (double)(next_u64() >> 11) / 9007199254740992.0; }
-
-static void on_alarm(int sig) {
-    (void)sig;
-    static const char msg[] = "fmi3_fuzz: HANG (a call ran longer than 2 s)\n";
-    if (write(2, msg, sizeof msg - 1) < 0) _exit(5);
-    _exit(3);
-}
-
 static long messages = 0;
 static void logger(void *env, status_t status, const char *category, const char *message) {
     (void)env;
@@ -74,56 +51,13 @@ static void logger(void *env, status_t status, const char *category, const char 
     messages++;
 }
 
-static void *sym(void *lib, const char *name) {
-    void *p = dlsym(lib, name);
-    if (!p) {
-        fprintf(stderr, "fmi3_fuzz: missing symbol %s\n", name);
-        exit(2);
-    }
-    return p;
-}
-
-static double pick_value(void) {
-    static const double pool[] = {0.0, 1.0, -1.0, 2.0, 20.0, 100.0, 14.0, 0.01, 0.1, 1650.0,
-                                  1e-12, 1e12, 1e300, -1e300, 5e-324, 1e-300, 0.5, 9.0};
-    switch (below(8)) {
-    case 0: return NAN;
-    case 1: return below(2) ? INFINITY : -INFINITY;
-    case 2: return (unit() - 0.5) * 200.0;
-    default: return pool[below(sizeof pool / sizeof pool[0])];
-    }
-}
-
-#define INSTANCES 3
-#define BLOB 65536
-
 int main(int argc, char **argv) {
-    if (argc != 6) {
-        fprintf(stderr, "usage: fmi3_fuzz LIBRARY TOKEN SIGNATURE CALLS SEED\n");
-        return 2;
-    }
-    void *lib = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
-    if (!lib) {
-        fprintf(stderr, "fmi3_fuzz: %s\n", dlerror());
-        return 2;
-    }
-    const char *token = argv[2], *sig = argv[3];
-    long calls = atol(argv[4]);
-    rng = strtoull(argv[5], NULL, 10) * 2654435761u + 88172645463325252ull;
-    size_t nvars = strlen(sig) / 2;
-    if (nvars == 0) {
-        fprintf(stderr, "fmi3_fuzz: empty signature\n");
-        return 2;
-    }
-    uint32_t inputs[64], outputs_r[64], params[128];
-    size_t ni = 0, no = 0, np = 0;
-    for (size_t i = 0; i < nvars && i < 128; i++) {
-        char t = sig[2 * i], c = sig[2 * i + 1];
-        if (c == 'i' && ni < 64) inputs[ni++] = (uint32_t)i;
-        if (c == 'o' && t == 'R' && no < 64) outputs_r[no++] = (uint32_t)i;
-        if (c == 'p') params[np++] = (uint32_t)i;
-    }
-    if (np == 0) params[np++] = 0;
+    fuzz_args_t a = fuzz_args(argc, argv, "TOKEN");
+    void *lib = a.lib;
+    const char *token = a.id, *sig = a.sig;
+    long calls = a.calls;
+    size_t nvars = a.nvars, ni = a.ni, no = a.no, np = a.np;
+    uint32_t *inputs = a.inputs, *outputs_r = a.outputs_r, *params = a.params;
     *(void **)&instantiate = sym(lib, "fmi3InstantiateCoSimulation");
     *(void **)&free_instance = sym(lib, "fmi3FreeInstance");
     *(void **)&set_debug_logging = sym(lib, "fmi3SetDebugLogging");
@@ -147,7 +81,6 @@ int main(int argc, char **argv) {
     *(void **)&serialize = sym(lib, "fmi3SerializeFMUState");
     *(void **)&deserialize = sym(lib, "fmi3DeserializeFMUState");
     *(void **)&n_dependencies = sym(lib, "fmi3GetNumberOfVariableDependencies");
-    signal(SIGALRM, on_alarm);
 
     inst_t inst[INSTANCES] = {0};
     state_t states[INSTANCES] = {0};

@@ -11,15 +11,9 @@
  * fmi2OK with a non-finite Real; a crash is the process dying. Prints the call count and the
  * status histogram. */
 #define _POSIX_C_SOURCE 200809L
-#include <dlfcn.h>
-#include <math.h>
-#include <signal.h>
+#define FUZZ_NAME "fmi_fuzz"
 #include <stdarg.h>
-#include <stdint.h>
-#include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
-#include <unistd.h>
+#include "fuzz_common.h"
 
 typedef void *comp_t;
 typedef void *state_t;
@@ -53,23 +47,7 @@ static status_t (*serialize)(comp_t, state_t, unsigned char *, size_t);
 static status_t (*deserialize)(comp_t, const unsigned char *, size_t, state_t *);
 static status_t (*get_real_status)(comp_t, int, double *);
 
-static uint64_t rng;
-static uint64_t next_u64(void) {
-    rng ^= rng << 13;
-    rng ^= rng >> 7;
-    rng ^= rng << 17;
-    return rng;
-}
-static unsigned below(unsigned n) { return (unsigned)(next_u64() % n); }
-static double unit(void) { return (double)(next_u64() >> 11) / 9007199254740992.0; }
-
 static const char *current = "start";
-static void on_alarm(int sig) {
-    (void)sig;
-    static const char msg[] = "fmi_fuzz: HANG (a call ran longer than 2 s)\n";
-    if (write(2, msg, sizeof msg - 1) < 0) _exit(5);
-    _exit(3);
-}
 
 static long messages = 0;
 static void logger(void *env, const char *name, status_t status, const char *category,
@@ -86,56 +64,13 @@ static void logger(void *env, const char *name, status_t status, const char *cat
     messages++;
 }
 
-static void *sym(void *lib, const char *name) {
-    void *p = dlsym(lib, name);
-    if (!p) {
-        fprintf(stderr, "fmi_fuzz: missing symbol %s\n", name);
-        exit(2);
-    }
-    return p;
-}
-
-static double pick_value(void) {
-    static const double pool[] = {0.0, 1.0, -1.0, 2.0, 20.0, 100.0, 14.0, 0.01, 0.1, 1650.0,
-                                  1e-12, 1e12, 1e300, -1e300, 5e-324, 1e-300, 0.5, 9.0};
-    switch (below(8)) {
-    case 0: return NAN;
-    case 1: return below(2) ? INFINITY : -INFINITY;
-    case 2: return (unit() - 0.5) * 200.0;
-    default: return pool[below(sizeof pool / sizeof pool[0])];
-    }
-}
-
-#define INSTANCES 3
-#define BLOB 65536
-
 int main(int argc, char **argv) {
-    if (argc != 6) {
-        fprintf(stderr, "usage: fmi_fuzz LIBRARY GUID SIGNATURE CALLS SEED\n");
-        return 2;
-    }
-    void *lib = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
-    if (!lib) {
-        fprintf(stderr, "fmi_fuzz: %s\n", dlerror());
-        return 2;
-    }
-    const char *guid = argv[2], *sig = argv[3];
-    long calls = atol(argv[4]);
-    rng = strtoull(argv[5], NULL, 10) * 2654435761u + 88172645463325252ull;
-    size_t nvars = strlen(sig) / 2;
-    if (nvars == 0) {
-        fprintf(stderr, "fmi_fuzz: empty signature\n");
-        return 2;
-    }
-    unsigned inputs[64], outputs_r[64], params[128];
-    size_t ni = 0, no = 0, np = 0;
-    for (size_t i = 0; i < nvars && i < 128; i++) {
-        char t = sig[2 * i], c = sig[2 * i + 1];
-        if (c == 'i' && ni < 64) inputs[ni++] = (unsigned)i;
-        if (c == 'o' && t == 'R' && no < 64) outputs_r[no++] = (unsigned)i;
-        if (c == 'p') params[np++] = (unsigned)i;
-    }
-    if (np == 0) params[np++] = 0;
+    fuzz_args_t a = fuzz_args(argc, argv, "GUID");
+    void *lib = a.lib;
+    const char *guid = a.id, *sig = a.sig;
+    long calls = a.calls;
+    size_t nvars = a.nvars, ni = a.ni, no = a.no, np = a.np;
+    uint32_t *inputs = a.inputs, *outputs_r = a.outputs_r, *params = a.params;
     *(void **)&instantiate = sym(lib, "fmi2Instantiate");
     *(void **)&free_instance = sym(lib, "fmi2FreeInstance");
     *(void **)&set_debug_logging = sym(lib, "fmi2SetDebugLogging");
@@ -157,7 +92,6 @@ int main(int argc, char **argv) {
     *(void **)&serialize = sym(lib, "fmi2SerializeFMUstate");
     *(void **)&deserialize = sym(lib, "fmi2DeSerializeFMUstate");
     *(void **)&get_real_status = sym(lib, "fmi2GetRealStatus");
-    signal(SIGALRM, on_alarm);
 
     callbacks_t cb = {logger, calloc, free, NULL, NULL};
     comp_t inst[INSTANCES] = {0};

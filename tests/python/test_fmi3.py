@@ -196,36 +196,35 @@ def test_event_mode_samples_land_on_the_time_events(fmu3_dir):
         p.close()
 
 
+def _nan_refused(c):
+    assert fails(c.s.setFloat64, c.vr("v"), [float("nan")])
+
+
+def _inf_refused(c):
+    assert fails(c.s.setFloat64, c.vr("v"), [float("inf")])
+
+
+def _long_step_refused(c):
+    assert fails(c.s.doStep, 0.0, 0.02), "a step longer than T_s without early return"
+    assert "exceeds T_s" in _ERRORS[-1]
+
+
+def _event_mode_refused(c):
+    assert fails(c.s.enterEventMode), "not instantiated for event mode"
+
+
 def test_fmi3_refuses_non_finite_and_out_of_range_values_and_bad_sequences(fmu3_dir):
-    c = Fmu3(fmu_path(fmu3_dir, "DobsccAcc"))
-    try:
-        c.init(stop=1.0)
-        assert fails(c.s.setFloat64, c.vr("v"), [float("nan")])
-    finally:
-        c.close()
-    c = Fmu3(fmu_path(fmu3_dir, "DobsccAcc"))
-    try:
-        c.init(stop=1.0)
-        assert fails(c.s.setFloat64, c.vr("v"), [float("inf")])
-    finally:
-        c.close()
+    for refused in (_nan_refused, _inf_refused, _long_step_refused, _event_mode_refused):
+        c = Fmu3(fmu_path(fmu3_dir, "DobsccAcc"))
+        try:
+            c.init(stop=1.0)
+            refused(c)
+        finally:
+            c.close()
     c = Fmu3(fmu_path(fmu3_dir, "DobsccAcc"))
     try:
         assert fails(c.s.setFloat64, c.vr("beta_c"), [-1.0])
         assert any("outside its range" in e for e in _ERRORS[-1:]), _ERRORS[-1:]
-    finally:
-        c.close()
-    c = Fmu3(fmu_path(fmu3_dir, "DobsccAcc"))
-    try:
-        c.init(stop=1.0)
-        assert fails(c.s.doStep, 0.0, 0.02), "a step longer than T_s without early return"
-        assert "exceeds T_s" in _ERRORS[-1]
-    finally:
-        c.close()
-    c = Fmu3(fmu_path(fmu3_dir, "DobsccAcc"))
-    try:
-        c.init(stop=1.0)
-        assert fails(c.s.enterEventMode), "not instantiated for event mode"
     finally:
         c.close()
 

@@ -44,13 +44,18 @@ def test_vehicle_step_work_is_bounded(models):
         s.freeInstance()
 
 
-def test_absurd_measurement_is_refused_and_does_not_poison_the_controller(models):
-    m = models["DobsccAcc"]
+def refused_out_of_range(m, name, value):
+    """A fresh instance of `m` refuses `name = value` with a message saying why."""
     log = Log()
     s = start(m, log)
-    assert fails(s.setReal, m.vr("v"), [1e200])
+    assert fails(s.setReal, m.vr(name), [value])
     assert "outside its range" in log.text()
     s.freeInstance()
+
+
+def test_absurd_measurement_is_refused_and_does_not_poison_the_controller(models):
+    m = models["DobsccAcc"]
+    refused_out_of_range(m, "v", 1e200)
     # A sample whose result is non-finite is refused and never committed: a fresh instance
     # and one that saw a refused value give the same next sample.
     s = start(m, Log())
@@ -62,11 +67,7 @@ def test_absurd_measurement_is_refused_and_does_not_poison_the_controller(models
 
 def test_vehicle_refuses_a_force_beyond_reason(models):
     m = models["AccVehicle"]
-    log = Log()
-    s = start(m, log)
-    assert fails(s.setReal, m.vr("u"), [1e15])
-    assert "outside its range" in log.text()
-    s.freeInstance()
+    refused_out_of_range(m, "u", 1e15)
     # The largest accepted force on the lightest accepted car: the step is either refused with
     # the state left as it was, or its outputs are finite.
     outputs = [v.valueReference for v in m.md.modelVariables if v.causality == "output"]
