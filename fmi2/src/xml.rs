@@ -3,8 +3,8 @@
 use quick_xml::events::{BytesEnd, BytesStart, Event};
 
 use fmu_core::xml::{
-    default_experiment, description_attributes, document, elem, finish, log_categories,
-    output_dependencies, type_attributes, unit_definitions, unknown, variable_attributes, write,
+    after_structure, before_variables, co_simulation, description_attributes, document, elem,
+    output_dependencies, type_attributes, unknown, variable_attributes, write,
 };
 
 use super::{FmuModel, Kind};
@@ -21,32 +21,25 @@ pub fn model_description<M: FmuModel>(guid: &str) -> String {
     let mut root = description_attributes(&info, "2.0", ("guid", guid), tool);
     root.push(("numberOfEventIndicators", "0".into()));
     write(&mut w, Event::Start(elem("fmiModelDescription", &root)));
-    write(
+    co_simulation(
         &mut w,
-        Event::Empty(elem(
-            "CoSimulation",
-            &[
-                ("modelIdentifier", info.identifier.into()),
-                ("needsExecutionTool", "false".into()),
-                (
-                    "canHandleVariableCommunicationStepSize",
-                    info.can_handle_variable_step.to_string(),
-                ),
-                ("canInterpolateInputs", "false".into()),
-                ("maxOutputDerivativeOrder", "0".into()),
-                ("canRunAsynchronuously", "false".into()),
-                ("canBeInstantiatedOnlyOncePerProcess", "false".into()),
-                ("canNotUseMemoryManagementFunctions", "true".into()),
-                ("canGetAndSetFMUstate", "true".into()),
-                ("canSerializeFMUstate", "true".into()),
-                ("providesDirectionalDerivative", "false".into()),
-            ],
-        )),
+        &info,
+        &[
+            (
+                "canHandleVariableCommunicationStepSize",
+                info.can_handle_variable_step.to_string(),
+            ),
+            ("canInterpolateInputs", "false".into()),
+            ("maxOutputDerivativeOrder", "0".into()),
+            ("canRunAsynchronuously", "false".into()),
+            ("canBeInstantiatedOnlyOncePerProcess", "false".into()),
+            ("canNotUseMemoryManagementFunctions", "true".into()),
+            ("canGetAndSetFMUstate", "true".into()),
+            ("canSerializeFMUstate", "true".into()),
+            ("providesDirectionalDerivative", "false".into()),
+        ],
     );
-    unit_definitions(&mut w, &vars, &[]);
-    log_categories(&mut w, &info);
-    default_experiment(&mut w, &info);
-    write(&mut w, Event::Start(BytesStart::new("ModelVariables")));
+    before_variables(&mut w, &info, &vars, &[]);
     for (vr, v) in vars.iter().enumerate() {
         let attrs = variable_attributes(vr, v);
         write(&mut w, Event::Start(elem("ScalarVariable", &attrs)));
@@ -69,7 +62,5 @@ pub fn model_description<M: FmuModel>(guid: &str) -> String {
         }
         write(&mut w, Event::End(BytesEnd::new(tag)));
     }
-    write(&mut w, Event::End(BytesEnd::new("ModelStructure")));
-    write(&mut w, Event::End(BytesEnd::new("fmiModelDescription")));
-    finish(w)
+    after_structure(w)
 }

@@ -190,13 +190,14 @@ pub unsafe extern "C" fn fmi3InstantiateModelExchange(
     instance_environment: Fmi3InstanceEnvironment,
     log_message: Fmi3LogMessageCallback,
 ) -> Fmi3Instance {
-    let _ = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: NULL or NUL-terminated.
-        let name = unsafe { c_str(instance_name) }.unwrap_or_default();
-        Ctx::new(log_message, instance_environment, &name, logging_on)
-            .error("fmi3InstantiateModelExchange: this FMU supports co-simulation only");
-    }));
-    std::ptr::null_mut()
+    // SAFETY: NULL or NUL-terminated (the caller's guarantee).
+    unsafe {
+        co_simulation_only(
+            "fmi3InstantiateModelExchange",
+            instance_name,
+            (instance_environment, log_message, logging_on),
+        )
+    }
 }
 
 /// Scheduled Execution is not provided: NULL, with a log.
@@ -217,11 +218,34 @@ pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
     _lock_preemption: Fmi3PreemptionCallback,
     _unlock_preemption: Fmi3PreemptionCallback,
 ) -> Fmi3Instance {
+    // SAFETY: NULL or NUL-terminated (the caller's guarantee).
+    unsafe {
+        co_simulation_only(
+            "fmi3InstantiateScheduledExecution",
+            instance_name,
+            (instance_environment, log_message, logging_on),
+        )
+    }
+}
+
+/// The refusal of an interface type this FMU does not provide: logged, NULL.
+///
+/// # Safety
+/// `instance_name` is NULL or NUL-terminated.
+unsafe fn co_simulation_only(
+    function: &str,
+    instance_name: Fmi3String,
+    (environment, log_message, logging_on): (
+        Fmi3InstanceEnvironment,
+        Fmi3LogMessageCallback,
+        Fmi3Boolean,
+    ),
+) -> Fmi3Instance {
     let _ = catch_unwind(AssertUnwindSafe(|| {
         // SAFETY: NULL or NUL-terminated.
         let name = unsafe { c_str(instance_name) }.unwrap_or_default();
-        Ctx::new(log_message, instance_environment, &name, logging_on)
-            .error("fmi3InstantiateScheduledExecution: this FMU supports co-simulation only");
+        Ctx::new(log_message, environment, &name, logging_on)
+            .error(&format!("{function}: this FMU supports co-simulation only"));
     }));
     std::ptr::null_mut()
 }

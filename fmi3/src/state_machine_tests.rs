@@ -44,16 +44,18 @@ impl FmuModel for Sampler {
     }
     fn variables() -> Vec<Variable<Self>> {
         let var = |name: &str, causality, variability, start| Variable::<Self> {
-            name: name.into(),
-            kind: Kind::Real,
-            causality,
-            variability,
-            unit: "1",
-            description: name.into(),
-            min: None,
-            max: None,
-            start,
-            depends_on: Vec::new(),
+            meta: fmu_core::VariableMeta {
+                name: name.into(),
+                kind: Kind::Real,
+                causality,
+                variability,
+                unit: "1",
+                description: name.into(),
+                min: None,
+                max: None,
+                start,
+                depends_on: Vec::new(),
+            },
             get: Box::new(|_| 0.0),
             set: None,
             check: None,

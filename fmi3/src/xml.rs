@@ -4,8 +4,8 @@
 use quick_xml::events::{BytesEnd, BytesStart, Event};
 
 use fmu_core::xml::{
-    default_experiment, description_attributes, document, elem, finish, log_categories,
-    output_dependencies, type_attributes, unit_definitions, unknown, variable_attributes, write,
+    after_structure, before_variables, co_simulation, description_attributes, document, elem,
+    output_dependencies, type_attributes, unknown, variable_attributes, write,
 };
 
 use super::{FmuModel, Kind};
@@ -25,37 +25,30 @@ pub fn model_description<M: FmuModel>(token: &str) -> String {
     let tool = format!("{} {}", env!("CARGO_PKG_NAME"), env!("CARGO_PKG_VERSION"));
     let root = description_attributes(&info, "3.0", ("instantiationToken", token), tool);
     write(&mut w, Event::Start(elem("fmiModelDescription", &root)));
-    write(
+    co_simulation(
         &mut w,
-        Event::Empty(elem(
-            "CoSimulation",
-            &[
-                ("modelIdentifier", info.identifier.into()),
-                ("needsExecutionTool", "false".into()),
-                ("canBeInstantiatedOnlyOncePerProcess", "false".into()),
-                ("canGetAndSetFMUState", "true".into()),
-                ("canSerializeFMUState", "true".into()),
-                ("providesDirectionalDerivatives", "false".into()),
-                ("providesAdjointDerivatives", "false".into()),
-                ("providesPerElementDependencies", "false".into()),
-                (
-                    "canHandleVariableCommunicationStepSize",
-                    info.can_handle_variable_step.to_string(),
-                ),
-                ("maxOutputDerivativeOrder", "0".into()),
-                ("providesIntermediateUpdate", "false".into()),
-                // A sampled model returns at its next sample when the master allows it.
-                ("mightReturnEarlyFromDoStep", sampled.to_string()),
-                ("canReturnEarlyAfterIntermediateUpdate", "false".into()),
-                ("hasEventMode", "true".into()),
-                ("providesEvaluateDiscreteStates", "false".into()),
-            ],
-        )),
+        &info,
+        &[
+            ("canBeInstantiatedOnlyOncePerProcess", "false".into()),
+            ("canGetAndSetFMUState", "true".into()),
+            ("canSerializeFMUState", "true".into()),
+            ("providesDirectionalDerivatives", "false".into()),
+            ("providesAdjointDerivatives", "false".into()),
+            ("providesPerElementDependencies", "false".into()),
+            (
+                "canHandleVariableCommunicationStepSize",
+                info.can_handle_variable_step.to_string(),
+            ),
+            ("maxOutputDerivativeOrder", "0".into()),
+            ("providesIntermediateUpdate", "false".into()),
+            // A sampled model returns at its next sample when the master allows it.
+            ("mightReturnEarlyFromDoStep", sampled.to_string()),
+            ("canReturnEarlyAfterIntermediateUpdate", "false".into()),
+            ("hasEventMode", "true".into()),
+            ("providesEvaluateDiscreteStates", "false".into()),
+        ],
     );
-    unit_definitions(&mut w, &vars, &["s"]);
-    log_categories(&mut w, &info);
-    default_experiment(&mut w, &info);
-    write(&mut w, Event::Start(BytesStart::new("ModelVariables")));
+    before_variables(&mut w, &info, &vars, &["s"]);
     write(
         &mut w,
         Event::Empty(elem(
@@ -88,7 +81,5 @@ pub fn model_description<M: FmuModel>(token: &str) -> String {
             write(&mut w, unknown(tag, ("valueReference", vr), &deps));
         }
     }
-    write(&mut w, Event::End(BytesEnd::new("ModelStructure")));
-    write(&mut w, Event::End(BytesEnd::new("fmiModelDescription")));
-    finish(w)
+    after_structure(w)
 }

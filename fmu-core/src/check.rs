@@ -135,16 +135,18 @@ mod tests {
 
     fn var(name: &str, unit: &'static str, start: f64, (min, max): (f64, f64)) -> Variable<Bad> {
         Variable {
-            name: name.into(),
-            kind: Kind::Real,
-            causality: Causality::Parameter,
-            variability: Variability::Fixed,
-            unit,
-            description: "a parameter".into(),
-            min: Some(min),
-            max: Some(max),
-            start: Some(start),
-            depends_on: Vec::new(),
+            meta: crate::VariableMeta {
+                name: name.into(),
+                kind: Kind::Real,
+                causality: Causality::Parameter,
+                variability: Variability::Fixed,
+                unit,
+                description: "a parameter".into(),
+                min: Some(min),
+                max: Some(max),
+                start: Some(start),
+                depends_on: Vec::new(),
+            },
             get: Box::new(|_| 0.0),
             set: Some(Box::new(|_, _| {})),
             check: None,

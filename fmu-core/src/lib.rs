@@ -76,8 +76,9 @@ pub type Setter<M> = Box<dyn Fn(&mut M, f64) + Send + Sync>;
 /// A per-value check beyond min/max (e.g. a strict bound), with the message to log.
 pub type Check = Box<dyn Fn(f64) -> Result<(), String> + Send + Sync>;
 
-/// One row of a model's variable table: everything the XML, the docs and get/set need.
-pub struct Variable<M> {
+/// What a variable is, without its accessors: everything the XML and the docs need.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VariableMeta {
     pub name: String,
     pub kind: Kind,
     pub causality: Causality,
@@ -90,12 +91,9 @@ pub struct Variable<M> {
     pub start: Option<f64>,
     /// Names of the inputs an output depends on directly (ModelStructure).
     pub depends_on: Vec<&'static str>,
-    pub get: Getter<M>,
-    pub set: Option<Setter<M>>,
-    pub check: Option<Check>,
 }
 
-impl<M> Variable<M> {
+impl VariableMeta {
     pub fn initial(&self) -> Option<Initial> {
         match self.causality {
             Causality::Parameter => Some(Initial::Exact),
@@ -105,35 +103,46 @@ impl<M> Variable<M> {
     }
 }
 
-/// One row of a variable table without its accessors.
+/// One row of a model's variable table: what it is, and how get/set reach the model.
+pub struct Variable<M> {
+    pub meta: VariableMeta,
+    pub get: Getter<M>,
+    pub set: Option<Setter<M>>,
+    pub check: Option<Check>,
+}
+
+impl<M> core::ops::Deref for Variable<M> {
+    type Target = VariableMeta;
+    fn deref(&self) -> &VariableMeta {
+        &self.meta
+    }
+}
+
+impl<M> core::ops::DerefMut for Variable<M> {
+    fn deref_mut(&mut self) -> &mut VariableMeta {
+        &mut self.meta
+    }
+}
+
+/// One row of a variable table as a test or a tool sees it: what it is and whether a master
+/// may set it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct VariableInfo {
-    pub name: String,
-    pub kind: Kind,
-    pub causality: Causality,
-    pub variability: Variability,
-    pub unit: &'static str,
-    pub description: String,
-    pub min: Option<f64>,
-    pub max: Option<f64>,
-    pub start: Option<f64>,
-    pub depends_on: Vec<&'static str>,
+    pub meta: VariableMeta,
     pub settable: bool,
+}
+
+impl core::ops::Deref for VariableInfo {
+    type Target = VariableMeta;
+    fn deref(&self) -> &VariableMeta {
+        &self.meta
+    }
 }
 
 impl VariableInfo {
     pub fn of<M>(v: &Variable<M>) -> Self {
         Self {
-            name: v.name.clone(),
-            kind: v.kind,
-            causality: v.causality,
-            variability: v.variability,
-            unit: v.unit,
-            description: v.description.clone(),
-            min: v.min,
-            max: v.max,
-            start: v.start,
-            depends_on: v.depends_on.clone(),
+            meta: v.meta.clone(),
             settable: v.set.is_some(),
         }
     }

@@ -252,3 +252,35 @@ pub fn unknown<'a>(tag: &'a str, (key, id): (&'static str, usize), deps: &[usize
     }
     Event::Empty(elem(tag, &attrs))
 }
+
+/// The `CoSimulation` element: modelIdentifier and needsExecutionTool, then the version's own
+/// capability flags `rest` in its order.
+pub fn co_simulation(w: &mut Writer<Vec<u8>>, info: &ModelInfo, rest: &[(&'static str, String)]) {
+    let mut attrs = vec![
+        ("modelIdentifier", info.identifier.to_string()),
+        ("needsExecutionTool", "false".into()),
+    ];
+    attrs.extend_from_slice(rest);
+    write(w, Event::Empty(elem("CoSimulation", &attrs)));
+}
+
+/// UnitDefinitions (the table's units and `extra`), LogCategories and DefaultExperiment, then
+/// the start of ModelVariables.
+pub fn before_variables<M>(
+    w: &mut Writer<Vec<u8>>,
+    info: &ModelInfo,
+    vars: &[Variable<M>],
+    extra: &[&'static str],
+) {
+    unit_definitions(w, vars, extra);
+    log_categories(w, info);
+    default_experiment(w, info);
+    write(w, Event::Start(BytesStart::new("ModelVariables")));
+}
+
+/// Closes ModelStructure and the document; its text.
+pub fn after_structure(mut w: Writer<Vec<u8>>) -> String {
+    write(&mut w, Event::End(BytesEnd::new("ModelStructure")));
+    write(&mut w, Event::End(BytesEnd::new("fmiModelDescription")));
+    finish(w)
+}

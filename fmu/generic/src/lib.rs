@@ -12,7 +12,7 @@ pub mod plant;
 use dobscc::params::ParamSpec;
 
 use dobscc::setup::SetupInfo;
-use fmu_core::{Causality, Kind, ModelInfo, Variability, Variable};
+use fmu_core::{Causality, Kind, ModelInfo, Variability, Variable, VariableMeta};
 
 /// The FMI identity of a setup: its name is the model name and the library's identifier.
 pub fn model_info(
@@ -43,24 +43,26 @@ pub fn parameter<M: 'static, S: 'static>(
     on_set: fn(&mut M),
 ) -> Variable<M> {
     Variable {
-        name: spec.name.to_string(),
-        kind: if spec.integer {
-            Kind::Integer
-        } else {
-            Kind::Real
+        meta: VariableMeta {
+            name: spec.name.to_string(),
+            kind: if spec.integer {
+                Kind::Integer
+            } else {
+                Kind::Real
+            },
+            causality: Causality::Parameter,
+            variability: if spec.tunable {
+                Variability::Tunable
+            } else {
+                Variability::Fixed
+            },
+            unit: spec.unit,
+            description: spec.description.to_string(),
+            min: spec.min,
+            max: spec.max,
+            start: Some((spec.get)(defaults)),
+            depends_on: Vec::new(),
         },
-        causality: Causality::Parameter,
-        variability: if spec.tunable {
-            Variability::Tunable
-        } else {
-            Variability::Fixed
-        },
-        unit: spec.unit,
-        description: spec.description.to_string(),
-        min: spec.min,
-        max: spec.max,
-        start: Some((spec.get)(defaults)),
-        depends_on: Vec::new(),
         get: Box::new(move |m| (spec.get)(params(m))),
         set: Some(Box::new(move |m, v| {
             (spec.set)(params_mut(m), v);
@@ -80,20 +82,22 @@ pub fn output<M: 'static>(
     get: impl Fn(&M) -> f64 + Send + Sync + 'static,
 ) -> Variable<M> {
     Variable {
-        name: name.to_string(),
-        kind,
-        causality: Causality::Output,
-        variability: if kind == Kind::Real {
-            Variability::Continuous
-        } else {
-            Variability::Discrete
+        meta: VariableMeta {
+            name: name.to_string(),
+            kind,
+            causality: Causality::Output,
+            variability: if kind == Kind::Real {
+                Variability::Continuous
+            } else {
+                Variability::Discrete
+            },
+            unit,
+            description: description.to_string(),
+            min: None,
+            max: None,
+            start: None,
+            depends_on,
         },
-        unit,
-        description: description.to_string(),
-        min: None,
-        max: None,
-        start: None,
-        depends_on,
         get: Box::new(get),
         set: None,
         check: None,
@@ -110,16 +114,18 @@ pub fn input<M: 'static>(
     set: impl Fn(&mut M, f64) + Send + Sync + 'static,
 ) -> Variable<M> {
     Variable {
-        name: name.to_string(),
-        kind: Kind::Real,
-        causality: Causality::Input,
-        variability: Variability::Continuous,
-        unit,
-        description: description.to_string(),
-        min: None,
-        max: None,
-        start: Some(start),
-        depends_on: Vec::new(),
+        meta: VariableMeta {
+            name: name.to_string(),
+            kind: Kind::Real,
+            causality: Causality::Input,
+            variability: Variability::Continuous,
+            unit,
+            description: description.to_string(),
+            min: None,
+            max: None,
+            start: Some(start),
+            depends_on: Vec::new(),
+        },
         get: Box::new(get),
         set: Some(Box::new(set)),
         check: None,

@@ -17,19 +17,18 @@ use crate::tuning::{DisturbanceModel, HasTuning};
 pub mod rows {
     use super::Row;
 
-    pub const C_A: Row = Row::new(
+    /// A force limit as a fraction of the true weight m g (tyre friction), 1 by default.
+    const fn of_weight(name: &'static str, description: &'static str) -> Row {
+        Row::new(name, "1", description, 1.0, [1e-3, 10.0])
+    }
+
+    pub const C_A: Row = of_weight(
         "c_a",
-        "1",
         "Largest traction force as a fraction of m g: the powertrain saturates at c_a m g (true mass)",
-        1.0,
-        [1e-3, 10.0],
     );
-    pub const C_D: Row = Row::new(
+    pub const C_D: Row = of_weight(
         "c_d",
-        "1",
         "Largest braking force as a fraction of m g: the brakes saturate at -c_d m g (true mass)",
-        1.0,
-        [1e-3, 10.0],
     );
     pub const INPUT_DELAY: Row = Row::new(
         "input_delay",
