@@ -5,7 +5,7 @@ use std::ffi::CString;
 
 use crate::exports::*;
 use crate::types::*;
-use crate::{Causality, FmuModel, Kind, Log, ModelInfo, Variability, Variable, guid};
+use crate::{Causality, FmuModel, Log, ModelInfo, Variability, Variable, guid};
 
 /// x' = k: one input k, one output x, one tunable parameter gain (x' = gain k).
 #[derive(Clone)]
@@ -32,18 +32,7 @@ impl FmuModel for Ramp {
     }
     fn variables() -> Vec<Variable<Self>> {
         let var = |name: &str, causality, variability, start| Variable::<Self> {
-            meta: fmu_core::VariableMeta {
-                name: name.into(),
-                kind: Kind::Real,
-                causality,
-                variability,
-                unit: "1",
-                description: name.into(),
-                min: None,
-                max: None,
-                start,
-                depends_on: Vec::new(),
-            },
+            meta: fmu_core::VariableMeta::real(name, causality, variability, start),
             get: Box::new(|_| 0.0),
             set: None,
             check: None,
@@ -76,18 +65,6 @@ impl FmuModel for Ramp {
             gain: 1.0,
             x: 0.0,
         }
-    }
-    fn validate(&self) -> Result<(), String> {
-        Ok(())
-    }
-    fn tunables_changed(&mut self, _log: &dyn Log) -> Result<(), String> {
-        Ok(())
-    }
-    fn update(&mut self, _time: f64, _log: &dyn Log) -> Result<(), String> {
-        Ok(())
-    }
-    fn exit_initialization(&mut self, _time: f64, _log: &dyn Log) -> Result<(), String> {
-        Ok(())
     }
     fn do_step(&mut self, _time: f64, step: f64, _log: &dyn Log) -> Result<(), String> {
         if self.k > 1e6 {

@@ -7,7 +7,7 @@ use std::ffi::{CStr, CString};
 use crate::exports::*;
 use crate::types::*;
 use crate::xml::TIME_VR;
-use crate::{Causality, FmuModel, Kind, Log, ModelInfo, Variability, Variable, token};
+use crate::{Causality, FmuModel, Log, ModelInfo, Variability, Variable, token};
 
 /// Samples its input k every `period` s: `count` samples taken, `last` the time of the last.
 #[derive(Clone)]
@@ -44,18 +44,7 @@ impl FmuModel for Sampler {
     }
     fn variables() -> Vec<Variable<Self>> {
         let var = |name: &str, causality, variability, start| Variable::<Self> {
-            meta: fmu_core::VariableMeta {
-                name: name.into(),
-                kind: Kind::Real,
-                causality,
-                variability,
-                unit: "1",
-                description: name.into(),
-                min: None,
-                max: None,
-                start,
-                depends_on: Vec::new(),
-            },
+            meta: fmu_core::VariableMeta::real(name, causality, variability, start),
             get: Box::new(|_| 0.0),
             set: None,
             check: None,
@@ -91,18 +80,6 @@ impl FmuModel for Sampler {
             last: -1.0,
             held: 0.0,
         }
-    }
-    fn validate(&self) -> Result<(), String> {
-        Ok(())
-    }
-    fn tunables_changed(&mut self, _log: &dyn Log) -> Result<(), String> {
-        Ok(())
-    }
-    fn update(&mut self, _time: f64, _log: &dyn Log) -> Result<(), String> {
-        Ok(())
-    }
-    fn exit_initialization(&mut self, _time: f64, _log: &dyn Log) -> Result<(), String> {
-        Ok(())
     }
     fn do_step(&mut self, time: f64, step: f64, _log: &dyn Log) -> Result<(), String> {
         if step > self.period * (1.0 + 1e-9) {

@@ -179,18 +179,6 @@ mod tests {
         fn new() -> Self {
             Bad
         }
-        fn validate(&self) -> Result<(), String> {
-            Ok(())
-        }
-        fn tunables_changed(&mut self, _: &dyn Log) -> Result<(), String> {
-            Ok(())
-        }
-        fn update(&mut self, _: f64, _: &dyn Log) -> Result<(), String> {
-            Ok(())
-        }
-        fn exit_initialization(&mut self, _: f64, _: &dyn Log) -> Result<(), String> {
-            Ok(())
-        }
         fn do_step(&mut self, _: f64, _: f64, _: &dyn Log) -> Result<(), String> {
             Ok(())
         }

@@ -94,6 +94,28 @@ pub struct VariableMeta {
 }
 
 impl VariableMeta {
+    /// A Real variable named and described `name`, of unit "1", without a range or
+    /// dependencies (refine its fields).
+    pub fn real(
+        name: &str,
+        causality: Causality,
+        variability: Variability,
+        start: Option<f64>,
+    ) -> Self {
+        Self {
+            name: name.into(),
+            kind: Kind::Real,
+            causality,
+            variability,
+            unit: "1",
+            description: name.into(),
+            min: None,
+            max: None,
+            start,
+            depends_on: Vec::new(),
+        }
+    }
+
     pub fn initial(&self) -> Option<Initial> {
         match self.causality {
             Causality::Parameter => Some(Initial::Exact),
@@ -242,14 +264,24 @@ pub trait FmuModel: Clone + Send + 'static {
     fn variables() -> Vec<Variable<Self>>;
     /// A fresh model with every variable at its start value.
     fn new() -> Self;
-    /// Checks the parameters together (ranges are checked per set from the table).
-    fn validate(&self) -> Result<(), String>;
-    /// Called when a tunable parameter changed between steps.
-    fn tunables_changed(&mut self, log: &dyn Log) -> Result<(), String>;
-    /// Recomputes outputs after inputs or parameters changed (lazy, before a read).
-    fn update(&mut self, time: f64, log: &dyn Log) -> Result<(), String>;
-    /// Leaves Initialization Mode at `time`.
-    fn exit_initialization(&mut self, time: f64, log: &dyn Log) -> Result<(), String>;
+    /// Checks the parameters together (ranges are checked per set from the table); none by
+    /// default.
+    fn validate(&self) -> Result<(), String> {
+        Ok(())
+    }
+    /// Called when a tunable parameter changed between steps (nothing to do by default).
+    fn tunables_changed(&mut self, _log: &dyn Log) -> Result<(), String> {
+        Ok(())
+    }
+    /// Recomputes outputs after inputs or parameters changed (lazy, before a read); a model
+    /// whose outputs are its state has nothing to do.
+    fn update(&mut self, _time: f64, _log: &dyn Log) -> Result<(), String> {
+        Ok(())
+    }
+    /// Leaves Initialization Mode at `time` (nothing to do by default).
+    fn exit_initialization(&mut self, _time: f64, _log: &dyn Log) -> Result<(), String> {
+        Ok(())
+    }
     /// Advances from `time` over `step`.
     fn do_step(&mut self, time: f64, step: f64, log: &dyn Log) -> Result<(), String>;
     /// Dynamic state as numbers (parameters included), for FMU state serialization.

@@ -152,18 +152,6 @@ impl<const VARIANT: u8> FmuModel for Probe<VARIANT> {
     fn new() -> Self {
         Self
     }
-    fn validate(&self) -> Result<(), String> {
-        Ok(())
-    }
-    fn tunables_changed(&mut self, _: &dyn dobscc_fmu::fmi2::Log) -> Result<(), String> {
-        Ok(())
-    }
-    fn update(&mut self, _: f64, _: &dyn dobscc_fmu::fmi2::Log) -> Result<(), String> {
-        Ok(())
-    }
-    fn exit_initialization(&mut self, _: f64, _: &dyn dobscc_fmu::fmi2::Log) -> Result<(), String> {
-        Ok(())
-    }
     fn do_step(&mut self, _: f64, _: f64, _: &dyn dobscc_fmu::fmi2::Log) -> Result<(), String> {
         Ok(())
     }

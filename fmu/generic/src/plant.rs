@@ -68,10 +68,6 @@ impl<P: PlantSetup> FmuModel for PlantFmu<P> {
         P::validate(&self.params)
     }
 
-    fn tunables_changed(&mut self, _log: &dyn Log) -> Result<(), String> {
-        Ok(())
-    }
-
     fn update(&mut self, time: f64, _log: &dyn Log) -> Result<(), String> {
         if !self.initialized {
             self.plant = P::start(&self.params, time);
