@@ -17,18 +17,7 @@ struct Ramp {
 
 impl FmuModel for Ramp {
     fn info() -> ModelInfo {
-        ModelInfo {
-            model_name: "Ramp",
-            identifier: "Ramp",
-            description: "x' = gain k",
-            version: "1",
-            default_start: 0.0,
-            default_stop: 1.0,
-            default_step: 0.1,
-            log_categories: ModelInfo::LOG_CATEGORIES,
-            can_handle_variable_step: true,
-            max_step: None,
-        }
+        ModelInfo::new("Ramp", "x' = gain k", "1", (1.0, 0.1))
     }
     fn variables() -> Vec<Variable<Self>> {
         let var = |name: &str, causality, variability, start| Variable::<Self> {

@@ -29,18 +29,7 @@ impl Sampler {
 
 impl FmuModel for Sampler {
     fn info() -> ModelInfo {
-        ModelInfo {
-            model_name: "Sampler",
-            identifier: "Sampler",
-            description: "samples k every period",
-            version: "1",
-            default_start: 0.0,
-            default_stop: 1.0,
-            default_step: 0.1,
-            log_categories: ModelInfo::LOG_CATEGORIES,
-            can_handle_variable_step: true,
-            max_step: None,
-        }
+        ModelInfo::new("Sampler", "samples k every period", "1", (1.0, 0.1))
     }
     fn variables() -> Vec<Variable<Self>> {
         let var = |name: &str, causality, variability, start| Variable::<Self> {

@@ -156,16 +156,8 @@ mod tests {
     impl FmuModel for Bad {
         fn info() -> ModelInfo {
             ModelInfo {
-                model_name: "Bad",
-                identifier: "Bad",
-                description: "a model with every mistake",
-                version: "0",
-                default_start: 0.0,
-                default_stop: 100.0,
-                default_step: 0.01,
-                log_categories: ModelInfo::LOG_CATEGORIES,
-                can_handle_variable_step: true,
                 max_step: Some(0.01),
+                ..ModelInfo::new("Bad", "a model with every mistake", "0", (100.0, 0.01))
             }
         }
         fn variables() -> Vec<Variable<Self>> {

@@ -192,6 +192,28 @@ pub struct ModelInfo {
 }
 
 impl ModelInfo {
+    /// A model named `name` (model name and identifier), any step size, the generic log
+    /// categories, the experiment 0 to `stop` in steps of `step`.
+    pub const fn new(
+        name: &'static str,
+        description: &'static str,
+        version: &'static str,
+        (stop, step): (f64, f64),
+    ) -> Self {
+        Self {
+            model_name: name,
+            identifier: name,
+            description,
+            version,
+            default_start: 0.0,
+            default_stop: stop,
+            default_step: step,
+            log_categories: Self::LOG_CATEGORIES,
+            can_handle_variable_step: true,
+            max_step: None,
+        }
+    }
+
     /// Descriptions of the log categories that fit any model.
     pub const LOG_CATEGORIES: [&'static str; 4] = [
         "Initialization, resets, parameter changes and other events",

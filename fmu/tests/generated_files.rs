@@ -117,18 +117,8 @@ fn controller_output_u_declares_direct_feedthrough() {
 #[derive(Clone)]
 struct Probe<const VARIANT: u8>;
 
-static PROBE_INFO: dobscc_fmu::fmi2::ModelInfo = dobscc_fmu::fmi2::ModelInfo {
-    model_name: "Probe",
-    identifier: "Probe",
-    description: "interface probe",
-    version: "0",
-    default_start: 0.0,
-    default_stop: 1.0,
-    default_step: 0.1,
-    log_categories: dobscc_fmu::fmi2::ModelInfo::LOG_CATEGORIES,
-    can_handle_variable_step: true,
-    max_step: None,
-};
+static PROBE_INFO: dobscc_fmu::fmi2::ModelInfo =
+    dobscc_fmu::fmi2::ModelInfo::new("Probe", "interface probe", "0", (1.0, 0.1));
 
 impl<const VARIANT: u8> FmuModel for Probe<VARIANT> {
     fn info() -> dobscc_fmu::fmi2::ModelInfo {

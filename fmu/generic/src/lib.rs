@@ -21,16 +21,14 @@ pub fn model_info(
     max_step: Option<f64>,
 ) -> ModelInfo {
     ModelInfo {
-        model_name: i.name,
-        identifier: i.name,
-        description: i.description,
-        version: env!("CARGO_PKG_VERSION"),
-        default_start: 0.0,
-        default_stop: i.default_stop,
-        default_step: i.default_step,
         log_categories,
-        can_handle_variable_step: true,
         max_step,
+        ..ModelInfo::new(
+            i.name,
+            i.description,
+            env!("CARGO_PKG_VERSION"),
+            (i.default_stop, i.default_step),
+        )
     }
 }
 
