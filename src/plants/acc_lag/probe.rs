@@ -21,6 +21,9 @@ const SUBSTEP: f64 = 1e-3;
 /// An approach ends once the follower has stood this long (s): creeping on towards the lead,
 /// where a long hold loses the certificate, starts as soon as it stops.
 const AT_REST: f64 = 5.0;
+/// Samples an approach runs at most: all of it down to T_s = 10 ms, its first 4,000 samples
+/// at shorter periods (building a controller stays well under a second).
+const MAX_SAMPLES: usize = 4000;
 
 /// One approach: initial speed (m/s), constant disturbance (kg) and longest length (s).
 #[derive(Clone, Copy)]
@@ -68,7 +71,7 @@ fn approach(
     // At rest before the first sample: the powertrain delivers the force that holds v0.
     let mut f = drag(v0);
     let mut commands = std::collections::VecDeque::from(vec![f; delay]);
-    let samples = (t_end / p.t_s).ceil() as usize;
+    let samples = ((t_end / p.t_s).ceil() as usize).min(MAX_SAMPLES);
     let n = (p.t_s / SUBSTEP).ceil().max(1.0) as usize;
     let hs = p.t_s / n as f64;
     let mut rest = 0.0;
