@@ -326,6 +326,25 @@ fmi3_function! {
     }
 }
 
+/// A count beyond reason, or as many values as value references not given (every variable is
+/// a scalar): the refusal.
+fn counts_refused(
+    comp: &mut dyn Component,
+    function: &str,
+    nvr: size_t,
+    n_values: size_t,
+) -> Option<Fmi3Status> {
+    if let Some(s) = too_many(comp, function, "nValueReferences", nvr) {
+        return Some(s);
+    }
+    (n_values != nvr).then(|| {
+        let msg = format!(
+            "nValues = {n_values} but nValueReferences = {nvr} (every variable is a scalar)"
+        );
+        comp.fail(function, &msg)
+    })
+}
+
 fn get_values<T: Copy>(
     comp: &mut dyn Component,
     function: &str,
@@ -334,14 +353,8 @@ fn get_values<T: Copy>(
     (value, n_values): (*mut T, size_t),
     convert: fn(f64) -> T,
 ) -> Fmi3Status {
-    if let Some(s) = too_many(comp, function, "nValueReferences", nvr) {
+    if let Some(s) = counts_refused(comp, function, nvr, n_values) {
         return s;
-    }
-    if n_values != nvr {
-        let msg = format!(
-            "nValues = {n_values} but nValueReferences = {nvr} (every variable is a scalar)"
-        );
-        return comp.fail(function, &msg);
     }
     // SAFETY: the master passes nvr value references and room for nvr values.
     let (Some(vrs), Some(out)) = (unsafe { slice(vr, nvr) }, unsafe { slice_mut(value, nvr) })
@@ -366,14 +379,8 @@ fn set_values<T: Copy>(
     (value, n_values): (*const T, size_t),
     convert: fn(T) -> f64,
 ) -> Fmi3Status {
-    if let Some(s) = too_many(comp, function, "nValueReferences", nvr) {
+    if let Some(s) = counts_refused(comp, function, nvr, n_values) {
         return s;
-    }
-    if n_values != nvr {
-        let msg = format!(
-            "nValues = {n_values} but nValueReferences = {nvr} (every variable is a scalar)"
-        );
-        return comp.fail(function, &msg);
     }
     // SAFETY: the master passes nvr value references and nvr values.
     let (Some(vrs), Some(vals)) = (unsafe { slice(vr, nvr) }, unsafe { slice(value, nvr) }) else {
