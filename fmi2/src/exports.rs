@@ -8,7 +8,7 @@ use fmu_core::boundary::{self, c_str, null_arg, slice, slice_mut, too_many};
 
 use libc::{c_char, c_int, size_t};
 
-use super::instance::{Component, Ctx, allowed};
+use super::instance::{Component, allowed};
 
 use super::types::*;
 use super::{Kind, Log, resource_path};
@@ -96,7 +96,8 @@ pub unsafe extern "C" fn fmi2Instantiate(
                 c_str(fmu_resource_location),
             )
         };
-        let ctx = Ctx::new(logger, env, name.as_deref().unwrap_or("?"), logging_on != 0);
+        let ctx =
+            super::instance::ctx(logger, env, name.as_deref().unwrap_or("?"), logging_on != 0);
         let Some(name) = name.filter(|n| !n.is_empty()) else {
             ctx.error("fmi2Instantiate: instanceName is NULL or empty");
             return std::ptr::null_mut();

@@ -4,15 +4,14 @@
 //! state in one place ([`Instance::fail`]).
 
 use std::any::Any;
-use std::ffi::CString;
+use std::ffi::{CStr, CString};
 
-use fmu_core::LogFilter;
 pub use fmu_core::boundary::c_str;
 use fmu_core::boundary::{FmuStates, Guarded};
 use fmu_core::engine::{Engine, Phase, Snapshot, StateFormat};
+use fmu_core::logging::{LogCtx, LogSink};
 
 use super::types::*;
-use super::xml::LOG_CATEGORIES;
 use super::{FmuModel, Kind, Log};
 
 /// Instance states of FMI 2.0 co-simulation (StepInProgress never occurs: doStep is synchronous).
@@ -72,56 +71,25 @@ pub mod allowed {
     pub const NEVER: u32 = 0;
 }
 
-/// Logging through the master's callback, honouring loggingOn and the enabled categories.
-/// Errors are always reported; everything else only with logging on.
+/// The master's fmi2CallbackLogger with its environment and the instance's name.
 #[derive(Clone)]
-pub struct Ctx {
+pub struct Fmi2Sink {
     logger: Fmi2CallbackLogger,
     env: Fmi2ComponentEnvironment,
     name: CString,
-    filter: LogFilter,
 }
 
 // SAFETY: the component environment is an opaque pointer owned by the master, only passed back
 // to its own logger; the FMI standard lets an instance be used from one thread at a time.
-unsafe impl Send for Ctx {}
+unsafe impl Send for Fmi2Sink {}
 
-impl Ctx {
-    pub fn new(
-        logger: Fmi2CallbackLogger,
-        env: Fmi2ComponentEnvironment,
-        name: &str,
-        logging_on: bool,
-    ) -> Self {
-        Self {
-            logger,
-            env,
-            name: CString::new(name.replace('\0', "")).unwrap_or_default(),
-            filter: LogFilter::new(logging_on),
-        }
-    }
-
-    /// Enables the named categories (all when empty); returns the names it does not know.
-    pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Vec<String> {
-        self.filter.set(on, categories)
-    }
-
-    /// Logs whatever the logging settings (for a warning the master must see).
-    pub fn emit_forced(&self, status: Fmi2Status, category: usize, msg: &str) {
-        self.emit_with(status, category, msg, true);
-    }
-
-    fn emit(&self, status: Fmi2Status, category: usize, msg: &str) {
-        self.emit_with(status, category, msg, false);
-    }
-
-    fn emit_with(&self, status: Fmi2Status, category: usize, msg: &str, force: bool) {
+impl LogSink for Fmi2Sink {
+    const OK: i32 = FMI2_OK;
+    const WARNING: i32 = FMI2_WARNING;
+    const ERROR: i32 = FMI2_ERROR;
+    fn deliver(&self, status: i32, category: &CStr, msg: &str) {
         let Some(logger) = self.logger else { return };
-        if !self.filter.passes(category, force || status >= FMI2_ERROR) {
-            return;
-        }
-        let cat = CString::new(LOG_CATEGORIES[category]).unwrap_or_default();
-        let text = CString::new(msg.replace('\0', " ")).unwrap_or_default();
+        let text = CString::new(msg).unwrap_or_default();
         // SAFETY: the logger comes from the master's fmi2CallbackFunctions; every string is a
         // valid NUL-terminated C string that outlives the call, and the message is passed as the
         // argument of a "%s" format so the master never interprets it as a format.
@@ -130,7 +98,7 @@ impl Ctx {
                 self.env,
                 self.name.as_ptr(),
                 status,
-                cat.as_ptr(),
+                category.as_ptr(),
                 c"%s".as_ptr(),
                 text.as_ptr(),
             );
@@ -138,20 +106,19 @@ impl Ctx {
     }
 }
 
-/// The categories of [`LOG_CATEGORIES`]: events, warnings, errors, everything.
-impl fmu_core::Log for Ctx {
-    fn event(&self, msg: &str) {
-        self.emit(FMI2_OK, 0, msg);
-    }
-    fn warning(&self, msg: &str) {
-        self.emit(FMI2_WARNING, 1, msg);
-    }
-    fn error(&self, msg: &str) {
-        self.emit(FMI2_ERROR, 2, msg);
-    }
-    fn debug(&self, msg: &str) {
-        self.emit(FMI2_OK, 3, msg);
-    }
+/// Logging through the master's callback, honouring loggingOn and the enabled categories.
+/// Errors are always reported; everything else only with logging on.
+pub type Ctx = LogCtx<Fmi2Sink>;
+
+/// The log of an instance named `name`, through the master's `logger`.
+pub fn ctx(
+    logger: Fmi2CallbackLogger,
+    env: Fmi2ComponentEnvironment,
+    name: &str,
+    logging_on: bool,
+) -> Ctx {
+    let name = CString::new(name.replace('\0', "")).unwrap_or_default();
+    LogCtx::new(Fmi2Sink { logger, env, name }, logging_on)
 }
 
 /// What an FMU state (fmi2FMUstate) holds.
@@ -265,20 +232,8 @@ impl<M: FmuModel> Component for Instance<M> {
 
     fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Fmi2Status {
         let unknown = self.ctx.set_debug_logging(on, categories);
-        if unknown.is_empty() {
-            return FMI2_OK;
-        }
-        let known: Vec<&str> = LOG_CATEGORIES.to_vec();
-        self.ctx.emit_forced(
-            FMI2_WARNING,
-            1,
-            &format!(
-                "{} fmi2SetDebugLogging: unknown log categories {unknown:?} ignored (known: {})",
-                M::info().identifier,
-                known.join(", ")
-            ),
-        );
-        FMI2_WARNING
+        let function = format!("{} fmi2SetDebugLogging", M::info().identifier);
+        self.ctx.unknown_categories(&function, &unknown)
     }
 
     fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Fmi2Status {

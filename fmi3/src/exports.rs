@@ -155,7 +155,7 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
                 c_str(resource_path),
             )
         };
-        let ctx = Ctx::new(
+        let ctx = super::instance::ctx(
             log_message,
             instance_environment,
             name.as_deref().unwrap_or("?"),
@@ -244,7 +244,7 @@ unsafe fn co_simulation_only(
     let _ = catch_unwind(AssertUnwindSafe(|| {
         // SAFETY: NULL or NUL-terminated.
         let name = unsafe { c_str(instance_name) }.unwrap_or_default();
-        Ctx::new(log_message, environment, &name, logging_on)
+        super::instance::ctx(log_message, environment, &name, logging_on)
             .error(&format!("{function}: this FMU supports co-simulation only"));
     }));
     std::ptr::null_mut()

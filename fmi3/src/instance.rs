@@ -12,16 +12,16 @@
 //! when the master allows it.
 
 use std::any::Any;
-use std::ffi::CString;
+use std::ffi::{CStr, CString};
 
-use fmu_core::LogFilter;
 pub use fmu_core::boundary::c_str;
 use fmu_core::boundary::{FmuStates, Guarded};
 use fmu_core::engine::{Engine, Phase, Snapshot, StateFormat};
+use fmu_core::logging::{LogCtx, LogSink};
 
 use super::types::*;
 use super::xml::TIME_VR;
-use super::{FmuModel, Kind, LOG_CATEGORIES, Log};
+use super::{FmuModel, Kind, Log};
 
 /// Instance states of FMI 3.0 co-simulation that this layer uses (no structural parameters,
 /// so no Configuration Mode; doStep never discards, so no Step Discarded).
@@ -85,79 +85,46 @@ pub mod allowed {
     pub const DO_STEP: u32 = mask(&[StepMode]);
 }
 
-/// Logging through the master's callback, honouring loggingOn and the enabled categories.
-/// Errors are always reported; everything else only with logging on.
+/// The master's fmi3LogMessageCallback with its environment and the instance's name.
 #[derive(Clone)]
-pub struct Ctx {
+pub struct Fmi3Sink {
     logger: Fmi3LogMessageCallback,
     env: Fmi3InstanceEnvironment,
     name: String,
-    filter: LogFilter,
 }
 
 // SAFETY: the instance environment is an opaque pointer owned by the master, only passed back
 // to its own logger; the FMI standard lets an instance be used from one thread at a time.
-unsafe impl Send for Ctx {}
+unsafe impl Send for Fmi3Sink {}
 
-impl Ctx {
-    pub fn new(
-        logger: Fmi3LogMessageCallback,
-        env: Fmi3InstanceEnvironment,
-        name: &str,
-        logging_on: bool,
-    ) -> Self {
-        Self {
-            logger,
-            env,
-            name: name.replace('\0', ""),
-            filter: LogFilter::new(logging_on),
-        }
-    }
-
-    /// Enables the named categories (all when empty); returns the names it does not know.
-    pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Vec<String> {
-        self.filter.set(on, categories)
-    }
-
-    /// Logs whatever the logging settings (for a warning the master must see).
-    pub fn emit_forced(&self, status: Fmi3Status, category: usize, msg: &str) {
-        self.emit_with(status, category, msg, true);
-    }
-
-    fn emit(&self, status: Fmi3Status, category: usize, msg: &str) {
-        self.emit_with(status, category, msg, false);
-    }
-
-    fn emit_with(&self, status: Fmi3Status, category: usize, msg: &str, force: bool) {
+impl LogSink for Fmi3Sink {
+    const OK: i32 = FMI3_OK;
+    const WARNING: i32 = FMI3_WARNING;
+    const ERROR: i32 = FMI3_ERROR;
+    fn deliver(&self, status: i32, category: &CStr, msg: &str) {
         let Some(logger) = self.logger else { return };
-        if !self.filter.passes(category, force || status >= FMI3_ERROR) {
-            return;
-        }
-        let cat = CString::new(LOG_CATEGORIES[category]).unwrap_or_default();
         // FMI 3.0 has no instance name argument: the message carries it.
-        let text =
-            CString::new(format!("[{}] {}", self.name, msg.replace('\0', " "))).unwrap_or_default();
+        let text = CString::new(format!("[{}] {msg}", self.name)).unwrap_or_default();
         // SAFETY: the logger comes from the master's fmi3Instantiate* call; both strings are
         // valid NUL-terminated C strings that outlive the call (FMI 3.0 passes the message as
         // data, never as a format).
-        unsafe { logger(self.env, status, cat.as_ptr(), text.as_ptr()) };
+        unsafe { logger(self.env, status, category.as_ptr(), text.as_ptr()) };
     }
 }
 
-/// The categories of [`LOG_CATEGORIES`]: events, warnings, errors, everything.
-impl fmu_core::Log for Ctx {
-    fn event(&self, msg: &str) {
-        self.emit(FMI3_OK, 0, msg);
-    }
-    fn warning(&self, msg: &str) {
-        self.emit(FMI3_WARNING, 1, msg);
-    }
-    fn error(&self, msg: &str) {
-        self.emit(FMI3_ERROR, 2, msg);
-    }
-    fn debug(&self, msg: &str) {
-        self.emit(FMI3_OK, 3, msg);
-    }
+/// Logging through the master's callback, honouring loggingOn and the enabled categories.
+/// Errors are always reported; everything else only with logging on.
+pub type Ctx = LogCtx<Fmi3Sink>;
+
+/// The log of an instance named `name`, through the master's `logger`.
+pub fn ctx(
+    logger: Fmi3LogMessageCallback,
+    env: Fmi3InstanceEnvironment,
+    name: &str,
+    logging_on: bool,
+) -> Ctx {
+    let name = name.replace('\0', "");
+    LogCtx::new(Fmi3Sink { logger, env, name }, logging_on)
 }
 
 /// How the master instantiated the FMU.
@@ -305,19 +272,8 @@ impl<M: FmuModel> Component for Instance<M> {
 
     fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Fmi3Status {
         let unknown = self.ctx.set_debug_logging(on, categories);
-        if unknown.is_empty() {
-            return FMI3_OK;
-        }
-        self.ctx.emit_forced(
-            FMI3_WARNING,
-            1,
-            &format!(
-                "{} fmi3SetDebugLogging: unknown log categories {unknown:?} ignored (known: {})",
-                M::info().identifier,
-                LOG_CATEGORIES.join(", ")
-            ),
-        );
-        FMI3_WARNING
+        let function = format!("{} fmi3SetDebugLogging", M::info().identifier);
+        self.ctx.unknown_categories(&function, &unknown)
     }
 
     fn enter_initialization(&mut self, start: f64, stop: Option<f64>) -> Fmi3Status {
