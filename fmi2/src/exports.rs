@@ -4,7 +4,7 @@
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
-use fmu_core::boundary::{self, c_str, null_arg, slice, slice_mut, too_many};
+use fmu_core::boundary::{self, c_str, null_arg, slice, too_many};
 
 use libc::{c_char, c_int, size_t};
 
@@ -162,108 +162,55 @@ fmi2_function! {
     fn fmi2Reset(c: Fmi2Component) [ANY] |comp| comp.reset()
 }
 
-fn get_values<T: Copy>(
-    comp: &mut dyn Component,
-    function: &str,
-    kind: Kind,
-    vr: *const Fmi2ValueReference,
-    nvr: size_t,
-    value: *mut T,
-    convert: fn(f64) -> T,
-) -> Fmi2Status {
-    {
-        if let Some(s) = too_many(comp, function, "nvr", nvr) {
-            return s;
-        }
-        // SAFETY: the master passes nvr value references and room for nvr values.
-        let (Some(vrs), Some(out)) = (unsafe { slice(vr, nvr) }, unsafe { slice_mut(value, nvr) })
-        else {
-            return null_arg(comp, function, "vr or value");
-        };
-        let mut tmp = vec![0.0; nvr];
-        let status = comp.get(function, kind, vrs, &mut tmp);
-        if status == FMI2_OK {
-            for (o, v) in out.iter_mut().zip(tmp) {
-                *o = convert(v);
+/// The argument names of fmi2Get*/fmi2Set*, for messages.
+const VALUE_ARGS: boundary::ValueArgs = boundary::ValueArgs {
+    count: "nvr",
+    values_count: "nvr",
+    arrays: "vr or value",
+};
+
+/// One fmi2 getter or setter: `vr`, `nvr` and `value` as the master passes them.
+macro_rules! fmi2_values {
+    ($mask:ident, $body:ident: $(fn $name:ident($kind:ident, $ptr:ty, $convert:expr);)+) => {$(
+        fmi2_function! {
+            fn $name(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, value: $ptr) [$mask] |comp| {
+                // SAFETY: the master passes nvr value references and nvr values (FMI 2.0).
+                unsafe { boundary::$body(comp, (stringify!($name), Kind::$kind), &VALUE_ARGS, (vr, nvr), (value, nvr), $convert) }
             }
         }
-        status
-    }
+    )+};
 }
 
-fn set_values<T: Copy>(
-    comp: &mut dyn Component,
-    function: &str,
-    kind: Kind,
-    vr: *const Fmi2ValueReference,
-    nvr: size_t,
-    value: *const T,
-    convert: fn(T) -> f64,
-) -> Fmi2Status {
-    {
-        if let Some(s) = too_many(comp, function, "nvr", nvr) {
-            return s;
+/// Getters and setters of types this FMU has no variables of (Boolean, String).
+macro_rules! fmi2_no_variables {
+    ($mask:ident: $(fn $name:ident($ptr:ty);)+) => {$(
+        fmi2_function! {
+            fn $name(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, _value: $ptr) [$mask] |comp| {
+                // SAFETY: the master passes nvr value references.
+                unsafe { boundary::no_variables(comp, stringify!($name), vr, nvr) }
+            }
         }
-        // SAFETY: the master passes nvr value references and nvr values.
-        let (Some(vrs), Some(vals)) = (unsafe { slice(vr, nvr) }, unsafe { slice(value, nvr) })
-        else {
-            return null_arg(comp, function, "vr or value");
-        };
-        let vals: Vec<f64> = vals.iter().map(|v| convert(*v)).collect();
-        comp.set(function, kind, vrs, &vals)
-    }
+    )+};
 }
 
-/// Boolean and String variables: none exist, so only empty requests succeed.
-fn no_variables(
-    comp: &mut dyn Component,
-    function: &str,
-    vr: *const Fmi2ValueReference,
-    nvr: size_t,
-) -> Fmi2Status {
-    {
-        if nvr == 0 {
-            return FMI2_OK;
-        }
-        // SAFETY: the master passes nvr value references.
-        let first = unsafe { slice(vr, nvr) }.and_then(|s| s.first().copied());
-        comp.fail(
-            function,
-            &format!("unknown value reference {first:?}: this FMU has no variables of this type"),
-        )
-    }
+fmi2_values! { GET, get_values:
+    fn fmi2GetReal(Real, *mut Fmi2Real, |v| v);
+    fn fmi2GetInteger(Integer, *mut Fmi2Integer, |v| v as c_int);
 }
 
-fmi2_function! {
-    fn fmi2GetReal(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, value: *mut Fmi2Real) [GET] |comp| get_values(comp, "fmi2GetReal", Kind::Real, vr, nvr, value, |v| v)
+fmi2_values! { SET, set_values:
+    fn fmi2SetReal(Real, *const Fmi2Real, |v| v);
+    fn fmi2SetInteger(Integer, *const Fmi2Integer, |v| v as f64);
 }
 
-fmi2_function! {
-    fn fmi2GetInteger(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, value: *mut Fmi2Integer) [GET] |comp| get_values(comp, "fmi2GetInteger", Kind::Integer, vr, nvr, value, |v| v as c_int)
+fmi2_no_variables! { GET:
+    fn fmi2GetBoolean(*mut Fmi2Boolean);
+    fn fmi2GetString(*mut Fmi2String);
 }
 
-fmi2_function! {
-    fn fmi2GetBoolean(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, _value: *mut Fmi2Boolean) [GET] |comp| no_variables(comp, "fmi2GetBoolean", vr, nvr)
-}
-
-fmi2_function! {
-    fn fmi2GetString(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, _value: *mut Fmi2String) [GET] |comp| no_variables(comp, "fmi2GetString", vr, nvr)
-}
-
-fmi2_function! {
-    fn fmi2SetReal(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, value: *const Fmi2Real) [SET] |comp| set_values(comp, "fmi2SetReal", Kind::Real, vr, nvr, value, |v| v)
-}
-
-fmi2_function! {
-    fn fmi2SetInteger(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, value: *const Fmi2Integer) [SET] |comp| set_values(comp, "fmi2SetInteger", Kind::Integer, vr, nvr, value, |v| v as f64)
-}
-
-fmi2_function! {
-    fn fmi2SetBoolean(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, _value: *const Fmi2Boolean) [SET] |comp| no_variables(comp, "fmi2SetBoolean", vr, nvr)
-}
-
-fmi2_function! {
-    fn fmi2SetString(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: size_t, _value: *const Fmi2String) [SET] |comp| no_variables(comp, "fmi2SetString", vr, nvr)
+fmi2_no_variables! { SET:
+    fn fmi2SetBoolean(*const Fmi2Boolean);
+    fn fmi2SetString(*const Fmi2String);
 }
 
 fmi2_function! {

@@ -1,18 +1,17 @@
-//! One FMU instance: the FMI 2.0 state machine (section 4.2.4) and logger around the
-//! version-neutral [`Engine`] (get/set over the variable table, the committed step, FMU state
-//! bytes). Every public method returns an fmi2Status; an error moves the instance to the Error
-//! state in one place ([`Instance::fail`]).
+//! One FMU instance: the FMI 2.0 state machine (section 4.2.4) and logger over the
+//! version-neutral instance core of `fmu-core` (get/set over the variable table, the committed
+//! step, FMU states, the one escalation path `fail`). Every call returns an fmi2Status.
 
-use std::any::Any;
 use std::ffi::{CStr, CString};
 
 pub use fmu_core::boundary::c_str;
-use fmu_core::boundary::{FmuStates, Guarded};
-use fmu_core::engine::{Engine, Phase, Snapshot, StateFormat};
+use fmu_core::engine::StateFormat;
+pub use fmu_core::instance::Calls;
+use fmu_core::instance::{Core, FunctionNames, Version};
 use fmu_core::logging::{LogCtx, LogSink};
 
+use super::FmuModel;
 use super::types::*;
-use super::{FmuModel, Kind, Log};
 
 /// Instance states of FMI 2.0 co-simulation (StepInProgress never occurs: doStep is synchronous).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -121,119 +120,71 @@ pub fn ctx(
     LogCtx::new(Fmi2Sink { logger, env, name }, logging_on)
 }
 
-/// What an FMU state (fmi2FMUstate) holds.
-#[derive(Clone)]
-pub struct Fmi2Snapshot<M> {
-    pub engine: Snapshot<M>,
-    pub state: State,
-}
+/// FMI 2.0 as the shared instance core sees it.
+pub struct Fmi2;
 
-/// The layout of a serialized fmi2FMUstate (see [`StateFormat`]).
-const STATE_FORMAT: StateFormat = StateFormat {
-    magic: b"FMI2STA\0",
-    version: 2,
-    states: &[1, 2, 4, 8, 16, 32],
-    extra: 0,
-};
-
-/// Model-independent operations the C exports call.
-pub trait Component: FmuStates {
-    fn ctx(&self) -> &Ctx;
-    fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Fmi2Status;
-    fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Fmi2Status;
-    fn enter_initialization(&mut self) -> Fmi2Status;
-    fn exit_initialization(&mut self) -> Fmi2Status;
-    fn terminate(&mut self) -> Fmi2Status;
-    fn reset(&mut self) -> Fmi2Status;
-    fn get(&mut self, function: &str, kind: Kind, vrs: &[u32], out: &mut [f64]) -> Fmi2Status;
-    fn set(&mut self, function: &str, kind: Kind, vrs: &[u32], values: &[f64]) -> Fmi2Status;
-    fn do_step(&mut self, t: f64, h: f64) -> Fmi2Status;
-    fn unsupported(&mut self, function: &str) -> Fmi2Status;
-    fn last_successful_time(&mut self) -> Result<f64, Fmi2Status>;
-    fn terminated(&mut self) -> Result<bool, Fmi2Status>;
-}
-
-pub struct Instance<M: FmuModel> {
-    pub ctx: Ctx,
-    pub engine: Engine<M>,
-    pub state: State,
-    guid: String,
-}
-
-fn state_name(s: State) -> &'static str {
-    match s {
-        State::Instantiated => "Instantiated",
-        State::InitializationMode => "Initialization Mode",
-        State::StepComplete => "Step Complete",
-        State::StepFailed => "Step Failed",
-        State::Terminated => "Terminated",
-        State::Error => "Error",
-    }
-}
-
-fn state_from(code: u32) -> State {
-    [
+impl Version for Fmi2 {
+    type Sink = Fmi2Sink;
+    type State = State;
+    type Options = ();
+    type Saved = ();
+    const STATES: &'static [State] = &[
         State::Instantiated,
         State::InitializationMode,
         State::StepComplete,
         State::StepFailed,
         State::Terminated,
         State::Error,
-    ]
-    .into_iter()
-    .find(|s| *s as u32 == code)
-    .unwrap_or(State::Error)
-}
-
-impl<M: FmuModel> Instance<M> {
-    pub fn new(ctx: Ctx, guid: String) -> Self {
-        Self {
-            ctx,
-            engine: Engine::new(),
-            state: State::Instantiated,
-            guid,
+    ];
+    /// The layout of a serialized fmi2FMUstate (see [`StateFormat`]).
+    const STATE_FORMAT: StateFormat = StateFormat {
+        magic: b"FMI2STA\0",
+        version: 2,
+        states: &[1, 2, 4, 8, 16, 32],
+        extra: 0,
+    };
+    const NAMES: FunctionNames = FunctionNames {
+        set_debug_logging: "fmi2SetDebugLogging",
+        set_state: "fmi2SetFMUstate",
+        serialize_state: "fmi2SerializeFMUstate",
+        deserialize_state: "fmi2DeSerializeFMUstate",
+    };
+    fn bits(state: State) -> u32 {
+        state as u32
+    }
+    fn name(state: State) -> &'static str {
+        match state {
+            State::Instantiated => "Instantiated",
+            State::InitializationMode => "Initialization Mode",
+            State::StepComplete => "Step Complete",
+            State::StepFailed => "Step Failed",
+            State::Terminated => "Terminated",
+            State::Error => "Error",
         }
     }
-
-    /// Logs an engine's refusal as `function: msg` and moves to Error.
-    fn or_fail(&mut self, function: &str, r: Result<(), String>) -> Fmi2Status {
-        match r {
-            Ok(()) => FMI2_OK,
-            Err(e) => self.fail(function, &e),
-        }
+    fn configuring(state: State) -> bool {
+        matches!(state, State::Instantiated | State::InitializationMode)
     }
 }
 
-/// The boundary's view of an instance: the state check and the one escalation path.
-impl<M: FmuModel> Guarded for Instance<M> {
-    fn fail(&mut self, function: &str, msg: &str) -> Fmi2Status {
-        self.ctx
-            .error(&format!("{} {function}: {msg}", M::info().identifier));
-        self.state = State::Error;
-        FMI2_ERROR
-    }
-
-    fn check(&mut self, function: &str, mask: u32) -> Result<(), Fmi2Status> {
-        if self.state as u32 & mask == 0 {
-            let msg = format!(
-                "illegal call sequence (called in {})",
-                state_name(self.state)
-            );
-            return Err(self.fail(function, &msg));
-        }
-        Ok(())
-    }
+/// The FMI 2.0 calls the C exports make beyond the shared ones.
+pub trait Component: Calls {
+    fn ctx(&self) -> &Ctx;
+    fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Fmi2Status;
+    fn enter_initialization(&mut self) -> Fmi2Status;
+    fn exit_initialization(&mut self) -> Fmi2Status;
+    fn terminate(&mut self) -> Fmi2Status;
+    fn do_step(&mut self, t: f64, h: f64) -> Fmi2Status;
+    fn last_successful_time(&mut self) -> Result<f64, Fmi2Status>;
+    fn terminated(&mut self) -> Result<bool, Fmi2Status>;
 }
+
+/// One instance of model `M`.
+pub type Instance<M> = Core<Fmi2, M>;
 
 impl<M: FmuModel> Component for Instance<M> {
     fn ctx(&self) -> &Ctx {
         &self.ctx
-    }
-
-    fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Fmi2Status {
-        let unknown = self.ctx.set_debug_logging(on, categories);
-        let function = format!("{} fmi2SetDebugLogging", M::info().identifier);
-        self.ctx.unknown_categories(&function, &unknown)
     }
 
     fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Fmi2Status {
@@ -260,38 +211,9 @@ impl<M: FmuModel> Component for Instance<M> {
         FMI2_OK
     }
 
-    fn reset(&mut self) -> Fmi2Status {
-        // Exactly what fmi2Instantiate built: fresh model, table, clock and state.
-        self.engine.reset();
-        self.state = State::Instantiated;
-        self.ctx.event("reset");
-        FMI2_OK
-    }
-
-    fn get(&mut self, function: &str, kind: Kind, vrs: &[u32], out: &mut [f64]) -> Fmi2Status {
-        let checked = self.state != State::Error;
-        let r = self.engine.get(kind, vrs, out, checked, &self.ctx);
-        self.or_fail(function, r)
-    }
-
-    fn set(&mut self, function: &str, kind: Kind, vrs: &[u32], values: &[f64]) -> Fmi2Status {
-        let phase = match self.state {
-            State::Instantiated | State::InitializationMode => Phase::Configuring,
-            _ => Phase::Running,
-        };
-        let r = self
-            .engine
-            .set(kind, vrs, values, phase, state_name(self.state), &self.ctx);
-        self.or_fail(function, r)
-    }
-
     fn do_step(&mut self, t: f64, h: f64) -> Fmi2Status {
         let r = self.engine.do_step(t, h, &self.ctx);
         self.or_fail("fmi2DoStep", r)
-    }
-
-    fn unsupported(&mut self, function: &str) -> Fmi2Status {
-        self.fail(function, "not supported by this FMU")
     }
 
     fn last_successful_time(&mut self) -> Result<f64, Fmi2Status> {
@@ -300,44 +222,5 @@ impl<M: FmuModel> Component for Instance<M> {
 
     fn terminated(&mut self) -> Result<bool, Fmi2Status> {
         Ok(self.state == State::Terminated)
-    }
-}
-
-/// FMU states of this version: the engine's snapshot and the instance state.
-impl<M: FmuModel> FmuStates for Instance<M> {
-    fn get_fmu_state(&mut self) -> Result<Box<dyn Any + Send>, Fmi2Status> {
-        Ok(Box::new(Fmi2Snapshot {
-            engine: self.engine.snapshot(),
-            state: self.state,
-        }))
-    }
-
-    fn set_fmu_state(&mut self, state: &(dyn Any + Send)) -> Fmi2Status {
-        let Some(s) = state.downcast_ref::<Fmi2Snapshot<M>>() else {
-            return self.fail("fmi2SetFMUstate", "the FMU state belongs to another model");
-        };
-        self.engine.restore(&s.engine);
-        self.state = s.state;
-        FMI2_OK
-    }
-
-    fn serialize(&mut self, state: &(dyn Any + Send)) -> Result<Vec<u8>, Fmi2Status> {
-        let Some(s) = state.downcast_ref::<Fmi2Snapshot<M>>() else {
-            return Err(self.fail(
-                "fmi2SerializeFMUstate",
-                "the FMU state belongs to another model",
-            ));
-        };
-        Ok(STATE_FORMAT.encode(&self.guid, s.state as u32, &s.engine, &[]))
-    }
-
-    fn deserialize(&mut self, bytes: &[u8]) -> Result<Box<dyn Any + Send>, Fmi2Status> {
-        match STATE_FORMAT.decode::<M>(&self.guid, bytes) {
-            Ok(d) => Ok(Box::new(Fmi2Snapshot {
-                engine: d.snapshot,
-                state: state_from(d.state),
-            })),
-            Err(e) => Err(self.fail("fmi2DeSerializeFMUstate", &e)),
-        }
     }
 }

@@ -98,7 +98,7 @@ pub fn entry<M: FmuModel>() -> ModelEntry {
     ModelEntry {
         identifier: M::info().identifier,
         guid: guid::<M>,
-        create: |ctx, guid| Box::new(instance::Instance::<M>::new(ctx, guid)),
+        create: |ctx, guid| Box::new(instance::Instance::<M>::new(ctx, guid, ())),
         model_description: || xml::model_description::<M>(&guid::<M>()),
         describe: || M::variables().iter().map(VariableInfo::of).collect(),
         problems: check::problems::<M>,

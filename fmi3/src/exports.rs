@@ -58,7 +58,10 @@ macro_rules! fmi3_unsupported {
 macro_rules! fmi3_no_variables {
     ($mask:ident: $(fn $name:ident($($arg:ident: $ty:ty),* $(,)?);)+) => {$(
         fmi3_function! {
-            fn $name(c: Fmi3Instance, vr: *const Fmi3ValueReference, nvr: size_t $(, $arg: $ty)*) [$mask] |comp| no_variables(comp, stringify!($name), vr, nvr)
+            fn $name(c: Fmi3Instance, vr: *const Fmi3ValueReference, nvr: size_t $(, $arg: $ty)*) [$mask] |comp| {
+                // SAFETY: the master passes nvr value references.
+                unsafe { boundary::no_variables(comp, stringify!($name), vr, nvr) }
+            }
         }
     )+};
 }
@@ -326,102 +329,33 @@ fmi3_function! {
     }
 }
 
-/// A count beyond reason, or as many values as value references not given (every variable is
-/// a scalar): the refusal.
-fn counts_refused(
-    comp: &mut dyn Component,
-    function: &str,
-    nvr: size_t,
-    n_values: size_t,
-) -> Option<Fmi3Status> {
-    if let Some(s) = too_many(comp, function, "nValueReferences", nvr) {
-        return Some(s);
-    }
-    (n_values != nvr).then(|| {
-        let msg = format!(
-            "nValues = {n_values} but nValueReferences = {nvr} (every variable is a scalar)"
-        );
-        comp.fail(function, &msg)
-    })
-}
+/// The argument names of fmi3Get*/fmi3Set*, for messages.
+const VALUE_ARGS: boundary::ValueArgs = boundary::ValueArgs {
+    count: "nValueReferences",
+    values_count: "nValues",
+    arrays: "valueReferences or values",
+};
 
-fn get_values<T: Copy>(
-    comp: &mut dyn Component,
-    function: &str,
-    kind: Kind,
-    (vr, nvr): (*const Fmi3ValueReference, size_t),
-    (value, n_values): (*mut T, size_t),
-    convert: fn(f64) -> T,
-) -> Fmi3Status {
-    if let Some(s) = counts_refused(comp, function, nvr, n_values) {
-        return s;
-    }
-    // SAFETY: the master passes nvr value references and room for nvr values.
-    let (Some(vrs), Some(out)) = (unsafe { slice(vr, nvr) }, unsafe { slice_mut(value, nvr) })
-    else {
-        return null_arg(comp, function, "valueReferences or values");
-    };
-    let mut tmp = vec![0.0; nvr];
-    let status = comp.get(function, kind, vrs, &mut tmp);
-    if status == FMI3_OK {
-        for (o, v) in out.iter_mut().zip(tmp) {
-            *o = convert(v);
+/// One fmi3 getter or setter of scalars: the arrays and their counts as the master passes them.
+macro_rules! fmi3_values {
+    ($mask:ident, $body:ident: $(fn $name:ident($kind:ident, $ptr:ty, $convert:expr);)+) => {$(
+        fmi3_function! {
+            fn $name(c: Fmi3Instance, vr: *const Fmi3ValueReference, nvr: size_t, values: $ptr, n_values: size_t) [$mask] |comp| {
+                // SAFETY: the master passes nvr value references and n_values values (FMI 3.0).
+                unsafe { boundary::$body(comp, (stringify!($name), Kind::$kind), &VALUE_ARGS, (vr, nvr), (values, n_values), $convert) }
+            }
         }
-    }
-    status
+    )+};
 }
 
-fn set_values<T: Copy>(
-    comp: &mut dyn Component,
-    function: &str,
-    kind: Kind,
-    (vr, nvr): (*const Fmi3ValueReference, size_t),
-    (value, n_values): (*const T, size_t),
-    convert: fn(T) -> f64,
-) -> Fmi3Status {
-    if let Some(s) = counts_refused(comp, function, nvr, n_values) {
-        return s;
-    }
-    // SAFETY: the master passes nvr value references and nvr values.
-    let (Some(vrs), Some(vals)) = (unsafe { slice(vr, nvr) }, unsafe { slice(value, nvr) }) else {
-        return null_arg(comp, function, "valueReferences or values");
-    };
-    let vals: Vec<f64> = vals.iter().map(|v| convert(*v)).collect();
-    comp.set(function, kind, vrs, &vals)
+fmi3_values! { GET, get_values:
+    fn fmi3GetFloat64(Real, *mut Fmi3Float64, |v| v);
+    fn fmi3GetInt32(Integer, *mut Fmi3Int32, |v| v as i32);
 }
 
-/// Variables of a type this FMU has none of: only empty requests succeed.
-fn no_variables(
-    comp: &mut dyn Component,
-    function: &str,
-    vr: *const Fmi3ValueReference,
-    nvr: size_t,
-) -> Fmi3Status {
-    if nvr == 0 {
-        return FMI3_OK;
-    }
-    // SAFETY: the master passes nvr value references.
-    let first = unsafe { slice(vr, nvr) }.and_then(|s| s.first().copied());
-    comp.fail(
-        function,
-        &format!("unknown value reference {first:?}: this FMU has no variables of this type"),
-    )
-}
-
-fmi3_function! {
-    fn fmi3GetFloat64(c: Fmi3Instance, vr: *const Fmi3ValueReference, nvr: size_t, values: *mut Fmi3Float64, n_values: size_t) [GET] |comp| get_values(comp, "fmi3GetFloat64", Kind::Real, (vr, nvr), (values, n_values), |v| v)
-}
-
-fmi3_function! {
-    fn fmi3GetInt32(c: Fmi3Instance, vr: *const Fmi3ValueReference, nvr: size_t, values: *mut Fmi3Int32, n_values: size_t) [GET] |comp| get_values(comp, "fmi3GetInt32", Kind::Integer, (vr, nvr), (values, n_values), |v| v as i32)
-}
-
-fmi3_function! {
-    fn fmi3SetFloat64(c: Fmi3Instance, vr: *const Fmi3ValueReference, nvr: size_t, values: *const Fmi3Float64, n_values: size_t) [SET] |comp| set_values(comp, "fmi3SetFloat64", Kind::Real, (vr, nvr), (values, n_values), |v| v)
-}
-
-fmi3_function! {
-    fn fmi3SetInt32(c: Fmi3Instance, vr: *const Fmi3ValueReference, nvr: size_t, values: *const Fmi3Int32, n_values: size_t) [SET] |comp| set_values(comp, "fmi3SetInt32", Kind::Integer, (vr, nvr), (values, n_values), |v| v as f64)
+fmi3_values! { SET, set_values:
+    fn fmi3SetFloat64(Real, *const Fmi3Float64, |v| v);
+    fn fmi3SetInt32(Integer, *const Fmi3Int32, |v| v as f64);
 }
 
 fmi3_no_variables! { GET:

@@ -11,17 +11,18 @@
 //! sample, as in FMI 2.0, and a step longer than the period returns early after one period
 //! when the master allows it.
 
-use std::any::Any;
 use std::ffi::{CStr, CString};
 
+use fmu_core::boundary::Guarded;
 pub use fmu_core::boundary::c_str;
-use fmu_core::boundary::{FmuStates, Guarded};
-use fmu_core::engine::{Engine, Phase, Snapshot, StateFormat};
+use fmu_core::engine::{Engine, StateFormat};
+pub use fmu_core::instance::Calls;
+use fmu_core::instance::{Core, FunctionNames, Version};
 use fmu_core::logging::{LogCtx, LogSink};
 
+use super::FmuModel;
 use super::types::*;
 use super::xml::TIME_VR;
-use super::{FmuModel, Kind, Log};
 
 /// Instance states of FMI 3.0 co-simulation that this layer uses (no structural parameters,
 /// so no Configuration Mode; doStep never discards, so no Step Discarded).
@@ -34,15 +35,6 @@ pub enum State {
     Terminated = 16,
     Error = 32,
 }
-
-const STATES: [State; 6] = [
-    State::Instantiated,
-    State::InitializationMode,
-    State::EventMode,
-    State::StepMode,
-    State::Terminated,
-    State::Error,
-];
 
 /// States in which each function may be called: the whole state machine in one table.
 pub mod allowed {
@@ -134,62 +126,99 @@ pub struct Options {
     pub early_return_allowed: bool,
 }
 
-/// What an FMU state (fmi3FMUState) holds.
-#[derive(Clone)]
-pub struct Fmi3Snapshot<M> {
-    pub engine: Snapshot<M>,
-    pub state: State,
+/// What an instance saves with an FMU state beside the engine.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EventClock {
+    /// The model's next time event, once its first sample is taken (event mode).
     pub next_event: Option<f64>,
 }
 
-/// The layout of a serialized fmi3FMUState (see [`StateFormat`]); the extra numbers are
-/// `[next_event_defined, next_event]`.
-const STATE_FORMAT: StateFormat = StateFormat {
-    magic: b"FMI3STA\0",
-    version: 1,
-    states: &[1, 2, 4, 8, 16, 32],
-    extra: 2,
-};
+/// FMI 3.0 as the shared instance core sees it.
+pub struct Fmi3;
 
-/// Model-independent operations the C exports call.
-pub trait Component: FmuStates {
+impl Version for Fmi3 {
+    type Sink = Fmi3Sink;
+    type State = State;
+    type Options = Options;
+    type Saved = EventClock;
+    const STATES: &'static [State] = &[
+        State::Instantiated,
+        State::InitializationMode,
+        State::EventMode,
+        State::StepMode,
+        State::Terminated,
+        State::Error,
+    ];
+    /// The layout of a serialized fmi3FMUState (see [`StateFormat`]); the extra numbers are
+    /// `[next_event_defined, next_event]`.
+    const STATE_FORMAT: StateFormat = StateFormat {
+        magic: b"FMI3STA\0",
+        version: 1,
+        states: &[1, 2, 4, 8, 16, 32],
+        extra: 2,
+    };
+    const NAMES: FunctionNames = FunctionNames {
+        set_debug_logging: "fmi3SetDebugLogging",
+        set_state: "fmi3SetFMUState",
+        serialize_state: "fmi3SerializeFMUState",
+        deserialize_state: "fmi3DeserializeFMUState",
+    };
+    const TIME_VR: Option<u32> = Some(TIME_VR);
+    fn bits(state: State) -> u32 {
+        state as u32
+    }
+    fn name(state: State) -> &'static str {
+        match state {
+            State::Instantiated => "Instantiated",
+            State::InitializationMode => "Initialization Mode",
+            State::EventMode => "Event Mode",
+            State::StepMode => "Step Mode",
+            State::Terminated => "Terminated",
+            State::Error => "Error",
+        }
+    }
+    fn configuring(state: State) -> bool {
+        matches!(state, State::Instantiated | State::InitializationMode)
+    }
+    fn prepare<M: FmuModel>(engine: &mut Engine<M>, options: &Options) {
+        engine.model.use_time_events(options.event_mode_used);
+    }
+    fn refuses(state: State, options: &Options) -> Option<&'static str> {
+        (state == State::EventMode && !options.event_mode_used).then_some(
+            "the FMU state was saved in Event Mode; this instance was instantiated with eventModeUsed = false",
+        )
+    }
+    fn encode_saved(saved: &EventClock) -> Vec<f64> {
+        let next = saved.next_event;
+        vec![next.is_some() as u8 as f64, next.unwrap_or(0.0)]
+    }
+    fn decode_saved(extra: &[f64]) -> Result<EventClock, &'static str> {
+        let (flag, next) = (extra[0], extra[1]);
+        if !(flag == 0.0 || flag == 1.0) || !next.is_finite() {
+            return Err("serialized state has an invalid next event time");
+        }
+        Ok(EventClock {
+            next_event: (flag == 1.0).then_some(next),
+        })
+    }
+}
+
+/// The FMI 3.0 calls the C exports make beyond the shared ones.
+pub trait Component: Calls {
     fn ctx(&self) -> &Ctx;
-    fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Fmi3Status;
     fn enter_initialization(&mut self, start: f64, stop: Option<f64>) -> Fmi3Status;
     fn exit_initialization(&mut self) -> Fmi3Status;
     fn enter_event_mode(&mut self) -> Fmi3Status;
     fn enter_step_mode(&mut self) -> Fmi3Status;
     fn update_discrete_states(&mut self) -> Result<EventReport, Fmi3Status>;
     fn terminate(&mut self) -> Fmi3Status;
-    fn reset(&mut self) -> Fmi3Status;
-    fn get(&mut self, function: &str, kind: Kind, vrs: &[u32], out: &mut [f64]) -> Fmi3Status;
-    fn set(&mut self, function: &str, kind: Kind, vrs: &[u32], values: &[f64]) -> Fmi3Status;
     fn do_step(&mut self, t: f64, h: f64) -> Result<StepReport, Fmi3Status>;
     /// The value references `vr` depends on directly (ModelStructure).
     fn dependencies(&mut self, function: &str, vr: u32) -> Result<Vec<u32>, Fmi3Status>;
-    fn unsupported(&mut self, function: &str) -> Fmi3Status;
 }
 
-pub struct Instance<M: FmuModel> {
-    pub ctx: Ctx,
-    pub engine: Engine<M>,
-    pub state: State,
-    pub options: Options,
-    /// The model's next time event, once its first sample is taken (event mode).
-    pub next_event: Option<f64>,
-    token: String,
-}
-
-fn state_name(s: State) -> &'static str {
-    match s {
-        State::Instantiated => "Instantiated",
-        State::InitializationMode => "Initialization Mode",
-        State::EventMode => "Event Mode",
-        State::StepMode => "Step Mode",
-        State::Terminated => "Terminated",
-        State::Error => "Error",
-    }
-}
+/// One instance of model `M`.
+pub type Instance<M> = Core<Fmi3, M>;
 
 /// Two communication points are the same instant (the tolerance of the FMI 2.0 adapter's
 /// clock check).
@@ -197,27 +226,14 @@ fn same_time(a: f64, b: f64, step: f64) -> bool {
     (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1.0) + 1e-6 * step.abs()
 }
 
-impl<M: FmuModel> Instance<M> {
-    pub fn new(ctx: Ctx, token: String, options: Options) -> Self {
-        let mut engine = Engine::<M>::new();
-        engine.model.use_time_events(options.event_mode_used);
-        Self {
-            ctx,
-            engine,
-            state: State::Instantiated,
-            options,
-            next_event: None,
-            token,
-        }
-    }
+/// The time events of a sampled model.
+trait TimeEvents {
+    fn period(&self) -> Option<f64>;
+    fn take_event(&mut self, period: f64) -> Result<(), String>;
+    fn event_due(&self, step: f64) -> bool;
+}
 
-    fn or_fail(&mut self, function: &str, r: Result<(), String>) -> Fmi3Status {
-        match r {
-            Ok(()) => FMI3_OK,
-            Err(e) => self.fail(function, &e),
-        }
-    }
-
+impl<M: FmuModel> TimeEvents for Instance<M> {
     /// Whether samples are time events here: event mode and a model with a period.
     fn period(&self) -> Option<f64> {
         self.engine
@@ -232,48 +248,22 @@ impl<M: FmuModel> Instance<M> {
         self.engine
             .commit_with(t, 0.0, &self.ctx, |m, log| m.time_event(t, log))?;
         self.engine.clock.time = t;
-        self.next_event = Some(t + period);
+        self.saved.next_event = Some(t + period);
         Ok(())
     }
 
     /// Whether the model's sample at the current time is due and not yet taken.
     fn event_due(&self, step: f64) -> bool {
         let t = self.engine.clock.time;
-        self.next_event
+        self.saved
+            .next_event
             .is_none_or(|te| te <= t || same_time(te, t, step))
-    }
-}
-
-/// The boundary's view of an instance: the state check and the one escalation path.
-impl<M: FmuModel> Guarded for Instance<M> {
-    fn fail(&mut self, function: &str, msg: &str) -> Fmi3Status {
-        self.ctx
-            .error(&format!("{} {function}: {msg}", M::info().identifier));
-        self.state = State::Error;
-        FMI3_ERROR
-    }
-
-    fn check(&mut self, function: &str, mask: u32) -> Result<(), Fmi3Status> {
-        if self.state as u32 & mask == 0 {
-            let msg = format!(
-                "illegal call sequence (called in {})",
-                state_name(self.state)
-            );
-            return Err(self.fail(function, &msg));
-        }
-        Ok(())
     }
 }
 
 impl<M: FmuModel> Component for Instance<M> {
     fn ctx(&self) -> &Ctx {
         &self.ctx
-    }
-
-    fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Fmi3Status {
-        let unknown = self.ctx.set_debug_logging(on, categories);
-        let function = format!("{} fmi3SetDebugLogging", M::info().identifier);
-        self.ctx.unknown_categories(&function, &unknown)
     }
 
     fn enter_initialization(&mut self, start: f64, stop: Option<f64>) -> Fmi3Status {
@@ -287,7 +277,7 @@ impl<M: FmuModel> Component for Instance<M> {
     fn exit_initialization(&mut self) -> Fmi3Status {
         let r = self.engine.exit_initialization(&self.ctx);
         if r.is_ok() {
-            self.next_event = None;
+            self.saved.next_event = None;
             self.state = if self.options.event_mode_used {
                 State::EventMode
             } else {
@@ -323,60 +313,13 @@ impl<M: FmuModel> Component for Instance<M> {
         Ok(EventReport {
             discrete_states_need_update: false,
             terminate_simulation: false,
-            next_event_time: self.period().and(self.next_event),
+            next_event_time: self.period().and(self.saved.next_event),
         })
     }
 
     fn terminate(&mut self) -> Fmi3Status {
         self.state = State::Terminated;
         FMI3_OK
-    }
-
-    fn reset(&mut self) -> Fmi3Status {
-        // Exactly what fmi3InstantiateCoSimulation built.
-        self.engine.reset();
-        self.engine
-            .model
-            .use_time_events(self.options.event_mode_used);
-        self.state = State::Instantiated;
-        self.next_event = None;
-        self.ctx.event("reset");
-        FMI3_OK
-    }
-
-    fn get(&mut self, function: &str, kind: Kind, vrs: &[u32], out: &mut [f64]) -> Fmi3Status {
-        let checked = self.state != State::Error;
-        if kind == Kind::Real && vrs.contains(&TIME_VR) {
-            // The independent variable, read one by one beside the table's.
-            for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
-                let r = if *vr == TIME_VR {
-                    *slot = self.engine.clock.time;
-                    Ok(())
-                } else {
-                    let mut one = [0.0];
-                    let r = self.engine.get(kind, &[*vr], &mut one, checked, &self.ctx);
-                    *slot = one[0];
-                    r
-                };
-                if r.is_err() {
-                    return self.or_fail(function, r);
-                }
-            }
-            return FMI3_OK;
-        }
-        let r = self.engine.get(kind, vrs, out, checked, &self.ctx);
-        self.or_fail(function, r)
-    }
-
-    fn set(&mut self, function: &str, kind: Kind, vrs: &[u32], values: &[f64]) -> Fmi3Status {
-        let phase = match self.state {
-            State::Instantiated | State::InitializationMode => Phase::Configuring,
-            _ => Phase::Running,
-        };
-        let r = self
-            .engine
-            .set(kind, vrs, values, phase, state_name(self.state), &self.ctx);
-        self.or_fail(function, r)
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> Result<StepReport, Fmi3Status> {
@@ -395,7 +338,7 @@ impl<M: FmuModel> Component for Instance<M> {
                 {
                     return Err(self.fail(F, &e));
                 }
-                let next = self.next_event.unwrap_or(t + period);
+                let next = self.saved.next_event.unwrap_or(t + period);
                 let end = t + h;
                 if end > next && !same_time(end, next, h) {
                     if !self.options.early_return_allowed {
@@ -450,74 +393,5 @@ impl<M: FmuModel> Component for Instance<M> {
             .filter_map(|n| vars.iter().position(|w| w.name == *n))
             .map(|i| i as u32)
             .collect())
-    }
-
-    fn unsupported(&mut self, function: &str) -> Fmi3Status {
-        self.fail(function, "not supported by this FMU")
-    }
-}
-
-/// FMU states of this version: the engine's snapshot and the instance state.
-impl<M: FmuModel> FmuStates for Instance<M> {
-    fn get_fmu_state(&mut self) -> Result<Box<dyn Any + Send>, Fmi3Status> {
-        Ok(Box::new(Fmi3Snapshot {
-            engine: self.engine.snapshot(),
-            state: self.state,
-            next_event: self.next_event,
-        }))
-    }
-
-    fn set_fmu_state(&mut self, state: &(dyn Any + Send)) -> Fmi3Status {
-        let Some(s) = state.downcast_ref::<Fmi3Snapshot<M>>() else {
-            return self.fail("fmi3SetFMUState", "the FMU state belongs to another model");
-        };
-        if s.state == State::EventMode && !self.options.event_mode_used {
-            return self.fail(
-                "fmi3SetFMUState",
-                "the FMU state was saved in Event Mode; this instance was instantiated with eventModeUsed = false",
-            );
-        }
-        self.engine.restore(&s.engine);
-        self.engine
-            .model
-            .use_time_events(self.options.event_mode_used);
-        self.state = s.state;
-        self.next_event = s.next_event;
-        FMI3_OK
-    }
-
-    fn serialize(&mut self, state: &(dyn Any + Send)) -> Result<Vec<u8>, Fmi3Status> {
-        let Some(s) = state.downcast_ref::<Fmi3Snapshot<M>>() else {
-            return Err(self.fail(
-                "fmi3SerializeFMUState",
-                "the FMU state belongs to another model",
-            ));
-        };
-        let extra = [
-            s.next_event.is_some() as u8 as f64,
-            s.next_event.unwrap_or(0.0),
-        ];
-        Ok(STATE_FORMAT.encode(&self.token, s.state as u32, &s.engine, &extra))
-    }
-
-    fn deserialize(&mut self, bytes: &[u8]) -> Result<Box<dyn Any + Send>, Fmi3Status> {
-        const F: &str = "fmi3DeserializeFMUState";
-        let d = match STATE_FORMAT.decode::<M>(&self.token, bytes) {
-            Ok(d) => d,
-            Err(e) => return Err(self.fail(F, &e)),
-        };
-        let (flag, next) = (d.extra[0], d.extra[1]);
-        if !(flag == 0.0 || flag == 1.0) || !next.is_finite() {
-            return Err(self.fail(F, "serialized state has an invalid next event time"));
-        }
-        let state = STATES
-            .into_iter()
-            .find(|s| *s as u32 == d.state)
-            .unwrap_or(State::Error);
-        Ok(Box::new(Fmi3Snapshot {
-            engine: d.snapshot,
-            state,
-            next_event: (flag == 1.0).then_some(next),
-        }))
     }
 }

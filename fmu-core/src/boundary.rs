@@ -11,7 +11,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use libc::{c_char, c_void, size_t};
 
-use crate::Log;
+use crate::instance::Calls;
+use crate::{Kind, Log};
 
 /// A status as both versions' C ABIs return it (their status enums are C ints, with Error 3).
 pub type Status = libc::c_int;
@@ -396,4 +397,110 @@ pub unsafe fn deserialize_state<C: FmuStates + ?Sized>(
         }
         Err(s) => s,
     }
+}
+
+/// The names a version gives the arguments of its get/set functions, for messages.
+pub struct ValueArgs {
+    /// The number of value references (`nvr`, `nValueReferences`).
+    pub count: &'static str,
+    /// The number of values, where the version passes it apart (`nValues`).
+    pub values_count: &'static str,
+    /// The two arrays (`vr or value`).
+    pub arrays: &'static str,
+}
+
+/// The number of value references, refused above [`MAX_COUNT`] or when it is not the number of
+/// values (every variable is a scalar).
+fn value_counts<C: Calls + ?Sized>(
+    comp: &mut C,
+    function: &str,
+    args: &ValueArgs,
+    nvr: size_t,
+    n_values: size_t,
+) -> Option<Status> {
+    if let Some(s) = too_many(comp, function, args.count, nvr) {
+        return Some(s);
+    }
+    (n_values != nvr).then(|| {
+        let msg = format!(
+            "{} = {n_values} but {} = {nvr} (every variable is a scalar)",
+            args.values_count, args.count
+        );
+        comp.fail(function, &msg)
+    })
+}
+
+/// The body of a getter: `nvr` values of `kind` into `value`, each converted to the C type.
+///
+/// # Safety
+/// `vr` is NULL or holds `nvr` value references; `value` is NULL or has room for `n_values`.
+pub unsafe fn get_values<C: Calls + ?Sized, T: Copy>(
+    comp: &mut C,
+    (function, kind): (&str, Kind),
+    args: &ValueArgs,
+    (vr, nvr): (*const u32, size_t),
+    (value, n_values): (*mut T, size_t),
+    convert: fn(f64) -> T,
+) -> Status {
+    if let Some(s) = value_counts(comp, function, args, nvr, n_values) {
+        return s;
+    }
+    // SAFETY: guaranteed by the caller (n_values == nvr, checked).
+    let (Some(vrs), Some(out)) = (unsafe { slice(vr, nvr) }, unsafe { slice_mut(value, nvr) })
+    else {
+        return null_arg(comp, function, args.arrays);
+    };
+    let mut tmp = vec![0.0; nvr];
+    let status = comp.get(function, kind, vrs, &mut tmp);
+    if status == OK {
+        for (o, v) in out.iter_mut().zip(tmp) {
+            *o = convert(v);
+        }
+    }
+    status
+}
+
+/// The body of a setter: `nvr` values of `kind` from `value`, each converted from the C type.
+///
+/// # Safety
+/// `vr` is NULL or holds `nvr` value references; `value` is NULL or holds `n_values` values.
+pub unsafe fn set_values<C: Calls + ?Sized, T: Copy>(
+    comp: &mut C,
+    (function, kind): (&str, Kind),
+    args: &ValueArgs,
+    (vr, nvr): (*const u32, size_t),
+    (value, n_values): (*const T, size_t),
+    convert: fn(T) -> f64,
+) -> Status {
+    if let Some(s) = value_counts(comp, function, args, nvr, n_values) {
+        return s;
+    }
+    // SAFETY: guaranteed by the caller (n_values == nvr, checked).
+    let (Some(vrs), Some(vals)) = (unsafe { slice(vr, nvr) }, unsafe { slice(value, nvr) }) else {
+        return null_arg(comp, function, args.arrays);
+    };
+    let vals: Vec<f64> = vals.iter().map(|v| convert(*v)).collect();
+    comp.set(function, kind, vrs, &vals)
+}
+
+/// The body of a getter or setter of a type this FMU has no variables of: only an empty
+/// request succeeds.
+///
+/// # Safety
+/// `vr` is NULL or holds `nvr` value references.
+pub unsafe fn no_variables<C: Guarded + ?Sized>(
+    comp: &mut C,
+    function: &str,
+    vr: *const u32,
+    nvr: size_t,
+) -> Status {
+    if nvr == 0 {
+        return OK;
+    }
+    // SAFETY: guaranteed by the caller.
+    let first = unsafe { slice(vr, nvr) }.and_then(|s| s.first().copied());
+    comp.fail(
+        function,
+        &format!("unknown value reference {first:?}: this FMU has no variables of this type"),
+    )
 }

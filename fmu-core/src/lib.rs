@@ -12,6 +12,7 @@ pub mod check;
 pub mod docs;
 pub mod engine;
 pub mod files;
+pub mod instance;
 pub mod logging;
 pub mod units;
 pub mod xml;
