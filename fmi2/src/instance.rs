@@ -13,37 +13,24 @@ use fmu_core::logging::{LogCtx, LogSink};
 use super::FmuModel;
 use super::types::*;
 
-/// Instance states of FMI 2.0 co-simulation (StepInProgress never occurs: doStep is synchronous).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum State {
-    Instantiated = 1,
-    InitializationMode = 2,
-    StepComplete = 4,
-    StepFailed = 8,
-    Terminated = 16,
-    Error = 32,
+fmu_core::instance_states! {
+    /// Instance states of FMI 2.0 co-simulation (StepInProgress never occurs: doStep is synchronous).
+    pub enum State {
+        Instantiated = 1 => "Instantiated",
+        InitializationMode = 2 => "Initialization Mode",
+        StepComplete = 4 => "Step Complete",
+        StepFailed = 8 => "Step Failed",
+        Terminated = 16 => "Terminated",
+        Error = 32 => "Error",
+    }
 }
 
 /// States in which each function may be called: the whole state machine in one table.
 pub mod allowed {
     use super::State::*;
-    const fn mask(states: &[super::State]) -> u32 {
-        let mut m = 0;
-        let mut i = 0;
-        while i < states.len() {
-            m |= states[i] as u32;
-            i += 1;
-        }
-        m
-    }
-    pub const ANY: u32 = mask(&[
-        Instantiated,
-        InitializationMode,
-        StepComplete,
-        StepFailed,
-        Terminated,
-        Error,
-    ]);
+    use super::mask;
+    use fmu_core::instance::MachineState;
+    pub const ANY: u32 = mask(<super::State as MachineState>::ALL);
     pub const SETUP_EXPERIMENT: u32 = mask(&[Instantiated]);
     pub const ENTER_INIT: u32 = mask(&[Instantiated]);
     pub const EXIT_INIT: u32 = mask(&[InitializationMode]);
@@ -83,9 +70,6 @@ pub struct Fmi2Sink {
 unsafe impl Send for Fmi2Sink {}
 
 impl LogSink for Fmi2Sink {
-    const OK: i32 = FMI2_OK;
-    const WARNING: i32 = FMI2_WARNING;
-    const ERROR: i32 = FMI2_ERROR;
     fn deliver(&self, status: i32, category: &CStr, msg: &str) {
         let Some(logger) = self.logger else { return };
         let text = CString::new(msg).unwrap_or_default();
@@ -128,14 +112,6 @@ impl Version for Fmi2 {
     type State = State;
     type Options = ();
     type Saved = ();
-    const STATES: &'static [State] = &[
-        State::Instantiated,
-        State::InitializationMode,
-        State::StepComplete,
-        State::StepFailed,
-        State::Terminated,
-        State::Error,
-    ];
     /// The layout of a serialized fmi2FMUstate (see [`StateFormat`]).
     const STATE_FORMAT: StateFormat = StateFormat {
         magic: b"FMI2STA\0",
@@ -149,19 +125,6 @@ impl Version for Fmi2 {
         serialize_state: "fmi2SerializeFMUstate",
         deserialize_state: "fmi2DeSerializeFMUstate",
     };
-    fn bits(state: State) -> u32 {
-        state as u32
-    }
-    fn name(state: State) -> &'static str {
-        match state {
-            State::Instantiated => "Instantiated",
-            State::InitializationMode => "Initialization Mode",
-            State::StepComplete => "Step Complete",
-            State::StepFailed => "Step Failed",
-            State::Terminated => "Terminated",
-            State::Error => "Error",
-        }
-    }
     fn configuring(state: State) -> bool {
         matches!(state, State::Instantiated | State::InitializationMode)
     }

@@ -24,38 +24,25 @@ use super::FmuModel;
 use super::types::*;
 use super::xml::TIME_VR;
 
-/// Instance states of FMI 3.0 co-simulation that this layer uses (no structural parameters,
-/// so no Configuration Mode; doStep never discards, so no Step Discarded).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum State {
-    Instantiated = 1,
-    InitializationMode = 2,
-    EventMode = 4,
-    StepMode = 8,
-    Terminated = 16,
-    Error = 32,
+fmu_core::instance_states! {
+    /// Instance states of FMI 3.0 co-simulation that this layer uses (no structural parameters,
+    /// so no Configuration Mode; doStep never discards, so no Step Discarded).
+    pub enum State {
+        Instantiated = 1 => "Instantiated",
+        InitializationMode = 2 => "Initialization Mode",
+        EventMode = 4 => "Event Mode",
+        StepMode = 8 => "Step Mode",
+        Terminated = 16 => "Terminated",
+        Error = 32 => "Error",
+    }
 }
 
 /// States in which each function may be called: the whole state machine in one table.
 pub mod allowed {
     use super::State::*;
-    const fn mask(states: &[super::State]) -> u32 {
-        let mut m = 0;
-        let mut i = 0;
-        while i < states.len() {
-            m |= states[i] as u32;
-            i += 1;
-        }
-        m
-    }
-    pub const ANY: u32 = mask(&[
-        Instantiated,
-        InitializationMode,
-        EventMode,
-        StepMode,
-        Terminated,
-        Error,
-    ]);
+    use super::mask;
+    use fmu_core::instance::MachineState;
+    pub const ANY: u32 = mask(<super::State as MachineState>::ALL);
     pub const ENTER_INIT: u32 = mask(&[Instantiated]);
     pub const EXIT_INIT: u32 = mask(&[InitializationMode]);
     /// Only with `eventModeUsed` (checked by the instance).
@@ -90,9 +77,6 @@ pub struct Fmi3Sink {
 unsafe impl Send for Fmi3Sink {}
 
 impl LogSink for Fmi3Sink {
-    const OK: i32 = FMI3_OK;
-    const WARNING: i32 = FMI3_WARNING;
-    const ERROR: i32 = FMI3_ERROR;
     fn deliver(&self, status: i32, category: &CStr, msg: &str) {
         let Some(logger) = self.logger else { return };
         // FMI 3.0 has no instance name argument: the message carries it.
@@ -141,14 +125,6 @@ impl Version for Fmi3 {
     type State = State;
     type Options = Options;
     type Saved = EventClock;
-    const STATES: &'static [State] = &[
-        State::Instantiated,
-        State::InitializationMode,
-        State::EventMode,
-        State::StepMode,
-        State::Terminated,
-        State::Error,
-    ];
     /// The layout of a serialized fmi3FMUState (see [`StateFormat`]); the extra numbers are
     /// `[next_event_defined, next_event]`.
     const STATE_FORMAT: StateFormat = StateFormat {
@@ -164,19 +140,6 @@ impl Version for Fmi3 {
         deserialize_state: "fmi3DeserializeFMUState",
     };
     const TIME_VR: Option<u32> = Some(TIME_VR);
-    fn bits(state: State) -> u32 {
-        state as u32
-    }
-    fn name(state: State) -> &'static str {
-        match state {
-            State::Instantiated => "Instantiated",
-            State::InitializationMode => "Initialization Mode",
-            State::EventMode => "Event Mode",
-            State::StepMode => "Step Mode",
-            State::Terminated => "Terminated",
-            State::Error => "Error",
-        }
-    }
     fn configuring(state: State) -> bool {
         matches!(state, State::Instantiated | State::InitializationMode)
     }

@@ -14,8 +14,11 @@ use libc::{c_char, c_void, size_t};
 use crate::instance::Calls;
 use crate::{Kind, Log};
 
-/// A status as both versions' C ABIs return it (their status enums are C ints, with Error 3).
+/// A status as both versions' C ABIs return it (their status enums are C ints with the same
+/// codes for OK, Warning and Error).
 pub type Status = libc::c_int;
+pub const OK: Status = 0;
+pub const WARNING: Status = 1;
 pub const ERROR: Status = 3;
 
 /// Largest element count accepted for any array argument (value references, categories, bytes
@@ -252,9 +255,6 @@ pub unsafe fn c_str(p: *const c_char) -> Option<String> {
         Some(unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned())
     }
 }
-
-/// OK in both versions' status enums.
-pub const OK: Status = 0;
 
 /// An instance's FMU states, as both versions' state functions reach them.
 pub trait FmuStates: Guarded {

@@ -20,26 +20,67 @@ pub struct FunctionNames {
     pub deserialize_state: &'static str,
 }
 
+/// A version's instance states: each a distinct bit (the masks of the version's `allowed`
+/// table), with its name in messages. Declared by [`instance_states!`].
+pub trait MachineState: Copy + PartialEq + Send + 'static {
+    /// Every state, the first the one after instantiation, the last the error state.
+    const ALL: &'static [Self];
+    fn bits(self) -> u32;
+    /// The state as the standard names it in messages.
+    fn name(self) -> &'static str;
+}
+
+/// Declares a version's instance states (`Name = bit => "name in messages"`, the first the
+/// state after instantiation, the last the error state) and `mask`, the states a function may
+/// be called in as one number.
+#[macro_export]
+macro_rules! instance_states {
+    ($(#[$doc:meta])* pub enum $t:ident { $($state:ident = $bit:literal => $name:literal),+ $(,)? }) => {
+        $(#[$doc])*
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        pub enum $t {
+            $($state = $bit),+
+        }
+
+        impl $crate::instance::MachineState for $t {
+            const ALL: &'static [$t] = &[$($t::$state),+];
+            fn bits(self) -> u32 {
+                self as u32
+            }
+            fn name(self) -> &'static str {
+                match self {
+                    $($t::$state => $name),+
+                }
+            }
+        }
+
+        /// The states of `states` as one mask.
+        pub const fn mask(states: &[$t]) -> u32 {
+            let mut m = 0;
+            let mut i = 0;
+            while i < states.len() {
+                m |= states[i] as u32;
+                i += 1;
+            }
+            m
+        }
+    };
+}
+
 /// One FMI version, as the shared instance needs it.
 pub trait Version: Sized + 'static {
     /// The master's log callback.
     type Sink: LogSink;
-    /// The instance states, each a distinct bit (the masks of the version's `allowed` table).
-    type State: Copy + PartialEq + Send + 'static;
+    type State: MachineState;
     /// How the master instantiated the FMU (fixed for the instance's life).
     type Options: Copy + Send + 'static;
     /// What an instance keeps beside the engine and saves with an FMU state.
     type Saved: Clone + Default + Send + 'static;
-    /// Every state, the first the one after instantiation, the last the error state.
-    const STATES: &'static [Self::State];
     const STATE_FORMAT: StateFormat;
     const NAMES: FunctionNames;
     /// The value reference of the independent variable (time), where the version lists it
     /// beside the model's variables.
     const TIME_VR: Option<u32> = None;
-    fn bits(state: Self::State) -> u32;
-    /// The state as the standard names it in messages.
-    fn name(state: Self::State) -> &'static str;
     /// Whether values set in `state` configure the model (initialization is not over).
     fn configuring(state: Self::State) -> bool;
     /// Prepares a fresh or restored engine for the instance's options.
@@ -83,7 +124,7 @@ impl<V: Version, M: FmuModel> Core<V, M> {
         Self {
             ctx,
             engine,
-            state: V::STATES[0],
+            state: <V::State as MachineState>::ALL[0],
             options,
             saved: V::Saved::default(),
             token,
@@ -91,7 +132,7 @@ impl<V: Version, M: FmuModel> Core<V, M> {
     }
 
     fn error_state() -> V::State {
-        V::STATES[V::STATES.len() - 1]
+        <V::State as MachineState>::ALL[<V::State as MachineState>::ALL.len() - 1]
     }
 
     /// OK, or the engine's refusal logged as `function: msg` (and the error state).
@@ -139,7 +180,7 @@ impl<V: Version, M: FmuModel> Calls for Core<V, M> {
     fn reset(&mut self) -> Status {
         self.engine.reset();
         V::prepare(&mut self.engine, &self.options);
-        self.state = V::STATES[0];
+        self.state = <V::State as MachineState>::ALL[0];
         self.saved = V::Saved::default();
         self.ctx.event("reset");
         boundary::OK
@@ -175,9 +216,14 @@ impl<V: Version, M: FmuModel> Calls for Core<V, M> {
         } else {
             Phase::Running
         };
-        let r = self
-            .engine
-            .set(kind, vrs, values, phase, V::name(self.state), &self.ctx);
+        let r = self.engine.set(
+            kind,
+            vrs,
+            values,
+            phase,
+            MachineState::name(self.state),
+            &self.ctx,
+        );
         self.or_fail(function, r)
     }
 }
@@ -192,8 +238,11 @@ impl<V: Version, M: FmuModel> Guarded for Core<V, M> {
     }
 
     fn check(&mut self, function: &str, mask: u32) -> Result<(), Status> {
-        if V::bits(self.state) & mask == 0 {
-            let msg = format!("illegal call sequence (called in {})", V::name(self.state));
+        if MachineState::bits(self.state) & mask == 0 {
+            let msg = format!(
+                "illegal call sequence (called in {})",
+                MachineState::name(self.state)
+            );
             return Err(self.fail(function, &msg));
         }
         Ok(())
@@ -231,7 +280,7 @@ where
     fn serialize(&mut self, state: &(dyn Any + Send)) -> Result<Vec<u8>, Status> {
         let s = self.saved_of(V::NAMES.serialize_state, state)?;
         let extra = V::encode_saved(&s.saved);
-        Ok(V::STATE_FORMAT.encode(&self.token, V::bits(s.state), &s.engine, &extra))
+        Ok(V::STATE_FORMAT.encode(&self.token, MachineState::bits(s.state), &s.engine, &extra))
     }
 
     fn deserialize(&mut self, bytes: &[u8]) -> Result<Box<dyn Any + Send>, Status> {
@@ -244,10 +293,10 @@ where
             Ok(s) => s,
             Err(e) => return Err(self.fail(function, e)),
         };
-        let state = V::STATES
+        let state = <V::State as MachineState>::ALL
             .iter()
             .copied()
-            .find(|s| V::bits(*s) == decoded.state)
+            .find(|s| MachineState::bits(*s) == decoded.state)
             .unwrap_or(Self::error_state());
         Ok(Box::new(Saved::<V, M> {
             engine: decoded.snapshot,

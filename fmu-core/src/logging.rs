@@ -4,15 +4,13 @@
 
 use std::ffi::{CStr, CString};
 
+use crate::boundary::{ERROR, OK, Status, WARNING};
 use crate::{LOG_CATEGORIES, Log, LogFilter};
 
-/// A master's logging callback of one FMI version, with its status codes.
+/// A master's logging callback of one FMI version.
 pub trait LogSink: Clone + Send {
-    const OK: i32;
-    const WARNING: i32;
-    const ERROR: i32;
     /// Passes `msg` of `category` at `status` to the master (nothing without a callback).
-    fn deliver(&self, status: i32, category: &CStr, msg: &str);
+    fn deliver(&self, status: Status, category: &CStr, msg: &str);
 }
 
 /// The log of one instance: its sink and which messages pass.
@@ -37,12 +35,12 @@ impl<S: LogSink> LogCtx<S> {
 
     /// The warning `function: unknown log categories ... ignored`, logged whatever the settings
     /// (the master must see it), and the status to return: OK when every name is known.
-    pub fn unknown_categories(&self, function: &str, unknown: &[String]) -> i32 {
+    pub fn unknown_categories(&self, function: &str, unknown: &[String]) -> Status {
         if unknown.is_empty() {
-            return S::OK;
+            return OK;
         }
         self.emit_with(
-            S::WARNING,
+            WARNING,
             1,
             &format!(
                 "{function}: unknown log categories {unknown:?} ignored (known: {})",
@@ -50,11 +48,11 @@ impl<S: LogSink> LogCtx<S> {
             ),
             true,
         );
-        S::WARNING
+        WARNING
     }
 
-    fn emit_with(&self, status: i32, category: usize, msg: &str, force: bool) {
-        if !self.filter.passes(category, force || status >= S::ERROR) {
+    fn emit_with(&self, status: Status, category: usize, msg: &str, force: bool) {
+        if !self.filter.passes(category, force || status >= ERROR) {
             return;
         }
         let cat = CString::new(LOG_CATEGORIES[category]).unwrap_or_default();
@@ -65,15 +63,15 @@ impl<S: LogSink> LogCtx<S> {
 /// The categories of [`LOG_CATEGORIES`]: events, warnings, errors, everything.
 impl<S: LogSink> Log for LogCtx<S> {
     fn event(&self, msg: &str) {
-        self.emit_with(S::OK, 0, msg, false);
+        self.emit_with(OK, 0, msg, false);
     }
     fn warning(&self, msg: &str) {
-        self.emit_with(S::WARNING, 1, msg, false);
+        self.emit_with(WARNING, 1, msg, false);
     }
     fn error(&self, msg: &str) {
-        self.emit_with(S::ERROR, 2, msg, false);
+        self.emit_with(ERROR, 2, msg, false);
     }
     fn debug(&self, msg: &str) {
-        self.emit_with(S::OK, 3, msg, false);
+        self.emit_with(OK, 3, msg, false);
     }
 }
