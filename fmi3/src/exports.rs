@@ -66,6 +66,14 @@ macro_rules! fmi3_no_variables {
     )+};
 }
 
+/// The getter and setter of a scalar type this FMU has no variables of.
+macro_rules! fmi3_no_scalars {
+    ($($get:ident, $set:ident: $ty:ty;)+) => {$(
+        fmi3_no_variables! { GET: fn $get(_values: *mut $ty, _n: size_t); }
+        fmi3_no_variables! { SET: fn $set(_values: *const $ty, _n: size_t); }
+    )+};
+}
+
 /// Writes `value` through `p` when it is not NULL (optional out-arguments).
 ///
 /// # Safety
@@ -358,31 +366,24 @@ fmi3_values! { SET, set_values:
     fn fmi3SetInt32(Integer, *const Fmi3Int32, |v| v as f64);
 }
 
+fmi3_no_scalars! {
+    fmi3GetFloat32, fmi3SetFloat32: f32;
+    fmi3GetInt8, fmi3SetInt8: i8;
+    fmi3GetUInt8, fmi3SetUInt8: u8;
+    fmi3GetInt16, fmi3SetInt16: i16;
+    fmi3GetUInt16, fmi3SetUInt16: u16;
+    fmi3GetUInt32, fmi3SetUInt32: u32;
+    fmi3GetInt64, fmi3SetInt64: i64;
+    fmi3GetUInt64, fmi3SetUInt64: u64;
+    fmi3GetBoolean, fmi3SetBoolean: Fmi3Boolean;
+    fmi3GetString, fmi3SetString: Fmi3String;
+}
+
 fmi3_no_variables! { GET:
-    fn fmi3GetFloat32(_values: *mut f32, _n: size_t);
-    fn fmi3GetInt8(_values: *mut i8, _n: size_t);
-    fn fmi3GetUInt8(_values: *mut u8, _n: size_t);
-    fn fmi3GetInt16(_values: *mut i16, _n: size_t);
-    fn fmi3GetUInt16(_values: *mut u16, _n: size_t);
-    fn fmi3GetUInt32(_values: *mut u32, _n: size_t);
-    fn fmi3GetInt64(_values: *mut i64, _n: size_t);
-    fn fmi3GetUInt64(_values: *mut u64, _n: size_t);
-    fn fmi3GetBoolean(_values: *mut Fmi3Boolean, _n: size_t);
-    fn fmi3GetString(_values: *mut Fmi3String, _n: size_t);
     fn fmi3GetBinary(_sizes: *mut size_t, _values: *mut *const Fmi3Byte, _n: size_t);
 }
 
 fmi3_no_variables! { SET:
-    fn fmi3SetFloat32(_values: *const f32, _n: size_t);
-    fn fmi3SetInt8(_values: *const i8, _n: size_t);
-    fn fmi3SetUInt8(_values: *const u8, _n: size_t);
-    fn fmi3SetInt16(_values: *const i16, _n: size_t);
-    fn fmi3SetUInt16(_values: *const u16, _n: size_t);
-    fn fmi3SetUInt32(_values: *const u32, _n: size_t);
-    fn fmi3SetInt64(_values: *const i64, _n: size_t);
-    fn fmi3SetUInt64(_values: *const u64, _n: size_t);
-    fn fmi3SetBoolean(_values: *const Fmi3Boolean, _n: size_t);
-    fn fmi3SetString(_values: *const Fmi3String, _n: size_t);
     fn fmi3SetBinary(_sizes: *const size_t, _values: *const *const Fmi3Byte, _n: size_t);
 }
 
