@@ -23,7 +23,6 @@ typedef void (*log_t)(void *, status_t, const char *, const char *);
 
 static inst_t (*instantiate)(const char *, const char *, const char *, bool, bool, bool, bool,
                              const uint32_t *, size_t, void *, log_t, void *);
-static void (*free_instance)(inst_t);
 static status_t (*set_debug_logging)(inst_t, bool, size_t, const char *const *);
 static status_t (*enter_init)(inst_t, bool, double, double, bool, double);
 static status_t (*exit_init)(inst_t), (*terminate)(inst_t), (*reset)(inst_t),
@@ -35,11 +34,6 @@ static status_t (*get_i32)(inst_t, const uint32_t *, size_t, int32_t *, size_t);
 static status_t (*set_i32)(inst_t, const uint32_t *, size_t, const int32_t *, size_t);
 static status_t (*get_bool)(inst_t, const uint32_t *, size_t, bool *, size_t);
 static status_t (*do_step)(inst_t, double, double, bool, bool *, bool *, bool *, double *);
-static status_t (*get_state)(inst_t, state_t *), (*set_state)(inst_t, state_t),
-    (*free_state)(inst_t, state_t *);
-static status_t (*state_size)(inst_t, state_t, size_t *);
-static status_t (*serialize)(inst_t, state_t, unsigned char *, size_t);
-static status_t (*deserialize)(inst_t, const unsigned char *, size_t, state_t *);
 static status_t (*n_dependencies)(inst_t, uint32_t, size_t *);
 
 static long messages = 0;
@@ -59,7 +53,6 @@ int main(int argc, char **argv) {
     size_t nvars = a.nvars, ni = a.ni, no = a.no, np = a.np;
     uint32_t *inputs = a.inputs, *outputs_r = a.outputs_r, *params = a.params;
     *(void **)&instantiate = sym(lib, "fmi3InstantiateCoSimulation");
-    *(void **)&free_instance = sym(lib, "fmi3FreeInstance");
     *(void **)&set_debug_logging = sym(lib, "fmi3SetDebugLogging");
     *(void **)&enter_init = sym(lib, "fmi3EnterInitializationMode");
     *(void **)&exit_init = sym(lib, "fmi3ExitInitializationMode");
@@ -74,20 +67,17 @@ int main(int argc, char **argv) {
     *(void **)&set_i32 = sym(lib, "fmi3SetInt32");
     *(void **)&get_bool = sym(lib, "fmi3GetBoolean");
     *(void **)&do_step = sym(lib, "fmi3DoStep");
-    *(void **)&get_state = sym(lib, "fmi3GetFMUState");
-    *(void **)&set_state = sym(lib, "fmi3SetFMUState");
-    *(void **)&free_state = sym(lib, "fmi3FreeFMUState");
-    *(void **)&state_size = sym(lib, "fmi3SerializedFMUStateSize");
-    *(void **)&serialize = sym(lib, "fmi3SerializeFMUState");
-    *(void **)&deserialize = sym(lib, "fmi3DeserializeFMUState");
+    static const char *const state_names[7] = {
+        "fmi3GetFMUState",        "fmi3SetFMUState",       "fmi3FreeFMUState",
+        "fmi3SerializedFMUStateSize", "fmi3SerializeFMUState", "fmi3DeserializeFMUState",
+        "fmi3FreeInstance"};
+    fuzz_states_t fns = fuzz_state_functions(lib, state_names);
     *(void **)&n_dependencies = sym(lib, "fmi3GetNumberOfVariableDependencies");
 
     inst_t inst[INSTANCES] = {0};
     state_t states[INSTANCES] = {0};
     double clock[INSTANCES] = {0};
     status_t last[INSTANCES] = {0};
-    static unsigned char blob[BLOB];
-    size_t blob_len = 0;
     long histogram[5] = {0};
     long done = 0;
 
@@ -102,7 +92,7 @@ int main(int argc, char **argv) {
         if (c && last[k] >= 3 && below(3)) {
             /* a master recovers from fmi3Error by resetting (or restoring a state) */
             if (states[k] && below(2)) {
-                last[k] = set_state(c, states[k]);
+                last[k] = fns.set(c, states[k]);
             } else {
                 reset(c);
                 clock[k] = 0.0;
@@ -145,13 +135,7 @@ int main(int argc, char **argv) {
         } else if (op < 38 && no > 0) {
             double out[64];
             st = get_f64(c, outputs_r, no, out, no);
-            if (st == 0)
-                for (size_t i = 0; i < no; i++)
-                    if (!isfinite(out[i])) {
-                        fprintf(stderr, "fmi3_fuzz: output vr %u = %g with fmi3OK\n",
-                                outputs_r[i], out[i]);
-                        return 4;
-                    }
+            fuzz_outputs_finite(st, out, outputs_r, no);
         } else if (op < 52) {
             static const double steps[] = {0.01, 0.01, 0.001, 0.005, 0.003, 1e-5, 0.02, 1e4,
                                            1e300, -1.0, 0.0};
@@ -187,58 +171,20 @@ int main(int argc, char **argv) {
         } else if (op < 71) {
             uint32_t vr = 0;
             double v = 0;
-            size_t n = below(2) ? ((size_t)1 << 33) : (SIZE_MAX / 4);
+            size_t n = fuzz_huge_count();
             st = below(2) ? get_f64(c, &vr, n, &v, n) : set_f64(c, &vr, n, &v, n);
-            if (st == 0) {
-                fprintf(stderr, "fmi3_fuzz: huge count accepted\n");
-                return 4;
-            }
+            fuzz_refused(st, "huge count");
         } else if (op < 73) {
             st = below(2) ? get_f64(c, NULL, 1 + below(3), NULL, 2) : set_f64(c, NULL, 2, NULL, 2);
             get_bool(c, NULL, 0, NULL, 0);
             size_t n = 0;
             n_dependencies(c, (uint32_t)below((unsigned)nvars + 2), below(4) ? &n : NULL);
         } else if (op < 78) {
-            int j = (int)below(INSTANCES);
-            if (below(2)) {
-                st = get_state(c, &states[k]);
-            } else if (states[j] && inst[j]) {
-                /* a state of another instance: fine if same model, refused otherwise */
-                st = set_state(c, states[j]);
-            }
+            st = fuzz_state_call(&fns, inst, states, k, FUZZ_SAVE_RESTORE);
         } else if (op < 83) {
-            if (states[k]) {
-                size_t n = 0;
-                st = state_size(c, states[k], &n);
-                if (st == 0 && n <= BLOB) {
-                    st = serialize(c, states[k], blob, below(10) ? n : n / 2);
-                    if (st == 0) blob_len = n;
-                }
-            }
+            st = fuzz_state_call(&fns, inst, states, k, FUZZ_SERIALIZE);
         } else if (op < 88) {
-            if (blob_len > 0) {
-                static unsigned char mutated[BLOB];
-                memcpy(mutated, blob, blob_len);
-                size_t len = blob_len;
-                switch (below(4)) {
-                case 0: break;
-                case 1: mutated[below((unsigned)len)] ^= (unsigned char)(1u << below(8)); break;
-                case 2: len = below((unsigned)len); break;
-                default: {
-                    /* overwrite one payload double and leave the checksum stale */
-                    if (len < 48) break;
-                    size_t at = 24 + 8 * below((unsigned)((len - 32) / 8));
-                    double v = pick_value();
-                    memcpy(mutated + at, &v, 8);
-                }
-                }
-                state_t s = NULL;
-                st = deserialize(c, mutated, len, &s);
-                if (st == 0 && s) {
-                    st = set_state(c, s);
-                    free_state(c, &s);
-                }
-            }
+            st = fuzz_state_call(&fns, inst, states, k, FUZZ_DESERIALIZE_MUTATED);
         } else if (op < 91) {
             const char *cats[] = {"logEvents", "logVerbose", "logAll", "logStatusError", "?"};
             st = set_debug_logging(c, below(2), below(4), cats + below(2));
@@ -255,8 +201,8 @@ int main(int argc, char **argv) {
             st = below(2) ? enter_init(c, below(2), pick_value(), pick_value(), 1, pick_value())
                           : exit_init(c);
         } else {
-            if (states[k]) free_state(c, &states[k]);
-            free_instance(c);
+            if (states[k]) fns.free(c, &states[k]);
+            fns.free_instance(c);
             inst[k] = NULL;
             states[k] = NULL;
         }
@@ -265,12 +211,6 @@ int main(int argc, char **argv) {
         if (st >= 0 && st <= 4) histogram[st]++;
         done++;
     }
-    for (int k = 0; k < INSTANCES; k++)
-        if (inst[k]) {
-            if (states[k]) free_state(inst[k], &states[k]);
-            free_instance(inst[k]);
-        }
-    printf("fmi3_fuzz: %ld calls, status ok %ld warning %ld discard %ld error %ld fatal %ld, %ld log messages\n",
-           done, histogram[0], histogram[1], histogram[2], histogram[3], histogram[4], messages);
+    fuzz_finish(&fns, inst, states, done, histogram, messages);
     return 0;
 }

@@ -29,7 +29,6 @@ typedef struct {
 
 static comp_t (*instantiate)(const char *, int, const char *, const char *, const callbacks_t *,
                              int, int);
-static void (*free_instance)(comp_t);
 static status_t (*set_debug_logging)(comp_t, int, size_t, const char *const *);
 static status_t (*setup_experiment)(comp_t, int, double, double, int, double);
 static status_t (*enter_init)(comp_t), (*exit_init)(comp_t), (*terminate)(comp_t),
@@ -40,11 +39,6 @@ static status_t (*get_integer)(comp_t, const unsigned *, size_t, int *);
 static status_t (*set_integer)(comp_t, const unsigned *, size_t, const int *);
 static status_t (*get_boolean)(comp_t, const unsigned *, size_t, int *);
 static status_t (*do_step)(comp_t, double, double, int);
-static status_t (*get_state)(comp_t, state_t *), (*set_state)(comp_t, state_t),
-    (*free_state)(comp_t, state_t *);
-static status_t (*state_size)(comp_t, state_t, size_t *);
-static status_t (*serialize)(comp_t, state_t, unsigned char *, size_t);
-static status_t (*deserialize)(comp_t, const unsigned char *, size_t, state_t *);
 static status_t (*get_real_status)(comp_t, int, double *);
 
 static const char *current = "start";
@@ -72,7 +66,6 @@ int main(int argc, char **argv) {
     size_t nvars = a.nvars, ni = a.ni, no = a.no, np = a.np;
     uint32_t *inputs = a.inputs, *outputs_r = a.outputs_r, *params = a.params;
     *(void **)&instantiate = sym(lib, "fmi2Instantiate");
-    *(void **)&free_instance = sym(lib, "fmi2FreeInstance");
     *(void **)&set_debug_logging = sym(lib, "fmi2SetDebugLogging");
     *(void **)&setup_experiment = sym(lib, "fmi2SetupExperiment");
     *(void **)&enter_init = sym(lib, "fmi2EnterInitializationMode");
@@ -85,12 +78,11 @@ int main(int argc, char **argv) {
     *(void **)&set_integer = sym(lib, "fmi2SetInteger");
     *(void **)&get_boolean = sym(lib, "fmi2GetBoolean");
     *(void **)&do_step = sym(lib, "fmi2DoStep");
-    *(void **)&get_state = sym(lib, "fmi2GetFMUstate");
-    *(void **)&set_state = sym(lib, "fmi2SetFMUstate");
-    *(void **)&free_state = sym(lib, "fmi2FreeFMUstate");
-    *(void **)&state_size = sym(lib, "fmi2SerializedFMUstateSize");
-    *(void **)&serialize = sym(lib, "fmi2SerializeFMUstate");
-    *(void **)&deserialize = sym(lib, "fmi2DeSerializeFMUstate");
+    static const char *const state_names[7] = {
+        "fmi2GetFMUstate",        "fmi2SetFMUstate",       "fmi2FreeFMUstate",
+        "fmi2SerializedFMUstateSize", "fmi2SerializeFMUstate", "fmi2DeSerializeFMUstate",
+        "fmi2FreeInstance"};
+    fuzz_states_t fns = fuzz_state_functions(lib, state_names);
     *(void **)&get_real_status = sym(lib, "fmi2GetRealStatus");
 
     callbacks_t cb = {logger, calloc, free, NULL, NULL};
@@ -98,8 +90,6 @@ int main(int argc, char **argv) {
     state_t states[INSTANCES] = {0};
     double clock[INSTANCES] = {0};
     status_t last[INSTANCES] = {0};
-    static unsigned char blob[BLOB];
-    size_t blob_len = 0;
     long histogram[5] = {0};
     long done = 0;
 
@@ -113,7 +103,7 @@ int main(int argc, char **argv) {
             /* a master recovers from fmi2Error by resetting (or restoring a state) */
             current = "recover";
             if (states[k] && below(2)) {
-                last[k] = set_state(c, states[k]);
+                last[k] = fns.set(c, states[k]);
             } else {
                 reset(c);
                 clock[k] = 0.0;
@@ -158,13 +148,7 @@ int main(int argc, char **argv) {
             current = "get outputs";
             double out[64];
             st = get_real(c, outputs_r, no, out);
-            if (st == 0)
-                for (size_t i = 0; i < no; i++)
-                    if (!isfinite(out[i])) {
-                        fprintf(stderr, "fmi_fuzz: output vr %u = %g with fmi2OK\n", outputs_r[i],
-                                out[i]);
-                        return 4;
-                    }
+            fuzz_outputs_finite(st, out, outputs_r, no);
         } else if (op < 60) {
             current = "doStep";
             static const double steps[] = {0.01, 0.01, 0.01, 0.005, 0.003, 1e-5, 0.02, 1e4,
@@ -196,60 +180,22 @@ int main(int argc, char **argv) {
             current = "huge count";
             unsigned vr = 0;
             double v = 0;
-            size_t n = below(2) ? ((size_t)1 << 33) : (SIZE_MAX / 4);
+            size_t n = fuzz_huge_count();
             st = below(2) ? get_real(c, &vr, n, &v) : set_real(c, &vr, n, &v);
-            if (st == 0) {
-                fprintf(stderr, "fmi_fuzz: huge count accepted\n");
-                return 4;
-            }
+            fuzz_refused(st, "huge count");
         } else if (op < 74) {
             current = "NULL arrays";
             st = below(2) ? get_real(c, NULL, 1 + below(3), NULL) : set_real(c, NULL, 2, NULL);
             get_boolean(c, NULL, 0, NULL);
         } else if (op < 79) {
             current = "get/set FMU state";
-            int j = (int)below(INSTANCES);
-            if (below(2)) {
-                st = get_state(c, &states[k]);
-            } else if (states[j] && inst[j]) {
-                /* a state of another instance: fine if same model, refused otherwise */
-                st = set_state(c, states[j]);
-            }
+            st = fuzz_state_call(&fns, inst, states, k, FUZZ_SAVE_RESTORE);
         } else if (op < 84) {
             current = "serialize";
-            if (states[k]) {
-                size_t n = 0;
-                st = state_size(c, states[k], &n);
-                if (st == 0 && n <= BLOB) {
-                    st = serialize(c, states[k], blob, below(10) ? n : n / 2);
-                    if (st == 0) blob_len = n;
-                }
-            }
+            st = fuzz_state_call(&fns, inst, states, k, FUZZ_SERIALIZE);
         } else if (op < 89) {
             current = "deserialize mutated";
-            if (blob_len > 0) {
-                static unsigned char mutated[BLOB];
-                memcpy(mutated, blob, blob_len);
-                size_t len = blob_len;
-                switch (below(4)) {
-                case 0: break;
-                case 1: mutated[below((unsigned)len)] ^= (unsigned char)(1u << below(8)); break;
-                case 2: len = below((unsigned)len); break;
-                default: {
-                    /* overwrite one payload double and leave the checksum stale */
-                    if (len < 48) break;
-                    size_t at = 24 + 8 * below((unsigned)((len - 32) / 8));
-                    double v = pick_value();
-                    memcpy(mutated + at, &v, 8);
-                }
-                }
-                state_t s = NULL;
-                st = deserialize(c, mutated, len, &s);
-                if (st == 0 && s) {
-                    st = set_state(c, s);
-                    free_state(c, &s);
-                }
-            }
+            st = fuzz_state_call(&fns, inst, states, k, FUZZ_DESERIALIZE_MUTATED);
         } else if (op < 92) {
             current = "debug logging";
             const char *cats[] = {"logEvents", "logVerbose", "logAll", "logStatusError", "?"};
@@ -274,8 +220,8 @@ int main(int argc, char **argv) {
                           : (below(2) ? enter_init(c) : exit_init(c));
         } else {
             current = "free";
-            if (states[k]) free_state(c, &states[k]);
-            free_instance(c);
+            if (states[k]) fns.free(c, &states[k]);
+            fns.free_instance(c);
             inst[k] = NULL;
             states[k] = NULL;
         }
@@ -284,13 +230,7 @@ int main(int argc, char **argv) {
         if (st >= 0 && st <= 4) histogram[st]++;
         done++;
     }
-    for (int k = 0; k < INSTANCES; k++)
-        if (inst[k]) {
-            if (states[k]) free_state(inst[k], &states[k]);
-            free_instance(inst[k]);
-        }
-    printf("fmi_fuzz: %ld calls, status ok %ld warning %ld discard %ld error %ld fatal %ld, %ld log messages\n",
-           done, histogram[0], histogram[1], histogram[2], histogram[3], histogram[4], messages);
+    fuzz_finish(&fns, inst, states, done, histogram, messages);
     (void)current;
     return 0;
 }

@@ -94,4 +94,111 @@ static fuzz_args_t fuzz_args(int argc, char **argv, const char *id_name) {
     return a;
 }
 
+/* The FMU state functions and fmiFreeInstance: the same C signatures in FMI 2.0 and 3.0. */
+typedef struct {
+    int (*get)(void *, void **), (*set)(void *, void *), (*free)(void *, void **);
+    int (*size)(void *, void *, size_t *);
+    int (*serialize)(void *, void *, unsigned char *, size_t);
+    int (*deserialize)(void *, const unsigned char *, size_t, void **);
+    void (*free_instance)(void *);
+} fuzz_states_t;
+
+/* names: get, set, free, size, serialize, deserialize, free instance. */
+static fuzz_states_t fuzz_state_functions(void *lib, const char *const names[7]) {
+    fuzz_states_t f;
+    *(void **)&f.get = sym(lib, names[0]);
+    *(void **)&f.set = sym(lib, names[1]);
+    *(void **)&f.free = sym(lib, names[2]);
+    *(void **)&f.size = sym(lib, names[3]);
+    *(void **)&f.serialize = sym(lib, names[4]);
+    *(void **)&f.deserialize = sym(lib, names[5]);
+    *(void **)&f.free_instance = sym(lib, names[6]);
+    return f;
+}
+
+/* The last serialized state, for the deserialize calls. */
+static unsigned char fuzz_blob[BLOB];
+static size_t fuzz_blob_len = 0;
+
+enum { FUZZ_SAVE_RESTORE, FUZZ_SERIALIZE, FUZZ_DESERIALIZE_MUTATED };
+
+/* One FMU-state call on instance k: save its state or restore another instance's (fine for the
+ * same model, refused otherwise), serialize its state (sometimes into too small a buffer), or
+ * deserialize a mutated copy of the last serialized state and restore it. */
+static int fuzz_state_call(const fuzz_states_t *f, void **inst, void **states, int k, int what) {
+    void *c = inst[k];
+    int st = 0;
+    if (what == FUZZ_SAVE_RESTORE) {
+        int j = (int)below(INSTANCES);
+        if (below(2)) {
+            st = f->get(c, &states[k]);
+        } else if (states[j] && inst[j]) {
+            st = f->set(c, states[j]);
+        }
+    } else if (what == FUZZ_SERIALIZE) {
+        if (states[k]) {
+            size_t n = 0;
+            st = f->size(c, states[k], &n);
+            if (st == 0 && n <= BLOB) {
+                st = f->serialize(c, states[k], fuzz_blob, below(10) ? n : n / 2);
+                if (st == 0) fuzz_blob_len = n;
+            }
+        }
+    } else if (fuzz_blob_len > 0) {
+        static unsigned char mutated[BLOB];
+        memcpy(mutated, fuzz_blob, fuzz_blob_len);
+        size_t len = fuzz_blob_len;
+        switch (below(4)) {
+        case 0: break;
+        case 1: mutated[below((unsigned)len)] ^= (unsigned char)(1u << below(8)); break;
+        case 2: len = below((unsigned)len); break;
+        default: {
+            /* overwrite one payload double and leave the checksum stale */
+            if (len < 48) break;
+            size_t at = 24 + 8 * below((unsigned)((len - 32) / 8));
+            double v = pick_value();
+            memcpy(mutated + at, &v, 8);
+        }
+        }
+        void *s = NULL;
+        st = f->deserialize(c, mutated, len, &s);
+        if (st == 0 && s) {
+            st = f->set(c, s);
+            f->free(c, &s);
+        }
+    }
+    return st;
+}
+
+/* Exits 4 when an OK read returned a non-finite output. */
+static void fuzz_outputs_finite(int st, const double *out, const uint32_t *vrs, size_t n) {
+    if (st != 0) return;
+    for (size_t i = 0; i < n; i++)
+        if (!isfinite(out[i])) {
+            fprintf(stderr, FUZZ_NAME ": output vr %u = %g with status OK\n", vrs[i], out[i]);
+            exit(4);
+        }
+}
+
+/* Exits 4 when a call with an element count of 2^33 or SIZE_MAX / 4 was accepted. */
+static size_t fuzz_huge_count(void) { return below(2) ? ((size_t)1 << 33) : (SIZE_MAX / 4); }
+static void fuzz_refused(int st, const char *what) {
+    if (st == 0) {
+        fprintf(stderr, FUZZ_NAME ": %s accepted\n", what);
+        exit(4);
+    }
+}
+
+/* Frees every instance and its state, prints the call count and the status histogram. */
+static void fuzz_finish(const fuzz_states_t *f, void **inst, void **states, long done,
+                        const long histogram[5], long messages) {
+    for (int k = 0; k < INSTANCES; k++)
+        if (inst[k]) {
+            if (states[k]) f->free(inst[k], &states[k]);
+            f->free_instance(inst[k]);
+        }
+    printf(FUZZ_NAME ": %ld calls, status ok %ld warning %ld discard %ld error %ld fatal %ld, %ld log messages\n",
+           done, histogram[0], histogram[1], histogram[2], histogram[3], histogram[4], messages);
+}
+
 #endif
