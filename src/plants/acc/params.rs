@@ -301,14 +301,11 @@ impl Plant<3> for Acc {
         p.model()
     }
     fn gain(p: &AccControllerParams) -> AccObserverGain {
-        AccObserverGain {
-            l_1: p.l_1,
-            l_2: p.l_2,
-        }
+        let (l_1, l_2) = (p.l_1, p.l_2);
+        AccObserverGain { l_1, l_2 }
     }
-    /// s g2 = [l_1, l_2] g / m.
     fn injection(p: &AccControllerParams) -> SVector<f64, 2> {
-        vector![p.l_1, p.l_2] * (p.g / p.m)
+        Self::gain(p).injection(p.g, p.m)
     }
     fn disturbance_model(p: &AccControllerParams) -> DisturbanceModel {
         if p.exo_bias == 0.0 {
