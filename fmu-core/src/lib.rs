@@ -135,6 +135,24 @@ pub struct Variable<M> {
     pub check: Option<Check>,
 }
 
+impl<M> Variable<M> {
+    /// A Real variable of [`VariableMeta::real`] that reads 0 and cannot be set (give it `get`,
+    /// `set`, `check` as it needs).
+    pub fn real(
+        name: &str,
+        causality: Causality,
+        variability: Variability,
+        start: Option<f64>,
+    ) -> Self {
+        Self {
+            meta: VariableMeta::real(name, causality, variability, start),
+            get: Box::new(|_| 0.0),
+            set: None,
+            check: None,
+        }
+    }
+}
+
 impl<M> core::ops::Deref for Variable<M> {
     type Target = VariableMeta;
     fn deref(&self) -> &VariableMeta {
