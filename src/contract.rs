@@ -15,7 +15,7 @@ use crate::controller::{
 };
 use crate::model::{ControlAffine, ObserverGain};
 use crate::observer::{Exosystem, injection_poles};
-use crate::params::{InputSpec, ParamSpec, ParamStruct, Table, check_all};
+use crate::params::{InputSpec, ParamStruct, Table, check_all};
 use crate::qp::QpSolver;
 use crate::setup::{ControllerSetup, OutputUnits, SampledController, SetupInfo};
 use crate::tuning::{DisturbanceModel, HasTuning};
@@ -342,9 +342,6 @@ impl<T: Plant<N>, const N: usize> ControllerSetup for Dobscc<T, N> {
 
     fn info() -> &'static SetupInfo {
         &T::INFO
-    }
-    fn params() -> &'static [ParamSpec<T::Params>] {
-        T::Params::table()
     }
     fn inputs() -> &'static [InputSpec] {
         T::INPUTS

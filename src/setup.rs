@@ -261,12 +261,14 @@ impl SetupInfo {
 
 /// A controller for one plant with its parameter table and measurements.
 pub trait ControllerSetup: 'static {
-    type Params: crate::params::ParamStruct;
+    type Params: crate::params::ParamStruct + crate::params::Table;
     type Controller: SampledController;
 
     fn info() -> &'static SetupInfo;
     /// Every tuning value.
-    fn params() -> &'static [ParamSpec<Self::Params>];
+    fn params() -> &'static [ParamSpec<Self::Params>] {
+        <Self::Params as crate::params::Table>::table()
+    }
     /// The measurements of one sample, in order, with their physical ranges.
     fn inputs() -> &'static [InputSpec];
     fn units() -> &'static OutputUnits;
@@ -334,10 +336,13 @@ impl<P> PlantOutput<P> {
 /// A plant the controller is tested against: integrates one hold with the input held and
 /// reports what happened between samples.
 pub trait PlantSetup: Clone + Send + Sized + 'static {
-    type Params: crate::params::ParamStruct;
+    type Params: crate::params::ParamStruct + crate::params::Table;
 
     fn info() -> &'static SetupInfo;
-    fn params() -> &'static [ParamSpec<Self::Params>];
+    /// Every parameter.
+    fn params() -> &'static [ParamSpec<Self::Params>] {
+        <Self::Params as crate::params::Table>::table()
+    }
     /// The applied input, with the range the plant accepts.
     fn input() -> &'static InputSpec;
     /// Outputs after each step, in order (the measurements first).

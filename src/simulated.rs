@@ -7,7 +7,7 @@ use core::marker::PhantomData;
 use nalgebra::SVector;
 
 use crate::model::derived::Equations;
-use crate::params::{InputSpec, ParamSpec, ParamStruct, Table, check_all};
+use crate::params::{InputSpec, ParamStruct, Table, check_all};
 use crate::setup::{PlantOutput, PlantSetup, SetupInfo};
 use crate::sim::{Wave, rk4_harmonic_hold};
 
@@ -91,9 +91,6 @@ impl<T: SimulatedPlant<N>, const N: usize> PlantSetup for Simulated<T, N> {
 
     fn info() -> &'static SetupInfo {
         &T::INFO
-    }
-    fn params() -> &'static [ParamSpec<T::Params>] {
-        T::Params::table()
     }
     fn input() -> &'static InputSpec {
         &T::INPUT

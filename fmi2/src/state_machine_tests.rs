@@ -20,7 +20,14 @@ impl FmuModel for Ramp {
         ModelInfo::new("Ramp", "x' = gain k", "1", (1.0, 0.1))
     }
     fn variables() -> Vec<Variable<Self>> {
-        let var = Variable::<Self>::real;
+        let var = |name: &str, causality, variability, start| {
+            Variable::<Self>::bare(fmu_core::VariableMeta::real(
+                name,
+                causality,
+                variability,
+                start,
+            ))
+        };
         let mut k = var("k", Causality::Input, Variability::Continuous, Some(1.0));
         k.get = Box::new(|m| m.k);
         k.set = Some(Box::new(|m, v| m.k = v));

@@ -136,16 +136,11 @@ pub struct Variable<M> {
 }
 
 impl<M> Variable<M> {
-    /// A Real variable of [`VariableMeta::real`] that reads 0 and cannot be set (give it `get`,
-    /// `set`, `check` as it needs).
-    pub fn real(
-        name: &str,
-        causality: Causality,
-        variability: Variability,
-        start: Option<f64>,
-    ) -> Self {
+    /// The variable `meta` that reads 0 and cannot be set (give it `get`, `set`, `check` as it
+    /// needs).
+    pub fn bare(meta: VariableMeta) -> Self {
         Self {
-            meta: VariableMeta::real(name, causality, variability, start),
+            meta,
             get: Box::new(|_| 0.0),
             set: None,
             check: None,

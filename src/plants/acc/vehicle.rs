@@ -6,9 +6,9 @@
 use nalgebra::vector;
 
 use super::model::{AccState, P, V, Z};
-use super::params::{AccControllerParams, AccVehicleParams, VEHICLE_PARAMS};
+use super::params::{AccControllerParams, AccVehicleParams};
 use crate::controller::StepOutput;
-use crate::params::{InputSpec, ParamSpec};
+use crate::params::InputSpec;
 use crate::qp::QpStatus;
 use crate::setup::{PlantOutput, PlantSetup, SetupInfo};
 use crate::sim::{Wave, json_number, rk4_harmonic_hold, time_text};
@@ -563,9 +563,6 @@ impl PlantSetup for AccPlant {
 
     fn info() -> &'static SetupInfo {
         &ACC_PLANT_INFO
-    }
-    fn params() -> &'static [ParamSpec<AccVehicleParams>] {
-        VEHICLE_PARAMS
     }
     fn input() -> &'static InputSpec {
         &ACC_PLANT_INPUT

@@ -6,7 +6,7 @@ use nalgebra::{Vector4, vector};
 
 use super::model::{F, P, V, Z};
 use super::params::rows;
-use crate::params::{InputSpec, ParamSpec};
+use crate::params::InputSpec;
 use crate::plants::acc::{LeadProfile, rows as acc};
 use crate::setup::{PlantOutput, PlantSetup, SetupInfo};
 use crate::sim::rk4_step;
@@ -368,9 +368,6 @@ impl PlantSetup for AccVehicleLag {
 
     fn info() -> &'static SetupInfo {
         &INFO
-    }
-    fn params() -> &'static [ParamSpec<AccVehicleLagParams>] {
-        ACC_VEHICLE_LAG_PARAMS
     }
     fn input() -> &'static InputSpec {
         &INPUT
