@@ -120,6 +120,16 @@ impl Row {
         self.integer = true;
         self
     }
+    /// The same row with another description (a plant that says more of it).
+    pub const fn described(mut self, description: &'static str) -> Self {
+        self.description = description.trim_ascii();
+        self
+    }
+    /// The same row with another default.
+    pub const fn with_default(mut self, default: f64) -> Self {
+        self.default = default;
+        self
+    }
     /// The minimum itself is excluded.
     pub const fn above_min(mut self) -> Self {
         self.strict_min = true;

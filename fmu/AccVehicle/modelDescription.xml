@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AccVehicle" guid="{18ca032d-01b2-9c41-2451-c5127ba6f2ca}" description="Follower vehicle of adaptive cruise control with a lead vehicle and a road/aerodynamic disturbance, integrated with RK4 sub-steps" version="0.3.0" generationTool="fmi2-export 0.3.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="AccVehicle" guid="{d3dfd7aa-b336-0749-8674-0bbe920b7cf8}" description="Follower vehicle of adaptive cruise control with a lead vehicle and a road/aerodynamic disturbance, integrated with RK4 sub-steps" version="0.3.0" generationTool="fmi2-export 0.3.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="AccVehicle" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="N">
@@ -104,22 +104,22 @@
     <ScalarVariable name="lead_profile" valueReference="19" description="Lead speed profile: 0 = constant v_l0; 1 = brakes at brake_decel from t = brake_t0 down to v_l_min and stays (an emergency stop with v_l_min = 0); 2 = stop-and-go from brake_t0: brake at brake_decel to v_l_min, hold lead_hold, accelerate at lead_accel to v_l0, hold lead_hold, repeat" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="2" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="brake_t0" valueReference="20" description="Time the lead vehicle starts braking (lead_profile 1, 2)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="brake_t0" valueReference="20" description="Time the lead vehicle starts braking (lead_profile &gt;= 1)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" max="1000000" start="5"/>
     </ScalarVariable>
-    <ScalarVariable name="brake_decel" valueReference="21" description="Lead vehicle deceleration (lead_profile 1, 2)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="brake_decel" valueReference="21" description="Lead vehicle deceleration (lead_profile &gt;= 1)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s2" min="0.001" max="100" start="3"/>
     </ScalarVariable>
-    <ScalarVariable name="v_l_min" valueReference="22" description="Lead speed at which braking stops (lead_profile 1, 2)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="v_l_min" valueReference="22" description="Lead speed at which braking stops (lead_profile &gt;= 1)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s" min="0" max="150" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="dist_amp" valueReference="23" description="Amplitude of the disturbance dtheta = dist_bias + dist_amp cos(2 pi dist_freq t + dist_phase)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="-1000000" max="1000000" start="200"/>
     </ScalarVariable>
-    <ScalarVariable name="dist_freq" valueReference="24" description="Frequency of the disturbance" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="dist_freq" valueReference="24" description="Frequency of the harmonic disturbance" causality="parameter" variability="fixed" initial="exact">
       <Real unit="Hz" min="0" max="1000" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="dist_bias" valueReference="25" description="Constant part of the disturbance" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="dist_bias" valueReference="25" description="Constant part of the disturbance (e.g. a drag or mass error)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="-1000000" max="1000000" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="max_substep" valueReference="26" description="Largest RK4 sub-step inside a communication step (h_min is taken over sub-step points)" causality="parameter" variability="fixed" initial="exact">
@@ -146,7 +146,7 @@
     <ScalarVariable name="lead_hold" valueReference="33" description="Time the lead holds its low and its high speed (lead_profile 2)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" max="1000000" start="2"/>
     </ScalarVariable>
-    <ScalarVariable name="dist_phase" valueReference="34" description="Phase of the disturbance" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="dist_phase" valueReference="34" description="Phase of the harmonic disturbance" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" min="-1000" max="1000" start="0"/>
     </ScalarVariable>
   </ModelVariables>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AccVehicleLag" guid="{6d6183aa-c5f8-9faf-93e4-35b5983c9f64}" description="Follower vehicle with a first-order powertrain lag, a dead time, its true mass, road grade with rolling hills, gusts and a lead vehicle, integrated with RK4 sub-steps" version="0.3.0" generationTool="fmi2-export 0.3.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="AccVehicleLag" guid="{e5276fcf-8738-bffc-6419-dd15f72825cd}" description="Follower vehicle with a first-order powertrain lag, a dead time, its true mass, road grade with rolling hills, gusts and a lead vehicle, integrated with RK4 sub-steps" version="0.3.0" generationTool="fmi2-export 0.3.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="AccVehicleLag" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="N">
@@ -116,13 +116,13 @@
     <ScalarVariable name="lead_profile" valueReference="23" description="Lead speed profile: 0 = constant v_l0; 1 = brakes at brake_decel from brake_t0 down to v_l_min; 2 = stop-and-go from brake_t0 (brake to v_l_min, hold lead_hold, accelerate at lead_accel to v_l0, hold lead_hold, repeat); 3 = a braking pulse from brake_t0: the deceleration ramps to brake_decel over brake_ramp, holds lead_hold, ramps back over brake_ramp (speed floored at v_l_min)" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="3" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="brake_t0" valueReference="24" description="Time the lead vehicle starts braking (lead_profile 1-3)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="brake_t0" valueReference="24" description="Time the lead vehicle starts braking (lead_profile &gt;= 1)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" max="1000000" start="5"/>
     </ScalarVariable>
-    <ScalarVariable name="brake_decel" valueReference="25" description="Lead vehicle deceleration (lead_profile 1-3)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="brake_decel" valueReference="25" description="Lead vehicle deceleration (lead_profile &gt;= 1)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s2" min="0.001" max="100" start="3"/>
     </ScalarVariable>
-    <ScalarVariable name="v_l_min" valueReference="26" description="Lead speed at which braking stops (lead_profile 1-3)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="v_l_min" valueReference="26" description="Lead speed at which braking stops (lead_profile &gt;= 1)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s" min="0" max="150" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="lead_accel" valueReference="27" description="Lead vehicle acceleration back to v_l0 (lead_profile 2)" causality="parameter" variability="fixed" initial="exact">
@@ -152,7 +152,7 @@
     <ScalarVariable name="dist_phase" valueReference="35" description="Phase of the harmonic disturbance" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" min="-1000" max="1000" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="dist_bias" valueReference="36" description="Constant part of the disturbance (a drag or mass error)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="dist_bias" valueReference="36" description="Constant part of the disturbance (e.g. a drag or mass error)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="-1000000" max="1000000" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="gust_amp" valueReference="37" description="Gusts: gust_amp / sqrt(n) sum_i sin(2 pi f_i t + phi_i), n = gust_count, f_i and phi_i drawn from gust_seed (f_i uniform in (0, gust_freq_max]); |d&apos;| &lt;= 2 pi gust_freq_max gust_amp sqrt(n)" causality="parameter" variability="fixed" initial="exact">

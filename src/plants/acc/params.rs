@@ -115,6 +115,69 @@ pub mod rows {
         1.5,
         [1e-3, 100.0],
     );
+    pub const V0: Row = Row::new(
+        "v0",
+        "m/s",
+        "Initial speed of the follower",
+        20.0,
+        [0.0, 150.0],
+    );
+    pub const BRAKE_T0: Row = Row::new(
+        "brake_t0",
+        "s",
+        "Time the lead vehicle starts braking (lead_profile >= 1)",
+        5.0,
+        [0.0, 1e6],
+    );
+    pub const BRAKE_DECEL: Row = Row::new(
+        "brake_decel",
+        "m/s2",
+        "Lead vehicle deceleration (lead_profile >= 1)",
+        3.0,
+        [1e-3, 100.0],
+    );
+    pub const V_L_MIN: Row = Row::new(
+        "v_l_min",
+        "m/s",
+        "Lead speed at which braking stops (lead_profile >= 1)",
+        0.0,
+        [0.0, 150.0],
+    );
+    pub const LEAD_HOLD: Row = Row::new(
+        "lead_hold",
+        "s",
+        "Time the lead holds its low and its high speed (lead_profile 2)",
+        2.0,
+        [0.0, 1e6],
+    );
+    pub const DIST_AMP: Row = Row::new(
+        "dist_amp",
+        "kg",
+        "Amplitude of the disturbance dtheta = dist_bias + dist_amp cos(2 pi dist_freq t + dist_phase)",
+        200.0,
+        [-1e6, 1e6],
+    );
+    pub const DIST_FREQ: Row = Row::new(
+        "dist_freq",
+        "Hz",
+        "Frequency of the harmonic disturbance",
+        1.0,
+        [0.0, 1e3],
+    );
+    pub const DIST_PHASE: Row = Row::new(
+        "dist_phase",
+        "rad",
+        "Phase of the harmonic disturbance",
+        0.0,
+        [-1e3, 1e3],
+    );
+    pub const DIST_BIAS: Row = Row::new(
+        "dist_bias",
+        "kg",
+        "Constant part of the disturbance (e.g. a drag or mass error)",
+        0.0,
+        [-1e6, 1e6],
+    );
     pub const D_BIAS_MAX: Row = Row::new(
         "d_bias_max",
         "kg",
@@ -385,24 +448,17 @@ crate::params! {
         t_h = rows::T_H;
         c_d = rows::C_D;
         p0 = rows::P0;
-        /// Initial speed of the follower
-        v0 "v0": "m/s" = 20.0, [0.0, 150.0];
+        v0 = rows::V0;
         z0 = rows::Z0;
         v_l0 = rows::V_L0;
         /// Lead speed profile: 0 = constant v_l0; 1 = brakes at brake_decel from t = brake_t0 down to v_l_min and stays (an emergency stop with v_l_min = 0); 2 = stop-and-go from brake_t0: brake at brake_decel to v_l_min, hold lead_hold, accelerate at lead_accel to v_l0, hold lead_hold, repeat
         lead_profile "lead_profile": "1" = 0.0, [0.0, 2.0], integer;
-        /// Time the lead vehicle starts braking (lead_profile 1, 2)
-        brake_t0 "brake_t0": "s" = 5.0, [0.0, 1e6];
-        /// Lead vehicle deceleration (lead_profile 1, 2)
-        brake_decel "brake_decel": "m/s2" = 3.0, [1e-3, 100.0];
-        /// Lead speed at which braking stops (lead_profile 1, 2)
-        v_l_min "v_l_min": "m/s" = 0.0, [0.0, 150.0];
-        /// Amplitude of the disturbance dtheta = dist_bias + dist_amp cos(2 pi dist_freq t + dist_phase)
-        dist_amp "dist_amp": "kg" = 200.0, [-1e6, 1e6];
-        /// Frequency of the disturbance
-        dist_freq "dist_freq": "Hz" = 1.0, [0.0, 1e3];
-        /// Constant part of the disturbance
-        dist_bias "dist_bias": "kg" = 0.0, [-1e6, 1e6];
+        brake_t0 = rows::BRAKE_T0;
+        brake_decel = rows::BRAKE_DECEL;
+        v_l_min = rows::V_L_MIN;
+        dist_amp = rows::DIST_AMP;
+        dist_freq = rows::DIST_FREQ;
+        dist_bias = rows::DIST_BIAS;
         /// Largest RK4 sub-step inside a communication step (h_min is taken over sub-step points)
         max_substep "max_substep": "s" = 5e-4, [1e-6, 0.1];
         barrier = rows::BARRIER;
@@ -411,10 +467,8 @@ crate::params! {
         d_max = rows::D_MAX;
         d_bias_max = rows::D_BIAS_MAX;
         lead_accel = rows::LEAD_ACCEL;
-        /// Time the lead holds its low and its high speed (lead_profile 2)
-        lead_hold "lead_hold": "s" = 2.0, [0.0, 1e6];
-        /// Phase of the disturbance
-        dist_phase "dist_phase": "rad" = 0.0, [-1e3, 1e3];
+        lead_hold = rows::LEAD_HOLD;
+        dist_phase = rows::DIST_PHASE;
     }
 }
 

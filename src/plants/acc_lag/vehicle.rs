@@ -11,6 +11,17 @@ use crate::plants::acc::{LeadProfile, rows as acc};
 use crate::setup::{PlantOutput, PlantSetup, SetupInfo};
 use crate::sim::rk4_step;
 
+/// The ACC vehicle's rows this vehicle says more of.
+const V0: crate::params::Row = acc::V0.described(
+    "Initial speed of the follower (the powertrain starts delivering the force that holds it)",
+);
+const LEAD_HOLD: crate::params::Row = acc::LEAD_HOLD.described(
+    "Time the lead holds its low and its high speed (lead_profile 2), or its deceleration (3)",
+);
+const DIST_AMP: crate::params::Row = acc::DIST_AMP.with_default(0.0).described(
+    "Amplitude of the harmonic disturbance dist_bias + dist_amp cos(2 pi dist_freq t + dist_phase) (force g d)",
+);
+
 crate::params! {
     /// Every parameter of the vehicle with a powertrain. The defaults: the ACC's vehicle
     /// (1650 kg, x0 = [0, 20, 100], lead at 14 m/s) with a 0.3 s lag and no disturbance.
@@ -27,21 +38,16 @@ crate::params! {
         tau_act "tau_act": "s" = 0.3, [0.0, 10.0];
         input_delay = rows::INPUT_DELAY;
         p0 = acc::P0;
-        /// Initial speed of the follower (the powertrain starts delivering the force that holds it)
-        v0 "v0": "m/s" = 20.0, [0.0, 150.0];
+        v0 = V0;
         z0 = acc::Z0;
         v_l0 = acc::V_L0;
         /// Lead speed profile: 0 = constant v_l0; 1 = brakes at brake_decel from brake_t0 down to v_l_min; 2 = stop-and-go from brake_t0 (brake to v_l_min, hold lead_hold, accelerate at lead_accel to v_l0, hold lead_hold, repeat); 3 = a braking pulse from brake_t0: the deceleration ramps to brake_decel over brake_ramp, holds lead_hold, ramps back over brake_ramp (speed floored at v_l_min)
         lead_profile "lead_profile": "1" = 0.0, [0.0, 3.0], integer;
-        /// Time the lead vehicle starts braking (lead_profile 1-3)
-        brake_t0 "brake_t0": "s" = 5.0, [0.0, 1e6];
-        /// Lead vehicle deceleration (lead_profile 1-3)
-        brake_decel "brake_decel": "m/s2" = 3.0, [1e-3, 100.0];
-        /// Lead speed at which braking stops (lead_profile 1-3)
-        v_l_min "v_l_min": "m/s" = 0.0, [0.0, 150.0];
+        brake_t0 = acc::BRAKE_T0;
+        brake_decel = acc::BRAKE_DECEL;
+        v_l_min = acc::V_L_MIN;
         lead_accel = acc::LEAD_ACCEL;
-        /// Time the lead holds its low and its high speed (lead_profile 2), or its deceleration (3)
-        lead_hold "lead_hold": "s" = 2.0, [0.0, 1e6];
+        lead_hold = LEAD_HOLD;
         /// Time over which the lead's deceleration ramps in and out (lead_profile 3)
         brake_ramp "brake_ramp": "s" = 1.0, [1e-3, 1e3];
         /// Road grade (rise over run; > 0 uphill): the force -m g grade
@@ -50,14 +56,10 @@ crate::params! {
         hill_amp "hill_amp": "1" = 0.0, [-0.5, 0.5];
         /// Wavelength of the rolling hills
         hill_len "hill_len": "m" = 200.0, [1.0, 1e6];
-        /// Amplitude of the harmonic disturbance dist_bias + dist_amp cos(2 pi dist_freq t + dist_phase) (force g d)
-        dist_amp "dist_amp": "kg" = 0.0, [-1e6, 1e6];
-        /// Frequency of the harmonic disturbance
-        dist_freq "dist_freq": "Hz" = 1.0, [0.0, 1e3];
-        /// Phase of the harmonic disturbance
-        dist_phase "dist_phase": "rad" = 0.0, [-1e3, 1e3];
-        /// Constant part of the disturbance (a drag or mass error)
-        dist_bias "dist_bias": "kg" = 0.0, [-1e6, 1e6];
+        dist_amp = DIST_AMP;
+        dist_freq = acc::DIST_FREQ;
+        dist_phase = acc::DIST_PHASE;
+        dist_bias = acc::DIST_BIAS;
         /// Gusts: gust_amp / sqrt(n) sum_i sin(2 pi f_i t + phi_i), n = gust_count, f_i and phi_i drawn from gust_seed (f_i uniform in (0, gust_freq_max]); |d'| <= 2 pi gust_freq_max gust_amp sqrt(n)
         gust_amp "gust_amp": "kg" = 0.0, [0.0, 1e6];
         /// Number of sines in the gusts
