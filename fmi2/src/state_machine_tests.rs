@@ -20,34 +20,23 @@ impl FmuModel for Ramp {
         ModelInfo::new("Ramp", "x' = gain k", "1", (1.0, 0.1))
     }
     fn variables() -> Vec<Variable<Self>> {
-        let var = |name: &str, causality, variability, start| {
-            Variable::<Self>::bare(fmu_core::VariableMeta::real(
-                name,
-                causality,
-                variability,
-                start,
-            ))
-        };
-        let mut k = var("k", Causality::Input, Variability::Continuous, Some(1.0));
-        k.get = Box::new(|m| m.k);
-        k.set = Some(Box::new(|m, v| m.k = v));
-        let mut x = var("x", Causality::Output, Variability::Continuous, None);
-        x.get = Box::new(|m| m.x);
-        let mut gain = var(
-            "gain",
-            Causality::Parameter,
-            Variability::Tunable,
-            Some(1.0),
-        );
-        gain.get = Box::new(|m| m.gain);
-        gain.set = Some(Box::new(|m, v| m.gain = v));
-        gain.check = Some(Box::new(|v| {
+        use Causality::*;
+        use Variability::*;
+        let real = fmu_core::VariableMeta::real;
+        let k = Variable::reading(real("k", Input, Continuous, Some(1.0)), |m: &Self| m.k)
+            .writing(|m, v| m.k = v);
+        let x = Variable::reading(real("x", Output, Continuous, None), |m: &Self| m.x);
+        let gain = Variable::reading(real("gain", Parameter, Tunable, Some(1.0)), |m: &Self| {
+            m.gain
+        })
+        .writing(|m, v| m.gain = v)
+        .checked(|v| {
             if v > 0.0 {
                 Ok(())
             } else {
                 Err(format!("gain = {v} must be > 0"))
             }
-        }));
+        });
         vec![k, x, gain]
     }
     fn new() -> Self {

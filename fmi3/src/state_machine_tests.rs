@@ -32,35 +32,28 @@ impl FmuModel for Sampler {
         ModelInfo::new("Sampler", "samples k every period", "1", (1.0, 0.1))
     }
     fn variables() -> Vec<Variable<Self>> {
-        let var = |name: &str, causality, variability, start| {
-            Variable::<Self>::bare(fmu_core::VariableMeta::real(
-                name,
-                causality,
-                variability,
-                start,
-            ))
+        use Causality::*;
+        use Variability::*;
+        use fmu_core::VariableMeta;
+        let real = VariableMeta::real;
+        let k = VariableMeta {
+            min: Some(-10.0),
+            max: Some(10.0),
+            ..real("k", Input, Continuous, Some(1.0))
         };
-        let mut k = var("k", Causality::Input, Variability::Continuous, Some(1.0));
-        k.get = Box::new(|m| m.k);
-        k.set = Some(Box::new(|m, v| m.k = v));
-        k.min = Some(-10.0);
-        k.max = Some(10.0);
-        let mut count = var("count", Causality::Output, Variability::Discrete, None);
-        count.get = Box::new(|m| m.count);
-        let mut last = var("last", Causality::Output, Variability::Discrete, None);
-        last.get = Box::new(|m| m.last);
-        let mut held = var("held", Causality::Output, Variability::Discrete, None);
-        held.get = Box::new(|m| m.held);
-        held.depends_on = vec!["k"];
-        let mut period = var(
-            "period",
-            Causality::Parameter,
-            Variability::Fixed,
-            Some(0.1),
-        );
-        period.get = Box::new(|m| m.period);
-        period.set = Some(Box::new(|m, v| m.period = v));
-        period.min = Some(1e-3);
+        let k = Variable::reading(k, |m: &Self| m.k).writing(|m, v| m.k = v);
+        let count = Variable::reading(real("count", Output, Discrete, None), |m: &Self| m.count);
+        let last = Variable::reading(real("last", Output, Discrete, None), |m: &Self| m.last);
+        let held = VariableMeta {
+            depends_on: vec!["k"],
+            ..real("held", Output, Discrete, None)
+        };
+        let held = Variable::reading(held, |m: &Self| m.held);
+        let period = VariableMeta {
+            min: Some(1e-3),
+            ..real("period", Parameter, Fixed, Some(0.1))
+        };
+        let period = Variable::reading(period, |m: &Self| m.period).writing(|m, v| m.period = v);
         vec![k, count, last, held, period]
     }
     fn new() -> Self {

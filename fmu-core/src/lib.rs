@@ -136,15 +136,28 @@ pub struct Variable<M> {
 }
 
 impl<M> Variable<M> {
-    /// The variable `meta` that reads 0 and cannot be set (give it `get`, `set`, `check` as it
-    /// needs).
-    pub fn bare(meta: VariableMeta) -> Self {
+    /// The variable `meta`, read by `get`, not settable (add [`Self::writing`],
+    /// [`Self::checked`]).
+    pub fn reading(meta: VariableMeta, get: impl Fn(&M) -> f64 + Send + Sync + 'static) -> Self {
         Self {
             meta,
-            get: Box::new(|_| 0.0),
+            get: Box::new(get),
             set: None,
             check: None,
         }
+    }
+    /// Settable through `set`.
+    pub fn writing(mut self, set: impl Fn(&mut M, f64) + Send + Sync + 'static) -> Self {
+        self.set = Some(Box::new(set));
+        self
+    }
+    /// A value is refused with the message `check` returns.
+    pub fn checked(
+        mut self,
+        check: impl Fn(f64) -> Result<(), String> + Send + Sync + 'static,
+    ) -> Self {
+        self.check = Some(Box::new(check));
+        self
     }
 }
 
