@@ -24,8 +24,6 @@ use crate::tuning::{DisturbanceModel, HasTuning};
 pub trait Plant<const N: usize>: Sized + 'static {
     /// Model name (the FMU's), description and default experiment.
     const INFO: SetupInfo;
-    /// Units of u, d, h, V and what derives from them.
-    const UNITS: OutputUnits;
     /// Every parameter, written with [`crate::params!`] (the shared groups included; the
     /// macro also gives the struct its table).
     type Params: HasTuning + Table + ParamStruct;
@@ -347,16 +345,17 @@ impl<T: Plant<N>, const N: usize> ControllerSetup for Dobscc<T, N> {
         T::INPUTS
     }
     fn units() -> &'static OutputUnits {
-        &T::UNITS
+        &T::Params::UNITS
     }
     /// The ranges of every row, the shared conditions, then the plant's own.
     fn validate(p: &T::Params) -> Result<(), String> {
         check_all(T::Params::table(), p)?;
-        p.tuning().check(&T::UNITS, T::disturbance_model(p))?;
+        p.tuning()
+            .check(&T::Params::UNITS, T::disturbance_model(p))?;
         T::check(p)
     }
     fn warnings(p: &T::Params) -> Vec<String> {
-        let mut out = p.tuning().warnings(&T::UNITS);
+        let mut out = p.tuning().warnings(&T::Params::UNITS);
         out.extend(T::warnings(p));
         out
     }

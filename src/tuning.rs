@@ -26,6 +26,8 @@ pub struct DobsccTuning {
 
 /// A parameter struct that carries the shared rows (written by [`crate::params!`]).
 pub trait HasTuning {
+    /// The units of u, d, h, V and what derives from them (the table's `units`).
+    const UNITS: crate::setup::OutputUnits;
     fn tuning(&self) -> DobsccTuning;
 }
 

@@ -221,7 +221,6 @@ impl Plant<1> for Tank {
         "Level limiter of a tank with a square-root outflow",
         (60.0, 0.2),
     );
-    const UNITS: OutputUnits = UNITS;
     type Params = TankParams;
     type Model = Derived<TankEquations>;
     type Gain = TankGain;

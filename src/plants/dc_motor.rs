@@ -132,7 +132,6 @@ impl Plant<1> for DcMotor {
         "DOBSCC speed limiter of a DC motor (the plant of docs/own-model.md)",
         (1.0, 0.001),
     );
-    const UNITS: OutputUnits = UNITS;
     type Params = DcMotorParams;
     type Model = Derived<DcMotorEquations>;
     type Gain = DcMotorGain;

@@ -333,7 +333,6 @@ impl Plant<2> for Servo {
             "Disturbance-observer-based safety-critical position-limited servo controller (CBF-CLF QP, nonlinear disturbance observer, sampled-data certificate)",
             (1.0, 0.001),
         );
-    const UNITS: OutputUnits = SERVO_UNITS;
     type Params = ServoControllerParams;
     type Model = ServoModel;
     type Gain = ServoObserverGain;

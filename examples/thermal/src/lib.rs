@@ -144,7 +144,6 @@ impl Plant<1> for Thermal {
         "DOBSCC temperature limiter of a thermal chamber (worked example)",
         (50.0, 0.05),
     );
-    const UNITS: OutputUnits = UNITS;
     type Params = ThermalParams;
     type Model = Derived<ThermalModel>;
     type Gain = ThermalGain;

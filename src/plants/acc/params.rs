@@ -351,7 +351,6 @@ impl Plant<3> for Acc {
             "Disturbance-observer-based safety-critical adaptive cruise controller (CBF-CLF QP, nonlinear disturbance observer, sampled-data margin)",
             (10.0, 0.01),
         );
-    const UNITS: OutputUnits = ACC_UNITS;
     type Params = AccControllerParams;
     type Model = AccModel;
     type Gain = AccObserverGain;

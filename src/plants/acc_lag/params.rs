@@ -10,7 +10,7 @@ use crate::controller::Mode;
 use crate::params::{InputSpec, Row};
 use crate::plants::acc::{ACC_UNITS, inputs as acc_inputs, rows as acc};
 use crate::plants::acc::{AccModel, AccObserverGain, Barrier};
-use crate::setup::{OutputUnits, SetupInfo};
+use crate::setup::SetupInfo;
 use crate::tuning::{DisturbanceModel, HasTuning};
 
 /// The rows the controller's and the vehicle's tables share (beside the ACC's physics rows).
@@ -232,7 +232,6 @@ impl Plant<4> for AccLag {
         "Disturbance-observer-based safety-critical adaptive cruise controller for a vehicle with a powertrain lag, a dead time, an uncertain mass and a disturbance of bounded rate (certified from the first sample)",
         (10.0, 0.01),
     );
-    const UNITS: OutputUnits = ACC_UNITS;
     type Params = AccLagControllerParams;
     type Model = PowertrainModel;
     type Gain = AccObserverGain;
