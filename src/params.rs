@@ -304,7 +304,8 @@ pub const D_MAX_DESCRIPTION: &str = "Declared bound on the disturbance: the ampl
 ///
 /// A row is `field "NAME": "unit" = default, [min, max]` followed by any of the flags
 /// `tunable` (may change between steps), `integer` (an FMI Integer), `above_min` (the minimum
-/// itself is excluded). The groups insert the shared controller rows where they stand, with
+/// itself is excluded). `field = path::ROW;` takes a [`Row`] constant declared elsewhere (a row
+/// two tables share), `a, b = module::{A, B};` several from one module. The groups insert the shared controller rows where they stand, with
 /// units from `units` (an [`crate::setup::OutputUnits`] constant) and the plant's defaults;
 /// a struct with groups implements [`crate::tuning::HasTuning`].
 #[macro_export]
@@ -327,6 +328,14 @@ macro_rules! params {
         $crate::params!(@rows $hdr $u [$($acc)*
             ($field, $crate::params::Row::new($pname, $unit, concat!($($doc),*), $default, [$lo, $hi]) $(.$flag())*, concat!($($doc),*))
         ] $($rest)*);
+    };
+
+    // Rows declared elsewhere, several from one module: `m, g = rows::{M, G};`.
+    (@rows $hdr:tt $u:tt [$($acc:tt)*]
+        $($field:ident),+ = $module:ident :: { $($row:ident),+ $(,)? };
+        $($rest:tt)*
+    ) => {
+        $crate::params!(@rows $hdr $u [$($acc)* $(($field, $module::$row, concat!("The row `", stringify!($module), "::", stringify!($row), "`.")))+] $($rest)*);
     };
 
     // A row declared elsewhere (a `Row` constant).

@@ -207,11 +207,7 @@ crate::params! {
     /// to 9 m/s^2) and a bias of up to 100 kg in the disturbance model.
     pub struct AccControllerParams in CONTROLLER_PARAMS, units ACC_UNITS {
         @sampling { mode: 2.0, T_s: 0.01 }
-        m = rows::M;
-        g = rows::G;
-        f0 = rows::F0;
-        f1 = rows::F1;
-        f2 = rows::F2;
+        m, g, f0, f1, f2 = rows::{M, G, F0, F1, F2};
         /// Maximum traction as a fraction of m g: u <= c_a m g
         c_a "c_a": "1" = 1.0, [1e-3, 10.0];
         c_d = rows::C_D;
@@ -439,15 +435,7 @@ crate::params! {
     /// x0 = [0, 20, 100] and dtheta = 200 cos(2 pi t); h reported with the braking-distance
     /// barrier (the controller's default).
     pub struct AccVehicleParams in VEHICLE_PARAMS {
-        m = rows::M;
-        g = rows::G;
-        f0 = rows::F0;
-        f1 = rows::F1;
-        f2 = rows::F2;
-        t_h = rows::T_H;
-        c_d = rows::C_D;
-        p0 = rows::P0;
-        v0 = rows::V0;
+        m, g, f0, f1, f2, t_h, c_d, p0, v0 = rows::{M, G, F0, F1, F2, T_H, C_D, P0, V0};
         z0 = rows::Z0;
         v_l0 = rows::V_L0;
         /// Lead speed profile: 0 = constant v_l0; 1 = brakes at brake_decel from t = brake_t0 down to v_l_min and stays (an emergency stop with v_l_min = 0); 2 = stop-and-go from brake_t0: brake at brake_decel to v_l_min, hold lead_hold, accelerate at lead_accel to v_l0, hold lead_hold, repeat

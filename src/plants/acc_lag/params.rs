@@ -57,16 +57,11 @@ crate::params! {
     /// Every tuning value of the ACC controller through a powertrain. The defaults: the ACC of
     /// Section V with a powertrain lag anywhere in [0.2, 0.5] s, a mass anywhere in
     /// [1500, 2100] kg and a disturbance of any waveform with |d| <= 300 kg, |d'| <= 100 kg/s.
+    /// `m` is the nominal mass, the observer's, inside [m_min, m_max].
     pub struct AccLagControllerParams in ACC_LAG_CONTROLLER_PARAMS, units ACC_UNITS {
         @sampling { mode: 2.0, T_s: 0.01 }
-        /// Nominal mass (the observer's model)
-        m = acc::M;
-        g = acc::G;
-        f0 = acc::F0;
-        f1 = acc::F1;
-        f2 = acc::F2;
-        c_a = rows::C_A;
-        c_d = rows::C_D;
+        m, g, f0, f1, f2 = acc::{M, G, F0, F1, F2};
+        c_a, c_d = rows::{C_A, C_D};
         t_h = acc::T_H;
         /// Desired speed of the CLF V = (v - v_d)^2
         v_d "v_d": "m/s" = 24.0, [0.0, 200.0], tunable;

@@ -24,16 +24,11 @@ const DIST_AMP: crate::params::Row = acc::DIST_AMP.with_default(0.0).described(
 
 crate::params! {
     /// Every parameter of the vehicle with a powertrain. The defaults: the ACC's vehicle
-    /// (1650 kg, x0 = [0, 20, 100], lead at 14 m/s) with a 0.3 s lag and no disturbance.
+    /// (1650 kg, x0 = [0, 20, 100], lead at 14 m/s) with a 0.3 s lag and no disturbance. `m`
+    /// is the true mass of the vehicle.
     pub struct AccVehicleLagParams in ACC_VEHICLE_LAG_PARAMS {
-        /// True mass of the vehicle
-        m = acc::M;
-        g = acc::G;
-        f0 = acc::F0;
-        f1 = acc::F1;
-        f2 = acc::F2;
-        c_a = rows::C_A;
-        c_d = rows::C_D;
+        m, g, f0, f1, f2 = acc::{M, G, F0, F1, F2};
+        c_a, c_d = rows::{C_A, C_D};
         /// Time constant of the powertrain: F' = (sat(u(t - D)) - F) / tau_act (0: F follows at once)
         tau_act "tau_act": "s" = 0.3, [0.0, 10.0];
         input_delay = rows::INPUT_DELAY;
