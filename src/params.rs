@@ -183,6 +183,14 @@ pub fn set_by_name<S>(
     Ok(())
 }
 
+/// `s` with `values` set by name, each checked against its row.
+pub fn with_values<S: Table>(mut s: S, values: &[(&str, f64)]) -> Result<S, ParamError> {
+    for (name, value) in values {
+        set_by_name(S::table(), &mut s, name, *value)?;
+    }
+    Ok(s)
+}
+
 /// Checks every parameter of `s` against its row of `table`.
 pub fn check_all<S>(table: &[ParamSpec<S>], s: &S) -> Result<(), ParamError> {
     table.iter().try_for_each(|p| p.check((p.get)(s)))

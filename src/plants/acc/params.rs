@@ -430,6 +430,18 @@ impl AccController {
     }
 }
 
+/// The emergency stop of both ACC vehicles: both cars at 30 m/s, 90 m apart, the lead braking
+/// at 9 m/s^2 from t = 5 s to a standstill.
+pub const EMERGENCY_STOP: &[(&str, f64)] = &[
+    ("v0", 30.0),
+    ("v_l0", 30.0),
+    ("z0", 90.0),
+    ("lead_profile", 1.0),
+    ("brake_t0", 5.0),
+    ("brake_decel", 9.0),
+    ("v_l_min", 0.0),
+];
+
 crate::params! {
     /// Every parameter of the ACC vehicle plant. The defaults: Section V of the paper with
     /// x0 = [0, 20, 100] and dtheta = 200 cos(2 pi t); h reported with the braking-distance
@@ -468,19 +480,10 @@ impl AccVehicleParams {
         }
     }
 
-    /// The emergency stop: both cars at 30 m/s, 90 m apart, the lead braking at 9 m/s^2 from
-    /// t = 5 s to a standstill (with the controller at v_d = 35 m/s, the README's row).
+    /// [`EMERGENCY_STOP`] (with the controller at v_d = 35 m/s, the README's row).
     pub fn emergency_stop() -> Self {
-        Self {
-            v0: 30.0,
-            v_l0: 30.0,
-            z0: 90.0,
-            lead_profile: 1.0,
-            brake_t0: 5.0,
-            brake_decel: 9.0,
-            v_l_min: 0.0,
-            ..Self::default()
-        }
+        crate::params::with_values(Self::default(), EMERGENCY_STOP)
+            .expect("the emergency stop sets rows of the vehicle")
     }
 
     pub fn validate(&self) -> Result<(), String> {

@@ -99,19 +99,10 @@ impl AccVehicleLagParams {
         Ok(())
     }
 
-    /// The emergency stop: both cars at 30 m/s, 90 m apart, the lead braking at 9 m/s^2 from
-    /// t = 5 s to a standstill.
+    /// The ACC's [`crate::plants::acc::EMERGENCY_STOP`].
     pub fn emergency_stop() -> Self {
-        Self {
-            v0: 30.0,
-            v_l0: 30.0,
-            z0: 90.0,
-            lead_profile: 1.0,
-            brake_t0: 5.0,
-            brake_decel: 9.0,
-            v_l_min: 0.0,
-            ..Self::default()
-        }
+        crate::params::with_values(Self::default(), crate::plants::acc::EMERGENCY_STOP)
+            .expect("the emergency stop sets rows of the vehicle")
     }
 
     /// Lead speed at t.
