@@ -210,8 +210,7 @@ crate::params! {
         m, g, f0, f1, f2 = rows::{M, G, F0, F1, F2};
         /// Maximum traction as a fraction of m g: u <= c_a m g
         c_a "c_a": "1" = 1.0, [1e-3, 10.0];
-        c_d = rows::C_D;
-        t_h = rows::T_H;
+        c_d, t_h = rows::{C_D, T_H};
         /// Desired speed of the CLF V = (v - v_d)^2
         v_d "v_d": "m/s" = 24.0, [0.0, 200.0], tunable;
         @qp {
@@ -226,9 +225,7 @@ crate::params! {
         barrier = rows::BARRIER;
         /// Disturbance model: 0 = harmonic of frequency omega (31); 1 = constant bias plus that harmonic, |bias| <= d_bias_max
         exo_bias "exo_bias": "1" = 1.0, [0.0, 1.0], integer;
-        d_standstill = rows::D_STANDSTILL;
-        a_lead_max = rows::A_LEAD_MAX;
-        d_bias_max = rows::D_BIAS_MAX;
+        d_standstill, a_lead_max, d_bias_max = rows::{D_STANDSTILL, A_LEAD_MAX, D_BIAS_MAX};
     }
 }
 
@@ -448,26 +445,16 @@ crate::params! {
     /// barrier (the controller's default).
     pub struct AccVehicleParams in VEHICLE_PARAMS {
         m, g, f0, f1, f2, t_h, c_d, p0, v0 = rows::{M, G, F0, F1, F2, T_H, C_D, P0, V0};
-        z0 = rows::Z0;
-        v_l0 = rows::V_L0;
+        z0, v_l0 = rows::{Z0, V_L0};
         /// Lead speed profile: 0 = constant v_l0; 1 = brakes at brake_decel from t = brake_t0 down to v_l_min and stays (an emergency stop with v_l_min = 0); 2 = stop-and-go from brake_t0: brake at brake_decel to v_l_min, hold lead_hold, accelerate at lead_accel to v_l0, hold lead_hold, repeat
         lead_profile "lead_profile": "1" = 0.0, [0.0, 2.0], integer;
-        brake_t0 = rows::BRAKE_T0;
-        brake_decel = rows::BRAKE_DECEL;
-        v_l_min = rows::V_L_MIN;
-        dist_amp = rows::DIST_AMP;
-        dist_freq = rows::DIST_FREQ;
-        dist_bias = rows::DIST_BIAS;
+        brake_t0, brake_decel, v_l_min = rows::{BRAKE_T0, BRAKE_DECEL, V_L_MIN};
+        dist_amp, dist_freq, dist_bias = rows::{DIST_AMP, DIST_FREQ, DIST_BIAS};
         /// Largest RK4 sub-step inside a communication step (h_min is taken over sub-step points)
         max_substep "max_substep": "s" = 5e-4, [1e-6, 0.1];
-        barrier = rows::BARRIER;
-        d_standstill = rows::D_STANDSTILL;
-        a_lead_max = rows::A_LEAD_MAX;
-        d_max = rows::D_MAX;
-        d_bias_max = rows::D_BIAS_MAX;
-        lead_accel = rows::LEAD_ACCEL;
-        lead_hold = rows::LEAD_HOLD;
-        dist_phase = rows::DIST_PHASE;
+        barrier, d_standstill, a_lead_max = rows::{BARRIER, D_STANDSTILL, A_LEAD_MAX};
+        d_max, d_bias_max = rows::{D_MAX, D_BIAS_MAX};
+        lead_accel, lead_hold, dist_phase = rows::{LEAD_ACCEL, LEAD_HOLD, DIST_PHASE};
     }
 }
 

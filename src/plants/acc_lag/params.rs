@@ -80,16 +80,14 @@ crate::params! {
         disturbance_model "disturbance_model": "1" = 2.0, [0.0, 2.0], integer;
         /// Declared bound on the constant part of the disturbance (disturbance_model 1); also in b_e
         d_bias_max "d_bias_max": "kg" = 0.0, [0.0, 1e6];
-        d_standstill = acc::D_STANDSTILL;
-        a_lead_max = acc::A_LEAD_MAX;
+        d_standstill, a_lead_max = acc::{D_STANDSTILL, A_LEAD_MAX};
         /// Shortest powertrain lag the certificate covers (tau_min = tau_max = 0: no lag, the ACC's model)
         tau_min "tau_min": "s" = 0.2, [0.0, 10.0];
         /// Longest powertrain lag the certificate covers
         tau_max "tau_max": "s" = 0.5, [0.0, 10.0];
         /// Quadratic drag inside the powertrain's lag: F' = (sat(u(t - D)) - F) / tau - f2_lag v^2 (the ARCH-COMP ACC benchmark's vehicle, per unit mass, has m mu = 1e-4)
         f2_lag "f2_lag": "N.s/m2" = 0.0, [0.0, 1e4];
-        input_delay = rows::INPUT_DELAY;
-        m_min = rows::M_MIN;
+        input_delay, m_min = rows::{INPUT_DELAY, M_MIN};
         /// Heaviest mass the certificate covers
         m_max "m_max": "kg" = 2100.0, [1.0, 1e6];
     }

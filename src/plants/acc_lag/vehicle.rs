@@ -34,13 +34,10 @@ crate::params! {
         input_delay = rows::INPUT_DELAY;
         p0 = acc::P0;
         v0 = V0;
-        z0 = acc::Z0;
-        v_l0 = acc::V_L0;
+        z0, v_l0 = acc::{Z0, V_L0};
         /// Lead speed profile: 0 = constant v_l0; 1 = brakes at brake_decel from brake_t0 down to v_l_min; 2 = stop-and-go from brake_t0 (brake to v_l_min, hold lead_hold, accelerate at lead_accel to v_l0, hold lead_hold, repeat); 3 = a braking pulse from brake_t0: the deceleration ramps to brake_decel over brake_ramp, holds lead_hold, ramps back over brake_ramp (speed floored at v_l_min)
         lead_profile "lead_profile": "1" = 0.0, [0.0, 3.0], integer;
-        brake_t0 = acc::BRAKE_T0;
-        brake_decel = acc::BRAKE_DECEL;
-        v_l_min = acc::V_L_MIN;
+        brake_t0, brake_decel, v_l_min = acc::{BRAKE_T0, BRAKE_DECEL, V_L_MIN};
         lead_accel = acc::LEAD_ACCEL;
         lead_hold = LEAD_HOLD;
         /// Time over which the lead's deceleration ramps in and out (lead_profile 3)
@@ -52,9 +49,7 @@ crate::params! {
         /// Wavelength of the rolling hills
         hill_len "hill_len": "m" = 200.0, [1.0, 1e6];
         dist_amp = DIST_AMP;
-        dist_freq = acc::DIST_FREQ;
-        dist_phase = acc::DIST_PHASE;
-        dist_bias = acc::DIST_BIAS;
+        dist_freq, dist_phase, dist_bias = acc::{DIST_FREQ, DIST_PHASE, DIST_BIAS};
         /// Gusts: gust_amp / sqrt(n) sum_i sin(2 pi f_i t + phi_i), n = gust_count, f_i and phi_i drawn from gust_seed (f_i uniform in (0, gust_freq_max]); |d'| <= 2 pi gust_freq_max gust_amp sqrt(n)
         gust_amp "gust_amp": "kg" = 0.0, [0.0, 1e6];
         /// Number of sines in the gusts
@@ -65,11 +60,8 @@ crate::params! {
         gust_seed "gust_seed": "1" = 1.0, [0.0, 1e9], integer;
         /// Largest RK4 sub-step inside a communication step (h_min and z_min are taken over sub-step points)
         max_substep "max_substep": "s" = 1e-3, [1e-6, 0.1];
-        t_h = acc::T_H;
-        d_standstill = acc::D_STANDSTILL;
-        a_lead_max = acc::A_LEAD_MAX;
-        d_max = rows::D_MAX;
-        m_min = rows::M_MIN;
+        t_h, d_standstill, a_lead_max = acc::{T_H, D_STANDSTILL, A_LEAD_MAX};
+        d_max, m_min = rows::{D_MAX, M_MIN};
     }
 }
 
