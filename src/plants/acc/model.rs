@@ -479,13 +479,6 @@ pub struct AccObserverGain {
     pub l_2: f64,
 }
 
-impl AccObserverGain {
-    /// s g2 = [l_1, l_2] g / m, the injection of the disturbance into the observer.
-    pub fn injection(&self, g: f64, m: f64) -> SVector<f64, 2> {
-        vector![self.l_1, self.l_2] * (g / m)
-    }
-}
-
 impl Default for AccObserverGain {
     fn default() -> Self {
         Self {

@@ -359,9 +359,6 @@ impl Plant<3> for Acc {
         let (l_1, l_2) = (p.l_1, p.l_2);
         AccObserverGain { l_1, l_2 }
     }
-    fn injection(p: &AccControllerParams) -> SVector<f64, 2> {
-        Self::gain(p).injection(p.g, p.m)
-    }
     fn disturbance_model(p: &AccControllerParams) -> DisturbanceModel {
         if p.exo_bias == 0.0 {
             DisturbanceModel::Harmonic

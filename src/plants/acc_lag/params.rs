@@ -240,9 +240,6 @@ impl Plant<4> for AccLag {
         let (l_1, l_2) = (p.l_1, p.l_2);
         AccObserverGain { l_1, l_2 }
     }
-    fn injection(p: &AccLagControllerParams) -> SVector<f64, 2> {
-        Self::gain(p).injection(p.g, p.m)
-    }
     fn disturbance_model(p: &AccLagControllerParams) -> DisturbanceModel {
         p.disturbance()
     }
