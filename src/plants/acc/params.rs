@@ -178,6 +178,22 @@ pub mod rows {
         0.0,
         [-1e6, 1e6],
     );
+    pub const L_1: Row = Row::new(
+        "l_1",
+        "kg.s/m",
+        "Observer gain: first coefficient of r(x) = [l_1 v; l_2 v]",
+        3363.9,
+        [0.0, 1e9],
+    )
+    .above_min();
+    pub const L_2: Row = Row::new(
+        "l_2",
+        "kg/m",
+        "Observer gain: second coefficient of r(x) = [l_1 v; l_2 v]",
+        16819.5,
+        [0.0, 1e9],
+    )
+    .above_min();
     pub const D_BIAS_MAX: Row = Row::new(
         "d_bias_max",
         "kg",
@@ -217,10 +233,7 @@ crate::params! {
             beta_c: 5.0, sigma: 5.0, beta_e: 10.0, beta: 1.0 / 300.0, mu: 2e-2,
             H: 2.0 / (1650.0 * 1650.0), omega: 2.0 * std::f64::consts::PI,
         }
-        /// Observer gain: first coefficient of r(x) = [l_1 v; l_2 v]
-        l_1 "l_1": "kg.s/m" = 3363.9, [0.0, 1e9], above_min;
-        /// Observer gain: second coefficient of r(x) = [l_1 v; l_2 v]
-        l_2 "l_2": "kg/m" = 16819.5, [0.0, 1e9], above_min;
+        l_1, l_2 = rows::{L_1, L_2};
         @class { xi_err0_max: 200.0, d_max: 200.0, dd_max: 400.0 * std::f64::consts::PI }
         barrier = rows::BARRIER;
         /// Disturbance model: 0 = harmonic of frequency omega (31); 1 = constant bias plus that harmonic, |bias| <= d_bias_max

@@ -44,13 +44,7 @@ pub mod rows {
         1500.0,
         [1.0, 1e6],
     );
-    pub const D_MAX: Row = Row::new(
-        "d_max",
-        "kg",
-        crate::params::D_MAX_DESCRIPTION,
-        300.0,
-        [0.0, 1e6],
-    );
+    pub const D_MAX: Row = super::acc::D_MAX.with_default(300.0);
 }
 
 crate::params! {
@@ -71,10 +65,7 @@ crate::params! {
             beta_c: 5.0, sigma: 5.0, beta_e: 10.0, beta: 1.0 / 300.0, mu: 2e-2,
             H: 2.0 / (1650.0 * 1650.0), omega: 2.0 * std::f64::consts::PI,
         }
-        /// Observer gain: first coefficient of r(x) = [l_1 v; l_2 v]
-        l_1 "l_1": "kg.s/m" = 3363.9, [0.0, 1e9], above_min;
-        /// Observer gain: second coefficient of r(x) = [l_1 v; l_2 v]
-        l_2 "l_2": "kg/m" = 16819.5, [0.0, 1e9], above_min;
+        l_1, l_2 = acc::{L_1, L_2};
         @class { xi_err0_max: 300.0, d_max: 300.0, dd_max: 100.0 }
         /// Disturbance model: 0 = harmonic of frequency omega (31); 1 = constant bias plus that harmonic, |bias| <= d_bias_max; 2 = bounded rate: any waveform with |d| <= d_max, |d'| <= dd_max
         disturbance_model "disturbance_model": "1" = 2.0, [0.0, 2.0], integer;
