@@ -36,22 +36,130 @@ static status_t (*get_bool)(inst_t, const uint32_t *, size_t, bool *, size_t);
 static status_t (*do_step)(inst_t, double, double, bool, bool *, bool *, bool *, double *);
 static status_t (*n_dependencies)(inst_t, uint32_t, size_t *);
 
-static long messages = 0;
 static void logger(void *env, status_t status, const char *category, const char *message) {
     (void)env;
     (void)status;
     (void)category;
     (void)strlen(message);
-    messages++;
+    fuzz_messages++;
+}
+
+static fuzz_args_t fa;
+static fuzz_driver_t driver;
+
+static void *new_instance(void) {
+    const char *tk = below(20) ? fa.id : "{bad-token}";
+    bool event_mode = below(2), early = below(2);
+    uint32_t req = 0;
+    void *c = instantiate(below(30) ? "fuzz" : (below(2) ? "" : NULL), tk, "/tmp/",
+                          false, below(2), event_mode, early, below(40) ? NULL : &req,
+                          below(40) ? 0 : 1, NULL, below(50) ? logger : NULL, NULL);
+    if (c && below(2)) {
+        enter_init(c, false, 0.0, 0.0, below(2), 1e3);
+        if (below(4)) {
+            uint32_t vr = fa.params[below((unsigned)fa.np)];
+            if (fa.sig[2 * vr] == 'R') {
+                double v = below(3) ? 0.0 : pick_value();
+                if (v != 0.0) set_f64(c, &vr, 1, &v, 1);
+            }
+        }
+        exit_init(c);
+    }
+    return c;
+}
+
+/* A master recovers from fmi3Error by resetting (or restoring a state, done by fuzz_run). */
+static int restart(void *c) {
+    reset(c);
+    enter_init(c, false, 0.0, 0.0, false, 0.0);
+    return exit_init(c);
+}
+
+static int call(void *c, int k, unsigned op) {
+    int st = 0;
+    bool a = false, b = false, e = false, f = false, g = false;
+    double last_time = 0.0;
+    if (op < 26 && fa.ni > 0) {
+        /* the normal loop: fa.inputs, outputs, a step at the FMU's clock */
+        double vals[64];
+        for (size_t i = 0; i < fa.ni; i++)
+            vals[i] = below(20) ? 14.0 + 10.0 * unit() + (i == 1 ? 60.0 : 0.0) : pick_value();
+        st = set_f64(c, fa.inputs, fa.ni, vals, below(30) ? fa.ni : fa.ni + 1);
+    } else if (op < 38 && fa.no > 0) {
+        double out[64];
+        st = get_f64(c, fa.outputs_r, fa.no, out, fa.no);
+        fuzz_outputs_finite(st, out, fa.outputs_r, fa.no);
+    } else if (op < 52) {
+        static const double steps[] = {0.01, 0.01, 0.001, 0.005, 0.003, 1e-5, 0.02, 1e4,
+                                       1e300, -1.0, 0.0};
+        double h = below(4) ? steps[below(3)] : steps[below(sizeof steps / sizeof steps[0])];
+        if (!below(10)) h = unit() * 0.012;
+        double t = below(10) ? fuzz_clock[k] : pick_value();
+        st = do_step(c, t, h, true, below(40) ? &a : NULL, &b, &e, &last_time);
+        if (st == 0) fuzz_clock[k] = last_time;
+    } else if (op < 60) {
+        /* event mode: enter, update (the sample), back to step mode */
+        switch (below(3)) {
+        case 0: st = enter_event(c); break;
+        case 1: st = update_discrete(c, &a, &b, below(2) ? &e : NULL, &f, &g, &last_time); break;
+        default: st = enter_step(c); break;
+        }
+    } else if (op < 65) {
+        uint32_t vr = below(5) ? fa.params[below((unsigned)fa.np)] : (uint32_t)below((unsigned)fa.nvars + 4);
+        if (fa.sig[2 * (vr % fa.nvars)] == 'I') {
+            int32_t v = (int32_t)below(6) - 1;
+            st = set_i32(c, &vr, 1, &v, 1);
+        } else {
+            double v = pick_value();
+            st = set_f64(c, &vr, 1, &v, 1);
+        }
+    } else if (op < 69) {
+        uint32_t vrs[4];
+        double out[4];
+        int32_t iout[4];
+        for (int i = 0; i < 4; i++)
+            vrs[i] = below(8) ? below((unsigned)fa.nvars + 2) : 0x7fffffffu;
+        size_t n = 1 + below(4);
+        st = below(2) ? get_f64(c, vrs, n, out, n) : get_i32(c, vrs, n, iout, n);
+    } else if (op < 71) {
+        uint32_t vr = 0;
+        double v = 0;
+        size_t n = fuzz_huge_count();
+        st = below(2) ? get_f64(c, &vr, n, &v, n) : set_f64(c, &vr, n, &v, n);
+        fuzz_refused(st, "huge count");
+    } else if (op < 73) {
+        st = below(2) ? get_f64(c, NULL, 1 + below(3), NULL, 2) : set_f64(c, NULL, 2, NULL, 2);
+        get_bool(c, NULL, 0, NULL, 0);
+        size_t n = 0;
+        n_dependencies(c, (uint32_t)below((unsigned)fa.nvars + 2), below(4) ? &n : NULL);
+    } else if (op < 78) {
+        st = fuzz_state_call(&driver.fns, k, FUZZ_SAVE_RESTORE);
+    } else if (op < 83) {
+        st = fuzz_state_call(&driver.fns, k, FUZZ_SERIALIZE);
+    } else if (op < 88) {
+        st = fuzz_state_call(&driver.fns, k, FUZZ_DESERIALIZE_MUTATED);
+    } else if (op < 91) {
+        const char *cats[] = {"logEvents", "logVerbose", "logAll", "logStatusError", "?"};
+        st = set_debug_logging(c, below(2), below(4), cats + below(2));
+    } else if (op < 93) {
+        st = reset(c);
+        fuzz_clock[k] = 0.0;
+        if (below(2)) {
+            enter_init(c, false, 0.0, 0.0, false, 0.0);
+            exit_init(c);
+        }
+    } else if (op < 95) {
+        st = terminate(c);
+    } else if (op < 98) {
+        st = below(2) ? enter_init(c, below(2), pick_value(), pick_value(), 1, pick_value())
+                      : exit_init(c);
+    }
+    return st;
 }
 
 int main(int argc, char **argv) {
-    fuzz_args_t a = fuzz_args(argc, argv, "TOKEN");
-    void *lib = a.lib;
-    const char *token = a.id, *sig = a.sig;
-    long calls = a.calls;
-    size_t nvars = a.nvars, ni = a.ni, no = a.no, np = a.np;
-    uint32_t *inputs = a.inputs, *outputs_r = a.outputs_r, *params = a.params;
+    fa = fuzz_args(argc, argv, "TOKEN");
+    void *lib = fa.lib;
     *(void **)&instantiate = sym(lib, "fmi3InstantiateCoSimulation");
     *(void **)&set_debug_logging = sym(lib, "fmi3SetDebugLogging");
     *(void **)&enter_init = sym(lib, "fmi3EnterInitializationMode");
@@ -71,146 +179,12 @@ int main(int argc, char **argv) {
         "fmi3GetFMUState",        "fmi3SetFMUState",       "fmi3FreeFMUState",
         "fmi3SerializedFMUStateSize", "fmi3SerializeFMUState", "fmi3DeserializeFMUState",
         "fmi3FreeInstance"};
-    fuzz_states_t fns = fuzz_state_functions(lib, state_names);
+    driver.fns = fuzz_state_functions(lib, state_names);
     *(void **)&n_dependencies = sym(lib, "fmi3GetNumberOfVariableDependencies");
 
-    inst_t inst[INSTANCES] = {0};
-    state_t states[INSTANCES] = {0};
-    double clock[INSTANCES] = {0};
-    status_t last[INSTANCES] = {0};
-    long histogram[5] = {0};
-    long done = 0;
-
-    while (done < calls) {
-        int k = (int)below(INSTANCES);
-        inst_t c = inst[k];
-        status_t st = 0;
-        unsigned op = below(100);
-        bool a = false, b = false, e = false, f = false, g = false;
-        double last_time = 0.0;
-        alarm(2);
-        if (c && last[k] >= 3 && below(3)) {
-            /* a master recovers from fmi3Error by resetting (or restoring a state) */
-            if (states[k] && below(2)) {
-                last[k] = fns.set(c, states[k]);
-            } else {
-                reset(c);
-                clock[k] = 0.0;
-                enter_init(c, false, 0.0, 0.0, false, 0.0);
-                last[k] = exit_init(c);
-            }
-            done++;
-            alarm(0);
-            continue;
-        }
-        if (!c) {
-            const char *tk = below(20) ? token : "{bad-token}";
-            bool event_mode = below(2), early = below(2);
-            uint32_t req = 0;
-            inst[k] = instantiate(below(30) ? "fuzz" : (below(2) ? "" : NULL), tk, "/tmp/",
-                                  false, below(2), event_mode, early, below(40) ? NULL : &req,
-                                  below(40) ? 0 : 1, NULL, below(50) ? logger : NULL, NULL);
-            clock[k] = 0.0;
-            if (inst[k] && below(2)) {
-                enter_init(inst[k], false, 0.0, 0.0, below(2), 1e3);
-                if (below(4)) {
-                    uint32_t vr = params[below((unsigned)np)];
-                    if (sig[2 * vr] == 'R') {
-                        double v = below(3) ? 0.0 : pick_value();
-                        if (v != 0.0) set_f64(inst[k], &vr, 1, &v, 1);
-                    }
-                }
-                exit_init(inst[k]);
-            }
-            done++;
-            alarm(0);
-            continue;
-        }
-        if (op < 26 && ni > 0) {
-            /* the normal loop: inputs, outputs, a step at the FMU's clock */
-            double vals[64];
-            for (size_t i = 0; i < ni; i++)
-                vals[i] = below(20) ? 14.0 + 10.0 * unit() + (i == 1 ? 60.0 : 0.0) : pick_value();
-            st = set_f64(c, inputs, ni, vals, below(30) ? ni : ni + 1);
-        } else if (op < 38 && no > 0) {
-            double out[64];
-            st = get_f64(c, outputs_r, no, out, no);
-            fuzz_outputs_finite(st, out, outputs_r, no);
-        } else if (op < 52) {
-            static const double steps[] = {0.01, 0.01, 0.001, 0.005, 0.003, 1e-5, 0.02, 1e4,
-                                           1e300, -1.0, 0.0};
-            double h = below(4) ? steps[below(3)] : steps[below(sizeof steps / sizeof steps[0])];
-            if (!below(10)) h = unit() * 0.012;
-            double t = below(10) ? clock[k] : pick_value();
-            st = do_step(c, t, h, true, below(40) ? &a : NULL, &b, &e, &last_time);
-            if (st == 0) clock[k] = last_time;
-        } else if (op < 60) {
-            /* event mode: enter, update (the sample), back to step mode */
-            switch (below(3)) {
-            case 0: st = enter_event(c); break;
-            case 1: st = update_discrete(c, &a, &b, below(2) ? &e : NULL, &f, &g, &last_time); break;
-            default: st = enter_step(c); break;
-            }
-        } else if (op < 65) {
-            uint32_t vr = below(5) ? params[below((unsigned)np)] : (uint32_t)below((unsigned)nvars + 4);
-            if (sig[2 * (vr % nvars)] == 'I') {
-                int32_t v = (int32_t)below(6) - 1;
-                st = set_i32(c, &vr, 1, &v, 1);
-            } else {
-                double v = pick_value();
-                st = set_f64(c, &vr, 1, &v, 1);
-            }
-        } else if (op < 69) {
-            uint32_t vrs[4];
-            double out[4];
-            int32_t iout[4];
-            for (int i = 0; i < 4; i++)
-                vrs[i] = below(8) ? below((unsigned)nvars + 2) : 0x7fffffffu;
-            size_t n = 1 + below(4);
-            st = below(2) ? get_f64(c, vrs, n, out, n) : get_i32(c, vrs, n, iout, n);
-        } else if (op < 71) {
-            uint32_t vr = 0;
-            double v = 0;
-            size_t n = fuzz_huge_count();
-            st = below(2) ? get_f64(c, &vr, n, &v, n) : set_f64(c, &vr, n, &v, n);
-            fuzz_refused(st, "huge count");
-        } else if (op < 73) {
-            st = below(2) ? get_f64(c, NULL, 1 + below(3), NULL, 2) : set_f64(c, NULL, 2, NULL, 2);
-            get_bool(c, NULL, 0, NULL, 0);
-            size_t n = 0;
-            n_dependencies(c, (uint32_t)below((unsigned)nvars + 2), below(4) ? &n : NULL);
-        } else if (op < 78) {
-            st = fuzz_state_call(&fns, inst, states, k, FUZZ_SAVE_RESTORE);
-        } else if (op < 83) {
-            st = fuzz_state_call(&fns, inst, states, k, FUZZ_SERIALIZE);
-        } else if (op < 88) {
-            st = fuzz_state_call(&fns, inst, states, k, FUZZ_DESERIALIZE_MUTATED);
-        } else if (op < 91) {
-            const char *cats[] = {"logEvents", "logVerbose", "logAll", "logStatusError", "?"};
-            st = set_debug_logging(c, below(2), below(4), cats + below(2));
-        } else if (op < 93) {
-            st = reset(c);
-            clock[k] = 0.0;
-            if (below(2)) {
-                enter_init(c, false, 0.0, 0.0, false, 0.0);
-                exit_init(c);
-            }
-        } else if (op < 95) {
-            st = terminate(c);
-        } else if (op < 98) {
-            st = below(2) ? enter_init(c, below(2), pick_value(), pick_value(), 1, pick_value())
-                          : exit_init(c);
-        } else {
-            if (states[k]) fns.free(c, &states[k]);
-            fns.free_instance(c);
-            inst[k] = NULL;
-            states[k] = NULL;
-        }
-        alarm(0);
-        last[k] = st;
-        if (st >= 0 && st <= 4) histogram[st]++;
-        done++;
-    }
-    fuzz_finish(&fns, inst, states, done, histogram, messages);
+    driver.instantiate = new_instance;
+    driver.restart = restart;
+    driver.call = call;
+    fuzz_run(&driver, fa.calls);
     return 0;
 }

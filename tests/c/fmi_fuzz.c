@@ -41,9 +41,6 @@ static status_t (*get_boolean)(comp_t, const unsigned *, size_t, int *);
 static status_t (*do_step)(comp_t, double, double, int);
 static status_t (*get_real_status)(comp_t, int, double *);
 
-static const char *current = "start";
-
-static long messages = 0;
 static void logger(void *env, const char *name, status_t status, const char *category,
                    const char *format, ...) {
     (void)env;
@@ -55,16 +52,116 @@ static void logger(void *env, const char *name, status_t status, const char *cat
     va_start(ap, format);
     vsnprintf(buf, sizeof buf, format, ap);
     va_end(ap);
-    messages++;
+    fuzz_messages++;
+}
+
+static fuzz_args_t fa;
+static fuzz_driver_t driver;
+static callbacks_t cb = {logger, calloc, free, NULL, NULL};
+
+static void *new_instance(void) {
+    const char *g = below(20) ? fa.id : "{bad-guid}";
+    void *c = instantiate(below(30) ? "fuzz" : "", below(30) ? 1 : 0, g, "file:///tmp",
+                          below(50) ? &cb : NULL, 0, (int)below(2));
+    if (c && below(2)) {
+        setup_experiment(c, 0, 0.0, 0.0, (int)below(2), 1e3);
+        enter_init(c);
+        if (below(4)) {
+            unsigned vr = fa.params[below((unsigned)fa.np)];
+            if (fa.sig[2 * vr] == 'R') {
+                double v = below(3) ? 0.0 : pick_value();
+                if (v != 0.0) set_real(c, &vr, 1, &v);
+            }
+        }
+        exit_init(c);
+    }
+    return c;
+}
+
+/* A master recovers from fmi2Error by resetting (or restoring a state, done by fuzz_run). */
+static int restart(void *c) {
+    reset(c);
+    setup_experiment(c, 0, 0.0, 0.0, 0, 0.0);
+    enter_init(c);
+    return exit_init(c);
+}
+
+static int call(void *c, int k, unsigned op) {
+    int st = 0;
+    if (op < 30 && fa.ni > 0) {
+        /* the normal loop: inputs, outputs, a step of 0.01 at the FMU's clock */
+        double vals[64];
+        for (size_t i = 0; i < fa.ni; i++)
+            vals[i] = below(20) ? 14.0 + 10.0 * unit() + (i == 1 ? 60.0 : 0.0) : pick_value();
+        st = set_real(c, fa.inputs, fa.ni, vals);
+    } else if (op < 45 && fa.no > 0) {
+        double out[64];
+        st = get_real(c, fa.outputs_r, fa.no, out);
+        fuzz_outputs_finite(st, out, fa.outputs_r, fa.no);
+    } else if (op < 60) {
+        static const double steps[] = {0.01, 0.01, 0.01, 0.005, 0.003, 1e-5, 0.02, 1e4,
+                                       1e300, -1.0, 0.0};
+        double h = below(4) ? steps[below(3)] : steps[below(sizeof steps / sizeof steps[0])];
+        if (!below(10)) h = unit() * 0.012;
+        double t = below(10) ? fuzz_clock[k] : pick_value();
+        st = do_step(c, t, h, 1);
+        if (st == 0) fuzz_clock[k] = t + h;
+        if (st == 0 && below(4) == 0) get_real_status(c, 2, &fuzz_clock[k]);
+    } else if (op < 66) {
+        unsigned vr = below(5) ? fa.params[below((unsigned)fa.np)] : (unsigned)below((unsigned)fa.nvars + 4);
+        if (fa.sig[2 * (vr % fa.nvars)] == 'I') {
+            int v = (int)below(6) - 1;
+            st = set_integer(c, &vr, 1, &v);
+        } else {
+            double v = pick_value();
+            st = set_real(c, &vr, 1, &v);
+        }
+    } else if (op < 70) {
+        unsigned vrs[4];
+        double out[4];
+        int iout[4];
+        for (int i = 0; i < 4; i++) vrs[i] = below((unsigned)fa.nvars + 2);
+        st = below(2) ? get_real(c, vrs, 1 + below(4), out) : get_integer(c, vrs, 1 + below(4), iout);
+    } else if (op < 72) {
+        unsigned vr = 0;
+        double v = 0;
+        size_t n = fuzz_huge_count();
+        st = below(2) ? get_real(c, &vr, n, &v) : set_real(c, &vr, n, &v);
+        fuzz_refused(st, "huge count");
+    } else if (op < 74) {
+        st = below(2) ? get_real(c, NULL, 1 + below(3), NULL) : set_real(c, NULL, 2, NULL);
+        get_boolean(c, NULL, 0, NULL);
+    } else if (op < 79) {
+        st = fuzz_state_call(&driver.fns, k, FUZZ_SAVE_RESTORE);
+    } else if (op < 84) {
+        st = fuzz_state_call(&driver.fns, k, FUZZ_SERIALIZE);
+    } else if (op < 89) {
+        st = fuzz_state_call(&driver.fns, k, FUZZ_DESERIALIZE_MUTATED);
+    } else if (op < 92) {
+        const char *cats[] = {"logEvents", "logVerbose", "logAll", "logStatusError", "?"};
+        st = set_debug_logging(c, (int)below(2), below(4), cats + below(2));
+    } else if (op < 94) {
+        st = reset(c);
+        fuzz_clock[k] = 0.0;
+        if (below(2)) {
+            setup_experiment(c, 0, 0.0, 0.0, 0, 0.0);
+            enter_init(c);
+            exit_init(c);
+        }
+    } else if (op < 96) {
+        st = terminate(c);
+        double t;
+        get_real_status(c, 2, &t);
+    } else if (op < 98) {
+        st = below(2) ? setup_experiment(c, 0, 0.0, pick_value(), 1, pick_value())
+                      : (below(2) ? enter_init(c) : exit_init(c));
+    }
+    return st;
 }
 
 int main(int argc, char **argv) {
-    fuzz_args_t a = fuzz_args(argc, argv, "GUID");
-    void *lib = a.lib;
-    const char *guid = a.id, *sig = a.sig;
-    long calls = a.calls;
-    size_t nvars = a.nvars, ni = a.ni, no = a.no, np = a.np;
-    uint32_t *inputs = a.inputs, *outputs_r = a.outputs_r, *params = a.params;
+    fa = fuzz_args(argc, argv, "GUID");
+    void *lib = fa.lib;
     *(void **)&instantiate = sym(lib, "fmi2Instantiate");
     *(void **)&set_debug_logging = sym(lib, "fmi2SetDebugLogging");
     *(void **)&setup_experiment = sym(lib, "fmi2SetupExperiment");
@@ -82,155 +179,12 @@ int main(int argc, char **argv) {
         "fmi2GetFMUstate",        "fmi2SetFMUstate",       "fmi2FreeFMUstate",
         "fmi2SerializedFMUstateSize", "fmi2SerializeFMUstate", "fmi2DeSerializeFMUstate",
         "fmi2FreeInstance"};
-    fuzz_states_t fns = fuzz_state_functions(lib, state_names);
+    driver.fns = fuzz_state_functions(lib, state_names);
     *(void **)&get_real_status = sym(lib, "fmi2GetRealStatus");
 
-    callbacks_t cb = {logger, calloc, free, NULL, NULL};
-    comp_t inst[INSTANCES] = {0};
-    state_t states[INSTANCES] = {0};
-    double clock[INSTANCES] = {0};
-    status_t last[INSTANCES] = {0};
-    long histogram[5] = {0};
-    long done = 0;
-
-    while (done < calls) {
-        int k = (int)below(INSTANCES);
-        comp_t c = inst[k];
-        status_t st = 0;
-        unsigned op = below(100);
-        alarm(2);
-        if (c && last[k] >= 3 && below(3)) {
-            /* a master recovers from fmi2Error by resetting (or restoring a state) */
-            current = "recover";
-            if (states[k] && below(2)) {
-                last[k] = fns.set(c, states[k]);
-            } else {
-                reset(c);
-                clock[k] = 0.0;
-                setup_experiment(c, 0, 0.0, 0.0, 0, 0.0);
-                enter_init(c);
-                last[k] = exit_init(c);
-            }
-            done++;
-            alarm(0);
-            continue;
-        }
-        if (!c) {
-            current = "instantiate";
-            const char *g = below(20) ? guid : "{bad-guid}";
-            inst[k] = instantiate(below(30) ? "fuzz" : "", below(30) ? 1 : 0, g, "file:///tmp",
-                                  below(50) ? &cb : NULL, 0, (int)below(2));
-            clock[k] = 0.0;
-            if (inst[k] && below(2)) {
-                setup_experiment(inst[k], 0, 0.0, 0.0, (int)below(2), 1e3);
-                enter_init(inst[k]);
-                if (below(4)) {
-                    unsigned vr = params[below((unsigned)np)];
-                    if (sig[2 * vr] == 'R') {
-                        double v = below(3) ? 0.0 : pick_value();
-                        if (v != 0.0) set_real(inst[k], &vr, 1, &v);
-                    }
-                }
-                exit_init(inst[k]);
-            }
-            done++;
-            alarm(0);
-            continue;
-        }
-        if (op < 30 && ni > 0) {
-            /* the normal loop: inputs, outputs, a step of 0.01 at the FMU's clock */
-            current = "set inputs";
-            double vals[64];
-            for (size_t i = 0; i < ni; i++)
-                vals[i] = below(20) ? 14.0 + 10.0 * unit() + (i == 1 ? 60.0 : 0.0) : pick_value();
-            st = set_real(c, inputs, ni, vals);
-        } else if (op < 45 && no > 0) {
-            current = "get outputs";
-            double out[64];
-            st = get_real(c, outputs_r, no, out);
-            fuzz_outputs_finite(st, out, outputs_r, no);
-        } else if (op < 60) {
-            current = "doStep";
-            static const double steps[] = {0.01, 0.01, 0.01, 0.005, 0.003, 1e-5, 0.02, 1e4,
-                                           1e300, -1.0, 0.0};
-            double h = below(4) ? steps[below(3)] : steps[below(sizeof steps / sizeof steps[0])];
-            if (!below(10)) h = unit() * 0.012;
-            double t = below(10) ? clock[k] : pick_value();
-            st = do_step(c, t, h, 1);
-            if (st == 0) clock[k] = t + h;
-            if (st == 0 && below(4) == 0) get_real_status(c, 2, &clock[k]);
-        } else if (op < 66) {
-            current = "set parameter";
-            unsigned vr = below(5) ? params[below((unsigned)np)] : (unsigned)below((unsigned)nvars + 4);
-            if (sig[2 * (vr % nvars)] == 'I') {
-                int v = (int)below(6) - 1;
-                st = set_integer(c, &vr, 1, &v);
-            } else {
-                double v = pick_value();
-                st = set_real(c, &vr, 1, &v);
-            }
-        } else if (op < 70) {
-            current = "get any";
-            unsigned vrs[4];
-            double out[4];
-            int iout[4];
-            for (int i = 0; i < 4; i++) vrs[i] = below((unsigned)nvars + 2);
-            st = below(2) ? get_real(c, vrs, 1 + below(4), out) : get_integer(c, vrs, 1 + below(4), iout);
-        } else if (op < 72) {
-            current = "huge count";
-            unsigned vr = 0;
-            double v = 0;
-            size_t n = fuzz_huge_count();
-            st = below(2) ? get_real(c, &vr, n, &v) : set_real(c, &vr, n, &v);
-            fuzz_refused(st, "huge count");
-        } else if (op < 74) {
-            current = "NULL arrays";
-            st = below(2) ? get_real(c, NULL, 1 + below(3), NULL) : set_real(c, NULL, 2, NULL);
-            get_boolean(c, NULL, 0, NULL);
-        } else if (op < 79) {
-            current = "get/set FMU state";
-            st = fuzz_state_call(&fns, inst, states, k, FUZZ_SAVE_RESTORE);
-        } else if (op < 84) {
-            current = "serialize";
-            st = fuzz_state_call(&fns, inst, states, k, FUZZ_SERIALIZE);
-        } else if (op < 89) {
-            current = "deserialize mutated";
-            st = fuzz_state_call(&fns, inst, states, k, FUZZ_DESERIALIZE_MUTATED);
-        } else if (op < 92) {
-            current = "debug logging";
-            const char *cats[] = {"logEvents", "logVerbose", "logAll", "logStatusError", "?"};
-            st = set_debug_logging(c, (int)below(2), below(4), cats + below(2));
-        } else if (op < 94) {
-            current = "reset";
-            st = reset(c);
-            clock[k] = 0.0;
-            if (below(2)) {
-                setup_experiment(c, 0, 0.0, 0.0, 0, 0.0);
-                enter_init(c);
-                exit_init(c);
-            }
-        } else if (op < 96) {
-            current = "terminate";
-            st = terminate(c);
-            double t;
-            get_real_status(c, 2, &t);
-        } else if (op < 98) {
-            current = "setup/init out of order";
-            st = below(2) ? setup_experiment(c, 0, 0.0, pick_value(), 1, pick_value())
-                          : (below(2) ? enter_init(c) : exit_init(c));
-        } else {
-            current = "free";
-            if (states[k]) fns.free(c, &states[k]);
-            fns.free_instance(c);
-            inst[k] = NULL;
-            states[k] = NULL;
-        }
-        alarm(0);
-        last[k] = st;
-        if (st >= 0 && st <= 4) histogram[st]++;
-        done++;
-    }
-    fuzz_finish(&fns, inst, states, done, histogram, messages);
-    (void)current;
+    driver.instantiate = new_instance;
+    driver.restart = restart;
+    driver.call = call;
+    fuzz_run(&driver, fa.calls);
     return 0;
 }

@@ -116,6 +116,12 @@ static fuzz_states_t fuzz_state_functions(void *lib, const char *const names[7])
     return f;
 }
 
+/* The instances under test, their saved FMU states and clocks, and the log messages seen. */
+static void *fuzz_inst[INSTANCES];
+static void *fuzz_states[INSTANCES];
+static double fuzz_clock[INSTANCES];
+static long fuzz_messages = 0;
+
 /* The last serialized state, for the deserialize calls. */
 static unsigned char fuzz_blob[BLOB];
 static size_t fuzz_blob_len = 0;
@@ -125,7 +131,8 @@ enum { FUZZ_SAVE_RESTORE, FUZZ_SERIALIZE, FUZZ_DESERIALIZE_MUTATED };
 /* One FMU-state call on instance k: save its state or restore another instance's (fine for the
  * same model, refused otherwise), serialize its state (sometimes into too small a buffer), or
  * deserialize a mutated copy of the last serialized state and restore it. */
-static int fuzz_state_call(const fuzz_states_t *f, void **inst, void **states, int k, int what) {
+static int fuzz_state_call(const fuzz_states_t *f, int k, int what) {
+    void **inst = fuzz_inst, **states = fuzz_states;
     void *c = inst[k];
     int st = 0;
     if (what == FUZZ_SAVE_RESTORE) {
@@ -189,16 +196,62 @@ static void fuzz_refused(int st, const char *what) {
     }
 }
 
-/* Frees every instance and its state, prints the call count and the status histogram. */
-static void fuzz_finish(const fuzz_states_t *f, void **inst, void **states, long done,
-                        const long histogram[5], long messages) {
+/* What a driver states: its FMU-state functions, a new instance (perhaps initialized, perhaps
+ * NULL), a restart after an error (reset and initialize again: the status of the last call), and
+ * one random call on instance k for op in [0, 98) (op 98 and 99 free the instance). */
+typedef struct {
+    fuzz_states_t fns;
+    void *(*instantiate)(void);
+    int (*restart)(void *c);
+    int (*call)(void *c, int k, unsigned op);
+} fuzz_driver_t;
+
+/* CALLS random calls over the instances, as a master that sometimes errs would make them: a new
+ * instance where there is none, a recovery from an error (restoring a saved state or
+ * restarting), else the driver's call; each under the 2 s alarm. Then every instance is freed
+ * and the call count and status histogram printed. */
+static void fuzz_run(const fuzz_driver_t *d, long calls) {
+    int last[INSTANCES] = {0};
+    long histogram[5] = {0};
+    long done = 0;
+    while (done < calls) {
+        int k = (int)below(INSTANCES);
+        void *c = fuzz_inst[k];
+        int st = 0;
+        unsigned op = below(100);
+        alarm(2);
+        if (c && last[k] >= 3 && below(3)) {
+            if (fuzz_states[k] && below(2)) {
+                last[k] = d->fns.set(c, fuzz_states[k]);
+            } else {
+                fuzz_clock[k] = 0.0;
+                last[k] = d->restart(c);
+            }
+        } else if (!c) {
+            fuzz_clock[k] = 0.0;
+            fuzz_inst[k] = d->instantiate();
+        } else {
+            if (op < 98) {
+                st = d->call(c, k, op);
+            } else {
+                if (fuzz_states[k]) d->fns.free(c, &fuzz_states[k]);
+                d->fns.free_instance(c);
+                fuzz_inst[k] = NULL;
+                fuzz_states[k] = NULL;
+            }
+            last[k] = st;
+            if (st >= 0 && st <= 4) histogram[st]++;
+        }
+        alarm(0);
+        done++;
+    }
     for (int k = 0; k < INSTANCES; k++)
-        if (inst[k]) {
-            if (states[k]) f->free(inst[k], &states[k]);
-            f->free_instance(inst[k]);
+        if (fuzz_inst[k]) {
+            if (fuzz_states[k]) d->fns.free(fuzz_inst[k], &fuzz_states[k]);
+            d->fns.free_instance(fuzz_inst[k]);
         }
     printf(FUZZ_NAME ": %ld calls, status ok %ld warning %ld discard %ld error %ld fatal %ld, %ld log messages\n",
-           done, histogram[0], histogram[1], histogram[2], histogram[3], histogram[4], messages);
+           done, histogram[0], histogram[1], histogram[2], histogram[3], histogram[4], fuzz_messages);
 }
 
 #endif
