@@ -282,7 +282,7 @@ impl<S: ControllerSetup, P: PlantSetup> Model for Pair<S, P> {
         S::info()
     }
     fn plant(&self) -> &'static SetupInfo {
-        P::info()
+        P::INFO
     }
     fn parameters(&self) -> Vec<ParameterRow> {
         let mut rows = rows_of("ctrl", S::params());

@@ -338,13 +338,13 @@ impl<P> PlantOutput<P> {
 pub trait PlantSetup: Clone + Send + Sized + 'static {
     type Params: crate::params::ParamStruct + crate::params::Table;
 
-    fn info() -> &'static SetupInfo;
+    const INFO: &'static SetupInfo;
     /// Every parameter.
     fn params() -> &'static [ParamSpec<Self::Params>] {
         <Self::Params as crate::params::Table>::table()
     }
     /// The applied input, with the range the plant accepts.
-    fn input() -> &'static InputSpec;
+    const INPUT: &'static InputSpec;
     /// Outputs after each step, in order (the measurements first).
     fn outputs() -> Vec<PlantOutput<Self>>;
     fn validate(p: &Self::Params) -> Result<(), String>;

@@ -252,7 +252,7 @@ pub fn simulate_built<S: ControllerSetup, P: PlantSetup>(
                 .ok_or_else(|| {
                     format!(
                         "the plant {} has no output '{}' for the controller {}",
-                        P::info().name,
+                        P::INFO.name,
                         i.name,
                         S::info().name
                     )

@@ -89,12 +89,8 @@ impl<T: SimulatedPlant<N>, const N: usize> Simulated<T, N> {
 impl<T: SimulatedPlant<N>, const N: usize> PlantSetup for Simulated<T, N> {
     type Params = T::Params;
 
-    fn info() -> &'static SetupInfo {
-        &T::INFO
-    }
-    fn input() -> &'static InputSpec {
-        &T::INPUT
-    }
+    const INFO: &'static SetupInfo = &T::INFO;
+    const INPUT: &'static InputSpec = &T::INPUT;
     fn outputs() -> Vec<PlantOutput<Self>> {
         let mut out: Vec<PlantOutput<Self>> = (0..N)
             .map(|i| {

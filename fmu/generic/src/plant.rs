@@ -16,12 +16,12 @@ pub struct PlantFmu<P: PlantSetup> {
 
 impl<P: PlantSetup> FmuModel for PlantFmu<P> {
     fn info() -> ModelInfo {
-        model_info(P::info(), ModelInfo::LOG_CATEGORIES, None)
+        model_info(P::INFO, ModelInfo::LOG_CATEGORIES, None)
     }
 
     fn variables() -> Vec<Variable<Self>> {
         let defaults = P::Params::default();
-        let spec = P::input();
+        let spec = P::INPUT;
         let mut u = input(
             spec.name,
             spec.unit,
@@ -58,7 +58,7 @@ impl<P: PlantSetup> FmuModel for PlantFmu<P> {
         let params = P::Params::default();
         Self {
             params,
-            u: P::input().start,
+            u: P::INPUT.start,
             plant: P::start(&params, 0.0),
             initialized: false,
         }
@@ -96,7 +96,7 @@ impl<P: PlantSetup> FmuModel for PlantFmu<P> {
     }
 
     fn load(&mut self, data: &[f64]) -> Result<(), String> {
-        let name = P::info().name;
+        let name = P::INFO.name;
         let n = P::params().len();
         if data.len() < n + 2 {
             return Err(format!("serialized {name} state too short"));
@@ -108,7 +108,7 @@ impl<P: PlantSetup> FmuModel for PlantFmu<P> {
         }
         P::validate(&params)?;
         let (u, flag) = (data[n], data[n + 1]);
-        let spec = P::input();
+        let spec = P::INPUT;
         if !(spec.min <= u && u <= spec.max) || !(flag == 0.0 || flag == 1.0) {
             return Err(format!(
                 "serialized {name} state: input or flag out of range"

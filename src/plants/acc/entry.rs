@@ -69,7 +69,7 @@ impl Model for AccEntry {
         super::AccSetup::info()
     }
     fn plant(&self) -> &'static SetupInfo {
-        super::AccPlant::info()
+        super::AccPlant::INFO
     }
     fn parameters(&self) -> Vec<ParameterRow> {
         let mut rows = rows_of("ctrl", CONTROLLER_PARAMS);

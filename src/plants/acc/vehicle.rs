@@ -561,12 +561,8 @@ fn acc_plant_outputs() -> Vec<PlantOutput<AccPlant>> {
 impl PlantSetup for AccPlant {
     type Params = AccVehicleParams;
 
-    fn info() -> &'static SetupInfo {
-        &ACC_PLANT_INFO
-    }
-    fn input() -> &'static InputSpec {
-        &ACC_PLANT_INPUT
-    }
+    const INFO: &'static SetupInfo = &ACC_PLANT_INFO;
+    const INPUT: &'static InputSpec = &ACC_PLANT_INPUT;
     fn outputs() -> Vec<PlantOutput<Self>> {
         acc_plant_outputs()
     }

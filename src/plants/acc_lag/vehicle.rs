@@ -346,12 +346,8 @@ static INPUT: InputSpec = InputSpec::new(
 impl PlantSetup for AccVehicleLag {
     type Params = AccVehicleLagParams;
 
-    fn info() -> &'static SetupInfo {
-        &INFO
-    }
-    fn input() -> &'static InputSpec {
-        &INPUT
-    }
+    const INFO: &'static SetupInfo = &INFO;
+    const INPUT: &'static InputSpec = &INPUT;
     fn outputs() -> Vec<PlantOutput<Self>> {
         vec![
             PlantOutput::new("p", "m", "Follower position", |m: &Self| m.x[P]),
