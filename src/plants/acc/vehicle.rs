@@ -172,6 +172,11 @@ impl AccVehicle {
     }
 }
 
+/// The debug-log note of a step whose smallest h, at `t`, left the safe set.
+pub fn outside_safe_set(h_min: f64, t: f64) -> Option<String> {
+    (h_min < 0.0).then(|| format!("h = {h_min:.6} m < 0 at t = {t}: outside the safe set"))
+}
+
 /// The lead vehicles' speed profiles (the `lead_profile` rows of the ACC's test vehicles).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LeadProfile {
@@ -596,12 +601,7 @@ impl PlantSetup for AccPlant {
         self.vehicle.disturbance(self.time)
     }
     fn after_step(&self) -> Option<String> {
-        (self.last.h_min < 0.0).then(|| {
-            format!(
-                "h = {:.6} m < 0 at t = {}: outside the safe set",
-                self.last.h_min, self.last.t_h_min
-            )
-        })
+        outside_safe_set(self.last.h_min, self.last.t_h_min)
     }
     fn save(&self, out: &mut Vec<f64>) {
         let x = self.vehicle.x;

@@ -7,7 +7,7 @@ use nalgebra::{Vector4, vector};
 use super::model::{F, P, V, Z};
 use super::params::rows;
 use crate::params::InputSpec;
-use crate::plants::acc::{LeadProfile, rows as acc};
+use crate::plants::acc::{LeadProfile, outside_safe_set, rows as acc};
 use crate::setup::{PlantOutput, PlantSetup, SetupInfo};
 use crate::sim::rk4_step;
 
@@ -401,12 +401,7 @@ impl PlantSetup for AccVehicleLag {
         self.disturbance(self.time, self.x[P])
     }
     fn after_step(&self) -> Option<String> {
-        (self.last.h_min < 0.0).then(|| {
-            format!(
-                "h = {:.6} m < 0 at t = {}: outside the safe set",
-                self.last.h_min, self.last.t_h_min
-            )
-        })
+        outside_safe_set(self.last.h_min, self.last.t_h_min)
     }
     /// [time, h_min, z_min, p, v, z, F, resting, n, (t_i, u_i) * n].
     fn save(&self, out: &mut Vec<f64>) {
