@@ -187,56 +187,47 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
     result.unwrap_or(std::ptr::null_mut())
 }
 
-/// Model Exchange is not provided: NULL, with a log.
-///
-/// # Safety
-/// The strings are NULL or NUL-terminated.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3InstantiateModelExchange(
-    instance_name: Fmi3String,
-    _instantiation_token: Fmi3String,
-    _resource_path: Fmi3String,
-    _visible: Fmi3Boolean,
-    logging_on: Fmi3Boolean,
-    instance_environment: Fmi3InstanceEnvironment,
-    log_message: Fmi3LogMessageCallback,
-) -> Fmi3Instance {
-    // SAFETY: NULL or NUL-terminated (the caller's guarantee).
-    unsafe {
-        co_simulation_only(
-            "fmi3InstantiateModelExchange",
-            instance_name,
-            (instance_environment, log_message, logging_on),
-        )
-    }
+/// The instantiate functions of interface types this FMU does not provide: each has the
+/// arguments every instantiate function starts with, then its own, and returns NULL with a log.
+macro_rules! fmi3_refused_interface {
+    ($($(#[$doc:meta])* fn $name:ident($($arg:ident: $ty:ty),* $(,)?);)+) => {$(
+        $(#[$doc])*
+        ///
+        /// # Safety
+        /// The strings are NULL or NUL-terminated.
+        #[unsafe(no_mangle)]
+        #[allow(clippy::too_many_arguments)]
+        pub unsafe extern "C" fn $name(
+            instance_name: Fmi3String,
+            _instantiation_token: Fmi3String,
+            _resource_path: Fmi3String,
+            _visible: Fmi3Boolean,
+            logging_on: Fmi3Boolean,
+            instance_environment: Fmi3InstanceEnvironment,
+            log_message: Fmi3LogMessageCallback,
+            $($arg: $ty),*
+        ) -> Fmi3Instance {
+            // SAFETY: NULL or NUL-terminated (the caller's guarantee).
+            unsafe {
+                co_simulation_only(
+                    stringify!($name),
+                    instance_name,
+                    (instance_environment, log_message, logging_on),
+                )
+            }
+        }
+    )+};
 }
 
-/// Scheduled Execution is not provided: NULL, with a log.
-///
-/// # Safety
-/// The strings are NULL or NUL-terminated.
-#[unsafe(no_mangle)]
-#[allow(clippy::too_many_arguments)]
-pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
-    instance_name: Fmi3String,
-    _instantiation_token: Fmi3String,
-    _resource_path: Fmi3String,
-    _visible: Fmi3Boolean,
-    logging_on: Fmi3Boolean,
-    instance_environment: Fmi3InstanceEnvironment,
-    log_message: Fmi3LogMessageCallback,
-    _clock_update: Fmi3ClockUpdateCallback,
-    _lock_preemption: Fmi3PreemptionCallback,
-    _unlock_preemption: Fmi3PreemptionCallback,
-) -> Fmi3Instance {
-    // SAFETY: NULL or NUL-terminated (the caller's guarantee).
-    unsafe {
-        co_simulation_only(
-            "fmi3InstantiateScheduledExecution",
-            instance_name,
-            (instance_environment, log_message, logging_on),
-        )
-    }
+fmi3_refused_interface! {
+    /// Model Exchange is not provided: NULL, with a log.
+    fn fmi3InstantiateModelExchange();
+    /// Scheduled Execution is not provided: NULL, with a log.
+    fn fmi3InstantiateScheduledExecution(
+        _clock_update: Fmi3ClockUpdateCallback,
+        _lock_preemption: Fmi3PreemptionCallback,
+        _unlock_preemption: Fmi3PreemptionCallback,
+    );
 }
 
 /// The refusal of an interface type this FMU does not provide: logged, NULL.
