@@ -183,6 +183,18 @@ pub fn set_by_name<S>(
     Ok(())
 }
 
+/// A `B` at its defaults with every row it shares by name with `a` copied from `a` (one
+/// plant's parameters seen as another's that has the same rows).
+pub fn shared_rows<A: Table, B: Table + Default>(a: &A) -> B {
+    let mut b = B::default();
+    for row in B::table() {
+        if let Some(from) = find(A::table(), row.name) {
+            (row.set)(&mut b, (from.get)(a));
+        }
+    }
+    b
+}
+
 /// `s` with `values` set by name, each checked against its row.
 pub fn with_values<S: Table>(mut s: S, values: &[(&str, f64)]) -> Result<S, ParamError> {
     for (name, value) in values {

@@ -9,7 +9,7 @@ use crate::contract::{Dobscc, DobsccController, Plant};
 use crate::controller::Mode;
 use crate::params::{InputSpec, Row};
 use crate::plants::acc::{ACC_UNITS, inputs as acc_inputs, rows as acc};
-use crate::plants::acc::{AccModel, AccObserverGain, Barrier};
+use crate::plants::acc::{AccControllerParams, AccModel, AccObserverGain, Barrier};
 use crate::setup::SetupInfo;
 use crate::tuning::{DisturbanceModel, HasTuning};
 
@@ -139,20 +139,13 @@ impl AccLagControllerParams {
     /// The controller's model: through the lag, or the ACC's (30) when tau_max = 0.
     pub fn model(&self) -> PowertrainModel {
         if self.tau_max == 0.0 {
+            // The ACC's model from the rows both tables share, with the braking-distance
+            // barrier and this class's b_e.
+            let acc: AccControllerParams = crate::params::shared_rows(self);
             PowertrainModel::Instant(AccModel {
-                m: self.m,
-                g: self.g,
-                f0: self.f0,
-                f1: self.f1,
-                f2: self.f2,
-                c_a: self.c_a,
-                c_d: self.c_d,
-                t_h: self.t_h,
-                v_d: self.v_d,
                 barrier: Barrier::BrakingDistance,
-                d_standstill: self.d_standstill,
-                a_lead_max: self.a_lead_max,
                 b_e: self.braking_decel(),
+                ..acc.model()
             })
         } else {
             PowertrainModel::Lag(self.lag_model())
