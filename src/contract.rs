@@ -15,7 +15,7 @@ use crate::controller::{
 };
 use crate::model::{ControlAffine, ObserverGain};
 use crate::observer::{Exosystem, injection_poles};
-use crate::params::{InputSpec, ParamStruct, Table, check_all};
+use crate::params::{InputSpec, Invalid, ParamStruct, Refusal, Table, check_all};
 use crate::qp::QpSolver;
 use crate::setup::{ControllerSetup, OutputUnits, SampledController, SetupInfo};
 use crate::tuning::{DisturbanceModel, HasTuning};
@@ -56,7 +56,7 @@ pub trait Plant<const N: usize>: Sized + 'static {
     }
     /// The plant's own conditions between parameters (the ranges and the shared conditions are
     /// checked before).
-    fn check(_p: &Self::Params) -> Result<(), String> {
+    fn check(_p: &Self::Params) -> Result<(), Refusal> {
         Ok(())
     }
     /// Legal configurations worth a log message, beyond the shared ones.
@@ -67,7 +67,7 @@ pub trait Plant<const N: usize>: Sized + 'static {
     /// manoeuvres that define its class with the built controller `c` on its own model, and
     /// names the parameter to change when one loses its certificate. Run once per parameter
     /// set when a controller is built ([`ControllerSetup::build`]); the default runs none.
-    fn period_check(_p: &Self::Params, _c: &DobsccController<Self, N>) -> Result<(), String> {
+    fn period_check(_p: &Self::Params, _c: &DobsccController<Self, N>) -> Result<(), Refusal> {
         Ok(())
     }
 }
@@ -77,7 +77,7 @@ pub trait Plant<const N: usize>: Sized + 'static {
 static PERIOD_CHECKS: std::sync::Mutex<Vec<PeriodVerdict>> = std::sync::Mutex::new(Vec::new());
 
 /// Model name, parameter values (bits), verdict.
-type PeriodVerdict = (&'static str, Vec<u64>, Result<(), String>);
+type PeriodVerdict = (&'static str, Vec<u64>, Result<(), Refusal>);
 
 /// Verdicts kept at most (the oldest goes first).
 const PERIOD_CHECKS_KEPT: usize = 64;
@@ -85,7 +85,7 @@ const PERIOD_CHECKS_KEPT: usize = 64;
 fn period_check_cached<T: Plant<N>, const N: usize>(
     p: &T::Params,
     c: &DobsccController<T, N>,
-) -> Result<(), String> {
+) -> Result<(), Refusal> {
     let key: Vec<u64> = T::Params::table()
         .iter()
         .map(|row| (row.get)(p).to_bits())
@@ -134,7 +134,7 @@ impl<T: Plant<N>, const N: usize> Dobscc<T, N> {
         p: &T::Params,
         model: M,
     ) -> Result<Controller<M, T::Gain, N, 2, 2>, ConfigError> {
-        Self::validate(p).map_err(ConfigError::Invalid)?;
+        Self::validate(p)?;
         let (exo, poles) = harmonic_observer::<T, N>(p);
         let config = p.tuning().config(DisturbanceModel::Harmonic);
         Controller::new(model, T::gain(p), exo, poles, config)
@@ -348,11 +348,11 @@ impl<T: Plant<N>, const N: usize> ControllerSetup for Dobscc<T, N> {
         &T::Params::UNITS
     }
     /// The ranges of every row, the shared conditions, then the plant's own.
-    fn validate(p: &T::Params) -> Result<(), String> {
+    fn validate(p: &T::Params) -> Result<(), Invalid> {
         check_all(T::Params::table(), p)?;
         p.tuning()
             .check(&T::Params::UNITS, T::disturbance_model(p))?;
-        T::check(p)
+        Ok(T::check(p)?)
     }
     fn warnings(p: &T::Params) -> Vec<String> {
         let mut out = p.tuning().warnings(&T::Params::UNITS);
@@ -361,10 +361,10 @@ impl<T: Plant<N>, const N: usize> ControllerSetup for Dobscc<T, N> {
     }
     /// Validated, built, and (mode 2) its period checked against the plant's class.
     fn build(p: &T::Params) -> Result<Self::Controller, ConfigError> {
-        Self::validate(p).map_err(ConfigError::Invalid)?;
+        Self::validate(p)?;
         let c = DobsccController::new(p)?;
         if p.tuning().mode() == Mode::DobsccSampled {
-            period_check_cached::<T, N>(p, &c).map_err(ConfigError::Invalid)?;
+            period_check_cached::<T, N>(p, &c).map_err(Invalid::from)?;
         }
         Ok(c)
     }

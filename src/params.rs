@@ -297,6 +297,57 @@ impl From<ParamError> for String {
     }
 }
 
+/// Parameters each inside its range but together outside what the method covers: the
+/// parameter to change, and why, in one line.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{message}")]
+pub struct Refusal {
+    pub parameter: &'static str,
+    pub message: String,
+}
+
+impl Refusal {
+    pub fn new(parameter: &'static str, message: impl Into<String>) -> Self {
+        Self {
+            parameter,
+            message: message.into(),
+        }
+    }
+}
+
+impl From<Refusal> for String {
+    fn from(e: Refusal) -> String {
+        e.message
+    }
+}
+
+/// Why a parameter set was refused: a value outside its row, or a combination the method does
+/// not cover.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum Invalid {
+    #[error(transparent)]
+    Range(#[from] ParamError),
+    #[error(transparent)]
+    Joint(#[from] Refusal),
+}
+
+impl Invalid {
+    /// The parameter to change.
+    pub fn parameter(&self) -> &str {
+        match self {
+            Invalid::Range(e) if e.kind == ParamErrorKind::Unknown => &e.range,
+            Invalid::Range(e) => e.name,
+            Invalid::Joint(r) => r.parameter,
+        }
+    }
+}
+
+impl From<Invalid> for String {
+    fn from(e: Invalid) -> String {
+        e.to_string()
+    }
+}
+
 /// The description of the shared `d_max` row (a plant's test vehicle that reports h with it
 /// declares the same row).
 pub const D_MAX_DESCRIPTION: &str = "Declared bound on the disturbance: the amplitude of the harmonic (disturbance models 0 and 1), the whole |d| (bounded rate, model 2)";

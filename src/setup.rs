@@ -273,7 +273,7 @@ pub trait ControllerSetup: 'static {
     fn inputs() -> &'static [InputSpec];
     fn units() -> &'static OutputUnits;
     /// The ranges of every parameter, then the conditions that tie them together.
-    fn validate(p: &Self::Params) -> Result<(), String>;
+    fn validate(p: &Self::Params) -> Result<(), crate::params::Invalid>;
     /// Legal configurations worth a log message.
     fn warnings(_p: &Self::Params) -> Vec<String> {
         Vec::new()
@@ -347,7 +347,7 @@ pub trait PlantSetup: Clone + Send + Sized + 'static {
     const INPUT: &'static InputSpec;
     /// Outputs after each step, in order (the measurements first).
     fn outputs() -> Vec<PlantOutput<Self>>;
-    fn validate(p: &Self::Params) -> Result<(), String>;
+    fn validate(p: &Self::Params) -> Result<(), crate::params::Invalid>;
     /// The plant at its initial state at `t0`.
     fn start(p: &Self::Params, t0: f64) -> Self;
     fn parameters(&self) -> &Self::Params;

@@ -114,7 +114,7 @@ impl<T: SimulatedPlant<N>, const N: usize> PlantSetup for Simulated<T, N> {
         ));
         out
     }
-    fn validate(p: &T::Params) -> Result<(), String> {
+    fn validate(p: &T::Params) -> Result<(), crate::params::Invalid> {
         Ok(check_all(T::Params::table(), p)?)
     }
     fn start(p: &T::Params, t0: f64) -> Self {

@@ -7,6 +7,7 @@ use nalgebra::SVector;
 
 use crate::controller::{ControllerConfig, Mode, Rates};
 use crate::observer::MAX_BLOCKS;
+use crate::params::Refusal;
 use crate::setup::OutputUnits;
 
 /// The shared rows of a controller's parameters (see [`crate::params!`]'s groups).
@@ -65,18 +66,21 @@ impl DobsccTuning {
     }
 
     /// The conditions that tie the shared rows together (their ranges are checked by the table).
-    pub fn check(&self, units: &OutputUnits, model: DisturbanceModel) -> Result<(), String> {
+    pub fn check(&self, units: &OutputUnits, model: DisturbanceModel) -> Result<(), Refusal> {
         self.rates.check()?;
         if self.mode() == Mode::DobsccSampled
             && model.is_harmonic()
             && self.dd_max < self.omega * self.d_max * (1.0 - 1e-12)
         {
-            return Err(format!(
-                "dd_max = {} {} is below omega d_max = {:.6} {}, the largest rate of a harmonic within the declared amplitude",
-                self.dd_max,
-                units.disturbance_rate,
-                self.omega * self.d_max,
-                units.disturbance_rate
+            return Err(Refusal::new(
+                "dd_max",
+                format!(
+                    "dd_max = {} {} is below omega d_max = {:.6} {}, the largest rate of a harmonic within the declared amplitude",
+                    self.dd_max,
+                    units.disturbance_rate,
+                    self.omega * self.d_max,
+                    units.disturbance_rate
+                ),
             ));
         }
         Ok(())

@@ -340,7 +340,15 @@ fn a_powertrain_outside_the_class_makes_the_run_uncertified() {
 fn configurations_the_certificate_cannot_cover_are_refused_naming_the_parameter() {
     let base = AccLagControllerParams::default();
     let refused = |p: AccLagControllerParams, name: &str| {
-        let e = p.validate().expect_err(name);
+        let err = p.validate().expect_err(name);
+        // The typed error names a row of the table to change; its message names `name`.
+        let table = <AccLagControllerParams as dobscc::params::Table>::table();
+        assert!(
+            dobscc::params::find(table, err.parameter()).is_some(),
+            "{name}: the refusal names '{}', not a parameter",
+            err.parameter()
+        );
+        let e = err.to_string();
         assert!(e.contains(name), "{name}: {e}");
         assert!(!e.contains('\n'), "one line: {e}");
     };
@@ -537,14 +545,14 @@ fn without_a_lag_the_powertrain_controller_is_dobscc_acc() {
     }
     .validate()
     .unwrap_err();
-    assert!(e.contains("m_min"), "{e}");
+    assert_eq!(e.parameter(), "m_min", "{e}");
     let e = AccLagControllerParams {
         tau_min: 0.0,
         ..Default::default()
     }
     .validate()
     .unwrap_err();
-    assert!(e.contains("tau_min"), "{e}");
+    assert_eq!(e.parameter(), "tau_min", "{e}");
 }
 
 /// The ARCH-COMP AINNCS adaptive cruise control benchmark's plant, integrated here (RK4 at

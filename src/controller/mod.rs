@@ -65,7 +65,8 @@ pub struct Rates {
 
 impl Rates {
     /// Each finite and > 0, and Theorem 1's `2 beta_e > beta_c`; the error names the row.
-    pub fn check(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<(), crate::params::Refusal> {
+        use crate::params::Refusal;
         let positive = [
             ("beta_c", self.beta_c),
             ("sigma", self.sigma),
@@ -76,13 +77,19 @@ impl Rates {
         ];
         for (name, value) in positive {
             if !(value.is_finite() && value > 0.0) {
-                return Err(format!("{name} = {value} must be finite and > 0"));
+                return Err(Refusal::new(
+                    name,
+                    format!("{name} = {value} must be finite and > 0"),
+                ));
             }
         }
         if !(2.0 * self.beta_e > self.beta_c) {
-            return Err(format!(
-                "Theorem 1 needs 2 beta_e > beta_c > 0 (beta_e = {}, beta_c = {})",
-                self.beta_e, self.beta_c
+            return Err(Refusal::new(
+                "beta_c",
+                format!(
+                    "Theorem 1 needs 2 beta_e > beta_c > 0 (beta_e = {}, beta_c = {})",
+                    self.beta_e, self.beta_c
+                ),
             ));
         }
         Ok(())
@@ -125,7 +132,11 @@ pub struct ControllerConfig<const Q: usize> {
 /// Why a controller was not built.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum ConfigError {
-    /// A parameter or a condition between parameters (the message names them).
+    /// A parameter outside its row or a combination the method does not cover (names the
+    /// parameter to change).
+    #[error(transparent)]
+    Parameters(#[from] crate::params::Invalid),
+    /// A configuration the controller cannot be built from (the message names what).
     #[error("{0}")]
     Invalid(String),
     #[error(transparent)]
@@ -337,7 +348,7 @@ where
         if !(c.period.is_finite() && c.period > 0.0) {
             return bad(format!("T_s = {} must be finite and > 0", c.period));
         }
-        c.rates.check().map_err(ConfigError::Invalid)?;
+        c.rates.check().map_err(crate::params::Invalid::from)?;
         for (name, value) in [("d_max", c.d_max), ("dd_max", c.dd_max)] {
             if !(value.is_finite() && value >= 0.0) {
                 return bad(format!("{name} = {value} must be finite and >= 0"));

@@ -11,7 +11,7 @@ use crate::contract::{Dobscc, Plant};
 use crate::dual::Scalar;
 use crate::model::ObserverGain;
 use crate::model::derived::{Derived, Equations};
-use crate::params::{InputSpec, Row};
+use crate::params::{InputSpec, Refusal, Row};
 use crate::setup::{OutputUnits, SetupInfo};
 use crate::simulated::{Simulated, SimulatedPlant, StateOutput};
 
@@ -158,12 +158,15 @@ impl Plant<1> for DcMotor {
         }
     }
     /// The largest torque must dominate the declared load.
-    fn check(p: &DcMotorParams) -> Result<(), String> {
+    fn check(p: &DcMotorParams) -> Result<(), Refusal> {
         if p.k_t * p.i_max <= p.d_max {
-            return Err(format!(
-                "the largest torque k_t i_max = {} N.m cannot dominate the declared load d_max = {} N.m",
-                p.k_t * p.i_max,
-                p.d_max
+            return Err(Refusal::new(
+                "d_max",
+                format!(
+                    "the largest torque k_t i_max = {} N.m cannot dominate the declared load d_max = {} N.m",
+                    p.k_t * p.i_max,
+                    p.d_max
+                ),
             ));
         }
         Ok(())

@@ -19,7 +19,7 @@ use crate::controller::{ConfigError, Controller};
 use crate::dual::Scalar;
 use crate::interval::Interval;
 use crate::model::{ControlAffine, HoldSegment, ObserverGain};
-use crate::params::{InputSpec, Row};
+use crate::params::{InputSpec, Refusal, Row};
 use crate::setup::{ControllerSetup, OutputUnits, SetupInfo};
 use crate::simulated::{Simulated, SimulatedPlant, StateOutput};
 
@@ -355,11 +355,14 @@ impl Plant<2> for Servo {
     fn injection(p: &ServoControllerParams) -> SVector<f64, 2> {
         vector![p.l_1, p.l_2]
     }
-    fn check(p: &ServoControllerParams) -> Result<(), String> {
+    fn check(p: &ServoControllerParams) -> Result<(), Refusal> {
         if !(p.u_max > p.d_max) {
-            return Err(format!(
-                "the torque limit u_max = {} N.m cannot dominate the declared disturbance d_max = {} N.m: the joint cannot be stopped",
-                p.u_max, p.d_max
+            return Err(Refusal::new(
+                "d_max",
+                format!(
+                    "the torque limit u_max = {} N.m cannot dominate the declared disturbance d_max = {} N.m: the joint cannot be stopped",
+                    p.u_max, p.d_max
+                ),
             ));
         }
         Ok(())

@@ -14,7 +14,7 @@ use dobscc::dual::Scalar;
 use dobscc::model::ObserverGain;
 use dobscc::model::derived::{Derived, Equations};
 use dobscc::nalgebra::{SMatrix, SVector};
-use dobscc::params::{InputSpec, Row};
+use dobscc::params::{InputSpec, Refusal, Row};
 use dobscc::setup::{OutputUnits, SetupInfo};
 use dobscc::simulated::{Simulated, SimulatedPlant, StateOutput};
 use dobscc_fmu_generic::{controller::ControllerFmu, plant::PlantFmu};
@@ -169,11 +169,14 @@ impl Plant<1> for Thermal {
             c: p.c,
         }
     }
-    fn check(p: &ThermalParams) -> Result<(), String> {
+    fn check(p: &ThermalParams) -> Result<(), Refusal> {
         if p.u_max <= p.d_max {
-            return Err(format!(
-                "u_max = {} W cannot dominate the declared disturbance d_max = {} W",
-                p.u_max, p.d_max
+            return Err(Refusal::new(
+                "d_max",
+                format!(
+                    "u_max = {} W cannot dominate the declared disturbance d_max = {} W",
+                    p.u_max, p.d_max
+                ),
             ));
         }
         Ok(())

@@ -209,7 +209,7 @@ impl<S: ControllerSetup> FmuModel for ControllerFmu<S> {
     }
 
     fn validate(&self) -> Result<(), String> {
-        S::validate(&self.params)
+        Ok(S::validate(&self.params)?)
     }
 
     fn tunables_changed(&mut self, log: &dyn Log) -> Result<(), String> {

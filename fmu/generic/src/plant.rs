@@ -65,7 +65,7 @@ impl<P: PlantSetup> FmuModel for PlantFmu<P> {
     }
 
     fn validate(&self) -> Result<(), String> {
-        P::validate(&self.params)
+        Ok(P::validate(&self.params)?)
     }
 
     fn update(&mut self, time: f64, _log: &dyn Log) -> Result<(), String> {

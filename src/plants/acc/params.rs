@@ -5,7 +5,7 @@ use nalgebra::{SVector, vector};
 use super::model::{AccModel, AccObserverGain, Barrier};
 use crate::contract::{Dobscc, DobsccController, DobsccPending, Plant};
 use crate::controller::{Mode, StepError, StepOutput};
-use crate::params::{InputSpec, Row};
+use crate::params::{InputSpec, Invalid, Refusal, Row};
 use crate::qp::QpSolver;
 use crate::qp::exact::ExactSolver;
 use crate::setup::{OutputUnits, SetupInfo};
@@ -301,7 +301,7 @@ impl AccControllerParams {
     }
 
     /// Ranges of every parameter, then the conditions that tie them together.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), Invalid> {
         <AccSetup as crate::setup::ControllerSetup>::validate(self)
     }
 }
@@ -382,22 +382,28 @@ impl Plant<3> for Acc {
         }
     }
     /// Configurations the safety argument cannot cover are refused with the reason.
-    fn check(p: &AccControllerParams) -> Result<(), String> {
+    fn check(p: &AccControllerParams) -> Result<(), Refusal> {
         let g_d = p.g * (p.d_max + p.d_bias_max) / p.m;
         let authority = p.c_d * p.g;
         if p.barrier() == Barrier::BrakingDistance && !(p.braking_decel() > 0.0) {
-            return Err(format!(
-                "barrier = 1: the braking authority c_d g = {authority:.4} m/s2 cannot dominate the declared disturbance g (d_max + d_bias_max) / m = {g_d:.4} m/s2 (b_e = {:.4} m/s2 <= 0)",
-                p.braking_decel()
+            return Err(Refusal::new(
+                "d_max",
+                format!(
+                    "barrier = 1: the braking authority c_d g = {authority:.4} m/s2 cannot dominate the declared disturbance g (d_max + d_bias_max) / m = {g_d:.4} m/s2 (b_e = {:.4} m/s2 <= 0)",
+                    p.braking_decel()
+                ),
             ));
         }
         if p.mode() == Mode::DobsccSampled
             && p.barrier() == Barrier::Paper
             && !(g_d + p.a_lead_max < authority)
         {
-            return Err(format!(
-                "barrier = 0: the braking authority c_d g = {authority:.4} m/s2 cannot dominate the declared disturbance g (d_max + d_bias_max) / m = {g_d:.4} m/s2 plus the lead's braking a_lead_max = {} m/s2",
-                p.a_lead_max
+            return Err(Refusal::new(
+                "d_max",
+                format!(
+                    "barrier = 0: the braking authority c_d g = {authority:.4} m/s2 cannot dominate the declared disturbance g (d_max + d_bias_max) / m = {g_d:.4} m/s2 plus the lead's braking a_lead_max = {} m/s2",
+                    p.a_lead_max
+                ),
             ));
         }
         Ok(())
@@ -483,13 +489,14 @@ impl AccVehicleParams {
             .expect("the emergency stop sets rows of the vehicle")
     }
 
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), Invalid> {
         crate::params::check_all(VEHICLE_PARAMS, self)?;
         if self.barrier != 0.0 && !(self.braking_decel() > 0.0) {
-            return Err(format!(
+            let message = format!(
                 "barrier = 1: b_e = c_d g - g (d_max + d_bias_max) / m = {:.4} m/s2 must be > 0",
                 self.braking_decel()
-            ));
+            );
+            return Err(Refusal::new("d_max", message).into());
         }
         Ok(())
     }

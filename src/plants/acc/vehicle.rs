@@ -8,7 +8,7 @@ use nalgebra::vector;
 use super::model::{AccState, P, V, Z};
 use super::params::{AccControllerParams, AccVehicleParams};
 use crate::controller::StepOutput;
-use crate::params::InputSpec;
+use crate::params::{InputSpec, Invalid};
 use crate::qp::QpStatus;
 use crate::setup::{PlantOutput, PlantSetup, SetupInfo};
 use crate::sim::{Wave, json_number, rk4_harmonic_hold, time_text};
@@ -571,7 +571,7 @@ impl PlantSetup for AccPlant {
     fn outputs() -> Vec<PlantOutput<Self>> {
         acc_plant_outputs()
     }
-    fn validate(p: &AccVehicleParams) -> Result<(), String> {
+    fn validate(p: &AccVehicleParams) -> Result<(), Invalid> {
         p.validate()
     }
     fn start(p: &AccVehicleParams, t0: f64) -> Self {

@@ -7,7 +7,7 @@ use super::instant::PowertrainModel;
 use super::model::AccLagModel;
 use crate::contract::{Dobscc, DobsccController, Plant};
 use crate::controller::Mode;
-use crate::params::{InputSpec, Row};
+use crate::params::{InputSpec, Refusal, Row};
 use crate::plants::acc::{ACC_UNITS, inputs as acc_inputs, rows as acc};
 use crate::plants::acc::{AccControllerParams, AccModel, AccObserverGain, Barrier};
 use crate::setup::SetupInfo;
@@ -193,7 +193,7 @@ impl AccLagControllerParams {
         <AccLagSetup as crate::setup::ControllerSetup>::build(self)
     }
 
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), crate::params::Invalid> {
         <AccLagSetup as crate::setup::ControllerSetup>::validate(self)
     }
 }
@@ -230,75 +230,102 @@ impl Plant<4> for AccLag {
     fn delay_steps(p: &AccLagControllerParams) -> usize {
         p.delay_steps().unwrap_or(0)
     }
-    fn period_check(p: &AccLagControllerParams, c: &AccLagController) -> Result<(), String> {
+    fn period_check(p: &AccLagControllerParams, c: &AccLagController) -> Result<(), Refusal> {
         super::probe::period_check(p, c)
     }
     /// Configurations the certificate cannot cover, refused with the parameter that makes them.
-    fn check(p: &AccLagControllerParams) -> Result<(), String> {
+    fn check(p: &AccLagControllerParams) -> Result<(), Refusal> {
         if p.tuning().mode() != Mode::DobsccSampled {
-            return Err(format!(
-                "mode = {}: the powertrain model is certified in mode 2 only (u reaches h through the lag: the continuous constraint of modes 0 and 1 has no input in it)",
-                p.mode
+            return Err(Refusal::new(
+                "mode",
+                format!(
+                    "mode = {}: the powertrain model is certified in mode 2 only (u reaches h through the lag: the continuous constraint of modes 0 and 1 has no input in it)",
+                    p.mode
+                ),
             ));
         }
         if p.tau_min > p.tau_max {
-            return Err(format!(
-                "tau_min = {} s is above tau_max = {} s",
-                p.tau_min, p.tau_max
+            return Err(Refusal::new(
+                "tau_min",
+                format!(
+                    "tau_min = {} s is above tau_max = {} s",
+                    p.tau_min, p.tau_max
+                ),
             ));
         }
         if !(p.m_min <= p.m && p.m <= p.m_max) {
-            return Err(format!(
-                "the nominal mass m = {} kg is outside [m_min, m_max] = [{}, {}] kg",
-                p.m, p.m_min, p.m_max
+            return Err(Refusal::new(
+                "m",
+                format!(
+                    "the nominal mass m = {} kg is outside [m_min, m_max] = [{}, {}] kg",
+                    p.m, p.m_min, p.m_max
+                ),
             ));
         }
         match p.delay_steps() {
             None => {
-                return Err(format!(
-                    "input_delay = {} s is not a whole number of T_s = {} s (the controller covers a dead time of whole samples: choose T_s that divides it)",
-                    p.input_delay, p.t_s
+                return Err(Refusal::new(
+                    "input_delay",
+                    format!(
+                        "input_delay = {} s is not a whole number of T_s = {} s (the controller covers a dead time of whole samples: choose T_s that divides it)",
+                        p.input_delay, p.t_s
+                    ),
                 ));
             }
             Some(n) if n > crate::controller::MAX_DELAY_STEPS => {
-                return Err(format!(
-                    "input_delay = {} s is {n} samples of T_s = {} s; at most {} are supported (raise T_s)",
-                    p.input_delay,
-                    p.t_s,
-                    crate::controller::MAX_DELAY_STEPS
+                return Err(Refusal::new(
+                    "input_delay",
+                    format!(
+                        "input_delay = {} s is {n} samples of T_s = {} s; at most {} are supported (raise T_s)",
+                        p.input_delay,
+                        p.t_s,
+                        crate::controller::MAX_DELAY_STEPS
+                    ),
                 ));
             }
             Some(_) => {}
         }
         let b_e = p.braking_decel();
         if !(b_e > 0.0) {
-            return Err(format!(
-                "d_max = {} kg: the braking authority c_d g = {:.4} m/s2 cannot dominate the declared disturbance g d_max / m_min (b_e = {b_e:.4} m/s2 <= 0)",
-                p.disturbance_bound(),
-                p.c_d * p.g
+            return Err(Refusal::new(
+                "d_max",
+                format!(
+                    "d_max = {} kg: the braking authority c_d g = {:.4} m/s2 cannot dominate the declared disturbance g d_max / m_min (b_e = {b_e:.4} m/s2 <= 0)",
+                    p.disturbance_bound(),
+                    p.c_d * p.g
+                ),
             ));
         }
         if p.tau_max == 0.0 {
             // The ACC's model: one mass.
             if !(p.m_min == p.m && p.m == p.m_max) {
-                return Err(format!(
-                    "tau_max = 0: a powertrain without a lag is the ACC's model, which knows one mass; set m_min = m_max = m (now [{}, {}] kg, m = {} kg)",
-                    p.m_min, p.m_max, p.m
+                return Err(Refusal::new(
+                    "m_min",
+                    format!(
+                        "tau_max = 0: a powertrain without a lag is the ACC's model, which knows one mass; set m_min = m_max = m (now [{}, {}] kg, m = {} kg)",
+                        p.m_min, p.m_max, p.m
+                    ),
                 ));
             }
             return Ok(());
         }
         if p.tau_min == 0.0 {
-            return Err(format!(
-                "tau_min = 0 with tau_max = {} s: a lag that may be instantaneous leaves the force's rate unbounded; set tau_min > 0, or tau_min = tau_max = 0 for a powertrain without a lag",
-                p.tau_max
+            return Err(Refusal::new(
+                "tau_min",
+                format!(
+                    "tau_min = 0 with tau_max = {} s: a lag that may be instantaneous leaves the force's rate unbounded; set tau_min > 0, or tau_min = tau_max = 0 for a powertrain without a lag",
+                    p.tau_max
+                ),
             ));
         }
         let b_q = p.lag_model().b_q;
         if !(b_q > 0.0) {
-            return Err(format!(
-                "tau_max = {} s: over the lag the disturbance's rate dd_max = {} kg/s and the drag use up the whole braking deceleration b_e = {b_e:.4} m/s2 (b_q = {b_q:.4} m/s2 <= 0): lower tau_max or dd_max",
-                p.tau_max, p.dd_max
+            return Err(Refusal::new(
+                "tau_max",
+                format!(
+                    "tau_max = {} s: over the lag the disturbance's rate dd_max = {} kg/s and the drag use up the whole braking deceleration b_e = {b_e:.4} m/s2 (b_q = {b_q:.4} m/s2 <= 0): lower tau_max or dd_max",
+                    p.tau_max, p.dd_max
+                ),
             ));
         }
         Ok(())

@@ -10,6 +10,7 @@
 
 use super::params::{AccLag, AccLagControllerParams};
 use crate::contract::DobsccController;
+use crate::params::Refusal;
 use crate::qp::QpStatus;
 use crate::setup::SampledController;
 use crate::tuning::DisturbanceModel;
@@ -130,7 +131,7 @@ fn approach(
 pub fn period_check(
     p: &AccLagControllerParams,
     c: &DobsccController<AccLag, 4>,
-) -> Result<(), String> {
+) -> Result<(), Refusal> {
     let Some(lost) = approaches(p).find_map(|a| approach(p, c.clone(), a)) else {
         return Ok(());
     };
@@ -156,9 +157,12 @@ pub fn period_check(
             ..*p
         };
         if certifies(&slower) {
-            return Err(format!(
-                "beta_c = {} 1/s lets h fall faster than the powertrain can answer {context}: {what}; it is certified with beta_c = {}: lower beta_c",
-                p.beta_c, slower.beta_c
+            return Err(Refusal::new(
+                "beta_c",
+                format!(
+                    "beta_c = {} 1/s lets h fall faster than the powertrain can answer {context}: {what}; it is certified with beta_c = {}: lower beta_c",
+                    p.beta_c, slower.beta_c
+                ),
             ));
         }
     }
@@ -168,9 +172,12 @@ pub fn period_check(
         ..*p
     };
     if p.m_min < p.m_max && certifies(&known_mass) {
-        return Err(format!(
-            "m_min = {} kg, m_max = {} kg: the mass interval cannot be certified {context}: {what}; it is with a known mass: narrow [m_min, m_max]",
-            p.m_min, p.m_max
+        return Err(Refusal::new(
+            "m_min",
+            format!(
+                "m_min = {} kg, m_max = {} kg: the mass interval cannot be certified {context}: {what}; it is with a known mass: narrow [m_min, m_max]",
+                p.m_min, p.m_max
+            ),
         ));
     }
     let no_delay = AccLagControllerParams {
@@ -178,13 +185,19 @@ pub fn period_check(
         ..*p
     };
     if p.input_delay > 0.0 && certifies(&no_delay) {
-        return Err(format!(
-            "input_delay = {} s cannot be certified at T_s = {} s: {what}; it is without the dead time: shorten input_delay or lower beta_c",
-            p.input_delay, p.t_s
+        return Err(Refusal::new(
+            "input_delay",
+            format!(
+                "input_delay = {} s cannot be certified at T_s = {} s: {what}; it is without the dead time: shorten input_delay or lower beta_c",
+                p.input_delay, p.t_s
+            ),
         ));
     }
-    Err(format!(
-        "T_s = {} s: the class cannot be certified at this period: {what}: shorten T_s",
-        p.t_s
+    Err(Refusal::new(
+        "T_s",
+        format!(
+            "T_s = {} s: the class cannot be certified at this period: {what}: shorten T_s",
+            p.t_s
+        ),
     ))
 }

@@ -6,7 +6,7 @@ use nalgebra::{Vector4, vector};
 
 use super::model::{F, P, V, Z};
 use super::params::rows;
-use crate::params::InputSpec;
+use crate::params::{InputSpec, Invalid, Refusal};
 use crate::plants::acc::{LeadProfile, outside_safe_set, rows as acc};
 use crate::setup::{PlantOutput, PlantSetup, SetupInfo};
 use crate::sim::rk4_step;
@@ -80,13 +80,14 @@ impl AccVehicleLagParams {
         self.c_d * self.g - self.g * self.d_max / self.m_min
     }
 
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), Invalid> {
         crate::params::check_all(ACC_VEHICLE_LAG_PARAMS, self)?;
         if !(self.braking_decel() > 0.0) {
-            return Err(format!(
+            let message = format!(
                 "b_e = c_d g - g d_max / m_min = {:.4} m/s2 must be > 0 (the h the vehicle reports)",
                 self.braking_decel()
-            ));
+            );
+            return Err(Refusal::new("d_max", message).into());
         }
         Ok(())
     }
@@ -385,7 +386,7 @@ impl PlantSetup for AccVehicleLag {
             ),
         ]
     }
-    fn validate(p: &AccVehicleLagParams) -> Result<(), String> {
+    fn validate(p: &AccVehicleLagParams) -> Result<(), Invalid> {
         p.validate()
     }
     fn start(p: &AccVehicleLagParams, t0: f64) -> Self {
