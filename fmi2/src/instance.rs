@@ -116,7 +116,6 @@ impl Version for Fmi2 {
     const STATE_FORMAT: StateFormat = StateFormat {
         magic: b"FMI2STA\0",
         version: 2,
-        states: &[1, 2, 4, 8, 16, 32],
         extra: 0,
     };
     const NAMES: FunctionNames = FunctionNames {

@@ -130,7 +130,6 @@ impl Version for Fmi3 {
     const STATE_FORMAT: StateFormat = StateFormat {
         magic: b"FMI3STA\0",
         version: 1,
-        states: &[1, 2, 4, 8, 16, 32],
         extra: 2,
     };
     const NAMES: FunctionNames = FunctionNames {

@@ -4,6 +4,7 @@
 //! bytes. The FMI 2.0 and FMI 3.0 adapters put their state machine and C ABI around an
 //! [`Engine`]; every message here is what the adapter logs before returning its error status.
 
+use crate::instance::MachineState;
 use crate::{Causality, FmuModel, Kind, Log, Variability, Variable, fnv1a};
 
 /// Where an instance is on its time axis.
@@ -300,15 +301,13 @@ impl<M: FmuModel> Engine<M> {
 pub struct StateFormat {
     pub magic: &'static [u8; 8],
     pub version: u32,
-    /// The adapter's instance state codes that may appear in a state.
-    pub states: &'static [u32],
     /// How many adapter numbers follow the clock.
     pub extra: usize,
 }
 
 /// A decoded FMU state.
-pub struct Decoded<M> {
-    pub state: u32,
+pub struct Decoded<M, S> {
+    pub state: S,
     pub snapshot: Snapshot<M>,
     pub extra: Vec<f64>,
 }
@@ -316,16 +315,16 @@ pub struct Decoded<M> {
 const SEED: u64 = 0xcbf2_9ce4_8422_2325;
 
 impl StateFormat {
-    pub fn encode<M: FmuModel>(
+    pub fn encode<M: FmuModel, S: MachineState>(
         &self,
         token: &str,
-        state: u32,
+        state: S,
         s: &Snapshot<M>,
         extra: &[f64],
     ) -> Vec<u8> {
         debug_assert_eq!(extra.len(), self.extra);
         let mut payload = vec![
-            state as f64,
+            state.bits() as f64,
             s.clock.time,
             s.clock.stop_time.is_some() as u8 as f64,
             s.clock.stop_time.unwrap_or(0.0),
@@ -346,7 +345,12 @@ impl StateFormat {
         out
     }
 
-    pub fn decode<M: FmuModel>(&self, token: &str, bytes: &[u8]) -> Result<Decoded<M>, String> {
+    /// The state in `bytes`, its instance state one of `S`'s.
+    pub fn decode<M: FmuModel, S: MachineState>(
+        &self,
+        token: &str,
+        bytes: &[u8],
+    ) -> Result<Decoded<M, S>, String> {
         let header = 8 + 4 + 8 + 4;
         if bytes.len() < header + 8 {
             return Err(format!(
@@ -384,11 +388,10 @@ impl StateFormat {
         if payload.len() < 5 + self.extra {
             return Err("serialized state payload too short".into());
         }
-        let state = self
-            .states
+        let state = S::ALL
             .iter()
             .copied()
-            .find(|s| *s as f64 == payload[0])
+            .find(|s| s.bits() as f64 == payload[0])
             .ok_or("serialized state has an invalid instance state")?;
         let (time, stop_flag, stop, last) = (payload[1], payload[2], payload[3], payload[4]);
         if !(time.is_finite() && last.is_finite() && stop.is_finite())

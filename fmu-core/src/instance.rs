@@ -250,10 +250,7 @@ impl<V: Version, M: FmuModel> Guarded for Core<V, M> {
 }
 
 /// FMU states: the engine's snapshot, the instance state and the version's saved part.
-impl<V: Version, M: FmuModel> FmuStates for Core<V, M>
-where
-    V::Sink: 'static,
-{
+impl<V: Version, M: FmuModel> FmuStates for Core<V, M> {
     fn get_fmu_state(&mut self) -> Result<Box<dyn Any + Send>, Status> {
         Ok(Box::new(Saved::<V, M> {
             engine: self.engine.snapshot(),
@@ -280,12 +277,12 @@ where
     fn serialize(&mut self, state: &(dyn Any + Send)) -> Result<Vec<u8>, Status> {
         let s = self.saved_of(V::NAMES.serialize_state, state)?;
         let extra = V::encode_saved(&s.saved);
-        Ok(V::STATE_FORMAT.encode(&self.token, MachineState::bits(s.state), &s.engine, &extra))
+        Ok(V::STATE_FORMAT.encode(&self.token, s.state, &s.engine, &extra))
     }
 
     fn deserialize(&mut self, bytes: &[u8]) -> Result<Box<dyn Any + Send>, Status> {
         let function = V::NAMES.deserialize_state;
-        let decoded = match V::STATE_FORMAT.decode::<M>(&self.token, bytes) {
+        let decoded = match V::STATE_FORMAT.decode::<M, V::State>(&self.token, bytes) {
             Ok(d) => d,
             Err(e) => return Err(self.fail(function, &e)),
         };
@@ -293,14 +290,9 @@ where
             Ok(s) => s,
             Err(e) => return Err(self.fail(function, e)),
         };
-        let state = <V::State as MachineState>::ALL
-            .iter()
-            .copied()
-            .find(|s| MachineState::bits(*s) == decoded.state)
-            .unwrap_or(Self::error_state());
         Ok(Box::new(Saved::<V, M> {
             engine: decoded.snapshot,
-            state,
+            state: decoded.state,
             saved,
         }))
     }
