@@ -376,9 +376,10 @@ pub const D_MAX_DESCRIPTION: &str = "Declared bound on the disturbance: the ampl
 /// A row is `field "NAME": "unit" = default, [min, max]` followed by any of the flags
 /// `tunable` (may change between steps), `integer` (an FMI Integer), `above_min` (the minimum
 /// itself is excluded). `field = path::ROW;` takes a [`Row`] constant declared elsewhere (a row
-/// two tables share), `a, b = module::{A, B};` several from one module. The groups insert the shared controller rows where they stand, with
-/// units from `units` (an [`crate::setup::OutputUnits`] constant) and the plant's defaults;
-/// a struct with groups implements [`crate::tuning::HasTuning`].
+/// two tables share), `a, b = module::{A, B};` several from one module. The groups insert the
+/// shared controller rows where they stand, with units from `units` (an
+/// [`crate::setup::OutputUnits`] constant) and the plant's defaults; a struct with groups
+/// implements [`crate::tuning::HasTuning`] (its units included).
 #[macro_export]
 macro_rules! params {
     (

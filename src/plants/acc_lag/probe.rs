@@ -8,11 +8,14 @@
 //! configuration under which an approach loses its certificate is refused, naming the
 //! parameter whose change certifies it (beta_c, the mass interval, the dead time, else T_s).
 
+use nalgebra::{Vector3, vector};
+
 use super::params::{AccLag, AccLagControllerParams};
 use crate::contract::DobsccController;
 use crate::params::Refusal;
 use crate::qp::QpStatus;
 use crate::setup::SampledController;
+use crate::sim::rk4_step;
 use crate::tuning::DisturbanceModel;
 
 /// The approaches: initial speed (m/s) and longest length (s).
@@ -27,7 +30,7 @@ const AT_REST: f64 = 5.0;
 const MAX_SAMPLES: usize = 4000;
 
 /// One approach: initial speed (m/s), constant disturbance (kg) and longest length (s).
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, PartialEq)]
 struct Approach {
     v0: f64,
     d: f64,
@@ -97,9 +100,9 @@ fn approach(
         if tau == 0.0 {
             f = target;
         }
-        // RK4 of (v, F) under the held target; the brakes hold a stopped car.
-        let rhs = |v: f64, f: f64| {
-            let v = v.max(0.0);
+        // (v, z, F) under the held target; the brakes hold a stopped car.
+        let rhs = |_t: f64, x: &Vector3<f64>| {
+            let (v, f) = (x[0].max(0.0), x[2]);
             let mut a = (f - drag(v)) / m;
             if v <= 0.0 && a < 0.0 {
                 a = 0.0;
@@ -109,16 +112,11 @@ fn approach(
             } else {
                 0.0
             };
-            (a, df, v)
+            vector![a, -v, df]
         };
         for _ in 0..n {
-            let (a1, f1, v1) = rhs(v, f);
-            let (a2, f2, v2) = rhs(v + 0.5 * hs * a1, f + 0.5 * hs * f1);
-            let (a3, f3, v3) = rhs(v + 0.5 * hs * a2, f + 0.5 * hs * f2);
-            let (a4, f4, v4) = rhs(v + hs * a3, f + hs * f3);
-            z -= hs / 6.0 * (v1 + 2.0 * v2 + 2.0 * v3 + v4);
-            v = (v + hs / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)).max(0.0);
-            f += hs / 6.0 * (f1 + 2.0 * f2 + 2.0 * f3 + f4);
+            let x = rk4_step(rhs, 0.0, &vector![v, z, f], hs);
+            (v, z, f) = (x[0].max(0.0), x[1], x[2]);
         }
         rest = if v == 0.0 { rest + p.t_s } else { 0.0 };
     }
@@ -140,7 +138,9 @@ pub fn period_check(
     let certifies = |q: &AccLagControllerParams| {
         DobsccController::<AccLag, 4>::new(q).is_ok_and(|c| {
             approach(q, c.clone(), a).is_none()
-                && approaches(q).all(|b| approach(q, c.clone(), b).is_none())
+                && approaches(q)
+                    .filter(|b| *b != a)
+                    .all(|b| approach(q, c.clone(), b).is_none())
         })
     };
     let what = format!(
