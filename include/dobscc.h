@@ -56,6 +56,12 @@ typedef struct DobsccStepResult {
   int certified;
   // Mode 2: lower bound on the barrier the certificate keeps, at the sample (h otherwise).
   double h_cert;
+  // Mode 2: the set this sample certifies: 2 = h, 1 = the collision barrier h_c, 0 = none.
+  int certified_set;
+  // The collision barrier h_c at the sample (h <= h_c).
+  double h_c;
+  // Time since the exogenous source (the lead) last changed, or since the first sample.
+  double since_change;
 } DobsccStepResult;
 
 // One instance of the QP (17)/(29): minimise `h_weight (u - u_ref)^2 + mu delta^2` subject to

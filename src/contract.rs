@@ -38,6 +38,12 @@ pub trait Plant<const N: usize>: Sized + 'static {
     const INPUTS: &'static [InputSpec];
     /// The state x and the exogenous signal w (0 if none) from the measurements.
     fn split(measured: &[f64]) -> (SVector<f64, N>, f64);
+    /// Whether the measurements announce a new exogenous source at this sample (for the ACC,
+    /// its `lead_changed` input). The default announces none (the model may still detect one,
+    /// [`crate::model::ControlAffine::exo_changed`]).
+    fn announced_change(_measured: &[f64]) -> bool {
+        false
+    }
     fn model(p: &Self::Params) -> Self::Model;
     fn gain(p: &Self::Params) -> Self::Gain;
     /// The observer's injection L = s(x) g2(x), constant by Lemma 1; its poles are those of
@@ -245,15 +251,29 @@ impl<T: Plant<N>, const N: usize> DobsccController<T, N> {
         x: &SVector<f64, N>,
         w: f64,
     ) -> Result<(StepOutput, DobsccPending<N>), StepError> {
+        self.evaluate_announced(solver, t, x, w, false)
+    }
+
+    /// [`Self::evaluate_state_with`] where the caller may announce a new exogenous source (a
+    /// new lead) at this sample.
+    #[inline]
+    pub fn evaluate_announced(
+        &self,
+        solver: &mut impl QpSolver,
+        t: f64,
+        x: &SVector<f64, N>,
+        w: f64,
+        changed: bool,
+    ) -> Result<(StepOutput, DobsccPending<N>), StepError> {
         match self {
             Self::Harmonic(c) => c
-                .evaluate_with(solver, t, x, &w)
+                .evaluate_announced(solver, t, x, &w, changed)
                 .map(|(o, p)| (o, DobsccPending::Harmonic(p))),
             Self::BiasHarmonic(c) => c
-                .evaluate_with(solver, t, x, &w)
+                .evaluate_announced(solver, t, x, &w, changed)
                 .map(|(o, p)| (o, DobsccPending::BiasHarmonic(p))),
             Self::BoundedRate(c) => c
-                .evaluate_with(solver, t, x, &w)
+                .evaluate_announced(solver, t, x, &w, changed)
                 .map(|(o, p)| (o, DobsccPending::BoundedRate(p))),
         }
     }
@@ -309,7 +329,8 @@ impl<T: Plant<N>, const N: usize> SampledController for DobsccController<T, N> {
 
     fn evaluate(&self, t: f64, measured: &[f64]) -> Result<(StepOutput, Self::Pending), StepError> {
         let (x, w) = T::split(measured);
-        self.evaluate_state_with(&mut crate::qp::exact::ExactSolver, t, &x, w)
+        let changed = T::announced_change(measured);
+        self.evaluate_announced(&mut crate::qp::exact::ExactSolver, t, &x, w, changed)
     }
     fn commit(&mut self, pending: Self::Pending) {
         DobsccController::commit(self, pending)
@@ -319,6 +340,19 @@ impl<T: Plant<N>, const N: usize> SampledController for DobsccController<T, N> {
     }
     fn certified(&self) -> bool {
         DobsccController::certified(self)
+    }
+    fn violation_text(&self, v: &crate::controller::Violations) -> String {
+        let m = self.model();
+        [
+            (v.exo_rate, m.exo_class_text()),
+            (v.input_response, m.input_response_text()),
+            (v.innovation, m.disturbance_class_text()),
+        ]
+        .iter()
+        .filter(|(on, _)| *on)
+        .map(|(_, text)| *text)
+        .collect::<Vec<_>>()
+        .join("; ")
     }
     fn input_bounds(&self) -> (f64, f64) {
         self.model().input_bounds()

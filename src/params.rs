@@ -216,6 +216,9 @@ pub struct InputSpec {
     pub start: f64,
     pub min: f64,
     pub max: f64,
+    /// Listed after the parameters in an FMU (added after a release: the value references
+    /// of what was there stay).
+    pub after_parameters: bool,
 }
 
 impl InputSpec {
@@ -234,6 +237,15 @@ impl InputSpec {
             start,
             min,
             max,
+            after_parameters: false,
+        }
+    }
+
+    /// This input listed after the parameters ([`Self::after_parameters`]).
+    pub const fn after_parameters(self) -> Self {
+        Self {
+            after_parameters: true,
+            ..self
         }
     }
 }

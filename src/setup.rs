@@ -45,6 +45,10 @@ pub enum Quantity {
     ClfRate,
     /// A 0/1 flag.
     Flag,
+    /// A level 0, 1 or 2 (which set a sample certifies).
+    Level,
+    /// A time in seconds.
+    Time,
 }
 
 impl Quantity {
@@ -56,7 +60,17 @@ impl Quantity {
             Self::BarrierRate => u.barrier_rate,
             Self::Clf => u.clf,
             Self::ClfRate => u.clf_rate,
-            Self::Flag => "1",
+            Self::Flag | Self::Level => "1",
+            Self::Time => "s",
+        }
+    }
+
+    /// The values an integer quantity takes (None: a real).
+    pub fn integer_values(self) -> Option<core::ops::RangeInclusive<u8>> {
+        match self {
+            Self::Flag => Some(0..=1),
+            Self::Level => Some(0..=2),
+            _ => None,
         }
     }
 }
@@ -77,8 +91,16 @@ pub struct OutputSpec {
 }
 
 impl OutputSpec {
-    pub fn is_flag(&self) -> bool {
-        self.quantity == Quantity::Flag
+    /// An Integer output (a flag or a level).
+    pub fn is_integer(&self) -> bool {
+        self.quantity.integer_values().is_some()
+    }
+    /// `v` is a value this output takes (for an integer output: one of its values).
+    pub fn valid(&self, v: f64) -> bool {
+        match self.quantity.integer_values() {
+            Some(r) => r.into_iter().any(|i| i as f64 == v),
+            None => v.is_finite(),
+        }
     }
 }
 
@@ -183,7 +205,7 @@ pub static OUTPUTS: &[OutputSpec] = &[
     OutputSpec {
         name: "precondition_ok",
         quantity: Quantity::Flag,
-        description: "1 while the run is certified from its first sample: mode 2, h(x0) >= 0, every sample so far had a certified input (no fallback) and every measured disturbance integral was consistent with the declared class; mode 1, Theorem 1's precondition h_e(x0, 0) > 0; mode 0, always 0 (SCC makes no claim under a disturbance)",
+        description: "Mode 2: 1 when this sample certifies h >= 0 until the next one (certified_set = 2): h(x_k) >= 0, a certified input, nothing measured outside the class over the last hold (a new lead is not outside it) and the observer's envelope valid (after a violation it is re-seeded from the class once the innovations were consistent for 0.5 s); mode 1, 1 while Theorem 1's precondition h_e(x0, 0) > 0 holds and nothing left the class; mode 0, always 0 (SCC makes no claim under a disturbance)",
         feedthrough: true,
         after_parameters: false,
         get: |o| o.certified as u8 as f64,
@@ -207,6 +229,35 @@ pub static OUTPUTS: &[OutputSpec] = &[
         get: |o| o.h_cert,
         set: |o, v| o.h_cert = v,
     },
+    OutputSpec {
+        name: "certified_set",
+        quantity: Quantity::Level,
+        description: "Mode 2: which set this sample certifies until the next: 2 = the barrier h (precondition_ok = 1); 1 = the collision barrier h_c (h < 0 after a cut-in or a bad start, being restored at h_restore_rate: no collision until the next sample); 0 = none (h_c < 0 too, or the class left: the proper response or the fallback is applied). 0 in modes 0 and 1",
+        feedthrough: true,
+        after_parameters: true,
+        get: |o| o.certified_set as u8 as f64,
+        set: |o, v| {
+            o.certified_set = crate::controller::CertifiedSet::from_index(v).unwrap_or_default()
+        },
+    },
+    OutputSpec {
+        name: "h_c",
+        quantity: Quantity::Barrier,
+        description: "The collision barrier h_c at the sample (h without its headway term; h <= h_c): the set certified while h < 0",
+        feedthrough: true,
+        after_parameters: true,
+        get: |o| o.h_c,
+        set: |o, v| o.h_c = v,
+    },
+    OutputSpec {
+        name: "since_change",
+        quantity: Quantity::Time,
+        description: "Time since the exogenous source last changed (for the ACC: the last new lead, announced by lead_changed or detected from a jump), or since the first sample",
+        feedthrough: true,
+        after_parameters: true,
+        get: |o| o.since_exo_change,
+        set: |o, v| o.since_exo_change = v,
+    },
 ];
 
 /// A sampled controller as the front ends drive it: evaluate a sample from the measurements,
@@ -220,6 +271,8 @@ pub trait SampledController: Clone + Send + 'static {
     /// The input applied over the next hold when no new sample is taken.
     fn applied_next(&self) -> f64;
     fn certified(&self) -> bool;
+    /// What `v` found outside the class, named for a log message (the model's words).
+    fn violation_text(&self, v: &crate::controller::Violations) -> String;
     fn input_bounds(&self) -> (f64, f64);
     fn reset(&mut self);
     /// The dynamic state as numbers.
@@ -315,6 +368,8 @@ pub struct PlantOutput<P> {
     pub unit: &'static str,
     pub description: &'static str,
     pub get: Box<dyn Fn(&P) -> f64 + Send + Sync>,
+    /// Listed after the parameters in an FMU (added after a release).
+    pub after_parameters: bool,
 }
 
 impl<P> PlantOutput<P> {
@@ -329,6 +384,15 @@ impl<P> PlantOutput<P> {
             unit,
             description,
             get: Box::new(get),
+            after_parameters: false,
+        }
+    }
+
+    /// This output listed after the parameters ([`Self::after_parameters`]).
+    pub fn after_parameters(self) -> Self {
+        Self {
+            after_parameters: true,
+            ..self
         }
     }
 }

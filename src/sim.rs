@@ -164,6 +164,8 @@ pub struct PairResult {
     pub rows: Vec<PairRow>,
     pub certified: bool,
     pub fallbacks: usize,
+    /// Samples that certified no h >= 0 over their hold (`precondition_ok = 0`).
+    pub uncertified: usize,
     /// Smallest and largest value of each plant output over every step (after each step).
     pub plant_min: Vec<f64>,
     pub plant_max: Vec<f64>,
@@ -277,6 +279,7 @@ pub fn simulate_built<S: ControllerSetup, P: PlantSetup>(
         rows: Vec::new(),
         certified: true,
         fallbacks: 0,
+        uncertified: 0,
         plant_min: read(&p),
         plant_max: read(&p),
         plant_final: Vec::new(),
@@ -300,6 +303,7 @@ pub fn simulate_built<S: ControllerSetup, P: PlantSetup>(
         }
         result.e_bound_violations += (e > out.e_bound * (1.0 + 1e-9) + 1e-9) as usize;
         result.fallbacks += (out.qp_status != QpStatus::Solved) as usize;
+        result.uncertified += !out.certified as usize;
         result.min_h_samples = result.min_h_samples.min(out.h);
         if result.rows.is_empty() {
             result.h0 = out.h;

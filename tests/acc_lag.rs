@@ -185,7 +185,7 @@ fn unchecked_approach(ctrl: &AccLagControllerParams, v0: f64, z0: f64, d: f64) -
     let c = dobscc::contract::DobsccController::new(ctrl).expect("valid parameters");
     let r = dobscc::sim::simulate_built::<AccLagSetup, AccVehicleLag>(c, ctrl, &veh, 35.0)
         .expect("runs");
-    (r.fallbacks, r.plant_min[column(&r, "h_min")])
+    (r.uncertified, r.plant_min[column(&r, "h_min")])
 }
 
 #[test]

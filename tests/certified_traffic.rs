@@ -266,19 +266,41 @@ fn envelope_holds_under_mixed_steps() {
 
 #[test]
 fn recovery_from_outside_the_safe_set() {
-    // A cut-in leaves h(x0) = -42 m: full braking until the certificate is feasible, then h >= 0.
+    // A cut-in leaves h(x0) = -42 m (20 m/s behind a 14 m/s lead, 10 m ahead): the proper
+    // response, not full braking: the closing stopped with the margin on the constant
+    // deceleration that stops it at d_standstill, h restored, certified again within 5 s of
+    // its return and from then on.
     let veh = AccVehicleParams {
         z0: 10.0,
         ..Default::default()
     };
-    let r = simulate(&AccControllerParams::default(), &veh, 20.0).unwrap();
+    let ctrl = AccControllerParams::default();
+    let r = simulate(&ctrl, &veh, 40.0).unwrap();
     let s = &r.summary;
     assert!(s.h0 < 0.0 && !s.certified);
     let t = s.t_recovered.expect("recovers");
-    assert!(t < 3.0, "recovery time {t}");
+    assert!(t < 30.0, "recovery time {t}");
     assert!(r.rows.iter().all(|row| row.u.is_finite()));
-    let min_u = AccControllerParams::default().model().input_bounds().0;
-    assert!((r.rows[0].u - min_u).abs() < 1e-6, "brakes fully at first");
+    assert_eq!(s.qp_infeasible_steps, 0, "no fallback");
+    assert!(s.min_z > ctrl.d_standstill * 0.9, "gap {}", s.min_z);
+    let model = ctrl.model();
+    let need = 6.0 * 6.0 / (2.0 * (10.0 - ctrl.d_standstill));
+    let decel0 = -(r.rows[0].u_bar - model.drag(r.rows[0].v)) / ctrl.m;
+    assert!(
+        decel0 >= need && decel0 <= 1.5 * need,
+        "first deceleration {decel0} m/s2 for a need of {need}"
+    );
+    let back = r
+        .rows
+        .iter()
+        .position(|row| row.h_cert >= 0.0)
+        .expect("h back");
+    let again = r.rows[back..]
+        .iter()
+        .position(|row| row.certified)
+        .expect("certified again");
+    assert!(r.rows[back + again].t - r.rows[back].t <= 5.0);
+    assert!(r.rows[back + again..].iter().all(|row| row.certified));
 }
 
 #[test]

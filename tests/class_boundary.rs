@@ -4,12 +4,14 @@
 //! Every in-class run must be certified from its first sample (no fallback), keep h >= 0 at every
 //! plant sub-step and keep `h(t) >= h(t_k) exp(-beta_c (t - t_k))` on every certified hold.
 
+use dobscc::controller::CertifiedSet;
 use dobscc::model::ControlAffine;
 use dobscc::model::check::Rng;
 use dobscc::nalgebra::vector;
 use dobscc::plants::acc::{AccControllerParams, AccVehicleParams};
 use dobscc::plants::acc::{SimResult, simulate_with_steps};
 use dobscc::qp::QpStatus;
+use dobscc::setup::SampledController;
 
 /// The gap z0 with h(x0) >= h0 (rounded down, as the controller evaluates it) and within a few
 /// ulps of it.
@@ -162,21 +164,88 @@ fn steps_of_any_length_up_to_t_s_are_covered() {
 }
 
 #[test]
-fn the_fallback_is_full_braking() {
-    // A cut-in: h(x0) < 0, no input is certified; every fallback sample brakes fully.
+fn a_cut_in_inside_the_collision_barrier_is_answered_without_full_braking() {
+    // v = v_l = 14 m/s, 4.6 m: h(x0) = -23.9 m but h_c = +1.3 m. Certifying h_c at once would
+    // take about 4 m/s^2 (the lead might brake at 9 m/s^2 right away); the proper response
+    // opens the gap gently instead and takes up h_c's certificate as soon as it meets it. No
+    // sample falls back, and the run is certified again once h is back.
     let ctrl = AccControllerParams::default();
     let veh = vehicle(&ctrl, 14.0, 14.0, 4.6);
-    let r = simulate_with_steps(&ctrl, &veh, 3.0, |_| 0.01).unwrap();
-    let (u_min, _) = ctrl.model().input_bounds();
-    let fallbacks: Vec<_> = r
+    let r = simulate_with_steps(&ctrl, &veh, 40.0, |_| 0.01).unwrap();
+    let first = &r.rows[0];
+    assert!(
+        first.h < 0.0 && first.h_c >= 0.0,
+        "h {} h_c {}",
+        first.h,
+        first.h_c
+    );
+    let collision = r
         .rows
         .iter()
-        .filter(|row| row.qp_status != QpStatus::Solved)
-        .collect();
-    assert!(fallbacks.len() > 10, "{} fallback samples", fallbacks.len());
-    for row in fallbacks {
-        assert_eq!(row.u, u_min, "t = {}: fallback u = {} N", row.t, row.u);
+        .find(|row| row.certified_set == CertifiedSet::Collision)
+        .expect("h_c certified");
+    assert!(
+        collision.t <= 3.0,
+        "h_c certified only at {} s",
+        collision.t
+    );
+    let (u_min, _) = ctrl.model().input_bounds();
+    let model = ctrl.model();
+    for row in &r.rows {
+        assert_eq!(row.qp_status, QpStatus::Solved, "t = {}: fallback", row.t);
+        let decel = -(row.u_bar - model.drag(row.v)) / ctrl.m;
+        assert!(
+            row.u > u_min && decel <= ctrl.a_comfort + 1e-9,
+            "t = {}: {decel} m/s2",
+            row.t
+        );
     }
-    assert!(!r.summary.certified);
-    assert!(r.summary.t_recovered.is_some(), "h >= 0 again");
+    assert!(
+        r.summary.min_z >= ctrl.d_standstill,
+        "gap {}",
+        r.summary.min_z
+    );
+    assert!(
+        !r.summary.certified,
+        "a run that started outside h is not certified from its start"
+    );
+    let back = r
+        .rows
+        .iter()
+        .position(|row| row.h_cert >= 0.0)
+        .expect("h back");
+    let again = r.rows[back..]
+        .iter()
+        .position(|row| row.certified)
+        .expect("certified again");
+    assert!(r.rows[back + again].t - r.rows[back].t <= 5.0);
+    assert!(
+        r.rows[back + again..].iter().all(|row| row.certified),
+        "certified from then on"
+    );
+}
+
+#[test]
+fn the_fallback_is_full_braking_where_the_kept_set_cannot_be_kept() {
+    // The paper's barrier without its lookahead (h = h_c = z - (v - v_l)^2 / (2 c_d g)): the
+    // braking authority c_d g it assumes is more than full braking delivers against the
+    // declared disturbance, so close to the boundary no input keeps it. Certified at 100 m
+    // behind a stopped lead at 30 m/s; two seconds later (a master's long step: no jump a new
+    // lead would make) 0.01 m inside: every input fails, the fallback brakes fully.
+    let ctrl = AccControllerParams {
+        t_h: 0.0,
+        ..AccControllerParams::paper()
+    };
+    let mut c = ctrl.build().unwrap();
+    let first = SampledController::step(&mut c, 0.0, &[30.0, 100.0, 0.0, 0.0]).unwrap();
+    assert_eq!(first.certified_set, CertifiedSet::Barrier);
+    let z = 30.0 * 30.0 / (2.0 * ctrl.c_d * ctrl.g) + 0.01;
+    let out = SampledController::step(&mut c, 2.0, &[30.0, z, 0.0, 0.0]).unwrap();
+    let (u_min, _) = ctrl.model().input_bounds();
+    assert!(
+        out.h >= 0.0 && out.qp_status == QpStatus::Infeasible,
+        "{out:?}"
+    );
+    assert_eq!(out.u, u_min, "fallback u = {} N", out.u);
+    assert_eq!(out.certified_set, CertifiedSet::None);
 }

@@ -150,15 +150,16 @@ fn demo_configuration_matches_the_reference_numbers() {
 
 #[test]
 fn infeasible_qp_applies_the_fallback_and_flags_it() {
-    // The leader brakes at 8 m/s^2 from t = 2 s (beyond a_lead_max = 3) while the follower may
-    // brake at only 0.5 g.
+    // The leader brakes at 12 m/s^2 from t = 2 s (beyond a_lead_max = 3) 25 m ahead while the
+    // follower may brake at only 0.5 g: the collision barrier the controller keeps for this
+    // lead (the paper's barrier without its lookahead) is lost too.
     let (u_min, _) = u_bounds();
     let r = run(2.0, 0.01, |c, v| {
         v.lead_profile = 1.0;
         v.brake_t0 = 2.0;
-        v.brake_decel = 8.0;
+        v.brake_decel = 12.0;
         v.v_l_min = 0.0;
-        v.z0 = 40.0;
+        v.z0 = 25.0;
         c.c_d = 0.5;
         v.c_d = 0.5;
     });

@@ -34,8 +34,22 @@ pub mod files {
     pub fn files_main() -> std::process::ExitCode {
         let entries: Vec<fmu_core::files::ModelFiles> =
             crate::registry().iter().map(|e| e.files()).collect();
-        fmu_core::files::main(&entries, "linux64")
+        fmu_core::files::main(&entries, &PLATFORMS)
     }
+
+    /// FMI 2.0's platform folders (it names none for 64-bit ARM Linux).
+    pub const PLATFORMS: [fmu_core::files::Platform; 2] = [
+        fmu_core::files::Platform {
+            triple: fmu_core::files::HOST_TRIPLE,
+            folder: "linux64",
+            suffix: ".so",
+        },
+        fmu_core::files::Platform {
+            triple: "x86_64-pc-windows-gnu",
+            folder: "win64",
+            suffix: ".dll",
+        },
+    ];
 }
 
 /// Registers the models a cdylib exports (once per library): `fmi2::export_models!(A, B);`.

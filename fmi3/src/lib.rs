@@ -79,10 +79,29 @@ pub fn entry<M: FmuModel>() -> ModelEntry {
 /// The files tool over this library's FMI 3.0 models (`fmu_core::files`).
 pub mod files {
     /// Runs `<bin> package|--list|<MODEL> <what>` over [`crate::registry`]: FMI 3.0 FMUs,
-    /// their binaries under `binaries/x86_64-linux/`.
+    /// their binaries under `binaries/x86_64-linux/` (and the cross-built platforms').
     pub fn files_main() -> std::process::ExitCode {
         let entries: Vec<fmu_core::files::ModelFiles> =
             crate::registry().into_iter().map(|e| e.files).collect();
-        fmu_core::files::main(&entries, "x86_64-linux")
+        fmu_core::files::main(&entries, &PLATFORMS)
     }
+
+    /// FMI 3.0's platform tuples.
+    pub const PLATFORMS: [fmu_core::files::Platform; 3] = [
+        fmu_core::files::Platform {
+            triple: fmu_core::files::HOST_TRIPLE,
+            folder: "x86_64-linux",
+            suffix: ".so",
+        },
+        fmu_core::files::Platform {
+            triple: "x86_64-pc-windows-gnu",
+            folder: "x86_64-windows",
+            suffix: ".dll",
+        },
+        fmu_core::files::Platform {
+            triple: "aarch64-unknown-linux-gnu",
+            folder: "aarch64-linux",
+            suffix: ".so",
+        },
+    ];
 }

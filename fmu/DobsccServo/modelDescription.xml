@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="DobsccServo" guid="{9340eabb-7cb6-74ed-6c34-b1cf36d3ae74}" description="Disturbance-observer-based safety-critical position-limited servo controller (CBF-CLF QP, nonlinear disturbance observer, sampled-data certificate)" version="0.3.0" generationTool="fmi2-export 0.3.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="DobsccServo" guid="{60f3ac78-e163-b2d2-2b83-bbfb8c28ce97}" description="Disturbance-observer-based safety-critical position-limited servo controller (CBF-CLF QP, nonlinear disturbance observer, sampled-data certificate)" version="0.3.0" generationTool="fmi2-export 0.3.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="DobsccServo" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -89,7 +89,7 @@
     <ScalarVariable name="qp_status" valueReference="11" description="0 = QP solved, 1 = no certified input: fallback applied (mode 2: the input with the largest certificate)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <ScalarVariable name="precondition_ok" valueReference="12" description="1 while the run is certified from its first sample: mode 2, h(x0) &gt;= 0, every sample so far had a certified input (no fallback) and every measured disturbance integral was consistent with the declared class; mode 1, Theorem 1&apos;s precondition h_e(x0, 0) &gt; 0; mode 0, always 0 (SCC makes no claim under a disturbance)" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="precondition_ok" valueReference="12" description="Mode 2: 1 when this sample certifies h &gt;= 0 until the next one (certified_set = 2): h(x_k) &gt;= 0, a certified input, nothing measured outside the class over the last hold (a new lead is not outside it) and the observer&apos;s envelope valid (after a violation it is re-seeded from the class once the innovations were consistent for 0.5 s); mode 1, 1 while Theorem 1&apos;s precondition h_e(x0, 0) &gt; 0 holds and nothing left the class; mode 0, always 0 (SCC makes no claim under a disturbance)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
     <ScalarVariable name="mode" valueReference="13" description="Controller: 0 = SCC (nominal CBF-CLF QP), 1 = DOBSCC with the continuous constraint (13) as published, 2 = sampled-data DOBSCC (21) certified over the whole hold" causality="parameter" variability="fixed" initial="exact">
@@ -170,6 +170,15 @@
     <ScalarVariable name="h_cert" valueReference="38" description="Mode 2: a lower bound at the sample on the barrier the certificate keeps (h rounded down, or a tighter set of the model&apos;s that accounts for an actuator&apos;s force in flight, whose h_cert &gt;= 0 implies h &gt;= 0); &gt;= 0 at the first sample and at every sample of a certified run. h in modes 0 and 1" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
+    <ScalarVariable name="certified_set" valueReference="39" description="Mode 2: which set this sample certifies until the next: 2 = the barrier h (precondition_ok = 1); 1 = the collision barrier h_c (h &lt; 0 after a cut-in or a bad start, being restored at h_restore_rate: no collision until the next sample); 0 = none (h_c &lt; 0 too, or the class left: the proper response or the fallback is applied). 0 in modes 0 and 1" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="h_c" valueReference="40" description="The collision barrier h_c at the sample (h without its headway term; h &lt;= h_c): the set certified while h &lt; 0" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="since_change" valueReference="41" description="Time since the exogenous source last changed (for the ACC: the last new lead, announced by lead_changed or detected from a jump), or since the first sample" causality="output" variability="continuous" initial="calculated">
+      <Real unit="s"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -186,6 +195,9 @@
       <Unknown index="13" dependencies="1 2" dependenciesKind="dependent dependent"/>
       <Unknown index="38" dependencies="1 2" dependenciesKind="dependent dependent"/>
       <Unknown index="39" dependencies="1 2" dependenciesKind="dependent dependent"/>
+      <Unknown index="40" dependencies="1 2" dependenciesKind="dependent dependent"/>
+      <Unknown index="41" dependencies="1 2" dependenciesKind="dependent dependent"/>
+      <Unknown index="42" dependencies="1 2" dependenciesKind="dependent dependent"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="3" dependencies="1 2 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
@@ -201,6 +213,9 @@
       <Unknown index="13" dependencies="1 2 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="38" dependencies="1 2 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="39" dependencies="1 2 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="40" dependencies="1 2 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="41" dependencies="1 2 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="42" dependencies="1 2 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

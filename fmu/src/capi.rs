@@ -63,6 +63,12 @@ pub struct DobsccStepResult {
     pub certified: c_int,
     /// Mode 2: lower bound on the barrier the certificate keeps, at the sample (h otherwise).
     pub h_cert: c_double,
+    /// Mode 2: the set this sample certifies: 2 = h, 1 = the collision barrier h_c, 0 = none.
+    pub certified_set: c_int,
+    /// The collision barrier h_c at the sample (h <= h_c).
+    pub h_c: c_double,
+    /// Time since the exogenous source (the lead) last changed, or since the first sample.
+    pub since_change: c_double,
 }
 
 /// The controller of one registered model, its parameter table and measurements erased.
@@ -268,6 +274,9 @@ fn result_of(o: &StepOutput) -> DobsccStepResult {
         psi: o.psi,
         certified: o.certified as c_int,
         h_cert: o.h_cert,
+        certified_set: o.certified_set as c_int,
+        h_c: o.h_c,
+        since_change: o.since_exo_change,
     }
 }
 
@@ -432,9 +441,10 @@ pub unsafe extern "C" fn dobscc_controller_step(
     v_l: c_double,
     result: *mut DobsccStepResult,
 ) -> DobsccStatus {
-    let y = [v, z, v_l];
-    // SAFETY: `y` holds 3 numbers; the other pointers are the caller's.
-    unsafe { dobscc_controller_sample(controller, t, y.as_ptr(), 3, result) }
+    // The ACC's measurements, the same lead as at the last sample (lead_changed = 0).
+    let y = [v, z, v_l, 0.0];
+    // SAFETY: `y` holds 4 numbers; the other pointers are the caller's.
+    unsafe { dobscc_controller_sample(controller, t, y.as_ptr(), y.len(), result) }
 }
 
 /// Back to the state before the first sample (same parameters).

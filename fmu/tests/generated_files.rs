@@ -100,15 +100,16 @@ fn every_variable_has_a_unit_a_description_and_a_consistent_start() {
 fn controller_output_u_declares_direct_feedthrough() {
     let vars = DobsccAcc::variables();
     let u = vars.iter().find(|v| v.name == "u").unwrap();
-    assert_eq!(u.depends_on, &["v", "z", "v_l"]);
+    assert_eq!(u.depends_on, &["v", "z", "v_l", "lead_changed"]);
     let text = xml::model_description::<DobsccAcc>("g");
     let index = |n: &str| vars.iter().position(|v| v.name == n).unwrap() + 1;
     let expected = format!(
-        "<Unknown index=\"{}\" dependencies=\"{} {} {}\" dependenciesKind=\"dependent dependent dependent\"/>",
+        "<Unknown index=\"{}\" dependencies=\"{} {} {} {}\" dependenciesKind=\"dependent dependent dependent dependent\"/>",
         index("u"),
         index("v"),
         index("z"),
-        index("v_l")
+        index("v_l"),
+        index("lead_changed")
     );
     assert!(text.contains(&expected), "ModelStructure lacks {expected}");
 }

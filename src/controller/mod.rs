@@ -183,7 +183,17 @@ struct ObserverStep<const Q: usize> {
     xi_hat: SVector<f64, Q>,
     envelope: ErrorEnvelope<Q>,
     new_design: Option<ObserverDesign<Q>>,
-    class_violation: bool,
+    violations: Violations,
+}
+
+/// A sample's QP solution with its certificate, before the class checks.
+struct SampleResult {
+    sol: crate::qp::QpSolution,
+    held: Certified,
+    /// h(x_k) rounded down (mode 2: given the estimate).
+    h_low: f64,
+    h_c: f64,
+    e_bound: f64,
 }
 
 /// What the certificate (or no certificate) of a sample gives.
@@ -192,6 +202,8 @@ struct Certified {
     psi: f64,
     /// The certified window of this sample (when its input is certified).
     window: Option<CertifiedWindow>,
+    /// Which set the chosen input certifies (before the class checks).
+    set: CertifiedSet,
     /// The applied input when the fallback overrides u_bar + k_d d_hat.
     fallback_command: Option<f64>,
     hint: Option<BoundaryHint>,
@@ -207,6 +219,9 @@ pub struct CertifiedWindow {
     pub start: f64,
     pub len: f64,
     pub h_start: f64,
+    /// The barrier it bounds: h ([`CertifiedSet::Barrier`]) or h_c (a bound on h_c says
+    /// nothing of h; one on h bounds h_c too, h <= h_c).
+    pub set: CertifiedSet,
 }
 
 impl CertifiedWindow {
@@ -229,7 +244,7 @@ fn check_outputs<const Q: usize>(
     out: &StepOutput,
     xi_hat: &SVector<f64, Q>,
 ) -> Result<(), StepError> {
-    for o in crate::setup::OUTPUTS.iter().filter(|o| !o.is_flag()) {
+    for o in crate::setup::OUTPUTS.iter().filter(|o| !o.is_integer()) {
         if !(o.get)(out).is_finite() {
             return Err(StepError::NonFiniteOutput(o.name));
         }
@@ -282,10 +297,65 @@ pub struct StepOutput {
     /// Whether the run is covered by the safety argument up to and including this sample (see
     /// [`Controller::certified`]).
     pub certified: bool,
-    /// The last hold's innovation was inconsistent with the certified envelope: the disturbance
-    /// or the plant is outside the declared class (the run is then no longer certified).
+    /// Something the last hold measured is outside the declared class (any of `violations`).
     pub class_violation: bool,
+    /// What the last hold measured outside the class, each named.
+    pub violations: Violations,
+    /// Mode 2: which set this sample certifies over its hold: the barrier h, the collision
+    /// barrier h_c (h < 0 here: a cut-in, a bad start), or none.
+    pub certified_set: CertifiedSet,
+    /// The collision barrier h_c at the sample (h where the model has none): h <= h_c.
+    pub h_c: f64,
+    /// Time since the exogenous source last changed (a new lead), or since the first sample.
+    pub since_exo_change: f64,
     pub lie: LieDerivatives,
+}
+
+/// Which set a sample certifies over its hold.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum CertifiedSet {
+    /// Nothing: the response is not certified (h_c < 0, the class left, or no input found).
+    #[default]
+    None = 0,
+    /// The collision barrier: h_c >= 0 until the next sample, h < 0 being restored.
+    Collision = 1,
+    /// The barrier h the user asked for: h >= 0 until the next sample.
+    Barrier = 2,
+}
+
+impl CertifiedSet {
+    pub fn from_index(i: f64) -> Option<Self> {
+        [Self::None, Self::Collision, Self::Barrier]
+            .into_iter()
+            .find(|s| *s as u8 as f64 == i)
+    }
+}
+
+/// What the last hold measured outside the declared class.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Violations {
+    /// The exogenous signal moved faster than its rate bound with no change of its source
+    /// (for the ACC: the lead braked or accelerated harder than a_lead_max).
+    pub exo_rate: bool,
+    /// The plant's response to the applied input is outside its class (for the powertrain: the
+    /// force moved faster or slower than the lag interval allows).
+    pub input_response: bool,
+    /// The measured disturbance integral is inconsistent with the certified envelope (the
+    /// disturbance, its rate or a lumped parameter error outside the class).
+    pub innovation: bool,
+    /// The exogenous source changed at this sample (announced, or detected from a jump):
+    /// not a violation, its checks restart here.
+    pub exo_changed: bool,
+}
+
+impl Violations {
+    pub fn any(&self) -> bool {
+        self.exo_rate || self.input_response || self.innovation
+    }
+    /// The observer's envelope may no longer bound the error.
+    fn envelope(&self) -> bool {
+        self.input_response || self.innovation
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -308,7 +378,44 @@ pub struct Pending<const N: usize, const Q: usize, W> {
     certified: bool,
     hint: Option<BoundaryHint>,
     window: Option<CertifiedWindow>,
+    trust: Trust,
 }
+
+/// What the certification of the next sample rests on besides its own certificate: whether
+/// the observer's envelope still bounds the error, how long the innovations have been
+/// consistent since it last may not have, the certified streaks that cover the holds already
+/// decided, and when the exogenous source last changed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Trust {
+    /// The envelope bounds the estimation error (false from a violation of the disturbance
+    /// class or of the input response until the envelope is re-seeded).
+    pub envelope_valid: bool,
+    /// Consecutive holds with consistent innovations (since the last envelope violation).
+    pub consistent_holds: usize,
+    /// Consecutive samples (up to the last) that certified h, and that certified h or h_c.
+    pub barrier_streak: usize,
+    pub collision_streak: usize,
+    /// Time of the last change of the exogenous source (the first sample's time at first).
+    pub exo_since: f64,
+    /// The set the controller keeps at any cost (the one certified last, the same lead).
+    pub keeping: CertifiedSet,
+}
+
+impl Trust {
+    const FRESH: Self = Self {
+        envelope_valid: true,
+        consistent_holds: 0,
+        barrier_streak: 0,
+        collision_streak: 0,
+        exo_since: f64::NAN,
+        keeping: CertifiedSet::None,
+    };
+}
+
+/// Consistent innovations over this long (s) before an envelope that was violated is re-seeded
+/// from the class (a disturbance still outside the class is seen first in most cases; the claim
+/// from then on rests on the class holding from the re-seed on).
+pub const RESEED_AFTER: f64 = 0.5;
 
 /// A DOBSCC controller for model `M` with observer gain `G`.
 #[derive(Clone, Debug)]
@@ -327,6 +434,7 @@ pub struct Controller<M: ControlAffine<N>, G, const N: usize, const P: usize, co
     hint: Option<BoundaryHint>,
     /// The last sample's certified window.
     window: Option<CertifiedWindow>,
+    trust: Trust,
 }
 
 impl<M, G, const N: usize, const P: usize, const Q: usize> Controller<M, G, N, P, Q>
@@ -400,6 +508,7 @@ where
             certified: true,
             hint: None,
             window: None,
+            trust: Trust::FRESH,
         })
     }
 
@@ -438,6 +547,7 @@ where
         self.certified = true;
         self.hint = None;
         self.window = None;
+        self.trust = Trust::FRESH;
     }
 
     /// The input a sample with this command applies now: the command of `latency_steps`
@@ -496,6 +606,22 @@ where
     where
         M::Exo: ExoFinite,
     {
+        self.evaluate_announced(solver, t, x, w, false)
+    }
+
+    /// [`Controller::evaluate_with`] where the caller may announce that the exogenous source
+    /// changed at this sample (for the ACC, `lead_changed`: a cut-in, a cut-out, a new lead).
+    pub fn evaluate_announced(
+        &self,
+        solver: &mut impl QpSolver,
+        t: f64,
+        x: &SVector<f64, N>,
+        w: &M::Exo,
+        exo_changed: bool,
+    ) -> Evaluated<N, Q, M::Exo>
+    where
+        M::Exo: ExoFinite,
+    {
         if !t.is_finite() || x.iter().any(|v| !v.is_finite()) || !w.is_finite() {
             return Err(StepError::NonFiniteInput);
         }
@@ -503,9 +629,19 @@ where
         let _ = self.model.take_model_error();
         self.model.check_state(x, w).map_err(StepError::Model)?;
         let c = &self.config;
-        let observed = self.observer_step(t, x, w)?;
+        let observed = self.observer_step(t, x, w, exo_changed)?;
+        let violations = observed.violations;
+        let mut trust = self.trust;
+        if violations.exo_changed {
+            trust.exo_since = t;
+        }
+        if violations.envelope() {
+            trust.envelope_valid = false;
+            trust.consistent_holds = 0;
+        } else if self.count > 0 {
+            trust.consistent_holds = trust.consistent_holds.saturating_add(1);
+        }
         let d_hat = (self.observer.exo.c * observed.xi_hat)[0];
-        let e_bound = observed.envelope.bound(&self.observer.exo);
         let lie = self.model.lie(x, w);
         let (u_min, u_max) = self.model.input_bounds();
         let compensation = if c.mode == Mode::Scc {
@@ -514,33 +650,56 @@ where
             self.model.k_d(x) * d_hat
         };
         let qp = self.nominal_qp(x, w, &lie, compensation);
-        let mut sol = solver.solve(&qp);
-        // Where the certificate starts: its barrier at x_k rounded down, given d_k in
-        // d_hat +- e_bound.
-        let d_now = Interval::around(d_hat, e_bound);
-        let h_low = if c.mode == Mode::DobsccSampled {
-            self.model.h_lower_given(x, w, d_now)
+        let solved = solver.solve(&qp);
+        // A window carried from the last sample holds only while nothing left the class and
+        // the exogenous source is the same.
+        let carry = self
+            .window
+            .filter(|_| !violations.any() && !violations.exo_changed);
+        let sampled = c.mode == Mode::DobsccSampled;
+        let mut envelope = observed.envelope;
+        // The set kept from the last sample; none after a new lead (its certificate was the
+        // old lead's).
+        let keeping = if violations.exo_changed {
+            CertifiedSet::None
         } else {
-            self.model.h_lower(x, w)
+            self.trust.keeping
         };
-        let mut held = Certified {
-            phi: 0.0,
-            psi: 0.0,
-            window: None,
-            fallback_command: None,
-            hint: self.hint,
-        };
-        if c.mode == Mode::DobsccSampled {
-            held = self.certify(
+        let mut sample = self.sample_with(
+            (t, x, w),
+            (&qp, solved, &lie),
+            (compensation, d_hat, envelope.bound(&self.observer.exo)),
+            carry,
+            (keeping, !violations.exo_changed),
+        );
+        // An envelope that was violated is re-seeded from the class once the innovations have
+        // been consistent for RESEED_AFTER: every in-class disturbance state lies within the
+        // class radii of 0, so within those plus the estimate's own size of xi_hat. Taken at
+        // the first such sample whose input it certifies.
+        let reseed_due = sampled
+            && !trust.envelope_valid
+            && trust.consistent_holds as f64 * c.period >= RESEED_AFTER;
+        if reseed_due {
+            let seeded = self.class_envelope(&observed.xi_hat);
+            let again = self.sample_with(
                 (t, x, w),
-                &qp,
-                &mut sol,
-                &lie,
-                (h_low, compensation, d_hat, e_bound),
+                (&qp, solved, &lie),
+                (compensation, d_hat, seeded.bound(&self.observer.exo)),
+                None,
+                (keeping, !violations.exo_changed),
             );
-        } else if sol.status != QpStatus::Solved {
-            Self::fallback(&qp, &lie, &mut sol);
+            if again.held.set == CertifiedSet::Barrier {
+                (sample, envelope) = (again, seeded);
+                trust.envelope_valid = true;
+            }
         }
+        let SampleResult {
+            sol,
+            held,
+            h_low,
+            h_c,
+            e_bound,
+        } = sample;
         let u_command = held
             .fallback_command
             .unwrap_or_else(|| (sol.u + compensation).clamp(u_min, u_max));
@@ -549,19 +708,52 @@ where
             Mode::Scc => lie.h,
             _ => lie.h - 0.5 * c.rates.beta * e_bound * e_bound,
         };
-        let certified = !observed.class_violation
-            && self.still_certified(sol.status == QpStatus::Solved, h_e, h_low);
+        // The holds before this sample's window (commands already decided) are covered by the
+        // certificates of the samples that decided them (sample 0's covers the commands in
+        // flight before it).
+        let decided = (c.latency_steps + c.delay_steps).min(self.count);
+        let set = if sampled && trust.envelope_valid && !violations.exo_rate {
+            match held.set {
+                CertifiedSet::Barrier if trust.barrier_streak >= decided => CertifiedSet::Barrier,
+                CertifiedSet::Barrier | CertifiedSet::Collision
+                    if trust.collision_streak >= decided =>
+                {
+                    CertifiedSet::Collision
+                }
+                _ => CertifiedSet::None,
+            }
+        } else {
+            CertifiedSet::None
+        };
+        // The set kept: the one found (before the class checks: a lead outside its class is
+        // still braked for); unchanged by a fallback, which tries to keep it.
+        if held.fallback_command.is_none() && sol.status == QpStatus::Solved || !sampled {
+            trust.keeping = held.set;
+        } else {
+            trust.keeping = keeping;
+        }
+        trust.barrier_streak = if set == CertifiedSet::Barrier {
+            trust.barrier_streak.saturating_add(1)
+        } else {
+            0
+        };
+        trust.collision_streak = if set == CertifiedSet::None {
+            0
+        } else {
+            trust.collision_streak.saturating_add(1)
+        };
+        let certified = if sampled {
+            set == CertifiedSet::Barrier
+        } else {
+            !violations.any() && self.still_certified(sol.status == QpStatus::Solved, h_e, h_low)
+        };
         let out = StepOutput {
             u,
             u_command,
             u_bar: sol.u,
             d_hat,
             h: lie.h,
-            h_cert: if c.mode == Mode::DobsccSampled {
-                h_low
-            } else {
-                lie.h
-            },
+            h_cert: if sampled { h_low } else { lie.h },
             h_e,
             clf: lie.v,
             delta: sol.delta,
@@ -571,13 +763,17 @@ where
             qp_status: sol.status,
             cbf_active: sol.cbf_active,
             certified,
-            class_violation: observed.class_violation,
+            class_violation: violations.any(),
+            violations,
+            certified_set: set,
+            h_c,
+            since_exo_change: t - trust.exo_since,
             lie,
         };
         if let Some(e) = self.model.take_model_error() {
             return Err(StepError::Model(e));
         }
-        if c.mode == Mode::DobsccSampled && held.psi == f64::NEG_INFINITY {
+        if sampled && held.psi == f64::NEG_INFINITY {
             return Err(StepError::HoldUnbounded { period: c.period });
         }
         check_outputs(&out, &observed.xi_hat)?;
@@ -586,15 +782,82 @@ where
             Pending {
                 sample: Sample { t, x: *x, w: *w, u },
                 xi_hat: observed.xi_hat,
-                envelope: observed.envelope,
+                envelope,
                 new_design: observed.new_design,
                 command: u_command,
-                certified,
+                // The run-level flag: certified at every sample so far.
+                certified: certified && (self.count == 0 || self.certified),
                 hint: held.hint,
-                // A window's guarantee needs only its own start bound and psi >= 0 in class.
-                window: held.window.filter(|_| !observed.class_violation),
+                // A window's guarantee needs its own start bound and psi >= 0 in class.
+                window: held.window.filter(|_| set != CertifiedSet::None),
+                trust,
             },
         ))
+    }
+
+    /// The envelope every in-class disturbance state meets around the estimate `xi_hat`:
+    /// block b within its class radius plus |W_b xi_hat_b| (what the first sample starts from).
+    fn class_envelope(&self, xi_hat: &SVector<f64, Q>) -> ErrorEnvelope<Q> {
+        let exo = &self.observer.exo;
+        let w_hat = exo.weight * xi_hat;
+        let mut radii = [0.0; MAX_BLOCKS];
+        for (b, &(start, len)) in exo.blocks.iter().enumerate() {
+            radii[b] = (self.config.class_radii[b] + w_hat.rows(start, len).norm()) * (1.0 + 1e-12);
+        }
+        ErrorEnvelope::new(radii)
+    }
+
+    /// The QP's solution, certified in mode 2, with the observer's error bound `e_bound`.
+    #[inline]
+    fn sample_with(
+        &self,
+        (t, x, w): (f64, &SVector<f64, N>, &M::Exo),
+        (qp, solved, lie): (&CbfClfQp, crate::qp::QpSolution, &LieDerivatives),
+        (compensation, d_hat, e_bound): (f64, f64, f64),
+        carry: Option<CertifiedWindow>,
+        kept: (CertifiedSet, bool),
+    ) -> SampleResult {
+        let c = &self.config;
+        let mut sol = solved;
+        // Where the certificate starts: its barrier at x_k rounded down, given d_k in
+        // d_hat +- e_bound.
+        let d_now = Interval::around(d_hat, e_bound);
+        let sampled = c.mode == Mode::DobsccSampled;
+        let h_low = if sampled {
+            self.model.h_lower_given(x, w, d_now)
+        } else {
+            self.model.h_lower(x, w)
+        };
+        let collision = self.model.collision_barrier();
+        let h_c = collision.as_ref().map_or(lie.h, |m| m.h(x, w));
+        let mut held = Certified {
+            phi: 0.0,
+            psi: 0.0,
+            window: None,
+            fallback_command: None,
+            hint: self.hint,
+            set: CertifiedSet::None,
+        };
+        if sampled {
+            held = self.certify(
+                (t, x, w),
+                qp,
+                &mut sol,
+                lie,
+                (h_low, compensation, d_hat, e_bound),
+                (collision.as_ref(), carry),
+                kept,
+            );
+        } else if sol.status != QpStatus::Solved {
+            Self::fallback(qp, lie, &mut sol);
+        }
+        SampleResult {
+            sol,
+            held,
+            h_low,
+            h_c,
+            e_bound,
+        }
     }
 
     /// The sampled observer (8): advanced over the last hold, or only predicting when the plant
@@ -605,6 +868,7 @@ where
         t: f64,
         x: &SVector<f64, N>,
         w: &M::Exo,
+        announced_change: bool,
     ) -> Result<ObserverStep<Q>, StepError> {
         let c = &self.config;
         let Some(last) = &self.last else {
@@ -612,7 +876,10 @@ where
                 xi_hat: c.xi_hat0,
                 envelope: self.envelope,
                 new_design: None,
-                class_violation: false,
+                violations: Violations {
+                    exo_changed: true,
+                    ..Violations::default()
+                },
             });
         };
         let dt = t - last.t;
@@ -635,11 +902,20 @@ where
         // The input the plant applied over the last hold (the resting input, unknown here,
         // before the first command reached it).
         let applied = self.applied_over(self.count - 1);
-        let mut class_violation = c.mode == Mode::DobsccSampled
-            && !(self.model.exo_consistent(&last.w, w, dt)
-                && self
+        let sampled = c.mode == Mode::DobsccSampled;
+        // A new exogenous source (a new lead) is no fault of the class: its rate check
+        // restarts here.
+        let exo_changed =
+            announced_change || self.model.exo_changed((&last.x, &last.w), (x, w), dt);
+        let mut violations = Violations {
+            exo_rate: sampled && !exo_changed && !self.model.exo_consistent(&last.w, w, dt),
+            input_response: sampled
+                && !self
                     .model
-                    .input_response_consistent((&last.x, &last.w), (x, w), applied, dt));
+                    .input_response_consistent((&last.x, &last.w), (x, w), applied, dt),
+            innovation: false,
+            exo_changed,
+        };
         let (y, f, k, q) = if in_model && !design.predicts_only {
             let measured = DisturbanceObserver::<Q>::disturbance_integral(
                 &self.model,
@@ -663,12 +939,10 @@ where
             let (moved, integral) = self.unmodelled_change((&last.x, &last.w), (x, w), dt);
             let q = q + integral;
             let innovation = measured.y - (design.c_gamma * self.observer.xi_hat)[0];
-            if !self
-                .envelope
-                .innovation_consistent(&self.observer.exo, &design, innovation, q)
-            {
-                class_violation = true;
-            }
+            violations.innovation =
+                !self
+                    .envelope
+                    .innovation_consistent(&self.observer.exo, &design, innovation, q);
             (Some(measured.y), design.f, design.k, (q, moved))
         } else {
             let (moved, _) = self.unmodelled_change((&last.x, &last.w), (x, w), dt);
@@ -679,7 +953,7 @@ where
             xi_hat: self.observer.advanced(&design, y),
             envelope,
             new_design: is_new.then_some(design),
-            class_violation,
+            violations,
         })
     }
 
@@ -740,10 +1014,20 @@ where
         }
     }
 
-    /// Mode 2 (21): the QP's input if the hold certificate psi holds for it, else the certified
-    /// input nearest to it, else the fallback (the model's safest input, or the input with the
-    /// largest certificate). `sample` is (h(x_k) rounded down, k_d d_hat, d_hat, e_bound).
+    /// Mode 2 (21): the QP's input if the hold certificate psi of h holds for it, else the
+    /// certified input nearest to it. Where h is not certified that way (h < 0: a cut-in, a
+    /// bad start; a certificate that would brake harder than the proper response right after
+    /// a new lead; or no input certifies h) and the model has a collision barrier h_c >= h:
+    /// the model's proper response (nearest the QP's input), certifying h or h_c where it does.
+    /// A set the controller keeps (certified at the last sample, the same lead) is kept at
+    /// any cost: the input nearest the response that certifies h_c. A set it does not keep is
+    /// taken up only where the response already certifies it: the follower never brakes harder
+    /// than the response to acquire one. Else the fallback: the model's safest input, or the
+    /// input with the largest certificate. `sample` is (h(x_k) rounded down, k_d d_hat, d_hat,
+    /// e_bound); `keeping` the set kept, `same_exo` whether the exogenous source is the last
+    /// sample's.
     #[inline]
+    #[allow(clippy::too_many_arguments)]
     fn certify(
         &self,
         (t, x, w): (f64, &SVector<f64, N>, &M::Exo),
@@ -751,53 +1035,192 @@ where
         sol: &mut crate::qp::QpSolution,
         lie: &LieDerivatives,
         (h_low, compensation, d_hat, e_bound): (f64, f64, f64, f64),
+        (collision, carry): (Option<&M>, Option<CertifiedWindow>),
+        (keeping, same_exo): (CertifiedSet, bool),
     ) -> Certified {
         let c = &self.config;
         let (u_min, u_max) = self.model.input_bounds();
-        let cert = self.hold_certificate(t, x, w, h_low, compensation, (d_hat, e_bound));
         let preferred = if sol.status == QpStatus::Solved && sol.u.is_finite() {
             sol.u
         } else {
             qp.u_ref.clamp(qp.u_lo, qp.u_hi)
         };
-        let psi_of = cert.psi_fn();
-        let found = feasible_input(&psi_of, preferred, qp.u_lo, qp.u_hi, self.hint);
-        let mut psi = found.psi;
-        let mut fallback_command = None;
-        let u = match found.search {
-            Search::Preferred => preferred,
-            Search::Boundary(u) => {
-                sol.cbf_active = true;
-                u
-            }
-            Search::Infeasible(best) => {
-                sol.status = QpStatus::Infeasible;
-                sol.cbf_active = true;
-                match self.model.safest_input(x, w) {
-                    Some(u) => {
-                        fallback_command = Some(u.clamp(u_min, u_max));
-                        psi = psi_of(u - compensation);
-                        u - compensation
-                    }
-                    None => best,
+        let estimate = (d_hat, e_bound);
+        let carry_h = carry.filter(|w| w.set == CertifiedSet::Barrier);
+        // The proper response's inputs, nearest the QP's (its objective is convex in u_bar
+        // alone: the optimum over an interval is the clamp of the optimum).
+        let response = collision.map(|_| {
+            let last = self
+                .last
+                .as_ref()
+                .filter(|_| same_exo)
+                .map(|s| (&s.w, t - s.t));
+            match self.model.proper_response(x, w, last, d_hat, c.period) {
+                Some(r) => {
+                    let lo = (r.lo - compensation).clamp(qp.u_lo, qp.u_hi);
+                    (lo, (r.hi - compensation).clamp(lo, qp.u_hi))
                 }
+                None => (qp.u_lo, qp.u_hi),
+            }
+        });
+        let responding = response.map(|(lo, hi)| preferred.clamp(lo, hi));
+        // The hardest the follower spends to take up a set it does not keep.
+        let budget = response.map(|(lo, _)| preferred.min(lo));
+        let certified = |sol: &mut crate::qp::QpSolution,
+                         u: f64,
+                         psi: f64,
+                         phi: f64,
+                         window: Option<CertifiedWindow>,
+                         hint,
+                         set| {
+            sol.status = QpStatus::Solved;
+            sol.u = u;
+            sol.delta = qp.slack_for(u);
+            Certified {
+                phi,
+                psi,
+                window: window.filter(|_| psi >= 0.0),
+                fallback_command: None,
+                hint,
+                set,
             }
         };
-        if sol.status != QpStatus::Infeasible {
-            sol.status = QpStatus::Solved;
+        let h_cert = self.hold_certificate(
+            &self.model,
+            (t, x, w),
+            h_low,
+            compensation,
+            estimate,
+            carry_h,
+        );
+        let psi_h = h_cert.psi_fn();
+        let phi_h = |u: f64, psi: f64| lie.lf_h + lie.lg1_h * u + c.rates.beta_c * lie.h - psi;
+        let window_of = |cert: &HoldCertificate<'_, M, N>, set| CertifiedWindow {
+            start: cert.start_time,
+            len: cert.window,
+            h_start: cert.h_start,
+            set,
+        };
+        let mut best = None;
+        if h_low >= 0.0 || collision.is_none() {
+            let found = feasible_input(&psi_h, preferred, qp.u_lo, qp.u_hi, self.hint);
+            let u = match found.search {
+                Search::Preferred => Some(preferred),
+                Search::Boundary(u) => {
+                    sol.cbf_active = true;
+                    Some(u)
+                }
+                Search::Infeasible(u) => {
+                    best = Some((u, found.psi));
+                    None
+                }
+            };
+            // Right after a new lead, h is taken up within the response's budget.
+            let affordable = |u: f64| {
+                keeping == CertifiedSet::Barrier || self.count == 0 || budget.is_none_or(|b| u >= b)
+            };
+            if let Some(u) = u.filter(|&u| affordable(u)) {
+                let window = Some(window_of(&h_cert, CertifiedSet::Barrier));
+                return certified(
+                    sol,
+                    u,
+                    found.psi,
+                    phi_h(u, found.psi),
+                    window,
+                    found.hint,
+                    CertifiedSet::Barrier,
+                );
+            }
         }
+        sol.cbf_active = true;
+        if let (Some(col), Some(responding), Some((lo, hi))) = (collision, responding, response) {
+            // The input nearest the response's that certifies psi, spending at most its budget.
+            let within = |psi: &dyn Fn(f64) -> f64| {
+                let found = feasible_input(psi, responding, lo, hi, None);
+                match found.search {
+                    Search::Preferred => Some((responding, found.psi)),
+                    Search::Boundary(u) => Some((u, found.psi)),
+                    Search::Infeasible(_) => None,
+                }
+            };
+            let response = |sol: &mut crate::qp::QpSolution, psi, phi, window, set| {
+                certified(sol, responding, psi, phi, window, self.hint, set)
+            };
+            if h_low >= 0.0
+                && let Some((u, psi)) = within(&psi_h)
+            {
+                let window = Some(window_of(&h_cert, CertifiedSet::Barrier));
+                let phi = phi_h(u, psi);
+                return certified(sol, u, psi, phi, window, self.hint, CertifiedSet::Barrier);
+            }
+            let d_now = Interval::around(d_hat, e_bound);
+            let h_c_low = col.h_lower_given(x, w, d_now);
+            if h_c_low < 0.0 && keeping == CertifiedSet::None {
+                // Both sets left with a new lead: the proper response, certified nothing.
+                return response(sol, f64::MIN, 0.0, None, CertifiedSet::None);
+            }
+            if h_c_low >= 0.0 {
+                let col_lie = col.lie(x, w);
+                let phi_c = |u: f64, psi: f64| {
+                    col_lie.lf_h + col_lie.lg1_h * u + c.rates.beta_c * col_lie.h - psi
+                };
+                let cert =
+                    self.hold_certificate(col, (t, x, w), h_c_low, compensation, estimate, carry);
+                let psi_c = cert.psi_fn();
+                let window = Some(window_of(&cert, CertifiedSet::Collision));
+                if keeping == CertifiedSet::None {
+                    return match within(&psi_c) {
+                        Some((u, psi)) => {
+                            let phi = phi_c(u, psi);
+                            certified(sol, u, psi, phi, window, self.hint, CertifiedSet::Collision)
+                        }
+                        None => {
+                            let psi = psi_c(responding);
+                            response(sol, psi, phi_c(responding, psi), None, CertifiedSet::None)
+                        }
+                    };
+                }
+                let found = feasible_input(&psi_c, responding, qp.u_lo, qp.u_hi, None);
+                if let Search::Preferred | Search::Boundary(_) = found.search {
+                    let u = match found.search {
+                        Search::Boundary(u) => u,
+                        _ => responding,
+                    };
+                    let phi = phi_c(u, found.psi);
+                    return certified(
+                        sol,
+                        u,
+                        found.psi,
+                        phi,
+                        window,
+                        self.hint,
+                        CertifiedSet::Collision,
+                    );
+                }
+            }
+        }
+        // A set kept for this lead and nothing certified: the fallback.
+        sol.status = QpStatus::Infeasible;
+        let (u, psi, fallback_command) = match self.model.safest_input(x, w) {
+            Some(u) => (
+                u - compensation,
+                psi_h(u - compensation),
+                Some(u.clamp(u_min, u_max)),
+            ),
+            None => {
+                let (u, psi) = best.unwrap_or_else(|| (preferred, psi_h(preferred)));
+                (u, psi, None)
+            }
+        };
         sol.u = u;
         sol.delta = qp.slack_for(u);
         Certified {
-            phi: lie.lf_h + lie.lg1_h * u + c.rates.beta_c * lie.h - psi,
+            phi: phi_h(u, psi),
             psi,
-            window: (psi >= 0.0).then_some(CertifiedWindow {
-                start: cert.start_time,
-                len: cert.window,
-                h_start: cert.h_start,
-            }),
+            window: None,
             fallback_command,
-            hint: found.hint,
+            hint: self.hint,
+            set: CertifiedSet::None,
         }
     }
 
@@ -833,14 +1256,16 @@ where
 
     /// The hold certificate of the sample (see [`margin`]): the window the command applies over,
     /// after the inputs already decided (`latency_steps`) and in flight (`delay_steps`).
+    /// `model` is the controller's or its collision barrier's; `carry` the last sample's
+    /// certified window of the same barrier (or of h, which bounds h_c).
     fn hold_certificate<'a>(
-        &'a self,
-        t: f64,
-        x: &SVector<f64, N>,
-        w: &M::Exo,
+        &self,
+        model: &'a M,
+        (t, x, w): (f64, &SVector<f64, N>, &M::Exo),
         h: f64,
         compensation: f64,
         (d_hat, e_bound): (f64, f64),
+        carry: Option<CertifiedWindow>,
     ) -> HoldCertificate<'a, M, N> {
         let c = &self.config;
         let (lat, delay, k) = (c.latency_steps, c.delay_steps, self.count);
@@ -853,7 +1278,7 @@ where
         let pre = hold * (first - k) as f64;
         let d_window = Interval::around(d_hat, e_bound + c.dd_max * (pre + window)).clip(d_class);
         let mut cert = HoldCertificate::new(
-            &self.model,
+            model,
             (x, w),
             h,
             c.rates.beta_c,
@@ -861,9 +1286,7 @@ where
             compensation,
             d_window,
         );
-        cert.window_start = self
-            .model
-            .region_given(x, w, Interval::around(d_hat, e_bound));
+        cert.window_start = model.region_given(x, w, Interval::around(d_hat, e_bound));
         // Over the holds before the window, |d(t) - d_hat_k| <= e_bar_k + dd_max (t - t_k)
         // too: the disturbance is as close to the estimate there as in the window (bounding it
         // by the class alone lets a car held at standstill against a large disturbance drive
@@ -874,10 +1297,10 @@ where
             let u = self
                 .applied_over(j)
                 .map(Interval::point)
-                .unwrap_or_else(|| match self.model.resting_input(x) {
+                .unwrap_or_else(|| match model.resting_input(x) {
                     Some(u) => Interval::point(u),
                     None => {
-                        let (lo, hi) = self.model.input_bounds();
+                        let (lo, hi) = model.input_bounds();
                         Interval::new(lo, hi)
                     }
                 });
@@ -887,9 +1310,7 @@ where
         // The last certified window guarantees h at this window's start when it covers it.
         if k > 0
             && first > k
-            && let Some(carried) = self
-                .window
-                .and_then(|w| w.bound_at(t + pre, c.rates.beta_c))
+            && let Some(carried) = carry.and_then(|w| w.bound_at(t + pre, c.rates.beta_c))
         {
             cert.h_start = cert.h_start.max(carried);
         }
@@ -908,6 +1329,7 @@ where
         self.certified = pending.certified;
         self.hint = pending.hint;
         self.window = pending.window;
+        self.trust = pending.trust;
         self.last = Some(pending.sample);
     }
 
@@ -932,6 +1354,7 @@ where
             certified: self.certified,
             hint: self.hint,
             window: self.window,
+            trust: self.trust,
         }
     }
 
@@ -970,6 +1393,14 @@ where
         {
             return bad("certificate search hint is not finite");
         }
+        let t = &s.trust;
+        if t.consistent_holds > 1 << 50
+            || t.barrier_streak > t.collision_streak
+            || t.collision_streak > s.count
+            || !(t.exo_since.is_finite() || s.count == 0)
+        {
+            return bad("certification history is inconsistent");
+        }
         if let Some(w) = s.window
             && !(w.start.is_finite()
                 && w.len.is_finite()
@@ -987,6 +1418,7 @@ where
         self.certified = s.certified;
         self.hint = s.hint;
         self.window = s.window;
+        self.trust = s.trust;
         Ok(())
     }
 }
@@ -1003,11 +1435,12 @@ pub struct ControllerSnapshot<const N: usize, const Q: usize, W> {
     /// Only a starting guess of the next search (any finite value is safe).
     pub hint: Option<BoundaryHint>,
     pub window: Option<CertifiedWindow>,
+    pub trust: Trust,
 }
 
 impl<const N: usize, const Q: usize> ControllerSnapshot<N, Q, f64> {
     /// Numbers written by [`Self::encode`].
-    pub const LEN: usize = 1 + N + 3 + Q + Q * Q + 2 + MAX_BLOCKS + RING + 1 + 1 + 4 + 4;
+    pub const LEN: usize = 1 + N + 3 + Q + Q * Q + 2 + MAX_BLOCKS + RING + 1 + 1 + 4 + 5 + 6;
 
     /// The snapshot as a flat list of numbers (flags as 0/1).
     pub fn encode(&self, out: &mut Vec<f64>) {
@@ -1031,9 +1464,23 @@ impl<const N: usize, const Q: usize> ControllerSnapshot<N, Q, f64> {
         });
         out.extend([h.u, h.slope, h.du, h.dslope]);
         match self.window {
-            Some(w) => out.extend([1.0, w.start, w.len, w.h_start]),
-            None => out.extend([0.0; 4]),
+            Some(w) => out.extend([1.0, w.start, w.len, w.h_start, w.set as u8 as f64]),
+            None => out.extend([0.0; 5]),
         }
+        let t = &self.trust;
+        out.extend([
+            t.envelope_valid as u8 as f64,
+            t.consistent_holds as f64,
+            t.barrier_streak as f64,
+            t.collision_streak as f64,
+            // NaN before the first sample: written as 0 (count 0 says which).
+            if t.exo_since.is_finite() {
+                t.exo_since
+            } else {
+                0.0
+            },
+            t.keeping as u8 as f64,
+        ]);
     }
 
     /// Reads what [`Self::encode`] wrote; flags must be 0 or 1 and the count a small integer.
@@ -1081,12 +1528,34 @@ impl<const N: usize, const Q: usize> ControllerSnapshot<N, Q, f64> {
             du: h[2],
             dslope: h[3],
         });
-        let w = take(4);
-        let window = flag(w[0])?.then_some(CertifiedWindow {
-            start: w[1],
-            len: w[2],
-            h_start: w[3],
-        });
+        let w = take(5);
+        let window = match flag(w[0])? {
+            true => Some(CertifiedWindow {
+                start: w[1],
+                len: w[2],
+                h_start: w[3],
+                set: CertifiedSet::from_index(w[4])
+                    .ok_or_else(|| format!("controller state: certified set {} unknown", w[4]))?,
+            }),
+            false => None,
+        };
+        let tr = take(6);
+        let counter = |v: f64| -> Result<usize, String> {
+            if (0.0..=1e15).contains(&v) && v.fract() == 0.0 {
+                Ok(v as usize)
+            } else {
+                Err(format!("controller state counter {v} is not a count"))
+            }
+        };
+        let trust = Trust {
+            envelope_valid: flag(tr[0])?,
+            consistent_holds: counter(tr[1])?,
+            barrier_streak: counter(tr[2])?,
+            collision_streak: counter(tr[3])?,
+            exo_since: if count == 0.0 { f64::NAN } else { tr[4] },
+            keeping: CertifiedSet::from_index(tr[5])
+                .ok_or_else(|| format!("controller state: kept set {} unknown", tr[5]))?,
+        };
         Ok(Self {
             last: has_last.then_some((twu[0], x, twu[1], twu[2])),
             xi_hat,
@@ -1101,6 +1570,7 @@ impl<const N: usize, const Q: usize> ControllerSnapshot<N, Q, f64> {
             certified,
             hint,
             window,
+            trust,
         })
     }
 }

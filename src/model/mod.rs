@@ -174,6 +174,66 @@ pub trait ControlAffine<const N: usize> {
         dd_max: f64,
     ) -> SVector<f64, N>;
 
+    /// The collision barrier h_c of this model: the same model with `h_c` in place of `h`,
+    /// `h <= h_c` everywhere (for the ACC: the braking-distance barrier without its headway
+    /// term). When h < 0 (a cut-in, a bad start) the controller certifies h_c >= 0 over the
+    /// hold instead of h and restores h through [`ControlAffine::proper_response`]. `None`:
+    /// the model has one barrier and falls back to its safest input.
+    fn collision_barrier(&self) -> Option<Self>
+    where
+        Self: Sized,
+    {
+        None
+    }
+
+    /// Outside the safe set (h < 0), the applied inputs of the model's proper response from
+    /// the sample `(x, w)` with the disturbance estimate `d_hat`: its upper end the least
+    /// intervention that stops the approach to the collision set (with the exogenous signal
+    /// held at its value) and restores h at the model's rate; its lower end the most the
+    /// controller spends to take up a certificate it does not hold. The controller chooses
+    /// inside it (nearest its tracking input) and certifies h or h_c where it can. `None`: any
+    /// input.
+    /// `last` is the previous sample's exogenous signal and the time since (None at the first
+    /// sample and right after a new source): for the ACC, the lead's braking measured.
+    fn proper_response(
+        &self,
+        _x: &SVector<f64, N>,
+        _w: &Self::Exo,
+        _last: Option<(&Self::Exo, f64)>,
+        _d_hat: f64,
+        _period: f64,
+    ) -> Option<Interval> {
+        None
+    }
+
+    /// The measurements show a new exogenous source between two samples (for the ACC, a new
+    /// lead: the gap or the lead's speed jumped by more than any motion of one lead allows).
+    /// The controller then restarts its checks of the exogenous signal instead of counting
+    /// the jump against the class.
+    fn exo_changed(
+        &self,
+        _sample0: (&SVector<f64, N>, &Self::Exo),
+        _sample1: (&SVector<f64, N>, &Self::Exo),
+        _dt: f64,
+    ) -> bool {
+        false
+    }
+
+    /// What [`ControlAffine::exo_consistent`] checks, named for a log message.
+    fn exo_class_text(&self) -> &'static str {
+        "the measured exogenous input moved faster than its declared rate bound"
+    }
+
+    /// What the innovation check of the observer checks, named for a log message.
+    fn disturbance_class_text(&self) -> &'static str {
+        "the measured disturbance integral is inconsistent with the declared disturbance class (its exosystem, d_max, dd_max)"
+    }
+
+    /// What [`ControlAffine::input_response_consistent`] checks, named for a log message.
+    fn input_response_text(&self) -> &'static str {
+        "the plant's response to the applied input is outside its declared class"
+    }
+
     /// A domain error the model's equations raised since the last call (a function's argument
     /// outside its domain), naming the function and the equation. Models without such
     /// functions never raise one.

@@ -20,11 +20,12 @@ int main(void) {
         fprintf(stderr, "create failed: %s\n", err);
         return 1;
     }
-    CHECK(dobscc_controller_input_count(c) == 4 && strcmp(dobscc_controller_input_name(c, 3), "F") == 0,
-          "four measurements, the force last");
+    CHECK(dobscc_controller_input_count(c) == 5 && strcmp(dobscc_controller_input_name(c, 3), "F") == 0 &&
+              strcmp(dobscc_controller_input_name(c, 4), "lead_changed") == 0,
+          "five measurements: the force, then whether the lead changed");
     DobsccStepResult r;
-    const double beyond[4] = {20.0, 100.0, 14.0, 1e5};
-    CHECK(dobscc_controller_sample(c, 0.0, beyond, 4, &r) != DOBSCC_OK &&
+    const double beyond[5] = {20.0, 100.0, 14.0, 1e5, 0.0};
+    CHECK(dobscc_controller_sample(c, 0.0, beyond, 5, &r) != DOBSCC_OK &&
               strstr(dobscc_last_error(c), "saturation") != NULL,
           "a force beyond the saturation refused: %s", dobscc_last_error(c));
     const double m = 1800.0, g = 9.81, tau = 0.3, dt = 1e-3;
@@ -39,8 +40,8 @@ int main(void) {
     for (int tick = 0; tick < 25000; tick++) {
         double t = tick * dt;
         if (tick % 10 == 0) {
-            const double y[4] = {v, z, v_l, force};
-            if (dobscc_controller_sample(c, t, y, 4, &r) != DOBSCC_OK) {
+            const double y[5] = {v, z, v_l, force, 0.0};
+            if (dobscc_controller_sample(c, t, y, 5, &r) != DOBSCC_OK) {
                 fprintf(stderr, "sample failed at t = %g: %s\n", t, dobscc_last_error(c));
                 return 1;
             }

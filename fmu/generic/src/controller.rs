@@ -4,6 +4,7 @@
 
 use std::marker::PhantomData;
 
+use dobscc::controller::CertifiedSet;
 use dobscc::qp::QpStatus;
 use dobscc::setup::{ControllerSetup, OUTPUTS, SampledController, check_inputs};
 use dobscc::{Mode, StepOutput};
@@ -101,10 +102,29 @@ impl<S: ControllerSetup> ControllerFmu<S> {
             ));
         }
         let controller = self.controller.as_mut().ok_or("controller not built")?;
-        if out.class_violation && controller.certified() {
+        let was = self.committed.map(|o| o.certified_set);
+        if out.class_violation && was != Some(CertifiedSet::None) {
             log.warning(&format!(
-                "t = {time}: the measured disturbance integral is inconsistent with the declared disturbance class (its exosystem, d_max, dd_max): the run is no longer certified"
+                "t = {time}: {}: not certified until the class holds again",
+                controller.violation_text(&out.violations)
             ));
+        }
+        if S::mode(&self.params) == Mode::DobsccSampled
+            && was.is_some_and(|w| w != out.certified_set)
+        {
+            let hu = units.barrier;
+            let what = match out.certified_set {
+                CertifiedSet::Barrier => format!("h = {:.4} {hu} certified again", out.h),
+                CertifiedSet::Collision => format!(
+                    "h = {:.4} {hu}: the collision barrier h_c = {:.4} {hu} is certified while h is restored",
+                    out.h, out.h_c
+                ),
+                CertifiedSet::None => format!(
+                    "h = {:.4} {hu}, h_c = {:.4} {hu}: no set certified",
+                    out.h, out.h_c
+                ),
+            };
+            log.event(&format!("t = {time}: {what}"));
         }
         controller.commit(pending);
         self.committed = Some(out);
@@ -145,6 +165,7 @@ impl<S: ControllerSetup> FmuModel for ControllerFmu<S> {
         let units = S::units();
         let names: Vec<&'static str> = S::inputs().iter().map(|i| i.name).collect();
         let mut vars: Vec<Variable<Self>> = Vec::new();
+        let mut late_inputs: Vec<Variable<Self>> = Vec::new();
         for (k, spec) in S::inputs().iter().enumerate() {
             let mut var = input(
                 spec.name,
@@ -158,12 +179,16 @@ impl<S: ControllerSetup> FmuModel for ControllerFmu<S> {
                 },
             );
             (var.min, var.max) = (Some(spec.min), Some(spec.max));
-            vars.push(var);
+            if spec.after_parameters {
+                late_inputs.push(var);
+            } else {
+                vars.push(var);
+            }
         }
         let out_var = |o: &'static dobscc::setup::OutputSpec| {
             output(
                 o.name,
-                if o.is_flag() {
+                if o.is_integer() {
                     Kind::Integer
                 } else {
                     Kind::Real
@@ -189,6 +214,7 @@ impl<S: ControllerSetup> FmuModel for ControllerFmu<S> {
             ));
         }
         vars.extend(OUTPUTS.iter().filter(|o| o.after_parameters).map(out_var));
+        vars.extend(late_inputs);
         vars
     }
 
@@ -398,7 +424,7 @@ fn held_from(h: &[f64], (u_min, u_max): (f64, f64)) -> Result<StepOutput, String
         || OUTPUTS
             .iter()
             .zip(outputs)
-            .any(|(spec, v)| spec.is_flag() && !flag(*v))
+            .any(|(spec, v)| spec.is_integer() && !spec.valid(*v))
     {
         return Err("held flags are invalid".into());
     }
@@ -449,7 +475,7 @@ mod tests {
         }
         assert_eq!((back.u_command, back.cbf_active), (-2.5, true));
         let mut bad = numbers.clone();
-        let flag = OUTPUTS.iter().position(|s| s.is_flag()).unwrap();
+        let flag = OUTPUTS.iter().position(|s| s.is_integer()).unwrap();
         bad[flag] = 0.5;
         assert!(held_from(&bad, (-10.0, 10.0)).is_err());
         assert!(

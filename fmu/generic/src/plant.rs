@@ -32,7 +32,9 @@ impl<P: PlantSetup> FmuModel for PlantFmu<P> {
         );
         (u.min, u.max) = (Some(spec.min), Some(spec.max));
         let mut vars = vec![u];
-        vars.extend(P::outputs().into_iter().map(|o| {
+        let (late, early): (Vec<_>, Vec<_>) =
+            P::outputs().into_iter().partition(|o| o.after_parameters);
+        let out_var = |o: dobscc::setup::PlantOutput<P>| {
             output(
                 o.name,
                 Kind::Real,
@@ -41,7 +43,8 @@ impl<P: PlantSetup> FmuModel for PlantFmu<P> {
                 Vec::new(),
                 move |m: &Self| (o.get)(&m.plant),
             )
-        }));
+        };
+        vars.extend(early.into_iter().map(out_var));
         for spec in P::params() {
             vars.push(parameter(
                 spec,
@@ -51,6 +54,7 @@ impl<P: PlantSetup> FmuModel for PlantFmu<P> {
                 |_| {},
             ));
         }
+        vars.extend(late.into_iter().map(out_var));
         vars
     }
 

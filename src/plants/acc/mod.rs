@@ -5,6 +5,7 @@
 pub mod entry;
 pub mod model;
 pub mod params;
+pub mod response;
 pub mod vehicle;
 
 pub use entry::AccEntry;

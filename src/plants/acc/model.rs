@@ -20,6 +20,8 @@ use crate::dual::Scalar;
 use crate::interval::{Interval, SMALLEST, add_up, around_rounded, mul_up};
 use crate::model::{ControlAffine, HoldSegment, ObserverGain};
 
+use super::response::{Approach, Response, new_lead};
+
 pub type AccState = Vector3<f64>;
 
 /// Indices into the ACC state `[p, v, z]`.
@@ -58,6 +60,8 @@ pub struct AccModel {
     pub a_lead_max: f64,
     /// Guaranteed braking deceleration b_e of the follower (braking-distance barrier).
     pub b_e: f64,
+    /// The response outside the safe set ([`super::response`]).
+    pub response: Response,
 }
 
 impl Default for AccModel {
@@ -77,6 +81,10 @@ impl Default for AccModel {
             d_standstill: 2.0,
             a_lead_max: 0.0,
             b_e: 9.81,
+            response: Response {
+                rate: 1.0,
+                a_comfort: 2.0,
+            },
         }
     }
 }
@@ -362,6 +370,57 @@ impl ControlAffine<3> for AccModel {
                 reached: AccRegion { v, v_l },
             }
         }
+    }
+
+    /// The barrier without its headway term: (30) or the braking distance with T_h = 0.
+    fn collision_barrier(&self) -> Option<Self> {
+        Some(Self { t_h: 0.0, ..*self })
+    }
+
+    /// The response of [`super::response`] as a force: `m a + F_r(v) - g d_hat`.
+    fn proper_response(
+        &self,
+        x: &AccState,
+        v_l: &f64,
+        last: Option<(&f64, f64)>,
+        d_hat: f64,
+        period: f64,
+    ) -> Option<Interval> {
+        let v = x[V].max(0.0);
+        let standstill = match self.barrier {
+            Barrier::Paper => 0.0,
+            Barrier::BrakingDistance => self.d_standstill,
+        };
+        let approach = Approach {
+            v,
+            v_l: *v_l,
+            free_gap: x[Z] - standstill,
+            dh_dv: self.dh_dv(v, *v_l),
+            reaction: period,
+            lead_braking: super::response::lead_braking(*v_l, last),
+        };
+        let force = |a: f64| self.m * a + self.drag(v) - self.g * d_hat;
+        Some(self.response.inputs(&approach, force, self.input_bounds()))
+    }
+
+    fn exo_changed(
+        &self,
+        (x0, v_l0): (&AccState, &f64),
+        (x1, v_l1): (&AccState, &f64),
+        dt: f64,
+    ) -> bool {
+        let accel =
+            (self.c_a + 2.0 * self.c_d) * self.g + self.drag(x0[V].abs().max(x1[V].abs())) / self.m;
+        new_lead(
+            (x0[V], x0[Z], *v_l0),
+            (x1[V], x1[Z], *v_l1),
+            dt,
+            (self.a_lead_max, accel),
+        )
+    }
+
+    fn exo_class_text(&self) -> &'static str {
+        "the lead's speed v_l changed faster than a_lead_max allows (a lead braking or accelerating harder than its class)"
     }
 
     /// The lead's speed may change by at most a_lead_max dt between samples, and is never negative.

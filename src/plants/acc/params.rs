@@ -194,6 +194,41 @@ pub mod rows {
         [0.0, 1e9],
     )
     .above_min();
+    pub const CUT_IN_GAP: Row = Row::new(
+        "cut_in_gap",
+        "m",
+        "A car cutting in: at t = cut_in_t the lead is replaced by a car cut_in_gap ahead of the follower, driving on at cut_in_v (the plant's output lead_changed is 1 after that step); 0 = no cut-in",
+        0.0,
+        [0.0, 1e5],
+    );
+    pub const CUT_IN_T: Row = Row::new(
+        "cut_in_t",
+        "s",
+        "Time of the cut-in (cut_in_gap > 0)",
+        5.0,
+        [0.0, 1e6],
+    );
+    pub const CUT_IN_V: Row = Row::new(
+        "cut_in_v",
+        "m/s",
+        "Speed of the car that cuts in, held from then on (cut_in_gap > 0)",
+        14.0,
+        [0.0, 150.0],
+    );
+    pub const H_RESTORE_RATE: Row = Row::new(
+        "h_restore_rate",
+        "m/s",
+        "Outside the safe set (h < 0: a cut-in, a bad start): the rate h is restored at, h' >= h_restore_rate with the lead at its present speed, while that takes at most a_comfort",
+        2.0,
+        [0.0, 100.0],
+    );
+    pub const A_COMFORT: Row = Row::new(
+        "a_comfort",
+        "m/s2",
+        "Outside the safe set (h < 0, or right after a new lead): the largest deceleration spent on restoring h, or on taking up the certificate of h or h_c, beyond what stopping the closing on the lead needs (a certificate already held may need more)",
+        2.5,
+        [0.0, 100.0],
+    );
     pub const D_BIAS_MAX: Row = Row::new(
         "d_bias_max",
         "kg",
@@ -239,6 +274,7 @@ crate::params! {
         /// Disturbance model: 0 = harmonic of frequency omega (31); 1 = constant bias plus that harmonic, |bias| <= d_bias_max
         exo_bias "exo_bias": "1" = 1.0, [0.0, 1.0], integer;
         d_standstill, a_lead_max, d_bias_max = rows::{D_STANDSTILL, A_LEAD_MAX, D_BIAS_MAX};
+        h_restore_rate, a_comfort = rows::{H_RESTORE_RATE, A_COMFORT};
     }
 }
 
@@ -292,6 +328,15 @@ impl AccControllerParams {
             d_standstill: self.d_standstill,
             a_lead_max: self.a_lead_max,
             b_e: self.braking_decel(),
+            response: self.response(),
+        }
+    }
+
+    /// The follower's response outside the safe set.
+    pub fn response(&self) -> super::response::Response {
+        super::response::Response {
+            rate: self.h_restore_rate,
+            a_comfort: self.a_comfort,
         }
     }
 
@@ -326,15 +371,24 @@ pub mod inputs {
         14.0,
         [-50.0, 150.0],
     );
+    pub const LEAD_CHANGED: InputSpec = InputSpec::new(
+        "lead_changed",
+        "1",
+        "1 at a sample where the lead vehicle is a new one (a cut-in, a cut-out, a lane change, the lead leaving the road, the first lead appearing), else 0: the lead's checks restart there instead of counting the jump against its class (a jump in the gap or the lead's speed beyond what one lead can do is detected without it)",
+        0.0,
+        [0.0, 1.0],
+    )
+    .after_parameters();
+
+    /// `lead_changed` set (at or above 1/2).
+    pub fn lead_changed(value: f64) -> bool {
+        value >= 0.5
+    }
 }
 
-/// The controller's measurements (speed, gap, lead speed), in this order.
-pub static CONTROLLER_INPUTS: [InputSpec; 3] = [inputs::V, inputs::Z, inputs::V_L];
-
-/// Checks a measurement (v, z, v_l) against [`CONTROLLER_INPUTS`].
-pub fn check_measurements(values: [f64; 3]) -> Result<(), String> {
-    crate::setup::check_inputs(&CONTROLLER_INPUTS, &values)
-}
+/// The controller's measurements (speed, gap, lead speed, lead changed), in this order.
+pub static CONTROLLER_INPUTS: [InputSpec; 4] =
+    [inputs::V, inputs::Z, inputs::V_L, inputs::LEAD_CHANGED];
 
 /// Adaptive cruise control as a plant of the contract.
 pub struct Acc;
@@ -364,6 +418,9 @@ impl Plant<3> for Acc {
     const INPUTS: &'static [InputSpec] = &CONTROLLER_INPUTS;
     fn split(y: &[f64]) -> (SVector<f64, 3>, f64) {
         (vector![0.0, y[0], y[1]], y[2])
+    }
+    fn announced_change(y: &[f64]) -> bool {
+        y.get(3).is_some_and(|v| inputs::lead_changed(*v))
     }
     fn model(p: &AccControllerParams) -> AccModel {
         p.model()
@@ -471,6 +528,7 @@ crate::params! {
         barrier, d_standstill, a_lead_max = rows::{BARRIER, D_STANDSTILL, A_LEAD_MAX};
         d_max, d_bias_max = rows::{D_MAX, D_BIAS_MAX};
         lead_accel, lead_hold, dist_phase = rows::{LEAD_ACCEL, LEAD_HOLD, DIST_PHASE};
+        cut_in_gap, cut_in_t, cut_in_v = rows::{CUT_IN_GAP, CUT_IN_T, CUT_IN_V};
     }
 }
 

@@ -37,10 +37,11 @@ impl AccVehicle {
         Self { params, x }
     }
 
-    /// Lead vehicle speed at time t (the profiles of `lead_profile`).
+    /// Lead vehicle speed at time t (the profiles of `lead_profile`; the new lead's after a
+    /// cut-in).
     pub fn lead_speed(&self, t: f64) -> f64 {
         let p = &self.params;
-        LeadProfile {
+        let before = LeadProfile {
             profile: p.lead_profile,
             v_l0: p.v_l0,
             v_l_min: p.v_l_min,
@@ -50,7 +51,17 @@ impl AccVehicle {
             hold: p.lead_hold,
             ramp: 0.0,
         }
-        .speed(t)
+        .speed(t);
+        self.cut_in().speed(t, before)
+    }
+
+    pub fn cut_in(&self) -> CutIn {
+        let p = &self.params;
+        CutIn {
+            gap: p.cut_in_gap,
+            t: p.cut_in_t,
+            v: p.cut_in_v,
+        }
     }
 
     /// The true disturbance dtheta(t) = dist_bias + dist_amp cos(2 pi dist_freq t + dist_phase).
@@ -99,7 +110,30 @@ impl AccVehicle {
 
     /// [`Self::advance`], also reporting `min (h(t) - h(t_k) exp(-beta_c (t - t_k)))` over the
     /// sub-step points: a certified hold (psi >= 0, h' + beta_c h >= 0 throughout) keeps it >= 0.
+    /// A cut-in inside the step splits it: the gap jumps at cut_in_t (the decay margin is the
+    /// one before the jump, where the old lead's certificate ended).
     pub fn advance_decaying(
+        &mut self,
+        t: f64,
+        dt: f64,
+        u: f64,
+        beta_c: f64,
+    ) -> Result<HoldReport, String> {
+        let Some(tc) = self.cut_in().within(t, dt) else {
+            return self.advance_piece(t, dt, u, beta_c);
+        };
+        let mut before = self.clone();
+        before.params.cut_in_gap = 0.0;
+        let first = before.advance_piece(t, tc - t, u, beta_c)?;
+        let mut after = self.clone();
+        after.x = before.x;
+        after.x[Z] = self.params.cut_in_gap;
+        let second = after.advance_piece(tc, t + dt - tc, u, beta_c)?;
+        *self = after;
+        Ok(first.then(&second))
+    }
+
+    fn advance_piece(
         &mut self,
         t: f64,
         dt: f64,
@@ -117,6 +151,7 @@ impl AccVehicle {
             } else {
                 f64::INFINITY
             },
+            lead_changed: false,
         };
         if !(dt > 0.0) {
             return Ok(best);
@@ -169,6 +204,33 @@ impl AccVehicle {
         })?;
         self.x = x;
         Ok(best)
+    }
+}
+
+/// A car cutting in (rows `cut_in_gap`, `cut_in_t`, `cut_in_v`): at `t` the lead is replaced
+/// by one `gap` ahead of the follower, driving on at `v`. `gap = 0`: none.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CutIn {
+    pub gap: f64,
+    pub t: f64,
+    pub v: f64,
+}
+
+impl CutIn {
+    fn active(&self) -> bool {
+        self.gap > 0.0
+    }
+    /// The lead's speed at `s`, `before` the old lead's.
+    pub fn speed(&self, s: f64, before: f64) -> f64 {
+        if self.active() && s >= self.t {
+            self.v
+        } else {
+            before
+        }
+    }
+    /// The cut-in's time when it falls in the step `(t, t + dt]`.
+    pub fn within(&self, t: f64, dt: f64) -> Option<f64> {
+        (self.active() && t < self.t && self.t <= t + dt).then_some(self.t)
     }
 }
 
@@ -250,6 +312,28 @@ pub struct HoldReport {
     /// Smallest gap while both cars stood still (follower below [`STOPPED`], lead at rest;
     /// infinite if they never did).
     pub z_min_stopped: f64,
+    /// A new lead cut in during the hold.
+    pub lead_changed: bool,
+}
+
+impl HoldReport {
+    /// This piece of a hold followed by `next` (a new lead from its start): the extremes of
+    /// both, the decay margin of this one.
+    fn then(&self, next: &Self) -> Self {
+        let (h_min, t_h_min) = if next.h_min < self.h_min {
+            (next.h_min, next.t_h_min)
+        } else {
+            (self.h_min, self.t_h_min)
+        };
+        Self {
+            decay_margin: self.decay_margin,
+            h_min,
+            t_h_min,
+            z_min: self.z_min.min(next.z_min),
+            z_min_stopped: self.z_min_stopped.min(next.z_min_stopped),
+            lead_changed: true,
+        }
+    }
 }
 
 /// One sample of the closed loop: the vehicle at the sample, the controller's outputs
@@ -418,6 +502,7 @@ pub fn simulate_with_steps(
     let mut min_decay_margin = f64::INFINITY;
     let mut t = 0.0;
     let mut k = 0;
+    let mut lead_changed = false;
     while t < t_end - 1e-9 * period {
         // The hold is step(k) <= T_s (shorter at the end) and the clock advances by t + dt, as an
         // FMI master steps an FMU (which ends each step at exactly t + h).
@@ -428,10 +513,11 @@ pub fn simulate_with_steps(
         k += 1;
         let v_l = plant.lead_speed(t);
         let x = plant.x;
-        let out = controller
-            .step(t, x[V], x[Z], v_l)
+        let measured = [x[V], x[Z], v_l, lead_changed as u8 as f64];
+        let out = crate::setup::SampledController::step(&mut controller, t, &measured)
             .map_err(|e| format!("t = {t}: {e}"))?;
         let hold = plant.advance_decaying(t, dt, out.u, ctrl.beta_c)?;
+        lead_changed = hold.lead_changed;
         if out.certified {
             // Relative to h's size: the plant's integration and h's evaluation round.
             let scale = 1.0 + out.h.abs() + plant.x[Z].abs();
@@ -523,14 +609,13 @@ static ACC_PLANT_INFO: SetupInfo = SetupInfo {
     default_step: 0.01,
 };
 
-static ACC_PLANT_INPUT: InputSpec = InputSpec {
-    name: "u",
-    unit: "N",
-    description: "Wheel force applied to the follower",
-    start: 0.0,
-    min: -U_LIMIT,
-    max: U_LIMIT,
-};
+static ACC_PLANT_INPUT: InputSpec = InputSpec::new(
+    "u",
+    "N",
+    "Wheel force applied to the follower",
+    0.0,
+    [-U_LIMIT, U_LIMIT],
+);
 
 fn acc_plant_outputs() -> Vec<PlantOutput<AccPlant>> {
     vec![
@@ -560,6 +645,13 @@ fn acc_plant_outputs() -> Vec<PlantOutput<AccPlant>> {
             "Minimum of h over the last communication step (RK4 sub-step points)",
             |m: &AccPlant| m.last.h_min,
         ),
+        PlantOutput::new(
+            "lead_changed",
+            "1",
+            "1 when a new lead cut in during the last communication step (cut_in_gap), else 0",
+            |m: &AccPlant| m.last.lead_changed as u8 as f64,
+        )
+        .after_parameters(),
     ]
 }
 
@@ -584,6 +676,7 @@ impl PlantSetup for AccPlant {
                 t_h_min: t0,
                 z_min: vehicle.x[Z],
                 z_min_stopped: f64::INFINITY,
+                lead_changed: false,
             },
             vehicle,
             time: t0,
@@ -606,9 +699,10 @@ impl PlantSetup for AccPlant {
     fn save(&self, out: &mut Vec<f64>) {
         let x = self.vehicle.x;
         out.extend([self.time, self.last.h_min, x[P], x[V], x[Z]]);
+        out.push(self.last.lead_changed as u8 as f64);
     }
     fn load(&mut self, r: &[f64]) -> Result<(), String> {
-        if r.len() != 5 || r.iter().any(|v| !v.is_finite()) {
+        if r.len() != 6 || r.iter().any(|v| !v.is_finite()) || !(r[5] == 0.0 || r[5] == 1.0) {
             return Err(
                 "serialized AccVehicle state has the wrong length or non-finite numbers".into(),
             );
@@ -620,6 +714,7 @@ impl PlantSetup for AccPlant {
         self.last.h_min = r[1];
         self.last.t_h_min = r[0];
         self.vehicle.x = vector![r[2], r[3], r[4]];
+        self.last.lead_changed = r[5] == 1.0;
         Ok(())
     }
 }

@@ -140,6 +140,39 @@ impl ControlAffine<4> for PowertrainModel {
             _ => unbounded(start),
         }
     }
+    fn collision_barrier(&self) -> Option<Self> {
+        on!(self, m => m.collision_barrier().map(Self::Lag),
+            m.collision_barrier().map(Self::Instant))
+    }
+    fn proper_response(
+        &self,
+        x: &AccLagState,
+        w: &f64,
+        last: Option<(&f64, f64)>,
+        d_hat: f64,
+        period: f64,
+    ) -> Option<Interval> {
+        on!(self, m => m.proper_response(x, w, last, d_hat, period),
+            m.proper_response(&three(x), w, last, d_hat, period))
+    }
+    fn exo_changed(
+        &self,
+        (x0, w0): (&AccLagState, &f64),
+        (x1, w1): (&AccLagState, &f64),
+        dt: f64,
+    ) -> bool {
+        on!(self, m => m.exo_changed((x0, w0), (x1, w1), dt),
+            m.exo_changed((&three(x0), w0), (&three(x1), w1), dt))
+    }
+    fn exo_class_text(&self) -> &'static str {
+        on!(self, m => m.exo_class_text(), m.exo_class_text())
+    }
+    fn input_response_text(&self) -> &'static str {
+        on!(self, m => m.input_response_text(), m.input_response_text())
+    }
+    fn disturbance_class_text(&self) -> &'static str {
+        on!(self, m => m.disturbance_class_text(), m.disturbance_class_text())
+    }
     fn exo_consistent(&self, w0: &f64, w1: &f64, dt: f64) -> bool {
         on!(self, m => m.exo_consistent(w0, w1, dt), m.exo_consistent(w0, w1, dt))
     }

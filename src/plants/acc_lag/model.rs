@@ -26,6 +26,7 @@ use nalgebra::{Vector4, vector};
 
 use crate::interval::Interval;
 use crate::model::{ControlAffine, HoldSegment};
+use crate::plants::acc::response::{Approach, Response, new_lead};
 
 pub type AccLagState = Vector4<f64>;
 
@@ -72,6 +73,10 @@ pub struct AccLagModel {
     pub b_q: f64,
     /// Largest |a| the certificate's b_q accounts for (the drag's share of b_e - b_q).
     pub accel_max: f64,
+    /// The response outside the safe set ([`crate::plants::acc::response`]).
+    pub response: Response,
+    /// The dead time D (s): with tau_max, how long a command takes to act.
+    pub dead_time: f64,
 }
 
 impl AccLagModel {
@@ -368,6 +373,62 @@ impl ControlAffine<4> for AccLagModel {
     ) -> impl Fn(Interval) -> HoldSegment<AccLagRegion> + 'a {
         let shared = self.hold_shared(start, duration, d);
         move |u| self.segment(start, duration, u, &shared)
+    }
+
+    /// The promise without its headway term (and h_lag without its reaction term).
+    fn collision_barrier(&self) -> Option<Self> {
+        Some(Self { t_h: 0.0, ..*self })
+    }
+
+    /// The response of [`crate::plants::acc::response`] as the force that settles at its
+    /// acceleration, `m a + F_r(v) - g d_hat`, reacting after a sample, the slowest lag and
+    /// the dead time.
+    fn proper_response(
+        &self,
+        x: &AccLagState,
+        v_l: &f64,
+        last: Option<(&f64, f64)>,
+        d_hat: f64,
+        period: f64,
+    ) -> Option<Interval> {
+        let v = x[V].max(0.0);
+        let approach = Approach {
+            v,
+            v_l: *v_l,
+            free_gap: x[Z] - self.d_standstill,
+            dh_dv: -(self.t_h + v / self.b_e),
+            reaction: period + self.tau_max + self.dead_time,
+            lead_braking: crate::plants::acc::response::lead_braking(*v_l, last),
+        };
+        let force = |a: f64| self.m * a + self.drag(v) - self.g * d_hat;
+        Some(self.response.inputs(&approach, force, self.input_bounds()))
+    }
+
+    fn exo_changed(
+        &self,
+        (x0, v_l0): (&AccLagState, &f64),
+        (x1, v_l1): (&AccLagState, &f64),
+        dt: f64,
+    ) -> bool {
+        let accel = self.accel_bound(x0[V].abs().max(x1[V].abs()), dt);
+        new_lead(
+            (x0[V], x0[Z], *v_l0),
+            (x1[V], x1[Z], *v_l1),
+            dt,
+            (self.a_lead_max, accel),
+        )
+    }
+
+    fn exo_class_text(&self) -> &'static str {
+        "the lead's speed v_l changed faster than a_lead_max allows (a lead braking or accelerating harder than its class)"
+    }
+
+    fn input_response_text(&self) -> &'static str {
+        "the delivered force F moved faster or slower than a lag in [tau_min, tau_max] after the dead time allows (the powertrain's response is outside its class)"
+    }
+
+    fn disturbance_class_text(&self) -> &'static str {
+        "the measured disturbance integral is inconsistent with the disturbance class (d_max, dd_max) and the mass interval [m_min, m_max]"
     }
 
     /// The lead's speed changes by at most a_lead_max dt between samples and is never negative.

@@ -81,11 +81,12 @@ crate::params! {
         input_delay, m_min = rows::{INPUT_DELAY, M_MIN};
         /// Heaviest mass the certificate covers
         m_max "m_max": "kg" = 2100.0, [1.0, 1e6];
+        h_restore_rate, a_comfort = acc::{H_RESTORE_RATE, A_COMFORT};
     }
 }
 
 /// The controller's measurements (speed, gap, lead speed, delivered force), in this order.
-pub static ACC_LAG_INPUTS: [InputSpec; 4] = [
+pub static ACC_LAG_INPUTS: [InputSpec; 5] = [
     acc_inputs::V,
     acc_inputs::Z,
     acc_inputs::V_L,
@@ -96,6 +97,7 @@ pub static ACC_LAG_INPUTS: [InputSpec; 4] = [
         0.0,
         [-1e7, 1e7],
     ),
+    acc_inputs::LEAD_CHANGED,
 ];
 
 /// The ACC through a powertrain as a plant of the contract.
@@ -186,6 +188,11 @@ impl AccLagControllerParams {
             b_e,
             b_q,
             accel_max,
+            response: crate::plants::acc::response::Response {
+                rate: self.h_restore_rate,
+                a_comfort: self.a_comfort,
+            },
+            dead_time: self.input_delay,
         }
     }
 
@@ -216,6 +223,9 @@ impl Plant<4> for AccLag {
     const INPUTS: &'static [InputSpec] = &ACC_LAG_INPUTS;
     fn split(y: &[f64]) -> (SVector<f64, 4>, f64) {
         (vector![0.0, y[0], y[1], y[3]], y[2])
+    }
+    fn announced_change(y: &[f64]) -> bool {
+        y.get(4).is_some_and(|v| acc_inputs::lead_changed(*v))
     }
     fn model(p: &AccLagControllerParams) -> PowertrainModel {
         p.model()

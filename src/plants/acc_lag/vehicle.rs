@@ -7,7 +7,7 @@ use nalgebra::{Vector4, vector};
 use super::model::{F, P, V, Z};
 use super::params::rows;
 use crate::params::{InputSpec, Invalid, Refusal};
-use crate::plants::acc::{LeadProfile, outside_safe_set, rows as acc};
+use crate::plants::acc::{CutIn, LeadProfile, outside_safe_set, rows as acc};
 use crate::setup::{PlantOutput, PlantSetup, SetupInfo};
 use crate::sim::rk4_step;
 
@@ -62,6 +62,7 @@ crate::params! {
         max_substep "max_substep": "s" = 1e-3, [1e-6, 0.1];
         t_h, d_standstill, a_lead_max = acc::{T_H, D_STANDSTILL, A_LEAD_MAX};
         d_max, m_min = rows::{D_MAX, M_MIN};
+        cut_in_gap, cut_in_t, cut_in_v = acc::{CUT_IN_GAP, CUT_IN_T, CUT_IN_V};
     }
 }
 
@@ -98,9 +99,9 @@ impl AccVehicleLagParams {
             .expect("the emergency stop sets rows of the vehicle")
     }
 
-    /// Lead speed at t.
+    /// Lead speed at t (the new lead's after a cut-in).
     pub fn lead_speed(&self, t: f64) -> f64 {
-        LeadProfile {
+        let before = LeadProfile {
             profile: self.lead_profile,
             v_l0: self.v_l0,
             v_l_min: self.v_l_min,
@@ -110,7 +111,16 @@ impl AccVehicleLagParams {
             hold: self.lead_hold,
             ramp: self.brake_ramp,
         }
-        .speed(t)
+        .speed(t);
+        self.cut_in().speed(t, before)
+    }
+
+    pub fn cut_in(&self) -> CutIn {
+        CutIn {
+            gap: self.cut_in_gap,
+            t: self.cut_in_t,
+            v: self.cut_in_v,
+        }
     }
 
     /// The gusts' frequencies (Hz) and phases, drawn from the seed.
@@ -147,6 +157,8 @@ pub struct StepReport {
     pub z_min: f64,
     /// Smallest gap while both stood still (infinite if they did not).
     pub z_min_stopped: f64,
+    /// A new lead cut in during the step.
+    pub lead_changed: bool,
 }
 
 impl AccVehicleLag {
@@ -164,6 +176,7 @@ impl AccVehicleLag {
                 t_h_min: t0,
                 z_min: params.z0,
                 z_min_stopped: f64::INFINITY,
+                lead_changed: false,
             },
         };
         // At rest: the force that holds v0 against the drag and the disturbance.
@@ -264,6 +277,13 @@ impl AccVehicleLag {
             } else {
                 f64::INFINITY
             },
+            lead_changed: false,
+        };
+        // A cut-in inside the step: the old lead's profile up to it, then the gap jumps.
+        let cut = p.cut_in().within(t, dt);
+        let before = AccVehicleLagParams {
+            cut_in_gap: 0.0,
+            ..p
         };
         // Sub-step boundaries: every switch of the target inside the step, then uniform pieces.
         let mut cuts = vec![t];
@@ -273,10 +293,21 @@ impl AccVehicleLag {
                 cuts.push(s);
             }
         }
+        cuts.extend(cut);
         cuts.push(t + dt);
+        cuts.sort_by(f64::total_cmp);
         let mut x = next.x;
         for w in cuts.windows(2) {
             let (a, b) = (w[0], w[1]);
+            if cut == Some(a) {
+                x[Z] = p.cut_in_gap;
+                report.lead_changed = true;
+            }
+            let p = if cut.is_some_and(|tc| b <= tc) {
+                before
+            } else {
+                p
+            };
             let target = next.target_at(0.5 * (a + b));
             let n = ((b - a) / p.max_substep).ceil().max(1.0) as usize;
             let hstep = (b - a) / n as f64;
@@ -321,6 +352,15 @@ impl AccVehicleLag {
                     report.z_min_stopped = report.z_min_stopped.min(x[Z]);
                 }
             }
+        }
+        if cut == Some(t + dt) {
+            x[Z] = p.cut_in_gap;
+            report.lead_changed = true;
+            let h = next.barrier(&x, p.lead_speed(t + dt));
+            if h < report.h_min {
+                (report.h_min, report.t_h_min) = (h, t + dt);
+            }
+            report.z_min = report.z_min.min(x[Z]);
         }
         next.x = x;
         next.time = t + dt;
@@ -384,6 +424,13 @@ impl PlantSetup for AccVehicleLag {
                 "Smallest gap over the last communication step (RK4 sub-step points)",
                 |m: &Self| m.last.z_min,
             ),
+            PlantOutput::new(
+                "lead_changed",
+                "1",
+                "1 when a new lead cut in during the last communication step (cut_in_gap), else 0",
+                |m: &Self| m.last.lead_changed as u8 as f64,
+            )
+            .after_parameters(),
         ]
     }
     fn validate(p: &AccVehicleLagParams) -> Result<(), Invalid> {
@@ -404,7 +451,7 @@ impl PlantSetup for AccVehicleLag {
     fn after_step(&self) -> Option<String> {
         outside_safe_set(self.last.h_min, self.last.t_h_min)
     }
-    /// [time, h_min, z_min, p, v, z, F, resting, n, (t_i, u_i) * n].
+    /// [time, h_min, z_min, p, v, z, F, resting, n, (t_i, u_i) * n, lead_changed].
     fn save(&self, out: &mut Vec<f64>) {
         out.extend([self.time, self.last.h_min, self.last.z_min]);
         out.extend(self.x.iter());
@@ -413,14 +460,15 @@ impl PlantSetup for AccVehicleLag {
         for (t, u) in &self.in_flight {
             out.extend([*t, *u]);
         }
+        out.push(self.last.lead_changed as u8 as f64);
     }
     fn load(&mut self, r: &[f64]) -> Result<(), String> {
         let bad = |what: &str| Err(format!("serialized AccVehicleLag state: {what}"));
-        if r.len() < 9 || r.iter().any(|v| !v.is_finite()) {
+        if r.len() < 10 || r.iter().any(|v| !v.is_finite()) {
             return bad("too short or not finite");
         }
         let n = r[8];
-        if !(n >= 0.0 && n.fract() == 0.0 && r.len() == 9 + 2 * n as usize) {
+        if !(n >= 0.0 && n.fract() == 0.0 && r.len() == 10 + 2 * n as usize) {
             return bad("the commands in flight do not match their count");
         }
         if !(0.0..=MAX_SPEED).contains(&r[4]) || r[3].abs() > 1e12 || r[5].abs() > 1e12 {
@@ -431,7 +479,12 @@ impl PlantSetup for AccVehicleLag {
         if r[6].abs() > limit || r[7].abs() > limit {
             return bad("force beyond the saturation");
         }
-        let flight: Vec<(f64, f64)> = r[9..].chunks(2).map(|c| (c[0], c[1])).collect();
+        let flag = r[r.len() - 1];
+        if !(flag == 0.0 || flag == 1.0) {
+            return bad("lead_changed is not 0 or 1");
+        }
+        let lead_changed = flag == 1.0;
+        let flight: Vec<(f64, f64)> = r[9..r.len() - 1].chunks(2).map(|c| (c[0], c[1])).collect();
         if flight.iter().any(|(_, u)| u.abs() > U_LIMIT) {
             return bad("a command in flight beyond the input range");
         }
@@ -441,6 +494,7 @@ impl PlantSetup for AccVehicleLag {
             t_h_min: r[0],
             z_min: r[2],
             z_min_stopped: f64::INFINITY,
+            lead_changed,
         };
         self.x = vector![r[3], r[4], r[5], r[6]];
         self.resting = r[7];
