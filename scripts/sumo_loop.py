@@ -202,6 +202,11 @@ class Driven:
         self.why = ""
         self.recoveries = []
         self.leader_changes = []
+        # One segment per leader: its first sample, whether it was certified at its first
+        # sample, when it was (again), and whether it lost a certificate it had.
+        self.segments = []
+        self.fallback_samples = 0
+        self.peak_decel = 0.0
         self.lead_events = []
         self.leader = "<start>"
         # SUMO's odometer at the takeover, and where the vehicle was last put in SUMO
@@ -226,26 +231,34 @@ class Driven:
             else:
                 d_l, v_l = lead.at(s)
                 z = gap_k + d_l - (self.p - p_k)
-            meas = {"v": self.v, "z": z, "v_l": v_l}
+            new_leader = first and leader_id != self.leader
+            meas = {"v": self.v, "z": z, "v_l": v_l,
+                    # a new leader (cut-in, lane change, departure, the virtual lead): its
+                    # checks restart there, not counted against the lead's class
+                    "lead_changed": 1.0 if new_leader else 0.0}
             if "F" in self.inputs:
                 meas["F"] = self.veh.get_reals(["F"])[0]
             self.ctrl.set_reals(self.inputs, [meas[n] for n in self.inputs])
             u, h = self.ctrl.get_reals(["u", "h"])
-            ok = self.ctrl.get_ints(["precondition_ok"])[0]
-            if first and leader_id != self.leader:
-                # a new leader (cut-in, lane change, departure): a new start, maybe outside
-                # the safe set
+            ok, qp_status = self.ctrl.get_ints(["precondition_ok", "qp_status"])
+            self.fallback_samples += qp_status
+            if new_leader:
+                # a new start, maybe outside the safe set
                 event = {"t": round(t_k, 9), "leader": leader_id, "h": round(h, 4),
                          "gap": round(z, 3)}
                 self.leader_changes.append(event)
                 if h < 0:
                     self.recoveries.append(event)
-            if not ok and self.certified:
+                self.segments.append({"leader": leader_id, "t": round(t_k, 9),
+                                      "h0": round(h, 4), "certified_at": None, "lost": None})
+            seg = self.segments[-1]
+            if ok and seg["certified_at"] is None:
+                seg["certified_at"] = round(t_k + s, 9)
+            if not ok and seg["certified_at"] is not None and seg["lost"] is None:
+                # a certificate this leader's segment had is lost: the run is not certified
+                seg["lost"] = round(t_k + s, 9)
                 self.certified = False
-                if first and leader_id != self.leader and self.leader != "<start>":
-                    cause = (f"new leader {leader_id or '(none in range)'} at gap {z:.2f} m, "
-                             f"h = {h:.2f} m (cut-in, lane change or departure)")
-                elif self.lead_events and self.lead_events[-1]["t"] == round(t_k, 9):
+                if self.lead_events and self.lead_events[-1]["t"] == round(t_k, 9):
                     e = self.lead_events[-1]
                     how = (f"its speed jumped by {e['speed_jump']} m/s (Euler update)"
                            if "speed_jump" in e else f"it braked at {-e['accel']} m/s2")
@@ -264,6 +277,7 @@ class Driven:
                 self.veh.do_step(self.t + j * hh, hh)
                 s_j = s + (j + 1) * hh
                 p, v = self.veh.get_reals(["p", "v"])
+                self.peak_decel = max(self.peak_decel, (self.v - v) / hh)
                 self.p, self.v = p, v
                 traj.points.append((s_j, p - p_k, v))
                 if lead is None:
@@ -283,8 +297,16 @@ class Driven:
 
     def summary(self):
         fin = lambda x: None if not math.isfinite(x) else round(x, 4)  # noqa: E731
+        # A segment that never certified (a leader that left before h was restored) lost
+        # nothing; one that started certified, or was certified again, and stayed is certified.
+        never = [sg for sg in self.segments if sg["certified_at"] is None]
         return {"id": self.id, "min_h": fin(self.min_h), "min_gap": fin(self.min_gap),
                 "min_ttc": fin(self.min_ttc), "certified": self.certified, "why": self.why,
+                "segments": len(self.segments), "fallback_samples": self.fallback_samples,
+                "peak_decel": round(self.peak_decel, 3),
+                "segments_certified": sum(sg["lost"] is None and sg["certified_at"] is not None
+                                          for sg in self.segments),
+                "segments_never_certified": never[:5],
                 "stopped_gap": fin(self.stopped_gap), "recoveries": self.recoveries,
                 "leader_changes": len(self.leader_changes),
                 "lead_out_of_class": self.lead_events[:5],

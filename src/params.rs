@@ -18,6 +18,9 @@ pub struct ParamSpec<S> {
     pub integer: bool,
     /// May change between steps of a running simulation.
     pub tunable: bool,
+    /// Listed after the outputs that follow the parameters in an FMU (added after a release:
+    /// the value references of what was there stay).
+    pub after_outputs: bool,
     pub get: fn(&S) -> f64,
     pub set: fn(&mut S, f64),
 }
@@ -86,6 +89,7 @@ pub struct Row {
     pub strict_min: bool,
     pub integer: bool,
     pub tunable: bool,
+    pub after_outputs: bool,
 }
 
 impl Row {
@@ -108,11 +112,17 @@ impl Row {
             strict_min: false,
             integer: false,
             tunable: false,
+            after_outputs: false,
         }
     }
     /// May change between steps.
     pub const fn tunable(mut self) -> Self {
         self.tunable = true;
+        self
+    }
+    /// Listed after the late outputs in an FMU ([`ParamSpec::after_outputs`]).
+    pub const fn after_outputs(mut self) -> Self {
+        self.after_outputs = true;
         self
     }
     /// Whole numbers only (an FMI Integer).
@@ -146,6 +156,7 @@ impl Row {
             strict_min: self.strict_min,
             integer: self.integer,
             tunable: self.tunable,
+            after_outputs: self.after_outputs,
             get,
             set,
         }

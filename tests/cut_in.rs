@@ -124,14 +124,17 @@ fn run_loop<S: ControllerSetup, P: PlantSetup>(
     };
     let z = col("z");
     let mut t = 0.0;
+    let mut cut_seen = false;
     while t < t_end - 1e-9 {
         let y: Vec<f64> = outputs.iter().map(|o| (o.get)(&p)).collect();
         let measured: Vec<f64> = wiring.iter().map(|&i| y[i]).collect();
         let out: StepOutput = c.step(t, &measured).expect("sample");
         run.fallbacks += (out.qp_status != QpStatus::Solved) as usize;
         run.sets[out.certified_set as usize] += 1;
-        let after_cut = t >= CUT_AT - 1e-9;
-        if after_cut {
+        // From the first sample that sees the new lead (the plant's lead_changed after the
+        // step that held the cut-in).
+        cut_seen |= y[lead_changed_col] == 1.0;
+        if cut_seen {
             if run.first_set.is_none() {
                 run.first_set = Some(out.certified_set);
             }
@@ -223,6 +226,7 @@ fn lag_run(c: &CutIn) -> Run {
 fn assert_grid(model: &str, run: impl Fn(&CutIn) -> Run, response: f64) {
     let d0 = 2.0;
     let (mut avoided, mut checked) = (0, 0);
+    let (mut worst_delay, mut worst_peak, mut longest_back) = (0.0_f64, 0.0_f64, 0.0_f64);
     for c in grid() {
         let r = run(&c);
         let what = format!("{model}: {c:?}");
@@ -242,6 +246,9 @@ fn assert_grid(model: &str, run: impl Fn(&CutIn) -> Run, response: f64) {
                 r.peak_decel,
             );
             assert_eq!(r.fallbacks, 0, "{what}: full braking");
+            if 1.5 * need <= 3.0 {
+                worst_peak = worst_peak.max(r.peak_decel);
+            }
         }
         avoided += (r.min_gap > 0.0) as usize;
         if r.min_gap <= 0.0 {
@@ -257,7 +264,9 @@ fn assert_grid(model: &str, run: impl Fn(&CutIn) -> Run, response: f64) {
             again - back <= 5.0,
             "{what}: h back at {back:.2} s, certified at {again:.2} s"
         );
-        if back <= CUT_AT + 1e-9 {
+        worst_delay = worst_delay.max(again - back);
+        longest_back = longest_back.max(back - CUT_AT);
+        if back <= CUT_AT + 1e-6 {
             assert!(
                 again - back <= response + 1e-9,
                 "{what}: the cut-in left h >= 0, certified only at {again:.2} s"
@@ -269,6 +278,11 @@ fn assert_grid(model: &str, run: impl Fn(&CutIn) -> Run, response: f64) {
             );
         }
     }
+    println!(
+        "{model}: the careful driver avoids {checked} of 64, dobscc {avoided}; peak deceleration \
+         {worst_peak:.2} m/s2 where 1.5 times the need is below 3; certified again at most \
+         {worst_delay:.2} s after h is back, which takes at most {longest_back:.1} s"
+    );
     // The careful driver avoids most of the grid; dobscc avoids at least as many.
     assert!(
         checked >= 50 && avoided >= checked,

@@ -62,19 +62,25 @@ def test_ring_road_waves_in_class_and_no_collision(sumo_ready, tmp_path, step):
         assert v["certified"] and v["min_h"] >= 0 and v["min_gap"] > 0, v
 
 
-def test_highway_cut_ins_are_recoveries_and_nobody_collides(sumo_ready, tmp_path):
+def test_highway_cut_ins_are_recovered_and_certified_again_and_nobody_collides(sumo_ready,
+                                                                               tmp_path):
+    """Cut-ins and departures are new leaders, announced with lead_changed: a start outside
+    h is a recovery with the proper response (no full braking), certified again once h is
+    back; no leader change ever marks its follower uncertified."""
     s, _ = loop(tmp_path, "--sumocfg", os.path.join(SCEN, "highway", "highway.sumocfg"),
                 "--stop", "25")
     assert s["collisions"] == 0
     cut = [v for v in s["vehicles"] if v["recoveries"]]
     assert cut, "the highway makes at least one start outside the safe set"
     for v in cut:
-        assert not v["certified"] and ("new leader" in v["why"] or "takeover" in v["why"]), v
         assert all(r["h"] < 0 for r in v["recoveries"])
+        assert v["segments_certified"] >= len(v["recoveries"]), v
+        assert v["peak_decel"] < 3.0, v
     for v in s["vehicles"]:
         assert v["min_gap"] > 0, v
-        if not v["recoveries"] and v["leader_changes"] <= 1:
-            assert v["certified"] and v["min_h"] >= 0, v
+        assert v["certified"], v
+        assert v["fallback_samples"] == 0, v
+        assert v["segments"] == v["leader_changes"], v
 
 
 def test_euler_update_is_reported_as_a_lead_outside_the_class(sumo_ready, tmp_path):

@@ -102,29 +102,37 @@ impl<S: ControllerSetup> ControllerFmu<S> {
             ));
         }
         let controller = self.controller.as_mut().ok_or("controller not built")?;
-        let was = self.committed.map(|o| o.certified_set);
-        if out.class_violation && was != Some(CertifiedSet::None) {
+        // The set the last sample certified (a run starts certified).
+        let was = self
+            .committed
+            .map_or(CertifiedSet::Barrier, |o| o.certified_set);
+        if out.class_violation && was != CertifiedSet::None {
             log.warning(&format!(
                 "t = {time}: {}: not certified until the class holds again",
                 controller.violation_text(&out.violations)
             ));
         }
-        if S::mode(&self.params) == Mode::DobsccSampled
-            && was.is_some_and(|w| w != out.certified_set)
-        {
+        if S::mode(&self.params) == Mode::DobsccSampled && was != out.certified_set {
             let hu = units.barrier;
-            let what = match out.certified_set {
-                CertifiedSet::Barrier => format!("h = {:.4} {hu} certified again", out.h),
-                CertifiedSet::Collision => format!(
-                    "h = {:.4} {hu}: the collision barrier h_c = {:.4} {hu} is certified while h is restored",
+            match out.certified_set {
+                CertifiedSet::Barrier => {
+                    log.event(&format!("t = {time}: h = {:.4} {hu} certified again", out.h))
+                }
+                CertifiedSet::Collision => log.warning(&format!(
+                    "t = {time}: h = {:.4} {hu} not certified: the collision barrier h_c = {:.4} {hu} is, while h is restored",
                     out.h, out.h_c
-                ),
-                CertifiedSet::None => format!(
-                    "h = {:.4} {hu}, h_c = {:.4} {hu}: no set certified",
-                    out.h, out.h_c
-                ),
-            };
-            log.event(&format!("t = {time}: {what}"));
+                )),
+                CertifiedSet::None => log.warning(&format!(
+                    "t = {time}: h = {:.4} {hu}, h_c = {:.4} {hu}: no set certified ({})",
+                    out.h,
+                    out.h_c,
+                    if out.qp_status == QpStatus::Solved {
+                        "the proper response applied"
+                    } else {
+                        "the fallback applied"
+                    }
+                )),
+            }
         }
         controller.commit(pending);
         self.committed = Some(out);
@@ -204,16 +212,18 @@ impl<S: ControllerSetup> FmuModel for ControllerFmu<S> {
             )
         };
         vars.extend(OUTPUTS.iter().filter(|o| !o.after_parameters).map(out_var));
-        for spec in S::params() {
-            vars.push(parameter(
+        let param = |spec| {
+            parameter(
                 spec,
                 &defaults,
                 |m: &Self| &m.params,
                 |m| &mut m.params,
                 |m| m.stale = true,
-            ));
-        }
+            )
+        };
+        vars.extend(S::params().iter().filter(|p| !p.after_outputs).map(param));
         vars.extend(OUTPUTS.iter().filter(|o| o.after_parameters).map(out_var));
+        vars.extend(S::params().iter().filter(|p| p.after_outputs).map(param));
         vars.extend(late_inputs);
         vars
     }

@@ -221,14 +221,16 @@ pub mod rows {
         "Outside the safe set (h < 0: a cut-in, a bad start): the rate h is restored at, h' >= h_restore_rate with the lead at its present speed, while that takes at most a_comfort",
         2.0,
         [0.0, 100.0],
-    );
+    )
+    .after_outputs();
     pub const A_COMFORT: Row = Row::new(
         "a_comfort",
         "m/s2",
         "Outside the safe set (h < 0, or right after a new lead): the largest deceleration spent on restoring h, or on taking up the certificate of h or h_c, beyond what stopping the closing on the lead needs (a certificate already held may need more)",
         2.5,
         [0.0, 100.0],
-    );
+    )
+    .after_outputs();
     pub const D_BIAS_MAX: Row = Row::new(
         "d_bias_max",
         "kg",
