@@ -69,9 +69,11 @@ def pairs():
 # The paper's Section V as published: its barrier (30), the harmonic disturbance model, a lead
 # at constant speed assumed to brake at most at 3 m/s^2 (mode 2 only).
 PAPER = {"barrier": 0, "exo_bias": 0, "a_lead_max": 3.0}
-PLANT_OUT = ["p", "v", "z", "v_l", "dtheta", "h", "h_min"]
-CTRL_OUT = ["u", "u_bar", "d_hat", "h", "h_e", "V", "delta", "phi", "psi", "e_bound"]
-CTRL_INT = ["qp_status", "precondition_ok"]
+PLANT_OUT = ["p", "v", "z", "v_l", "dtheta", "h", "h_min", "lead_changed"]
+# The plant's outputs the controller measures (lead_changed: a cut-in in the last step).
+MEASURED = ("v", "z", "v_l", "lead_changed")
+CTRL_OUT = ["u", "u_bar", "d_hat", "h", "h_e", "V", "delta", "phi", "psi", "e_bound", "h_c"]
+CTRL_INT = ["qp_status", "precondition_ok", "certified_set"]
 # The same columns as `dobscc simulate --csv` (src/sim.rs CSV_HEADER).
 COLUMNS = ["t", "p", "v", "z", "v_l", "dtheta", "u", "u_bar", "d_hat", "h", "h_min", "h_e",
            "V", "delta", "phi", "psi", "e_bound", "qp_status", "certified"]
@@ -317,7 +319,7 @@ def run(mode="dobscc-sampled", T=0.01, stop=20.0, overrides=None, fmu_dir=FMU_DI
         x = dict(zip(PLANT_OUT, plant.get_reals(PLANT_OUT)))
         t = 0.0
         for h in (step_sizes if step_sizes is not None else [T] * steps):
-            sample(ctrl, ("v", "z", "v_l"), (x["v"], x["z"], x["v_l"]))
+            sample(ctrl, MEASURED, [x[n] for n in MEASURED])
             c = dict(zip(CTRL_OUT, ctrl.get_reals(CTRL_OUT)))
             c.update(zip(CTRL_INT, ctrl.get_ints(CTRL_INT)))
             plant.set("u", c["u"])
@@ -339,7 +341,8 @@ def run(mode="dobscc-sampled", T=0.01, stop=20.0, overrides=None, fmu_dir=FMU_DI
             "qp_infeasible_steps": sum(r["qp_status"] for r in rows),
             "h0": rows[0]["h"],
             "he0": rows[0]["h_e"],
-            "certified": bool(rows[-1]["precondition_ok"]),
+            # Certified from the first sample: every sample was.
+            "certified": all(r["precondition_ok"] for r in rows),
             "e_bound_violations": sum(abs(r["dtheta"] - r["d_hat"]) > r["e_bound"] * (1 + 1e-9) + 1e-9
                                       for r in rows),
             "max_abs_e_after_2s": max(abs(r["dtheta"] - r["d_hat"]) for r in rows if r["t"] >= 2.0)
