@@ -249,3 +249,27 @@ fn the_fallback_is_full_braking_where_the_kept_set_cannot_be_kept() {
     assert_eq!(out.u, u_min, "fallback u = {} N", out.u);
     assert_eq!(out.certified_set, CertifiedSet::None);
 }
+
+#[test]
+fn a_gap_at_or_below_zero_is_never_certified() {
+    // 30 m "behind" a lead 30 m/s away: h = -30 - 2 + 900 / 18 = +18 m by its formula, but
+    // the cars overlap (a collision or a bad measurement). Both ACC models certify nothing.
+    let ctrl = AccControllerParams::default();
+    let mut c = ctrl.build().unwrap();
+    for (k, z) in [-30.0, 0.0, -30.0].into_iter().enumerate() {
+        let out = SampledController::step(&mut c, k as f64 * 0.01, &[0.0, z, 30.0, 0.0]).unwrap();
+        assert!(out.h > 0.0 && !out.certified, "z = {z}: {out:?}");
+        assert_eq!(out.certified_set, CertifiedSet::None, "z = {z}");
+    }
+    let lag = dobscc::plants::acc_lag::AccLagControllerParams::default();
+    let mut c = lag.build().unwrap();
+    let out = SampledController::step(&mut c, 0.0, &[0.0, -30.0, 30.0, 0.0, 0.0]).unwrap();
+    assert!(
+        !out.certified && out.certified_set == CertifiedSet::None,
+        "{out:?}"
+    );
+    // Just ahead of the lead it is certified as before.
+    let mut c = ctrl.build().unwrap();
+    let out = SampledController::step(&mut c, 0.0, &[0.0, 3.0, 0.0, 0.0]).unwrap();
+    assert!(out.certified, "{out:?}");
+}

@@ -828,6 +828,13 @@ where
         } else {
             self.model.h_lower(x, w)
         };
+        // A state no barrier value makes safe (a collision) counts as outside every set.
+        let collided = self.model.collided(x, w);
+        let h_low = if collided {
+            h_low.min(-f64::MIN_POSITIVE)
+        } else {
+            h_low
+        };
         let collision = self.model.collision_barrier();
         let h_c = collision.as_ref().map_or(lie.h, |m| m.h(x, w));
         let mut held = Certified {
@@ -846,7 +853,7 @@ where
                 lie,
                 (h_low, compensation, d_hat, e_bound),
                 (collision.as_ref(), carry),
-                kept,
+                (kept.0, kept.1, collided),
             );
         } else if sol.status != QpStatus::Solved {
             Self::fallback(qp, lie, &mut sol);
@@ -1036,7 +1043,7 @@ where
         lie: &LieDerivatives,
         (h_low, compensation, d_hat, e_bound): (f64, f64, f64, f64),
         (collision, carry): (Option<&M>, Option<CertifiedWindow>),
-        (keeping, same_exo): (CertifiedSet, bool),
+        (keeping, same_exo, collided): (CertifiedSet, bool, bool),
     ) -> Certified {
         let c = &self.config;
         let (u_min, u_max) = self.model.input_bounds();
@@ -1155,6 +1162,11 @@ where
             }
             let d_now = Interval::around(d_hat, e_bound);
             let h_c_low = col.h_lower_given(x, w, d_now);
+            let h_c_low = if collided {
+                h_c_low.min(-f64::MIN_POSITIVE)
+            } else {
+                h_c_low
+            };
             if h_c_low < 0.0 && keeping == CertifiedSet::None {
                 // Both sets left with a new lead: the proper response, certified nothing.
                 return response(sol, f64::MIN, 0.0, None, CertifiedSet::None);

@@ -219,6 +219,13 @@ pub trait ControlAffine<const N: usize> {
         false
     }
 
+    /// The measured state is one no barrier value makes safe (for the ACC: a gap <= 0, a
+    /// collision or a bad measurement, where h's lead term can still be positive): nothing is
+    /// certified there.
+    fn collided(&self, _x: &SVector<f64, N>, _w: &Self::Exo) -> bool {
+        false
+    }
+
     /// What [`ControlAffine::exo_consistent`] checks, named for a log message.
     fn exo_class_text(&self) -> &'static str {
         "the measured exogenous input moved faster than its declared rate bound"

@@ -372,6 +372,11 @@ impl ControlAffine<3> for AccModel {
         }
     }
 
+    /// A gap <= 0 is a collision or a bad measurement, whatever the lead term of h says.
+    fn collided(&self, x: &AccState, _v_l: &f64) -> bool {
+        !(x[Z] > 0.0)
+    }
+
     /// The barrier without its headway term: (30) or the braking distance with T_h = 0.
     fn collision_barrier(&self) -> Option<Self> {
         Some(Self { t_h: 0.0, ..*self })

@@ -164,6 +164,9 @@ impl ControlAffine<4> for PowertrainModel {
         on!(self, m => m.exo_changed((x0, w0), (x1, w1), dt),
             m.exo_changed((&three(x0), w0), (&three(x1), w1), dt))
     }
+    fn collided(&self, x: &AccLagState, w: &f64) -> bool {
+        on!(self, m => m.collided(x, w), m.collided(&three(x), w))
+    }
     fn exo_class_text(&self) -> &'static str {
         on!(self, m => m.exo_class_text(), m.exo_class_text())
     }

@@ -375,6 +375,11 @@ impl ControlAffine<4> for AccLagModel {
         move |u| self.segment(start, duration, u, &shared)
     }
 
+    /// A gap <= 0 is a collision or a bad measurement, whatever the lead term of h says.
+    fn collided(&self, x: &AccLagState, _v_l: &f64) -> bool {
+        !(x[Z] > 0.0)
+    }
+
     /// The promise without its headway term (and h_lag without its reaction term).
     fn collision_barrier(&self) -> Option<Self> {
         Some(Self { t_h: 0.0, ..*self })
