@@ -1054,9 +1054,10 @@ where
         };
         let estimate = (d_hat, e_bound);
         let carry_h = carry.filter(|w| w.set == CertifiedSet::Barrier);
-        // The proper response's inputs, nearest the QP's (its objective is convex in u_bar
-        // alone: the optimum over an interval is the clamp of the optimum).
-        let response = collision.map(|_| {
+        // The proper response's inputs (computed only off the in-class path, where h is not
+        // simply kept), nearest the QP's (its objective is convex in u_bar alone: the optimum
+        // over an interval is the clamp of the optimum).
+        let response = || {
             let last = self
                 .last
                 .as_ref()
@@ -1069,10 +1070,7 @@ where
                 }
                 None => (qp.u_lo, qp.u_hi),
             }
-        });
-        let responding = response.map(|(lo, hi)| preferred.clamp(lo, hi));
-        // The hardest the follower spends to take up a set it does not keep.
-        let budget = response.map(|(lo, _)| preferred.min(lo));
+        };
         let certified = |sol: &mut crate::qp::QpSolution,
                          u: f64,
                          psi: f64,
@@ -1122,9 +1120,13 @@ where
                     None
                 }
             };
-            // Right after a new lead, h is taken up within the response's budget.
+            // Right after a new lead, h is taken up within the response's budget: at most
+            // the hardest the response spends.
             let affordable = |u: f64| {
-                keeping == CertifiedSet::Barrier || self.count == 0 || budget.is_none_or(|b| u >= b)
+                keeping == CertifiedSet::Barrier
+                    || self.count == 0
+                    || collision.is_none()
+                    || u >= preferred.min(response().0)
             };
             if let Some(u) = u.filter(|&u| affordable(u)) {
                 let window = Some(window_of(&h_cert, CertifiedSet::Barrier));
@@ -1140,7 +1142,9 @@ where
             }
         }
         sol.cbf_active = true;
-        if let (Some(col), Some(responding), Some((lo, hi))) = (collision, responding, response) {
+        if let Some(col) = collision {
+            let (lo, hi) = response();
+            let responding = preferred.clamp(lo, hi);
             // The input nearest the response's that certifies psi, spending at most its budget.
             let within = |psi: &dyn Fn(f64) -> f64| {
                 let found = feasible_input(psi, responding, lo, hi, None);
