@@ -727,11 +727,11 @@ where
         };
         // The set kept: the one found (before the class checks: a lead outside its class is
         // still braked for); unchanged by a fallback, which tries to keep it.
-        if held.fallback_command.is_none() && sol.status == QpStatus::Solved || !sampled {
-            trust.keeping = held.set;
+        trust.keeping = if sol.status == QpStatus::Solved {
+            held.set
         } else {
-            trust.keeping = keeping;
-        }
+            keeping
+        };
         trust.barrier_streak = if set == CertifiedSet::Barrier {
             trust.barrier_streak.saturating_add(1)
         } else {
@@ -745,7 +745,7 @@ where
         let certified = if sampled {
             set == CertifiedSet::Barrier
         } else {
-            !violations.any() && self.still_certified(sol.status == QpStatus::Solved, h_e, h_low)
+            !violations.any() && self.still_certified(h_e)
         };
         let out = StepOutput {
             u,
@@ -1255,18 +1255,15 @@ where
         sol.cbf_active = true;
     }
 
-    /// Whether the run is still certified after this sample (before the class checks).
+    /// Modes 0 and 1: whether the run is still certified after this sample (before the class
+    /// checks); mode 2 certifies per sample ([`CertifiedSet`]).
     #[inline]
-    fn still_certified(&self, solved: bool, h_e: f64, h_low: f64) -> bool {
+    fn still_certified(&self, h_e: f64) -> bool {
         match (self.config.mode, self.count == 0) {
             (Mode::DobsccContinuous, true) => h_e > 0.0,
             (Mode::DobsccContinuous, false) => self.certified,
             // SCC ignores the disturbance: it makes no safety claim under one.
-            (Mode::Scc, _) => false,
-            // h(x_k) >= 0 at every sample is implied by the certificate in class; checking it
-            // (rounded down) catches a plant outside the class at no cost.
-            (Mode::DobsccSampled, true) => h_low >= 0.0 && solved,
-            (Mode::DobsccSampled, false) => self.certified && solved && h_low >= 0.0,
+            (Mode::Scc, _) | (Mode::DobsccSampled, _) => false,
         }
     }
 

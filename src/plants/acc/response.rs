@@ -57,12 +57,6 @@ pub struct Approach {
 }
 
 impl Response {
-    /// The largest acceleration of the proper response (module docs); `-inf` when the gap is
-    /// already gone (full braking).
-    pub fn acceleration(&self, a: &Approach) -> f64 {
-        self.accelerations(a).1
-    }
-
     /// The response's accelerations (module docs): the hardest the follower spends to take
     /// up a certificate, and the largest.
     pub fn accelerations(&self, a: &Approach) -> (f64, f64) {
@@ -141,6 +135,13 @@ pub fn new_lead(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    impl Response {
+        /// The largest acceleration of the response; `-inf` when the gap is already gone.
+        fn acceleration(&self, a: &Approach) -> f64 {
+            self.accelerations(a).1
+        }
+    }
 
     const RESPONSE: Response = Response {
         rate: 1.0,
