@@ -136,10 +136,8 @@ fn stop_and_go_over_hills(t_s: f64) {
 fn the_connected_truck_braking_pulse_is_certified_with_half_a_second_of_dead_time() {
     // Molnar, Alan, Kiss, Ames and Orosz: both at 15 m/s, the lead's deceleration ramps to
     // 10 m/s^2 over t = 3-4 s, holds to 4.5 s and ramps back by 5.5 s; dead time 0.5 s, lag
-    // 0.25 s. The mass is known here (the mass interval with half a second of dead time is
-    // not certified: docs/margin.md), and beta_c is 1/s: at the default 5/s, h may fall with
-    // a time constant of 0.2 s, faster than a command 0.5 s in flight can answer, and the
-    // controller is refused when it is built (the next test).
+    // 0.25 s; a known mass and beta_c 1/s here (tests/dead_time.rs runs the default tuning
+    // with the mass interval).
     let ctrl = AccLagControllerParams {
         v_d: 15.0,
         a_lead_max: 10.0,
@@ -169,8 +167,8 @@ fn the_connected_truck_braking_pulse_is_certified_with_half_a_second_of_dead_tim
 }
 
 /// The approach to a stopped lead from `v0` (a gap `z0`), with a constant disturbance `d`
-/// pushing the car on, through the vehicle plant and a controller built without the period
-/// check: the number of samples without a certified input, and the smallest h.
+/// pushing the car on, through the vehicle plant: the number of samples without a certified
+/// input, and the smallest h.
 fn unchecked_approach(ctrl: &AccLagControllerParams, v0: f64, z0: f64, d: f64) -> (usize, f64) {
     let veh = AccVehicleLagParams {
         tau_act: ctrl.tau_max,
@@ -189,77 +187,69 @@ fn unchecked_approach(ctrl: &AccLagControllerParams, v0: f64, z0: f64, d: f64) -
 }
 
 #[test]
-fn a_class_that_cannot_be_certified_at_its_period_is_refused_when_built_naming_the_parameter() {
+fn every_period_dead_time_and_beta_c_is_accepted_up_to_the_design_speed() {
+    // Full braking keeps h_lag at every state of the class up to DESIGN_SPEED (50 m/s), so no
+    // beta_c, period or dead time loses the certificate below it: the only refusal is a window
+    // that may reach beyond that speed from v_d.
     let base = AccLagControllerParams {
         v_d: 35.0,
         ..Default::default()
     };
-    let refused = |p: &AccLagControllerParams, name: &str| {
-        let e = AccLagSetup::build(p)
+    for t_s in [0.01, 0.05, 0.1, 0.15, 0.2, 0.5] {
+        for beta_c in [0.2, 1.0, 5.0, 19.0] {
+            let p = AccLagControllerParams {
+                t_s,
+                beta_c,
+                ..base
+            };
+            assert!(AccLagSetup::build(&p).is_ok(), "T_s {t_s}, beta_c {beta_c}");
+        }
+    }
+    for t_s in [1.0, 10.0] {
+        let e = AccLagSetup::build(&AccLagControllerParams { t_s, ..base })
             .map(|_| ())
-            .expect_err(name)
+            .expect_err("refused")
             .to_string();
-        assert!(e.starts_with(name), "{name}: {e}");
+        assert!(e.starts_with("T_s") && e.contains("50 m/s"), "{e}");
         assert!(!e.contains('\n'), "one line: {e}");
-        e
-    };
-    // Periods: certified up to 0.1 s here, refused from 0.2 s.
-    for t_s in [0.01, 0.05, 0.1] {
-        let p = AccLagControllerParams { t_s, ..base };
-        assert!(AccLagSetup::build(&p).is_ok(), "T_s {t_s}");
     }
-    for t_s in [0.2, 0.5, 1.0, 10.0] {
-        refused(&AccLagControllerParams { t_s, ..base }, "T_s");
-    }
-    // The mass interval at 0.15 s (certified with a known mass).
-    refused(&AccLagControllerParams { t_s: 0.15, ..base }, "m_min");
-    // Half a second of dead time: the barrier rate of the default tuning with a known mass,
-    // the dead time itself with the mass interval.
-    let molnar = AccLagControllerParams {
-        v_d: 15.0,
-        a_lead_max: 10.0,
-        input_delay: 0.5,
-        m_min: 1650.0,
-        m_max: 1650.0,
-        ..Default::default()
-    };
-    let e = refused(&molnar, "beta_c");
-    assert!(e.contains("certified with beta_c = 1"), "{e}");
+    // Half a second of dead time with the mass interval and the default beta_c.
     assert!(
         AccLagSetup::build(&AccLagControllerParams {
-            beta_c: 1.0,
-            ..molnar
-        })
-        .is_ok()
-    );
-    refused(
-        &AccLagControllerParams {
+            a_lead_max: 10.0,
             input_delay: 0.5,
             ..base
-        },
-        "input_delay",
+        })
+        .is_ok()
     );
 }
 
 #[test]
-fn what_the_period_check_refuses_loses_its_certificate_on_the_vehicle() {
-    // The manoeuvre of the check, run on the vehicle plant with the check skipped: T_s = 0.2 s
-    // loses the certificate approaching a stopped lead from 25 m/s with 300 kg pushing (the
-    // barrier stays >= 0: the fallback brakes), 0.1 s keeps it.
+fn what_is_accepted_keeps_its_certificate_on_the_vehicle() {
+    // The approach to a stopped lead from 25 m/s with 300 kg pushing the car on (the case long
+    // holds used to lose): certified at every sample and h >= 0 on the vehicle plant, for the
+    // periods and dead times now accepted.
     let z0 = |p: &AccLagControllerParams, v0: f64| {
         p.d_standstill + 2.0 * p.t_h * v0 + v0 * v0 / 4.0 + 10.0
     };
-    let at = |t_s: f64| AccLagControllerParams {
-        t_s,
-        v_d: 35.0,
-        ..Default::default()
-    };
-    let (refused, accepted) = (at(0.2), at(0.1));
-    let (lost, h) = unchecked_approach(&refused, 25.0, z0(&refused, 25.0), refused.d_max);
-    assert!(lost > 0, "T_s 0.2: every sample certified (min h {h})");
-    let (lost, h) = unchecked_approach(&accepted, 25.0, z0(&accepted, 25.0), accepted.d_max);
-    assert_eq!(lost, 0, "T_s 0.1: {lost} samples without a certificate");
-    assert!(h >= 0.0, "T_s 0.1: min h {h}");
+    for (t_s, delay) in [(0.2, 0.0), (0.5, 0.0), (0.1, 0.5), (0.01, 0.5)] {
+        let p = AccLagControllerParams {
+            t_s,
+            input_delay: delay,
+            v_d: 35.0,
+            ..Default::default()
+        };
+        assert!(
+            AccLagSetup::build(&p).is_ok(),
+            "T_s {t_s}, dead time {delay} s"
+        );
+        let (lost, h) = unchecked_approach(&p, 25.0, z0(&p, 25.0), p.d_max);
+        assert_eq!(
+            lost, 0,
+            "T_s {t_s}, dead time {delay} s: {lost} samples uncertified"
+        );
+        assert!(h >= 0.0, "T_s {t_s}, dead time {delay} s: min h {h}");
+    }
 }
 
 /// A vehicle of this test's own, integrated by explicit Euler at 0.1 ms (the lag exactly) with

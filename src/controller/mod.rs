@@ -190,8 +190,6 @@ struct ObserverStep<const Q: usize> {
 struct SampleResult {
     sol: crate::qp::QpSolution,
     held: Certified,
-    /// h(x_k) rounded down (mode 2: given the estimate).
-    h_low: f64,
     h_c: f64,
     e_bound: f64,
 }
@@ -207,6 +205,9 @@ struct Certified {
     /// The applied input when the fallback overrides u_bar + k_d d_hat.
     fallback_command: Option<f64>,
     hint: Option<BoundaryHint>,
+    /// Mode 2: the lower bound on h from the sample over the commands already decided to the
+    /// start of this sample's window (h_cert).
+    h_window: f64,
 }
 
 /// What a certified sample guarantees over its window: `h(t) >= h_start exp(-beta_c (t -
@@ -276,9 +277,10 @@ pub struct StepOutput {
     pub u_bar: f64,
     pub d_hat: f64,
     pub h: f64,
-    /// Mode 2: a lower bound at the sample on the barrier the certificate keeps (h rounded
-    /// down, or a tighter set of the model's, e.g. one that accounts for an actuator's force in
-    /// flight); h otherwise.
+    /// Mode 2: a lower bound on the barrier the certificate keeps (h rounded down, or a tighter
+    /// set of the model's, e.g. one that accounts for an actuator's force in flight) from the
+    /// sample to the start of its command's window, over the commands in flight: the sample is
+    /// in the certified set when it is >= 0. h otherwise.
     pub h_cert: f64,
     /// h_e = h - beta e_bar^2 / 2 with the decaying certified error bound e_bar (mode 1, 2); h for SCC.
     pub h_e: f64,
@@ -696,7 +698,6 @@ where
         let SampleResult {
             sol,
             held,
-            h_low,
             h_c,
             e_bound,
         } = sample;
@@ -708,20 +709,10 @@ where
             Mode::Scc => lie.h,
             _ => lie.h - 0.5 * c.rates.beta * e_bound * e_bound,
         };
-        // The holds before this sample's window (commands already decided) are covered by the
-        // certificates of the samples that decided them (sample 0's covers the commands in
-        // flight before it).
-        let decided = (c.latency_steps + c.delay_steps).min(self.count);
+        // The holds before this sample's window (the commands already decided) are in its
+        // certificate: h_cert bounds the set over them from this sample's measurement.
         let set = if sampled && trust.envelope_valid && !violations.exo_rate {
-            match held.set {
-                CertifiedSet::Barrier if trust.barrier_streak >= decided => CertifiedSet::Barrier,
-                CertifiedSet::Barrier | CertifiedSet::Collision
-                    if trust.collision_streak >= decided =>
-                {
-                    CertifiedSet::Collision
-                }
-                _ => CertifiedSet::None,
-            }
+            held.set
         } else {
             CertifiedSet::None
         };
@@ -753,7 +744,7 @@ where
             u_bar: sol.u,
             d_hat,
             h: lie.h,
-            h_cert: if sampled { h_low } else { lie.h },
+            h_cert: if sampled { held.h_window } else { lie.h },
             h_e,
             clf: lie.v,
             delta: sol.delta,
@@ -844,6 +835,7 @@ where
             fallback_command: None,
             hint: self.hint,
             set: CertifiedSet::None,
+            h_window: h_low,
         };
         if sampled {
             held = self.certify(
@@ -861,7 +853,6 @@ where
         SampleResult {
             sol,
             held,
-            h_low,
             h_c,
             e_bound,
         }
@@ -1054,6 +1045,16 @@ where
         };
         let estimate = (d_hat, e_bound);
         let carry_h = carry.filter(|w| w.set == CertifiedSet::Barrier);
+        let h_cert = self.hold_certificate(
+            &self.model,
+            (t, x, w),
+            h_low,
+            compensation,
+            estimate,
+            carry_h.filter(|_| !collided),
+        );
+        // The set h at the window's start and over the commands in flight before it.
+        let h_window = h_cert.h_start;
         // The proper response's inputs (computed only off the in-class path, where h is not
         // simply kept), nearest the QP's (its objective is convex in u_bar alone: the optimum
         // over an interval is the clamp of the optimum).
@@ -1088,16 +1089,9 @@ where
                 fallback_command: None,
                 hint,
                 set,
+                h_window,
             }
         };
-        let h_cert = self.hold_certificate(
-            &self.model,
-            (t, x, w),
-            h_low,
-            compensation,
-            estimate,
-            carry_h,
-        );
         let psi_h = h_cert.psi_fn();
         let phi_h = |u: f64, psi: f64| lie.lf_h + lie.lg1_h * u + c.rates.beta_c * lie.h - psi;
         let window_of = |cert: &HoldCertificate<'_, M, N>, set| CertifiedWindow {
@@ -1107,7 +1101,7 @@ where
             set,
         };
         let mut best = None;
-        if h_low >= 0.0 || collision.is_none() {
+        if h_window >= 0.0 || collision.is_none() {
             let found = feasible_input(&psi_h, preferred, qp.u_lo, qp.u_hi, self.hint);
             let u = match found.search {
                 Search::Preferred => Some(preferred),
@@ -1130,6 +1124,13 @@ where
             };
             if let Some(u) = u.filter(|&u| affordable(u)) {
                 let window = Some(window_of(&h_cert, CertifiedSet::Barrier));
+                // (Without a collision barrier, an input that only recovers h < 0 certifies
+                // nothing.)
+                let set = if h_window >= 0.0 {
+                    CertifiedSet::Barrier
+                } else {
+                    CertifiedSet::None
+                };
                 return certified(
                     sol,
                     u,
@@ -1137,7 +1138,7 @@ where
                     phi_h(u, found.psi),
                     window,
                     found.hint,
-                    CertifiedSet::Barrier,
+                    set,
                 );
             }
         }
@@ -1157,7 +1158,7 @@ where
             let response = |sol: &mut crate::qp::QpSolution, psi, phi, window, set| {
                 certified(sol, responding, psi, phi, window, self.hint, set)
             };
-            if h_low >= 0.0
+            if h_window >= 0.0
                 && let Some((u, psi)) = within(&psi_h)
             {
                 let window = Some(window_of(&h_cert, CertifiedSet::Barrier));
@@ -1171,17 +1172,23 @@ where
             } else {
                 h_c_low
             };
-            if h_c_low < 0.0 && keeping == CertifiedSet::None {
+            let cert = self.hold_certificate(
+                col,
+                (t, x, w),
+                h_c_low,
+                compensation,
+                estimate,
+                carry.filter(|_| !collided),
+            );
+            if cert.h_start < 0.0 && keeping == CertifiedSet::None {
                 // Both sets left with a new lead: the proper response, certified nothing.
                 return response(sol, f64::MIN, 0.0, None, CertifiedSet::None);
             }
-            if h_c_low >= 0.0 {
+            if cert.h_start >= 0.0 {
                 let col_lie = col.lie(x, w);
                 let phi_c = |u: f64, psi: f64| {
                     col_lie.lf_h + col_lie.lg1_h * u + c.rates.beta_c * col_lie.h - psi
                 };
-                let cert =
-                    self.hold_certificate(col, (t, x, w), h_c_low, compensation, estimate, carry);
                 let psi_c = cert.psi_fn();
                 let window = Some(window_of(&cert, CertifiedSet::Collision));
                 if keeping == CertifiedSet::None {
@@ -1237,6 +1244,7 @@ where
             fallback_command,
             hint: self.hint,
             set: CertifiedSet::None,
+            h_window,
         }
     }
 
@@ -1320,9 +1328,9 @@ where
             cert = cert.after_decided(hold, u, d_pre);
         }
         cert.start_time = t + pre;
-        // The last certified window guarantees h at this window's start when it covers it.
+        // The last certified window guarantees h at this window's start when it covers it (with
+        // no command in flight: at this sample).
         if k > 0
-            && first > k
             && let Some(carried) = carry.and_then(|w| w.bound_at(t + pre, c.rates.beta_c))
         {
             cert.h_start = cert.h_start.max(carried);

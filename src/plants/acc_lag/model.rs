@@ -201,6 +201,21 @@ impl AccLagModel {
             + v_l.square().div_pos(2.0 * self.a_lead_max)
     }
 
+    /// Whether a hold under `u` is full braking for every true mass (`sat(u) = -c_d m_true g`)
+    /// over a box inside the domain b_q is designed for (speeds up to [`DESIGN_SPEED`],
+    /// |a| <= accel_max). There h_lag' >= 0 at every state, whatever the lag, the mass, the
+    /// disturbance and the lead within their class (docs/margin.md, "Full braking keeps
+    /// h_lag"): with `a = (F - F_r + g d) / m_true`, `(sat - F) / m_true <= -(a + b_e)`, so
+    /// `q' <= -b_q` while `a + b_q > 0` (and `q' = a <= -b_q` below), `-q q' / b_q >= q >= v`,
+    /// and the reaction term only falls.
+    ///
+    /// [`DESIGN_SPEED`]: super::params::DESIGN_SPEED
+    fn brakes_fully(&self, u: Interval, speeds: Interval, accel: Interval) -> bool {
+        u.hi <= -self.c_d * self.m_max * self.g
+            && speeds.hi <= super::params::DESIGN_SPEED
+            && accel.mag() <= self.accel_max
+    }
+
     /// The promise h over a box.
     fn promise(&self, v: Interval, z: Interval, v_l: Interval) -> Interval {
         z - Interval::point(self.d_standstill)
@@ -509,12 +524,26 @@ impl ControlAffine<4> for AccLagModel {
         if spread == 0.0 || (held(x0) && held(x1)) {
             return 0.0;
         }
+        // The largest |m - m_true| / m_true is at an end of [m_min, m_max].
+        let ratio = ((self.m - self.m_min) / self.m_min).max((self.m_max - self.m) / self.m_max);
+        if !self.follows_model((x0, &0.0), (x1, &0.0), 0.0, dt) {
+            // The car may have stopped (or started) in the hold: v' jumps to 0 when the brakes
+            // take the car and d~ with it, by (m - m_true) v' / g. Then |delta d~ - delta d| <=
+            // |m - m_true| (|v'_0| + |v'_1|) / g, with |m_true v'| <= |F - F_r(v)| + g d_max at a
+            // moving end and v' = 0 at an end the brakes surely hold.
+            let end = |x: &AccLagState| {
+                if held(x) {
+                    0.0
+                } else {
+                    (x[F] - self.drag(x[V].max(0.0))).abs() + self.g * self.d_max
+                }
+            };
+            return ratio * (end(x0) + end(x1)) / self.g * (1.0 + 1e-9);
+        }
         let a = self.accel_bound(x0[V].max(x1[V]).max(0.0), dt);
         let speed = x0[V].abs().max(x1[V].abs()) + a * dt;
         let drag_slope = self.f1 + 2.0 * self.f2 * speed;
-        // |m - m_true| |delta a| / g with |delta a| <= (|delta F| + ...) / m_true: the largest
-        // |m - m_true| / m_true is at an end of [m_min, m_max].
-        let ratio = ((self.m - self.m_min) / self.m_min).max((self.m_max - self.m) / self.m_max);
+        // |m - m_true| |delta a| / g with |delta a| <= (|delta F| + ...) / m_true.
         let change = (x1[F] - x0[F]).abs() + drag_slope * a * dt + self.g * self.dd_max * dt;
         ratio * change / self.g * (1.0 + 1e-9)
     }
@@ -652,9 +681,17 @@ impl AccLagModel {
             + reaction_rate.scale(self.t_h)
             + (q * q_rate).div_pos(self.b_q))
         .hi;
+        let hdot = if hdot.is_nan() {
+            f64::NEG_INFINITY
+        } else {
+            hdot
+        };
         HoldSegment {
-            hdot_min: if hdot.is_nan() {
-                f64::NEG_INFINITY
+            // Full braking keeps h_lag' >= 0 at every state of the class's domain
+            // ([`AccLagModel::brakes_fully`]): the box's bound, loose by its width, is then
+            // replaced by that pointwise one.
+            hdot_min: if self.brakes_fully(u, crude, accel) {
+                hdot.max(0.0)
             } else {
                 hdot
             },

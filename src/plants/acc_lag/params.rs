@@ -157,7 +157,7 @@ impl AccLagControllerParams {
     /// The model through the lag.
     pub fn lag_model(&self) -> AccLagModel {
         let b_e = self.braking_decel();
-        let accel_max = (self.c_d * self.m_max * self.g
+        let accel_max = (self.c_d.max(self.c_a) * self.m_max * self.g
             + self.g * self.disturbance_bound()
             + self.f0
             + self.f1 * DESIGN_SPEED
@@ -239,9 +239,6 @@ impl Plant<4> for AccLag {
     }
     fn delay_steps(p: &AccLagControllerParams) -> usize {
         p.delay_steps().unwrap_or(0)
-    }
-    fn period_check(p: &AccLagControllerParams, c: &AccLagController) -> Result<(), Refusal> {
-        super::probe::period_check(p, c)
     }
     /// Configurations the certificate cannot cover, refused with the parameter that makes them.
     fn check(p: &AccLagControllerParams) -> Result<(), Refusal> {
@@ -328,13 +325,28 @@ impl Plant<4> for AccLag {
                 ),
             ));
         }
-        let b_q = p.lag_model().b_q;
+        let model = p.lag_model();
+        let b_q = model.b_q;
         if !(b_q > 0.0) {
             return Err(Refusal::new(
                 "tau_max",
                 format!(
                     "tau_max = {} s: over the lag the disturbance's rate dd_max = {} kg/s and the drag use up the whole braking deceleration b_e = {b_e:.4} m/s2 (b_q = {b_q:.4} m/s2 <= 0): lower tau_max or dd_max",
                     p.tau_max, p.dd_max
+                ),
+            ));
+        }
+        // Full braking keeps h_lag up at speeds up to DESIGN_SPEED (b_q's drag slope): a
+        // window that starts from v_d, after the commands in flight, must stay below it. (The
+        // only condition on the period and the dead time: every beta_c > 0 certifies.)
+        let horizon = p.t_s + p.input_delay;
+        let reach = p.v_d + model.accel_bound(p.v_d, horizon) * horizon;
+        if !(reach <= DESIGN_SPEED) {
+            return Err(Refusal::new(
+                "T_s",
+                format!(
+                    "T_s = {} s with input_delay = {} s: from v_d = {} m/s a window may reach {reach:.1} m/s, beyond the {DESIGN_SPEED} m/s up to which full braking is certified to keep h_lag (b_q uses the drag's slope there): shorten T_s or input_delay, or lower v_d",
+                    p.t_s, p.input_delay, p.v_d
                 ),
             ));
         }

@@ -1,0 +1,303 @@
+//! The powertrain certificate with commands in flight (DobsccAccLag): full braking keeps the
+//! certificate's set from every state of the class (the property every certified sample's
+//! successor rests on), the first sample's set accounts for the commands in flight, a stop
+//! inside a hold stays inside the envelope's lumped change, and half a second of dead time is
+//! certified with the mass interval at the default tuning.
+
+use dobscc::interval::Interval;
+use dobscc::model::ControlAffine;
+use dobscc::model::check::Rng;
+use dobscc::plants::acc_lag::{
+    AccLagControllerParams, AccLagModel, AccLagSetup, AccVehicleLag, AccVehicleLagParams,
+};
+use dobscc::sim::{PairResult, simulate_pair};
+use nalgebra::vector;
+
+/// The true vehicle: `m_true v' = F - F_r(v) + g d` (0 while the brakes hold a stopped car),
+/// `F' = (sat(u) - F) / tau`.
+#[derive(Clone, Copy)]
+struct Car {
+    v: f64,
+    z: f64,
+    f: f64,
+    v_l: f64,
+}
+
+fn accel(m: &AccLagModel, m_true: f64, c: &Car, d: f64) -> f64 {
+    let a = (c.f - m.drag(c.v.max(0.0)) + m.g * d) / m_true;
+    if c.v <= 0.0 && a < 0.0 { 0.0 } else { a }
+}
+
+/// h_lag of the true state: the certificate's barrier with the nominal mass's lumped
+/// disturbance `d~ = d + (m - m_true) a / g` known exactly (a = the acceleration the forces give).
+fn h_lag(m: &AccLagModel, m_true: f64, c: &Car, d: f64) -> f64 {
+    let a_forces = (c.f - m.drag(c.v.max(0.0)) + m.g * d) / m_true;
+    let a = if c.v <= 0.0 && a_forces < 0.0 {
+        0.0
+    } else {
+        a_forces
+    };
+    let lumped = d + (m.m - m_true) * a / m.g;
+    // At standstill the barrier's a is the forces' (the box's), seen through d~ = d there.
+    let lumped = if a == 0.0 && a_forces < 0.0 {
+        d
+    } else {
+        lumped
+    };
+    m.h_lower_given(
+        &vector![0.0, c.v, c.z, c.f],
+        &c.v_l,
+        Interval::point(lumped),
+    )
+}
+
+/// One Euler step of `dt` of the true vehicle and the lead.
+fn advance(
+    m: &AccLagModel,
+    (m_true, tau): (f64, f64),
+    c: &mut Car,
+    u: f64,
+    d: f64,
+    a_lead: f64,
+    dt: f64,
+) {
+    let sat = u.clamp(-m.c_d * m_true * m.g, m.c_a * m_true * m.g);
+    let a = accel(m, m_true, c, d);
+    let a_lead = if c.v_l <= 0.0 {
+        a_lead.max(0.0)
+    } else {
+        a_lead
+    };
+    c.z += (c.v_l - c.v) * dt;
+    c.v = (c.v + a * dt).max(0.0);
+    c.f += (sat - c.f) * (-(-dt / tau).exp_m1());
+    c.v_l = (c.v_l + a_lead * dt).max(0.0);
+}
+
+/// From random states of the class (speed, force, lag, mass, disturbance and its rate, lead
+/// and its acceleration), the model's safest input never lets h_lag fall: the pointwise fact
+/// the certificate uses for every full-braking hold, and what makes the set it keeps
+/// controlled invariant (a certified sample's successor always has a certified input).
+#[test]
+fn full_braking_keeps_the_certificates_set_from_every_state_of_the_class() {
+    let mut rng = Rng::new(32);
+    for p in [
+        AccLagControllerParams::default(),
+        AccLagControllerParams {
+            m_min: 1650.0,
+            m_max: 1650.0,
+            m: 1650.0,
+            ..Default::default()
+        },
+    ] {
+        let m = p.lag_model();
+        let (u_lo, u_hi) = m.input_bounds();
+        for i in 0..400 {
+            let (m_true, tau) = (rng.range(m.m_min, m.m_max), rng.range(m.tau_min, m.tau_max));
+            let (d0, rate) = (
+                rng.range(-0.9, 0.9) * m.d_max,
+                rng.range(-1.0, 1.0) * m.dd_max,
+            );
+            let sat_lo = -m.c_d * m_true * m.g;
+            let mut car = Car {
+                v: rng.range(0.0, 45.0),
+                z: rng.range(0.0, 150.0),
+                f: rng.range(u_lo, u_hi).clamp(sat_lo, m.c_a * m_true * m.g),
+                v_l: rng.range(0.0, 40.0),
+            };
+            let a_lead = rng.range(-1.0, 1.0) * m.a_lead_max;
+            let x = vector![0.0, car.v, car.z, car.f];
+            let u = m.safest_input(&x, &car.v_l).expect("a safest input");
+            let dt = 1e-4;
+            let mut d = d0;
+            let h0 = h_lag(&m, m_true, &car, d);
+            let mut low = h0;
+            for _ in 0..20_000 {
+                advance(&m, (m_true, tau), &mut car, u, d, a_lead, dt);
+                // The disturbance keeps its rate inside the class.
+                d = (d + rate * dt).clamp(-m.d_max, m.d_max);
+                low = low.min(h_lag(&m, m_true, &car, d));
+            }
+            assert!(
+                low >= h0 - 1e-3 * (1.0 + h0.abs()),
+                "{i}: under the safest input h_lag fell from {h0} to {low} (m_true {m_true}, tau {tau}, d {d0} + {rate} t)"
+            );
+        }
+    }
+}
+
+/// Holds that end in a stop, with the nominal mass off the true one: the lumped disturbance
+/// d~ jumps with v' when the brakes take the car, and its change stays within what the
+/// envelope adds for the hold (the model's lumped change plus the disturbance's own rate).
+#[test]
+fn a_stop_inside_a_hold_stays_inside_the_envelopes_lumped_change() {
+    let mut rng = Rng::new(7);
+    let p = AccLagControllerParams {
+        m: 2100.0,
+        ..Default::default()
+    };
+    let m = p.lag_model();
+    let mut stops = 0;
+    for i in 0..300 {
+        let t_s = [0.01, 0.05, 0.1][i % 3];
+        let m_true = rng.range(m.m_min, m.m_max);
+        let tau = rng.range(m.tau_min, m.tau_max);
+        let d = rng.range(-0.9, 0.9) * m.d_max;
+        let f = -m.c_d * m_true * m.g * rng.range(0.2, 1.0);
+        let mut car = Car {
+            v: rng.range(0.0, 0.8),
+            z: 20.0,
+            f,
+            v_l: 0.0,
+        };
+        let lumped = |c: &Car| d + (m.m - m_true) * accel(&m, m_true, c, d) / m.g;
+        let x0 = vector![0.0, car.v, car.z, car.f];
+        let before = lumped(&car);
+        let n = 2000;
+        for _ in 0..n {
+            advance(&m, (m_true, tau), &mut car, f, d, 0.0, t_s / n as f64);
+        }
+        stops += (car.v == 0.0) as usize;
+        let x1 = vector![0.0, car.v, car.z, car.f];
+        let bound = m.lumped_change_bound((&x0, &0.0), (&x1, &0.0), t_s);
+        let change = (lumped(&car) - before).abs();
+        assert!(
+            change <= bound + 1e-6,
+            "{i}: d~ moved {change} kg over a hold of {t_s} s ending at v = {}, bound {bound}",
+            car.v
+        );
+    }
+    assert!(stops > 100, "only {stops} holds ended stopped");
+}
+
+fn column(r: &PairResult, name: &str) -> usize {
+    r.columns
+        .iter()
+        .position(|c| c == name)
+        .unwrap_or_else(|| panic!("no column {name}"))
+        - 1
+}
+
+fn controller_column(r: &PairResult, name: &str) -> usize {
+    column(r, name) - r.plant_min.len()
+}
+
+/// Molnar, Alan, Kiss, Ames and Orosz's connected truck at the default tuning (beta_c 5/s, the
+/// mass interval [1500, 2100] kg, a lag anywhere in [0.2, 0.5] s): both at 15 m/s, 60 or 75 m
+/// apart, the lead's deceleration ramping to 10 m/s^2 and back, half a second of dead time.
+/// Accepted, certified at every sample, h >= 0 between the samples, at rest behind the lead.
+#[test]
+fn half_a_second_of_dead_time_is_certified_with_the_mass_interval_at_the_default_tuning() {
+    for t_s in [0.01, 0.05] {
+        for tau in [0.2, 0.3] {
+            for (z0, m_true) in [(60.0, 1500.0), (75.0, 2100.0)] {
+                let ctrl = AccLagControllerParams {
+                    t_s,
+                    v_d: 15.0,
+                    a_lead_max: 10.0,
+                    input_delay: 0.5,
+                    ..Default::default()
+                };
+                let veh = AccVehicleLagParams {
+                    v0: 15.0,
+                    v_l0: 15.0,
+                    z0,
+                    m: m_true,
+                    lead_profile: 3.0,
+                    brake_t0: 3.0,
+                    brake_decel: 10.0,
+                    brake_ramp: 1.0,
+                    lead_hold: 0.5,
+                    a_lead_max: 10.0,
+                    input_delay: 0.5,
+                    tau_act: tau,
+                    ..Default::default()
+                };
+                let what = format!("T_s {t_s}, lag {tau} s, gap {z0} m, mass {m_true} kg");
+                let r = simulate_pair::<AccLagSetup, AccVehicleLag>(&ctrl, &veh, 25.0)
+                    .unwrap_or_else(|e| panic!("{what}: {e}"));
+                assert!(
+                    r.certified && r.uncertified == 0,
+                    "{what}: {} uncertified",
+                    r.uncertified
+                );
+                assert_eq!(r.fallbacks, 0, "{what}");
+                assert!(r.plant_min[column(&r, "h_min")] >= 0.0, "{what}: h < 0");
+                let (v, z) = (column(&r, "v"), column(&r, "z"));
+                assert!(r.plant_final[v] <= 0.1, "{what}: still moving");
+                assert!(
+                    r.plant_final[z] >= ctrl.d_standstill,
+                    "{what}: at rest {} m behind",
+                    r.plant_final[z]
+                );
+            }
+        }
+    }
+}
+
+/// Random in-class starts with a dead time of 1 to 10 samples and a lead braking hard from the
+/// first sample (the cases that used to lose the set inside the first window): every start
+/// whose h_cert is >= 0 is certified at its first sample, and every run certified there stays
+/// certified at every sample with h >= 0 on the whole trajectory.
+#[test]
+fn every_start_in_the_set_is_certified_and_stays_certified_over_its_commands_in_flight() {
+    let mut rng = Rng::new(11);
+    let (mut inside, mut outside) = (0, 0);
+    for i in 0..160 {
+        let t_s = [0.01, 0.05][i % 2];
+        let steps = [1.0, 2.0, 5.0, 10.0][(i / 2) % 4];
+        let delay = steps * t_s;
+        let ctrl = AccLagControllerParams {
+            t_s,
+            input_delay: delay,
+            ..Default::default()
+        };
+        let v0 = rng.range(0.0, 30.0);
+        let veh = AccVehicleLagParams {
+            v0,
+            v_l0: rng.range(0.0, 30.0),
+            z0: rng.range(2.0, 8.0) + v0 * rng.range(0.5, 4.0),
+            m: rng.range(ctrl.m_min, ctrl.m_max),
+            tau_act: rng.range(ctrl.tau_min, ctrl.tau_max),
+            input_delay: delay,
+            lead_profile: 1.0,
+            brake_t0: 0.0,
+            brake_decel: rng.range(1.0, ctrl.a_lead_max),
+            ..Default::default()
+        };
+        let what = format!("{i}: T_s {t_s}, dead time {delay} s, {veh:?}");
+        let r = simulate_pair::<AccLagSetup, AccVehicleLag>(&ctrl, &veh, 8.0)
+            .unwrap_or_else(|e| panic!("{what}: {e}"));
+        let (h_cert, ok) = (
+            controller_column(&r, "h_cert"),
+            controller_column(&r, "precondition_ok"),
+        );
+        let first = &r.rows[0].controller;
+        if first[h_cert] >= 0.0 {
+            inside += 1;
+            assert!(
+                first[ok] == 1.0,
+                "{what}: h_cert {} >= 0 but not certified",
+                first[h_cert]
+            );
+            assert!(
+                r.certified && r.uncertified == 0,
+                "{what}: {} uncertified samples",
+                r.uncertified
+            );
+            assert_eq!(r.fallbacks, 0, "{what}");
+            assert!(r.plant_min[column(&r, "h_min")] >= 0.0, "{what}: h < 0");
+        } else {
+            outside += 1;
+            assert!(
+                first[ok] == 0.0,
+                "{what}: certified with h_cert {}",
+                first[h_cert]
+            );
+        }
+    }
+    assert!(
+        inside >= 40 && outside >= 10,
+        "{inside} starts inside the set, {outside} outside"
+    );
+}
