@@ -223,7 +223,7 @@ pub static OUTPUTS: &[OutputSpec] = &[
     OutputSpec {
         name: "h_cert",
         quantity: Quantity::Barrier,
-        description: "Mode 2: a lower bound at the sample on the barrier the certificate keeps (h rounded down, or a tighter set of the model's that accounts for an actuator's force in flight, whose h_cert >= 0 implies h >= 0); >= 0 at the first sample and at every sample of a certified run. h in modes 0 and 1",
+        description: "Mode 2: a lower bound on the barrier the certificate keeps (h rounded down, or a tighter set of the model's that accounts for an actuator's force in flight, whose h_cert >= 0 implies h >= 0), from the sample over the commands in flight to the start of its command's window; >= 0 at every certified sample. h in modes 0 and 1",
         feedthrough: true,
         after_parameters: true,
         get: |o| o.h_cert,

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="DobsccServo" guid="{60f3ac78-e163-b2d2-2b83-bbfb8c28ce97}" description="Disturbance-observer-based safety-critical position-limited servo controller (CBF-CLF QP, nonlinear disturbance observer, sampled-data certificate)" version="0.3.0" generationTool="fmi2-export 0.3.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="DobsccServo" guid="{a10fc49d-b212-172a-bbf9-6e3e0374e847}" description="Disturbance-observer-based safety-critical position-limited servo controller (CBF-CLF QP, nonlinear disturbance observer, sampled-data certificate)" version="0.3.0" generationTool="fmi2-export 0.3.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="DobsccServo" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -167,7 +167,7 @@
     <ScalarVariable name="psi" valueReference="37" description="Mode 2: psi(u_bar), the certified lower bound on h&apos; + beta_c h over the hold (&gt;= 0 when qp_status = 0); 0 otherwise" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="h_cert" valueReference="38" description="Mode 2: a lower bound at the sample on the barrier the certificate keeps (h rounded down, or a tighter set of the model&apos;s that accounts for an actuator&apos;s force in flight, whose h_cert &gt;= 0 implies h &gt;= 0); &gt;= 0 at the first sample and at every sample of a certified run. h in modes 0 and 1" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="h_cert" valueReference="38" description="Mode 2: a lower bound on the barrier the certificate keeps (h rounded down, or a tighter set of the model&apos;s that accounts for an actuator&apos;s force in flight, whose h_cert &gt;= 0 implies h &gt;= 0), from the sample over the commands in flight to the start of its command&apos;s window; &gt;= 0 at every certified sample. h in modes 0 and 1" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
     <ScalarVariable name="certified_set" valueReference="39" description="Mode 2: which set this sample certifies until the next: 2 = the barrier h (precondition_ok = 1); 1 = the collision barrier h_c (h &lt; 0 after a cut-in or a bad start, being restored at h_restore_rate: no collision until the next sample); 0 = none (h_c &lt; 0 too, or the class left: the proper response or the fallback is applied). 0 in modes 0 and 1" causality="output" variability="discrete" initial="calculated">

@@ -49,9 +49,11 @@ def test_a_dead_time_of_no_whole_number_of_samples_is_refused_at_initialization(
     m.close()
 
 
-def test_a_period_the_class_cannot_be_certified_at_is_refused_at_initialization(fmu_dir):
+def test_a_period_whose_window_passes_the_design_speed_is_refused_at_initialization(fmu_dir):
+    # Full braking keeps the certificate's set up to 50 m/s: a period over which a window from
+    # v_d (24 m/s) may pass it is refused naming T_s; 0.2 s is accepted and runs certified.
     m = Model(fmu_path(fmu_dir, "DobsccAccLag"))
-    for t_s, refused in ((0.2, True), (0.1, False)):
+    for t_s, refused in ((2.0, True), (0.2, False)):
         log = Log()
         s = m.slave(f"T_s {t_s}")
         s.instantiate(callbacks=log.callbacks, loggingOn=True)
@@ -60,10 +62,15 @@ def test_a_period_the_class_cannot_be_certified_at_is_refused_at_initialization(
         s.enterInitializationMode()
         if refused:
             assert fails(s.exitInitializationMode), t_s
-            assert f"T_s = {t_s} s: the class cannot be certified" in log.text(), log.text()
+            assert f"T_s = {t_s:g} s with input_delay" in log.text(), log.text()
+            assert "50 m/s" in log.text(), log.text()
         else:
             s.exitInitializationMode()
+            # 20 m/s, 100 m behind a 14 m/s lead, the force holding the speed.
+            for name, value in (("v", 20.0), ("z", 100.0), ("v_l", 14.0), ("F", 500.0)):
+                s.setReal(m.vr(name), [value])
             s.doStep(0.0, t_s)
+            assert s.getInteger(m.vr("precondition_ok"))[0] == 1, log.text()
         s.freeInstance()
     m.close()
 
