@@ -29,21 +29,9 @@ fn accel(m: &AccLagModel, m_true: f64, c: &Car, d: f64) -> f64 {
 }
 
 /// h_lag of the true state: the certificate's barrier with the nominal mass's lumped
-/// disturbance `d~ = d + (m - m_true) a / g` known exactly (a = the acceleration the forces give).
+/// disturbance `d~ = d + (m - m_true) v' / g` known exactly (held at standstill v' = 0, d~ = d).
 fn h_lag(m: &AccLagModel, m_true: f64, c: &Car, d: f64) -> f64 {
-    let a_forces = (c.f - m.drag(c.v.max(0.0)) + m.g * d) / m_true;
-    let a = if c.v <= 0.0 && a_forces < 0.0 {
-        0.0
-    } else {
-        a_forces
-    };
-    let lumped = d + (m.m - m_true) * a / m.g;
-    // At standstill the barrier's a is the forces' (the box's), seen through d~ = d there.
-    let lumped = if a == 0.0 && a_forces < 0.0 {
-        d
-    } else {
-        lumped
-    };
+    let lumped = d + (m.m - m_true) * accel(m, m_true, c, d) / m.g;
     m.h_lower_given(
         &vector![0.0, c.v, c.z, c.f],
         &c.v_l,

@@ -385,8 +385,8 @@ pub struct Pending<const N: usize, const Q: usize, W> {
 
 /// What the certification of the next sample rests on besides its own certificate: whether
 /// the observer's envelope still bounds the error, how long the innovations have been
-/// consistent since it last may not have, the certified streaks that cover the holds already
-/// decided, and when the exogenous source last changed.
+/// consistent since it last may not have, the set kept, and when the exogenous source last
+/// changed.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Trust {
     /// The envelope bounds the estimation error (false from a violation of the disturbance
@@ -394,9 +394,6 @@ pub struct Trust {
     pub envelope_valid: bool,
     /// Consecutive holds with consistent innovations (since the last envelope violation).
     pub consistent_holds: usize,
-    /// Consecutive samples (up to the last) that certified h, and that certified h or h_c.
-    pub barrier_streak: usize,
-    pub collision_streak: usize,
     /// Time of the last change of the exogenous source (the first sample's time at first).
     pub exo_since: f64,
     /// The set the controller keeps at any cost (the one certified last, the same lead).
@@ -407,8 +404,6 @@ impl Trust {
     const FRESH: Self = Self {
         envelope_valid: true,
         consistent_holds: 0,
-        barrier_streak: 0,
-        collision_streak: 0,
         exo_since: f64::NAN,
         keeping: CertifiedSet::None,
     };
@@ -722,16 +717,6 @@ where
             held.set
         } else {
             keeping
-        };
-        trust.barrier_streak = if set == CertifiedSet::Barrier {
-            trust.barrier_streak.saturating_add(1)
-        } else {
-            0
-        };
-        trust.collision_streak = if set == CertifiedSet::None {
-            0
-        } else {
-            trust.collision_streak.saturating_add(1)
         };
         let certified = if sampled {
             set == CertifiedSet::Barrier
@@ -1415,11 +1400,7 @@ where
             return bad("certificate search hint is not finite");
         }
         let t = &s.trust;
-        if t.consistent_holds > 1 << 50
-            || t.barrier_streak > t.collision_streak
-            || t.collision_streak > s.count
-            || !(t.exo_since.is_finite() || s.count == 0)
-        {
+        if t.consistent_holds > 1 << 50 || !(t.exo_since.is_finite() || s.count == 0) {
             return bad("certification history is inconsistent");
         }
         if let Some(w) = s.window
@@ -1461,7 +1442,7 @@ pub struct ControllerSnapshot<const N: usize, const Q: usize, W> {
 
 impl<const N: usize, const Q: usize> ControllerSnapshot<N, Q, f64> {
     /// Numbers written by [`Self::encode`].
-    pub const LEN: usize = 1 + N + 3 + Q + Q * Q + 2 + MAX_BLOCKS + RING + 1 + 1 + 4 + 5 + 6;
+    pub const LEN: usize = 1 + N + 3 + Q + Q * Q + 2 + MAX_BLOCKS + RING + 1 + 1 + 4 + 5 + 4;
 
     /// The snapshot as a flat list of numbers (flags as 0/1).
     pub fn encode(&self, out: &mut Vec<f64>) {
@@ -1492,8 +1473,6 @@ impl<const N: usize, const Q: usize> ControllerSnapshot<N, Q, f64> {
         out.extend([
             t.envelope_valid as u8 as f64,
             t.consistent_holds as f64,
-            t.barrier_streak as f64,
-            t.collision_streak as f64,
             // NaN before the first sample: written as 0 (count 0 says which).
             if t.exo_since.is_finite() {
                 t.exo_since
@@ -1560,7 +1539,7 @@ impl<const N: usize, const Q: usize> ControllerSnapshot<N, Q, f64> {
             }),
             false => None,
         };
-        let tr = take(6);
+        let tr = take(4);
         let counter = |v: f64| -> Result<usize, String> {
             if (0.0..=1e15).contains(&v) && v.fract() == 0.0 {
                 Ok(v as usize)
@@ -1571,11 +1550,9 @@ impl<const N: usize, const Q: usize> ControllerSnapshot<N, Q, f64> {
         let trust = Trust {
             envelope_valid: flag(tr[0])?,
             consistent_holds: counter(tr[1])?,
-            barrier_streak: counter(tr[2])?,
-            collision_streak: counter(tr[3])?,
-            exo_since: if count == 0.0 { f64::NAN } else { tr[4] },
-            keeping: CertifiedSet::from_index(tr[5])
-                .ok_or_else(|| format!("controller state: kept set {} unknown", tr[5]))?,
+            exo_since: if count == 0.0 { f64::NAN } else { tr[2] },
+            keeping: CertifiedSet::from_index(tr[3])
+                .ok_or_else(|| format!("controller state: kept set {} unknown", tr[3]))?,
         };
         Ok(Self {
             last: has_last.then_some((twu[0], x, twu[1], twu[2])),

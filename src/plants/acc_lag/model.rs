@@ -216,6 +216,15 @@ impl AccLagModel {
             && accel.mag() <= self.accel_max
     }
 
+    /// The car may have stopped during the hold from `x0` to `x1` if either sample is slow or
+    /// the strongest deceleration could have brought it to rest between them.
+    fn may_have_stopped(&self, x0: &AccLagState, x1: &AccLagState, dt: f64) -> bool {
+        let decel =
+            (self.drag(x0[V].max(0.0)) + self.c_d * self.m_max * self.g + self.g * self.d_max)
+                / self.m_min;
+        x0[V].min(x1[V]) <= STANDSTILL_SPEED || x0[V] - decel * dt <= STANDSTILL_SPEED
+    }
+
     /// The promise h over a box.
     fn promise(&self, v: Interval, z: Interval, v_l: Interval) -> Interval {
         z - Interval::point(self.d_standstill)
@@ -491,8 +500,7 @@ impl ControlAffine<4> for AccLagModel {
         expected.lo - tol <= x1[F] && x1[F] <= expected.hi + tol
     }
 
-    /// The car may have stopped during the hold if either sample is slow or the strongest
-    /// deceleration could have brought it to rest between them.
+    /// The car moved throughout the hold ([`AccLagModel::may_have_stopped`]).
     fn follows_model(
         &self,
         (x0, _): (&AccLagState, &f64),
@@ -500,10 +508,7 @@ impl ControlAffine<4> for AccLagModel {
         _u: f64,
         dt: f64,
     ) -> bool {
-        let decel =
-            (self.drag(x0[V].max(0.0)) + self.c_d * self.m_max * self.g + self.g * self.d_max)
-                / self.m_min;
-        x0[V].min(x1[V]) > STANDSTILL_SPEED && x0[V] - decel * dt > STANDSTILL_SPEED
+        !self.may_have_stopped(x0, x1, dt)
     }
 
     /// `d~ = d + (m - m_true) a / g` changes over the hold by `|m - m_true| |delta a| / g` beyond
@@ -526,7 +531,7 @@ impl ControlAffine<4> for AccLagModel {
         }
         // The largest |m - m_true| / m_true is at an end of [m_min, m_max].
         let ratio = ((self.m - self.m_min) / self.m_min).max((self.m_max - self.m) / self.m_max);
-        if !self.follows_model((x0, &0.0), (x1, &0.0), 0.0, dt) {
+        if self.may_have_stopped(x0, x1, dt) {
             // The car may have stopped (or started) in the hold: v' jumps to 0 when the brakes
             // take the car and d~ with it, by (m - m_true) v' / g. Then |delta d~ - delta d| <=
             // |m - m_true| (|v'_0| + |v'_1|) / g, with |m_true v'| <= |F - F_r(v)| + g d_max at a
