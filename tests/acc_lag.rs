@@ -31,8 +31,31 @@ fn column(r: &PairResult, name: &str) -> usize {
 }
 
 /// h >= 0 at every sub-step, the gap while both stand still >= d_standstill, certified at
-/// every sample.
-fn assert_certified_and_safe(what: &str, ctrl: &AccLagControllerParams, r: &PairResult) {
+/// every sample, and the observer's envelope around the disturbance the nominal mass sees,
+/// `d~ = d + (m - m_true) v' / g` (v' = 0 while the brakes hold the car), at every sample.
+fn assert_certified_and_safe(
+    what: &str,
+    ctrl: &AccLagControllerParams,
+    veh: &AccVehicleLagParams,
+    r: &PairResult,
+) {
+    let (v, force) = (column(r, "v"), column(r, "F"));
+    let n = r.plant_min.len();
+    let (d_hat, e_bound) = (column(r, "d_hat") - n, column(r, "e_bound") - n);
+    for row in &r.rows {
+        let speed = row.plant[v];
+        let drag = veh.f0 + veh.f1 * speed + veh.f2 * speed * speed;
+        let a = (row.plant[force] - drag + veh.g * row.disturbance) / veh.m;
+        let a = if speed <= 0.0 && a < 0.0 { 0.0 } else { a };
+        let lumped = row.disturbance + (ctrl.m - veh.m) * a / veh.g;
+        let e = (lumped - row.controller[d_hat]).abs();
+        assert!(
+            e <= row.controller[e_bound] * (1.0 + 1e-9) + 1e-9,
+            "{what}: at t = {} |d~ - d_hat| = {e} above e_bound {}",
+            row.t,
+            row.controller[e_bound]
+        );
+    }
     let (h_min, v, v_l, z) = (
         column(r, "h_min"),
         column(r, "v"),
@@ -72,7 +95,7 @@ fn an_emergency_stop_is_certified_over_the_lag_dead_time_mass_and_period_class()
                     let what = format!("T_s {t_s}, lag {tau} s, dead time {delay} s, mass {m} kg");
                     let r = simulate_pair::<AccLagSetup, AccVehicleLag>(&ctrl, &veh, 30.0)
                         .unwrap_or_else(|e| panic!("{what}: {e}"));
-                    assert_certified_and_safe(&what, &ctrl, &r);
+                    assert_certified_and_safe(&what, &ctrl, &veh, &r);
                     // Both stopped by the end.
                     assert!(
                         r.plant_final[column(&r, "v")] <= 0.1,
@@ -100,7 +123,7 @@ fn grades_gusts_and_rolling_hills_inside_the_bounded_rate_class_are_certified() 
                 let what = format!("T_s {t_s}, grade {grade}, mass {m} kg");
                 let r = simulate_pair::<AccLagSetup, AccVehicleLag>(&ctrl, &veh, 30.0)
                     .unwrap_or_else(|e| panic!("{what}: {e}"));
-                assert_certified_and_safe(&what, &ctrl, &r);
+                assert_certified_and_safe(&what, &ctrl, &veh, &r);
             }
         }
         stop_and_go_over_hills(t_s);
@@ -129,7 +152,12 @@ fn stop_and_go_over_hills(t_s: f64) {
         ..Default::default()
     };
     let r = simulate_pair::<AccLagSetup, AccVehicleLag>(&ctrl, &veh, 60.0).unwrap();
-    assert_certified_and_safe(&format!("T_s {t_s}: stop-and-go over hills"), &ctrl, &r);
+    assert_certified_and_safe(
+        &format!("T_s {t_s}: stop-and-go over hills"),
+        &ctrl,
+        &veh,
+        &r,
+    );
 }
 
 #[test]
@@ -163,7 +191,7 @@ fn the_connected_truck_braking_pulse_is_certified_with_half_a_second_of_dead_tim
         ..Default::default()
     };
     let r = simulate_pair::<AccLagSetup, AccVehicleLag>(&ctrl, &veh, 20.0).unwrap();
-    assert_certified_and_safe("braking pulse", &ctrl, &r);
+    assert_certified_and_safe("braking pulse", &ctrl, &veh, &r);
 }
 
 /// The approach to a stopped lead from `v0` (a gap `z0`), with a constant disturbance `d`
@@ -477,7 +505,7 @@ fn a_seeded_sweep_of_in_class_runs_has_no_unsafe_and_no_uncertified_run() {
         let what = format!("run {i}: {ctrl:?} {veh:?}");
         let r = simulate_pair::<AccLagSetup, AccVehicleLag>(&ctrl, &veh, 25.0)
             .unwrap_or_else(|e| panic!("{what}: {e}"));
-        assert_certified_and_safe(&what, &ctrl, &r);
+        assert_certified_and_safe(&what, &ctrl, &veh, &r);
     }
 }
 
