@@ -289,3 +289,89 @@ fn every_start_in_the_set_is_certified_and_stays_certified_over_its_commands_in_
         "{inside} starts inside the set, {outside} outside"
     );
 }
+
+/// A seeded search over the class: periods 0.01-0.3 s, dead times of 0-50 samples (up to
+/// 0.6 s), any beta_c, the nominal and the true mass anywhere in the interval, lags, grades,
+/// hills, gusts, leads braking up to 10 m/s^2 (from t = 0 too) and starts from near the set's
+/// edge to well inside it. No certified sample is followed by h < 0 anywhere in its step (at
+/// the vehicle's sub-steps), and every run certified at its first sample stays certified at
+/// every sample without a fallback.
+#[test]
+fn a_seeded_search_of_the_class_finds_no_unsafe_certified_hold_and_no_lost_certificate() {
+    let mut rng = Rng::new(32_000);
+    let (mut started, mut certified_samples) = (0, 0);
+    for i in 0..1000 {
+        let t_s = [0.01, 0.02, 0.05, 0.1, 0.2, 0.3][(rng.unit() * 6.0) as usize];
+        let steps: f64 = [0.0, 1.0, 2.0, 5.0, 10.0, 25.0, 50.0][(rng.unit() * 7.0) as usize];
+        let delay = (steps * t_s).min((0.6 / t_s).floor() * t_s);
+        let ctrl = AccLagControllerParams {
+            t_s,
+            input_delay: delay,
+            v_d: rng.range(5.0, 35.0),
+            m: rng.range(1500.0, 2100.0),
+            a_lead_max: 10.0,
+            beta_c: rng.range(0.3, 15.0),
+            ..Default::default()
+        };
+        let v0 = rng.range(0.0, 32.0);
+        // |d| <= 2100 (0.06 + 0.03) + 40 = 229 kg, |d'| <= 2100 0.03 2 pi 32 / 200 + 2 pi
+        // 0.05 40 2 = 63 + 25 kg/s: inside the default class (300 kg, 100 kg/s).
+        let veh = AccVehicleLagParams {
+            tau_act: rng.range(0.2, 0.5),
+            input_delay: delay,
+            m: rng.range(1500.0, 2100.0),
+            grade: rng.range(-0.06, 0.06),
+            hill_amp: rng.range(0.0, 0.03),
+            hill_len: rng.range(200.0, 600.0),
+            gust_amp: rng.range(0.0, 40.0),
+            gust_freq_max: 0.05,
+            gust_seed: (rng.unit() * 1000.0).floor(),
+            lead_profile: [1.0, 2.0, 3.0][(rng.unit() * 3.0) as usize % 3],
+            brake_t0: rng.range(0.0, 6.0),
+            brake_decel: rng.range(1.0, 10.0),
+            brake_ramp: rng.range(0.2, 2.0),
+            lead_accel: rng.range(0.5, 3.0),
+            lead_hold: rng.range(0.5, 4.0),
+            a_lead_max: 10.0,
+            v0,
+            v_l0: rng.range(0.0, 32.0),
+            z0: rng.range(0.5, 5.0) + v0 * rng.range(0.3, 4.0),
+            ..Default::default()
+        };
+        let what = format!("{i}: {ctrl:?} {veh:?}");
+        let r = simulate_pair::<AccLagSetup, AccVehicleLag>(&ctrl, &veh, 20.0)
+            .unwrap_or_else(|e| panic!("{what}: {e}"));
+        let (ok, h_min) = (
+            controller_column(&r, "precondition_ok"),
+            column(&r, "h_min"),
+        );
+        for (j, row) in r.rows.iter().enumerate() {
+            if row.controller[ok] == 1.0 {
+                certified_samples += 1;
+                // The step after sample j ends at row j + 1 (its h_min is the step's).
+                let h_step = r
+                    .rows
+                    .get(j + 1)
+                    .map_or(r.plant_final[h_min], |n| n.plant[h_min]);
+                assert!(
+                    h_step >= 0.0,
+                    "{what}: certified at t = {}, then h {h_step}",
+                    row.t
+                );
+            }
+        }
+        if r.rows[0].controller[ok] == 1.0 {
+            started += 1;
+            assert!(
+                r.uncertified == 0 && r.fallbacks == 0,
+                "{what}: certified at the first sample, then {} uncertified samples and {} fallbacks",
+                r.uncertified,
+                r.fallbacks
+            );
+        }
+    }
+    assert!(
+        started >= 150 && certified_samples >= 300_000,
+        "{started} runs certified from the first sample, {certified_samples} certified samples"
+    );
+}
