@@ -1316,7 +1316,10 @@ where
         // The last certified window guarantees h at this window's start when it covers it (with
         // no command in flight: at this sample).
         if k > 0
-            && let Some(carried) = carry.and_then(|w| w.bound_at(t + pre, c.rates.beta_c))
+            && let Some(carried) = carry
+                // (A carried bound never exceeds its window's start bound.)
+                .filter(|w| w.h_start > cert.h_start)
+                .and_then(|w| w.bound_at(t + pre, c.rates.beta_c))
         {
             cert.h_start = cert.h_start.max(carried);
         }
