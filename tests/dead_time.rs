@@ -375,3 +375,37 @@ fn a_seeded_search_of_the_class_finds_no_unsafe_certified_hold_and_no_lost_certi
         "{started} runs certified from the first sample, {certified_samples} certified samples"
     );
 }
+
+/// Standing behind a stopped lead with the nominal mass off the true one: the stop's jump of
+/// d~ enters the envelope once, and while the car stands (the observer cannot see d there) the
+/// envelope grows as the class lets d move, about dd_max, not by a jump per hold.
+#[test]
+fn at_rest_the_envelope_grows_at_the_classs_rate_not_by_a_jump_per_hold() {
+    for m_true in [1510.0, 2090.0] {
+        let ctrl = AccLagControllerParams {
+            m: if m_true < 1800.0 { 2100.0 } else { 1500.0 },
+            v_d: 35.0,
+            ..Default::default()
+        };
+        let veh = AccVehicleLagParams {
+            m: m_true,
+            z0: 100.0,
+            ..AccVehicleLagParams::emergency_stop()
+        };
+        let r = simulate_pair::<AccLagSetup, AccVehicleLag>(&ctrl, &veh, 40.0).unwrap();
+        let (v, e_bound) = (column(&r, "v"), controller_column(&r, "e_bound"));
+        let at_rest: Vec<_> = r.rows.iter().filter(|row| row.plant[v] <= 0.0).collect();
+        let (first, last) = (at_rest[0], at_rest[at_rest.len() - 1]);
+        let duration = last.t - first.t;
+        assert!(
+            duration >= 5.0,
+            "mass {m_true}: at rest for {duration} s only"
+        );
+        let growth = (last.controller[e_bound] - first.controller[e_bound]) / duration;
+        assert!(
+            growth <= 2.0 * ctrl.dd_max,
+            "mass {m_true}: at rest the envelope grew by {growth} kg/s"
+        );
+        assert!(r.certified, "mass {m_true}: not certified");
+    }
+}

@@ -531,26 +531,23 @@ impl ControlAffine<4> for AccLagModel {
         }
         // The largest |m - m_true| / m_true is at an end of [m_min, m_max].
         let ratio = ((self.m - self.m_min) / self.m_min).max((self.m_max - self.m) / self.m_max);
-        if self.may_have_stopped(x0, x1, dt) {
-            // The car may have stopped (or started) in the hold: v' jumps to 0 when the brakes
-            // take the car and d~ with it, by (m - m_true) v' / g. Then |delta d~ - delta d| <=
-            // |m - m_true| (|v'_0| + |v'_1|) / g, with |m_true v'| <= |F - F_r(v)| + g d_max at a
-            // moving end and v' = 0 at an end the brakes surely hold.
-            let end = |x: &AccLagState| {
-                if held(x) {
-                    0.0
-                } else {
-                    (x[F] - self.drag(x[V].max(0.0))).abs() + self.g * self.d_max
-                }
-            };
-            return ratio * (end(x0) + end(x1)) / self.g * (1.0 + 1e-9);
-        }
+        // d~ - d = (m - m_true) v' / g, with v' = a_f = (F - F_r(v) + g d) / m_true while the car
+        // moves or starts and 0 while the brakes hold it. a_f changes by at most (|delta F| +
+        // F_r' A dt + g dd_max dt) / m_true over the hold or any part of it (the force moves
+        // monotonically), which bounds the change of v' in every case but one: v' jumps from
+        // a_f to 0 when the brakes take a moving car. Starting is continuous (a_f crosses 0).
         let a = self.accel_bound(x0[V].max(x1[V]).max(0.0), dt);
         let speed = x0[V].abs().max(x1[V].abs()) + a * dt;
         let drag_slope = self.f1 + 2.0 * self.f2 * speed;
-        // |m - m_true| |delta a| / g with |delta a| <= (|delta F| + ...) / m_true.
         let change = (x1[F] - x0[F]).abs() + drag_slope * a * dt + self.g * self.dd_max * dt;
-        ratio * change / self.g * (1.0 + 1e-9)
+        // Moving at the start and perhaps held at the end: the jump, |m_true a_f| <= |F_0 -
+        // F_r(v_0)| + g d_max (once per stop, not per hold at rest).
+        let stop = if x0[V] > 0.0 && x1[V] <= 0.0 {
+            (x0[F] - self.drag(x0[V])).abs() + self.g * self.d_max
+        } else {
+            0.0
+        };
+        ratio * (change + stop) / self.g * (1.0 + 1e-9)
     }
 
     /// Along a hold the observer reads `f_v = (F - F_r(v)) / m`:
