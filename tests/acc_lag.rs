@@ -716,3 +716,49 @@ fn in_class_runs_under_random_step_sequences_stay_certified_and_safe() {
         runs += 1;
     }
 }
+
+#[test]
+fn where_no_set_can_be_kept_the_fallback_is_full_braking_of_the_heaviest_car() {
+    // Outside the class: the lead brakes at 30 m/s^2 (a_lead_max = 9) 50 m ahead of a
+    // follower certified at 15 m/s that may brake at only 0.5 g, with no headway (h = h_c).
+    // The set kept for this lead is lost and the fallback applies: the command that saturates
+    // every car of [m_min, m_max] at its full braking, -c_d m_max g, written out here.
+    let ctrl = AccLagControllerParams {
+        c_d: 0.5,
+        t_h: 0.0,
+        ..Default::default()
+    };
+    let veh = AccVehicleLagParams {
+        c_d: 0.5,
+        t_h: 0.0,
+        v0: 15.0,
+        v_l0: 15.0,
+        z0: 50.0,
+        lead_profile: 1.0,
+        brake_t0: 2.0,
+        brake_decel: 30.0,
+        ..Default::default()
+    };
+    let r = simulate_pair::<AccLagSetup, AccVehicleLag>(&ctrl, &veh, 10.0).unwrap();
+    let n = r.plant_min.len();
+    let (status, u) = (column(&r, "qp_status") - n, column(&r, "u") - n);
+    let fallbacks: Vec<_> = r
+        .rows
+        .iter()
+        .filter(|row| row.controller[status] != 0.0)
+        .collect();
+    assert!(
+        !fallbacks.is_empty(),
+        "the scenario must reach the fallback"
+    );
+    assert_eq!(fallbacks.len(), r.fallbacks);
+    let full_braking = -0.5 * ctrl.m_max * ctrl.g;
+    for row in fallbacks {
+        assert!(
+            (row.controller[u] - full_braking).abs() <= 1e-9 * full_braking.abs(),
+            "fallback u {} at t = {}, full braking {full_braking}",
+            row.controller[u],
+            row.t
+        );
+    }
+}
