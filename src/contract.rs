@@ -107,13 +107,31 @@ fn period_check_cached<T: Plant<N>, const N: usize>(
     if let Some(v) = lookup(&PERIOD_CHECKS.lock().unwrap_or_else(|e| e.into_inner())) {
         return v;
     }
-    let verdict = T::period_check(p, c);
+    let verdict = hold_bounds_check::<T, N>(p).and_then(|()| T::period_check(p, c));
     let mut list = PERIOD_CHECKS.lock().unwrap_or_else(|e| e.into_inner());
     if list.len() >= PERIOD_CHECKS_KEPT {
         drop(list.remove(0));
     }
     list.push((name, key, verdict.clone()));
     verdict
+}
+
+/// Every hold of T_s (a master's rounding included) from the model's declared operating region
+/// has finite bounds, or T_s is refused with the longest period that has.
+fn hold_bounds_check<T: Plant<N>, const N: usize>(p: &T::Params) -> Result<(), Refusal> {
+    let tuning = p.tuning();
+    let hold = tuning.t_s * (1.0 + crate::controller::HOLD_TOLERANCE);
+    T::model(p)
+        .hold_bounds_close(hold, (tuning.d_max, tuning.dd_max))
+        .map_err(|longest| {
+            Refusal::new(
+                "T_s",
+                format!(
+                    "a hold of T_s = {} s from the model's declared operating region has no finite bound (the set it can reach does not close under the whole input set and the declared disturbance); the longest period whose holds close is {longest} s: lower T_s to at most that",
+                    tuning.t_s
+                ),
+            )
+        })
 }
 
 /// The controller of plant `T` with `N` states, for every front end.
@@ -347,6 +365,14 @@ impl<T: Plant<N>, const N: usize> SampledController for DobsccController<T, N> {
             (v.exo_rate, m.exo_class_text()),
             (v.input_response, m.input_response_text()),
             (v.innovation, m.disturbance_class_text()),
+            (
+                v.hold_unbounded,
+                "the model has no finite bound on h' over a hold from this state (the set a hold can reach does not close: declare the model's operating region, or lower T_s); the safest input applied",
+            ),
+            (
+                v.quadrature_unbounded,
+                "the model's curvature bound over the last hold is not finite, so the observer's envelope no longer bounds its error (re-seeded from the class once the holds close again)",
+            ),
         ]
         .iter()
         .filter(|(on, _)| *on)

@@ -77,6 +77,17 @@ pub fn take_domain_error() -> Option<DomainError> {
     DOMAIN.with(|d| d.take())
 }
 
+/// Runs `f` (a bound over boxes) and says whether it raised a domain error, which it does not
+/// leave behind: a box that leaves a function's domain makes that bound unbounded, it is not
+/// the sample's error. A domain error raised before stays for [`take_domain_error`].
+pub fn over_boxes<T>(f: impl FnOnce() -> T) -> (T, bool) {
+    let earlier = take_domain_error();
+    let out = f();
+    let raised = take_domain_error().is_some();
+    DOMAIN.with(|d| d.set(earlier));
+    (out, raised)
+}
+
 /// Evaluates `f` (an equation of the model called `equation`) and names the equation in a
 /// domain error it raised.
 pub fn in_equation<T>(equation: &'static str, f: impl FnOnce() -> T) -> T {

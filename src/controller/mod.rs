@@ -157,11 +157,6 @@ pub enum StepError {
     TimeNotIncreasing { previous: f64, now: f64 },
     #[error(transparent)]
     Observer(#[from] ObserverError),
-    /// Mode 2: no finite bound on h' over the hold from this state.
-    #[error(
-        "no finite bound on h' over a hold of {period} s from this state (the set a hold can reach does not close: a finite escape, or a hold too long for one box): shorten T_s, or give the model hand-written bounds"
-    )]
-    HoldUnbounded { period: f64 },
     /// A plant with a dead time is sampled at T_s exactly (its commands in flight are counted
     /// in samples).
     #[error(
@@ -348,15 +343,25 @@ pub struct Violations {
     /// The exogenous source changed at this sample (announced, or detected from a jump):
     /// not a violation, its checks restart here.
     pub exo_changed: bool,
+    /// Mode 2: the model has no finite bound on h' over a hold from this state (the set a
+    /// hold can reach does not close): nothing is certified, the fallback is applied.
+    pub hold_unbounded: bool,
+    /// The model's curvature bound over the last hold was not finite: the observer's
+    /// envelope no longer bounds its error (it is re-seeded from the class later).
+    pub quadrature_unbounded: bool,
 }
 
 impl Violations {
     pub fn any(&self) -> bool {
-        self.exo_rate || self.input_response || self.innovation
+        self.exo_rate
+            || self.input_response
+            || self.innovation
+            || self.hold_unbounded
+            || self.quadrature_unbounded
     }
     /// The observer's envelope may no longer bound the error.
     fn envelope(&self) -> bool {
-        self.input_response || self.innovation
+        self.input_response || self.innovation || self.quadrature_unbounded
     }
 }
 
@@ -627,7 +632,7 @@ where
         self.model.check_state(x, w).map_err(StepError::Model)?;
         let c = &self.config;
         let observed = self.observer_step(t, x, w, exo_changed)?;
-        let violations = observed.violations;
+        let mut violations = observed.violations;
         let mut trust = self.trust;
         if violations.exo_changed {
             trust.exo_since = t;
@@ -692,10 +697,20 @@ where
         }
         let SampleResult {
             sol,
-            held,
+            mut held,
             h_c,
             e_bound,
         } = sample;
+        // No finite bound on h' over the hold (or over the commands in flight before its
+        // window): not certified, the fallback applied; the outputs stay finite.
+        if sampled && !(held.psi.is_finite() && held.h_window.is_finite()) {
+            violations.hold_unbounded = true;
+            held.psi = held.psi.max(f64::MIN);
+            held.phi = held.phi.clamp(f64::MIN, f64::MAX);
+            held.h_window = held.h_window.max(f64::MIN);
+            held.set = CertifiedSet::None;
+            held.window = None;
+        }
         let u_command = held
             .fallback_command
             .unwrap_or_else(|| (sol.u + compensation).clamp(u_min, u_max));
@@ -748,9 +763,6 @@ where
         };
         if let Some(e) = self.model.take_model_error() {
             return Err(StepError::Model(e));
-        }
-        if sampled && held.psi == f64::NEG_INFINITY {
-            return Err(StepError::HoldUnbounded { period: c.period });
         }
         check_outputs(&out, &observed.xi_hat)?;
         Ok((
@@ -898,6 +910,7 @@ where
                     .input_response_consistent((&last.x, &last.w), (x, w), applied, dt),
             innovation: false,
             exo_changed,
+            ..Violations::default()
         };
         let (y, f, k, q) = if in_model && !design.predicts_only {
             let measured = DisturbanceObserver::<Q>::disturbance_integral(
@@ -916,16 +929,23 @@ where
                 dt,
                 (c.d_max, c.dd_max),
             ) + measured.rounding;
+            // No finite bound on the quadrature (the hold's box did not close): the estimate
+            // still takes the measurement, the envelope only what it can bound.
+            violations.quadrature_unbounded = !q.is_finite();
+            let q = if q.is_finite() { q } else { 0.0 };
             // Beyond (7): a bounded-rate disturbance moves by at most dd_max dt over the hold
             // and its integral departs from dt d_k by at most dd_max dt^2 / 2; a lumped
             // parameter error by what the model bounds from the measurements.
             let (moved, integral) = self.unmodelled_change((&last.x, &last.w), (x, w), dt);
             let q = q + integral;
             let innovation = measured.y - (design.c_gamma * self.observer.xi_hat)[0];
-            violations.innovation =
-                !self
-                    .envelope
-                    .innovation_consistent(&self.observer.exo, &design, innovation, q);
+            violations.innovation = !violations.quadrature_unbounded
+                && !self.envelope.innovation_consistent(
+                    &self.observer.exo,
+                    &design,
+                    innovation,
+                    q,
+                );
             (Some(measured.y), design.f, design.k, (q, moved))
         } else {
             let (moved, _) = self.unmodelled_change((&last.x, &last.w), (x, w), dt);

@@ -22,7 +22,7 @@ use nalgebra::SVector;
 
 use super::{ControlAffine, HoldSegment};
 use crate::dual::{Dual, Jet2, Scalar};
-use crate::elementary::{in_equation, take_domain_error};
+use crate::elementary::{in_equation, over_boxes, take_domain_error};
 use crate::interval::Interval;
 
 /// What the paper needs from a plant, and nothing more. `N` states, a scalar input, a scalar
@@ -49,6 +49,17 @@ pub trait Equations<const N: usize> {
     /// The fallback input when no input is certified: the one that maximises the worst-case h'
     /// over a hold (e.g. full braking). `None`: the input with the largest certificate found.
     fn safest_input(&self) -> Option<f64> {
+        None
+    }
+    /// The states the plant operates in, one `(lo, hi)` per coordinate (e.g. a concentration
+    /// between 0 and the feed's, a temperature from the coolant's to the limit), and the range
+    /// of the exogenous signal. When the controller is built, every hold of T_s from this box,
+    /// under any input of the input set and any disturbance of the class, must have finite
+    /// bounds, or T_s is refused with the longest period that has; at run time a hold from a
+    /// state inside it whose own box search does not close uses the box of the whole region.
+    /// `None`: no check (a hold whose bounds cannot be formed is met at run time, where it is
+    /// not certified).
+    fn state_ranges(&self) -> Option<([(f64, f64); N], (f64, f64))> {
         None
     }
 }
@@ -135,6 +146,14 @@ impl<E> Derived<E> {
 
     /// A box containing every state reached from `start` within `duration` (None when the
     /// search does not close: a finite escape, or a hold too long for one box).
+    ///
+    /// Each pass sweeps the start by the field over the trial box. A coordinate whose sweep
+    /// escaped its trial interval grows to the sweep plus a tenth of what the dynamics moved it
+    /// (the sweep's width beyond the start's); a coordinate whose sweep stayed inside keeps its
+    /// interval. Growing every coordinate by a share of its own width instead lets a wide one
+    /// (a temperature) inflate the rates of a narrow one (a concentration at steady state)
+    /// faster than the narrow one can catch up. A trial box outside an equation's domain (a
+    /// temperature interval reaching 0 under `1/T`) fails the pass; it is not the model's error.
     fn enclosure<const N: usize>(
         &self,
         start: &[Interval; N],
@@ -143,21 +162,28 @@ impl<E> Derived<E> {
     where
         E: Equations<N>,
     {
-        let sweep = |b: &[Interval; N]| -> [Interval; N] {
+        let sweep = |b: &[Interval; N]| -> Option<[Interval; N]> {
             let rate = self.field(b, w, u, d);
-            core::array::from_fn(|i| start[i].sweep(rate[i], duration))
+            let swept: [Interval; N] =
+                core::array::from_fn(|i| start[i].sweep(rate[i], duration));
+            let in_domain = take_domain_error().is_none();
+            (in_domain && swept.iter().all(|s| s.lo.is_finite() && s.hi.is_finite()))
+                .then_some(swept)
         };
-        let mut b = sweep(start);
+        let mut b = sweep(start)?;
         for _ in 0..ENCLOSURE_ITERATIONS {
-            let next = sweep(&b);
+            let next = sweep(&b)?;
             if next.iter().zip(&b).all(|(n, o)| contains(*o, *n)) {
                 // X0 + [0, T] F(B) lies in B: every solution stays in B, hence in `next`.
                 return Some(next);
             }
-            // Widen by a tenth (and a little absolute slack) and try again.
             b = core::array::from_fn(|i| {
+                if contains(b[i], next[i]) {
+                    return b[i];
+                }
                 let h = next[i].hull(b[i]);
-                let pad = 0.1 * h.width() + 1e-12 * h.mag() + 1e-300;
+                let moved = next[i].width() - start[i].width();
+                let pad = 0.1 * moved.max(0.0) + 1e-12 * h.mag() + 1e-300;
                 Interval::new(h.lo - pad, h.hi + pad)
             });
         }
@@ -196,7 +222,52 @@ impl<E> Derived<E> {
     /// The hold cut into equal pieces, each enclosed from where the previous one can end
     /// (`x(t + tau) in X + tau F(B)`): each piece's box with the vector field over it, or None
     /// when even 64 pieces do not close. Fewer pieces are tried first.
+    ///
+    /// When no count closes from `start` and `start` lies in the declared operating region,
+    /// the pieces from the whole region under the whole input set: the search the build check
+    /// ran, so a hold from inside the region has bounds whenever T_s was accepted.
     fn pieces<const N: usize>(
+        &self,
+        start: &[Interval; N],
+        hold: Hold,
+    ) -> Option<Vec<Piece<N>>>
+    where
+        E: Equations<N>,
+    {
+        if let Some(found) = self.pieces_from(start, hold) {
+            return Some(found);
+        }
+        let (region, w) = self.region()?;
+        let inside = start.iter().zip(&region).all(|(s, r)| contains(*r, *s));
+        let rho = self.0.exo_rate();
+        let w = w.sweep(Interval::new(-rho, rho), hold.duration);
+        let inside = inside && contains(w, hold.w);
+        let (u_min, u_max) = self.0.input_set();
+        let whole = Hold {
+            w,
+            u: Interval::new(u_min, u_max).hull(hold.u),
+            ..hold
+        };
+        inside.then(|| self.pieces_from(&region, whole)).flatten()
+    }
+
+    /// The declared operating region as boxes (None when undeclared or not finite).
+    fn region<const N: usize>(&self) -> Option<([Interval; N], Interval)>
+    where
+        E: Equations<N>,
+    {
+        let (x, w) = self.0.state_ranges()?;
+        let finite = |(lo, hi): (f64, f64)| lo.is_finite() && hi.is_finite() && lo <= hi;
+        (x.iter().all(|r| finite(*r)) && finite(w)).then(|| {
+            (
+                core::array::from_fn(|i| Interval::new(x[i].0, x[i].1)),
+                Interval::new(w.0, w.1),
+            )
+        })
+    }
+
+    /// [`Self::pieces`] from `start` alone.
+    fn pieces_from<const N: usize>(
         &self,
         start: &[Interval; N],
         Hold { w, duration, u, d }: Hold,
@@ -306,14 +377,19 @@ impl<E: Equations<N>, const N: usize> ControlAffine<N> for Derived<E> {
         }
         let rho = self.0.exo_rate();
         let w = start.w.sweep(Interval::new(-rho, rho), duration);
-        let Some(boxes) = self.pieces(&start.x, Hold { w, duration, u, d }) else {
+        // A box outside an equation's domain bounds nothing (the state may leave the model
+        // during the hold): the segment is unbounded, not the sample refused.
+        let (found, left_domain) = over_boxes(|| {
+            let boxes = self.pieces(&start.x, Hold { w, duration, u, d })?;
+            let hdot_min = boxes
+                .iter()
+                .map(|(b, field)| self.hdot_over(b, w, field).lo)
+                .fold(f64::INFINITY, f64::min);
+            Some((hdot_min, hull(&boxes)))
+        });
+        let Some((hdot_min, reached)) = found.filter(|_| !left_domain) else {
             return unbounded;
         };
-        let hdot_min = boxes
-            .iter()
-            .map(|(b, field)| self.hdot_over(b, w, field).lo)
-            .fold(f64::INFINITY, f64::min);
-        let reached = hull(&boxes);
         HoldSegment {
             hdot_min: if hdot_min.is_nan() {
                 f64::NEG_INFINITY
@@ -324,10 +400,18 @@ impl<E: Equations<N>, const N: usize> ControlAffine<N> for Derived<E> {
         }
     }
 
-    /// `|d^2/dt^2 (f + g1 u)|` per component over the hold's enclosure: along the path,
-    /// `F'' = x'^T F_xx x' + F_x x''` with `x'' = G_x x' + g2 d'` (G = f + g1 u + g2 d), each
-    /// bounded by jets over the box; a component that depends on w (whose second derivative is
-    /// not bounded) is unbounded.
+    /// The longest period whose holds from the declared operating region have finite bounds,
+    /// when `period` is longer.
+    fn hold_bounds_close(&self, period: f64, class: (f64, f64)) -> Result<(), f64> {
+        if self.region_closes(period, class) {
+            Ok(())
+        } else {
+            Err(self.longest_closed_period(period, class))
+        }
+    }
+
+    /// `|d^2/dt^2 (f + g1 u)|` per component over the hold's enclosure (see
+    /// [`Derived::curvature_from`]); unbounded where a box leaves an equation's domain.
     fn drift_curvature_bound(
         &self,
         x: &SVector<f64, N>,
@@ -336,19 +420,109 @@ impl<E: Equations<N>, const N: usize> ControlAffine<N> for Derived<E> {
         d_max: f64,
         dd_max: f64,
     ) -> SVector<f64, N> {
+        let start: [Interval; N] = core::array::from_fn(|i| Interval::point(x[i]));
+        let (bound, left_domain) = over_boxes(|| {
+            self.curvature_from(&start, Interval::point(*w), period, (d_max, dd_max))
+        });
+        if left_domain {
+            SVector::repeat(f64::INFINITY)
+        } else {
+            bound
+        }
+    }
+}
+
+impl<E> Derived<E> {
+    /// Whether a hold of `period` from anywhere in the declared operating region, under any
+    /// input of the input set and any disturbance within `d_max` (rate `dd_max`), has finite
+    /// bounds: the hold bound (its box closes, h' is bounded over it) and the observer's
+    /// curvature bound. True without a declared region (nothing to check).
+    pub fn region_closes<const N: usize>(&self, period: f64, class: (f64, f64)) -> bool
+    where
+        E: Equations<N>,
+    {
+        let Some((region, w)) = self.region() else {
+            return true;
+        };
+        let rho = self.0.exo_rate();
+        let (u_min, u_max) = self.0.input_set();
+        let hold = Hold {
+            w: w.sweep(Interval::new(-rho, rho), period),
+            duration: period,
+            u: Interval::new(u_min, u_max),
+            d: Interval::new(-class.0, class.0),
+        };
+        let (closes, left_domain) = over_boxes(|| {
+            let hold_bounded = self.pieces_from(&region, hold).is_some_and(|boxes| {
+                boxes
+                    .iter()
+                    .all(|(b, field)| self.hdot_over(b, hold.w, field).lo.is_finite())
+            });
+            hold_bounded
+                && self
+                    .curvature_from(&region, w, period, class)
+                    .iter()
+                    .all(|c| c.is_finite())
+        });
+        closes && !left_domain
+    }
+
+    /// The longest period up to `period` whose holds from the operating region close
+    /// ([`Self::region_closes`]), to two significant digits, rounded down (0 when none does).
+    pub fn longest_closed_period<const N: usize>(&self, period: f64, class: (f64, f64)) -> f64
+    where
+        E: Equations<N>,
+    {
+        if self.region_closes(period, class) {
+            return period;
+        }
+        let (mut lo, mut hi) = (0.0, period);
+        for _ in 0..40 {
+            let mid = 0.5 * (lo + hi);
+            if self.region_closes(mid, class) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        if lo <= 0.0 {
+            return 0.0;
+        }
+        let unit = 10f64.powf(lo.log10().floor() - 1.0);
+        let rounded = (lo / unit).floor() * unit;
+        if self.region_closes(rounded, class) {
+            rounded
+        } else {
+            lo
+        }
+    }
+
+    /// `|d^2/dt^2 (f + g1 u)|` per component over the enclosure of a hold of `period` from
+    /// `start` (w in `w0` at the start): along the path, `F'' = x'^T F_xx x' + F_x x''` with
+    /// `x'' = G_x x' + g2 d'` (G = f + g1 u + g2 d), each bounded by jets over the box; a
+    /// component that depends on w (whose second derivative is not bounded) is unbounded.
+    fn curvature_from<const N: usize>(
+        &self,
+        start: &[Interval; N],
+        w0: Interval,
+        period: f64,
+        (d_max, dd_max): (f64, f64),
+    ) -> SVector<f64, N>
+    where
+        E: Equations<N>,
+    {
         let infinite = SVector::<f64, N>::repeat(f64::INFINITY);
         let (u_min, u_max) = self.0.input_set();
         let (u, d) = (Interval::new(u_min, u_max), Interval::new(-d_max, d_max));
         let rho = self.0.exo_rate();
-        let wb = Interval::point(*w).sweep(Interval::new(-rho, rho), period);
-        let start: [Interval; N] = core::array::from_fn(|i| Interval::point(x[i]));
+        let wb = w0.sweep(Interval::new(-rho, rho), period);
         let hold = Hold {
             w: wb,
             duration: period,
             u,
             d,
         };
-        let Some(boxes) = self.pieces(&start, hold) else {
+        let Some(boxes) = self.pieces(start, hold) else {
             return infinite;
         };
         let b = hull(&boxes);

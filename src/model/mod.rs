@@ -174,6 +174,14 @@ pub trait ControlAffine<const N: usize> {
         dd_max: f64,
     ) -> SVector<f64, N>;
 
+    /// When the controller is built (mode 2): whether every hold of `period` from the states
+    /// the model declares it operates in, under any input and any disturbance within `class`
+    /// (`d_max`, `dd_max`), has finite bounds. `Err`: the longest period that has (0 when none
+    /// does). The default declares no region and checks nothing.
+    fn hold_bounds_close(&self, _period: f64, _class: (f64, f64)) -> Result<(), f64> {
+        Ok(())
+    }
+
     /// The collision barrier h_c of this model: the same model with `h_c` in place of `h`,
     /// `h <= h_c` everywhere (for the ACC: the braking-distance barrier without its headway
     /// term). When h < 0 (a cut-in, a bad start) the controller certifies h_c >= 0 over the
