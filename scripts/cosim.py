@@ -355,16 +355,24 @@ def run(mode="dobscc-sampled", T=0.01, stop=20.0, overrides=None, fmu_dir=FMU_DI
 
 
 def run_pair(model, mode="dobscc-sampled", T=None, stop=None, overrides=None, fmu_dir=FMU_DIR,
-             event_mode=False, substeps=1):
-    """Any registered controller/plant pair wired by name; returns (columns, rows, summary). T
-    defaults to the controller's T_s, stop to the model's default run length; `event_mode` and
+             event_mode=False, substeps=1, pair=None):
+    """Any controller/plant pair wired by name; returns (columns, rows, summary): a registered
+    model, or `pair` = (controller, plant), the model names of two FMUs in `fmu_dir` (a crate
+    of your own: docs/own-model.md). T defaults to the controller's T_s, stop to the model's
+    default run length (the controller's default experiment for a pair); `event_mode` and
     `substeps` as in `run`."""
-    ctrl_name, plant_name, default_stop = pairs()[model]
+    if pair is None:
+        ctrl_name, plant_name, default_stop = pairs()[model]
+    else:
+        (ctrl_name, plant_name), default_stop = pair, None
     ctrl = Fmu(os.path.join(fmu_dir, ctrl_name + ".fmu"), "controller")
     plant = Fmu(os.path.join(fmu_dir, plant_name + ".fmu"), "plant")
     overrides = dict(overrides or {})
     try:
         T = float(ctrl.vars["T_s"].start) if T is None else T
+        if default_stop is None:
+            experiment = ctrl.md.defaultExperiment
+            default_stop = float(experiment.stopTime) if experiment and experiment.stopTime else 10.0
         stop = default_stop if stop is None else stop
         if not (T > 0 and stop >= T):
             raise ValueError(f"--T {T} must be > 0 and --stop {stop} at least one step")
@@ -399,11 +407,20 @@ def run_pair(model, mode="dobscc-sampled", T=None, stop=None, overrides=None, fm
             for n, v in y.items():
                 lo[n], hi[n] = min(lo[n], v), max(hi[n], v)
             t += T
+        h_col = "h" if "h" not in reals[plant] else "ctrl_h"
         summary = {
-            "model": model, "mode": mode, "T_s": T, "t_end": stop,
-            "certified": bool(ctrl.get_ints(["precondition_ok"])[0]),
+            "model": model if pair is None else f"{ctrl_name},{plant_name}",
+            "mode": mode, "T_s": T, "t_end": stop,
+            # Certified at every sample (the run-level flag).
+            "certified": all(r["precondition_ok"] for r in rows),
+            "certified_samples": sum(r["precondition_ok"] for r in rows),
+            "samples": len(rows),
             "qp_infeasible_steps": sum(r["qp_status"] for r in rows),
-            "min_h": min(r["h" if "h" not in reals[plant] else "ctrl_h"] for r in rows),
+            # h at the samples, and between them: the plant's lowest h over each step at its
+            # integrator's sub-steps (its h_min output).
+            "min_h_at_samples": min(r[h_col] for r in rows),
+            "min_h": min(min(r[h_col] for r in rows), lo["h_min"]) if "h_min" in lo
+            else min(r[h_col] for r in rows),
             "final": y, "min": lo, "max": hi,
         }
         return columns, rows, summary
@@ -455,6 +472,9 @@ def main(argv=None):
                     help="plant communication steps per controller sample (default 1)")
     ap.add_argument("--fmu-dir", default=None,
                     help="where the FMUs are (default target/fmu, or target/fmu3 with --fmi 3)")
+    ap.add_argument("--pair", metavar="CONTROLLER,PLANT",
+                    help="two FMUs of --fmu-dir by model name (a crate of your own), in place of "
+                         "--model: e.g. ThermalController,ThermalPlant")
     ap.add_argument("--csv", help="CSV of every communication point")
     ap.add_argument("--summary", help="JSON summary")
     a = ap.parse_args(argv)
@@ -463,15 +483,22 @@ def main(argv=None):
     if a.substeps < 1:
         print(f"cosim: --substeps {a.substeps} must be at least 1", file=sys.stderr)
         return 2
-    if a.model not in pairs():
-        print(f"cosim: unknown model '{a.model}' ({', '.join(pairs())})", file=sys.stderr)
+    pair = None
+    if a.pair is not None:
+        pair = tuple(n.strip() for n in a.pair.split(","))
+        if len(pair) != 2 or not all(pair):
+            print(f"cosim: --pair expects CONTROLLER,PLANT, got '{a.pair}'", file=sys.stderr)
+            return 2
+    elif a.model not in pairs():
+        print(f"cosim: unknown model '{a.model}' ({', '.join(pairs())}); a crate of your own: "
+              "--fmu-dir DIR --pair CONTROLLER,PLANT", file=sys.stderr)
         return 2
     try:
-        if a.model != "acc":
+        if pair is not None or a.model != "acc":
             if a.paper:
                 raise ValueError("--paper applies to the ACC only")
             columns, rows, summary = run_pair(a.model, a.mode, a.T, a.stop, parse_set(a.set),
-                                              a.fmu_dir, a.event_mode, a.substeps)
+                                              a.fmu_dir, a.event_mode, a.substeps, pair)
         else:
             columns = COLUMNS
             overrides = {**(PAPER if a.paper else {}), **parse_set(a.set)}

@@ -373,6 +373,11 @@ impl From<Invalid> for String {
 
 /// The description of the shared `d_max` row (a plant's test vehicle that reports h with it
 /// declares the same row).
+/// A parameter table that names the units of u, d, h and V (`units` in [`params!`]).
+pub trait HasUnits {
+    const UNITS: crate::setup::OutputUnits;
+}
+
 pub const D_MAX_DESCRIPTION: &str = "Declared bound on the disturbance: the amplitude of the harmonic (disturbance models 0 and 1), the whole |d| (bounded rate, model 2)";
 
 /// One declaration per parameter: writes the struct (one `f64` field per row, documented by
@@ -541,7 +546,16 @@ macro_rules! params {
     // Everything collected.
     (@rows $hdr:tt $u:tt [$($rows:tt)*]) => {
         $crate::params!(@emit $hdr $($rows)*);
+        $crate::params!(@units $hdr $u);
     };
+
+    // The table's units, when it names them.
+    (@units [$(#[$meta:meta])* $vis:vis $name:ident $table:ident] ($units:path)) => {
+        impl $crate::params::HasUnits for $name {
+            const UNITS: $crate::setup::OutputUnits = $units;
+        }
+    };
+    (@units $hdr:tt ()) => {};
 
     (@emit [$(#[$meta:meta])* $vis:vis $name:ident $table:ident]
         $(($field:ident, $row:expr, $doc:expr))*

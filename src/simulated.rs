@@ -7,7 +7,7 @@ use core::marker::PhantomData;
 use nalgebra::SVector;
 
 use crate::model::derived::Equations;
-use crate::params::{InputSpec, ParamStruct, Table, check_all};
+use crate::params::{HasUnits, InputSpec, ParamStruct, Table, check_all};
 use crate::setup::{PlantOutput, PlantSetup, SetupInfo};
 use crate::sim::{Wave, rk4_harmonic_hold};
 
@@ -56,7 +56,7 @@ pub trait SimulatedPlant<const N: usize>: Sized + 'static {
     /// The true disturbance's output (name, unit, meaning).
     const DISTURBANCE: StateOutput;
     /// Every parameter, written with [`crate::params!`] (the `@wave` group included).
-    type Params: HasWave + Table + ParamStruct;
+    type Params: HasWave + HasUnits + Table + ParamStruct;
     type Equations: Equations<N>;
 
     /// The plant's equations with its true parameters.
@@ -70,6 +70,8 @@ pub struct Simulated<T: SimulatedPlant<N>, const N: usize> {
     pub x: SVector<f64, N>,
     pub time: f64,
     pub peak: f64,
+    /// The lowest barrier h over the last step (at every RK4 sub-step point).
+    pub h_min: f64,
     plant: PhantomData<fn() -> T>,
 }
 
@@ -80,6 +82,12 @@ impl<T: SimulatedPlant<N>, const N: usize> Clone for Simulated<T, N> {
 }
 
 impl<T: SimulatedPlant<N>, const N: usize> Simulated<T, N> {
+    /// The barrier h of the plant's equations at `x` (no exogenous signal).
+    fn barrier(eq: &T::Equations, x: &SVector<f64, N>) -> f64 {
+        let xs: [f64; N] = core::array::from_fn(|i| x[i]);
+        eq.h(&xs, 0.0)
+    }
+
     /// The true disturbance at `t`.
     pub fn disturbance(&self, t: f64) -> f64 {
         self.params.wave().at(t)
@@ -105,6 +113,12 @@ impl<T: SimulatedPlant<N>, const N: usize> PlantSetup for Simulated<T, N> {
             peak.description,
             |m: &Self| m.peak,
         ));
+        out.push(PlantOutput::new(
+            "h_min",
+            <T::Params as HasUnits>::UNITS.barrier,
+            "Lowest barrier h over the last step at the RK4 sub-step points, with the limits of the plant's equations (the safety claim between samples)",
+            |m: &Self| m.h_min,
+        ));
         let d = T::DISTURBANCE;
         out.push(PlantOutput::new(
             d.name,
@@ -124,6 +138,7 @@ impl<T: SimulatedPlant<N>, const N: usize> PlantSetup for Simulated<T, N> {
             x,
             time: t0,
             peak: x[T::PEAK.0],
+            h_min: Self::barrier(&T::equations(p), &x),
             plant: PhantomData,
         }
     }
@@ -144,6 +159,7 @@ impl<T: SimulatedPlant<N>, const N: usize> PlantSetup for Simulated<T, N> {
         let eq = T::equations(&self.params);
         let (k, unit) = (T::PEAK.0, T::INPUT.unit);
         let mut peak = self.x[k];
+        let mut h_min = Self::barrier(&eq, &self.x);
         let rhs = |_: f64, x: &SVector<f64, N>, d: f64| {
             let xs: [f64; N] = core::array::from_fn(|i| x[i]);
             let (f, g1, g2) = (eq.f(&xs, 0.0), eq.g1(&xs), eq.g2(&xs));
@@ -161,10 +177,11 @@ impl<T: SimulatedPlant<N>, const N: usize> PlantSetup for Simulated<T, N> {
                     ));
                 }
                 peak = peak.max(x[k]);
+                h_min = h_min.min(Self::barrier(&eq, x));
                 Ok(())
             },
         )?;
-        (self.x, self.peak, self.time) = (x, peak, t + dt);
+        (self.x, self.peak, self.h_min, self.time) = (x, peak, h_min, t + dt);
         Ok(())
     }
     fn true_disturbance(&self) -> f64 {
@@ -174,18 +191,18 @@ impl<T: SimulatedPlant<N>, const N: usize> PlantSetup for Simulated<T, N> {
         None
     }
     fn save(&self, out: &mut Vec<f64>) {
-        out.extend([self.time, self.peak]);
+        out.extend([self.time, self.peak, self.h_min]);
         out.extend(self.x.iter());
     }
     fn load(&mut self, r: &[f64]) -> Result<(), String> {
-        if r.len() != N + 2 || r.iter().any(|v| !(v.is_finite() && v.abs() <= MAX_STATE)) {
+        if r.len() != N + 3 || r.iter().any(|v| !(v.is_finite() && v.abs() <= MAX_STATE)) {
             return Err(format!(
                 "serialized {} state has the wrong length or out-of-range numbers",
                 T::INFO.name
             ));
         }
-        (self.time, self.peak) = (r[0], r[1]);
-        self.x = SVector::from_column_slice(&r[2..]);
+        (self.time, self.peak, self.h_min) = (r[0], r[1], r[2]);
+        self.x = SVector::from_column_slice(&r[3..]);
         Ok(())
     }
 }

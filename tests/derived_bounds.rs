@@ -35,8 +35,23 @@ fn servo_start(rng: &mut Rng) -> (SVector<f64, 2>, f64) {
 
 fn assert_holds(name: &str, r: SampleReport) {
     assert_eq!(r.samples, SAMPLES, "{name}");
+    assert_eq!(r.unbounded, 0, "{name}: {r:?}");
     assert_eq!(r.hold_violations, 0, "{name}: {r:?}");
     assert_eq!(r.curvature_violations, 0, "{name}: {r:?}");
+    assert!(r.mean_bound <= r.mean_hdot, "{name}: {r:?}");
+}
+
+/// The derived ACC: its hold bound is finite and sound; its curvature bound is not finite by
+/// design (z' = v_l - v, and the lead's speed has no bounded second derivative), so the ACC's
+/// observer uses the hand-written one.
+fn assert_hold_bound_holds(name: &str, r: SampleReport) {
+    assert_eq!(r.samples, SAMPLES, "{name}");
+    assert_eq!(r.hold_violations, 0, "{name}: {r:?}");
+    assert_eq!(
+        (r.curvature_violations, r.unbounded),
+        (SAMPLES, SAMPLES),
+        "{name}: {r:?}"
+    );
     assert!(r.mean_bound <= r.mean_hdot, "{name}: {r:?}");
 }
 
@@ -49,7 +64,7 @@ fn acc_hand_and_derived_bounds_hold_on_sampled_holds() {
             let hand = sample_hold_bounds(&m, t, d, SAMPLES, 11 + k as u64, acc_start);
             let auto = sample_hold_bounds(&Derived(m), t, d, SAMPLES, 11 + k as u64, acc_start);
             assert_holds(&format!("ACC {barrier:?} hand, T = {t}"), hand);
-            assert_holds(&format!("ACC {barrier:?} derived, T = {t}"), auto);
+            assert_hold_bound_holds(&format!("ACC {barrier:?} derived, T = {t}"), auto);
             println!(
                 "ACC {barrier:?} T = {t}: mean hdot bound hand {:.4}, derived {:.4}, sampled min hdot {:.4}",
                 hand.mean_bound, auto.mean_bound, hand.mean_hdot

@@ -357,7 +357,7 @@ impl Equations<1> for Escape {
 }
 
 #[test]
-fn an_unbounded_hold_names_the_bound_and_the_fix() {
+fn an_unbounded_hold_is_an_uncertified_sample_with_the_fallback_never_a_step_error() {
     use dobscc::controller::Controller;
     use dobscc::observer::{Exosystem, injection_poles};
     use dobscc::tuning::{DisturbanceModel, HasTuning};
@@ -375,24 +375,31 @@ fn an_unbounded_hold_names_the_bound_and_the_fix() {
     };
     let config = p.tuning().config(DisturbanceModel::Harmonic);
     let mut c = Controller::new(Derived(Escape), gain, exo, poles, config).expect("controller");
-    // The certificate of a 2 s hold from x = 0.5 (escape at t = 2) has no finite bound.
-    let x = SVector::from([0.5]);
-    let text = c
+    // The certificate of a 2 s hold from x = 3 (x' >= 9 - 1.1: escape within half a second
+    // under any input) has no finite bound: the sample is not certified, it says why, and its
+    // outputs stay finite.
+    let x = SVector::from([3.0]);
+    let out = c
         .step(0.0, &x, &0.0)
-        .expect_err("unbounded hold")
-        .to_string();
-    assert!(
-        text.contains("no finite bound on h' over a hold of 2 s"),
-        "{text}"
-    );
-    assert!(text.contains("shorten T_s"), "{text}");
-    // Mode 1 has no certificate: the observer's quadrature bound is what is not finite.
+        .expect("an unbounded hold is not a step error");
+    assert!(!out.certified && out.violations.hold_unbounded, "{out:?}");
+    assert_eq!(out.certified_set, dobscc::controller::CertifiedSet::None);
+    assert!(out.psi.is_finite() && out.h_cert.is_finite(), "{out:?}");
+    // No safest input declared: the input with the largest certificate found, in the set.
+    assert!((-1.0..=1.0).contains(&out.u), "{}", out.u);
+    // Mode 1 has no certificate: the observer's quadrature bound is what is not finite; the
+    // sample is not certified and the envelope is marked, not the run stopped.
     let mut config = p.tuning().config(DisturbanceModel::Harmonic);
     config.mode = dobscc::Mode::DobsccContinuous;
     let mut c = Controller::new(Derived(Escape), gain, exo, poles, config).expect("controller");
     c.step(0.0, &x, &0.0)
         .expect("the first sample has no hold behind it");
-    let text = c.step(2.0, &x, &0.0).expect_err("unbounded").to_string();
-    assert!(text.contains("curvature bound"), "{text}");
-    assert!(text.contains("shorten T_s"), "{text}");
+    let out = c
+        .step(2.0, &x, &0.0)
+        .expect("an unbounded quadrature is not a step error");
+    assert!(
+        out.violations.quadrature_unbounded && !out.certified,
+        "{out:?}"
+    );
+    assert!(out.e_bound.is_finite(), "{out:?}");
 }

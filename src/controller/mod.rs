@@ -940,12 +940,9 @@ where
             let q = q + integral;
             let innovation = measured.y - (design.c_gamma * self.observer.xi_hat)[0];
             violations.innovation = !violations.quadrature_unbounded
-                && !self.envelope.innovation_consistent(
-                    &self.observer.exo,
-                    &design,
-                    innovation,
-                    q,
-                );
+                && !self
+                    .envelope
+                    .innovation_consistent(&self.observer.exo, &design, innovation, q);
             (Some(measured.y), design.f, design.k, (q, moved))
         } else {
             let (moved, _) = self.unmodelled_change((&last.x, &last.w), (x, w), dt);

@@ -19,11 +19,18 @@ use crate::sim::rk4_step;
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct SampleReport {
     pub samples: usize,
-    /// Sub-step points where `h(t) < h(0) + t hdot_min` (beyond rounding).
+    /// Sub-step points where `h(t) < h(0) + t hdot_min` (beyond rounding), plus one for every
+    /// hold whose bound hdot_min is not finite (no bound is not a sound bound: it certifies
+    /// nothing, and a hold the controller meets without one is not certified).
     pub hold_violations: usize,
-    /// Sub-step points where a second difference exceeded the curvature bound.
+    /// Sub-step points where a second difference exceeded the curvature bound, plus one for
+    /// every hold whose curvature bound is not finite in some component.
     pub curvature_violations: usize,
-    /// Mean over samples of the bound hdot_min (how tight it is, compared with `mean_hdot`).
+    /// Holds whose hold bound or curvature bound was not finite (counted in the violations
+    /// above as well).
+    pub unbounded: usize,
+    /// Mean over the holds with a finite bound of hdot_min (how tight it is, compared with
+    /// `mean_hdot`).
     pub mean_bound: f64,
     /// Mean over samples of the smallest h' seen along the sampled trajectory.
     pub mean_hdot: f64,
@@ -68,6 +75,7 @@ where
     let mut report = SampleReport::default();
     let (u_min, u_max) = model.input_bounds();
     let rho = model.exo_rate_bound();
+    let mut bounded = 0usize;
     for _ in 0..count {
         let (x0, w0) = start(&mut rng);
         let u = rng.range(u_min, u_max);
@@ -122,10 +130,18 @@ where
             }
         }
         report.samples += 1;
-        report.mean_bound += seg.hdot_min;
+        let hold_finite = seg.hdot_min.is_finite();
+        let curvature_finite = curvature.iter().all(|c| c.is_finite());
+        report.hold_violations += usize::from(!hold_finite);
+        report.curvature_violations += usize::from(!curvature_finite);
+        report.unbounded += usize::from(!(hold_finite && curvature_finite));
+        if hold_finite {
+            report.mean_bound += seg.hdot_min;
+            bounded += 1;
+        }
         report.mean_hdot += min_hdot;
     }
-    report.mean_bound /= report.samples.max(1) as f64;
+    report.mean_bound /= bounded.max(1) as f64;
     report.mean_hdot /= report.samples.max(1) as f64;
     report
 }

@@ -59,8 +59,26 @@ pub trait Equations<const N: usize> {
     /// state inside it whose own box search does not close uses the box of the whole region.
     /// `None`: no check (a hold whose bounds cannot be formed is met at run time, where it is
     /// not certified).
-    fn state_ranges(&self) -> Option<([(f64, f64); N], (f64, f64))> {
+    fn state_ranges(&self) -> Option<OperatingRegion<N>> {
         None
+    }
+}
+
+/// The states a plant operates in ([`Equations::state_ranges`]): `(lo, hi)` per coordinate,
+/// and the range of the exogenous signal.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OperatingRegion<const N: usize> {
+    pub states: [(f64, f64); N],
+    pub exo: (f64, f64),
+}
+
+impl<const N: usize> OperatingRegion<N> {
+    /// A region of the states alone (a model without an exogenous signal).
+    pub const fn states(states: [(f64, f64); N]) -> Self {
+        Self {
+            states,
+            exo: (0.0, 0.0),
+        }
     }
 }
 
@@ -164,8 +182,7 @@ impl<E> Derived<E> {
     {
         let sweep = |b: &[Interval; N]| -> Option<[Interval; N]> {
             let rate = self.field(b, w, u, d);
-            let swept: [Interval; N] =
-                core::array::from_fn(|i| start[i].sweep(rate[i], duration));
+            let swept: [Interval; N] = core::array::from_fn(|i| start[i].sweep(rate[i], duration));
             let in_domain = take_domain_error().is_none();
             (in_domain && swept.iter().all(|s| s.lo.is_finite() && s.hi.is_finite()))
                 .then_some(swept)
@@ -226,11 +243,7 @@ impl<E> Derived<E> {
     /// When no count closes from `start` and `start` lies in the declared operating region,
     /// the pieces from the whole region under the whole input set: the search the build check
     /// ran, so a hold from inside the region has bounds whenever T_s was accepted.
-    fn pieces<const N: usize>(
-        &self,
-        start: &[Interval; N],
-        hold: Hold,
-    ) -> Option<Vec<Piece<N>>>
+    fn pieces<const N: usize>(&self, start: &[Interval; N], hold: Hold) -> Option<Vec<Piece<N>>>
     where
         E: Equations<N>,
     {
@@ -256,7 +269,7 @@ impl<E> Derived<E> {
     where
         E: Equations<N>,
     {
-        let (x, w) = self.0.state_ranges()?;
+        let OperatingRegion { states: x, exo: w } = self.0.state_ranges()?;
         let finite = |(lo, hi): (f64, f64)| lo.is_finite() && hi.is_finite() && lo <= hi;
         (x.iter().all(|r| finite(*r)) && finite(w)).then(|| {
             (
@@ -488,8 +501,12 @@ impl<E> Derived<E> {
         if lo <= 0.0 {
             return 0.0;
         }
+        // Two significant digits (printed as such), rounded down.
         let unit = 10f64.powf(lo.log10().floor() - 1.0);
-        let rounded = (lo / unit).floor() * unit;
+        let mut rounded: f64 = format!("{lo:.1e}").parse().unwrap_or(0.0);
+        if rounded > lo {
+            rounded = format!("{:.1e}", rounded - unit).parse().unwrap_or(0.0);
+        }
         if self.region_closes(rounded, class) {
             rounded
         } else {

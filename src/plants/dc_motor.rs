@@ -10,7 +10,7 @@ use nalgebra::{SMatrix, SVector};
 use crate::contract::{Dobscc, Plant};
 use crate::dual::Scalar;
 use crate::model::ObserverGain;
-use crate::model::derived::{Derived, Equations};
+use crate::model::derived::{Derived, Equations, OperatingRegion};
 use crate::params::{InputSpec, Refusal, Row};
 use crate::setup::{OutputUnits, SetupInfo};
 use crate::simulated::{Simulated, SimulatedPlant, StateOutput};
@@ -52,6 +52,10 @@ impl Equations<1> for DcMotorEquations {
     /// Full reverse current brakes hardest.
     fn safest_input(&self) -> Option<f64> {
         Some(-self.i_max)
+    }
+    /// Either direction up to the limit: every hold of T_s from there must have finite bounds.
+    fn state_ranges(&self) -> Option<OperatingRegion<1>> {
+        Some(OperatingRegion::states([(-self.w_max.abs(), self.w_max)]))
     }
 }
 

@@ -61,6 +61,26 @@ impl Default for ServoModel {
 }
 
 impl ServoModel {
+    /// A bound on |omega'| over a hold of `duration` from |omega_0| <= `speed` under a torque
+    /// |u + d| <= `torque`: `|omega'| <= (torque + b |omega|) / J` with |omega| bounded
+    /// either by `speed + duration |omega'|max` (a fixed point while b duration < J) or, the
+    /// joint being a stable first-order lag in omega, by `max(speed, torque / b)` at every
+    /// time. The smaller of the two.
+    fn accel_reach(&self, speed: f64, torque: f64, duration: f64) -> f64 {
+        let slack = self.j - self.b * duration;
+        let short = if slack > 0.0 {
+            (torque + self.b * speed) / slack
+        } else {
+            f64::INFINITY
+        };
+        let settled = if self.b > 0.0 {
+            (torque + self.b * speed.max(torque / self.b)) / self.j
+        } else {
+            f64::INFINITY
+        };
+        short.min(settled)
+    }
+
     /// Guaranteed braking deceleration a_e (rad/s^2).
     pub fn braking(&self) -> f64 {
         (self.u_max - self.d_max) / self.j
@@ -138,14 +158,7 @@ impl ControlAffine<2> for ServoModel {
     ) -> HoldSegment<Interval> {
         let torque = u + d;
         let accel = |w: Interval| (torque - w.scale(self.b)).scale(1.0 / self.j);
-        // |omega'| <= (|u| + |d| + b |omega|) / J and |omega| <= |omega_0| + duration |omega'|max:
-        // a fixed point while b duration < J.
-        let slack = self.j - self.b * duration;
-        let reach = if slack > 0.0 {
-            (torque.mag() + self.b * start.mag()) / slack
-        } else {
-            f64::INFINITY
-        };
+        let reach = self.accel_reach(start.mag(), torque.mag(), duration);
         let mut w = start.sweep(Interval::new(-reach, reach), duration);
         for _ in 0..2 {
             w = start.sweep(accel(w), duration).clip(w);
@@ -172,8 +185,7 @@ impl ControlAffine<2> for ServoModel {
         d_max: f64,
         dd_max: f64,
     ) -> ServoState {
-        let slack = (self.j - self.b * period).max(1e-12);
-        let accel = (self.u_max + d_max + self.b * x[1].abs()) / slack;
+        let accel = self.accel_reach(x[1].abs(), self.u_max + d_max, period);
         let jerk = (self.b * accel + dd_max) / self.j;
         vector![jerk, self.b * jerk / self.j]
     }
@@ -208,6 +220,16 @@ impl crate::model::derived::Equations<2> for ServoModel {
     }
     fn safest_input(&self) -> Option<f64> {
         Some(-self.u_max)
+    }
+    /// Within a turn of the limit, at speeds the joint reaches from rest against the declared
+    /// load in a second.
+    fn state_ranges(&self) -> Option<crate::model::derived::OperatingRegion<2>> {
+        let speed = (self.u_max + self.d_max) / self.j;
+        let theta = (self.theta_max - std::f64::consts::TAU, self.theta_max);
+        Some(crate::model::derived::OperatingRegion::states([
+            theta,
+            (-speed, speed),
+        ]))
     }
 }
 

@@ -12,7 +12,7 @@
 use dobscc::contract::{Dobscc, Plant};
 use dobscc::dual::Scalar;
 use dobscc::model::ObserverGain;
-use dobscc::model::derived::{Derived, Equations};
+use dobscc::model::derived::{Derived, Equations, OperatingRegion};
 use dobscc::nalgebra::{SMatrix, SVector};
 use dobscc::params::{InputSpec, Refusal, Row};
 use dobscc::setup::{OutputUnits, SetupInfo};
@@ -58,6 +58,11 @@ impl Equations<1> for ThermalModel {
     }
     fn input_set(&self) -> (f64, f64) {
         (-self.u_max, self.u_max)
+    }
+    /// From the coldest the cooler can hold the chamber to the limit.
+    fn state_ranges(&self) -> Option<OperatingRegion<1>> {
+        let coldest = self.t_amb - self.u_max / self.k.max(1e-9);
+        Some(OperatingRegion::states([(coldest.max(0.0), self.t_max)]))
     }
 }
 
