@@ -125,7 +125,7 @@ fn hold_bounds_check<T: Plant<N>, const N: usize>(p: &T::Params) -> Result<(), R
         .hold_bounds_close(hold, (tuning.d_max, tuning.dd_max))
         .map_err(|longest| {
             Refusal::new(
-                "T_s",
+                &crate::params::shared::T_S,
                 format!(
                     "a hold of T_s = {} s from the model's declared operating region has no finite bound (the set it can reach does not close under the whole input set and the declared disturbance); the longest period whose holds close is {longest} s: lower T_s to at most that",
                     tuning.t_s

@@ -136,6 +136,11 @@ impl Row {
         self
     }
     /// The same row with another default.
+    /// The same row in another unit (a shared row whose unit derives from the plant's).
+    pub const fn with_unit(mut self, unit: &'static str) -> Self {
+        self.unit = unit;
+        self
+    }
     pub const fn with_default(mut self, default: f64) -> Self {
         self.default = default;
         self
@@ -330,9 +335,11 @@ pub struct Refusal {
 }
 
 impl Refusal {
-    pub fn new(parameter: &'static str, message: impl Into<String>) -> Self {
+    /// A refusal of the parameter `row` (the row names it: its name is spelled once, where
+    /// the row is declared), saying why in one line.
+    pub fn new(row: &Row, message: impl Into<String>) -> Self {
         Self {
-            parameter,
+            parameter: row.name,
             message: message.into(),
         }
     }
@@ -373,6 +380,133 @@ impl From<Invalid> for String {
 
 /// The description of the shared `d_max` row (a plant's test vehicle that reports h with it
 /// declares the same row).
+/// The rows every controller (or test plant) shares, written once: the `params!` groups
+/// insert them with the plant's defaults and units, and a refusal names them through these.
+pub mod shared {
+    use super::Row;
+
+    pub const MODE: Row = Row::new("mode", "1", "Controller: 0 = SCC (nominal CBF-CLF QP), 1 = DOBSCC with the continuous constraint (13) as published, 2 = sampled-data DOBSCC (21) certified over the whole hold", 0.0, [0.0, 2.0]).integer();
+    pub const LATENCY_STEPS: Row = Row::new("latency_steps", "1", "Steps between a sample and the application of its input: 0 = u applied in the step it was computed for (masters that set inputs, then read u), 1 = applied one step late (Jacobi masters such as libcosim read u after the step); the certificate covers the inputs already decided and the observer uses the input actually applied", 0.0, [0.0, crate::controller::MAX_LATENCY as f64]).integer();
+    pub const T_S: Row = Row::new("T_s", "s", "Sampling period T: the longest hold covered by the certificate; a communication step longer than T_s is refused", 0.0, [0.0, 10.0]).above_min();
+    pub const BETA_C: Row = Row::new(
+        "beta_c",
+        "1/s",
+        "CBF rate beta_c; Theorem 1 needs 2 beta_e > beta_c > 0",
+        0.0,
+        [0.0, 1e6],
+    )
+    .above_min();
+    pub const SIGMA: Row = Row::new(
+        "sigma",
+        "1/s",
+        "CLF rate sigma (mode 2: sigma_d = 1 - exp(-sigma T_s))",
+        0.0,
+        [0.0, 1e6],
+    )
+    .above_min()
+    .tunable();
+    pub const BETA_E: Row = Row::new(
+        "beta_e",
+        "1/s",
+        "Observer error decay rate beta_e of Lemma 1 used by mode 1 (2 beta_e > beta_c)",
+        0.0,
+        [0.0, 1e6],
+    )
+    .above_min();
+    pub const BETA: Row = Row::new(
+        "beta",
+        "1",
+        "Weight beta of h_e = h - beta e^2/2 (12), used by mode 1",
+        0.0,
+        [0.0, 1e12],
+    )
+    .above_min();
+    pub const MU: Row = Row::new(
+        "mu",
+        "1",
+        "Penalty mu of the CLF slack delta in the QP (17)",
+        0.0,
+        [0.0, 1e12],
+    )
+    .above_min()
+    .tunable();
+    pub const H: Row = Row::new(
+        "H",
+        "1",
+        "Weight H of (u_bar - u_ref)^2 in the QP (17)",
+        0.0,
+        [0.0, 1e12],
+    )
+    .above_min()
+    .tunable();
+    pub const OMEGA: Row = Row::new(
+        "omega",
+        "rad/s",
+        "Angular frequency of the harmonic disturbance model A = [0 1; -omega^2 0], C = [1 0] (31)",
+        0.0,
+        [0.0, 1e5],
+    )
+    .above_min();
+    pub const XI_HAT0_1: Row = Row::new(
+        "xi_hat0_1",
+        "1",
+        "Observer initial estimate of the harmonic part of the disturbance",
+        0.0,
+        [-1e6, 1e6],
+    );
+    pub const XI_HAT0_2: Row = Row::new(
+        "xi_hat0_2",
+        "1",
+        "Observer initial estimate of the disturbance rate",
+        0.0,
+        [-1e9, 1e9],
+    );
+    pub const XI_ERR0_MAX: Row = Row::new(
+        "xi_err0_max",
+        "1",
+        "Declared bound on the initial error of the harmonic estimate, sqrt(e^2 + (e'/omega)^2) (a bias estimate starts at 0, its error within the bias bound)",
+        0.0,
+        [0.0, 1e6],
+    );
+    pub const D_MAX: Row = Row::new("d_max", "1", super::D_MAX_DESCRIPTION, 0.0, [0.0, 1e6]);
+    pub const DD_MAX: Row = Row::new(
+        "dd_max",
+        "1",
+        "Declared disturbance rate bound |d'| <= dd_max (at least omega d_max for the harmonic class)",
+        0.0,
+        [0.0, 1e9],
+    );
+    pub const DIST_AMP: Row = Row::new(
+        "dist_amp",
+        "1",
+        "Amplitude of the disturbance d = dist_bias + dist_amp cos(2 pi dist_freq t + dist_phase)",
+        0.0,
+        [-1e9, 1e9],
+    );
+    pub const DIST_FREQ: Row = Row::new(
+        "dist_freq",
+        "Hz",
+        "Frequency of the disturbance",
+        0.0,
+        [0.0, 1e4],
+    );
+    pub const DIST_PHASE: Row = Row::new(
+        "dist_phase",
+        "rad",
+        "Phase of the disturbance",
+        0.0,
+        [-1e3, 1e3],
+    );
+    pub const DIST_BIAS: Row = Row::new(
+        "dist_bias",
+        "1",
+        "Constant part of the disturbance",
+        0.0,
+        [-1e9, 1e9],
+    );
+    pub const MAX_SUBSTEP: Row = Row::new("max_substep", "s", "Largest RK4 sub-step inside a communication step (peaks are taken over the sub-step points)", 0.0, [0.0, 1.0]).above_min();
+}
+
 /// A parameter table that names the units of u, d, h and V (`units` in [`params!`]).
 pub trait HasUnits {
     const UNITS: crate::setup::OutputUnits;
@@ -477,9 +611,9 @@ macro_rules! params {
             }
         }
         $crate::params!(@rows [$(#[$meta])* $vis $name $table] ($units) [$($acc)*
-            (mode, $crate::params::Row::new("mode", "1", "Controller: 0 = SCC (nominal CBF-CLF QP), 1 = DOBSCC with the continuous constraint (13) as published, 2 = sampled-data DOBSCC (21) certified over the whole hold", $mode, [0.0, 2.0]).integer(), "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
-            (latency_steps, $crate::params::Row::new("latency_steps", "1", "Steps between a sample and the application of its input: 0 = u applied in the step it was computed for (masters that set inputs, then read u), 1 = applied one step late (Jacobi masters such as libcosim read u after the step); the certificate covers the inputs already decided and the observer uses the input actually applied", 0.0, [0.0, $crate::controller::MAX_LATENCY as f64]).integer(), "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
-            (t_s, $crate::params::Row::new("T_s", "s", "Sampling period T: the longest hold covered by the certificate; a communication step longer than T_s is refused", $ts, [0.0, 10.0]).above_min(), "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
+            (mode, $crate::params::shared::MODE.with_default($mode), "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
+            (latency_steps, $crate::params::shared::LATENCY_STEPS, "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
+            (t_s, $crate::params::shared::T_S.with_default($ts), "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
         ] $($rest)*);
     };
 
@@ -492,13 +626,13 @@ macro_rules! params {
         $($rest:tt)*
     ) => {
         $crate::params!(@rows $hdr ($units) [$($acc)*
-            (beta_c, $crate::params::Row::new("beta_c", "1/s", "CBF rate beta_c; Theorem 1 needs 2 beta_e > beta_c > 0", $beta_c, [0.0, 1e6]).above_min(), "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
-            (sigma, $crate::params::Row::new("sigma", "1/s", "CLF rate sigma (mode 2: sigma_d = 1 - exp(-sigma T_s))", $sigma, [0.0, 1e6]).above_min().tunable(), "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
-            (beta_e, $crate::params::Row::new("beta_e", "1/s", "Observer error decay rate beta_e of Lemma 1 used by mode 1 (2 beta_e > beta_c)", $beta_e, [0.0, 1e6]).above_min(), "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
-            (beta, $crate::params::Row::new("beta", $units.error_weight, "Weight beta of h_e = h - beta e^2/2 (12), used by mode 1", $beta, [0.0, 1e12]).above_min(), "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
-            (mu, $crate::params::Row::new("mu", $units.slack_penalty, "Penalty mu of the CLF slack delta in the QP (17)", $mu, [0.0, 1e12]).above_min().tunable(), "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
-            (h_weight, $crate::params::Row::new("H", $units.input_weight, "Weight H of (u_bar - u_ref)^2 in the QP (17)", $h, [0.0, 1e12]).above_min().tunable(), "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
-            (omega, $crate::params::Row::new("omega", "rad/s", "Angular frequency of the harmonic disturbance model A = [0 1; -omega^2 0], C = [1 0] (31)", $omega, [0.0, 1e5]).above_min(), "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
+            (beta_c, $crate::params::shared::BETA_C.with_default($beta_c), "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
+            (sigma, $crate::params::shared::SIGMA.with_default($sigma), "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
+            (beta_e, $crate::params::shared::BETA_E.with_default($beta_e), "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
+            (beta, $crate::params::shared::BETA.with_default($beta).with_unit($units.error_weight), "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
+            (mu, $crate::params::shared::MU.with_default($mu).with_unit($units.slack_penalty), "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
+            (h_weight, $crate::params::shared::H.with_default($h).with_unit($units.input_weight), "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
+            (omega, $crate::params::shared::OMEGA.with_default($omega), "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
         ] $($rest)*);
     };
 
@@ -508,11 +642,11 @@ macro_rules! params {
         $($rest:tt)*
     ) => {
         $crate::params!(@rows $hdr ($units) [$($acc)*
-            (xi_hat0_1, $crate::params::Row::new("xi_hat0_1", $units.disturbance, "Observer initial estimate of the harmonic part of the disturbance", 0.0, [-1e6, 1e6]), "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
-            (xi_hat0_2, $crate::params::Row::new("xi_hat0_2", $units.disturbance_rate, "Observer initial estimate of the disturbance rate", 0.0, [-1e9, 1e9]), "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
-            (xi_err0_max, $crate::params::Row::new("xi_err0_max", $units.disturbance, "Declared bound on the initial error of the harmonic estimate, sqrt(e^2 + (e'/omega)^2) (a bias estimate starts at 0, its error within the bias bound)", $e0, [0.0, 1e6]), "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
-            (d_max, $crate::params::Row::new("d_max", $units.disturbance, $crate::params::D_MAX_DESCRIPTION, $d_max, [0.0, 1e6]), "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
-            (dd_max, $crate::params::Row::new("dd_max", $units.disturbance_rate, "Declared disturbance rate bound |d'| <= dd_max (at least omega d_max for the harmonic class)", $dd_max, [0.0, 1e9]), "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
+            (xi_hat0_1, $crate::params::shared::XI_HAT0_1.with_unit($units.disturbance), "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
+            (xi_hat0_2, $crate::params::shared::XI_HAT0_2.with_unit($units.disturbance_rate), "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
+            (xi_err0_max, $crate::params::shared::XI_ERR0_MAX.with_default($e0).with_unit($units.disturbance), "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
+            (d_max, $crate::params::shared::D_MAX.with_default($d_max).with_unit($units.disturbance), "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
+            (dd_max, $crate::params::shared::DD_MAX.with_default($dd_max).with_unit($units.disturbance_rate), "Shared tuning row, see `dobscc::tuning::DobsccTuning`.")
         ] $($rest)*);
     };
 
@@ -535,11 +669,11 @@ macro_rules! params {
             }
         }
         $crate::params!(@rows [$(#[$meta])* $vis $name $table] ($units) [$($acc)*
-            (dist_amp, $crate::params::Row::new("dist_amp", $units.disturbance, "Amplitude of the disturbance d = dist_bias + dist_amp cos(2 pi dist_freq t + dist_phase)", $amp, [-1e9, 1e9]), "Shared test-plant row, see `dobscc::simulated::HasWave`.")
-            (dist_freq, $crate::params::Row::new("dist_freq", "Hz", "Frequency of the disturbance", $freq, [0.0, 1e4]), "Shared test-plant row, see `dobscc::simulated::HasWave`.")
-            (dist_phase, $crate::params::Row::new("dist_phase", "rad", "Phase of the disturbance", 0.0, [-1e3, 1e3]), "Shared test-plant row, see `dobscc::simulated::HasWave`.")
-            (dist_bias, $crate::params::Row::new("dist_bias", $units.disturbance, "Constant part of the disturbance", 0.0, [-1e9, 1e9]), "Shared test-plant row, see `dobscc::simulated::HasWave`.")
-            (max_substep, $crate::params::Row::new("max_substep", "s", "Largest RK4 sub-step inside a communication step (peaks are taken over the sub-step points)", $sub, [0.0, 1.0]).above_min(), "Shared test-plant row, see `dobscc::simulated::HasWave`.")
+            (dist_amp, $crate::params::shared::DIST_AMP.with_default($amp).with_unit($units.disturbance), "Shared test-plant row, see `dobscc::simulated::HasWave`.")
+            (dist_freq, $crate::params::shared::DIST_FREQ.with_default($freq), "Shared test-plant row, see `dobscc::simulated::HasWave`.")
+            (dist_phase, $crate::params::shared::DIST_PHASE, "Shared test-plant row, see `dobscc::simulated::HasWave`.")
+            (dist_bias, $crate::params::shared::DIST_BIAS.with_unit($units.disturbance), "Shared test-plant row, see `dobscc::simulated::HasWave`.")
+            (max_substep, $crate::params::shared::MAX_SUBSTEP.with_default($sub), "Shared test-plant row, see `dobscc::simulated::HasWave`.")
         ] $($rest)*);
     };
 

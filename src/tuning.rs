@@ -73,7 +73,7 @@ impl DobsccTuning {
             && self.dd_max < self.omega * self.d_max * (1.0 - 1e-12)
         {
             return Err(Refusal::new(
-                "dd_max",
+                &crate::params::shared::DD_MAX,
                 format!(
                     "dd_max = {} {} is below omega d_max = {:.6} {}, the largest rate of a harmonic within the declared amplitude",
                     self.dd_max,

@@ -66,26 +66,26 @@ pub struct Rates {
 impl Rates {
     /// Each finite and > 0, and Theorem 1's `2 beta_e > beta_c`; the error names the row.
     pub fn check(&self) -> Result<(), crate::params::Refusal> {
-        use crate::params::Refusal;
+        use crate::params::{Refusal, shared};
         let positive = [
-            ("beta_c", self.beta_c),
-            ("sigma", self.sigma),
-            ("beta_e", self.beta_e),
-            ("beta", self.beta),
-            ("mu", self.mu),
-            ("H", self.h_weight),
+            (&shared::BETA_C, self.beta_c),
+            (&shared::SIGMA, self.sigma),
+            (&shared::BETA_E, self.beta_e),
+            (&shared::BETA, self.beta),
+            (&shared::MU, self.mu),
+            (&shared::H, self.h_weight),
         ];
-        for (name, value) in positive {
+        for (row, value) in positive {
             if !(value.is_finite() && value > 0.0) {
                 return Err(Refusal::new(
-                    name,
-                    format!("{name} = {value} must be finite and > 0"),
+                    row,
+                    format!("{} = {value} must be finite and > 0", row.name),
                 ));
             }
         }
         if !(2.0 * self.beta_e > self.beta_c) {
             return Err(Refusal::new(
-                "beta_c",
+                &shared::BETA_C,
                 format!(
                     "Theorem 1 needs 2 beta_e > beta_c > 0 (beta_e = {}, beta_c = {})",
                     self.beta_e, self.beta_c
@@ -455,13 +455,18 @@ where
     ) -> Result<Self, ConfigError> {
         let c = &config;
         let bad = |s: String| Err(ConfigError::Invalid(s));
+        use crate::params::shared;
         if !(c.period.is_finite() && c.period > 0.0) {
-            return bad(format!("T_s = {} must be finite and > 0", c.period));
+            return bad(format!(
+                "{} = {} must be finite and > 0",
+                shared::T_S.name,
+                c.period
+            ));
         }
         c.rates.check().map_err(crate::params::Invalid::from)?;
-        for (name, value) in [("d_max", c.d_max), ("dd_max", c.dd_max)] {
+        for (row, value) in [(&shared::D_MAX, c.d_max), (&shared::DD_MAX, c.dd_max)] {
             if !(value.is_finite() && value >= 0.0) {
-                return bad(format!("{name} = {value} must be finite and >= 0"));
+                return bad(format!("{} = {value} must be finite and >= 0", row.name));
             }
         }
         if c.latency_steps > MAX_LATENCY {

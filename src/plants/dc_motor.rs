@@ -165,7 +165,7 @@ impl Plant<1> for DcMotor {
     fn check(p: &DcMotorParams) -> Result<(), Refusal> {
         if p.k_t * p.i_max <= p.d_max {
             return Err(Refusal::new(
-                "d_max",
+                &crate::params::shared::D_MAX,
                 format!(
                     "the largest torque k_t i_max = {} N.m cannot dominate the declared load d_max = {} N.m",
                     p.k_t * p.i_max,

@@ -380,7 +380,7 @@ impl Plant<2> for Servo {
     fn check(p: &ServoControllerParams) -> Result<(), Refusal> {
         if !(p.u_max > p.d_max) {
             return Err(Refusal::new(
-                "d_max",
+                &crate::params::shared::D_MAX,
                 format!(
                     "the torque limit u_max = {} N.m cannot dominate the declared disturbance d_max = {} N.m: the joint cannot be stopped",
                     p.u_max, p.d_max

@@ -74,6 +74,15 @@ const E_ACT: Row = Row::new(
     6000.0,
     [0.0, 1e6],
 );
+/// A row a refusal names (through the row: its name is spelled once).
+const U_MAX: Row = Row::new(
+    "u_max",
+    "W",
+    "Heater/cooler limit |u| <= u_max",
+    1500.0,
+    [0.0, 1e12],
+)
+.above_min();
 
 dobscc::params! {
     /// 2. The controller's parameters, which are the model.
@@ -84,8 +93,7 @@ dobscc::params! {
         t_amb = T_AMB;
         q0 = Q0;
         e_act = E_ACT;
-        /// Heater/cooler limit |u| <= u_max
-        u_max "u_max": "W" = 1500.0, [0.0, 1e12], above_min;
+        u_max = U_MAX;
         /// Temperature limit: safe set T <= T_max
         t_max "T_max": "K" = 318.15, [1.0, 1e4];
         /// Temperature reference (may lie above T_max)
@@ -208,7 +216,7 @@ impl Plant<1> for Battery {
         let at_limit = p.k * (p.t_max - p.t_amb - p.d_max) - p.self_heating(p.t_max);
         if p.u_max + at_limit <= 0.0 {
             return Err(Refusal::new(
-                U_MAX_NAME,
+                &U_MAX,
                 format!(
                     "u_max = {} W cannot hold T_max = {} K against the warmest ambient (T_amb + d_max = {} K) and the self-heating there ({:.1} W)",
                     p.u_max,
@@ -221,9 +229,6 @@ impl Plant<1> for Battery {
         Ok(())
     }
 }
-
-/// The name of the cooling limit's row, as the table spells it.
-const U_MAX_NAME: &str = "u_max";
 
 dobscc::params! {
     /// 6. The pack to test against: its physics, start and ambient.

@@ -177,7 +177,7 @@ impl Plant<1> for Thermal {
     fn check(p: &ThermalParams) -> Result<(), Refusal> {
         if p.u_max <= p.d_max {
             return Err(Refusal::new(
-                "d_max",
+                &dobscc::params::shared::D_MAX,
                 format!(
                     "u_max = {} W cannot dominate the declared disturbance d_max = {} W",
                     p.u_max, p.d_max

@@ -80,13 +80,9 @@ pub mod rows {
         9.0,
         [1e-3, 100.0],
     );
-    pub const D_MAX: Row = Row::new(
-        "d_max",
-        "kg",
-        crate::params::D_MAX_DESCRIPTION,
-        200.0,
-        [0.0, 1e6],
-    );
+    pub const D_MAX: Row = crate::params::shared::D_MAX
+        .with_unit("kg")
+        .with_default(200.0);
     pub const P0: Row = Row::new(
         "p0",
         "m",
@@ -446,7 +442,7 @@ impl Plant<3> for Acc {
         let authority = p.c_d * p.g;
         if p.barrier() == Barrier::BrakingDistance && !(p.braking_decel() > 0.0) {
             return Err(Refusal::new(
-                "d_max",
+                &rows::D_MAX,
                 format!(
                     "barrier = 1: the braking authority c_d g = {authority:.4} m/s2 cannot dominate the declared disturbance g (d_max + d_bias_max) / m = {g_d:.4} m/s2 (b_e = {:.4} m/s2 <= 0)",
                     p.braking_decel()
@@ -458,7 +454,7 @@ impl Plant<3> for Acc {
             && !(g_d + p.a_lead_max < authority)
         {
             return Err(Refusal::new(
-                "d_max",
+                &rows::D_MAX,
                 format!(
                     "barrier = 0: the braking authority c_d g = {authority:.4} m/s2 cannot dominate the declared disturbance g (d_max + d_bias_max) / m = {g_d:.4} m/s2 plus the lead's braking a_lead_max = {} m/s2",
                     p.a_lead_max
@@ -556,7 +552,7 @@ impl AccVehicleParams {
                 "barrier = 1: b_e = c_d g - g (d_max + d_bias_max) / m = {:.4} m/s2 must be > 0",
                 self.braking_decel()
             );
-            return Err(Refusal::new("d_max", message).into());
+            return Err(Refusal::new(&rows::D_MAX, message).into());
         }
         Ok(())
     }

@@ -45,6 +45,20 @@ pub mod rows {
         [1.0, 1e6],
     );
     pub const D_MAX: Row = super::acc::D_MAX.with_default(300.0);
+    pub const TAU_MIN: Row = Row::new(
+        "tau_min",
+        "s",
+        "Shortest powertrain lag the certificate covers (tau_min = tau_max = 0: no lag, the ACC's model)",
+        0.2,
+        [0.0, 10.0],
+    );
+    pub const TAU_MAX: Row = Row::new(
+        "tau_max",
+        "s",
+        "Longest powertrain lag the certificate covers",
+        0.5,
+        [0.0, 10.0],
+    );
 }
 
 crate::params! {
@@ -72,10 +86,7 @@ crate::params! {
         /// Declared bound on the constant part of the disturbance (disturbance_model 1); also in b_e
         d_bias_max "d_bias_max": "kg" = 0.0, [0.0, 1e6];
         d_standstill, a_lead_max = acc::{D_STANDSTILL, A_LEAD_MAX};
-        /// Shortest powertrain lag the certificate covers (tau_min = tau_max = 0: no lag, the ACC's model)
-        tau_min "tau_min": "s" = 0.2, [0.0, 10.0];
-        /// Longest powertrain lag the certificate covers
-        tau_max "tau_max": "s" = 0.5, [0.0, 10.0];
+        tau_min, tau_max = rows::{TAU_MIN, TAU_MAX};
         /// Quadratic drag inside the powertrain's lag: F' = (sat(u(t - D)) - F) / tau - f2_lag v^2 (the ARCH-COMP ACC benchmark's vehicle, per unit mass, has m mu = 1e-4)
         f2_lag "f2_lag": "N.s/m2" = 0.0, [0.0, 1e4];
         input_delay, m_min = rows::{INPUT_DELAY, M_MIN};
@@ -244,7 +255,7 @@ impl Plant<4> for AccLag {
     fn check(p: &AccLagControllerParams) -> Result<(), Refusal> {
         if p.tuning().mode() != Mode::DobsccSampled {
             return Err(Refusal::new(
-                "mode",
+                &crate::params::shared::MODE,
                 format!(
                     "mode = {}: the powertrain model is certified in mode 2 only (u reaches h through the lag: the continuous constraint of modes 0 and 1 has no input in it)",
                     p.mode
@@ -253,7 +264,7 @@ impl Plant<4> for AccLag {
         }
         if p.tau_min > p.tau_max {
             return Err(Refusal::new(
-                "tau_min",
+                &rows::TAU_MIN,
                 format!(
                     "tau_min = {} s is above tau_max = {} s",
                     p.tau_min, p.tau_max
@@ -262,7 +273,7 @@ impl Plant<4> for AccLag {
         }
         if !(p.m_min <= p.m && p.m <= p.m_max) {
             return Err(Refusal::new(
-                "m",
+                &acc::M,
                 format!(
                     "the nominal mass m = {} kg is outside [m_min, m_max] = [{}, {}] kg",
                     p.m, p.m_min, p.m_max
@@ -272,7 +283,7 @@ impl Plant<4> for AccLag {
         match p.delay_steps() {
             None => {
                 return Err(Refusal::new(
-                    "input_delay",
+                    &rows::INPUT_DELAY,
                     format!(
                         "input_delay = {} s is not a whole number of T_s = {} s (the controller covers a dead time of whole samples: choose T_s that divides it)",
                         p.input_delay, p.t_s
@@ -281,7 +292,7 @@ impl Plant<4> for AccLag {
             }
             Some(n) if n > crate::controller::MAX_DELAY_STEPS => {
                 return Err(Refusal::new(
-                    "input_delay",
+                    &rows::INPUT_DELAY,
                     format!(
                         "input_delay = {} s is {n} samples of T_s = {} s; at most {} are supported (raise T_s)",
                         p.input_delay,
@@ -295,7 +306,7 @@ impl Plant<4> for AccLag {
         let b_e = p.braking_decel();
         if !(b_e > 0.0) {
             return Err(Refusal::new(
-                "d_max",
+                &rows::D_MAX,
                 format!(
                     "d_max = {} kg: the braking authority c_d g = {:.4} m/s2 cannot dominate the declared disturbance g d_max / m_min (b_e = {b_e:.4} m/s2 <= 0)",
                     p.disturbance_bound(),
@@ -307,7 +318,7 @@ impl Plant<4> for AccLag {
             // The ACC's model: one mass.
             if !(p.m_min == p.m && p.m == p.m_max) {
                 return Err(Refusal::new(
-                    "m_min",
+                    &rows::M_MIN,
                     format!(
                         "tau_max = 0: a powertrain without a lag is the ACC's model, which knows one mass; set m_min = m_max = m (now [{}, {}] kg, m = {} kg)",
                         p.m_min, p.m_max, p.m
@@ -318,7 +329,7 @@ impl Plant<4> for AccLag {
         }
         if p.tau_min == 0.0 {
             return Err(Refusal::new(
-                "tau_min",
+                &rows::TAU_MIN,
                 format!(
                     "tau_min = 0 with tau_max = {} s: a lag that may be instantaneous leaves the force's rate unbounded; set tau_min > 0, or tau_min = tau_max = 0 for a powertrain without a lag",
                     p.tau_max
@@ -329,7 +340,7 @@ impl Plant<4> for AccLag {
         let b_q = model.b_q;
         if !(b_q > 0.0) {
             return Err(Refusal::new(
-                "tau_max",
+                &rows::TAU_MAX,
                 format!(
                     "tau_max = {} s: over the lag the disturbance's rate dd_max = {} kg/s and the drag use up the whole braking deceleration b_e = {b_e:.4} m/s2 (b_q = {b_q:.4} m/s2 <= 0): lower tau_max or dd_max",
                     p.tau_max, p.dd_max
@@ -343,7 +354,7 @@ impl Plant<4> for AccLag {
         let reach = p.v_d + model.accel_bound(p.v_d, horizon) * horizon;
         if !(reach <= DESIGN_SPEED) {
             return Err(Refusal::new(
-                "T_s",
+                &crate::params::shared::T_S,
                 format!(
                     "T_s = {} s with input_delay = {} s: from v_d = {} m/s a window may reach {reach:.1} m/s, beyond the {DESIGN_SPEED} m/s up to which full braking is certified to keep h_lag (b_q uses the drag's slope there): shorten T_s or input_delay, or lower v_d",
                     p.t_s, p.input_delay, p.v_d

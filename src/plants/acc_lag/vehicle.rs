@@ -88,7 +88,7 @@ impl AccVehicleLagParams {
                 "b_e = c_d g - g d_max / m_min = {:.4} m/s2 must be > 0 (the h the vehicle reports)",
                 self.braking_decel()
             );
-            return Err(Refusal::new("d_max", message).into());
+            return Err(Refusal::new(&crate::params::shared::D_MAX, message).into());
         }
         Ok(())
     }
