@@ -34,11 +34,18 @@ fn the_guide_is_the_dc_motor_and_its_registration() {
         .iter()
         .find(|(p, _)| p == "src/plants/dc_motor.rs")
         .expect("the guide writes src/plants/dc_motor.rs");
-    let source = std::fs::read_to_string(root().join(&motor.0)).unwrap();
-    assert_eq!(
-        motor.1, source,
-        "docs/own-model.md and src/plants/dc_motor.rs differ"
+    // Every file the guide shows whole (the motor, the second example) is the file as it is;
+    // the registration is two lines of src/plants/mod.rs.
+    for (path, text) in files.iter().filter(|(p, _)| p != "src/plants/mod.rs") {
+        let source = std::fs::read_to_string(root().join(path)).unwrap();
+        assert_eq!(text, &source, "docs/own-model.md and {path} differ");
+    }
+    assert!(
+        files
+            .iter()
+            .any(|(p, _)| p == "examples/battery/src/lib.rs")
     );
+    let _ = motor;
     // The registration: the module line and the registry line, as the guide gives them.
     let registry = std::fs::read_to_string(root().join("src/plants/mod.rs")).unwrap();
     let lines = files

@@ -29,6 +29,17 @@ def thermal_fmus():
 
 
 @pytest.fixture(scope="session")
+def battery_fmus():
+    """The second worked example's FMUs (examples/battery), packaged once per session into
+    their own folders (target/battery-fmu and target/battery-fmu3), both FMI versions."""
+    out = os.path.join(ROOT, "target", "battery-fmu")
+    subprocess.run([os.path.join(ROOT, "scripts", "build-fmu"), "--package", "battery-pack",
+                    "--files-bin", "battery-fmu-files", "--fmi3-files-bin", "battery-fmu3-files",
+                    "--out", out], check=True, stdout=subprocess.DEVNULL)
+    return {"2": out, "3": out + "3"}
+
+
+@pytest.fixture(scope="session")
 def dobscc_cli():
     subprocess.run(["cargo", "build", "--release", "--quiet", "--bin", "dobscc"], cwd=ROOT, check=True)
     return os.path.join(ROOT, "target", "release", "dobscc")
