@@ -113,12 +113,6 @@ impl<T: SimulatedPlant<N>, const N: usize> PlantSetup for Simulated<T, N> {
             peak.description,
             |m: &Self| m.peak,
         ));
-        out.push(PlantOutput::new(
-            "h_min",
-            <T::Params as HasUnits>::UNITS.barrier,
-            "Lowest barrier h over the last step at the RK4 sub-step points, with the limits of the plant's equations (the safety claim between samples)",
-            |m: &Self| m.h_min,
-        ));
         let d = T::DISTURBANCE;
         out.push(PlantOutput::new(
             d.name,
@@ -126,6 +120,14 @@ impl<T: SimulatedPlant<N>, const N: usize> PlantSetup for Simulated<T, N> {
             d.description,
             |m: &Self| m.disturbance(m.time),
         ));
+        // After the parameters: the variables of 0.3 keep their value references.
+        out.push(PlantOutput::new(
+            "h_min",
+            <T::Params as HasUnits>::UNITS.barrier,
+            "Lowest barrier h over the last step at the RK4 sub-step points, with the limits of the plant's equations (the safety claim between samples)",
+            |m: &Self| m.h_min,
+        )
+        .after_parameters());
         out
     }
     fn validate(p: &T::Params) -> Result<(), crate::params::Invalid> {

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="DcMotorPlant" guid="{f8ac334c-1e2a-38bb-38f3-cce66ffca83c}" description="DC motor J w&apos; = k_t i - b w + d(t) with a harmonic load torque, integrated with RK4 sub-steps" version="0.3.0" generationTool="fmi2-export 0.3.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="DcMotorPlant" guid="{b9d87fde-2b7a-f5a5-11f0-82b1c94ec6b2}" description="DC motor J w&apos; = k_t i - b w + d(t) with a harmonic load torque, integrated with RK4 sub-steps" version="0.3.0" generationTool="fmi2-export 0.3.0" generationDateAndTime="2026-01-01T00:00:00Z" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="DcMotorPlant" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="A">
@@ -47,38 +47,38 @@
     <ScalarVariable name="w_peak" valueReference="2" description="Highest speed over the last step (RK4 sub-step points)" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="h_min" valueReference="3" description="Lowest barrier h over the last step at the RK4 sub-step points, with the limits of the plant&apos;s equations (the safety claim between samples)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="rad/s"/>
-    </ScalarVariable>
-    <ScalarVariable name="d" valueReference="4" description="True load torque" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="d" valueReference="3" description="True load torque" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <ScalarVariable name="J" valueReference="5" description="Rotor inertia" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="J" valueReference="4" description="Rotor inertia" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg.m2" min="0.000000001" max="1000" start="0.0001"/>
     </ScalarVariable>
-    <ScalarVariable name="b" valueReference="6" description="Viscous friction" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="b" valueReference="5" description="Viscous friction" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m.s/rad" min="0" max="1000" start="0.0001"/>
     </ScalarVariable>
-    <ScalarVariable name="k_t" valueReference="7" description="Torque constant" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="k_t" valueReference="6" description="Torque constant" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m/A" min="0.000001" max="1000" start="0.05"/>
     </ScalarVariable>
-    <ScalarVariable name="w0" valueReference="8" description="Initial speed" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="w0" valueReference="7" description="Initial speed" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" min="-100000" max="100000" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="dist_amp" valueReference="9" description="Amplitude of the disturbance d = dist_bias + dist_amp cos(2 pi dist_freq t + dist_phase)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="dist_amp" valueReference="8" description="Amplitude of the disturbance d = dist_bias + dist_amp cos(2 pi dist_freq t + dist_phase)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m" min="-1000000000" max="1000000000" start="0.05"/>
     </ScalarVariable>
-    <ScalarVariable name="dist_freq" valueReference="10" description="Frequency of the disturbance" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="dist_freq" valueReference="9" description="Frequency of the disturbance" causality="parameter" variability="fixed" initial="exact">
       <Real unit="Hz" min="0" max="10000" start="5"/>
     </ScalarVariable>
-    <ScalarVariable name="dist_phase" valueReference="11" description="Phase of the disturbance" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="dist_phase" valueReference="10" description="Phase of the disturbance" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" min="-1000" max="1000" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="dist_bias" valueReference="12" description="Constant part of the disturbance" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="dist_bias" valueReference="11" description="Constant part of the disturbance" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m" min="-1000000000" max="1000000000" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="max_substep" valueReference="13" description="Largest RK4 sub-step inside a communication step (peaks are taken over the sub-step points)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="max_substep" valueReference="12" description="Largest RK4 sub-step inside a communication step (peaks are taken over the sub-step points)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" max="1" start="0.0001"/>
+    </ScalarVariable>
+    <ScalarVariable name="h_min" valueReference="13" description="Lowest barrier h over the last step at the RK4 sub-step points, with the limits of the plant&apos;s equations (the safety claim between samples)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
@@ -86,13 +86,13 @@
       <Unknown index="2" dependencies=""/>
       <Unknown index="3" dependencies=""/>
       <Unknown index="4" dependencies=""/>
-      <Unknown index="5" dependencies=""/>
+      <Unknown index="14" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="2" dependencies="6 7 8 9 10 11 12 13 14" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="3" dependencies="6 7 8 9 10 11 12 13 14" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="4" dependencies="6 7 8 9 10 11 12 13 14" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="5" dependencies="6 7 8 9 10 11 12 13 14" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="2" dependencies="5 6 7 8 9 10 11 12 13" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="3" dependencies="5 6 7 8 9 10 11 12 13" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="4" dependencies="5 6 7 8 9 10 11 12 13" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="14" dependencies="5 6 7 8 9 10 11 12 13" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -32,18 +32,21 @@ def test_the_users_closed_loop_keeps_the_limit(thermal_fmus):
     cm, pm = Model(thermal_fmus["ThermalController"]), Model(thermal_fmus["ThermalPlant"])
     log = Log()
     c, p = start(cm, log), start(pm)
-    T, t, peak = 0.05, 0.0, -1.0
+    T, t, peak, h_min = 0.05, 0.0, -1.0, float("inf")
     t_max = float(cm.vars["T_max"].start)
     for _ in range(1200):
         loop_step(cm, c, pm, p, t, T)
         peak = max(peak, p.getReal(pm.vr("T_peak"))[0])
+        h_min = min(h_min, p.getReal(pm.vr("h_min"))[0])
         t += T
     final = p.getReal(pm.vr("T"))[0]
     assert peak <= t_max, peak
+    # The plant's own h between samples agrees with its peak: h = T_max - T.
+    assert abs(h_min - (t_max - peak)) <= 1e-9, (h_min, peak)
     assert t_max - final < 0.02 * (t_max - 293.15), final
     assert c.getInteger(cm.vr("precondition_ok"))[0] == 1
     assert not [m for m in log.messages if m[0] >= 1], log.messages[:3]
-    assert outputs_of(pm) == ["T", "T_peak", "d"]
+    assert outputs_of(pm) == ["T", "T_peak", "d", "h_min"]
     for s in (c, p):
         s.terminate()
         s.freeInstance()
@@ -61,7 +64,8 @@ def test_the_guides_motor_runs_through_its_fmus_and_keeps_its_limit(fmu_dir):
     assert summary["certified"] and summary["qp_infeasible_steps"] == 0, summary
     assert summary["max"]["w_peak"] <= 300.0, summary
     assert summary["final"]["w"] > 295.0, summary
-    assert columns[:4] == ["t", "w", "w_peak", "d"], columns
+    assert columns[:5] == ["t", "w", "w_peak", "d", "h_min"], columns
+    assert summary["min_h"] >= 0.0, summary
     _, _, scc = cosim.run_pair("dc_motor", mode="scc", fmu_dir=fmu_dir)
     assert scc["max"]["w_peak"] > 300.0, scc
 

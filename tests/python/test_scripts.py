@@ -93,5 +93,7 @@ def test_cosim_runs_the_servo_pair_with_columns_from_the_model_descriptions(fmu_
         assert abs(fmu["max"][key] - native["max"][key]) < 1e-12, key
     with open(out) as f:
         header = next(csv.reader(f))
-    assert header[:5] == ["t", "theta", "theta_dot", "theta_peak", "d"]
-    assert header[5:8] == ["u", "u_bar", "d_hat"] and "precondition_ok" in header
+    assert header[:6] == ["t", "theta", "theta_dot", "theta_peak", "d", "h_min"]
+    assert header[6:9] == ["u", "u_bar", "d_hat"] and "precondition_ok" in header
+    # The lowest h between samples is the plant's, at its sub-steps: at most h at the samples.
+    assert 0.0 <= fmu["min_h"] <= fmu["min_h_at_samples"], fmu
