@@ -16,7 +16,12 @@ A sample draws each "uniform" name from its range and each "choice" name from it
 "derived" name is an expression of the drawn values, each by its last name component.
 "model" is any registered model (`dobscc models`; the ACC when absent): its parameters are
 ctrl.NAME and plant.NAME (veh.NAME for the ACC's vehicle). The conservativeness map (final gap
-over the gap at h = 0) is the ACC's.
+over the gap at h = 0) is the ACC's. A pair of FMUs of your own (docs/own-model.md):
+`--pair CONTROLLER,PLANT --fmu-dir DIR` (or "pair": [CONTROLLER, PLANT] in the spec) runs them
+with the FMU engine; min h is then the plant's lowest h between samples (its h_min output).
+
+    scripts/safety-map --spec battery.json --pair BatteryController,BatteryPack \
+        --fmu-dir target/battery-fmu --out out/map-battery
 """
 
 import argparse
@@ -155,19 +160,20 @@ def run_chunk_native(binary, text):
             return f.read()
 
 
-def run_chunk_fmu(fmu_dir, text):
-    """One chunk through both FMUs with fmpy (scripts/cosim.py), in the native result schema."""
+def run_chunk_fmu(fmu_dir, text, pair=None):
+    """One chunk through both FMUs with fmpy (scripts/cosim.py), in the native result schema;
+    `pair` (controller, plant): two FMUs of `fmu_dir` by model name, not a registered model."""
     import cosim
     rows = list(csv.DictReader(io.StringIO(text)))
     out = []
     for r in rows:
-        model = r.get("model") or "acc"
+        model = r.get("model") or ("pair" if pair else "acc")
         overrides = {k: float(v) for k, v in r.items()
                      if k not in ("id", "mode", "t_end", "model") and v != ""}
         T = overrides.pop("ctrl.T_s", 0.01 if model == "acc" else None)
         started = time.perf_counter()
         try:
-            if model == "acc":
+            if model == "acc" and not pair:
                 _, s = cosim.run(r["mode"], T, float(r["t_end"]), overrides, fmu_dir=fmu_dir)
                 res = {"status": "ok", "error": "", "min_h": s["min_h"], "t_min_h": s["t_min_h"],
                        "final_v": s["final_v"], "final_z": s["final_z"],
@@ -176,7 +182,7 @@ def run_chunk_fmu(fmu_dir, text):
                        "certified": int(s["certified"]), "h0": s["h0"]}
             else:
                 _, rows_, s = cosim.run_pair(model, r["mode"], T, float(r["t_end"]), overrides,
-                                             fmu_dir=fmu_dir)
+                                             fmu_dir=fmu_dir, pair=pair)
                 h = "ctrl_h" if "ctrl_h" in rows_[0] else "h"
                 res = {"status": "ok", "error": "", "min_h": s["min_h"],
                        "qp_infeasible_steps": s["qp_infeasible_steps"],
@@ -228,6 +234,20 @@ def parameter_units(binary, model="acc"):
     return units
 
 
+def pair_units(fmu_dir, pair):
+    """{name: unit} of every parameter of a pair of FMUs, from their model descriptions."""
+    from fmpy import read_model_description
+    units = {}
+    for prefix, name in zip(("ctrl.", "plant."), pair):
+        md = read_model_description(os.path.join(fmu_dir, name + ".fmu"))
+        for v in md.modelVariables:
+            if v.causality == "parameter":
+                unit = v.declaredType.unit if v.declaredType is not None and v.unit is None else v.unit
+                units[prefix + v.name] = unit or "1"
+                units.setdefault(v.name, unit or "1")
+    return units
+
+
 def pretty_unit(unit):
     """m/s2 -> m/s², N.s2/m2 -> N·s²/m², 1 -> dimensionless."""
     import re
@@ -262,7 +282,7 @@ def heat_maps(results, spec, out, units=None):
     plt.rcParams.update({"svg.hashsalt": "dobscc", "svg.fonttype": "none"})
     maps = [("min_h", "min h between samples, worst over the other axes", "heatmap_min_h.png",
              f"min h between samples ({pretty_unit(spec.get('h_unit', 'm'))})")]
-    if spec.get("model", "acc") == "acc":
+    if spec.get("model", "acc") == "acc" and "pair" not in spec:
         maps.append(("ratio", "final gap / gap at h = 0", "heatmap_conservativeness.png",
                      "final gap / gap at h = 0 (1)"))
     for metric, title, fname, bar in maps:
@@ -349,13 +369,26 @@ def main(argv=None):
                     help="output folder (default out/safety-map)")
     ap.add_argument("--workers", type=int, default=2, help="LocalCluster workers (default 2)")
     ap.add_argument("--scheduler", help="tcp://HOST:PORT of an existing Dask scheduler")
-    ap.add_argument("--engine", choices=["native", "fmu"], default="native")
+    ap.add_argument("--engine", choices=["native", "fmu"], default=None,
+                    help="native (dobscc sweep, the default) or fmu (fmpy; with --pair)")
     ap.add_argument("--fmu-dir", default=os.path.join(ROOT, "target", "fmu"))
+    ap.add_argument("--pair", metavar="CONTROLLER,PLANT",
+                    help="two FMUs of --fmu-dir by model name (a plant of your own): the FMU engine")
     ap.add_argument("--binary", default=os.path.join(ROOT, "target", "release", "dobscc"))
     a = ap.parse_args(argv)
     if bool(a.preset) == bool(a.spec):
         ap.error("give exactly one of --preset or --spec")
     spec = PRESETS[a.preset] if a.preset else json.load(open(a.spec))
+    pair = tuple(n.strip() for n in a.pair.split(",")) if a.pair else spec.get("pair")
+    if pair is not None:
+        pair = tuple(pair)
+        if len(pair) != 2 or not all(pair):
+            ap.error(f"--pair expects CONTROLLER,PLANT, got {a.pair!r}")
+        if a.engine == "native":
+            ap.error("--pair runs FMUs of your own: the native engine knows only registered models")
+        spec = {**spec, "pair": list(pair)}
+        spec.pop("model", None)
+    a.engine = a.engine or ("fmu" if pair else "native")
     rows = scenarios(spec)
     size = int(spec.get("chunk", 50))
     chunks = [rows[i:i + size] for i in range(0, len(rows), size)]
@@ -384,7 +417,7 @@ def main(argv=None):
             else:
                 if not a.scheduler:
                     client.run(sys.path.insert, 0, os.path.dirname(os.path.abspath(__file__)))
-                futures = {client.submit(run_chunk_fmu, a.fmu_dir, to_csv(c), pure=False): i
+                futures = {client.submit(run_chunk_fmu, a.fmu_dir, to_csv(c), pair, pure=False): i
                            for i, c in todo}
             done = 0
             started = time.perf_counter()
@@ -418,7 +451,9 @@ def main(argv=None):
         w = csv.DictWriter(f, fieldnames=cols, lineterminator="\n")
         w.writeheader()
         w.writerows(results)
-    heat_maps(results, spec, a.out, parameter_units(a.binary, spec.get("model", "acc")))
+    units = (pair_units(a.fmu_dir, pair) if pair
+             else parameter_units(a.binary, spec.get("model", "acc")))
+    heat_maps(results, spec, a.out, units)
     text = summary(results, spec)
     with open(os.path.join(a.out, "summary.md"), "w") as f:
         f.write(text)

@@ -104,3 +104,24 @@ def test_a_crate_outside_the_workspace_is_built_and_packaged_with_manifest_path(
                                   "--stop", "50")
         assert code == 0, err
         assert json.loads(stdout)["certified"]
+
+
+def test_a_safety_map_of_the_pair_runs_through_its_fmus(battery_fmus, tmp_path):
+    spec = {"modes": ["dobscc-sampled"], "t_end": 100.0, "chunk": 2,
+            "x": "ctrl.T_s", "y": "plant.dist_bias", "h_unit": "K",
+            "fixed": {"plant.T0": 315.0},
+            "grid": {"ctrl.T_s": [1.0, 2.0], "plant.dist_bias": [0.0, 2.0]}}
+    path = tmp_path / "battery.json"
+    path.write_text(json.dumps(spec))
+    out = tmp_path / "map"
+    r = subprocess.run([os.path.join(ROOT, "scripts", "safety-map"), "--spec", str(path),
+                        "--pair", PAIR, "--fmu-dir", battery_fmus["2"], "--out", str(out),
+                        "--workers", "1"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    import csv
+    with open(out / "results.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 4 and all(row["status"] == "ok" for row in rows), rows
+    assert all(row["certified"] == "1" and float(row["min_h"]) >= 0.0 for row in rows), rows
+    assert (out / "heatmap_min_h.png").exists()
+    assert not (out / "heatmap_conservativeness.png").exists()
