@@ -36,8 +36,14 @@ pub trait Plant<const N: usize>: Sized + 'static {
 
     /// The measurements of one sample, in order, with their physical ranges.
     const INPUTS: &'static [InputSpec];
-    /// The state x and the exogenous signal w (0 if none) from the measurements.
-    fn split(measured: &[f64]) -> (SVector<f64, N>, f64);
+    /// The state x and the exogenous signal w from the measurements. The default: the first N
+    /// measurements are the state, in order, and there is no exogenous signal (w = 0).
+    fn split(measured: &[f64]) -> (SVector<f64, N>, f64) {
+        (
+            SVector::from_fn(|i, _| measured.get(i).copied().unwrap_or(f64::NAN)),
+            0.0,
+        )
+    }
     /// Whether the measurements announce a new exogenous source at this sample (for the ACC,
     /// its `lead_changed` input). The default announces none (the model may still detect one,
     /// [`crate::model::ControlAffine::exo_changed`]).

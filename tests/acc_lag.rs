@@ -2,6 +2,8 @@
 //! inside its class (lag, dead time, mass, bounded-rate disturbance, lead), checked on the
 //! continuous trajectory between samples, and reporting itself uncertified outside it.
 
+mod common;
+use common::{column, road_vehicle};
 use dobscc::plants::acc_lag::{
     AccLagControllerParams, AccLagSetup, AccVehicleLag, AccVehicleLagParams,
 };
@@ -20,14 +22,6 @@ fn emergency_stop() -> (AccLagControllerParams, AccVehicleLagParams) {
         ..AccVehicleLagParams::emergency_stop()
     };
     (ctrl, veh)
-}
-
-fn column(r: &PairResult, name: &str) -> usize {
-    r.columns
-        .iter()
-        .position(|c| c == name)
-        .unwrap_or_else(|| panic!("no column {name}"))
-        - 1
 }
 
 /// h >= 0 at every sub-step, the gap while both stand still >= d_standstill, certified at
@@ -166,29 +160,17 @@ fn the_connected_truck_braking_pulse_is_certified_with_half_a_second_of_dead_tim
     // 10 m/s^2 over t = 3-4 s, holds to 4.5 s and ramps back by 5.5 s; dead time 0.5 s, lag
     // 0.25 s; a known mass and beta_c 1/s here (tests/dead_time.rs runs the default tuning
     // with the mass interval).
+    let (ctrl, veh) = common::connected_truck(60.0);
     let ctrl = AccLagControllerParams {
-        v_d: 15.0,
-        a_lead_max: 10.0,
-        input_delay: 0.5,
         m_min: 1650.0,
         m_max: 1650.0,
         beta_c: 1.0,
-        ..Default::default()
+        ..ctrl
     };
     let veh = AccVehicleLagParams {
-        v0: 15.0,
-        v_l0: 15.0,
-        z0: 60.0,
-        lead_profile: 3.0,
-        brake_t0: 3.0,
-        brake_decel: 10.0,
-        brake_ramp: 1.0,
-        lead_hold: 0.5,
-        a_lead_max: 10.0,
-        input_delay: 0.5,
         tau_act: 0.25,
         m_min: 1650.0,
-        ..Default::default()
+        ..veh
     };
     let r = simulate_pair::<AccLagSetup, AccVehicleLag>(&ctrl, &veh, 20.0).unwrap();
     assert_certified_and_safe("braking pulse", &ctrl, &veh, &r);
@@ -471,28 +453,12 @@ fn in_class_draw(
         v_d: 35.0,
         ..Default::default()
     };
-    // |d| <= 2100 (0.07 + 0.03) + 80 = 290 kg; |d'| <= 2100 * 0.03 * 2 pi * 35 / 200 + 2 pi
-    // 0.05 * 80 * 2 = 69 + 50 kg/s.
+    // The road's disturbance within the class: common::STEEP_ROADS.
     let veh = AccVehicleLagParams {
-        tau_act: rng.range(0.21, 0.49),
-        input_delay: delay,
-        m: rng.range(1500.0, 2100.0),
-        grade: rng.range(-0.07, 0.07),
-        hill_amp: rng.range(0.0, 0.03),
-        hill_len: rng.range(200.0, 600.0),
-        gust_amp: rng.range(0.0, 80.0),
-        gust_freq_max: 0.05,
-        gust_seed: (rng.unit() * 1000.0).floor(),
-        lead_profile: [1.0, 2.0, 3.0][(rng.unit() * 3.0) as usize % 3],
-        brake_t0: rng.range(1.0, 8.0),
-        brake_decel: rng.range(1.0, 9.0),
-        brake_ramp: rng.range(0.2, 2.0),
-        lead_accel: rng.range(0.5, 3.0),
-        lead_hold: rng.range(0.5, 4.0),
         v0,
         v_l0,
         z0: 20.0 + 2.5 * v0 + (v0 * v0 / 15.0 - v_l0 * v_l0 / 18.0).max(0.0) + 10.0 * delay / 0.2,
-        ..Default::default()
+        ..road_vehicle(rng, delay, &common::STEEP_ROADS)
     };
     (ctrl, veh)
 }

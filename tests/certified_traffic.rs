@@ -3,6 +3,7 @@
 //! a_lead_max, to a standstill), latency 0 and 1, any step sequence up to T_s. h is checked at
 //! every plant sub-step, not only at the samples.
 
+mod common;
 use dobscc::model::ControlAffine;
 use dobscc::plants::acc::{AccControllerParams, AccVehicleParams};
 use dobscc::plants::acc::{SimResult, simulate, simulate_with_steps};
@@ -290,17 +291,7 @@ fn recovery_from_outside_the_safe_set() {
         decel0 >= need && decel0 <= 1.5 * need,
         "first deceleration {decel0} m/s2 for a need of {need}"
     );
-    let back = r
-        .rows
-        .iter()
-        .position(|row| row.h_cert >= 0.0)
-        .expect("h back");
-    let again = r.rows[back..]
-        .iter()
-        .position(|row| row.certified)
-        .expect("certified again");
-    assert!(r.rows[back + again].t - r.rows[back].t <= 5.0);
-    assert!(r.rows[back + again..].iter().all(|row| row.certified));
+    common::assert_certified_again_once_h_is_back(&r, 5.0);
 }
 
 #[test]

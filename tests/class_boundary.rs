@@ -4,6 +4,7 @@
 //! Every in-class run must be certified from its first sample (no fallback), keep h >= 0 at every
 //! plant sub-step and keep `h(t) >= h(t_k) exp(-beta_c (t - t_k))` on every certified hold.
 
+mod common;
 use dobscc::controller::CertifiedSet;
 use dobscc::model::ControlAffine;
 use dobscc::model::check::Rng;
@@ -209,20 +210,7 @@ fn a_cut_in_inside_the_collision_barrier_is_answered_without_full_braking() {
         !r.summary.certified,
         "a run that started outside h is not certified from its start"
     );
-    let back = r
-        .rows
-        .iter()
-        .position(|row| row.h_cert >= 0.0)
-        .expect("h back");
-    let again = r.rows[back..]
-        .iter()
-        .position(|row| row.certified)
-        .expect("certified again");
-    assert!(r.rows[back + again].t - r.rows[back].t <= 5.0);
-    assert!(
-        r.rows[back + again..].iter().all(|row| row.certified),
-        "certified from then on"
-    );
+    common::assert_certified_again_once_h_is_back(&r, 5.0);
 }
 
 #[test]

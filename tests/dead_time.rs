@@ -4,13 +4,15 @@
 //! inside a hold stays inside the envelope's lumped change, and half a second of dead time is
 //! certified with the mass interval at the default tuning.
 
+mod common;
+use common::{column, controller_column, road_vehicle};
 use dobscc::interval::Interval;
 use dobscc::model::ControlAffine;
 use dobscc::model::check::Rng;
 use dobscc::plants::acc_lag::{
     AccLagControllerParams, AccLagModel, AccLagSetup, AccVehicleLag, AccVehicleLagParams,
 };
-use dobscc::sim::{PairResult, simulate_pair};
+use dobscc::sim::simulate_pair;
 use nalgebra::vector;
 
 /// The true vehicle: `m_true v' = F - F_r(v) + g d` (0 while the brakes hold a stopped car),
@@ -158,18 +160,6 @@ fn a_stop_inside_a_hold_stays_inside_the_envelopes_lumped_change() {
     assert!(stops > 100, "only {stops} holds ended stopped");
 }
 
-fn column(r: &PairResult, name: &str) -> usize {
-    r.columns
-        .iter()
-        .position(|c| c == name)
-        .unwrap_or_else(|| panic!("no column {name}"))
-        - 1
-}
-
-fn controller_column(r: &PairResult, name: &str) -> usize {
-    column(r, name) - r.plant_min.len()
-}
-
 /// Molnar, Alan, Kiss, Ames and Orosz's connected truck at the default tuning (beta_c 5/s, the
 /// mass interval [1500, 2100] kg, a lag anywhere in [0.2, 0.5] s): both at 15 m/s, 60 or 75 m
 /// apart, the lead's deceleration ramping to 10 m/s^2 and back, half a second of dead time.
@@ -179,27 +169,12 @@ fn half_a_second_of_dead_time_is_certified_with_the_mass_interval_at_the_default
     for t_s in [0.01, 0.05] {
         for tau in [0.2, 0.3] {
             for (z0, m_true) in [(60.0, 1500.0), (75.0, 2100.0)] {
-                let ctrl = AccLagControllerParams {
-                    t_s,
-                    v_d: 15.0,
-                    a_lead_max: 10.0,
-                    input_delay: 0.5,
-                    ..Default::default()
-                };
+                let (ctrl, veh) = common::connected_truck(z0);
+                let ctrl = AccLagControllerParams { t_s, ..ctrl };
                 let veh = AccVehicleLagParams {
-                    v0: 15.0,
-                    v_l0: 15.0,
-                    z0,
                     m: m_true,
-                    lead_profile: 3.0,
-                    brake_t0: 3.0,
-                    brake_decel: 10.0,
-                    brake_ramp: 1.0,
-                    lead_hold: 0.5,
-                    a_lead_max: 10.0,
-                    input_delay: 0.5,
                     tau_act: tau,
-                    ..Default::default()
+                    ..veh
                 };
                 let what = format!("T_s {t_s}, lag {tau} s, gap {z0} m, mass {m_true} kg");
                 let r = simulate_pair::<AccLagSetup, AccVehicleLag>(&ctrl, &veh, 25.0)
@@ -314,29 +289,13 @@ fn a_seeded_search_of_the_class_finds_no_unsafe_certified_hold_and_no_lost_certi
             ..Default::default()
         };
         let v0 = rng.range(0.0, 32.0);
-        // |d| <= 2100 (0.06 + 0.03) + 40 = 229 kg, |d'| <= 2100 0.03 2 pi 32 / 200 + 2 pi
-        // 0.05 40 2 = 63 + 25 kg/s: inside the default class (300 kg, 100 kg/s).
+        // The road's disturbance within the class: common::HARD_LEADS.
         let veh = AccVehicleLagParams {
-            tau_act: rng.range(0.2, 0.5),
-            input_delay: delay,
-            m: rng.range(1500.0, 2100.0),
-            grade: rng.range(-0.06, 0.06),
-            hill_amp: rng.range(0.0, 0.03),
-            hill_len: rng.range(200.0, 600.0),
-            gust_amp: rng.range(0.0, 40.0),
-            gust_freq_max: 0.05,
-            gust_seed: (rng.unit() * 1000.0).floor(),
-            lead_profile: [1.0, 2.0, 3.0][(rng.unit() * 3.0) as usize % 3],
-            brake_t0: rng.range(0.0, 6.0),
-            brake_decel: rng.range(1.0, 10.0),
-            brake_ramp: rng.range(0.2, 2.0),
-            lead_accel: rng.range(0.5, 3.0),
-            lead_hold: rng.range(0.5, 4.0),
             a_lead_max: 10.0,
             v0,
             v_l0: rng.range(0.0, 32.0),
             z0: rng.range(0.5, 5.0) + v0 * rng.range(0.3, 4.0),
-            ..Default::default()
+            ..road_vehicle(&mut rng, delay, &common::HARD_LEADS)
         };
         let what = format!("{i}: {ctrl:?} {veh:?}");
         let r = simulate_pair::<AccLagSetup, AccVehicleLag>(&ctrl, &veh, 20.0)

@@ -215,20 +215,8 @@ static INPUTS: [InputSpec; 1] = [InputSpec::new(
 
 struct Tank;
 
+/// The contract, its functions first.
 impl Plant<1> for Tank {
-    const INFO: SetupInfo = SetupInfo::new(
-        "TankController",
-        "Level limiter of a tank with a square-root outflow",
-        (60.0, 0.2),
-    );
-    type Params = TankParams;
-    type Model = Derived<TankEquations>;
-    type Gain = TankGain;
-
-    const INPUTS: &'static [InputSpec] = &INPUTS;
-    fn split(y: &[f64]) -> (SVector<f64, 1>, f64) {
-        (SVector::from([y[0]]), 0.0)
-    }
     fn model(p: &TankParams) -> Derived<TankEquations> {
         Derived(TankEquations {
             area: p.area,
@@ -245,6 +233,15 @@ impl Plant<1> for Tank {
             area: p.area,
         }
     }
+    type Params = TankParams;
+    type Model = Derived<TankEquations>;
+    type Gain = TankGain;
+    const INPUTS: &'static [InputSpec] = &INPUTS;
+    const INFO: SetupInfo = SetupInfo::new(
+        "TankController",
+        "Level limiter of a tank with a square-root outflow",
+        (60.0, 0.2),
+    );
 }
 
 dobscc::params! {
@@ -261,19 +258,8 @@ dobscc::params! {
 
 struct Vessel;
 
+/// The test plant, its functions first.
 impl SimulatedPlant<1> for Vessel {
-    const INFO: SetupInfo =
-        SetupInfo::new("TankPlant", "Tank A h' = q - k sqrt(h) + d", (60.0, 0.2));
-    const INPUT: InputSpec = InputSpec::new("q", "m3/s", "Pump flow", 0.0, [-1e3, 1e3]);
-    const STATES: [StateOutput; 1] = [StateOutput::new("level", "m", "Level")];
-    const PEAK: (usize, StateOutput) = (
-        0,
-        StateOutput::new("level_peak", "m", "Highest level over the last step"),
-    );
-    const DISTURBANCE: StateOutput = StateOutput::new("d", "m3/s", "Disturbance inflow");
-    type Params = VesselParams;
-    type Equations = TankEquations;
-
     fn equations(p: &VesselParams) -> TankEquations {
         TankEquations {
             area: p.area,
@@ -286,6 +272,14 @@ impl SimulatedPlant<1> for Vessel {
     fn initial_state(p: &VesselParams) -> [f64; 1] {
         [p.level0]
     }
+    type Params = VesselParams;
+    type Equations = TankEquations;
+    const INFO: SetupInfo =
+        SetupInfo::new("TankPlant", "Tank A h' = q - k sqrt(h) + d", (60.0, 0.2));
+    const INPUT: InputSpec = InputSpec::new("q", "m3/s", "Pump flow", 0.0, [-1e3, 1e3]);
+    const STATES: [StateOutput; 1] = [StateOutput::new("level", "m", "Level")];
+    const PEAK: (usize, StateOutput) = (0, StateOutput::new("level_peak", "m", "Highest level"));
+    const DISTURBANCE: StateOutput = StateOutput::new("d", "m3/s", "Disturbance inflow");
 }
 
 #[test]

@@ -141,9 +141,6 @@ impl Plant<1> for DcMotor {
     type Gain = DcMotorGain;
 
     const INPUTS: &'static [InputSpec] = &INPUTS;
-    fn split(y: &[f64]) -> (SVector<f64, 1>, f64) {
-        (SVector::from([y[0]]), 0.0)
-    }
     fn model(p: &DcMotorParams) -> Derived<DcMotorEquations> {
         Derived(DcMotorEquations {
             j: p.j,

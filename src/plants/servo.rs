@@ -360,9 +360,6 @@ impl Plant<2> for Servo {
     type Gain = ServoObserverGain;
 
     const INPUTS: &'static [InputSpec] = &SERVO_INPUTS;
-    fn split(y: &[f64]) -> (ServoState, f64) {
-        (vector![y[0], y[1]], 0.0)
-    }
     fn model(p: &ServoControllerParams) -> ServoModel {
         p.model()
     }

@@ -194,9 +194,6 @@ impl Plant<1> for Battery {
     type Gain = BatteryGain;
 
     const INPUTS: &'static [InputSpec] = &INPUTS;
-    fn split(y: &[f64]) -> (SVector<f64, 1>, f64) {
-        (SVector::from([y[0]]), 0.0)
-    }
     fn model(p: &BatteryParams) -> Derived<BatteryParams> {
         Derived(*p)
     }

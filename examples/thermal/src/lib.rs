@@ -154,9 +154,6 @@ impl Plant<1> for Thermal {
     type Gain = ThermalGain;
 
     const INPUTS: &'static [InputSpec] = &INPUTS;
-    fn split(y: &[f64]) -> (SVector<f64, 1>, f64) {
-        (SVector::from([y[0]]), 0.0)
-    }
     fn model(p: &ThermalParams) -> Derived<ThermalModel> {
         Derived(ThermalModel {
             c: p.c,

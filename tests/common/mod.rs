@@ -1,0 +1,129 @@
+//! What several test files check or draw alike (each file that needs them has `mod common;`).
+
+#![allow(dead_code)]
+
+use dobscc::model::check::Rng;
+use dobscc::plants::acc::SimResult;
+use dobscc::plants::acc_lag::{AccLagControllerParams, AccVehicleLagParams};
+use dobscc::sim::PairResult;
+
+/// The index of a result column among the plant's and the controller's outputs.
+pub fn column(r: &PairResult, name: &str) -> usize {
+    r.columns
+        .iter()
+        .position(|c| c == name)
+        .unwrap_or_else(|| panic!("no column {name}"))
+        - 1
+}
+
+/// The index of a controller output among the controller's outputs.
+pub fn controller_column(r: &PairResult, name: &str) -> usize {
+    column(r, name) - r.plant_min.len()
+}
+
+/// A run that starts outside h: h is back (h_cert >= 0) at some sample, the run is certified
+/// again within `within` seconds of it and at every sample from then on.
+pub fn assert_certified_again_once_h_is_back(r: &SimResult, within: f64) {
+    let back = r
+        .rows
+        .iter()
+        .position(|row| row.h_cert >= 0.0)
+        .expect("h back");
+    let again = r.rows[back..]
+        .iter()
+        .position(|row| row.certified)
+        .expect("certified again");
+    assert!(r.rows[back + again].t - r.rows[back].t <= within);
+    assert!(
+        r.rows[back + again..].iter().all(|row| row.certified),
+        "certified from then on"
+    );
+}
+
+/// How far the drawn vehicles reach inside the powertrain model's default class.
+pub struct RoadDraw {
+    pub tau: (f64, f64),
+    pub grade: f64,
+    pub gust_amp: f64,
+    pub brake_t0: (f64, f64),
+    pub brake_decel: (f64, f64),
+}
+
+impl RoadDraw {
+    /// The lag's range, the steepest grade, the largest gust, when the lead starts braking
+    /// and how hard it brakes at most (from 1 m/s^2).
+    pub const fn new(
+        tau: (f64, f64),
+        grade: f64,
+        gust_amp: f64,
+        brake_t0: (f64, f64),
+        brake_max: f64,
+    ) -> Self {
+        Self {
+            tau,
+            grade,
+            gust_amp,
+            brake_t0,
+            brake_decel: (1.0, brake_max),
+        }
+    }
+}
+
+/// Up to 7 % grades, 80 kg gusts, a lead braking at up to 9 m/s^2 after the first second:
+/// |d| <= 2100 (0.07 + 0.03) + 80 = 290 kg, |d'| <= 2100 0.03 2 pi 35 / 200 + 2 pi 0.05 80 2
+/// = 69 + 50 kg/s, inside the default class (300 kg, 100 kg/s) up to 35 m/s.
+pub const STEEP_ROADS: RoadDraw = RoadDraw::new((0.21, 0.49), 0.07, 80.0, (1.0, 8.0), 9.0);
+
+/// Up to 6 % grades, 40 kg gusts, a lead braking at up to 10 m/s^2 from t = 0: |d| <= 2100
+/// (0.06 + 0.03) + 40 = 229 kg, |d'| <= 2100 0.03 2 pi 32 / 200 + 2 pi 0.05 40 2 = 63 + 25
+/// kg/s up to 32 m/s.
+pub const HARD_LEADS: RoadDraw = RoadDraw::new((0.2, 0.5), 0.06, 40.0, (0.0, 6.0), 10.0);
+
+/// A vehicle of the powertrain model's class drawn from `rng`: its true lag and mass, grade,
+/// rolling hills, gusts and a lead profile within `d`, with the dead time `delay`.
+pub fn road_vehicle(rng: &mut Rng, delay: f64, d: &RoadDraw) -> AccVehicleLagParams {
+    AccVehicleLagParams {
+        tau_act: rng.range(d.tau.0, d.tau.1),
+        input_delay: delay,
+        m: rng.range(1500.0, 2100.0),
+        grade: rng.range(-d.grade, d.grade),
+        hill_amp: rng.range(0.0, 0.03),
+        hill_len: rng.range(200.0, 600.0),
+        gust_amp: rng.range(0.0, d.gust_amp),
+        gust_freq_max: 0.05,
+        gust_seed: (rng.unit() * 1000.0).floor(),
+        lead_profile: [1.0, 2.0, 3.0][(rng.unit() * 3.0) as usize % 3],
+        brake_t0: rng.range(d.brake_t0.0, d.brake_t0.1),
+        brake_decel: rng.range(d.brake_decel.0, d.brake_decel.1),
+        brake_ramp: rng.range(0.2, 2.0),
+        lead_accel: rng.range(0.5, 3.0),
+        lead_hold: rng.range(0.5, 4.0),
+        ..Default::default()
+    }
+}
+
+/// Molnar, Alan, Kiss, Ames and Orosz's connected truck: both at 15 m/s, `gap` apart, the
+/// lead's deceleration ramping to 10 m/s^2 over t = 3-4 s, held to 4.5 s and ramped back by
+/// 5.5 s; half a second of dead time; the controller at its default tuning otherwise.
+pub fn connected_truck(gap: f64) -> (AccLagControllerParams, AccVehicleLagParams) {
+    let ctrl = AccLagControllerParams {
+        v_d: 15.0,
+        a_lead_max: 10.0,
+        input_delay: 0.5,
+        ..Default::default()
+    };
+    let veh = AccVehicleLagParams {
+        v0: 15.0,
+        v_l0: 15.0,
+        z0: gap,
+        lead_profile: 3.0,
+        brake_t0: 3.0,
+        brake_decel: 10.0,
+        brake_ramp: 1.0,
+        lead_hold: 0.5,
+        a_lead_max: 10.0,
+        input_delay: 0.5,
+        ..Default::default()
+    };
+    (ctrl, veh)
+}
