@@ -127,13 +127,15 @@ fn period_check_cached<T: Plant<N>, const N: usize>(
 fn hold_bounds_check<T: Plant<N>, const N: usize>(p: &T::Params) -> Result<(), Refusal> {
     let tuning = p.tuning();
     let hold = tuning.t_s * (1.0 + crate::controller::HOLD_TOLERANCE);
+    let starts: Vec<f64> = T::INPUTS.iter().map(|i| i.start).collect();
+    let (x0, w0) = T::split(&starts);
     T::model(p)
-        .hold_bounds_close(hold, (tuning.d_max, tuning.dd_max))
+        .hold_bounds_close(hold, (tuning.d_max, tuning.dd_max), (&x0, &w0))
         .map_err(|longest| {
             Refusal::new(
                 &crate::params::shared::T_S,
                 format!(
-                    "a hold of T_s = {} s from the model's declared operating region has no finite bound (the set it can reach does not close under the whole input set and the declared disturbance); the longest period whose holds close is {longest} s: lower T_s to at most that",
+                    "a hold of T_s = {} s from the model's declared operating region (without one, from the measurements' start values) has no finite bound (the set it can reach does not close under the whole input set and the declared disturbance); the longest period whose holds close is {longest} s: lower T_s to at most that",
                     tuning.t_s
                 ),
             )

@@ -20,7 +20,8 @@ fn check_region<E: Equations<N> + Copy, const N: usize>(
     period: f64,
     class: (f64, f64),
 ) -> f64 {
-    let longest = match model.hold_bounds_close(T_S_MAX, class) {
+    let start = (&SVector::<f64, N>::zeros(), &0.0);
+    let longest = match model.hold_bounds_close(T_S_MAX, class, start) {
         Ok(()) => T_S_MAX,
         Err(longest) => longest,
     };
@@ -97,7 +98,7 @@ fn a_finite_escape_has_a_longest_period_below_the_escape_time_and_it_closes() {
     let model = Derived(Escape);
     let class = (0.1, 1.0);
     let longest = model
-        .hold_bounds_close(T_S_MAX, class)
+        .hold_bounds_close(T_S_MAX, class, (&SVector::from([0.0]), &0.0))
         .expect_err("escapes");
     // From x = 2 with u + d = 1.1 the solution escapes at t = pi/2 - atan(2/sqrt(1.1))
     // / sqrt(1.1) ~ 0.45 s: no box can close there.
@@ -106,6 +107,6 @@ fn a_finite_escape_has_a_longest_period_below_the_escape_time_and_it_closes() {
         longest > 0.0 && longest < escape,
         "{longest} vs escape at {escape}"
     );
-    assert!(model.region_closes(longest, class));
+    assert!(model.region_closes(longest, class, (&[0.0], 0.0)));
     check_region("escape", model, longest, class);
 }

@@ -397,3 +397,34 @@ fn an_unbounded_hold_is_an_uncertified_sample_with_the_fallback_never_a_step_err
     );
     assert!(out.e_bound.is_finite(), "{out:?}");
 }
+
+#[test]
+fn without_a_declared_region_a_period_whose_hold_from_the_start_values_escapes_is_refused() {
+    // From the measurement's start value (1 m) the pump may empty the tank within 10 s: the
+    // outflow's square root leaves its domain, no box closes, and T_s is refused when the
+    // controller is built, with the longest period that closes; that one is accepted.
+    let long = TankParams {
+        t_s: 10.0,
+        ..TankParams::default()
+    };
+    let err = Dobscc::<Tank, 1>::build(&long)
+        .map(|_| ())
+        .expect_err("refused")
+        .to_string();
+    assert!(
+        err.contains("T_s = 10 s") && err.contains("start values"),
+        "{err}"
+    );
+    let advised: f64 = err
+        .split("the longest period whose holds close is ")
+        .nth(1)
+        .and_then(|s| s.split(' ').next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("no advice in {err}"));
+    assert!(advised > 0.0 && advised < 10.0, "{advised}");
+    Dobscc::<Tank, 1>::build(&TankParams {
+        t_s: advised,
+        ..TankParams::default()
+    })
+    .expect("the advice is accepted");
+}

@@ -413,13 +413,19 @@ impl<E: Equations<N>, const N: usize> ControlAffine<N> for Derived<E> {
         }
     }
 
-    /// The longest period whose holds from the declared operating region have finite bounds,
-    /// when `period` is longer.
-    fn hold_bounds_close(&self, period: f64, class: (f64, f64)) -> Result<(), f64> {
-        if self.region_closes(period, class) {
+    /// The longest period whose holds from the declared operating region (else from `start`)
+    /// have finite bounds, when `period` is longer.
+    fn hold_bounds_close(
+        &self,
+        period: f64,
+        class: (f64, f64),
+        (x, w): (&SVector<f64, N>, &f64),
+    ) -> Result<(), f64> {
+        let start = (&array(x), *w);
+        if self.region_closes(period, class, start) {
             Ok(())
         } else {
-            Err(self.longest_closed_period(period, class))
+            Err(self.longest_closed_period(period, class, start))
         }
     }
 
@@ -446,17 +452,34 @@ impl<E: Equations<N>, const N: usize> ControlAffine<N> for Derived<E> {
 }
 
 impl<E> Derived<E> {
-    /// Whether a hold of `period` from anywhere in the declared operating region, under any
-    /// input of the input set and any disturbance within `d_max` (rate `dd_max`), has finite
-    /// bounds: the hold bound (its box closes, h' is bounded over it) and the observer's
-    /// curvature bound. True without a declared region (nothing to check).
-    pub fn region_closes<const N: usize>(&self, period: f64, class: (f64, f64)) -> bool
+    /// The states the build check covers: the declared operating region, or, when none is
+    /// declared, the single state `start` (the measurements' start values).
+    fn checked_region<const N: usize>(&self, start: &[f64; N], w0: f64) -> ([Interval; N], Interval)
     where
         E: Equations<N>,
     {
-        let Some((region, w)) = self.region() else {
-            return true;
-        };
+        self.region().unwrap_or_else(|| {
+            (
+                core::array::from_fn(|i| Interval::point(start[i])),
+                Interval::point(w0),
+            )
+        })
+    }
+
+    /// Whether a hold of `period` from anywhere in the checked region (the declared operating
+    /// region, else the state `start`), under any input of the input set and any disturbance
+    /// within `d_max` (rate `dd_max`), has finite bounds: the hold bound (its box closes, h' is
+    /// bounded over it) and the observer's curvature bound.
+    pub fn region_closes<const N: usize>(
+        &self,
+        period: f64,
+        class: (f64, f64),
+        (start, w0): (&[f64; N], f64),
+    ) -> bool
+    where
+        E: Equations<N>,
+    {
+        let (region, w) = self.checked_region(start, w0);
         let rho = self.0.exo_rate();
         let (u_min, u_max) = self.0.input_set();
         let hold = Hold {
@@ -480,19 +503,25 @@ impl<E> Derived<E> {
         closes && !left_domain
     }
 
-    /// The longest period up to `period` whose holds from the operating region close
+    /// The longest period up to `period` whose holds from the checked region close
     /// ([`Self::region_closes`]), to two significant digits, rounded down (0 when none does).
-    pub fn longest_closed_period<const N: usize>(&self, period: f64, class: (f64, f64)) -> f64
+    pub fn longest_closed_period<const N: usize>(
+        &self,
+        period: f64,
+        class: (f64, f64),
+        start: (&[f64; N], f64),
+    ) -> f64
     where
         E: Equations<N>,
     {
-        if self.region_closes(period, class) {
+        let closes = |t: f64| self.region_closes(t, class, start);
+        if closes(period) {
             return period;
         }
         let (mut lo, mut hi) = (0.0, period);
         for _ in 0..40 {
             let mid = 0.5 * (lo + hi);
-            if self.region_closes(mid, class) {
+            if closes(mid) {
                 lo = mid;
             } else {
                 hi = mid;
@@ -507,11 +536,7 @@ impl<E> Derived<E> {
         if rounded > lo {
             rounded = format!("{:.1e}", rounded - unit).parse().unwrap_or(0.0);
         }
-        if self.region_closes(rounded, class) {
-            rounded
-        } else {
-            lo
-        }
+        if closes(rounded) { rounded } else { lo }
     }
 
     /// `|d^2/dt^2 (f + g1 u)|` per component over the enclosure of a hold of `period` from

@@ -175,10 +175,16 @@ pub trait ControlAffine<const N: usize> {
     ) -> SVector<f64, N>;
 
     /// When the controller is built (mode 2): whether every hold of `period` from the states
-    /// the model declares it operates in, under any input and any disturbance within `class`
+    /// the model declares it operates in (without a declaration, from `start`, the
+    /// measurements' start values), under any input and any disturbance within `class`
     /// (`d_max`, `dd_max`), has finite bounds. `Err`: the longest period that has (0 when none
-    /// does). The default declares no region and checks nothing.
-    fn hold_bounds_close(&self, _period: f64, _class: (f64, f64)) -> Result<(), f64> {
+    /// does). The default (hand-written bounds) checks nothing.
+    fn hold_bounds_close(
+        &self,
+        _period: f64,
+        _class: (f64, f64),
+        _start: (&SVector<f64, N>, &Self::Exo),
+    ) -> Result<(), f64> {
         Ok(())
     }
 

@@ -30,7 +30,8 @@ fn column(run: &PairResult, name: &str) -> Vec<f64> {
 /// The largest T_s the build check accepts, and the controller refuses the next one up.
 fn largest_accepted(p: &BatteryParams) -> f64 {
     let model = Battery::model(p);
-    match model.hold_bounds_close(10.0, (p.d_max, p.dd_max)) {
+    let start = (&SVector::from([p.t_max]), &0.0);
+    match model.hold_bounds_close(10.0, (p.d_max, p.dd_max), start) {
         Ok(()) => 10.0,
         Err(longest) => longest,
     }
