@@ -34,6 +34,43 @@ pub struct OutputUnits {
     pub input_weight: &'static str,
 }
 
+/// [`OutputUnits`] from the units of u, d, h and V: the others follow (h' = h/s, V' = V/s,
+/// d' = d/s, beta = h/d^2, mu = 1/V'^2 = s2/V^2, H = 1/u^2). A derived unit is written by
+/// joining text, so where a base unit has a `/` of its own (h in rad/s) the joined text has two
+/// and does not parse (the packaging names it): give that field after the four, e.g.
+/// `barrier_rate: "rad/s2"`.
+///
+/// ```
+/// const UNITS: dobscc::setup::OutputUnits = dobscc::units! { u: "W", d: "K", h: "K", V: "K2" };
+/// assert_eq!((UNITS.barrier_rate, UNITS.error_weight), ("K/s", "K/(K)2"));
+/// const MOTOR: dobscc::setup::OutputUnits = dobscc::units! {
+///     u: "A", d: "N.m", h: "rad/s", V: "rad2/s2",
+///     barrier_rate: "rad/s2", clf_rate: "rad2/s3", error_weight: "rad/(s.N2.m2)",
+///     slack_penalty: "s6/rad4",
+/// };
+/// assert_eq!(MOTOR.disturbance_rate, "N.m/s");
+/// ```
+#[macro_export]
+macro_rules! units {
+    (u: $u:literal, d: $d:literal, h: $h:literal, V: $v:literal $(, $field:ident: $unit:literal)* $(,)?) => {{
+        #[allow(unused_mut)]
+        let mut units = $crate::setup::OutputUnits {
+            input: $u,
+            disturbance: $d,
+            barrier: $h,
+            clf: $v,
+            barrier_rate: concat!($h, "/s"),
+            clf_rate: concat!($v, "/s"),
+            disturbance_rate: concat!($d, "/s"),
+            error_weight: concat!($h, "/(", $d, ")2"),
+            slack_penalty: concat!("s2/(", $v, ")2"),
+            input_weight: concat!("1/(", $u, ")2"),
+        };
+        $(units.$field = $unit;)*
+        units
+    }};
+}
+
 /// Which unit of [`OutputUnits`] an output carries.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Quantity {

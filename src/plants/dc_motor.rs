@@ -15,18 +15,9 @@ use crate::params::{InputSpec, Refusal, Row};
 use crate::setup::{OutputUnits, SetupInfo};
 use crate::simulated::{Simulated, SimulatedPlant, StateOutput};
 
-/// 1. The equations: f, g1, g2, h, V over any scalar, u_ref and the input set.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct DcMotorEquations {
-    pub j: f64,
-    pub b: f64,
-    pub k_t: f64,
-    pub i_max: f64,
-    pub w_max: f64,
-    pub w_ref: f64,
-}
-
-impl Equations<1> for DcMotorEquations {
+/// 1. The equations: f, g1, g2, h, V over any scalar, u_ref and the input set, written on the
+/// parameter struct itself (4.), so each parameter is declared once.
+impl Equations<1> for DcMotorParams {
     fn f<S: Scalar>(&self, x: &[S; 1], _w: S) -> [S; 1] {
         [x[0].scale(-self.b / self.j)]
     }
@@ -76,15 +67,12 @@ impl ObserverGain<1, 2> for DcMotorGain {
     }
 }
 
-/// 3. Units: u in A, d in N m, h in rad/s.
-pub const UNITS: OutputUnits = OutputUnits {
-    input: "A",
-    disturbance: "N.m",
-    barrier: "rad/s",
+/// 3. Units: u in A, d in N m, h in rad/s; the rest derives from them, but h's own `/` means the
+/// rates of h and V and the weights that divide by them are written out.
+pub const UNITS: OutputUnits = crate::units! {
+    u: "A", d: "N.m", h: "rad/s", V: "rad2/s2",
     barrier_rate: "rad/s2",
-    clf: "rad2/s2",
     clf_rate: "rad2/s3",
-    disturbance_rate: "N.m/s",
     error_weight: "rad/(s.N2.m2)",
     slack_penalty: "s6/rad4",
     input_weight: "1/A2",
@@ -95,7 +83,7 @@ const B: Row = Row::new("b", "N.m.s/rad", "Viscous friction", 1e-4, [0.0, 1e3]);
 const K_T: Row = Row::new("k_t", "N.m/A", "Torque constant", 0.05, [1e-6, 1e3]);
 
 crate::params! {
-    /// 4. The controller's parameters.
+    /// 4. The controller's parameters, which are the model (1.).
     pub struct DcMotorParams in DC_MOTOR_PARAMS, units UNITS {
         @sampling { mode: 2.0, T_s: 0.001 }
         j = J;
@@ -137,19 +125,12 @@ impl Plant<1> for DcMotor {
         (1.0, 0.001),
     );
     type Params = DcMotorParams;
-    type Model = Derived<DcMotorEquations>;
+    type Model = Derived<DcMotorParams>;
     type Gain = DcMotorGain;
 
     const INPUTS: &'static [InputSpec] = &INPUTS;
-    fn model(p: &DcMotorParams) -> Derived<DcMotorEquations> {
-        Derived(DcMotorEquations {
-            j: p.j,
-            b: p.b,
-            k_t: p.k_t,
-            i_max: p.i_max,
-            w_max: p.w_max,
-            w_ref: p.w_ref,
-        })
+    fn model(p: &DcMotorParams) -> Derived<DcMotorParams> {
+        Derived(*p)
     }
     fn gain(p: &DcMotorParams) -> DcMotorGain {
         DcMotorGain {
@@ -209,16 +190,16 @@ impl SimulatedPlant<1> for DcMotorRig {
     );
     const DISTURBANCE: StateOutput = StateOutput::new("d", "N.m", "True load torque");
     type Params = DcMotorPlantParams;
-    type Equations = DcMotorEquations;
+    type Equations = DcMotorParams;
 
-    fn equations(p: &DcMotorPlantParams) -> DcMotorEquations {
-        DcMotor::model(&DcMotorParams {
+    /// The motor's physics with the controller's limits at their defaults.
+    fn equations(p: &DcMotorPlantParams) -> DcMotorParams {
+        DcMotorParams {
             j: p.j,
             b: p.b,
             k_t: p.k_t,
             ..DcMotorParams::default()
-        })
-        .0
+        }
     }
     fn initial_state(p: &DcMotorPlantParams) -> [f64; 1] {
         [p.w0]

@@ -24,19 +24,9 @@ use dobscc::simulated::{Simulated, SimulatedPlant, StateOutput};
 use dobscc::tuning::DisturbanceModel;
 use dobscc_fmu_generic::{controller::ControllerFmu, plant::PlantFmu};
 
-/// 1. The units of u, d, h and V, and what derives from them.
-pub const UNITS: OutputUnits = OutputUnits {
-    input: "W",
-    disturbance: "K",
-    barrier: "K",
-    barrier_rate: "K/s",
-    clf: "K2",
-    clf_rate: "K2/s",
-    disturbance_rate: "K/s",
-    error_weight: "1/K",
-    slack_penalty: "s2/K4",
-    input_weight: "1/W2",
-};
+/// 1. The units of u, d, h and V; the others derive from them (`dobscc::units!`).
+pub const UNITS: OutputUnits =
+    dobscc::units! { u: "W", d: "K", h: "K", V: "K2", error_weight: "1/K" };
 
 /// Rows the controller and the pack share: its physics.
 const C: Row = Row::new(
