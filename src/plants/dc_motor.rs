@@ -15,8 +15,8 @@ use crate::params::{InputSpec, Refusal, Row};
 use crate::setup::{OutputUnits, SetupInfo};
 use crate::simulated::{Simulated, SimulatedPlant, StateOutput};
 
-/// 1. The equations: f, g1, g2, h, V over any scalar, u_ref and the input set, written on the
-/// parameter struct itself (4.), so each parameter is declared once.
+/// 1. The equations: f, g1, g2, h, V over any scalar, u_ref and the input set, on the
+///    parameter struct itself (4.), so each parameter is declared once.
 impl Equations<1> for DcMotorParams {
     fn f<S: Scalar>(&self, x: &[S; 1], _w: S) -> [S; 1] {
         [x[0].scale(-self.b / self.j)]
