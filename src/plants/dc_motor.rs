@@ -68,7 +68,7 @@ impl ObserverGain<1, 2> for DcMotorGain {
 }
 
 /// 3. Units: u in A, d in N m, h in rad/s; the rest derives from them, but h's own `/` means the
-/// rates of h and V and the weights that divide by them are written out.
+///    rates of h and V and the weights that divide by them are written out.
 pub const UNITS: OutputUnits = crate::units! {
     u: "A", d: "N.m", h: "rad/s", V: "rad2/s2",
     barrier_rate: "rad/s2",
