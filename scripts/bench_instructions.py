@@ -8,13 +8,18 @@ For every model of the CLI and every configuration, in mode scc and dobscc-sampl
 - controller: the same run collecting only inside the controller's step (sample and commit), per step;
 - on the barrier: one sample whose certificate is active, evaluated 1,000 times (warm-started),
   per evaluation (examples/on_barrier.rs);
-and, per column, beyond SCC = dobscc-sampled minus scc.
+and, per column, beyond SCC = dobscc-sampled minus scc. Then the FMU boundary: DobsccAcc's
+FMI 2.0 and 3.0 calls per sample (set the measurements, get u, step) from a C master
+(benches/c/fmu_calls.c) fed the default run's measurements, against the native controller step
+on the same samples.
 """
 
+import csv
 import os
 import re
 import subprocess
 import sys
+import xml.etree.ElementTree as ET
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BIN = os.path.join(ROOT, "target", "release", "dobscc")
@@ -24,7 +29,7 @@ COUNT = 1000
 
 # The controller's sample, evaluated and committed: the ACC's `DobsccController::step` (its
 # native loop), the generic closed loop's `SampledController::step` for the other models.
-ACC_SAMPLE = "*DobsccController*::step"
+ACC_SAMPLE = "*SampledController::step"
 GENERIC_SAMPLE = "*SampledController::step"
 
 # (model, configuration name, CLI arguments, run length s, period s, the sample's function)
@@ -80,9 +85,56 @@ def main():
         )
     text = ("Instructions per step (callgrind), mode dobscc-sampled; beyond SCC = "
             "dobscc-sampled minus scc on the same plant.\n\n" + "\n".join(lines) + "\n")
+    boundary = fmu_boundary()
+    text += ("\nDobsccAcc through its FMU (a C master, the default run's 2,000 samples): "
+             "instructions per sample\n\n| calls | per sample | over the native step |\n"
+             "|---|---|---|\n" + "\n".join(boundary) + "\n")
     with open(os.path.join(OUT, "instructions.md"), "w") as f:
         f.write(text)
     print(text)
+
+
+def fmu_boundary():
+    """DobsccAcc's FMI calls per sample, FMI 2.0 and 3.0, and the native controller step on the
+    same samples (the default 20 s run); lines of a markdown table."""
+    master = os.path.join(OUT, "fmu_calls")
+    subprocess.run(["cc", "-O2", "-o", master, os.path.join(ROOT, "benches", "c", "fmu_calls.c"),
+                    "-ldl"], check=True)
+    run_csv = os.path.join(OUT, "acc_default_run.csv")
+    subprocess.run([BIN, "simulate", "--t-end", "20", "--csv", run_csv, "--json"], check=True,
+                   capture_output=True, cwd=ROOT)
+    with open(run_csv) as f:
+        rows = list(csv.DictReader(f))
+    samples = os.path.join(OUT, "acc_default_measurements.txt")
+    with open(samples, "w") as f:
+        f.writelines(f"{r['v']} {r['z']} {r['v_l']}\n" for r in rows)
+    native = callgrind([BIN, "simulate", "--t-end", "20", "--json"], GENERIC_SAMPLE) / len(rows)
+    lines = [f"| native controller step (`SampledController::step`) | {native:,.0f} | 1.00 |"]
+    for version, files, lib, calls in (
+            ("2.0", "fmu-files", "libdobscc_fmu.so", ("fmi2SetReal", "fmi2GetReal", "fmi2DoStep")),
+            ("3.0", "fmu3-files", "libdobscc_fmu3.so",
+             ("fmi3SetFloat64", "fmi3GetFloat64", "fmi3DoStep"))):
+        exe = os.path.join(ROOT, "target", "release", files)
+        xml = subprocess.run([exe, "DobsccAcc", "xml"], check=True, capture_output=True,
+                             text=True).stdout
+        root = ET.fromstring(xml)
+        token = root.get("guid") or root.get("instantiationToken")
+        vrs = {v.get("name"): v.get("valueReference") for v in root.iter()
+               if v.get("valueReference") is not None}
+        cmd = [master, version[0], os.path.join(ROOT, "target", "release", lib), token,
+               ",".join(vrs[n] for n in ("v", "z", "v_l")), vrs["u"], "0.01", samples]
+        out = os.path.join(OUT, "callgrind.tmp")
+        args = ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}"]
+        args += [f"--toggle-collect={c}" for c in calls]
+        r = subprocess.run(args + cmd, capture_output=True, text=True, cwd=ROOT)
+        if r.returncode != 0:
+            sys.exit(f"bench_instructions: {' '.join(cmd)} failed:\n{r.stderr[-2000:]}")
+        os.remove(out)
+        per = int(re.search(r"Collected : (\d+)", r.stderr).group(1)) / len(rows)
+        print(f"FMI {version} calls per sample: {per:.0f} ({per / native:.2f}x the native step)",
+              flush=True)
+        lines.append(f"| FMI {version}: {', '.join(calls)} | {per:,.0f} | {per / native:.2f} |")
+    return lines
 
 
 if __name__ == "__main__":

@@ -450,15 +450,23 @@ pub unsafe fn get_values<C: Calls + ?Sized, T: Copy>(
     else {
         return null_arg(comp, function, args.arrays);
     };
-    let mut tmp = vec![0.0; nvr];
-    let status = comp.get(function, kind, vrs, &mut tmp);
-    if status == OK {
-        for (o, v) in out.iter_mut().zip(tmp) {
-            *o = convert(v);
+    // In chunks through a buffer on the stack: no allocation per call.
+    let mut tmp = [0.0; CHUNK];
+    for (vrs, out) in vrs.chunks(CHUNK).zip(out.chunks_mut(CHUNK)) {
+        let tmp = &mut tmp[..vrs.len()];
+        let status = comp.get(function, kind, vrs, tmp);
+        if status != OK {
+            return status;
+        }
+        for (o, v) in out.iter_mut().zip(tmp.iter()) {
+            *o = convert(*v);
         }
     }
-    status
+    OK
 }
+
+/// Values converted per chunk of a getter or setter call.
+const CHUNK: usize = 32;
 
 /// The body of a setter: `nvr` values of `kind` from `value`, each converted from the C type.
 ///
@@ -479,8 +487,18 @@ pub unsafe fn set_values<C: Calls + ?Sized, T: Copy>(
     let (Some(vrs), Some(vals)) = (unsafe { slice(vr, nvr) }, unsafe { slice(value, nvr) }) else {
         return null_arg(comp, function, args.arrays);
     };
-    let vals: Vec<f64> = vals.iter().map(|v| convert(*v)).collect();
-    comp.set(function, kind, vrs, &vals)
+    let mut tmp = [0.0; CHUNK];
+    for (vrs, vals) in vrs.chunks(CHUNK).zip(vals.chunks(CHUNK)) {
+        let tmp = &mut tmp[..vrs.len()];
+        for (t, v) in tmp.iter_mut().zip(vals) {
+            *t = convert(*v);
+        }
+        let status = comp.set(function, kind, vrs, tmp);
+        if status != OK {
+            return status;
+        }
+    }
+    OK
 }
 
 /// The body of a getter or setter of a type this FMU has no variables of: only an empty

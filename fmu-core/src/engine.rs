@@ -240,7 +240,8 @@ impl<M: FmuModel> Engine<M> {
     }
 
     /// Runs `advance` (a communication step, a hold, an event) on a copy of the model; commits
-    /// it, moving the clock to `t + h`, only when it succeeds and leaves every output finite.
+    /// it, moving the clock to `t + h`, only when it succeeds and leaves every output finite
+    /// (a model that [`crate::FmuModel::steps_atomically`] steps in place).
     /// A failed step never becomes the model's state (the copy also keeps a re-entrant call from
     /// the logger, refused by the exports, from ever seeing half a step).
     pub fn commit_with(
@@ -251,19 +252,24 @@ impl<M: FmuModel> Engine<M> {
         advance: impl FnOnce(&mut M, &dyn Log) -> Result<(), String>,
     ) -> Result<(), String> {
         self.refresh(log)?;
-        let mut next = self.model.clone();
-        advance(&mut next, log)?;
-        if let Some(v) = self
-            .vars
-            .iter()
-            .find(|v| v.causality == Causality::Output && !(v.get)(&next).is_finite())
-        {
-            return Err(format!(
-                "the step left output '{}' non-finite; state not committed",
-                v.name
-            ));
+        if M::steps_atomically() {
+            // The model's own step is all or nothing: no copy to commit.
+            advance(&mut self.model, log)?;
+        } else {
+            let mut next = self.model.clone();
+            advance(&mut next, log)?;
+            if let Some(v) = self
+                .vars
+                .iter()
+                .find(|v| v.causality == Causality::Output && !(v.get)(&next).is_finite())
+            {
+                return Err(format!(
+                    "the step left output '{}' non-finite; state not committed",
+                    v.name
+                ));
+            }
+            self.model = next;
         }
-        self.model = next;
         self.clock.time = t + h;
         self.clock.last_successful_time = self.clock.time;
         self.dirty = true;

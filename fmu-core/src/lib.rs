@@ -304,6 +304,10 @@ pub trait Log {
     fn error(&self, msg: &str);
     /// Per-step diagnostics.
     fn debug(&self, msg: &str);
+    /// Whether [`Log::debug`] reaches the master: a per-step message is formatted only then.
+    fn debug_enabled(&self) -> bool {
+        true
+    }
 }
 
 /// A co-simulation model. All methods run inside `catch_unwind`; errors are messages the
@@ -361,6 +365,14 @@ pub trait FmuModel: Clone + Send + 'static {
     /// mode between events). A model without events steps as in [`FmuModel::do_step`].
     fn hold(&mut self, time: f64, step: f64, log: &dyn Log) -> Result<(), String> {
         self.do_step(time, step, log)
+    }
+
+    /// True when [`FmuModel::do_step`], [`FmuModel::time_event`] and [`FmuModel::hold`] leave
+    /// the model as it was when they fail, and every output finite when they succeed (a model
+    /// that computes its step first and commits it last): the engine then steps it in place
+    /// instead of on a copy it commits. False by default.
+    fn steps_atomically() -> bool {
+        false
     }
 }
 

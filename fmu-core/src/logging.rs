@@ -74,4 +74,7 @@ impl<S: LogSink> Log for LogCtx<S> {
     fn debug(&self, msg: &str) {
         self.emit_with(OK, 3, msg, false);
     }
+    fn debug_enabled(&self) -> bool {
+        self.filter.passes(3, false)
+    }
 }

@@ -137,10 +137,12 @@ impl<S: ControllerSetup> ControllerFmu<S> {
         controller.commit(pending);
         self.committed = Some(out);
         self.inputs_fresh = false;
-        log.debug(&format!(
-            "t = {time}: u = {:.4} {}, h = {:.4} {}, psi = {:.4} {}",
-            out.u, units.input, out.h, units.barrier, out.psi, units.barrier_rate
-        ));
+        if log.debug_enabled() {
+            log.debug(&format!(
+                "t = {time}: u = {:.4} {}, h = {:.4} {}, psi = {:.4} {}",
+                out.u, units.input, out.h, units.barrier, out.psi, units.barrier_rate
+            ));
+        }
         Ok(())
     }
 
@@ -332,6 +334,12 @@ impl<S: ControllerSetup> FmuModel for ControllerFmu<S> {
 
     fn time_event(&mut self, time: f64, log: &dyn Log) -> Result<(), String> {
         self.take_sample(time, log)
+    }
+
+    /// A sample is evaluated whole (every output checked finite) before anything of it is
+    /// committed, and a refused step changes nothing.
+    fn steps_atomically() -> bool {
+        true
     }
 
     /// Between samples the controller only holds its input.
