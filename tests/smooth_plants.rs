@@ -415,13 +415,12 @@ fn without_a_declared_region_a_period_whose_hold_from_the_start_values_escapes_i
         err.contains("T_s = 10 s") && err.contains("start values"),
         "{err}"
     );
-    let advised: f64 = err
-        .split("the longest period whose holds close is ")
-        .nth(1)
-        .and_then(|s| s.split(' ').next())
-        .and_then(|s| s.parse().ok())
-        .unwrap_or_else(|| panic!("no advice in {err}"));
+    // The advice is the model's own longest period from the start value.
+    let hold = long.t_s * (1.0 + dobscc::controller::HOLD_TOLERANCE);
+    let advised =
+        Tank::model(&long).longest_closed_period(hold, (long.d_max, long.dd_max), (&[1.0], 0.0));
     assert!(advised > 0.0 && advised < 10.0, "{advised}");
+    assert!(err.contains(&format!("close is {advised} s")), "{err}");
     Dobscc::<Tank, 1>::build(&TankParams {
         t_s: advised,
         ..TankParams::default()

@@ -14,6 +14,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "../../tests/c/fmi_callbacks.h"
+
 #define MAX_IN 8
 #define FAIL(...)                                                                                  \
     do {                                                                                           \
@@ -35,19 +37,6 @@ static void check(int status, const char *what) {
     if (status != 0) FAIL("%s returned status %d", what, status);
 }
 
-typedef struct {
-    void (*logger)(void *, const char *, int, const char *, const char *, ...);
-    void *(*allocate)(size_t, size_t);
-    void (*free_memory)(void *);
-    void *step_finished;
-    void *env;
-} fmi2_callbacks;
-static void fmi2_logger(void *env, const char *n, int s, const char *c, const char *f, ...) {
-    (void)env, (void)n, (void)s, (void)c, (void)f;
-}
-static void fmi3_log(void *env, int status, const char *category, const char *message) {
-    (void)env, (void)status, (void)category, (void)message;
-}
 
 typedef int (*set2_t)(void *, const unsigned *, size_t, const double *);
 typedef int (*get2_t)(void *, const unsigned *, size_t, double *);

@@ -17,6 +17,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fmi_callbacks.h"
+
 /* Any function: ISO C converts between function pointer types, not to or from void *. */
 typedef void (*fn_t)(void);
 
@@ -80,16 +82,6 @@ static void check(int status, const char *what) {
 }
 
 /* FMI 2.0 */
-typedef struct {
-    void (*logger)(void *, const char *, int, const char *, const char *, ...);
-    void *(*allocate)(size_t, size_t);
-    void (*free_memory)(void *);
-    void *step_finished;
-    void *env;
-} fmi2_callbacks;
-static void fmi2_logger(void *env, const char *n, int s, const char *c, const char *f, ...) {
-    (void)env, (void)n, (void)s, (void)c, (void)f;
-}
 static fmi2_callbacks fmi2_cb = {fmi2_logger, calloc, free, NULL, NULL};
 
 static void *fmi2_instantiate(const char *guid, const char *name) {
@@ -157,9 +149,6 @@ static const fmi_t FMI2 = {fmi2_instantiate, fmi2_init, fmi2_get,  fmi2_set,
                            fmi2_step,        fmi2_save, fmi2_load, fmi2_release};
 
 /* FMI 3.0 */
-static void fmi3_log(void *env, int status, const char *category, const char *message) {
-    (void)env, (void)status, (void)category, (void)message;
-}
 static void *fmi3_instantiate(const char *token, const char *name) {
     void *(*f)(const char *, const char *, const char *, bool, bool, bool, bool, const uint32_t *,
                size_t, void *, void (*)(void *, int, const char *, const char *), void *) =

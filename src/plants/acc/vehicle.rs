@@ -120,27 +120,26 @@ impl AccVehicle {
         beta_c: f64,
     ) -> Result<HoldReport, String> {
         let Some(tc) = self.cut_in().within(t, dt) else {
-            return self.advance_piece((t, t + dt), u, beta_c);
+            return self.advance_piece((t, dt), u, beta_c);
         };
         let mut before = self.clone();
         before.params.cut_in_gap = 0.0;
-        let first = before.advance_piece((t, tc), u, beta_c)?;
+        let first = before.advance_piece((t, tc - t), u, beta_c)?;
         let mut after = self.clone();
         after.x = before.x;
         after.x[Z] = self.params.cut_in_gap;
-        let second = after.advance_piece((tc, t + dt), u, beta_c)?;
+        let second = after.advance_piece((tc, t + dt - tc), u, beta_c)?;
         *self = after;
         Ok(first.then(&second))
     }
 
-    /// One piece `[t, end]` of a step with no cut-in inside it.
+    /// One piece `(t, dt)` of a step with no cut-in inside it.
     fn advance_piece(
         &mut self,
-        (t, end): (f64, f64),
+        (t, dt): (f64, f64),
         u: f64,
         beta_c: f64,
     ) -> Result<HoldReport, String> {
-        let dt = end - t;
         let h_k = self.h(t);
         let mut best = HoldReport {
             decay_margin: f64::INFINITY,
