@@ -15,7 +15,7 @@ use crate::controller::{
 };
 use crate::model::{ControlAffine, ObserverGain};
 use crate::observer::{Exosystem, injection_poles};
-use crate::params::{InputSpec, Invalid, ParamStruct, Refusal, Table, check_all};
+use crate::params::{HasUnits, InputSpec, Invalid, ParamStruct, Refusal, Table, check_all};
 use crate::qp::QpSolver;
 use crate::setup::{ControllerSetup, OutputUnits, SampledController, SetupInfo};
 use crate::tuning::{DisturbanceModel, HasTuning};

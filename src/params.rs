@@ -587,7 +587,6 @@ macro_rules! params {
         $($rest:tt)*
     ) => {
         impl $crate::tuning::HasTuning for $name {
-            const UNITS: $crate::setup::OutputUnits = $units;
             fn tuning(&self) -> $crate::tuning::DobsccTuning {
                 $crate::tuning::DobsccTuning {
                     mode: self.mode,

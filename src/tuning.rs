@@ -25,10 +25,9 @@ pub struct DobsccTuning {
     pub dd_max: f64,
 }
 
-/// A parameter struct that carries the shared rows (written by [`crate::params!`]).
-pub trait HasTuning {
-    /// The units of u, d, h, V and what derives from them (the table's `units`).
-    const UNITS: crate::setup::OutputUnits;
+/// A parameter struct that carries the shared rows (written by [`crate::params!`]); its units
+/// are the table's ([`crate::params::HasUnits`]).
+pub trait HasTuning: crate::params::HasUnits {
     fn tuning(&self) -> DobsccTuning;
 }
 

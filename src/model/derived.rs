@@ -251,17 +251,30 @@ impl<E> Derived<E> {
             return Some(found);
         }
         let (region, w) = self.region()?;
-        let inside = start.iter().zip(&region).all(|(s, r)| contains(*r, *s));
-        let rho = self.0.exo_rate();
-        let w = w.sweep(Interval::new(-rho, rho), hold.duration);
-        let inside = inside && contains(w, hold.w);
-        let (u_min, u_max) = self.0.input_set();
+        let whole = self.hold_from(w, hold.duration, hold.d);
         let whole = Hold {
-            w,
-            u: Interval::new(u_min, u_max).hull(hold.u),
-            ..hold
+            u: whole.u.hull(hold.u),
+            ..whole
         };
+        let inside =
+            start.iter().zip(&region).all(|(s, r)| contains(*r, *s)) && contains(whole.w, hold.w);
         inside.then(|| self.pieces_from(&region, whole)).flatten()
+    }
+
+    /// A hold of `duration` from a region whose exogenous signal starts in `w0`, under the
+    /// whole input set and the disturbance `d`.
+    fn hold_from<const N: usize>(&self, w0: Interval, duration: f64, d: Interval) -> Hold
+    where
+        E: Equations<N>,
+    {
+        let rho = self.0.exo_rate();
+        let (u_min, u_max) = self.0.input_set();
+        Hold {
+            w: w0.sweep(Interval::new(-rho, rho), duration),
+            duration,
+            u: Interval::new(u_min, u_max),
+            d,
+        }
     }
 
     /// The declared operating region as boxes (None when undeclared or not finite).
@@ -480,14 +493,7 @@ impl<E> Derived<E> {
         E: Equations<N>,
     {
         let (region, w) = self.checked_region(start, w0);
-        let rho = self.0.exo_rate();
-        let (u_min, u_max) = self.0.input_set();
-        let hold = Hold {
-            w: w.sweep(Interval::new(-rho, rho), period),
-            duration: period,
-            u: Interval::new(u_min, u_max),
-            d: Interval::new(-class.0, class.0),
-        };
+        let hold = self.hold_from::<N>(w, period, Interval::new(-class.0, class.0));
         let (closes, left_domain) = over_boxes(|| {
             let hold_bounded = self.pieces_from(&region, hold).is_some_and(|boxes| {
                 boxes
@@ -554,16 +560,9 @@ impl<E> Derived<E> {
         E: Equations<N>,
     {
         let infinite = SVector::<f64, N>::repeat(f64::INFINITY);
-        let (u_min, u_max) = self.0.input_set();
-        let (u, d) = (Interval::new(u_min, u_max), Interval::new(-d_max, d_max));
         let rho = self.0.exo_rate();
-        let wb = w0.sweep(Interval::new(-rho, rho), period);
-        let hold = Hold {
-            w: wb,
-            duration: period,
-            u,
-            d,
-        };
+        let hold = self.hold_from::<N>(w0, period, Interval::new(-d_max, d_max));
+        let Hold { w: wb, u, d, .. } = hold;
         let Some(boxes) = self.pieces(start, hold) else {
             return infinite;
         };
