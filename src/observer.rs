@@ -853,6 +853,89 @@ mod tests {
 
     const Q2_SQRT: f64 = core::f64::consts::SQRT_2;
 
+    /// The envelope against the exact worst case of the error recursion `e_{k+1} = F_k e_k -
+    /// K_k n_k + w_k`, `|n_k| <= q_k`, `|w_k| <= p_k`, from `|W_b e_0,b| <= r_b`:
+    /// `sup |C e_N| = sum_b |(C Phi_N0 W^-1)_b| r_b + sum_k (|C Phi_N,k+1 K_k| q_k + |C
+    /// Phi_N,k+1| p_k)`, over random maps (some nearly singular, so that the envelope rebases,
+    /// as variable steps make it), gains and noise, for Q = 2 and 3. The bound must be above the
+    /// supremum at every step: a rebase that drops part of its set or of its hold's noise (the
+    /// sqrt(Q) of `m_hat^-1 = sqrt(Q) I`) falls below it where K lines up with C.
+    fn envelope_bounds_the_worst_case<const Q: usize>(exo: Exosystem<Q>, seed: u64) -> usize {
+        let mut rng = crate::model::check::Rng::new(seed);
+        let mut rebases = 0;
+        for _ in 0..40 {
+            let radii: [f64; MAX_BLOCKS] = core::array::from_fn(|_| {
+                if rng.unit() < 0.3 {
+                    0.0
+                } else {
+                    rng.range(0.0, 10.0)
+                }
+            });
+            let mut env = ErrorEnvelope::<Q>::new(radii);
+            // Phi_N,k+1 applied to each hold's noise directions, and Phi_N0 W^-1.
+            let mut initial = exo.weight_inv;
+            let mut noise: Vec<(SVector<f64, Q>, f64, f64)> = Vec::new();
+            let mut maps: Vec<SMatrix<f64, Q, Q>> = Vec::new();
+            for step in 0..60 {
+                let mut f = SMatrix::<f64, Q, Q>::from_fn(|_, _| rng.range(-1.0, 1.0));
+                if rng.unit() < 0.2 {
+                    // Nearly singular along a random direction.
+                    let dir = SVector::<f64, Q>::from_fn(|_, _| rng.range(-1.0, 1.0)).normalize();
+                    f -= (f * dir) * dir.transpose() * (1.0 - 1e-9);
+                }
+                let k = if rng.unit() < 0.3 {
+                    exo.c.transpose() * rng.range(-2.0, 2.0)
+                } else {
+                    SVector::<f64, Q>::from_fn(|_, _| rng.range(-1.0, 1.0))
+                };
+                let (q, p) = (
+                    rng.range(0.0, 1.0),
+                    if rng.unit() < 0.5 {
+                        0.0
+                    } else {
+                        rng.range(0.0, 0.5)
+                    },
+                );
+                let before = env;
+                env = env.advanced(&exo, &f, &k, (q, p)).unwrap();
+                rebases += (env.m_hat != (f * before.m_hat) / (f * before.m_hat).norm()) as usize;
+                initial = f * initial;
+                for m in &mut maps {
+                    *m = f * *m;
+                }
+                maps.push(SMatrix::identity());
+                noise.push((k, q, p));
+                let c = exo.c;
+                let from_initial: f64 = exo
+                    .blocks
+                    .iter()
+                    .zip(&radii)
+                    .map(|(&(start, len), r)| (c * initial).columns(start, len).norm() * r)
+                    .sum();
+                let from_noise: f64 = maps
+                    .iter()
+                    .zip(&noise)
+                    .map(|(m, (k, q, p))| (c * m * k)[0].abs() * q + (c * m).norm() * p)
+                    .sum();
+                let sup = from_initial + from_noise;
+                let bound = env.bound(&exo);
+                assert!(
+                    bound >= sup * (1.0 - 1e-9),
+                    "step {step}: bound {bound} below the worst case {sup}"
+                );
+            }
+        }
+        rebases
+    }
+
+    #[test]
+    fn the_envelope_bounds_the_worst_case_error_through_its_rebases() {
+        let omega = 2.0 * core::f64::consts::PI;
+        let rebases = envelope_bounds_the_worst_case(Exosystem::harmonic(omega), 3)
+            + envelope_bounds_the_worst_case(Exosystem::bias_harmonic(omega), 4);
+        assert!(rebases > 50, "{rebases} rebases");
+    }
+
     #[test]
     fn a_step_too_short_to_observe_the_model_only_predicts() {
         let exo = Exosystem::bias_harmonic(2.0 * core::f64::consts::PI);

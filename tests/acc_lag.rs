@@ -33,23 +33,17 @@ fn assert_certified_and_safe(
     veh: &AccVehicleLagParams,
     r: &PairResult,
 ) {
-    let (v, force) = (column(r, "v"), column(r, "F"));
-    let n = r.plant_min.len();
-    let (d_hat, e_bound) = (column(r, "d_hat") - n, column(r, "e_bound") - n);
-    for row in &r.rows {
-        let speed = row.plant[v];
-        let drag = veh.f0 + veh.f1 * speed + veh.f2 * speed * speed;
-        let a = (row.plant[force] - drag + veh.g * row.disturbance) / veh.m;
-        let a = if speed <= 0.0 && a < 0.0 { 0.0 } else { a };
-        let lumped = row.disturbance + (ctrl.m - veh.m) * a / veh.g;
-        let e = (lumped - row.controller[d_hat]).abs();
-        assert!(
-            e <= row.controller[e_bound] * (1.0 + 1e-9) + 1e-9,
-            "{what}: at t = {} |d~ - d_hat| = {e} above e_bound {}",
-            row.t,
-            row.controller[e_bound]
-        );
-    }
+    common::assert_envelope_bounds_the_lumped_disturbance(what, ctrl, veh, r);
+    let holds = common::assert_certified_holds_keep_their_decay(
+        what,
+        r,
+        ctrl.beta_c,
+        ctrl.input_delay == 0.0,
+    );
+    assert!(
+        holds + 1 >= r.rows.len(),
+        "{what}: {holds} holds certified h"
+    );
     let (h_min, v, v_l, z) = (
         column(r, "h_min"),
         column(r, "v"),

@@ -65,6 +65,12 @@ fn sampled_dobscc_stays_safe_between_samples() {
             s.e_bound_violations, 0,
             "T_s = {t_s}: observer error exceeded its certified bound"
         );
+        // Every certified hold keeps h' + beta_c h >= 0 on the sub-steps.
+        assert!(
+            s.min_decay_margin >= -1e-12,
+            "T_s = {t_s}: a certified hold fell below h_k exp(-beta_c t) by {}",
+            s.min_decay_margin
+        );
     }
     let r = run(2.0, 0.01, |_, _| {});
     assert!(
@@ -245,5 +251,76 @@ fn latency_one_covers_an_input_applied_one_step_late() {
         let r = run(2.0, t_s, |c, _| c.latency_steps = 1.0);
         assert!(r.summary.min_h >= 0.0, "T_s = {t_s}: {}", r.summary.min_h);
         assert_eq!(r.summary.e_bound_violations, 0);
+    }
+}
+
+/// The envelope's rebases in closed loop: a master that steps irregularly (every step a random
+/// fraction of T_s) shapes each hold's error map differently, the product of the maps becomes
+/// ill-conditioned and the envelope rebases (once in these 120 s runs; the envelope's algebra
+/// through many rebases is held to the exact worst case in the observer's unit tests); the
+/// paper's harmonic (Q = 2) and its bias plus harmonic (Q = 3). At every sample the envelope holds |d - d_hat|, the sample is certified and
+/// h stays >= 0 at the vehicle's sub-steps.
+#[test]
+fn irregular_steps_rebase_the_envelope_and_it_still_holds_the_error() {
+    use dobscc::contract::DobsccController;
+    use dobscc::model::check::Rng;
+    use dobscc::plants::acc::{AccPlant, AccSetup};
+    use dobscc::setup::{ControllerSetup, PlantSetup, SampledController};
+    for (k, exo_bias) in [0.0, 1.0].into_iter().enumerate() {
+        let ctrl = AccControllerParams {
+            exo_bias,
+            d_bias_max: 50.0 * exo_bias,
+            ..AccControllerParams::paper()
+        };
+        let veh = AccVehicleParams {
+            dist_bias: 40.0 * exo_bias,
+            ..AccVehicleParams::paper()
+        };
+        const T_END: f64 = 120.0;
+        let mut c = AccSetup::build(&ctrl).expect("controller");
+        let mut plant = <AccPlant as PlantSetup>::start(&veh, 0.0);
+        let outputs = <AccPlant as PlantSetup>::outputs();
+        let read =
+            |p: &AccPlant, name: &str| (outputs.iter().find(|o| o.name == name).unwrap().get)(p);
+        let mut rng = Rng::new(40 + k as u64);
+        let (mut t, mut rebases, mut samples) = (0.0, 0, 0);
+        let sqrt_q = |q: usize| (q as f64).sqrt();
+        while t < T_END {
+            let measured = ["v", "z", "v_l"].map(|n| read(&plant, n));
+            let out = SampledController::step(&mut c, t, &measured)
+                .unwrap_or_else(|e| panic!("at t = {t}: {e}"));
+            let e = (plant.vehicle.disturbance(t) - out.d_hat).abs();
+            assert!(
+                e <= out.e_bound * (1.0 + 1e-9) + 1e-9,
+                "bias {exo_bias}, t = {t}: |d - d_hat| = {e} above e_bound {}",
+                out.e_bound
+            );
+            assert!(out.certified, "bias {exo_bias}: not certified at t = {t}");
+            // A rebase leaves m_hat = I / sqrt(Q) exactly (as the first sample's envelope).
+            rebases += (samples > 0) as usize
+                * match &c {
+                    DobsccController::Harmonic(c) => {
+                        let m = c.snapshot().envelope.m_hat * sqrt_q(2);
+                        m.is_identity(0.0) as usize
+                    }
+                    DobsccController::BiasHarmonic(c) => {
+                        let m = c.snapshot().envelope.m_hat * sqrt_q(3);
+                        m.is_identity(0.0) as usize
+                    }
+                    DobsccController::BoundedRate(_) => 0,
+                };
+            let dt = ctrl.t_s * rng.range(0.05, 1.0);
+            PlantSetup::advance(&mut plant, t, dt, out.u).unwrap();
+            assert!(
+                read(&plant, "h_min") >= 0.0,
+                "bias {exo_bias}: h < 0 after t = {t}"
+            );
+            t += dt;
+            samples += 1;
+        }
+        assert!(
+            rebases >= 1 && samples > 20_000,
+            "bias {exo_bias}: {rebases} rebases in {samples} samples"
+        );
     }
 }

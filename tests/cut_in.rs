@@ -109,7 +109,7 @@ fn run_loop<S: ControllerSetup, P: PlantSetup>(
     (plant, twin): (P, P),
     decel: impl Fn(&[f64], &StepOutput) -> f64,
     names: (&[&str], usize, usize),
-    t_end: f64,
+    (beta_c, t_end): (f64, f64),
 ) -> Run {
     let (inputs, h_min_col, lead_changed_col) = names;
     let mut c = S::build(ctrl).expect("controller");
@@ -153,7 +153,12 @@ fn run_loop<S: ControllerSetup, P: PlantSetup>(
         // A hold that ends with a new lead is the old lead's certificate: not checked.
         if yp[lead_changed_col] == 0.0 {
             let broken = match out.certified_set {
-                CertifiedSet::Barrier => yp[h_min_col] < 0.0,
+                // h stays above its certificate's decay, h_cert exp(-beta_c T) (h_cert bounds
+                // the certified set, which lies below h).
+                CertifiedSet::Barrier => {
+                    let promised = out.h_cert * (-beta_c * period).exp();
+                    yp[h_min_col] < 0.0 || yp[h_min_col] < promised - 1e-9 * (1.0 + promised.abs())
+                }
                 CertifiedSet::Collision => yq[h_min_col] < 0.0,
                 CertifiedSet::None => false,
             };
@@ -187,7 +192,7 @@ fn acc_run(c: &CutIn) -> Run {
         (start(&veh), start(&twin)),
         |y, out| -(out.u_bar - model.drag(y[0])) / model.m,
         (&["v", "z", "v_l", "lead_changed"], 6, 7),
-        T_END,
+        (ctrl.beta_c, T_END),
     )
 }
 
@@ -215,7 +220,7 @@ fn lag_run(c: &CutIn) -> Run {
         ),
         |y, out| -(y[3] - drag(y[0]) + G * out.d_hat) / ctrl.m,
         (&["v", "z", "v_l", "F", "lead_changed"], 7, 9),
-        T_END,
+        (ctrl.beta_c, T_END),
     )
 }
 

@@ -186,6 +186,13 @@ fn half_a_second_of_dead_time_is_certified_with_the_mass_interval_at_the_default
                 );
                 assert_eq!(r.fallbacks, 0, "{what}");
                 assert!(r.plant_min[column(&r, "h_min")] >= 0.0, "{what}: h < 0");
+                common::assert_envelope_bounds_the_lumped_disturbance(&what, &ctrl, &veh, &r);
+                common::assert_certified_holds_keep_their_decay(
+                    &what,
+                    &r,
+                    ctrl.beta_c,
+                    ctrl.input_delay == 0.0,
+                );
                 let (v, z) = (column(&r, "v"), column(&r, "z"));
                 assert!(r.plant_final[v] <= 0.1, "{what}: still moving");
                 assert!(
@@ -250,6 +257,13 @@ fn every_start_in_the_set_is_certified_and_stays_certified_over_its_commands_in_
             );
             assert_eq!(r.fallbacks, 0, "{what}");
             assert!(r.plant_min[column(&r, "h_min")] >= 0.0, "{what}: h < 0");
+            common::assert_envelope_bounds_the_lumped_disturbance(&what, &ctrl, &veh, &r);
+            common::assert_certified_holds_keep_their_decay(
+                &what,
+                &r,
+                ctrl.beta_c,
+                ctrl.input_delay == 0.0,
+            );
         } else {
             outside += 1;
             assert!(
@@ -319,6 +333,13 @@ fn a_seeded_search_of_the_class_finds_no_unsafe_certified_hold_and_no_lost_certi
                 );
             }
         }
+        common::assert_envelope_bounds_the_lumped_disturbance(&what, &ctrl, &veh, &r);
+        common::assert_certified_holds_keep_their_decay(
+            &what,
+            &r,
+            ctrl.beta_c,
+            ctrl.input_delay == 0.0,
+        );
         if r.rows[0].controller[ok] == 1.0 {
             started += 1;
             assert!(

@@ -21,6 +21,99 @@ pub fn controller_column(r: &PairResult, name: &str) -> usize {
     column(r, name) - r.plant_min.len()
 }
 
+/// Every certified sample's hold keeps the decay its certificate proves, at the plant's
+/// sub-steps. The certificate's set (h_lag for the powertrain model, h itself for the ACC) lies
+/// below h, starts the hold above h_cert_k, and, where the command's window is the hold itself
+/// (no dead time, no latency: `window_is_the_hold`), obeys `h' + beta_c h >= psi_k` over it:
+/// so h stays above `f(s) = h_cert_k e^(-beta_c s) + psi_k / beta_c (1 - e^(-beta_c s))`,
+/// monotone in s, whose least value on the hold is at an end. With commands in flight the set
+/// stays above h_cert_k until the window, so above `h_cert_k e^(-beta_c T)`. Checked: the hold's
+/// smallest h (`h_min`) against both ends, and h at its end against f(T) (a psi that claims more
+/// than the hold does shows there). The plant's h must be the controller's at every sample (the
+/// same barrier). Returns how many holds were checked.
+pub fn assert_certified_holds_keep_their_decay(
+    what: &str,
+    r: &PairResult,
+    beta_c: f64,
+    window_is_the_hold: bool,
+) -> usize {
+    let (h_plant, h_min) = (column(r, "h"), column(r, "h_min"));
+    let c = |name: &str| controller_column(r, name);
+    let (h_ctrl, h_cert, ok, psi, set) = (
+        c("ctrl_h"),
+        c("h_cert"),
+        c("precondition_ok"),
+        c("psi"),
+        c("certified_set"),
+    );
+    let mut checked = 0;
+    for (row, next) in r.rows.iter().zip(&r.rows[1..]) {
+        let (h, hc) = (row.plant[h_plant], row.controller[h_ctrl]);
+        assert!(
+            (h - hc).abs() <= 1e-6 * (1.0 + h.abs()),
+            "{what}: the plant's h {h} is not the controller's {hc} at t = {}",
+            row.t
+        );
+        // Only the holds that certify h itself (the collision barrier's are h_c's).
+        if row.controller[ok] != 1.0 || row.controller[set] != 2.0 {
+            continue;
+        }
+        let (cert, dt) = (row.controller[h_cert], next.t - row.t);
+        let decay = (-beta_c * dt).exp();
+        let (at_end, lowest) = if window_is_the_hold {
+            let f_end = cert * decay + row.controller[psi] / beta_c * (1.0 - decay);
+            (f_end, cert.min(f_end))
+        } else {
+            (cert * decay, cert * decay)
+        };
+        let tol = 1e-9 * (1.0 + cert.abs() + at_end.abs());
+        assert!(
+            cert >= 0.0 && next.plant[h_min] >= lowest - tol,
+            "{what}: the hold from t = {} fell to h {}, below its certificate's {lowest} (h_cert {cert})",
+            row.t,
+            next.plant[h_min]
+        );
+        assert!(
+            next.plant[h_plant] >= at_end - tol,
+            "{what}: the hold from t = {} ended at h {}, below its certificate's {at_end} (h_cert {cert}, psi {})",
+            row.t,
+            next.plant[h_plant],
+            row.controller[psi]
+        );
+        checked += 1;
+    }
+    checked
+}
+
+/// The observer's envelope holds the disturbance the nominal mass sees, `d~ = d + (m -
+/// m_true) v' / g` (v' = 0 while the brakes hold the car), at every certified sample of a run of
+/// the powertrain model.
+pub fn assert_envelope_bounds_the_lumped_disturbance(
+    what: &str,
+    ctrl: &AccLagControllerParams,
+    veh: &AccVehicleLagParams,
+    r: &PairResult,
+) {
+    let ok = controller_column(r, "precondition_ok");
+    let (v, force) = (column(r, "v"), column(r, "F"));
+    let n = r.plant_min.len();
+    let (d_hat, e_bound) = (column(r, "d_hat") - n, column(r, "e_bound") - n);
+    for row in r.rows.iter().filter(|row| row.controller[ok] == 1.0) {
+        let speed = row.plant[v];
+        let drag = veh.f0 + veh.f1 * speed + veh.f2 * speed * speed;
+        let a = (row.plant[force] - drag + veh.g * row.disturbance) / veh.m;
+        let a = if speed <= 0.0 && a < 0.0 { 0.0 } else { a };
+        let lumped = row.disturbance + (ctrl.m - veh.m) * a / veh.g;
+        let e = (lumped - row.controller[d_hat]).abs();
+        assert!(
+            e <= row.controller[e_bound] * (1.0 + 1e-9) + 1e-9,
+            "{what}: at t = {} |d~ - d_hat| = {e} above e_bound {}",
+            row.t,
+            row.controller[e_bound]
+        );
+    }
+}
+
 /// A run that starts outside h: h is back (h_cert >= 0) at some sample, the run is certified
 /// again within `within` seconds of it and at every sample from then on.
 pub fn assert_certified_again_once_h_is_back(r: &SimResult, within: f64) {

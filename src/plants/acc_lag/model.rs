@@ -98,6 +98,13 @@ impl AccLagModel {
         )
     }
 
+    /// Where the delivered force can be, with the lag's drag `offset` (`tau f2_lag v^2`) moving
+    /// its target below the brakes' saturation.
+    fn force_envelope(&self, offset: Interval) -> Interval {
+        let r = self.force_range();
+        Interval::new(r.lo - offset.hi.max(0.0), r.hi)
+    }
+
     /// What a command in `u` becomes after the saturation `[-c_d m_true g, c_a m_true g]`, for
     /// any true mass.
     fn saturated(&self, u: Interval) -> Interval {
@@ -344,19 +351,28 @@ impl ControlAffine<4> for AccLagModel {
         }
     }
 
-    /// `a = (F - F_r(v) + g d~) / m` with the nominal mass, exact for any true mass, clipped to
-    /// what the force allows.
+    /// `a = (F - F_r(v) + g d~) / m` with the nominal mass, exact for any true mass while the
+    /// car moves, clipped to what the force allows. At standstill the brakes may hold the car:
+    /// v' = 0, d~ = d, and the force-given a is `(F - F_r + g d) / m_true` for a true mass
+    /// anywhere in [m_min, m_max] (which also holds a car starting, `m_true a / m_true`).
     fn region_given(&self, x: &AccLagState, v_l: &f64, d_now: Interval) -> AccLagRegion {
         let mut r = self.region_at(x, v_l);
         let drag = r.v.max_with(0.0).quadratic(self.f0, self.f1, self.f2);
-        let observed = (r.force - drag + d_now.scale(self.g)).div_pos(self.m);
+        let net = r.force - drag + d_now.scale(self.g);
+        let observed = if x[V] > 0.0 {
+            net.div_pos(self.m)
+        } else {
+            net * self.inverse_mass()
+        };
         r.accel = observed.clip(r.accel);
         r
     }
 
-    /// The delivered force must lie within the saturation of the heaviest car.
+    /// The delivered force must lie within the saturation of the heaviest car (below it by at
+    /// most the lag's drag at the design speed).
     fn check_state(&self, x: &AccLagState, _v_l: &f64) -> Result<(), String> {
-        let r = self.force_range();
+        let fastest = Interval::point(super::params::DESIGN_SPEED);
+        let r = self.force_envelope(self.lag_drag(fastest));
         let tol = 1e-9 * r.mag();
         if x[F] < r.lo - tol || x[F] > r.hi + tol {
             return Err(format!(
@@ -602,7 +618,9 @@ impl AccLagModel {
             self.saturated(u) - offset
         };
         let moved = (target - start.force) * Interval::new(0.0, reach);
-        let force = (start.force + moved).clip(self.force_range());
+        // F stays between F_0 and its target: inside the saturation, or below it by the lag's
+        // drag.
+        let force = (start.force + moved).clip(self.force_envelope(offset));
         // (sat(u) - F_0) / m_true, with the mass that saturates and the one that divides tied.
         let pull_0 = self.pull_over_masses(u, shifted(start.force));
         let dist_rate = Interval::new(-self.dd_max, self.dd_max).scale(self.g);

@@ -1,0 +1,358 @@
+//! The powertrain model's whole hold certificate against sampled worst-case holds, as
+//! tests/hold_certificate.rs does for the ACC: from random states of the class (standstill and
+//! the set's edge included), a dead time of 0 to 0.5 s with its commands in flight, extreme and
+//! random commands, the true lag and mass at both ends of their intervals and between, the
+//! disturbance constant at an end, ramping at dd_max or a harmonic at that rate, the lead at its
+//! extreme accelerations, and every hold up to `T_s (1 + 1e-6)` long. The true vehicle is
+//! integrated finely and, at every sub-step:
+//! - over the commands in flight, h_lag stays above the chain's bound and the state inside each
+//!   hold's reached box;
+//! - over the window, h_lag stays above the window's hold bound `h_start + s min(I, 0)` and above
+//!   what `h' + beta_c h >= psi(u)` integrates to.
+//!
+//! A certificate that forgets a command in flight, covers part of a hold, drops a term of the
+//! bound or rounds the wrong way fails here, whatever the thresholds of the build checks.
+
+use dobscc::controller::HOLD_TOLERANCE;
+use dobscc::controller::margin::HoldCertificate;
+use dobscc::interval::Interval;
+use dobscc::model::ControlAffine;
+use dobscc::model::check::Rng;
+use dobscc::plants::acc_lag::{AccLagControllerParams, AccLagModel};
+use nalgebra::vector;
+
+/// The true vehicle and its lead.
+#[derive(Clone, Copy, Debug)]
+struct Car {
+    v: f64,
+    z: f64,
+    f: f64,
+    v_l: f64,
+}
+
+/// The true vehicle's physics: `m_true v' = F - F_r(v) + g d`, held at 0 by the brakes while
+/// it stands and the forces push it back.
+fn accel(m: &AccLagModel, m_true: f64, c: &Car, d: f64) -> f64 {
+    let a = (c.f - m.drag(c.v.max(0.0)) + m.g * d) / m_true;
+    if c.v <= 0.0 && a < 0.0 { 0.0 } else { a }
+}
+
+/// The certificate's set of the true state, written out here: `h_lag = z - d_0 - T_h (v +
+/// tau_max a+) - q^2 / (2 b_q) + v_l^2 / (2 a_lead_max)`, `q = v + tau_max (a + b_q)+`, with
+/// the force-given acceleration `a = (F - F_r(v) + g d) / m_true` (the one the forces would
+/// give while the brakes hold a stopped car).
+fn h_lag(m: &AccLagModel, m_true: f64, c: &Car, d: f64) -> f64 {
+    let a = true_accel(m, m_true, c, d);
+    let v = c.v.max(0.0);
+    let q = v + m.tau_max * (a + m.b_q).max(0.0);
+    c.z - m.d_standstill - m.t_h * (v + m.tau_max * a.max(0.0)) - q * q / (2.0 * m.b_q)
+        + c.v_l * c.v_l / (2.0 * m.a_lead_max)
+}
+
+/// The force-given acceleration (the model's acceleration box must hold it, at standstill too).
+fn true_accel(m: &AccLagModel, m_true: f64, c: &Car, d: f64) -> f64 {
+    (c.f - m.drag(c.v.max(0.0)) + m.g * d) / m_true
+}
+
+/// `x` inside `box_` up to the true vehicle's own rounding (a few ulps: its force reaches the
+/// saturation exactly, the model's box ends there).
+fn holds(box_: Interval, x: f64) -> bool {
+    let ulps = 1e-14 * (1.0 + x.abs());
+    box_.lo - ulps <= x && x <= box_.hi + ulps
+}
+
+/// One hold drawn from the class: the vehicle, its disturbance and lead, the commands.
+struct Draw {
+    m_true: f64,
+    tau: f64,
+    car: Car,
+    /// d(t) over the whole draw.
+    d: Box<dyn Fn(f64) -> f64>,
+    a_lead: f64,
+    /// The commands in flight, oldest first, then the candidate.
+    in_flight: Vec<f64>,
+    u: f64,
+    /// Each hold's length (in flight, then the window's).
+    lengths: Vec<f64>,
+    /// The observer's estimate and its envelope at the sample.
+    d_hat: f64,
+    e_bound: f64,
+}
+
+fn draw(m: &AccLagModel, period: f64, rng: &mut Rng) -> Draw {
+    let (u_lo, u_hi) = m.input_bounds();
+    let m_true = match rng.unit() {
+        p if p < 0.3 => m.m_min,
+        p if p < 0.6 => m.m_max,
+        _ => rng.range(m.m_min, m.m_max),
+    };
+    let tau = match rng.unit() {
+        p if p < 0.3 => m.tau_min,
+        p if p < 0.6 => m.tau_max,
+        _ => rng.range(m.tau_min, m.tau_max),
+    };
+    // The disturbance: constant at an end, a ramp at the class's rate, or a harmonic at it.
+    let d_max = m.d_max;
+    let (centre, sign) = (rng.range(-0.9, 0.9) * d_max, rng.unit() < 0.5);
+    let d: Box<dyn Fn(f64) -> f64> = match rng.unit() {
+        p if p < 0.25 => {
+            let end = if sign { d_max } else { -d_max };
+            Box::new(move |_| end)
+        }
+        p if p < 0.6 => {
+            let rate = if sign { m.dd_max } else { -m.dd_max };
+            Box::new(move |t| (centre + rate * t).clamp(-d_max, d_max))
+        }
+        _ => {
+            let amp = rng.range(0.0, d_max - centre.abs());
+            let omega = m.dd_max / amp.max(1e-9);
+            let phase = rng.range(0.0, std::f64::consts::TAU);
+            Box::new(move |t| centre + amp * (omega * t + phase).sin())
+        }
+    };
+    let (sat_lo, sat_hi) = (-m.c_d * m_true * m.g, m.c_a * m_true * m.g);
+    let v = match rng.unit() {
+        p if p < 0.2 => 0.0,
+        p if p < 0.35 => rng.range(0.0, 0.5),
+        _ => rng.range(0.0, 35.0),
+    };
+    let f = match rng.unit() {
+        p if p < 0.15 => sat_lo,
+        p if p < 0.3 => sat_hi,
+        _ => rng.range(sat_lo, sat_hi),
+    };
+    let v_l = if rng.unit() < 0.2 {
+        0.0
+    } else {
+        rng.range(0.0, 35.0)
+    };
+    // A gap with h_lag in [0, 5] m: the set's edge and a little inside (h_lag is z plus a
+    // function of the rest).
+    let mut car = Car { v, z: 50.0, f, v_l };
+    car.z = (car.z - h_lag(m, m_true, &car, d(0.0)) + rng.range(0.0, 5.0)).max(0.0);
+    let a_lead = match rng.unit() {
+        p if p < 0.4 => -m.a_lead_max,
+        p if p < 0.6 => m.a_lead_max,
+        _ => rng.range(-m.a_lead_max, m.a_lead_max),
+    };
+    let command = |rng: &mut Rng| match rng.unit() {
+        p if p < 0.3 => u_lo,
+        p if p < 0.6 => u_hi,
+        _ => rng.range(u_lo, u_hi),
+    };
+    let delay_steps = match rng.unit() {
+        p if p < 0.3 => 0,
+        _ => 1 + (rng.unit() * (0.5 / period).round()) as usize,
+    };
+    let in_flight: Vec<f64> = (0..delay_steps).map(|_| command(rng)).collect();
+    let u = command(rng);
+    let longest = period * (1.0 + HOLD_TOLERANCE);
+    let lengths = (0..=delay_steps)
+        .map(|_| match rng.unit() {
+            p if p < 0.6 => longest,
+            p if p < 0.8 => period,
+            _ => rng.range(0.5, 1.0) * period,
+        })
+        .collect();
+    let lumped = d(0.0) + (m.m - m_true) * accel(m, m_true, &car, d(0.0)) / m.g;
+    let e_bound = rng.range(0.0, 40.0);
+    Draw {
+        m_true,
+        tau,
+        car,
+        d,
+        a_lead,
+        in_flight,
+        u,
+        lengths,
+        d_hat: lumped + rng.range(-e_bound, e_bound),
+        e_bound,
+    }
+}
+
+/// What the draws found: holds checked, violations, the smallest slack of each bound.
+#[derive(Debug, Default)]
+struct Report {
+    holds: usize,
+    with_dead_time: usize,
+    violations: Vec<String>,
+    min_window_slack: f64,
+}
+
+/// Sub-steps per hold of the true vehicle (exact lag, Euler for v and z).
+const SUBSTEPS: usize = 400;
+
+fn check(m: &AccLagModel, beta_c: f64, period: f64, count: usize, seed: u64) -> Report {
+    let mut rng = Rng::new(seed);
+    let mut report = Report {
+        min_window_slack: f64::INFINITY,
+        ..Default::default()
+    };
+    let hold = period * (1.0 + HOLD_TOLERANCE);
+    let class = Interval::new(-m.d_max, m.d_max);
+    for i in 0..count {
+        let dr = draw(m, period, &mut rng);
+        let mut car = dr.car;
+        let x = vector![0.0, car.v, car.z, car.f];
+        let estimate = Interval::around(dr.d_hat, dr.e_bound);
+        let pre = hold * dr.in_flight.len() as f64;
+        // The certificate exactly as the controller builds it at a sample.
+        let d_pre = Interval::around(dr.d_hat, dr.e_bound + m.dd_max * pre).clip(class);
+        let d_window = Interval::around(dr.d_hat, dr.e_bound + m.dd_max * (pre + hold)).clip(class);
+        let mut cert = HoldCertificate::new(
+            m,
+            (&x, &car.v_l),
+            m.h_lower_given(&x, &car.v_l, estimate),
+            beta_c,
+            hold,
+            0.0,
+            d_window,
+        );
+        cert.window_start = m.region_given(&x, &car.v_l, estimate);
+        // The chain over the commands in flight, hold by hold, for its intermediate bounds.
+        let mut chain = Vec::new();
+        let (mut region, mut h_bound) = (cert.window_start, cert.h_start);
+        for &u in &dr.in_flight {
+            let seg = m.hold_segment(&region, hold, Interval::point(u), d_pre);
+            chain.push((h_bound, seg));
+            h_bound += hold * seg.hdot_min.min(0.0);
+            region = seg.reached;
+            cert = cert.after_decided(hold, Interval::point(u), d_pre);
+        }
+        let psi = cert.psi(dr.u);
+        let window_seg = m.hold_segment(&cert.window_start, hold, Interval::point(dr.u), d_window);
+        if !(psi.is_finite() && cert.h_start.is_finite() && window_seg.hdot_min.is_finite()) {
+            continue;
+        }
+        let fail = |what: String| format!("{i} (T {period}): {what} | {car:?}", car = dr.car);
+        let mut t = 0.0;
+        // Over the commands in flight, then over the window.
+        for (j, &len) in dr.lengths.iter().enumerate() {
+            let u = dr.in_flight.get(j).copied().unwrap_or(dr.u);
+            let (h0, seg) = chain.get(j).copied().unwrap_or((cert.h_start, window_seg));
+            let sub = len / SUBSTEPS as f64;
+            let mut previous = None;
+            for k in 0..=SUBSTEPS {
+                let s = k as f64 * sub;
+                let d = (dr.d)(t + s);
+                let h = h_lag(m, dr.m_true, &car, d);
+                let tol = 1e-3 * (1.0 + h.abs());
+                let floor = h0 + s * seg.hdot_min.min(0.0);
+                let r = &seg.reached;
+                let a = true_accel(m, dr.m_true, &car, d);
+                if !(holds(r.v, car.v) && holds(r.force, car.f) && holds(r.accel, a)) {
+                    report.violations.push(fail(format!(
+                        "hold {j} at {s}: v {} F {} a {a} outside {r:?}",
+                        car.v, car.f
+                    )));
+                }
+                if h < floor - tol {
+                    report.violations.push(fail(format!(
+                        "hold {j} at {s}: h_lag {h} below its bound {floor}"
+                    )));
+                }
+                if j == dr.in_flight.len() {
+                    let decay = (-beta_c * s).exp();
+                    let integrated = h0 * decay + psi / beta_c * (1.0 - decay);
+                    if h < integrated - tol {
+                        report.violations.push(fail(format!(
+                            "window at {s}: h_lag {h} below h' + beta_c h >= psi = {psi}'s {integrated}"
+                        )));
+                    }
+                    // h' + beta_c h - psi by the difference quotient over the sub-step.
+                    if let Some(h_prev) = previous {
+                        let slack = (h - h_prev) / sub + beta_c * h_prev - psi;
+                        report.min_window_slack = report.min_window_slack.min(slack);
+                        if slack < -1e-2 - 1e-3 * psi.abs() {
+                            report.violations.push(fail(format!(
+                                "window at {s}: h_lag' + beta_c h_lag - psi = {slack}"
+                            )));
+                        }
+                    }
+                    previous = Some(h);
+                }
+                if k < SUBSTEPS {
+                    advance(m, &dr, &mut car, u, d, sub);
+                }
+            }
+            t += len;
+        }
+        report.holds += 1;
+        if !dr.in_flight.is_empty() {
+            report.with_dead_time += 1;
+        }
+    }
+    report
+}
+
+/// One step of `dt` of the true vehicle (the lag exactly) and the lead.
+fn advance(m: &AccLagModel, dr: &Draw, c: &mut Car, u: f64, d: f64, dt: f64) {
+    let sat = u.clamp(-m.c_d * dr.m_true * m.g, m.c_a * dr.m_true * m.g);
+    let a = accel(m, dr.m_true, c, d);
+    let a_lead = if c.v_l <= 0.0 {
+        dr.a_lead.max(0.0)
+    } else {
+        dr.a_lead
+    };
+    let target = sat - dr.tau * m.f2_lag * c.v * c.v;
+    c.z += (c.v_l - c.v) * dt;
+    c.v = (c.v + a * dt).max(0.0);
+    c.f += (target - c.f) * (-(-dt / dr.tau).exp_m1());
+    c.v_l = (c.v_l + a_lead * dt).max(0.0);
+}
+
+fn models() -> Vec<(&'static str, AccLagModel, f64)> {
+    let default = AccLagControllerParams::default();
+    let known_mass = AccLagControllerParams {
+        m: 1650.0,
+        m_min: 1650.0,
+        m_max: 1650.0,
+        ..Default::default()
+    };
+    let known_lag = AccLagControllerParams {
+        tau_min: 0.3,
+        tau_max: 0.3,
+        beta_c: 1.0,
+        ..Default::default()
+    };
+    let lag_drag = AccLagControllerParams {
+        f2_lag: 3.0,
+        m: 1900.0,
+        beta_c: 15.0,
+        ..Default::default()
+    };
+    [
+        ("default", default),
+        ("known mass", known_mass),
+        ("known lag", known_lag),
+        ("lag drag", lag_drag),
+    ]
+    .into_iter()
+    .map(|(name, p)| (name, p.lag_model(), p.beta_c))
+    .collect()
+}
+
+#[test]
+fn the_powertrain_certificate_is_below_every_sampled_hold_with_its_commands_in_flight() {
+    for (k, (name, m, beta_c)) in models().into_iter().enumerate() {
+        for (j, period) in [0.01, 0.05, 0.1].into_iter().enumerate() {
+            let r = check(&m, beta_c, period, 600, 100 + 10 * k as u64 + j as u64);
+            let what = format!("{name}, T_s {period}");
+            assert!(r.holds > 500, "{what}: {} holds", r.holds);
+            assert!(r.with_dead_time > 300, "{what}: {r:?}");
+            assert!(
+                r.violations.is_empty(),
+                "{what}: {} violations, first: {:?}",
+                r.violations.len(),
+                &r.violations[..r.violations.len().min(5)]
+            );
+            // The sampled worst cases come close to the bound: a certificate over part of the
+            // holds, or one loose by far, would show here.
+            println!(
+                "{what}: {} holds, min window slack {}",
+                r.holds, r.min_window_slack
+            );
+            assert!(r.min_window_slack < 0.5, "{what}: loose, {r:?}");
+        }
+    }
+}
