@@ -324,3 +324,51 @@ fn irregular_steps_rebase_the_envelope_and_it_still_holds_the_error() {
         );
     }
 }
+
+/// DobsccAcc's fallback, exercised: outside the class (the lead brakes at 30 m/s^2, a_lead_max
+/// is 9) a follower with no headway term that may brake at only 0.5 g loses the set kept for
+/// this lead. Where no input is certified the command is the model's safest input, full
+/// braking `-c_d m g`, written out here.
+#[test]
+fn where_no_set_can_be_kept_the_fallback_is_full_braking() {
+    use dobscc::plants::acc::{AccPlant, AccSetup};
+    use dobscc::sim::simulate_pair;
+    let ctrl = AccControllerParams {
+        c_d: 0.5,
+        t_h: 0.0,
+        ..AccControllerParams::default()
+    };
+    let veh = AccVehicleParams {
+        c_d: 0.5,
+        t_h: 0.0,
+        v0: 15.0,
+        v_l0: 15.0,
+        z0: 50.0,
+        lead_profile: 1.0,
+        brake_t0: 2.0,
+        brake_decel: 30.0,
+        ..AccVehicleParams::default()
+    };
+    let r = simulate_pair::<AccSetup, AccPlant>(&ctrl, &veh, 10.0).unwrap();
+    let at = |name: &str| r.columns.iter().position(|c| c == name).unwrap() - 1 - r.plant_min.len();
+    let (status, u) = (at("qp_status"), at("u"));
+    let fallbacks: Vec<_> = r
+        .rows
+        .iter()
+        .filter(|row| row.controller[status] != 0.0)
+        .collect();
+    assert!(
+        !fallbacks.is_empty(),
+        "the scenario must reach the fallback"
+    );
+    assert_eq!(fallbacks.len(), r.fallbacks);
+    let full_braking = -0.5 * ctrl.m * ctrl.g;
+    for row in fallbacks {
+        assert!(
+            (row.controller[u] - full_braking).abs() <= 1e-9 * full_braking.abs(),
+            "fallback u {} at t = {}, full braking {full_braking}",
+            row.controller[u],
+            row.t
+        );
+    }
+}
