@@ -191,6 +191,8 @@ class Driven:
         exo_bias = int(self.ctrl.get_ints(["exo_bias"])[0]) if self.ctrl.has("exo_bias") else 1
         dist = d_max + (bias if exo_bias else 0.0)
         m_min = float(self.ctrl.get_reals(["m_min"])[0]) if self.ctrl.has("m_min") else m
+        # The powertrain model's headway fades below v_fade (T_h v^2 / v_fade there).
+        self.v_fade = float(self.ctrl.get_reals(["v_fade"])[0]) if self.ctrl.has("v_fade") else 0.0
         self.b_e = c_d * G - G * dist / m_min
         self.t, self.p, self.v = t0, 0.0, v0
         self.inputs = [v.name for v in self.ctrl.md.modelVariables if v.causality == "input"]
@@ -215,7 +217,9 @@ class Driven:
         self.placed = None
 
     def barrier(self, z, v, v_l):
-        return z - self.d0 - self.T_h * v - v * v / (2 * self.b_e) + v_l * v_l / (2 * self.a_l)
+        headway = v * v / self.v_fade if v < self.v_fade else v
+        return (z - self.d0 - self.T_h * headway - v * v / (2 * self.b_e)
+                + v_l * v_l / (2 * self.a_l))
 
     def step(self, t_k, dt, gap_k, lead, leader_id):
         """Integrates [t_k, t_k + dt] against `lead` (Lead, Trajectory, or None: the virtual

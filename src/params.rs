@@ -21,6 +21,9 @@ pub struct ParamSpec<S> {
     /// Listed after the outputs that follow the parameters in an FMU (added after a release:
     /// the value references of what was there stay).
     pub after_outputs: bool,
+    /// Listed last in an FMU, after its late inputs (a controller) or late outputs (a plant):
+    /// added after the release that brought those.
+    pub after_inputs: bool,
     pub get: fn(&S) -> f64,
     pub set: fn(&mut S, f64),
 }
@@ -90,6 +93,7 @@ pub struct Row {
     pub integer: bool,
     pub tunable: bool,
     pub after_outputs: bool,
+    pub after_inputs: bool,
 }
 
 impl Row {
@@ -113,6 +117,7 @@ impl Row {
             integer: false,
             tunable: false,
             after_outputs: false,
+            after_inputs: false,
         }
     }
     /// May change between steps.
@@ -123,6 +128,11 @@ impl Row {
     /// Listed after the late outputs in an FMU ([`ParamSpec::after_outputs`]).
     pub const fn after_outputs(mut self) -> Self {
         self.after_outputs = true;
+        self
+    }
+    /// Listed last in an FMU ([`ParamSpec::after_inputs`]).
+    pub const fn after_inputs(mut self) -> Self {
+        self.after_inputs = true;
         self
     }
     /// Whole numbers only (an FMI Integer).
@@ -162,6 +172,7 @@ impl Row {
             integer: self.integer,
             tunable: self.tunable,
             after_outputs: self.after_outputs,
+            after_inputs: self.after_inputs,
             get,
             set,
         }

@@ -170,6 +170,64 @@ fn the_connected_truck_braking_pulse_is_certified_with_half_a_second_of_dead_tim
     assert_certified_and_safe("braking pulse", &ctrl, &veh, &r);
 }
 
+/// The final stop: behind the emergency stop (the lead from 30 m/s at 9 m/s^2 to rest), the
+/// follower is at rest within 10 s of the lead's stop and at most d_standstill + 1.5 m behind
+/// it, over the periods, lags, dead times and masses of the class. The headway fading below
+/// v_fade is what ends the approach: with `T_h v` throughout it decays on the barrier's
+/// boundary and the follower still moves 10 s after the lead stopped.
+#[test]
+fn behind_an_emergency_stop_the_follower_is_at_rest_within_ten_seconds_of_the_lead() {
+    let at_rest_after = |ctrl: &AccLagControllerParams, veh: &AccVehicleLagParams| {
+        let r = simulate_pair::<AccLagSetup, AccVehicleLag>(ctrl, veh, 30.0).unwrap();
+        let (v, z) = (column(&r, "v"), column(&r, "z"));
+        assert!(r.certified && r.uncertified == 0, "{ctrl:?} {veh:?}");
+        // The first sample from which the car stands to the end of the run.
+        let moving = r
+            .rows
+            .iter()
+            .rposition(|row| row.plant[v] > 0.0)
+            .expect("moved");
+        let lead_stop = veh.brake_t0 + veh.v_l0 / veh.brake_decel;
+        let rest = r.rows.get(moving + 1).map(|row| row.t - lead_stop);
+        (rest, r.plant_final[z])
+    };
+    let (base_ctrl, base_veh) = emergency_stop();
+    for (t_s, tau, delay, m) in [
+        (0.01, 0.3, 0.0, 1650.0),
+        (0.05, 0.2, 0.0, 1500.0),
+        (0.01, 0.5, 0.0, 2100.0),
+        (0.01, 0.3, 0.2, 2100.0),
+        (0.05, 0.3, 0.2, 1500.0),
+    ] {
+        let ctrl = AccLagControllerParams {
+            t_s,
+            input_delay: delay,
+            ..base_ctrl
+        };
+        let veh = AccVehicleLagParams {
+            tau_act: tau,
+            input_delay: delay,
+            m,
+            ..base_veh
+        };
+        let what = format!("T_s {t_s}, lag {tau} s, dead time {delay} s, mass {m} kg");
+        let (rest, gap) = at_rest_after(&ctrl, &veh);
+        let rest = rest.unwrap_or_else(|| panic!("{what}: still moving at the end"));
+        assert!(rest <= 10.0, "{what}: at rest {rest} s after the lead");
+        assert!(
+            gap >= ctrl.d_standstill && gap <= ctrl.d_standstill + 1.5,
+            "{what}: at rest {gap} m behind"
+        );
+    }
+    // Without the fade the last approach never ends within the run's 10 s.
+    let ctrl = AccLagControllerParams {
+        v_fade: 0.0,
+        ..base_ctrl
+    };
+    let (rest, _) = at_rest_after(&ctrl, &base_veh);
+    assert!(rest.is_none_or(|t| t > 10.0), "{rest:?}");
+}
+
 /// The approach to a stopped lead from `v0` (a gap `z0`), with a constant disturbance `d`
 /// pushing the car on, through the vehicle plant: the number of samples without a certified
 /// input, and the smallest h.
@@ -291,7 +349,13 @@ fn own_vehicle_run(ctrl: &AccLagControllerParams, tau: f64, delay: f64, m: f64) 
         z += (v_l - v) * dt;
         v = (v + accel * dt).max(0.0);
         v_l = (v_l + lead_accel * dt).max(0.0);
-        let h = z - 2.0 - 1.8 * v - v * v / (2.0 * b_e) + v_l * v_l / 18.0;
+        // The promise, its headway fading below v_fade.
+        let headway = if v < ctrl.v_fade {
+            v * v / ctrl.v_fade
+        } else {
+            v
+        };
+        let h = z - 2.0 - 1.8 * headway - v * v / (2.0 * b_e) + v_l * v_l / 18.0;
         min_h = min_h.min(h);
     }
     (min_h, c.certified())
@@ -476,6 +540,7 @@ fn without_a_lag_the_powertrain_controller_is_dobscc_acc() {
     let lag_params = AccLagControllerParams {
         tau_min: 0.0,
         tau_max: 0.0,
+        v_fade: 0.0,
         m_min: acc_params.m,
         m_max: acc_params.m,
         disturbance_model: 1.0,
@@ -531,6 +596,14 @@ fn without_a_lag_the_powertrain_controller_is_dobscc_acc() {
     .validate()
     .unwrap_err();
     assert_eq!(e.parameter(), "tau_min", "{e}");
+    // The ACC's headway does not fade.
+    let e = AccLagControllerParams {
+        v_fade: 2.0,
+        ..lag_params
+    }
+    .validate()
+    .unwrap_err();
+    assert_eq!(e.parameter(), "v_fade", "{e}");
 }
 
 /// The ARCH-COMP AINNCS adaptive cruise control benchmark's plant, integrated here (RK4 at
@@ -610,6 +683,8 @@ fn the_arch_comp_acc_benchmark_is_certified_over_its_initial_set_and_holds_its_s
         dd_max: 0.0,
         xi_err0_max: 0.0,
         d_standstill: 10.0,
+        // The benchmark's spec is a linear headway, 10 + 1.4 v: no fade.
+        v_fade: 0.0,
         t_h: 1.4,
         v_d: 30.0,
         // The benchmark's gains scaled to a unit mass: the ACC's injection s g2.

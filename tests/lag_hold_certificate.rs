@@ -37,15 +37,19 @@ fn accel(m: &AccLagModel, m_true: f64, c: &Car, d: f64) -> f64 {
     if c.v <= 0.0 && a < 0.0 { 0.0 } else { a }
 }
 
-/// The certificate's set of the true state, written out here: `h_lag = z - d_0 - T_h (v +
-/// tau_max a+) - q^2 / (2 b_q) + v_l^2 / (2 a_lead_max)`, `q = v + tau_max (a + b_q)+`, with
+/// The certificate's set of the true state, written out here: `h_lag = z - d_0 - T_h psi(v +
+/// tau_max a+) - q^2 / (2 b_q) + v_l^2 / (2 a_lead_max)`, `q = v + tau_max (a + b_q)+`, psi the
+/// headway speed that fades below v_fade, with
 /// the force-given acceleration `a = (F - F_r(v) + g d) / m_true` (the one the forces would
 /// give while the brakes hold a stopped car).
 fn h_lag(m: &AccLagModel, m_true: f64, c: &Car, d: f64) -> f64 {
     let a = true_accel(m, m_true, c, d);
     let v = c.v.max(0.0);
     let q = v + m.tau_max * (a + m.b_q).max(0.0);
-    c.z - m.d_standstill - m.t_h * (v + m.tau_max * a.max(0.0)) - q * q / (2.0 * m.b_q)
+    // The headway speed fades below v_fade: psi(r) = r^2 / v_fade there, r above.
+    let r = v + m.tau_max * a.max(0.0);
+    let headway = if r < m.v_fade { r * r / m.v_fade } else { r };
+    c.z - m.d_standstill - m.t_h * headway - q * q / (2.0 * m.b_q)
         + c.v_l * c.v_l / (2.0 * m.a_lead_max)
 }
 

@@ -139,6 +139,10 @@ fn dobscc_acc_lag_stands_behind_a_stopped_lead_against_a_push_and_drives_off_cer
             .unwrap_or_else(|e| panic!("{what}: {e}"));
         common::assert_envelope_bounds_the_lumped_disturbance(&what, &ctrl, &veh, &r);
         assert_stop_and_go(&what, &r, ctrl.beta_c, delay == 0.0);
+        // The headway fades near rest: the follower comes to a real stop behind the lead (held
+        // by its brakes against the downhill push) for seconds of the lead's 20 s.
+        let (stood, _, _, _) = standing(&r);
+        assert!(stood as f64 * t_s >= 5.0, "{what}: {stood} samples at rest");
     }
 }
 

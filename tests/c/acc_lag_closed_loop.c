@@ -60,7 +60,9 @@ int main(void) {
         z += (v_l - v) * dt;
         v = fmax(v + a * dt, 0.0);
         v_l = t >= 5.0 ? fmax(v_l - 9.0 * dt, 0.0) : v_l;
-        double h = z - 2.0 - 1.8 * v - v * v / (2.0 * b_e) + v_l * v_l / 18.0;
+        /* The promise, its headway fading below v_fade = 10 m/s (the default). */
+        double headway = v < 10.0 ? v * v / 10.0 : v;
+        double h = z - 2.0 - 1.8 * headway - v * v / (2.0 * b_e) + v_l * v_l / 18.0;
         if (h < min_h) min_h = h;
     }
     CHECK(certified, "every sample certified");

@@ -223,10 +223,12 @@ impl<S: ControllerSetup> FmuModel for ControllerFmu<S> {
                 |m| m.stale = true,
             )
         };
-        vars.extend(S::params().iter().filter(|p| !p.after_outputs).map(param));
+        let params = || S::params().iter().filter(|p| !p.after_inputs);
+        vars.extend(params().filter(|p| !p.after_outputs).map(param));
         vars.extend(OUTPUTS.iter().filter(|o| o.after_parameters).map(out_var));
-        vars.extend(S::params().iter().filter(|p| p.after_outputs).map(param));
+        vars.extend(params().filter(|p| p.after_outputs).map(param));
         vars.extend(late_inputs);
+        vars.extend(S::params().iter().filter(|p| p.after_inputs).map(param));
         vars
     }
 

@@ -45,16 +45,18 @@ impl<P: PlantSetup> FmuModel for PlantFmu<P> {
             )
         };
         vars.extend(early.into_iter().map(out_var));
-        for spec in P::params() {
-            vars.push(parameter(
+        let param = |spec| {
+            parameter(
                 spec,
                 &defaults,
                 |m: &Self| &m.params,
                 |m| &mut m.params,
                 |_| {},
-            ));
-        }
+            )
+        };
+        vars.extend(P::params().iter().filter(|p| !p.after_inputs).map(param));
         vars.extend(late.into_iter().map(out_var));
+        vars.extend(P::params().iter().filter(|p| p.after_inputs).map(param));
         vars
     }
 

@@ -54,6 +54,8 @@ pub struct AccLagModel {
     pub c_a: f64,
     pub c_d: f64,
     pub t_h: f64,
+    /// Below this speed the time headway fades ([`faded_headway`]); 0: `T_h v` throughout.
+    pub v_fade: f64,
     pub v_d: f64,
     /// Speed gain of the reference force u_ref = F_r(v) - m k_v (v - v_d).
     pub k_v: f64,
@@ -83,6 +85,46 @@ impl AccLagModel {
     /// Rolling and aerodynamic resistance `F_r = f0 + f1 v + f2 v^2`.
     pub fn drag(&self, v: f64) -> f64 {
         self.f0 + self.f1 * v + self.f2 * v * v
+    }
+
+    /// The headway speed `psi(r)` over a box of speeds `r >= 0` ([`faded_headway`], increasing).
+    fn headway(&self, r: Interval) -> Interval {
+        if self.v_fade == 0.0 {
+            return r;
+        }
+        let at = |x: f64| {
+            let x = Interval::point(x.max(0.0));
+            if x.lo < self.v_fade {
+                x.square().div_pos(self.v_fade)
+            } else {
+                x
+            }
+        };
+        Interval::new(at(r.lo).lo, at(r.hi).hi)
+    }
+
+    /// `psi'(r)` over a box of speeds: `2 r / v_fade` below v_fade, 1 above (both at v_fade).
+    fn headway_slope(&self, r: Interval) -> Interval {
+        if self.v_fade == 0.0 {
+            return Interval::point(1.0);
+        }
+        let below = |x: f64| Interval::point(x.max(0.0)).div_pos(0.5 * self.v_fade);
+        if r.hi < self.v_fade {
+            Interval::new(below(r.lo).lo, below(r.hi).hi)
+        } else if r.lo >= self.v_fade {
+            Interval::point(1.0)
+        } else {
+            Interval::new(below(r.lo).lo.min(1.0), 2.0)
+        }
+    }
+
+    /// `psi'(r) r'`: the rate itself where the headway does not fade.
+    fn faded(&self, rate: Interval, slope: Interval) -> Interval {
+        if self.v_fade == 0.0 {
+            rate
+        } else {
+            rate * slope
+        }
     }
 
     /// `[1 / m_max, 1 / m_min]`.
@@ -202,7 +244,9 @@ impl AccLagModel {
         let tau = self.tau_max;
         let v = v.max_with(0.0);
         let a_up = Interval::point(a.hi);
-        let reaction = (v + a_up.max_with(0.0).scale(tau)).scale(self.t_h);
+        let reaction = self
+            .headway(v + a_up.max_with(0.0).scale(tau))
+            .scale(self.t_h);
         let q = v + (a_up + self.b_q).max_with(0.0).scale(tau);
         z - Interval::point(self.d_standstill) - reaction - q.square().div_pos(2.0 * self.b_q)
             + v_l.square().div_pos(2.0 * self.a_lead_max)
@@ -235,10 +279,21 @@ impl AccLagModel {
     /// The promise h over a box.
     fn promise(&self, v: Interval, z: Interval, v_l: Interval) -> Interval {
         z - Interval::point(self.d_standstill)
-            - v.scale(self.t_h)
+            - self.headway(v).scale(self.t_h)
             - v.square().div_pos(2.0 * self.b_e)
             + v_l.square().div_pos(2.0 * self.a_lead_max)
     }
+}
+
+/// The headway speed psi(v) of the time gap `T_h psi(v)`: `v` from v_fade up and `v^2 / v_fade`
+/// below (continuous, increasing, `psi <= v`; `psi' = 2 v / v_fade` below v_fade, so 0 at rest);
+/// `v` itself with `v_fade = 0`. With `T_h v` the last approach to a stopped lead follows `v' =
+/// -v / (T_h + v / b)` on the barrier's boundary and never ends; with the fade the headway's
+/// share of the braking distance is `T_h v^2 / v_fade` near rest and the car stops in finite
+/// time. Above v_fade the promise is unchanged.
+pub fn faded_headway(v: f64, v_fade: f64) -> f64 {
+    let v = v.max(0.0);
+    if v < v_fade { v * v / v_fade } else { v }
 }
 
 /// What a hold's bound shares across the inputs the certificate's search tries.
@@ -288,7 +343,9 @@ impl ControlAffine<4> for AccLagModel {
     }
     /// The promise, the braking-distance barrier.
     fn h(&self, x: &AccLagState, v_l: &f64) -> f64 {
-        x[Z] - self.d_standstill - self.t_h * x[V] - x[V] * x[V] / (2.0 * self.b_e)
+        x[Z] - self.d_standstill
+            - self.t_h * faded_headway(x[V], self.v_fade)
+            - x[V] * x[V] / (2.0 * self.b_e)
             + v_l * v_l / (2.0 * self.a_lead_max)
     }
     fn h_lower(&self, x: &AccLagState, v_l: &f64) -> f64 {
@@ -307,7 +364,8 @@ impl ControlAffine<4> for AccLagModel {
             .lo
     }
     fn grad_h(&self, x: &AccLagState, _v_l: &f64) -> AccLagState {
-        vector![0.0, -(self.t_h + x[V] / self.b_e), 1.0, 0.0]
+        let slope = self.headway_slope(Interval::point(x[V])).hi;
+        vector![0.0, -(self.t_h * slope + x[V] / self.b_e), 1.0, 0.0]
     }
     fn clf(&self, x: &AccLagState, _v_l: &f64) -> f64 {
         (x[V] - self.v_d).powi(2)
@@ -441,7 +499,7 @@ impl ControlAffine<4> for AccLagModel {
             v,
             v_l: *v_l,
             free_gap: x[Z] - self.d_standstill,
-            dh_dv: -(self.t_h + v / self.b_e),
+            dh_dv: -(self.t_h * self.headway_slope(Interval::point(v)).hi + v / self.b_e),
             reaction: period + self.tau_max + self.dead_time,
             lead_braking: crate::plants::acc::response::lead_braking(*v_l, last),
         };
@@ -697,8 +755,10 @@ impl AccLagModel {
         let reaction_rate = gated(0.0);
         let q_rate = gated(-self.b_q);
         let q = v + (accel + self.b_q).max_with(0.0).scale(self.tau_max);
+        // d/dt T_h psi(r) = T_h psi'(r) r', r = v + tau_max a+ over the box.
+        let reaction_slope = self.headway_slope(v + accel.max_with(0.0).scale(self.tau_max));
         let hdot = -(Interval::point(v.hi)
-            + reaction_rate.scale(self.t_h)
+            + self.faded(reaction_rate, reaction_slope).scale(self.t_h)
             + (q * q_rate).div_pos(self.b_q))
         .hi;
         let hdot = if hdot.is_nan() {

@@ -59,6 +59,14 @@ pub mod rows {
         0.5,
         [0.0, 10.0],
     );
+    pub const V_FADE: Row = Row::new(
+        "v_fade",
+        "m/s",
+        "Speed below which the time headway of h fades: T_h psi(v) with psi(v) = v^2 / v_fade below v_fade and v above, so that a car comes to rest in finite time behind a stopped lead (0: T_h v at every speed, whose last approach never ends); with a lag only",
+        10.0,
+        [0.0, 50.0],
+    )
+    .after_inputs();
 }
 
 crate::params! {
@@ -93,6 +101,7 @@ crate::params! {
         /// Heaviest mass the certificate covers
         m_max "m_max": "kg" = 2100.0, [1.0, 1e6];
         h_restore_rate, a_comfort = acc::{H_RESTORE_RATE, A_COMFORT};
+        v_fade = rows::V_FADE;
     }
 }
 
@@ -187,6 +196,7 @@ impl AccLagControllerParams {
             c_a: self.c_a,
             c_d: self.c_d,
             t_h: self.t_h,
+            v_fade: self.v_fade,
             v_d: self.v_d,
             k_v: self.k_v,
             d_standstill: self.d_standstill,
@@ -311,6 +321,15 @@ impl Plant<4> for AccLag {
                     "d_max = {} kg: the braking authority c_d g = {:.4} m/s2 cannot dominate the declared disturbance g d_max / m_min (b_e = {b_e:.4} m/s2 <= 0)",
                     p.disturbance_bound(),
                     p.c_d * p.g
+                ),
+            ));
+        }
+        if p.tau_max == 0.0 && p.v_fade != 0.0 {
+            return Err(Refusal::new(
+                &rows::V_FADE,
+                format!(
+                    "v_fade = {} m/s with tau_max = 0: without a lag the model is the ACC's, whose headway T_h v does not fade (set v_fade = 0)",
+                    p.v_fade
                 ),
             ));
         }

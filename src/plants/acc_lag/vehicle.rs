@@ -63,6 +63,7 @@ crate::params! {
         t_h, d_standstill, a_lead_max = acc::{T_H, D_STANDSTILL, A_LEAD_MAX};
         d_max, m_min = rows::{D_MAX, M_MIN};
         cut_in_gap, cut_in_t, cut_in_v = acc::{CUT_IN_GAP, CUT_IN_T, CUT_IN_V};
+        v_fade = rows::V_FADE;
     }
 }
 
@@ -226,7 +227,9 @@ impl AccVehicleLag {
     /// The promise h = z - d_0 - T_h v - v^2 / (2 b_e) + v_l^2 / (2 a_lead_max).
     fn barrier(&self, x: &Vector4<f64>, v_l: f64) -> f64 {
         let p = &self.params;
-        x[Z] - p.d_standstill - p.t_h * x[V] - x[V] * x[V] / (2.0 * p.braking_decel())
+        x[Z] - p.d_standstill
+            - p.t_h * super::model::faded_headway(x[V], p.v_fade)
+            - x[V] * x[V] / (2.0 * p.braking_decel())
             + v_l * v_l / (2.0 * p.a_lead_max)
     }
 
