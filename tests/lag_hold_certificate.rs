@@ -10,16 +10,25 @@
 //! - over the window, h_lag stays above the window's hold bound `h_start + s min(I, 0)` and above
 //!   what `h' + beta_c h >= psi(u)` integrates to.
 //!
-//! A certificate that forgets a command in flight, covers part of a hold, drops a term of the
-//! bound or rounds the wrong way fails here, whatever the thresholds of the build checks.
+//! The window's certificate and h_cert are the controller's own (`Controller::hold_certificate`,
+//! its commands in flight set through a restored history); the chain's hold-by-hold bounds are
+//! the proof's, built here from the model. A certificate that forgets a command in flight,
+//! covers part of a hold, drops a term of the bound or rounds the wrong way fails here,
+//! whatever the thresholds of the build checks.
 
+use dobscc::contract::DobsccController;
 use dobscc::controller::HOLD_TOLERANCE;
 use dobscc::controller::margin::HoldCertificate;
 use dobscc::interval::Interval;
 use dobscc::model::ControlAffine;
 use dobscc::model::check::Rng;
-use dobscc::plants::acc_lag::{AccLagControllerParams, AccLagModel};
+use dobscc::plants::acc_lag::{
+    AccLagController, AccLagControllerParams, AccLagModel, AccLagSetup, AccLagState,
+    PowertrainModel, PowertrainRegion,
+};
+use dobscc::setup::ControllerSetup;
 use nalgebra::vector;
+use std::collections::HashMap;
 
 /// The true vehicle and its lead.
 #[derive(Clone, Copy, Debug)]
@@ -98,6 +107,9 @@ fn draw(m: &AccLagModel, period: f64, rng: &mut Rng) -> Draw {
     // The disturbance: constant at an end, a ramp at the class's rate, or a harmonic at it.
     let d_max = m.d_max;
     let (centre, sign) = (rng.range(-0.9, 0.9) * d_max, rng.unit() < 0.5);
+    // Which way d moves, where it ramps: the estimate then sits at the envelope's edge that d
+    // leaves through (half the ramps), so the window's growth with dd_max is what holds d.
+    let mut ramp = 0.0;
     let d: Box<dyn Fn(f64) -> f64> = match rng.unit() {
         p if p < 0.25 => {
             let end = if sign { d_max } else { -d_max };
@@ -105,6 +117,7 @@ fn draw(m: &AccLagModel, period: f64, rng: &mut Rng) -> Draw {
         }
         p if p < 0.6 => {
             let rate = if sign { m.dd_max } else { -m.dd_max };
+            ramp = rate.signum();
             Box::new(move |t| (centre + rate * t).clamp(-d_max, d_max))
         }
         _ => {
@@ -169,7 +182,11 @@ fn draw(m: &AccLagModel, period: f64, rng: &mut Rng) -> Draw {
         in_flight,
         u,
         lengths,
-        d_hat: lumped + rng.range(-e_bound, e_bound),
+        d_hat: if ramp != 0.0 && rng.unit() < 0.5 {
+            lumped - ramp * e_bound
+        } else {
+            lumped + rng.range(-e_bound, e_bound)
+        },
         e_bound,
     }
 }
@@ -186,7 +203,59 @@ struct Report {
 /// Sub-steps per hold of the true vehicle (exact lag, Euler for v and z).
 const SUBSTEPS: usize = 400;
 
-fn check(m: &AccLagModel, beta_c: f64, period: f64, count: usize, seed: u64) -> Report {
+/// The controllers of one tuning, one per period and dead time (built once each).
+#[derive(Default)]
+struct Controllers(HashMap<(u64, usize), AccLagController>);
+
+impl Controllers {
+    /// The certificate the controller of `p` at `period` builds at a sample (t = 1 s, 100
+    /// samples in) of state `x`, with the draw's commands in flight, estimate and envelope.
+    fn certificate<'a>(
+        &'a mut self,
+        p: &AccLagControllerParams,
+        period: f64,
+        dr: &Draw,
+        x: &AccLagState,
+        v_l: f64,
+    ) -> HoldCertificate<'a, PowertrainModel, 4> {
+        let delay = dr.in_flight.len();
+        let c = self.0.entry((period.to_bits(), delay)).or_insert_with(|| {
+            let q = AccLagControllerParams {
+                t_s: period,
+                input_delay: delay as f64 * period,
+                ..*p
+            };
+            AccLagSetup::build(&q).unwrap_or_else(|e| panic!("{q:?}: {e}"))
+        });
+        let DobsccController::BoundedRate(c) = c else {
+            panic!("the bounded-rate class");
+        };
+        // Its history: 100 samples taken, the last `delay` commands the draw's.
+        let mut snap = c.snapshot();
+        let count = 100;
+        snap.last = Some((1.0 - period, *x, v_l, dr.u));
+        snap.count = count;
+        snap.trust.exo_since = 0.0;
+        for (i, &u) in dr.in_flight.iter().enumerate() {
+            snap.commands[(count - delay + i) % snap.commands.len()] = u;
+        }
+        c.restore(&snap).expect("a valid history");
+        let c: &'a _ = c;
+        let estimate = Interval::around(dr.d_hat, dr.e_bound);
+        c.hold_certificate(
+            &c.model,
+            (1.0, x, &v_l),
+            c.model.h_lower_given(x, &v_l, estimate),
+            0.0,
+            (dr.d_hat, dr.e_bound),
+            None,
+        )
+    }
+}
+
+fn check(p: &AccLagControllerParams, period: f64, count: usize, seed: u64) -> Report {
+    let (m, beta_c) = (&p.lag_model(), p.beta_c);
+    let mut controllers = Controllers::default();
     let mut rng = Rng::new(seed);
     let mut report = Report {
         min_window_slack: f64::INFINITY,
@@ -200,31 +269,27 @@ fn check(m: &AccLagModel, beta_c: f64, period: f64, count: usize, seed: u64) -> 
         let x = vector![0.0, car.v, car.z, car.f];
         let estimate = Interval::around(dr.d_hat, dr.e_bound);
         let pre = hold * dr.in_flight.len() as f64;
-        // The certificate exactly as the controller builds it at a sample.
+        // The chain over the commands in flight, hold by hold, as the proof has it: from the
+        // sample's box, each hold under its command with |d - d_hat| <= e_bound + dd_max t.
         let d_pre = Interval::around(dr.d_hat, dr.e_bound + m.dd_max * pre).clip(class);
-        let d_window = Interval::around(dr.d_hat, dr.e_bound + m.dd_max * (pre + hold)).clip(class);
-        let mut cert = HoldCertificate::new(
-            m,
-            (&x, &car.v_l),
-            m.h_lower_given(&x, &car.v_l, estimate),
-            beta_c,
-            hold,
-            0.0,
-            d_window,
-        );
-        cert.window_start = m.region_given(&x, &car.v_l, estimate);
-        // The chain over the commands in flight, hold by hold, for its intermediate bounds.
         let mut chain = Vec::new();
-        let (mut region, mut h_bound) = (cert.window_start, cert.h_start);
+        let (mut region, mut h_bound) = (
+            m.region_given(&x, &car.v_l, estimate),
+            m.h_lower_given(&x, &car.v_l, estimate),
+        );
         for &u in &dr.in_flight {
             let seg = m.hold_segment(&region, hold, Interval::point(u), d_pre);
             chain.push((h_bound, seg));
             h_bound += hold * seg.hdot_min.min(0.0);
             region = seg.reached;
-            cert = cert.after_decided(hold, Interval::point(u), d_pre);
         }
+        // The certificate the controller builds at this sample, its commands in flight set.
+        let cert = controllers.certificate(p, period, &dr, &x, car.v_l);
         let psi = cert.psi(dr.u);
-        let window_seg = m.hold_segment(&cert.window_start, hold, Interval::point(dr.u), d_window);
+        let PowertrainRegion::Lag(window_start) = cert.window_start else {
+            panic!("the lag model's certificate");
+        };
+        let window_seg = m.hold_segment(&window_start, hold, Interval::point(dr.u), cert.d_window);
         if !(psi.is_finite() && cert.h_start.is_finite() && window_seg.hdot_min.is_finite()) {
             continue;
         }
@@ -253,6 +318,13 @@ fn check(m: &AccLagModel, beta_c: f64, period: f64, count: usize, seed: u64) -> 
                 if h < floor - tol {
                     report.violations.push(fail(format!(
                         "hold {j} at {s}: h_lag {h} below its bound {floor}"
+                    )));
+                }
+                // The controller's h_cert bounds the set up to the window's start.
+                if j < dr.in_flight.len() && h < cert.h_start - tol {
+                    report.violations.push(fail(format!(
+                        "hold {j} at {s}: h_lag {h} below the controller's h_cert {}",
+                        cert.h_start
                     )));
                 }
                 if j == dr.in_flight.len() {
@@ -305,7 +377,7 @@ fn advance(m: &AccLagModel, dr: &Draw, c: &mut Car, u: f64, d: f64, dt: f64) {
     c.v_l = (c.v_l + a_lead * dt).max(0.0);
 }
 
-fn models() -> Vec<(&'static str, AccLagModel, f64)> {
+fn models() -> Vec<(&'static str, AccLagControllerParams)> {
     let default = AccLagControllerParams::default();
     let known_mass = AccLagControllerParams {
         m: 1650.0,
@@ -325,22 +397,19 @@ fn models() -> Vec<(&'static str, AccLagModel, f64)> {
         beta_c: 15.0,
         ..Default::default()
     };
-    [
+    vec![
         ("default", default),
         ("known mass", known_mass),
         ("known lag", known_lag),
         ("lag drag", lag_drag),
     ]
-    .into_iter()
-    .map(|(name, p)| (name, p.lag_model(), p.beta_c))
-    .collect()
 }
 
 #[test]
 fn the_powertrain_certificate_is_below_every_sampled_hold_with_its_commands_in_flight() {
-    for (k, (name, m, beta_c)) in models().into_iter().enumerate() {
+    for (k, (name, p)) in models().into_iter().enumerate() {
         for (j, period) in [0.01, 0.05, 0.1].into_iter().enumerate() {
-            let r = check(&m, beta_c, period, 600, 100 + 10 * k as u64 + j as u64);
+            let r = check(&p, period, 600, 100 + 10 * k as u64 + j as u64);
             let what = format!("{name}, T_s {period}");
             assert!(r.holds > 500, "{what}: {} holds", r.holds);
             assert!(r.with_dead_time > 300, "{what}: {r:?}");

@@ -1285,8 +1285,10 @@ where
     /// The hold certificate of the sample (see [`margin`]): the window the command applies over,
     /// after the inputs already decided (`latency_steps`) and in flight (`delay_steps`).
     /// `model` is the controller's or its collision barrier's; `carry` the last sample's
-    /// certified window of the same barrier (or of h, which bounds h_c).
-    fn hold_certificate<'a>(
+    /// certified window of the same barrier (or of h, which bounds h_c). Public so that tests
+    /// hold the certificate the controller builds, commands in flight included, to sampled
+    /// worst-case holds.
+    pub fn hold_certificate<'a>(
         &self,
         model: &'a M,
         (t, x, w): (f64, &SVector<f64, N>, &M::Exo),
