@@ -158,3 +158,106 @@ fn servo_certificate_is_below_every_sampled_hold_with_hand_and_derived_bounds() 
         assert_eq!(r.violations, 0, "derived bounds, T {window}: {r:?}");
     }
 }
+
+/// The ACC controller's own certificate with a latency (`Controller::hold_certificate`, the
+/// decided command set through a restored history): from random starts near the barrier's
+/// zero, the decided command over the first hold, then the candidate, with the disturbance
+/// leaving the estimate's envelope at the class's rate from its edge, the lead at its extreme
+/// rates. h stays above h_cert over the decided hold, and `h' + beta_c h >= psi(u)` holds at
+/// every sub-step of the window: a controller that forgets how far d moves while the decided
+/// command acts, or the decided hold itself, fails here.
+#[test]
+fn the_acc_controllers_certificate_with_a_latency_is_below_every_sampled_hold() {
+    use dobscc::contract::DobsccController;
+    use dobscc::plants::acc::AccSetup;
+    use dobscc::setup::ControllerSetup;
+    let (mut checked, mut violations) = (0, Vec::new());
+    for (k, t_s) in [0.01, 0.05, 0.1].into_iter().enumerate() {
+        let p = AccControllerParams {
+            t_s,
+            latency_steps: 1.0,
+            ..AccControllerParams::default()
+        };
+        let mut c = AccSetup::build(&p).expect("controller");
+        let DobsccController::BiasHarmonic(c) = &mut c else {
+            panic!("the default class is bias plus harmonic");
+        };
+        let m = c.model;
+        let (beta_c, dd_max, d_max) = (p.beta_c, c.config.dd_max, c.config.d_max);
+        let hold = t_s * (1.0 + dobscc::controller::HOLD_TOLERANCE);
+        let mut rng = Rng::new(70 + k as u64);
+        let mut draw = acc_draw(m, d_max, hold, true);
+        for i in 0..400 {
+            let hd = draw(&mut rng);
+            let decided = hd.decided.map_or(hd.u, |(lo, hi)| rng.range(lo, hi));
+            // The estimate and its envelope at the sample; d starts at the envelope's edge and
+            // leaves it at the class's rate (or stays inside, moving at it).
+            let e_bound = rng.range(0.0, 0.2 * d_max);
+            let d_hat = rng.range(-d_max + e_bound, d_max - e_bound);
+            let sign = if rng.unit() < 0.5 { 1.0 } else { -1.0 };
+            let (d0, rate) = match i % 3 {
+                0 => (d_hat + sign * e_bound, sign * dd_max),
+                1 => (d_hat - sign * e_bound, sign * dd_max),
+                _ => (
+                    d_hat + rng.range(-e_bound, e_bound),
+                    rng.range(-dd_max, dd_max),
+                ),
+            };
+            let d = |t: f64| (d0 + rate * t).clamp(-d_max, d_max);
+            let mut snap = c.snapshot();
+            snap.count = 100;
+            snap.last = Some((1.0 - t_s, hd.x, hd.w, decided));
+            snap.trust.exo_since = 0.0;
+            snap.commands[(snap.count - 1) % snap.commands.len()] = decided;
+            c.restore(&snap).expect("a valid history");
+            let h = m.h_lower(&hd.x, &hd.w);
+            let cert = c.hold_certificate(&m, (1.0, &hd.x, &hd.w), h, 0.0, (d_hat, e_bound), None);
+            let psi = cert.psi(hd.u);
+            if !(psi.is_finite() && cert.h_start.is_finite()) {
+                continue;
+            }
+            checked += 1;
+            let rho = m.exo_rate_bound();
+            let w_rate = [-rho, rho, rng.range(-rho, rho)][i % 3];
+            let w = |t: f64| (hd.w + w_rate * t).max(0.0);
+            let plant = acc_plant(m);
+            let n = 400;
+            let hs = 2.0 * hold / n as f64;
+            let mut x = hd.x;
+            for s in 0..=n {
+                let t = s as f64 * hs;
+                let in_window = s >= n / 2;
+                let u = if in_window { hd.u } else { decided };
+                let hv = m.h(&x, &w(t));
+                if !in_window && hv < cert.h_start - 1e-7 * (1.0 + hv.abs()) {
+                    violations.push(format!(
+                        "{i} T {t_s}: h {hv} below h_cert {} at {t}",
+                        cert.h_start
+                    ));
+                }
+                if in_window {
+                    let xdot = plant(&x, u, d(t), w(t));
+                    let eps = 1e-6 * (1.0 + w(t).abs());
+                    let dh_dw = (m.h(&x, &(w(t) + eps)) - m.h(&x, &(w(t) - eps))) / (2.0 * eps);
+                    let w_dot = if hd.w + w_rate * t > 0.0 { w_rate } else { 0.0 };
+                    let value = m.grad_h(&x, &w(t)).dot(&xdot) + dh_dw * w_dot + beta_c * hv;
+                    if value < psi - 1e-7 * (1.0 + value.abs() + psi.abs()) {
+                        violations.push(format!(
+                            "{i} T {t_s}: h' + beta_c h = {value} below psi {psi} at {t}"
+                        ));
+                    }
+                }
+                if s < n {
+                    x = dobscc::sim::rk4_step(|t, x| plant(x, u, d(t), w(t)), t, &x, hs);
+                }
+            }
+        }
+    }
+    assert!(checked > 1000, "{checked} holds");
+    assert!(
+        violations.is_empty(),
+        "{} violations: {:?}",
+        violations.len(),
+        &violations[..violations.len().min(4)]
+    );
+}
