@@ -38,7 +38,16 @@ CONFIGS = [
     ("acc", "T_s=0.1", ["--set", "T_s=0.1"], 20.0, 0.1, ACC_SAMPLE),
     ("acc", "paper", ["--paper"], 20.0, 0.01, ACC_SAMPLE),
     ("servo", "defaults", ["--model", "servo"], 5.0, 0.001, GENERIC_SAMPLE),
+    # The ACC through a powertrain (mode 2 only: no SCC run, no on-the-barrier sample).
+    ("acc_lag", "defaults", ["--model", "acc_lag"], 20.0, 0.01, GENERIC_SAMPLE),
+    ("acc_lag", "dead time 0.2 s", ["--model", "acc_lag", "--set", "input_delay=0.2"], 20.0, 0.01,
+     GENERIC_SAMPLE),
+    ("acc_lag", "dead time 0.5 s", ["--model", "acc_lag", "--set", "input_delay=0.5"], 20.0, 0.01,
+     GENERIC_SAMPLE),
 ]
+
+# Models certified in mode 2 only (their table rows have no SCC difference).
+SAMPLED_ONLY = {"acc_lag"}
 
 
 def callgrind(cmd, toggle=None):
@@ -60,17 +69,22 @@ def main():
     for model, name, args, t_end, period, sample in CONFIGS:
         steps = round(t_end / period)
         counts = {}
-        for mode in ("scc", "dobscc-sampled"):
+        modes = ("dobscc-sampled",) if model in SAMPLED_ONLY else ("scc", "dobscc-sampled")
+        for mode in modes:
             sim = [BIN, "simulate", *args, "--mode", mode, "--t-end", str(t_end), "--json"]
             run = callgrind(sim) / steps
             ctrl = callgrind(sim, sample) / steps
-            barrier_cfg = "defaults" if model == "servo" else name
-            barrier = callgrind([ON_BARRIER, model, barrier_cfg, mode, str(COUNT)],
-                                "*on_barrier*measured*") / COUNT
+            if model in SAMPLED_ONLY:
+                barrier = float("nan")
+            else:
+                barrier_cfg = "defaults" if model == "servo" else name
+                barrier = callgrind([ON_BARRIER, model, barrier_cfg, mode, str(COUNT)],
+                                    "*on_barrier*measured*") / COUNT
             counts[mode] = (run, ctrl, barrier)
             print(f"{model} {name} {mode}: run {run:.0f}, controller {ctrl:.0f}, "
                   f"on the barrier {barrier:.0f} instructions per step", flush=True)
-        scc, dob = counts["scc"], counts["dobscc-sampled"]
+        dob = counts["dobscc-sampled"]
+        scc = counts.get("scc", (float("nan"),) * 3)
         rows.append((model, name, period, steps, dob, [d - s for d, s in zip(dob, scc)]))
     lines = [
         "| model | configuration | T_s (s) | whole run (per step, plant incl.) | "
@@ -78,10 +92,13 @@ def main():
         "beyond SCC: on the barrier |",
         "|---|---|---|---|---|---|---|---|",
     ]
+    def cell(x):
+        return "-" if x != x else f"{x:,.0f}"
+
     for model, name, period, steps, dob, beyond in rows:
         lines.append(
             f"| {model} | {name} | {period:g} | {dob[0]:,.0f} ({dob[0] * steps / 1e6:.1f}M "
-            f"per run) | {dob[1]:,.0f} | {dob[2]:,.0f} | {beyond[0]:,.0f} | {beyond[2]:,.0f} |"
+            f"per run) | {dob[1]:,.0f} | {cell(dob[2])} | {cell(beyond[0])} | {cell(beyond[2])} |"
         )
     text = ("Instructions per step (callgrind), mode dobscc-sampled; beyond SCC = "
             "dobscc-sampled minus scc on the same plant.\n\n" + "\n".join(lines) + "\n")

@@ -160,6 +160,50 @@ fn a_stop_inside_a_hold_stays_inside_the_envelopes_lumped_change() {
     assert!(stops > 100, "only {stops} holds ended stopped");
 }
 
+/// Holds in which the brakes take the car and the rising force starts it again (a braking force
+/// relaxing towards traction), both samples moving: the observer must not read such a hold as
+/// one that followed the model (v' was 0 for part of it), so the model reports that the car
+/// may have stopped in every hold whose true trajectory touched v = 0.
+#[test]
+fn a_hold_in_which_the_car_stops_and_starts_again_is_not_read_as_following_the_model() {
+    let mut rng = Rng::new(8);
+    let m = AccLagControllerParams::default().lag_model();
+    let (mut restarts, mut checked) = (0, 0);
+    for i in 0..3000 {
+        let t_s = [0.05, 0.1, 0.2, 0.3][i % 4];
+        let (m_true, tau) = (rng.range(m.m_min, m.m_max), m.tau_min);
+        let d = rng.range(-0.9, 0.9) * m.d_max;
+        let mut car = Car {
+            v: rng.range(0.0, 1.5),
+            z: 20.0,
+            f: -m.c_d * m_true * m.g * rng.range(0.2, 1.0),
+            v_l: 0.0,
+        };
+        let u = m.c_a * m_true * m.g * rng.range(0.2, 1.0);
+        let x0 = vector![0.0, car.v, car.z, car.f];
+        let (n, mut touched) = (2000, false);
+        for _ in 0..n {
+            advance(&m, (m_true, tau), &mut car, u, d, 0.0, t_s / n as f64);
+            touched |= car.v == 0.0;
+        }
+        let x1 = vector![0.0, car.v, car.z, car.f];
+        if touched {
+            checked += 1;
+            restarts += (x0[1] > 0.05 && car.v > 0.05) as usize;
+            assert!(
+                !m.follows_model((&x0, &0.0), (&x1, &0.0), u, t_s),
+                "{i}: the car stood during the hold (v {} -> {}), read as following the model",
+                x0[1],
+                car.v
+            );
+        }
+    }
+    assert!(
+        checked > 300 && restarts > 50,
+        "{checked} holds touched standstill, {restarts} of them moving at both ends"
+    );
+}
+
 /// Molnar, Alan, Kiss, Ames and Orosz's connected truck at the default tuning (beta_c 5/s, the
 /// mass interval [1500, 2100] kg, a lag anywhere in [0.2, 0.5] s): both at 15 m/s, 60 or 75 m
 /// apart, the lead's deceleration ramping to 10 m/s^2 and back, half a second of dead time.
