@@ -714,8 +714,8 @@ fn the_arch_comp_acc_benchmark_is_certified_over_its_initial_set_and_holds_its_s
 }
 
 /// In-class runs without a dead time under a random sequence of communication steps in
-/// (0, T_s] (a master that steps irregularly): certified at every sample, h >= 0 at every
-/// sub-step of the vehicle.
+/// (0, T_s] (a master that steps irregularly): certified at every sample, the envelope around
+/// the lumped disturbance, each step's decay with psi, h >= 0 at every sub-step of the vehicle.
 #[test]
 fn in_class_runs_under_random_step_sequences_stay_certified_and_safe() {
     let mut rng = dobscc::model::check::Rng::new(77);
@@ -742,8 +742,28 @@ fn in_class_runs_under_random_step_sequences_stay_certified_and_safe() {
                 out.certified && out.qp_status == dobscc::qp::QpStatus::Solved,
                 "run {runs}: not certified at t = {t}: {ctrl:?} {veh:?}"
             );
+            // The envelope around the disturbance the nominal mass sees.
+            let (v, f, d) = (measured[0], measured[3], plant.true_disturbance());
+            let a = (f - (veh.f0 + veh.f1 * v + veh.f2 * v * v) + veh.g * d) / veh.m;
+            let a = if v <= 0.0 && a < 0.0 { 0.0 } else { a };
+            let lumped = d + (ctrl.m - veh.m) * a / veh.g;
+            assert!(
+                (lumped - out.d_hat).abs() <= out.e_bound * (1.0 + 1e-9) + 1e-9,
+                "run {runs} at t = {t}: |d~ - d_hat| above e_bound {}",
+                out.e_bound
+            );
             let dt = ctrl.t_s * rng.range(0.05, 1.0);
             PlantSetup::advance(&mut plant, t, dt, out.u).unwrap();
+            // The hold keeps h' + beta_c h >= psi over the step that was taken (any part of
+            // the window): h above f(s) = h_cert e^(-beta_c s) + psi / beta_c (1 - e^(-beta_c s)).
+            let decay = (-ctrl.beta_c * dt).exp();
+            let f_end = out.h_cert * decay + out.psi / ctrl.beta_c * (1.0 - decay);
+            let tol = 1e-9 * (1.0 + out.h_cert.abs() + f_end.abs());
+            assert!(
+                read(&plant, "h") >= f_end - tol
+                    && read(&plant, "h_min") >= out.h_cert.min(f_end) - tol,
+                "run {runs}: the step from t = {t} fell below its certificate's decay"
+            );
             min_h = min_h.min(read(&plant, "h_min"));
             t += dt;
         }
