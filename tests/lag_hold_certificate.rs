@@ -47,19 +47,31 @@ fn accel(m: &AccLagModel, m_true: f64, c: &Car, d: f64) -> f64 {
 }
 
 /// The certificate's set of the true state, written out here: `h_lag = z - d_0 - T_h psi(v +
-/// tau_max a+) - q^2 / (2 b_q) + v_l^2 / (2 a_lead_max)`, `q = v + tau_max (a + b_q)+`, psi the
-/// headway speed that fades below v_fade, with
-/// the force-given acceleration `a = (F - F_r(v) + g d) / m_true` (the one the forces would
-/// give while the brakes hold a stopped car).
+/// tau_max a+) - D + v_l^2 / (2 a_lead_max)`, psi the headway speed that fades below v_fade,
+/// the stopping distance `D = (v^2 + 2 tau_max v s+ + tau_max^2 ((s - b_e)+)^2) / (2 b_e)` with
+/// `s = a + b_e + phi(u)`, `u = (c_d g - b_e) - (g d - F_r(v)) / m_true`, `phi(u) = u - u^2 /
+/// (2 R)` up to `R = b_e - b_q` and `R / 2` above, and the force-given acceleration `a = (F -
+/// F_r(v) + g d) / m_true` (the one the forces would give while the brakes hold a stopped car).
 fn h_lag(m: &AccLagModel, m_true: f64, c: &Car, d: f64) -> f64 {
     let a = true_accel(m, m_true, c, d);
     let v = c.v.max(0.0);
-    let q = v + m.tau_max * (a + m.b_q).max(0.0);
+    let reserve = m.b_e - m.b_q;
+    let room = (m.c_d * m.g - m.b_e) - (m.g * d - m.drag(v)) / m_true;
+    let phi = if room <= 0.0 {
+        0.0
+    } else if room >= reserve {
+        0.5 * reserve
+    } else {
+        room - room * room / (2.0 * reserve)
+    };
+    let s = a + m.b_e + phi;
+    let (tau, b) = (m.tau_max, m.b_e);
+    let distance =
+        (v * v + 2.0 * tau * v * s.max(0.0) + (tau * (s - b).max(0.0)).powi(2)) / (2.0 * b);
     // The headway speed fades below v_fade: psi(r) = r^2 / v_fade there, r above.
     let r = v + m.tau_max * a.max(0.0);
     let headway = if r < m.v_fade { r * r / m.v_fade } else { r };
-    c.z - m.d_standstill - m.t_h * headway - q * q / (2.0 * m.b_q)
-        + c.v_l * c.v_l / (2.0 * m.a_lead_max)
+    c.z - m.d_standstill - m.t_h * headway - distance + c.v_l * c.v_l / (2.0 * m.a_lead_max)
 }
 
 /// The force-given acceleration (the model's acceleration box must hold it, at standstill too).

@@ -8,14 +8,20 @@
 //! - the promise, the braking-distance barrier of the ACC,
 //!   `h = z - d_0 - T_h v - v^2 / (2 b_e) + v_l^2 / (2 a_lead_max)`, `b_e = c_d g - g d_max / m_min`
 //!   (the braking deceleration guaranteed for the worst mass and disturbance);
-//! - the set the certificate keeps, `h_lag = z - d_0 - T_h (v + tau_max a+) - q^2 / (2 b_q) +
-//!   v_l^2 / (2 a_lead_max)`, `q = v + tau_max (a + b_q)+`, where `a = v'` is the acceleration now
-//!   (the measured force and the observer's estimate of d give it). Under full braking `a`
-//!   relaxes towards `-a_b <= -b_e` at the rate `1 / tau`, so q, the speed the car would have
-//!   once the force has settled, falls at least at `b_q = b_e - tau_max (F_r' |a| + g dd_max) /
-//!   m_min`: the car stops within `q^2 / (2 b_q)` and `h_lag' >= 0`. `h_lag <= h` (q >= v,
-//!   b_q <= b_e), so `h_lag >= 0` keeps the promise. The relative degree 2 (u reaches h only
-//!   through F) is absorbed in the construction: h_lag sees F through a.
+//! - the set the certificate keeps, `h_lag = z - d_0 - T_h psi(v + tau_max a+) - D(v, s) +
+//!   v_l^2 / (2 a_lead_max)` with the stopping distance `D = (v^2 + 2 tau_max v s+ +
+//!   tau_max^2 ((s - b_e)+)^2) / (2 b_e)`. Here `a = v'` is the acceleration now (the measured
+//!   force and the observer's estimate of d give it) and `s = a + b_e + phi(u)` how far it is
+//!   above the deceleration `-b_e` full braking settles at. `u = Delta - (g d - F_r(v)) /
+//!   m_true` is the room the disturbance has left to push (`Delta = g d_max / m_min`), and
+//!   `phi(u) = u - u^2 / (2 R)` up to `R = tau_max (F_r' accel_max + g dd_max) / m_min`, `R / 2`
+//!   above. Under full braking `v' + tau_max s' <= -b_e` and `s' <= -s / tau_max`: the rate of
+//!   d can only use up the room it has, and phi pays for it where the room is small. Then `D' <=
+//!   -v` and `h_lag' >= 0`. `D >= v^2 / (2 b_e)`, so `h_lag <= h` and `h_lag >= 0` keeps the
+//!   promise. At cruise (`a = 0`, d far from d_max) `D = v^2 / (2 b_e) + v tau_max (1 + R / (2
+//!   b_e))`: the lag costs the distance driven in it and `v tau_max R / (2 b_e)`. The relative
+//!   degree 2 (u reaches h only through F) is absorbed in the construction: h_lag sees F
+//!   through a and s.
 //!
 //! The observer estimates the disturbance the nominal mass m sees, `d~ = d + (m - m_true) a /
 //! g` (so `a = (F - F_r + g d~) / m` exactly, whatever the true mass); the part of its change
@@ -24,7 +30,7 @@
 
 use nalgebra::{Vector4, vector};
 
-use crate::interval::Interval;
+use crate::interval::{Interval, add_down, add_up};
 use crate::model::{ControlAffine, HoldSegment};
 use crate::plants::acc::response::{Approach, Response, new_lead};
 
@@ -71,9 +77,10 @@ pub struct AccLagModel {
     pub dd_max: f64,
     /// b_e of the promise.
     pub b_e: f64,
-    /// b_q of the certificate's set.
+    /// `b_e - R`, R the rate reserve of the certificate's set: under full braking `v + tau_max a`
+    /// falls at least at b_q (it must be > 0).
     pub b_q: f64,
-    /// Largest |a| the certificate's b_q accounts for (the drag's share of b_e - b_q).
+    /// Largest |a| the rate reserve accounts for (the drag's share of R).
     pub accel_max: f64,
     /// The response outside the safe set ([`crate::plants::acc::response`]).
     pub response: Response,
@@ -238,27 +245,104 @@ impl AccLagModel {
         f64::INFINITY
     }
 
-    /// The certificate's barrier over a box: `h_lag` decreases with v (v >= 0) and with a, so
-    /// its lower end is at the fast end and the largest acceleration.
-    fn lag_barrier(&self, v: Interval, z: Interval, a: Interval, v_l: Interval) -> Interval {
+    /// `R = tau_max rho = b_e - b_q`: how far the disturbance's rate and the drag's slope can
+    /// move the settled deceleration over one lag, `rho >= |(g d' - F_r'(v) v') / m_true|`.
+    fn rate_reserve(&self) -> f64 {
+        self.b_e - self.b_q
+    }
+
+    /// `Delta = c_d g - b_e = g d_max / m_min`, the largest `(g d - F_r(v)) / m_true`.
+    fn push_max(&self) -> f64 {
+        self.c_d * self.g - self.b_e
+    }
+
+    /// `phi(u) = u - u^2 / (2 R)` for u in [0, R], `R / 2` above, 0 below, over a box of u
+    /// (nondecreasing): the share of the rate reserve the set keeps when `(g d - F_r) / m_true`
+    /// is u below its largest. `phi' = (1 - u / R)+` lets the disturbance's rate use up the
+    /// reserve only where d has room to grow.
+    fn reserve_used(&self, u: Interval) -> Interval {
+        let r = self.rate_reserve();
+        if !(r > 0.0) {
+            return Interval::point(0.0);
+        }
+        let at = |x: f64| {
+            if x <= 0.0 {
+                Interval::point(0.0)
+            } else if x >= r {
+                Interval::point(0.5 * r)
+            } else {
+                let x = Interval::point(x);
+                x - x.square().div_pos(2.0 * r)
+            }
+        };
+        Interval::new(at(u.lo).lo, at(u.hi).hi)
+    }
+
+    /// `1 - phi'(u) = min(u / R, 1)+` over a box of u: the share of the drift that moves s.
+    fn drift_share(&self, u: Interval) -> Interval {
+        let r = self.rate_reserve();
+        if !(r > 0.0) {
+            return Interval::point(1.0);
+        }
+        let share = u.max_with(0.0).div_pos(r);
+        Interval::new(share.lo.min(1.0), share.hi.min(1.0))
+    }
+
+    /// `u = Delta - a + F / m_true` over a box, with `w = F / m_true`.
+    fn push_room(&self, a: Interval, w: Interval) -> Interval {
+        Interval::point(self.push_max()) - a + w
+    }
+
+    /// The settling deceleration's excess `s = a + b_e + phi(u)` over a box of `a` and `w = F /
+    /// m_true`: nondecreasing in a (`phi' <= 1`) and in w, so its ends are at the box's corners.
+    /// Under full braking `tau_max s' <= -s` (docs/margin.md, "Actuator lag").
+    fn settling(&self, a: Interval, w: Interval) -> Interval {
+        let at = |a: f64, w: f64| {
+            let (a, w) = (Interval::point(a), Interval::point(w));
+            a + self.b_e + self.reserve_used(self.push_room(a, w))
+        };
+        Interval::new(at(a.lo, w.lo).lo, at(a.hi, w.hi).hi)
+    }
+
+    /// The stopping distance the set keeps, `D = (v^2 + 2 tau_max v s+ + tau_max^2 ((s -
+    /// b_e)+)^2) / (2 b_e)`, over a box (v >= 0; increasing in v and s).
+    fn stopping_distance(&self, v: Interval, s: Interval) -> Interval {
+        let tau = self.tau_max;
+        let transient = (v * s.max_with(0.0)).scale(2.0 * tau);
+        let surplus = (s + -self.b_e).max_with(0.0).square().scale(tau).scale(tau);
+        (v.square() + transient + surplus).div_pos(2.0 * self.b_e)
+    }
+
+    /// The certificate's barrier over a box of the speed, the gap, the acceleration `a`, `w = F
+    /// / m_true` and the lead's speed: `h_lag` decreases with v (v >= 0), with a and with w, so
+    /// its lower end is at the fast end and the corner of the largest a and w.
+    fn lag_barrier(
+        &self,
+        v: Interval,
+        z: Interval,
+        a: Interval,
+        w: Interval,
+        v_l: Interval,
+    ) -> Interval {
         let tau = self.tau_max;
         let v = v.max_with(0.0);
         let a_up = Interval::point(a.hi);
         let reaction = self
             .headway(v + a_up.max_with(0.0).scale(tau))
             .scale(self.t_h);
-        let q = v + (a_up + self.b_q).max_with(0.0).scale(tau);
-        z - Interval::point(self.d_standstill) - reaction - q.square().div_pos(2.0 * self.b_q)
+        let s = Interval::point(self.settling(a, w).hi);
+        z - Interval::point(self.d_standstill) - reaction - self.stopping_distance(v, s)
             + v_l.square().div_pos(2.0 * self.a_lead_max)
     }
 
     /// Whether a hold under `u` is full braking for every true mass (`sat(u) = -c_d m_true g`)
-    /// over a box inside the domain b_q is designed for (speeds up to [`DESIGN_SPEED`],
+    /// over a box inside the domain R is designed for (speeds up to [`DESIGN_SPEED`],
     /// |a| <= accel_max). There h_lag' >= 0 at every state, whatever the lag, the mass, the
     /// disturbance and the lead within their class (docs/margin.md, "Full braking keeps
-    /// h_lag"): with `a = (F - F_r + g d) / m_true`, `(sat - F) / m_true <= -(a + b_e)`, so
-    /// `q' <= -b_q` while `a + b_q > 0` (and `q' = a <= -b_q` below), `-q q' / b_q >= q >= v`,
-    /// and the reaction term only falls.
+    /// h_lag"): with `a = (F - F_r + g d) / m_true`, `tau_max a' <= -(a + b_e) - u + tau_max
+    /// delta'` (`delta = (g d - F_r) / m_true`, `tau_max |delta'| <= R`), so `v' + tau_max s' <=
+    /// -b_e` and `tau_max s' <= -s + phi(u)`; each branch of D then gives `D' <= -v`, and the
+    /// reaction term only falls.
     ///
     /// [`DESIGN_SPEED`]: super::params::DESIGN_SPEED
     fn brakes_fully(&self, u: Interval, speeds: Interval, accel: Interval) -> bool {
@@ -360,7 +444,8 @@ impl ControlAffine<4> for AccLagModel {
     /// and `d~` in `d_now`.
     fn h_lower_given(&self, x: &AccLagState, v_l: &f64, d_now: Interval) -> f64 {
         let r = self.region_given(x, v_l, d_now);
-        self.lag_barrier(r.v, Interval::point(x[Z]), r.accel, r.v_l)
+        let w = r.force * self.inverse_mass();
+        self.lag_barrier(r.v, Interval::point(x[Z]), r.accel, w, r.v_l)
             .lo
     }
     fn grad_h(&self, x: &AccLagState, _v_l: &f64) -> AccLagState {
@@ -445,12 +530,12 @@ impl ControlAffine<4> for AccLagModel {
         Some(x[F])
     }
 
-    /// h_lag' over the box reachable in the segment (module docs):
-    /// `h_lag' >= -v - T_h (v' + tau a' [a > 0]) - (q / b_q) (v' + tau a' [a + b_q > 0])`, the
-    /// lead's terms being >= 0 for any lead within its rate bound, with
-    /// `tau a' = (tau_max / tau) (sat(u) - F) / m_true - tau_max (F_r'(v) v' - g d') / m_true`.
-    /// The force moves monotonically from F_0 towards sat(u), by at most the fraction
-    /// `1 - exp(-T / tau_min)` of the way.
+    /// h_lag' over the box reachable in the segment (module docs): `h_lag' >= -v - T_h psi'(r)
+    /// (v' + tau a' [a > 0]) - D'`, the lead's terms being >= 0 for any lead within its rate
+    /// bound, `b_e D' = (v + tau (s - b_e)+) (v' + tau s' [s > 0]) + tau min(s+, b_e) v'`, with
+    /// `tau a' = (tau_max / tau) (sat(u) - F) / m_true - tau_max (F_r'(v) v' - g d') / m_true`
+    /// and `tau s' = tau a' - phi'(u) (the drift's part of it)`. The force moves monotonically
+    /// from F_0 towards sat(u), by at most the fraction `1 - exp(-T / tau_min)` of the way.
     fn hold_segment(
         &self,
         start: &AccLagRegion,
@@ -737,13 +822,21 @@ impl AccLagModel {
         } else {
             Interval::new(f64::NEG_INFINITY, f64::INFINITY)
         };
-        // d/dt of `v + tau_max (a - threshold)+`: v' where a <= threshold, v' + tau_max a' above;
-        // the two parts of the box are bounded apart (v' is largest where a is).
-        let gated = |threshold: f64| {
-            let below = (accel.lo <= threshold)
-                .then(|| speed_rate(v, Interval::new(accel.lo, accel.hi.min(threshold))));
-            let above = (accel.hi > threshold).then(|| {
-                (speed_rate(v, Interval::new(accel.lo.max(threshold), accel.hi)) + tau_rate)
+        // tau_max s' = pull + (1 - phi'(u)) drift: phi follows the drift's share of u's change.
+        let w = force * inv_m;
+        let u_room = self.push_room(accel, w);
+        let share = self.drift_share(u_room);
+        let s_rate = pull + drift * share;
+        let s_direct = direct - drift * (Interval::point(1.0) - share);
+        // d/dt of a quantity `v + tau_max y` where y > 0 (a for the reaction term, s for the
+        // stopping distance), with y > 0 only where a > above_from and y <= 0 only where
+        // a <= below_to: v' below, v' + tau_max y' above; the two parts of the box are bounded
+        // apart (v' is largest where a is).
+        let gated = |above_from: f64, below_to: f64, rate: Interval, direct: Interval| {
+            let below = (accel.lo <= below_to)
+                .then(|| speed_rate(v, Interval::new(accel.lo, accel.hi.min(below_to))));
+            let above = (accel.hi > above_from).then(|| {
+                (speed_rate(v, Interval::new(accel.lo.max(above_from), accel.hi)) + rate)
                     .clip(direct)
             });
             match (below, above) {
@@ -752,15 +845,27 @@ impl AccLagModel {
                 (None, None) => Interval::point(f64::NAN),
             }
         };
-        let reaction_rate = gated(0.0);
-        let q_rate = gated(-self.b_q);
-        let q = v + (accel + self.b_q).max_with(0.0).scale(self.tau_max);
+        let reaction_rate = gated(0.0, 0.0, tau_rate, direct);
+        // s > 0 where a > -b_e - phi(u), s <= 0 where a <= -b_e - phi(u).
+        let used = self.reserve_used(u_room);
+        let s_gated = gated(
+            add_down(-self.b_e, -used.hi),
+            add_up(-self.b_e, -used.lo),
+            s_rate,
+            s_direct,
+        );
+        // b_e D' = (v + tau_max (s - b_e)+) (v' + tau_max s' [s > 0]) + tau_max min(s+, b_e) v'.
+        let s = self.settling(accel, w);
+        let lever = v + (s + -self.b_e).max_with(0.0).scale(self.tau_max);
+        let capped = Interval::new(s.lo.clamp(0.0, self.b_e), s.hi.clamp(0.0, self.b_e));
+        let distance_rate =
+            (lever * s_gated + (capped * v_rate).scale(self.tau_max)).div_pos(self.b_e);
         // d/dt T_h psi(r) = T_h psi'(r) r', r = v + tau_max a+ over the box.
         let reaction_slope = self.headway_slope(v + accel.max_with(0.0).scale(self.tau_max));
         let hdot = -(Interval::point(v.hi)
             + self.faded(reaction_rate, reaction_slope).scale(self.t_h)
-            + (q * q_rate).div_pos(self.b_q))
-        .hi;
+            + distance_rate)
+            .hi;
         let hdot = if hdot.is_nan() {
             f64::NEG_INFINITY
         } else {
@@ -791,9 +896,95 @@ mod tests {
     use crate::model::check::Rng;
     use crate::plants::acc_lag::AccLagControllerParams;
 
+    /// One hold of the true vehicle: its mass, lag, disturbance `d0 + rate t` (clipped to
+    /// |d| <= d_max), start state, lead acceleration and command.
+    struct TrueHold {
+        period: f64,
+        m_true: f64,
+        tau: f64,
+        d0: f64,
+        rate: f64,
+        v: f64,
+        f: f64,
+        z: f64,
+        v_l: f64,
+        lead_accel: f64,
+        u: f64,
+    }
+
+    /// Integrates the hold finely: the difference quotient of h_lag along it stays above the
+    /// segment's bound, and every state lies in the reached box.
+    fn assert_hold_bound_along(m: &AccLagModel, hold: &TrueHold, i: usize) {
+        let TrueHold {
+            period,
+            m_true,
+            tau,
+            d0,
+            rate,
+            mut v,
+            mut f,
+            mut z,
+            mut v_l,
+            lead_accel,
+            u,
+        } = *hold;
+        let sat = |u: f64| u.clamp(-m.c_d * m_true * m.g, m.c_a * m_true * m.g);
+        let d_at = |t: f64| (d0 + rate * t).clamp(-m.d_max, m.d_max);
+        let accel = |v: f64, f: f64, d: f64| {
+            let a = (f - m.drag(v.max(0.0)) + m.g * d) / m_true;
+            if v <= 0.0 && a < 0.0 { 0.0 } else { a }
+        };
+        let a0 = (f - m.drag(v) + m.g * d0) / m_true;
+        let start = AccLagRegion {
+            v: Interval::point(v),
+            force: Interval::point(f),
+            accel: Interval::point(a0),
+            v_l: Interval::point(v_l),
+        };
+        let d_window = Interval::around(d0, rate.abs() * period);
+        let seg = m.hold_segment(&start, period, Interval::point(u), d_window);
+        let h_lag = |v: f64, z: f64, f: f64, d: f64, v_l: f64| {
+            let a = (f - m.drag(v.max(0.0)) + m.g * d) / m_true;
+            let x = |c| Interval::point(c);
+            m.lag_barrier(x(v), x(z), x(a), x(f / m_true), x(v_l)).lo
+        };
+        let n = 400;
+        let dt = period / n as f64;
+        for k in 0..n {
+            let t = k as f64 * dt;
+            let d = d_at(t);
+            let h0 = h_lag(v, z, f, d, v_l);
+            let a_star = (f - m.drag(v.max(0.0)) + m.g * d) / m_true;
+            let r = &seg.reached;
+            assert!(
+                r.v.contains(v) && r.force.contains(f) && r.accel.contains(a_star),
+                "{i}: state outside the reached box: v {v} F {f} a {a_star} in {r:?}"
+            );
+            let a = accel(v, f, d);
+            let fr = (sat(u) - f) / tau;
+            let la = if v_l <= 0.0 {
+                lead_accel.max(0.0)
+            } else {
+                lead_accel
+            };
+            (v, f, z, v_l) = (
+                (v + a * dt).max(0.0),
+                f + fr * dt,
+                z + (v_l - v) * dt,
+                (v_l + la * dt).max(0.0),
+            );
+            let h1 = h_lag(v, z, f, d_at(t + dt), v_l);
+            let slope = (h1 - h0) / dt;
+            assert!(
+                slope >= seg.hdot_min - 1e-2 - 1e-3 * seg.hdot_min.abs(),
+                "{i}: h_lag' = {slope} below the bound {} (T {period}, v {v}, u {u})",
+                seg.hdot_min
+            );
+        }
+    }
+
     /// The hold bound against the true dynamics, integrated finely from random states, inputs,
-    /// masses, lags, disturbance ramps and leads: the difference quotient of h_lag along every
-    /// trajectory is above the segment's bound, and every state lies in the reached box.
+    /// masses, lags, disturbance ramps and leads.
     #[test]
     fn hold_bound_is_below_h_lag_dot_on_sampled_trajectories() {
         let mut rng = Rng::new(17);
@@ -806,69 +997,73 @@ mod tests {
             let m = p.lag_model();
             let (u_lo, u_hi) = m.input_bounds();
             for i in 0..3000 {
-                let period = [0.01, 0.05, 0.1][i % 3];
                 let m_true = rng.range(m.m_min, m.m_max);
-                let tau = rng.range(m.tau_min, m.tau_max);
-                let (d0, rate) = (
-                    rng.range(-0.8, 0.8) * m.d_max,
-                    rng.range(-1.0, 1.0) * m.dd_max,
-                );
                 let sat = |u: f64| u.clamp(-m.c_d * m_true * m.g, m.c_a * m_true * m.g);
-                let (mut v, mut f) = (rng.range(0.0, 35.0), sat(rng.range(u_lo, u_hi)));
-                let (mut z, mut v_l) = (rng.range(5.0, 120.0), rng.range(0.0, 35.0));
-                let lead_accel = rng.range(-1.0, 1.0) * m.a_lead_max;
-                let u = rng.range(u_lo, u_hi);
-                let accel = |v: f64, f: f64, d: f64| {
-                    let a = (f - m.drag(v.max(0.0)) + m.g * d) / m_true;
-                    if v <= 0.0 && a < 0.0 { 0.0 } else { a }
+                let hold = TrueHold {
+                    period: [0.01, 0.05, 0.1][i % 3],
+                    m_true,
+                    tau: rng.range(m.tau_min, m.tau_max),
+                    d0: rng.range(-0.8, 0.8) * m.d_max,
+                    rate: rng.range(-1.0, 1.0) * m.dd_max,
+                    v: rng.range(0.0, 35.0),
+                    f: sat(rng.range(u_lo, u_hi)),
+                    z: rng.range(5.0, 120.0),
+                    v_l: rng.range(0.0, 35.0),
+                    lead_accel: rng.range(-1.0, 1.0) * m.a_lead_max,
+                    u: rng.range(u_lo, u_hi),
                 };
-                let a0 = (f - m.drag(v) + m.g * d0) / m_true;
-                let start = AccLagRegion {
-                    v: Interval::point(v),
-                    force: Interval::point(f),
-                    accel: Interval::point(a0),
-                    v_l: Interval::point(v_l),
+                assert_hold_bound_along(&m, &hold, i);
+            }
+        }
+    }
+
+    /// Where the disturbance nears its largest push on the lightest car, `u = Delta - (g d -
+    /// F_r) / m_true` is small and only part of the drift moves s (`1 - phi'(u) = u / R`):
+    /// holds there, d rising at dd_max, the lead braking at its limit (its terms in h_lag' are
+    /// then 0), the force near the one that holds the speed.
+    #[test]
+    fn hold_bound_holds_where_the_disturbance_nears_its_largest_push() {
+        let mut rng = Rng::new(29);
+        for (tau_max, m_min, m_max) in [
+            (0.5, 1500.0, 2100.0),
+            (0.5, 1650.0, 1650.0),
+            (0.3, 1650.0, 1650.0),
+        ] {
+            let p = AccLagControllerParams {
+                tau_max,
+                m_min,
+                m_max,
+                ..Default::default()
+            };
+            let m = p.lag_model();
+            let (u_lo, u_hi) = m.input_bounds();
+            for i in 0..3000 {
+                let m_true = m.m_min;
+                let v = rng.range(0.5, 35.0);
+                // (g d - F_r(v)) / m_true up to a fraction of R below Delta.
+                let room = rng.range(0.0, 1.2) * m.rate_reserve();
+                let d0 = ((m.push_max() - room) * m_true + m.drag(v)) / m.g;
+                let steady = m.drag(v) - m.g * d0;
+                let f = steady + rng.range(-0.05, 0.05) * m.m_min * m.g;
+                let u = match i % 4 {
+                    0 => u_lo,
+                    1 => steady,
+                    _ => rng.range(u_lo, u_hi),
                 };
-                let d_window = Interval::around(d0, rate.abs() * period);
-                let seg = m.hold_segment(&start, period, Interval::point(u), d_window);
-                let h_lag = |v: f64, z: f64, f: f64, d: f64, v_l: f64| {
-                    let a = (f - m.drag(v.max(0.0)) + m.g * d) / m_true;
-                    let x = |c| Interval::point(c);
-                    m.lag_barrier(x(v), x(z), x(a), x(v_l)).lo
+                let hold = TrueHold {
+                    period: [0.01, 0.05, 0.1][i % 3],
+                    m_true,
+                    tau: [m.tau_min, m.tau_max][i % 2],
+                    d0: d0.min(m.d_max),
+                    rate: m.dd_max,
+                    v,
+                    f: f.clamp(-m.c_d * m_true * m.g, m.c_a * m_true * m.g),
+                    z: rng.range(5.0, 120.0),
+                    v_l: rng.range(0.0, 35.0),
+                    lead_accel: -m.a_lead_max,
+                    u,
                 };
-                let n = 400;
-                let dt = period / n as f64;
-                for k in 0..n {
-                    let t = k as f64 * dt;
-                    let d = d0 + rate * t;
-                    let h0 = h_lag(v, z, f, d, v_l);
-                    let a_star = (f - m.drag(v.max(0.0)) + m.g * d) / m_true;
-                    let r = &seg.reached;
-                    assert!(
-                        r.v.contains(v) && r.force.contains(f) && r.accel.contains(a_star),
-                        "{i}: state outside the reached box: v {v} F {f} a {a_star} in {r:?}"
-                    );
-                    let a = accel(v, f, d);
-                    let fr = (sat(u) - f) / tau;
-                    let la = if v_l <= 0.0 {
-                        lead_accel.max(0.0)
-                    } else {
-                        lead_accel
-                    };
-                    (v, f, z, v_l) = (
-                        (v + a * dt).max(0.0),
-                        f + fr * dt,
-                        z + (v_l - v) * dt,
-                        (v_l + la * dt).max(0.0),
-                    );
-                    let h1 = h_lag(v, z, f, d + rate * dt, v_l);
-                    let slope = (h1 - h0) / dt;
-                    assert!(
-                        slope >= seg.hdot_min - 1e-2 - 1e-3 * seg.hdot_min.abs(),
-                        "{i}: h_lag' = {slope} below the bound {} (T {period}, v {v}, u {u})",
-                        seg.hdot_min
-                    );
-                }
+                assert_hold_bound_along(&m, &hold, i);
             }
         }
     }
