@@ -249,6 +249,64 @@ fn half_a_second_of_dead_time_is_certified_with_the_mass_interval_at_the_default
     }
 }
 
+/// The connected truck under the ACC's class: a 200 kg harmonic at 1 Hz on a 100 kg bias bound
+/// (the controller's disturbance model 1, its rate bound 2 pi 200 kg/s), the set speed 24 m/s,
+/// half a second of dead time. The set pays the disturbance's rate only while the force is in
+/// flight, so the start at 60 m is inside it and every sample is certified; the follower comes
+/// to rest at least d_standstill behind.
+#[test]
+fn the_connected_truck_is_certified_under_the_harmonic_class() {
+    let harmonic = |ctrl: AccLagControllerParams| AccLagControllerParams {
+        v_d: 24.0,
+        disturbance_model: 1.0,
+        d_max: 200.0,
+        d_bias_max: 100.0,
+        dd_max: 2.0 * std::f64::consts::PI * 200.0,
+        xi_err0_max: 200.0,
+        ..ctrl
+    };
+    for t_s in [0.01, 0.05] {
+        for tau in [0.2, 0.3] {
+            for (z0, m_true) in [(60.0, 1500.0), (75.0, 2100.0), (60.0, 1650.0)] {
+                let (ctrl, veh) = common::connected_truck(z0);
+                let ctrl = harmonic(AccLagControllerParams { t_s, ..ctrl });
+                let veh = AccVehicleLagParams {
+                    m: m_true,
+                    tau_act: tau,
+                    dist_amp: 200.0,
+                    d_max: 300.0,
+                    ..veh
+                };
+                let what = format!("T_s {t_s}, lag {tau} s, gap {z0} m, mass {m_true} kg");
+                let r = simulate_pair::<AccLagSetup, AccVehicleLag>(&ctrl, &veh, 25.0)
+                    .unwrap_or_else(|e| panic!("{what}: {e}"));
+                assert!(
+                    r.certified && r.uncertified == 0,
+                    "{what}: {} uncertified",
+                    r.uncertified
+                );
+                assert_eq!(r.fallbacks, 0, "{what}");
+                assert!(r.plant_min[column(&r, "h_min")] >= 0.0, "{what}: h < 0");
+                common::assert_envelope_bounds_the_lumped_disturbance(&what, &ctrl, &veh, &r);
+                common::assert_certified_holds_keep_their_decay(&what, &r, ctrl.beta_c, false);
+                // The follower comes to rest behind the stopped lead and is never closer than
+                // d_standstill. (At rest the observer cannot see the harmonic, and the car may
+                // start and stop again while the harmonic pushes it: see docs/claim.md.)
+                let (v, z) = (column(&r, "v"), column(&r, "z"));
+                assert!(
+                    r.rows.iter().any(|row| row.t > 10.0 && row.plant[v] <= 0.0),
+                    "{what}: never at rest"
+                );
+                assert!(
+                    r.plant_min[z] >= ctrl.d_standstill,
+                    "{what}: {} m behind",
+                    r.plant_min[z]
+                );
+            }
+        }
+    }
+}
+
 /// Random in-class starts with a dead time of 1 to 10 samples and a lead braking hard from the
 /// first sample (the cases that used to lose the set inside the first window): every start
 /// whose h_cert is >= 0 is certified at its first sample, and every run certified there stays
