@@ -48,7 +48,8 @@ fn accel(m: &AccLagModel, m_true: f64, c: &Car, d: f64) -> f64 {
 
 /// The certificate's set of the true state, written out here: `h_lag = z - d_0 - T_h psi(v +
 /// tau_max a+) - D + v_l^2 / (2 a_lead_max)`, psi the headway speed that fades below v_fade,
-/// the stopping distance `D = (v^2 + 2 tau_max v s+ + tau_max^2 ((s - b_e)+)^2) / (2 b_e)` with
+/// the stopping distance `D = (v + tau s+)^2 / (2 b_e) - tau^2 s+ + tau^2 G(s+ exp(-v / (b_e
+/// tau)))` (tau = tau_max, `G(x) = x - x^2 / (2 b_e)` up to b_e and `b_e / 2` above), with
 /// `s = a + b_e + phi(u)`, `u = (c_d g - b_e) - (g d - F_r(v)) / m_true`, `phi(u) = u - u^2 /
 /// (2 R)` up to `R = b_e - b_q` and `R / 2` above, and the force-given acceleration `a = (F -
 /// F_r(v) + g d) / m_true` (the one the forces would give while the brakes hold a stopped car).
@@ -65,9 +66,15 @@ fn h_lag(m: &AccLagModel, m_true: f64, c: &Car, d: f64) -> f64 {
         room - room * room / (2.0 * reserve)
     };
     let s = a + m.b_e + phi;
-    let (tau, b) = (m.tau_max, m.b_e);
-    let distance =
-        (v * v + 2.0 * tau * v * s.max(0.0) + (tau * (s - b).max(0.0)).powi(2)) / (2.0 * b);
+    let (tau, b, s) = (m.tau_max, m.b_e, s.max(0.0));
+    // What the stop leaves of s, at most: G(s E), G(x) = x - x^2 / (2 b_e) up to b_e.
+    let left = s * (-v / (b * tau)).exp();
+    let credit = if left >= b {
+        0.5 * b
+    } else {
+        left - left * left / (2.0 * b)
+    };
+    let distance = (v + tau * s).powi(2) / (2.0 * b) - tau * tau * (s - credit);
     // The headway speed fades below v_fade: psi(r) = r^2 / v_fade there, r above.
     let r = v + m.tau_max * a.max(0.0);
     let headway = if r < m.v_fade { r * r / m.v_fade } else { r };

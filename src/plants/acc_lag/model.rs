@@ -9,19 +9,21 @@
 //!   `h = z - d_0 - T_h v - v^2 / (2 b_e) + v_l^2 / (2 a_lead_max)`, `b_e = c_d g - g d_max / m_min`
 //!   (the braking deceleration guaranteed for the worst mass and disturbance);
 //! - the set the certificate keeps, `h_lag = z - d_0 - T_h psi(v + tau_max a+) - D(v, s) +
-//!   v_l^2 / (2 a_lead_max)` with the stopping distance `D = (v^2 + 2 tau_max v s+ +
-//!   tau_max^2 ((s - b_e)+)^2) / (2 b_e)`. Here `a = v'` is the acceleration now (the measured
-//!   force and the observer's estimate of d give it) and `s = a + b_e + phi(u)` how far it is
-//!   above the deceleration `-b_e` full braking settles at. `u = Delta - (g d - F_r(v)) /
-//!   m_true` is the room the disturbance has left to push (`Delta = g d_max / m_min`), and
-//!   `phi(u) = u - u^2 / (2 R)` up to `R = tau_max (F_r' accel_max + g dd_max) / m_min`, `R / 2`
-//!   above. Under full braking `v' + tau_max s' <= -b_e` and `s' <= -s / tau_max`: the rate of
-//!   d can only use up the room it has, and phi pays for it where the room is small. Then `D' <=
-//!   -v` and `h_lag' >= 0`. `D >= v^2 / (2 b_e)`, so `h_lag <= h` and `h_lag >= 0` keeps the
-//!   promise. At cruise (`a = 0`, d far from d_max) `D = v^2 / (2 b_e) + v tau_max (1 + R / (2
-//!   b_e))`: the lag costs the distance driven in it and `v tau_max R / (2 b_e)`. The relative
-//!   degree 2 (u reaches h only through F) is absorbed in the construction: h_lag sees F
-//!   through a and s.
+//!   v_l^2 / (2 a_lead_max)` with the stopping distance (tau = tau_max)
+//!   `D = (v + tau s+)^2 / (2 b_e) - tau^2 (s+ - G(s+ E))`, `E = exp(-v / (b_e tau))`,
+//!   `G(x) = x - x^2 / (2 b_e)` up to b_e and `b_e / 2` above. Here `a = v'` is the
+//!   acceleration now (the measured force and the observer's estimate of d give it) and `s = a +
+//!   b_e + phi(u)` how far it is above the deceleration `-b_e` full braking settles at. `u =
+//!   Delta - (g d - F_r(v)) / m_true` is the room the disturbance has left to push (`Delta = g
+//!   d_max / m_min`), and `phi(u) = u - u^2 / (2 R)` up to `R = tau (F_r' accel_max + g dd_max)
+//!   / m_min`, `R / 2` above. Under full braking `v' + tau s' <= -b_e` and `tau s' <= -s +
+//!   phi`: the rate of d can only use up the room it has, and phi pays for it where the room is
+//!   small. `s E` bounds what is left of s when the car stops (a stop from v takes at least `v /
+//!   b_e`), and `G(s E)` is the exact distance's credit for it. Then `D' <= -v` and `h_lag' >=
+//!   0`. `D >= v^2 / (2 b_e)`, so `h_lag <= h` and `h_lag >= 0` keeps the promise. At cruise (a
+//!   = 0, d far from d_max, E ~ 0) `D = v^2 / (2 b_e) + v tau (1 + R / (2 b_e)) - tau^2 b_e / 2`:
+//!   the lag costs the distance driven in it and `v tau R / (2 b_e)`. The relative degree 2 (u
+//!   reaches h only through F) is absorbed in the construction: h_lag sees F through a and s.
 //!
 //! The observer estimates the disturbance the nominal mass m sees, `d~ = d + (m - m_true) a /
 //! g` (so `a = (F - F_r + g d~) / m` exactly, whatever the true mass); the part of its change
@@ -30,7 +32,8 @@
 
 use nalgebra::{Vector4, vector};
 
-use crate::interval::{Interval, add_down, add_up};
+use crate::elementary;
+use crate::interval::{Interval, add_down, add_up, mul_up};
 use crate::model::{ControlAffine, HoldSegment};
 use crate::plants::acc::response::{Approach, Response, new_lead};
 
@@ -304,13 +307,49 @@ impl AccLagModel {
         Interval::new(at(a.lo, w.lo).lo, at(a.hi, w.hi).hi)
     }
 
-    /// The stopping distance the set keeps, `D = (v^2 + 2 tau_max v s+ + tau_max^2 ((s -
-    /// b_e)+)^2) / (2 b_e)`, over a box (v >= 0; increasing in v and s).
+    /// `E = exp(-v / (b_e tau_max))` over a box of speeds (decreasing): at most the fraction of
+    /// s left when the car stops (a stop from v takes at least `v / b_e`, and s decays at
+    /// least at `1 / tau_max` relative to that clock).
+    fn settle_fraction(&self, v: Interval) -> Interval {
+        let k = self.b_e * self.tau_max;
+        let at = |x: f64| elementary::exp(Interval::point(-x.max(0.0)).div_pos(k));
+        Interval::new(at(v.hi).lo, at(v.lo).hi)
+    }
+
+    /// `G(x) = x - x^2 / (2 b_e)` up to b_e, `b_e / 2` above, over a box of `x >= 0`
+    /// (nondecreasing).
+    fn credit(&self, x: Interval) -> Interval {
+        let b = self.b_e;
+        let at = |x: f64| {
+            if x >= b {
+                Interval::point(0.5 * b)
+            } else {
+                let x = Interval::point(x.max(0.0));
+                x - x.square().div_pos(2.0 * b)
+            }
+        };
+        Interval::new(at(x.lo).lo, at(x.hi).hi)
+    }
+
+    /// `G'(x) = (1 - x / b_e)+` over a box of `x >= 0` (nonincreasing).
+    fn credit_slope(&self, x: Interval) -> Interval {
+        let slope = Interval::point(1.0) - x.max_with(0.0).div_pos(self.b_e);
+        Interval::new(slope.lo.max(0.0), slope.hi.max(0.0))
+    }
+
+    /// The stopping distance the set keeps, `D = (v + tau s+)^2 / (2 b_e) - tau^2 s+ + tau^2
+    /// G(s+ E)` (tau = tau_max, [`AccLagModel::settle_fraction`], [`AccLagModel::credit`]):
+    /// `v^2 / (2 b_e) + v tau s / b_e - tau^2 (s - s E) (1 - (s + s E) / (2 b_e))` while s <=
+    /// b_e. Nondecreasing in v and in s, so its largest value over a box is at (v.hi, s.hi).
     fn stopping_distance(&self, v: Interval, s: Interval) -> Interval {
         let tau = self.tau_max;
-        let transient = (v * s.max_with(0.0)).scale(2.0 * tau);
-        let surplus = (s + -self.b_e).max_with(0.0).square().scale(tau).scale(tau);
-        (v.square() + transient + surplus).div_pos(2.0 * self.b_e)
+        let (v, s) = (
+            Interval::point(v.hi.max(0.0)),
+            Interval::point(s.hi.max(0.0)),
+        );
+        let q = v + s.scale(tau);
+        let left = self.credit(s * self.settle_fraction(v));
+        q.square().div_pos(2.0 * self.b_e) - (s - left).scale(tau).scale(tau)
     }
 
     /// The certificate's barrier over a box of the speed, the gap, the acceleration `a`, `w = F
@@ -832,34 +871,77 @@ impl AccLagModel {
         // stopping distance), with y > 0 only where a > above_from and y <= 0 only where
         // a <= below_to: v' below, v' + tau_max y' above; the two parts of the box are bounded
         // apart (v' is largest where a is).
-        let gated = |above_from: f64, below_to: f64, rate: Interval, direct: Interval| {
-            let below = (accel.lo <= below_to)
-                .then(|| speed_rate(v, Interval::new(accel.lo, accel.hi.min(below_to))));
-            let above = (accel.hi > above_from).then(|| {
-                (speed_rate(v, Interval::new(accel.lo.max(above_from), accel.hi)) + rate)
-                    .clip(direct)
-            });
-            match (below, above) {
-                (Some(x), Some(y)) => x.hull(y),
-                (Some(x), None) | (None, Some(x)) => x,
-                (None, None) => Interval::point(f64::NAN),
-            }
-        };
-        let reaction_rate = gated(0.0, 0.0, tau_rate, direct);
+        let gated =
+            |accel: Interval, above_from: f64, below_to: f64, rate: Interval, direct: Interval| {
+                let below = (accel.lo <= below_to)
+                    .then(|| speed_rate(v, Interval::new(accel.lo, accel.hi.min(below_to))));
+                let above = (accel.hi > above_from).then(|| {
+                    (speed_rate(v, Interval::new(accel.lo.max(above_from), accel.hi)) + rate)
+                        .clip(direct)
+                });
+                match (below, above) {
+                    (Some(x), Some(y)) => x.hull(y),
+                    (Some(x), None) | (None, Some(x)) => x,
+                    (None, None) => Interval::point(f64::NAN),
+                }
+            };
+        let reaction_rate = gated(accel, 0.0, 0.0, tau_rate, direct);
         // s > 0 where a > -b_e - phi(u), s <= 0 where a <= -b_e - phi(u).
         let used = self.reserve_used(u_room);
-        let s_gated = gated(
-            add_down(-self.b_e, -used.hi),
-            add_up(-self.b_e, -used.lo),
-            s_rate,
-            s_direct,
+        let (above_from, below_to) = (add_down(-self.b_e, -used.hi), add_up(-self.b_e, -used.lo));
+        // b_e D' = L (v' + tau s' [s > 0]) + M v', L = v + tau s+ - tau b_e (1 - G' E), M =
+        // tau (b_e - G' E (b_e + s+)), with G' = G'(s+ E) and E' = -E v' / (b_e tau).
+        // L = tau b_e f(y, sigma), y = v / (b_e tau), sigma = s / b_e, f = y + sigma - 1 + E -
+        // sigma E^2 >= 0, nondecreasing in y and in sigma: its ends are at the box's corners.
+        // M = tau (b_e - G' E (b_e + s+)) lies in [0, tau b_e] (`G' E (1 + sigma) <= 1`).
+        // L and v' + tau s' both grow with a: the box of a is cut in parts, each bounded apart.
+        let (tau, b) = (self.tau_max, self.b_e);
+        // E at the two ends of the box's speeds (E decreases with v).
+        let (e_slow, e_fast) = (
+            self.settle_fraction(Interval::point(v.lo)),
+            self.settle_fraction(Interval::point(v.hi)),
         );
-        // b_e D' = (v + tau_max (s - b_e)+) (v' + tau_max s' [s > 0]) + tau_max min(s+, b_e) v'.
-        let s = self.settling(accel, w);
-        let lever = v + (s + -self.b_e).max_with(0.0).scale(self.tau_max);
-        let capped = Interval::new(s.lo.clamp(0.0, self.b_e), s.hi.clamp(0.0, self.b_e));
-        let distance_rate =
-            (lever * s_gated + (capped * v_rate).scale(self.tau_max)).div_pos(self.b_e);
+        let e = Interval::new(e_fast.lo, e_slow.hi);
+        let lever_at = |v: f64, e: Interval, s: f64| {
+            let (v, s) = (Interval::point(v.max(0.0)), Interval::point(s));
+            let kept = self.credit_slope(s * e) * e;
+            v + s.scale(tau) - (Interval::point(1.0) - kept).scale(tau).scale(b)
+        };
+        let distance_rate_over = |part: Interval| {
+            let s = self.settling(part, w).max_with(0.0);
+            let lever = Interval::new(
+                lever_at(v.lo, e_slow, s.lo).lo,
+                lever_at(v.hi, e_fast, s.hi).hi,
+            )
+            .max_with(0.0);
+            let kept = self.credit_slope(s * e) * e;
+            let shift = (Interval::point(b) - kept * (s + b))
+                .scale(tau)
+                .clip(Interval::new(0.0, mul_up(tau, b)));
+            let s_gated = gated(part, above_from, below_to, s_rate, s_direct);
+            (lever * s_gated + shift * speed_rate(v, part)).div_pos(b)
+        };
+        // Parts only where the box of a is wide enough for the dependency to cost (a wide
+        // pull of the lag over a long hold); at cruise one part is tight.
+        const PARTS: usize = 3;
+        const WIDE: f64 = 0.25;
+        let step = accel.width() / PARTS as f64;
+        let distance_rate = if step.is_finite() && accel.width() > WIDE {
+            // Consecutive parts share their ends: together they cover the box.
+            let end = |k: usize| {
+                if k == PARTS {
+                    accel.hi
+                } else {
+                    accel.lo + step * k as f64
+                }
+            };
+            (1..PARTS).fold(
+                distance_rate_over(Interval::new(end(0), end(1))),
+                |hull, k| hull.hull(distance_rate_over(Interval::new(end(k), end(k + 1)))),
+            )
+        } else {
+            distance_rate_over(accel)
+        };
         // d/dt T_h psi(r) = T_h psi'(r) r', r = v + tau_max a+ over the box.
         let reaction_slope = self.headway_slope(v + accel.max_with(0.0).scale(self.tau_max));
         let hdot = -(Interval::point(v.hi)
@@ -1011,6 +1093,43 @@ mod tests {
                     v_l: rng.range(0.0, 35.0),
                     lead_accel: rng.range(-1.0, 1.0) * m.a_lead_max,
                     u: rng.range(u_lo, u_hi),
+                };
+                assert_hold_bound_along(&m, &hold, i);
+            }
+        }
+    }
+
+    /// Under a command equal to the delivered force (F holds still: no pull through the lag, the
+    /// bound at its tightest), the car accelerating or braking gently at any speed, d constant,
+    /// the lead braking at its limit.
+    #[test]
+    fn hold_bound_holds_under_a_command_the_force_already_delivers() {
+        let mut rng = Rng::new(41);
+        for (m_min, m_max) in [(1650.0, 1650.0), (1500.0, 2100.0)] {
+            let p = AccLagControllerParams {
+                m_min,
+                m_max,
+                ..Default::default()
+            };
+            let m = p.lag_model();
+            for i in 0..3000 {
+                let m_true = rng.range(m.m_min, m.m_max);
+                let v = rng.range(0.5, 40.0);
+                let d0 = rng.range(-0.9, 0.9) * m.d_max;
+                let f = m.drag(v) - m.g * d0 + rng.range(-0.1, 0.3) * m_true * m.g;
+                let f = f.clamp(-m.c_d * m_true * m.g, m.c_a * m_true * m.g);
+                let hold = TrueHold {
+                    period: [0.01, 0.05, 0.1][i % 3],
+                    m_true,
+                    tau: rng.range(m.tau_min, m.tau_max),
+                    d0,
+                    rate: 0.0,
+                    v,
+                    f,
+                    z: rng.range(5.0, 120.0),
+                    v_l: rng.range(0.0, 35.0),
+                    lead_accel: -m.a_lead_max,
+                    u: f,
                 };
                 assert_hold_bound_along(&m, &hold, i);
             }
