@@ -817,3 +817,63 @@ fn where_no_set_can_be_kept_the_fallback_is_full_braking_of_the_heaviest_car() {
         );
     }
 }
+
+/// What the lag and the dead time cost at cruise: behind a lead at 30 m/s (the mass known,
+/// tau_max 0.5 s, d = 0) the steady gap is at most the lag-free controller's plus the distance
+/// driven during tau_max and the dead time plus 1.5 m. The set pays the disturbance's rate only
+/// while the force is in flight; the first version of it, which paid the rate over the whole
+/// stop, left 94.74 m against the 90.95 m allowed.
+#[test]
+fn at_cruise_the_lag_and_the_dead_time_cost_what_the_car_drives_in_them() {
+    let ctrl = AccLagControllerParams {
+        v_d: 35.0,
+        m_min: 1650.0,
+        m_max: 1650.0,
+        ..Default::default()
+    };
+    let veh = AccVehicleLagParams {
+        v0: 30.0,
+        v_l0: 30.0,
+        z0: 100.0,
+        ..Default::default()
+    };
+    let steady_gap = |ctrl: &AccLagControllerParams, veh: &AccVehicleLagParams| {
+        let r = simulate_pair::<AccLagSetup, AccVehicleLag>(ctrl, veh, 80.0).unwrap();
+        assert!(r.certified && r.uncertified == 0, "{ctrl:?}");
+        let (v, z) = (column(&r, "v"), column(&r, "z"));
+        assert!(
+            (r.plant_final[v] - 30.0).abs() < 0.05,
+            "not at the lead's speed"
+        );
+        r.plant_final[z]
+    };
+    let lag_free = steady_gap(
+        &AccLagControllerParams {
+            tau_min: 0.0,
+            tau_max: 0.0,
+            v_fade: 0.0,
+            ..ctrl
+        },
+        &AccVehicleLagParams {
+            tau_act: 0.0,
+            ..veh
+        },
+    );
+    for delay in [0.0, 0.2] {
+        let gap = steady_gap(
+            &AccLagControllerParams {
+                input_delay: delay,
+                ..ctrl
+            },
+            &AccVehicleLagParams {
+                input_delay: delay,
+                ..veh
+            },
+        );
+        let allowed = lag_free + 30.0 * (ctrl.tau_max + delay) + 1.5;
+        assert!(
+            gap <= allowed,
+            "dead time {delay} s: steady gap {gap} m, allowed {allowed} m (lag-free {lag_free} m)"
+        );
+    }
+}
