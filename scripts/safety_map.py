@@ -81,6 +81,29 @@ PRESETS = {
                         "plant.gust_seed": "float(int(gust_seed))"},
         },
     },
+    # The same under the ACC's class: a 200 kg harmonic at 1 Hz of any amplitude and phase on a
+    # grade within the 100 kg bias bound (|grade| <= 0.04 at 2100 kg: 84 kg), no gusts or hills
+    # (they are not harmonic), the controller's disturbance model 1.
+    "acc-lag-harmonic": {
+        "model": "acc_lag", "modes": ["dobscc-sampled"], "t_end": 25.0, "chunk": 100,
+        "x": "ctrl.T_s", "y": "input_delay",
+        "fixed": {"ctrl.v_d": 35.0, "ctrl.disturbance_model": 1, "ctrl.d_max": 200,
+                  "ctrl.d_bias_max": 100, "ctrl.dd_max": 1256.6370614359173,
+                  "ctrl.xi_err0_max": 200, "plant.d_max": 300},
+        "sample": {
+            "n": 2000, "seed": 5,
+            "choice": {"ctrl.T_s": [0.01, 0.05, 0.1], "input_delay": [0.0, 0.1, 0.2],
+                       "plant.lead_profile": [1, 2, 3]},
+            "uniform": {"plant.tau_act": [0.21, 0.49], "plant.m": [1500, 2100],
+                        "plant.grade": [-0.04, 0.04], "plant.dist_amp": [0, 200],
+                        "plant.dist_phase": [0, 6.28], "plant.brake_t0": [1, 8],
+                        "plant.brake_decel": [1, 9], "plant.brake_ramp": [0.2, 2],
+                        "plant.lead_accel": [0.5, 3], "plant.lead_hold": [0.5, 4],
+                        "plant.v0": [5, 30], "plant.v_l0": [5, 30]},
+            "derived": {"plant.z0": "20 + 2.5 * v0 + max(v0 * v0 / 15 - v_l0 * v_l0 / 18, 0)"
+                                    " + 50 * input_delay"},
+        },
+    },
     # A model of the registry other than the ACC: the DC motor of docs/own-model.md.
     "dc-motor": {
         "model": "dc_motor", "h_unit": "rad/s", "modes": MODES, "t_end": 1.0, "chunk": 24,
