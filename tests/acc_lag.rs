@@ -795,27 +795,7 @@ fn where_no_set_can_be_kept_the_fallback_is_full_braking_of_the_heaviest_car() {
         ..Default::default()
     };
     let r = simulate_pair::<AccLagSetup, AccVehicleLag>(&ctrl, &veh, 10.0).unwrap();
-    let n = r.plant_min.len();
-    let (status, u) = (column(&r, "qp_status") - n, column(&r, "u") - n);
-    let fallbacks: Vec<_> = r
-        .rows
-        .iter()
-        .filter(|row| row.controller[status] != 0.0)
-        .collect();
-    assert!(
-        !fallbacks.is_empty(),
-        "the scenario must reach the fallback"
-    );
-    assert_eq!(fallbacks.len(), r.fallbacks);
-    let full_braking = -0.5 * ctrl.m_max * ctrl.g;
-    for row in fallbacks {
-        assert!(
-            (row.controller[u] - full_braking).abs() <= 1e-9 * full_braking.abs(),
-            "fallback u {} at t = {}, full braking {full_braking}",
-            row.controller[u],
-            row.t
-        );
-    }
+    common::assert_fallbacks_are(&r, -0.5 * ctrl.m_max * ctrl.g);
 }
 
 /// What the lag and the dead time cost at cruise: behind a lead at 30 m/s (the mass known,

@@ -1,6 +1,8 @@
 //! The native closed loop reproduces what the paper says about its ACC example (Section V): these
 //! runs use the paper's barrier (30) and harmonic disturbance model.
 
+mod common;
+
 use dobscc::model::ControlAffine;
 use dobscc::plants::acc::{AccControllerParams, AccVehicleParams};
 use dobscc::plants::acc::{SimResult, simulate};
@@ -350,25 +352,5 @@ fn where_no_set_can_be_kept_the_fallback_is_full_braking() {
         ..AccVehicleParams::default()
     };
     let r = simulate_pair::<AccSetup, AccPlant>(&ctrl, &veh, 10.0).unwrap();
-    let at = |name: &str| r.columns.iter().position(|c| c == name).unwrap() - 1 - r.plant_min.len();
-    let (status, u) = (at("qp_status"), at("u"));
-    let fallbacks: Vec<_> = r
-        .rows
-        .iter()
-        .filter(|row| row.controller[status] != 0.0)
-        .collect();
-    assert!(
-        !fallbacks.is_empty(),
-        "the scenario must reach the fallback"
-    );
-    assert_eq!(fallbacks.len(), r.fallbacks);
-    let full_braking = -0.5 * ctrl.m * ctrl.g;
-    for row in fallbacks {
-        assert!(
-            (row.controller[u] - full_braking).abs() <= 1e-9 * full_braking.abs(),
-            "fallback u {} at t = {}, full braking {full_braking}",
-            row.controller[u],
-            row.t
-        );
-    }
+    common::assert_fallbacks_are(&r, -0.5 * ctrl.m * ctrl.g);
 }

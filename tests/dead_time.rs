@@ -5,7 +5,7 @@
 //! certified with the mass interval at the default tuning.
 
 mod common;
-use common::{column, controller_column, road_vehicle};
+use common::{Car, accel, column, controller_column, road_vehicle};
 use dobscc::interval::Interval;
 use dobscc::model::ControlAffine;
 use dobscc::model::check::Rng;
@@ -14,21 +14,6 @@ use dobscc::plants::acc_lag::{
 };
 use dobscc::sim::simulate_pair;
 use nalgebra::vector;
-
-/// The true vehicle: `m_true v' = F - F_r(v) + g d` (0 while the brakes hold a stopped car),
-/// `F' = (sat(u) - F) / tau`.
-#[derive(Clone, Copy)]
-struct Car {
-    v: f64,
-    z: f64,
-    f: f64,
-    v_l: f64,
-}
-
-fn accel(m: &AccLagModel, m_true: f64, c: &Car, d: f64) -> f64 {
-    let a = (c.f - m.drag(c.v.max(0.0)) + m.g * d) / m_true;
-    if c.v <= 0.0 && a < 0.0 { 0.0 } else { a }
-}
 
 /// h_lag of the true state: the certificate's barrier with the nominal mass's lumped
 /// disturbance `d~ = d + (m - m_true) v' / g` known exactly (held at standstill v' = 0, d~ = d).
@@ -204,6 +189,27 @@ fn a_hold_in_which_the_car_stops_and_starts_again_is_not_read_as_following_the_m
     );
 }
 
+/// The connected truck's run over 25 s: certified at every sample with no fallback, h >= 0
+/// between the samples, the envelope around the lumped disturbance and each hold's decay.
+fn certified_truck_run(
+    what: &str,
+    ctrl: &AccLagControllerParams,
+    veh: &AccVehicleLagParams,
+) -> dobscc::sim::PairResult {
+    let r = simulate_pair::<AccLagSetup, AccVehicleLag>(ctrl, veh, 25.0)
+        .unwrap_or_else(|e| panic!("{what}: {e}"));
+    assert!(
+        r.certified && r.uncertified == 0,
+        "{what}: {} uncertified",
+        r.uncertified
+    );
+    assert_eq!(r.fallbacks, 0, "{what}");
+    assert!(r.plant_min[column(&r, "h_min")] >= 0.0, "{what}: h < 0");
+    common::assert_envelope_bounds_the_lumped_disturbance(what, ctrl, veh, &r);
+    common::assert_certified_holds_keep_their_decay(what, &r, ctrl.beta_c, ctrl.input_delay == 0.0);
+    r
+}
+
 /// Molnar, Alan, Kiss, Ames and Orosz's connected truck at the default tuning (beta_c 5/s, the
 /// mass interval [1500, 2100] kg, a lag anywhere in [0.2, 0.5] s): both at 15 m/s, 60 or 75 m
 /// apart, the lead's deceleration ramping to 10 m/s^2 and back, half a second of dead time.
@@ -221,22 +227,7 @@ fn half_a_second_of_dead_time_is_certified_with_the_mass_interval_at_the_default
                     ..veh
                 };
                 let what = format!("T_s {t_s}, lag {tau} s, gap {z0} m, mass {m_true} kg");
-                let r = simulate_pair::<AccLagSetup, AccVehicleLag>(&ctrl, &veh, 25.0)
-                    .unwrap_or_else(|e| panic!("{what}: {e}"));
-                assert!(
-                    r.certified && r.uncertified == 0,
-                    "{what}: {} uncertified",
-                    r.uncertified
-                );
-                assert_eq!(r.fallbacks, 0, "{what}");
-                assert!(r.plant_min[column(&r, "h_min")] >= 0.0, "{what}: h < 0");
-                common::assert_envelope_bounds_the_lumped_disturbance(&what, &ctrl, &veh, &r);
-                common::assert_certified_holds_keep_their_decay(
-                    &what,
-                    &r,
-                    ctrl.beta_c,
-                    ctrl.input_delay == 0.0,
-                );
+                let r = certified_truck_run(&what, &ctrl, &veh);
                 let (v, z) = (column(&r, "v"), column(&r, "z"));
                 assert!(r.plant_final[v] <= 0.1, "{what}: still moving");
                 assert!(
@@ -278,17 +269,7 @@ fn the_connected_truck_is_certified_under_the_harmonic_class() {
                     ..veh
                 };
                 let what = format!("T_s {t_s}, lag {tau} s, gap {z0} m, mass {m_true} kg");
-                let r = simulate_pair::<AccLagSetup, AccVehicleLag>(&ctrl, &veh, 25.0)
-                    .unwrap_or_else(|e| panic!("{what}: {e}"));
-                assert!(
-                    r.certified && r.uncertified == 0,
-                    "{what}: {} uncertified",
-                    r.uncertified
-                );
-                assert_eq!(r.fallbacks, 0, "{what}");
-                assert!(r.plant_min[column(&r, "h_min")] >= 0.0, "{what}: h < 0");
-                common::assert_envelope_bounds_the_lumped_disturbance(&what, &ctrl, &veh, &r);
-                common::assert_certified_holds_keep_their_decay(&what, &r, ctrl.beta_c, false);
+                let r = certified_truck_run(&what, &ctrl, &veh);
                 // The follower comes to rest behind the stopped lead and is never closer than
                 // d_standstill. (At rest the observer cannot see the harmonic, and the car may
                 // start and stop again while the harmonic pushes it: see docs/claim.md.)

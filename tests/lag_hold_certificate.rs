@@ -16,6 +16,8 @@
 //! covers part of a hold, drops a term of the bound or rounds the wrong way fails here,
 //! whatever the thresholds of the build checks.
 
+mod common;
+use common::{Car, accel};
 use dobscc::contract::DobsccController;
 use dobscc::controller::HOLD_TOLERANCE;
 use dobscc::controller::margin::HoldCertificate;
@@ -29,22 +31,6 @@ use dobscc::plants::acc_lag::{
 use dobscc::setup::ControllerSetup;
 use nalgebra::vector;
 use std::collections::HashMap;
-
-/// The true vehicle and its lead.
-#[derive(Clone, Copy, Debug)]
-struct Car {
-    v: f64,
-    z: f64,
-    f: f64,
-    v_l: f64,
-}
-
-/// The true vehicle's physics: `m_true v' = F - F_r(v) + g d`, held at 0 by the brakes while
-/// it stands and the forces push it back.
-fn accel(m: &AccLagModel, m_true: f64, c: &Car, d: f64) -> f64 {
-    let a = (c.f - m.drag(c.v.max(0.0)) + m.g * d) / m_true;
-    if c.v <= 0.0 && a < 0.0 { 0.0 } else { a }
-}
 
 /// The certificate's set of the true state, written out here: `h_lag = z - d_0 - T_h psi(v +
 /// tau_max a+) - D + v_l^2 / (2 a_lead_max)`, psi the headway speed that fades below v_fade,

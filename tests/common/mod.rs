@@ -4,8 +4,47 @@
 
 use dobscc::model::check::Rng;
 use dobscc::plants::acc::SimResult;
-use dobscc::plants::acc_lag::{AccLagControllerParams, AccVehicleLagParams};
+use dobscc::plants::acc_lag::{AccLagControllerParams, AccLagModel, AccVehicleLagParams};
 use dobscc::sim::PairResult;
+
+/// The true vehicle through a powertrain, integrated by the tests themselves, and its lead.
+#[derive(Clone, Copy, Debug)]
+pub struct Car {
+    pub v: f64,
+    pub z: f64,
+    pub f: f64,
+    pub v_l: f64,
+}
+
+/// The true vehicle's physics: `m_true v' = F - F_r(v) + g d`, held at 0 by the brakes while
+/// it stands and the forces push it back.
+pub fn accel(m: &AccLagModel, m_true: f64, c: &Car, d: f64) -> f64 {
+    let a = (c.f - m.drag(c.v.max(0.0)) + m.g * d) / m_true;
+    if c.v <= 0.0 && a < 0.0 { 0.0 } else { a }
+}
+
+/// Every fallback sample of the run (qp_status != 0; at least one) commands `full_braking`.
+pub fn assert_fallbacks_are(r: &PairResult, full_braking: f64) {
+    let (status, u) = (controller_column(r, "qp_status"), controller_column(r, "u"));
+    let fallbacks: Vec<_> = r
+        .rows
+        .iter()
+        .filter(|row| row.controller[status] != 0.0)
+        .collect();
+    assert!(
+        !fallbacks.is_empty(),
+        "the scenario must reach the fallback"
+    );
+    assert_eq!(fallbacks.len(), r.fallbacks);
+    for row in fallbacks {
+        assert!(
+            (row.controller[u] - full_braking).abs() <= 1e-9 * full_braking.abs(),
+            "fallback u {} at t = {}, full braking {full_braking}",
+            row.controller[u],
+            row.t
+        );
+    }
+}
 
 /// The index of a result column among the plant's and the controller's outputs.
 pub fn column(r: &PairResult, name: &str) -> usize {

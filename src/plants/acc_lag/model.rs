@@ -300,11 +300,16 @@ impl AccLagModel {
     /// m_true`: nondecreasing in a (`phi' <= 1`) and in w, so its ends are at the box's corners.
     /// Under full braking `tau_max s' <= -s` (docs/margin.md, "Actuator lag").
     fn settling(&self, a: Interval, w: Interval) -> Interval {
-        let at = |a: f64, w: f64| {
-            let (a, w) = (Interval::point(a), Interval::point(w));
-            a + self.b_e + self.reserve_used(self.push_room(a, w))
-        };
-        Interval::new(at(a.lo, w.lo).lo, at(a.hi, w.hi).hi)
+        Interval::new(
+            self.settling_at(a.lo, w.lo).lo,
+            self.settling_at(a.hi, w.hi).hi,
+        )
+    }
+
+    /// s at one point `(a, w)`, enclosed.
+    fn settling_at(&self, a: f64, w: f64) -> Interval {
+        let (a, w) = (Interval::point(a), Interval::point(w));
+        a + self.b_e + self.reserve_used(self.push_room(a, w))
     }
 
     /// `E = exp(-v / (b_e tau_max))` over a box of speeds (decreasing): at most the fraction of
@@ -313,6 +318,9 @@ impl AccLagModel {
     fn settle_fraction(&self, v: Interval) -> Interval {
         let k = self.b_e * self.tau_max;
         let at = |x: f64| elementary::exp(Interval::point(-x.max(0.0)).div_pos(k));
+        if v.lo == v.hi {
+            return at(v.lo);
+        }
         Interval::new(at(v.hi).lo, at(v.lo).hi)
     }
 
@@ -341,12 +349,9 @@ impl AccLagModel {
     /// G(s+ E)` (tau = tau_max, [`AccLagModel::settle_fraction`], [`AccLagModel::credit`]):
     /// `v^2 / (2 b_e) + v tau s / b_e - tau^2 (s - s E) (1 - (s + s E) / (2 b_e))` while s <=
     /// b_e. Nondecreasing in v and in s, so its largest value over a box is at (v.hi, s.hi).
-    fn stopping_distance(&self, v: Interval, s: Interval) -> Interval {
+    fn stopping_distance(&self, v: f64, s: f64) -> Interval {
         let tau = self.tau_max;
-        let (v, s) = (
-            Interval::point(v.hi.max(0.0)),
-            Interval::point(s.hi.max(0.0)),
-        );
+        let (v, s) = (Interval::point(v.max(0.0)), Interval::point(s.max(0.0)));
         let q = v + s.scale(tau);
         let left = self.credit(s * self.settle_fraction(v));
         q.square().div_pos(2.0 * self.b_e) - (s - left).scale(tau).scale(tau)
@@ -369,8 +374,8 @@ impl AccLagModel {
         let reaction = self
             .headway(v + a_up.max_with(0.0).scale(tau))
             .scale(self.t_h);
-        let s = Interval::point(self.settling(a, w).hi);
-        z - Interval::point(self.d_standstill) - reaction - self.stopping_distance(v, s)
+        let s = self.settling_at(a.hi, w.hi).hi;
+        z - Interval::point(self.d_standstill) - reaction - self.stopping_distance(v.hi, s)
             + v_l.square().div_pos(2.0 * self.a_lead_max)
     }
 
