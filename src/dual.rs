@@ -201,7 +201,7 @@ impl Scalar for Interval {
         self.lo == self.hi
     }
     fn unbounded() -> Self {
-        Interval::new(f64::NEG_INFINITY, f64::INFINITY)
+        Interval::ENTIRE
     }
 }
 

@@ -122,7 +122,7 @@ fn up(x: f64) -> f64 {
 }
 
 fn everything() -> Interval {
-    Interval::new(f64::NEG_INFINITY, f64::INFINITY)
+    Interval::ENTIRE
 }
 
 /// An increasing function over `x`, clipped to its range `[floor, ceiling]`.

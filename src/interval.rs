@@ -40,7 +40,7 @@ pub fn around_rounded(value: f64, ops: u32, magnitude: f64, absolute: f64) -> In
     debug_assert!(ops <= 64 && magnitude >= 0.0 && absolute >= 0.0);
     let err = (f64::from(ops + 4) * UNIT_ROUNDOFF) * magnitude + absolute;
     if !(err.is_finite() && value.is_finite()) {
-        return Interval::new(f64::NEG_INFINITY, f64::INFINITY);
+        return Interval::ENTIRE;
     }
     Interval::new(value - err, value + err)
 }
@@ -112,6 +112,9 @@ pub fn mul_up(a: f64, b: f64) -> f64 {
 }
 
 impl Interval {
+    /// The whole real line (no bound known).
+    pub const ENTIRE: Self = Self::new(f64::NEG_INFINITY, f64::INFINITY);
+
     #[inline]
     pub const fn new(lo: f64, hi: f64) -> Self {
         Self { lo, hi }

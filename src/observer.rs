@@ -401,8 +401,7 @@ impl<const Q: usize> DisturbanceObserver<Q> {
     pub fn quadrature_error_bound<const N: usize, const P: usize, M, G>(
         model: &M,
         gain: &G,
-        x: &SVector<f64, N>,
-        w: &M::Exo,
+        (x, w, u): (&SVector<f64, N>, &M::Exo, Option<f64>),
         dt: f64,
         (d_max, dd_max): (f64, f64),
     ) -> f64
@@ -410,7 +409,7 @@ impl<const Q: usize> DisturbanceObserver<Q> {
         M: ControlAffine<N>,
         G: ObserverGain<N, P>,
     {
-        let curv = model.drift_curvature_bound(x, w, dt, d_max, dd_max);
+        let curv = model.drift_curvature_bound(x, w, u, dt, d_max, dd_max);
         let s = gain.s(x);
         let l = s * model.g2(x);
         // A coordinate the gain does not read adds nothing, even where its curvature is unbounded.
@@ -601,6 +600,7 @@ impl<const Q: usize> ErrorEnvelope<Q> {
             .sum::<f64>()
             * self.log_scale.exp();
         let floor = cm.norm() * self.noise;
+
         // Rounding of the tracked products: a relative 1e-9 and an absolute 1e-12.
         (decaying + floor) * (1.0 + 1e-9) + 1e-12
     }
@@ -619,6 +619,12 @@ impl<const Q: usize> ErrorEnvelope<Q> {
         innovation.abs() <= bound * (1.0 + 1e-6) + 1e-9 * design.period
     }
 
+    /// Bounds on the blocks of the error, `|W_b (xi - xi_hat)_b| <= radii[b]` (the set this
+    /// envelope describes, bounded per block as a rebase would).
+    pub fn block_radii(&self, exo: &Exosystem<Q>) -> [f64; MAX_BLOCKS] {
+        self.rebased(exo).radii
+    }
+
     /// Every number finite and in range (a deserialized envelope is checked with this).
     pub fn is_valid(&self) -> bool {
         self.m_hat.iter().all(|v| v.is_finite())
@@ -628,6 +634,77 @@ impl<const Q: usize> ErrorEnvelope<Q> {
             && self.noise >= 0.0
             && self.radii.iter().all(|r| r.is_finite() && *r >= 0.0)
             && (self.m_hat.norm() - 1.0).abs() < 1e-6
+    }
+}
+
+/// What the exosystem (7) forecasts of the disturbance's rate `d'` over the holds after a
+/// sample, for a disturbance that follows (7) exactly (the harmonic classes):
+/// `d'(t) = C A exp(A t) xi_k`. Its estimate is `C A exp(A t) xi_hat_k`, its error `C A exp(A t)
+/// e_k` a linear functional of the error at the sample, bounded by the envelope
+/// ([`ErrorEnvelope::bound_row`]); over a hold of length l from t, d' moves by at most
+/// `l sup |C A^2 xi|`, with `|C A^2 xi| <= sum_b |(C A^2 W^-1)_b| |W_b xi_b|` and `|W_b xi_b|`
+/// (kept along (7)) within the class radius and within `|W_b xi_hat_b| + r_b`, r_b the
+/// envelope's block radii.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RateForecast<const Q: usize> {
+    exo: Exosystem<Q>,
+    envelope: ErrorEnvelope<Q>,
+    /// `C A exp(A t)` at the nominal start t of the next hold.
+    row: RowSVector<f64, Q>,
+    /// The estimate at the sample.
+    xi_hat: SVector<f64, Q>,
+    /// `exp(A T)`, one nominal hold.
+    step: SMatrix<f64, Q, Q>,
+    /// A bound on `|d''|`.
+    curvature: f64,
+}
+
+impl<const Q: usize> RateForecast<Q> {
+    /// The forecast from the estimate `xi_hat` at a sample, its envelope, the class radii of
+    /// the blocks and `step = exp(A T)` for the nominal hold T.
+    pub fn new(
+        exo: &Exosystem<Q>,
+        step: &SMatrix<f64, Q, Q>,
+        xi_hat: &SVector<f64, Q>,
+        envelope: &ErrorEnvelope<Q>,
+        class_radii: &[f64; MAX_BLOCKS],
+    ) -> Self {
+        let row = exo.c * exo.a;
+        let curv_w = row * exo.a * exo.weight_inv;
+        let radii = envelope.block_radii(exo);
+        let w_hat = exo.weight * xi_hat;
+        let curvature: f64 = exo
+            .blocks
+            .iter()
+            .enumerate()
+            .map(|(b, &(start, len))| {
+                let size = class_radii[b].min(w_hat.rows(start, len).norm() + radii[b]);
+                curv_w.columns(start, len).norm() * size
+            })
+            .sum();
+        Self {
+            exo: *exo,
+            envelope: *envelope,
+            row,
+            xi_hat: *xi_hat,
+            step: *step,
+            // Rounding of the products (a relative 1e-9, as the envelope's own bounds).
+            curvature: curvature * (1.0 + 1e-9),
+        }
+    }
+
+    /// d' over the next hold, which starts within `slack` seconds of its nominal start and
+    /// lasts at most `duration`: `C A exp(A t) xi_hat +- (the envelope's bound on C A exp(A t)
+    /// e + curvature (duration + slack))`; the forecast then moves on by one nominal hold.
+    pub fn next_hold(&mut self, duration: f64, slack: f64) -> crate::interval::Interval {
+        let center = (self.row * self.xi_hat)[0];
+        let error = self.envelope.bound_row(&self.exo, &self.row);
+        // The rounding of exp(A T) and of the row carried over the holds: a relative 1e-9 of
+        // |row| |xi_hat|.
+        let rounding = 1e-9 * self.row.norm() * self.xi_hat.norm() + 1e-12;
+        let spread = (error + self.curvature * (duration + slack) + rounding) * (1.0 + 1e-12);
+        self.row *= self.step;
+        crate::interval::Interval::new(center - spread, center + spread)
     }
 }
 
@@ -756,6 +833,119 @@ mod tests {
             assert!(e.to_string().contains("not observable"), "{e}");
         }
         assert!(ObserverDesign::new(&exo, &paper_poles(), 0.5 * 1.02).is_ok());
+    }
+
+    /// The forecast of d' against the true rate of a bias plus harmonic, at points inside
+    /// every hold of the next 60, after the observer ran on measured integrals carrying
+    /// quadrature noise within q (so that the envelope's noise floor, not only its decaying
+    /// part, is in the forecast's error). The forecast must also be useful: over the first hold
+    /// it is at most a quarter of the class's `[-dd_max, dd_max]` in most runs.
+    #[test]
+    fn the_rate_forecast_bounds_the_true_rate_over_every_hold_ahead() {
+        let omega = 2.0 * core::f64::consts::PI;
+        let exo = Exosystem::bias_harmonic(omega);
+        let h = paper_poles();
+        let poles = [h[0], h[1], Complex::new(h[0].re, 0.0)];
+        let period = 0.01;
+        let obs0 = DisturbanceObserver::new(exo, poles, period, SVector::zeros()).unwrap();
+        let d = obs0.design;
+        let class = [100.0, 200.0, 0.0, 0.0];
+        let dd_max = omega * class[1];
+        let mut seed = 11u64;
+        let mut uniform = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut checked, mut narrow) = (0, 0);
+        for run in 0..40 {
+            let (amp, phase) = (class[1] * uniform(), std::f64::consts::TAU * uniform());
+            let bias = class[0] * (2.0 * uniform() - 1.0);
+            let mut xi = vector![bias, amp * phase.cos(), -omega * amp * phase.sin()];
+            let mut obs = obs0.clone();
+            let mut env = ErrorEnvelope::<3>::new(class);
+            // Up to 0.01 kg of d per hold of 0.01 s.
+            let q = 1e-4 * uniform();
+            let steps = 50 + (uniform() * 400.0) as usize;
+            for _ in 0..steps {
+                let noise = q * (2.0 * uniform() - 1.0);
+                obs.xi_hat = obs.advanced(&d, Some((d.c_gamma * xi)[0] + noise));
+                env = env.advanced(&exo, &d.f, &d.k, (q, 0.0)).unwrap();
+                xi = d.phi * xi;
+            }
+            let mut forecast = RateForecast::new(&exo, &d.phi, &obs.xi_hat, &env, &class);
+            let hold = period * (1.0 + 1e-6);
+            for i in 0..60 {
+                let slack = period * 1e-6 * i as f64;
+                let rate = forecast.next_hold(hold, slack);
+                if i == 0 && rate.width() < 0.25 * (2.0 * dd_max) {
+                    narrow += 1;
+                }
+                for k in 0..=8 {
+                    let t = i as f64 * period + k as f64 / 8.0 * hold;
+                    let (c, s) = ((omega * t).cos(), (omega * t).sin());
+                    let true_rate = -omega * xi[1] * s + xi[2] * c;
+                    assert!(
+                        rate.contains(true_rate),
+                        "run {run}, hold {i}, t {t}: d' = {true_rate} outside {rate:?}"
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        assert!(
+            checked > 20_000 && narrow >= 30,
+            "{checked} points, {narrow} narrow"
+        );
+    }
+
+    /// At the largest error the envelope allows in the rate's direction (the harmonic block's
+    /// error `(0, +-omega r)`, on the boundary of `|W_b e_b| <= r_b`) the forecast of the first
+    /// hold still holds the true rate, and at the sample itself reaches no further than that
+    /// rate: its error term is the envelope's, not a multiple of it.
+    #[test]
+    fn the_rate_forecast_is_tight_at_the_largest_error_the_envelope_allows() {
+        let omega = 2.0 * core::f64::consts::PI;
+        let exo = Exosystem::bias_harmonic(omega);
+        let period = 0.01;
+        let (step, _) = exosystem_flow(&exo, period);
+        let class = [100.0, 200.0, 0.0, 0.0];
+        for (r_bias, r_harm) in [(5.0, 3.0), (50.0, 40.0), (0.0, 0.5)] {
+            let env = ErrorEnvelope::<3>::new([r_bias, r_harm, 0.0, 0.0]);
+            for sign in [-1.0, 1.0] {
+                let xi_hat = vector![20.0, 60.0, -400.0];
+                let xi = xi_hat + vector![0.0, 0.0, sign * omega * r_harm];
+                let forecast = RateForecast::new(&exo, &step, &xi_hat, &env, &class);
+                // At the sample itself (a hold of length 0) the bound is the error alone.
+                let at_sample = forecast.clone().next_hold(0.0, 0.0);
+                let true_rate = xi[2];
+                assert!(
+                    at_sample.contains(true_rate),
+                    "{true_rate} outside {at_sample:?}"
+                );
+                let beyond = if sign > 0.0 {
+                    at_sample.hi - true_rate
+                } else {
+                    true_rate - at_sample.lo
+                };
+                assert!(
+                    beyond <= 1e-6 * omega * r_harm + 1e-6,
+                    "r = {r_harm}: the bound reaches {beyond} beyond the worst rate"
+                );
+                // Over the hold the true rate stays inside.
+                let over_hold = forecast.clone().next_hold(period, 0.0);
+                for k in 0..=8 {
+                    let t = k as f64 / 8.0 * period;
+                    let (c, s) = ((omega * t).cos(), (omega * t).sin());
+                    let rate = -omega * xi[1] * s + xi[2] * c;
+                    assert!(
+                        over_hold.contains(rate),
+                        "t {t}: {rate} outside {over_hold:?}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]

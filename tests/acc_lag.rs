@@ -857,3 +857,61 @@ fn at_cruise_the_lag_and_the_dead_time_cost_what_the_car_drives_in_them() {
         );
     }
 }
+
+/// What a known 0.3 s lag costs behind a 14 m/s lead (the mass known, from x0 = [0, 20, 100],
+/// the gap at 20 s): at most the distance driven in the lag plus 1.5 m over DobsccAcc's gap in
+/// its default run, under the bounded-rate class and under the ACC's own (a 200 kg harmonic at
+/// 1 Hz on a bias within 100 kg, dd_max 1257 kg/s). Under the harmonic the observer forecasts
+/// d' and the quadrature bound follows the force's actual pull; before both the harmonic cost
+/// +7.09 m against the +5.7 m allowed.
+#[test]
+fn behind_a_14_m_s_lead_a_known_lag_costs_the_distance_driven_in_it_under_either_class() {
+    use dobscc::plants::acc::{AccControllerParams, AccPlant, AccSetup, AccVehicleParams};
+    let acc = simulate_pair::<AccSetup, AccPlant>(
+        &AccControllerParams::default(),
+        &AccVehicleParams::default(),
+        20.0,
+    )
+    .unwrap();
+    assert!(acc.certified && acc.uncertified == 0);
+    let acc_gap = acc.plant_final[column(&acc, "z")];
+    let known = AccLagControllerParams {
+        m_min: 1650.0,
+        m_max: 1650.0,
+        tau_min: 0.3,
+        tau_max: 0.3,
+        ..Default::default()
+    };
+    let veh = AccVehicleLagParams {
+        m_min: 1650.0,
+        tau_act: 0.3,
+        ..Default::default()
+    };
+    let harmonic = (
+        AccLagControllerParams {
+            disturbance_model: 1.0,
+            d_max: 200.0,
+            d_bias_max: 100.0,
+            dd_max: 200.0 * std::f64::consts::TAU,
+            xi_err0_max: 200.0,
+            ..known
+        },
+        AccVehicleLagParams {
+            dist_amp: 200.0,
+            d_max: 300.0,
+            ..veh
+        },
+    );
+    for (name, (ctrl, veh)) in [("bounded rate", (known, veh)), ("harmonic", harmonic)] {
+        let r = simulate_pair::<AccLagSetup, AccVehicleLag>(&ctrl, &veh, 20.0).unwrap();
+        assert!(r.certified && r.uncertified == 0, "{name}: not certified");
+        let h_min = column(&r, "h_min");
+        assert!(r.plant_min[h_min] >= 0.0, "{name}: h < 0 between samples");
+        let gap = r.plant_final[column(&r, "z")];
+        let allowed = acc_gap + 14.0 * ctrl.tau_max + 1.5;
+        assert!(
+            gap <= allowed,
+            "{name}: steady gap {gap} m, allowed {allowed} m (DobsccAcc {acc_gap} m)"
+        );
+    }
+}

@@ -155,11 +155,12 @@ fn a_bound_that_is_too_tight_is_caught() {
             &self,
             x: &SVector<f64, 2>,
             w: &f64,
+            u: Option<f64>,
             t: f64,
             d: f64,
             dd: f64,
         ) -> SVector<f64, 2> {
-            self.0.drift_curvature_bound(x, w, t, d, dd) * 1e-3
+            self.0.drift_curvature_bound(x, w, u, t, d, dd) * 1e-3
         }
     }
     let m = ServoModel::default();

@@ -5,6 +5,7 @@
 //! `h'(t) + beta_c h(t) >= psi(u)` at every sub-step. A certificate that covers only part of the
 //! hold, or forgets that h falls during it, fails here.
 
+use dobscc::controller::Estimate;
 use dobscc::interval::Interval;
 use dobscc::model::ControlAffine;
 use dobscc::model::check::{HoldDraw, Rng, sample_certificate};
@@ -211,7 +212,8 @@ fn the_acc_controllers_certificate_with_a_latency_is_below_every_sampled_hold() 
             snap.commands[(snap.count - 1) % snap.commands.len()] = decided;
             c.restore(&snap).expect("a valid history");
             let h = m.h_lower(&hd.x, &hd.w);
-            let cert = c.hold_certificate(&m, (1.0, &hd.x, &hd.w), h, 0.0, (d_hat, e_bound), None);
+            let estimate = Estimate::bounded(d_hat, e_bound);
+            let cert = c.hold_certificate(&m, (1.0, &hd.x, &hd.w), h, 0.0, &estimate, None);
             let psi = cert.psi(hd.u);
             if !(psi.is_finite() && cert.h_start.is_finite()) {
                 continue;

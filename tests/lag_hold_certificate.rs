@@ -19,8 +19,8 @@
 mod common;
 use common::{Car, accel};
 use dobscc::contract::DobsccController;
-use dobscc::controller::HOLD_TOLERANCE;
 use dobscc::controller::margin::HoldCertificate;
+use dobscc::controller::{Estimate, HOLD_TOLERANCE};
 use dobscc::interval::Interval;
 use dobscc::model::ControlAffine;
 use dobscc::model::check::Rng;
@@ -252,7 +252,7 @@ impl Controllers {
             (1.0, x, &v_l),
             c.model.h_lower_given(x, &v_l, estimate),
             0.0,
-            (dr.d_hat, dr.e_bound),
+            &Estimate::bounded(dr.d_hat, dr.e_bound),
             None,
         )
     }

@@ -42,6 +42,9 @@ pub struct HoldCertificate<'a, M: ControlAffine<N>, const N: usize> {
     pub compensation: f64,
     /// Where d lies during the window.
     pub d_window: Interval,
+    /// Where d' lies during the window, as the observer forecasts it
+    /// ([`ControlAffine::hold_segment_given`]; the whole line without a forecast).
+    pub d_rate: Interval,
     /// When the window starts (s): the sample's time plus the holds before it.
     pub start_time: f64,
 }
@@ -66,14 +69,18 @@ impl<'a, M: ControlAffine<N>, const N: usize> HoldCertificate<'a, M, N> {
             window,
             compensation,
             d_window,
+            d_rate: Interval::ENTIRE,
             start_time: 0.0,
         }
     }
 
     /// The window starts only after `duration` under inputs already decided (in `u`, with the
-    /// disturbance in `d`): swept once, whatever input the search then tries.
-    pub fn after_decided(self, duration: f64, u: Interval, d: Interval) -> Self {
-        let seg = self.model.hold_segment(&self.window_start, duration, u, d);
+    /// disturbance in `d` and its rate in `d_rate`): swept once, whatever input the search then
+    /// tries.
+    pub fn after_decided(self, duration: f64, u: Interval, d: Interval, d_rate: Interval) -> Self {
+        let seg = self
+            .model
+            .hold_segment_given(&self.window_start, duration, u, d, d_rate);
         Self {
             window_start: seg.reached,
             h_start: h_after(self.h_start, duration, seg.hdot_min),
@@ -89,9 +96,12 @@ impl<'a, M: ControlAffine<N>, const N: usize> HoldCertificate<'a, M, N> {
     /// psi as a function of u_bar, with what does not depend on the input computed once
     /// ([`ControlAffine::hold_segments`]): the search's many evaluations share it.
     pub fn psi_fn(&self) -> impl Fn(f64) -> f64 + '_ {
-        let segments = self
-            .model
-            .hold_segments(&self.window_start, self.window, self.d_window);
+        let segments = self.model.hold_segments_given(
+            &self.window_start,
+            self.window,
+            self.d_window,
+            self.d_rate,
+        );
         move |u_bar: f64| {
             let seg = segments(Interval::point(u_bar + self.compensation));
             let h_low = h_after(self.h_start, self.window, seg.hdot_min);

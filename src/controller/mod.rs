@@ -10,6 +10,7 @@ use crate::interval::Interval;
 use crate::model::{ControlAffine, LieDerivatives, ObserverGain};
 use crate::observer::{
     DisturbanceObserver, ErrorEnvelope, Exosystem, MAX_BLOCKS, ObserverDesign, ObserverError,
+    RateForecast,
 };
 use crate::qp::exact::ExactSolver;
 use crate::qp::{CbfClfQp, QpSolver, QpStatus};
@@ -179,6 +180,26 @@ struct ObserverStep<const Q: usize> {
     envelope: ErrorEnvelope<Q>,
     new_design: Option<ObserverDesign<Q>>,
     violations: Violations,
+}
+
+/// What the observer knows of the disturbance at a sample: `|d - d_hat| <= e_bound`, and what
+/// its exosystem forecasts of d' (`None`: only the class's `|d'| <= dd_max`).
+#[derive(Clone, Copy, Debug)]
+pub struct Estimate<const Q: usize> {
+    pub d_hat: f64,
+    pub e_bound: f64,
+    pub rate: Option<RateForecast<Q>>,
+}
+
+impl<const Q: usize> Estimate<Q> {
+    /// An estimate without a forecast of d'.
+    pub fn bounded(d_hat: f64, e_bound: f64) -> Self {
+        Self {
+            d_hat,
+            e_bound,
+            rate: None,
+        }
+    }
 }
 
 /// A sample's QP solution with its certificate, before the class checks.
@@ -578,6 +599,16 @@ where
             .then(|| self.commands[(j - c.delay_steps).saturating_sub(c.latency_steps) % RING])
     }
 
+    /// What the plant applied over hold j (after the dead time): [`Self::applied_over`], or
+    /// the model's resting input before the first command arrived (`None` when it has none).
+    fn plant_input_over(&self, j: usize) -> Option<f64> {
+        self.applied_over(j).or_else(|| {
+            self.last
+                .as_ref()
+                .and_then(|last| self.model.resting_input(&last.x))
+        })
+    }
+
     /// The input applied over the next hold when no new sample is taken: the already decided
     /// command for it when `latency_steps >= 1`, else the last command held.
     pub fn applied_next(&self) -> f64 {
@@ -675,7 +706,10 @@ where
         let mut sample = self.sample_with(
             (t, x, w),
             (&qp, solved, &lie),
-            (compensation, d_hat, envelope.bound(&self.observer.exo)),
+            (
+                compensation,
+                &self.estimate(d_hat, &observed.xi_hat, &envelope),
+            ),
             carry,
             (keeping, !violations.exo_changed),
         );
@@ -691,7 +725,10 @@ where
             let again = self.sample_with(
                 (t, x, w),
                 (&qp, solved, &lie),
-                (compensation, d_hat, seeded.bound(&self.observer.exo)),
+                (
+                    compensation,
+                    &self.estimate(d_hat, &observed.xi_hat, &seeded),
+                ),
                 None,
                 (keeping, !violations.exo_changed),
             );
@@ -788,6 +825,31 @@ where
         ))
     }
 
+    /// The observer's estimate at a sample: d_hat, the envelope's bound on |d - d_hat| and, for
+    /// a disturbance that follows the exosystem exactly (the harmonic classes), its forecast of
+    /// d' for a model that uses one (a bounded-rate class has none).
+    fn estimate(
+        &self,
+        d_hat: f64,
+        xi_hat: &SVector<f64, Q>,
+        envelope: &ErrorEnvelope<Q>,
+    ) -> Estimate<Q> {
+        let exo = &self.observer.exo;
+        Estimate {
+            d_hat,
+            e_bound: envelope.bound(exo),
+            rate: (!self.config.bounded_rate && self.model.uses_rate_forecast()).then(|| {
+                RateForecast::new(
+                    exo,
+                    &self.observer.design.phi,
+                    xi_hat,
+                    envelope,
+                    &self.config.class_radii,
+                )
+            }),
+        }
+    }
+
     /// The envelope every in-class disturbance state meets around the estimate `xi_hat`:
     /// block b within its class radius plus |W_b xi_hat_b| (what the first sample starts from).
     fn class_envelope(&self, xi_hat: &SVector<f64, Q>) -> ErrorEnvelope<Q> {
@@ -800,21 +862,22 @@ where
         ErrorEnvelope::new(radii)
     }
 
-    /// The QP's solution, certified in mode 2, with the observer's error bound `e_bound`.
+    /// The QP's solution, certified in mode 2, with the observer's estimate.
     #[inline]
     fn sample_with(
         &self,
         (t, x, w): (f64, &SVector<f64, N>, &M::Exo),
         (qp, solved, lie): (&CbfClfQp, crate::qp::QpSolution, &LieDerivatives),
-        (compensation, d_hat, e_bound): (f64, f64, f64),
+        (compensation, estimate): (f64, &Estimate<Q>),
         carry: Option<CertifiedWindow>,
         kept: (CertifiedSet, bool),
     ) -> SampleResult {
         let c = &self.config;
         let mut sol = solved;
+        let e_bound = estimate.e_bound;
         // Where the certificate starts: its barrier at x_k rounded down, given d_k in
         // d_hat +- e_bound.
-        let d_now = Interval::around(d_hat, e_bound);
+        let d_now = Interval::around(estimate.d_hat, e_bound);
         let sampled = c.mode == Mode::DobsccSampled;
         let h_low = if sampled {
             self.model.h_lower_given(x, w, d_now)
@@ -845,7 +908,7 @@ where
                 qp,
                 &mut sol,
                 lie,
-                (h_low, compensation, d_hat, e_bound),
+                (h_low, compensation, estimate),
                 (collision.as_ref(), carry),
                 (kept.0, kept.1, collided),
             );
@@ -929,8 +992,7 @@ where
             let q = DisturbanceObserver::<Q>::quadrature_error_bound(
                 &self.model,
                 &self.gain,
-                &last.x,
-                &last.w,
+                (&last.x, &last.w, self.plant_input_over(self.count - 1)),
                 dt,
                 (c.d_max, c.dd_max),
             ) + measured.rounding;
@@ -1028,8 +1090,8 @@ where
     /// any cost: the input nearest the response that certifies h_c. A set it does not keep is
     /// taken up only where the response already certifies it: the follower never brakes harder
     /// than the response to acquire one. Else the fallback: the model's safest input, or the
-    /// input with the largest certificate. `sample` is (h(x_k) rounded down, k_d d_hat, d_hat,
-    /// e_bound); `keeping` the set kept, `same_exo` whether the exogenous source is the last
+    /// input with the largest certificate. `sample` is (h(x_k) rounded down, k_d d_hat, the
+    /// observer's estimate); `keeping` the set kept, `same_exo` whether the exogenous source is the last
     /// sample's.
     #[inline]
     #[allow(clippy::too_many_arguments)]
@@ -1039,7 +1101,7 @@ where
         qp: &CbfClfQp,
         sol: &mut crate::qp::QpSolution,
         lie: &LieDerivatives,
-        (h_low, compensation, d_hat, e_bound): (f64, f64, f64, f64),
+        (h_low, compensation, estimate): (f64, f64, &Estimate<Q>),
         (collision, carry): (Option<&M>, Option<CertifiedWindow>),
         (keeping, same_exo, collided): (CertifiedSet, bool, bool),
     ) -> Certified {
@@ -1050,7 +1112,7 @@ where
         } else {
             qp.u_ref.clamp(qp.u_lo, qp.u_hi)
         };
-        let estimate = (d_hat, e_bound);
+        let (d_hat, e_bound) = (estimate.d_hat, estimate.e_bound);
         let carry_h = carry.filter(|w| w.set == CertifiedSet::Barrier);
         let h_cert = self.hold_certificate(
             &self.model,
@@ -1294,9 +1356,10 @@ where
         (t, x, w): (f64, &SVector<f64, N>, &M::Exo),
         h: f64,
         compensation: f64,
-        (d_hat, e_bound): (f64, f64),
+        estimate: &Estimate<Q>,
         carry: Option<CertifiedWindow>,
     ) -> HoldCertificate<'a, M, N> {
+        let (d_hat, e_bound) = (estimate.d_hat, estimate.e_bound);
         let c = &self.config;
         let (lat, delay, k) = (c.latency_steps, c.delay_steps, self.count);
         let d_class = Interval::new(-c.d_max, c.d_max);
@@ -1322,6 +1385,14 @@ where
         // by the class alone lets a car held at standstill against a large disturbance drive
         // off in the bound, and refuses every input). Each hold is swept with its own input.
         let d_pre = Interval::around(d_hat, e_bound + c.dd_max * pre).clip(d_class);
+        // d' over each hold: the exosystem's forecast where there is one (hold i after the
+        // sample starts within i T HOLD_TOLERANCE of i T), the whole line (the model's class)
+        // where there is none.
+        let mut forecast = estimate.rate;
+        let mut rate_over = |holds: usize, i: usize| match forecast.as_mut() {
+            Some(f) => f.next_hold(hold * holds as f64, c.period * HOLD_TOLERANCE * i as f64),
+            None => Interval::ENTIRE,
+        };
         for j in k..first {
             // Before the first command reaches the plant: its resting input.
             let u = self
@@ -1334,8 +1405,10 @@ where
                         Interval::new(lo, hi)
                     }
                 });
-            cert = cert.after_decided(hold, u, d_pre);
+            let d_rate = rate_over(1, j - k);
+            cert = cert.after_decided(hold, u, d_pre, d_rate);
         }
+        cert.d_rate = rate_over(len, first - k);
         cert.start_time = t + pre;
         // The last certified window guarantees h at this window's start when it covers it (with
         // no command in flight: at this sample).

@@ -97,7 +97,7 @@ where
             Interval::point(u),
             Interval::new(-d_max, d_max),
         );
-        let curvature = model.drift_curvature_bound(&x0, &w0, period, d_max, dd_max);
+        let curvature = model.drift_curvature_bound(&x0, &w0, Some(u), period, d_max, dd_max);
         let rhs =
             |t: f64, x: &SVector<f64, N>| model.f(x, &w(t)) + model.g1(x) * u + model.g2(x) * d(t);
         let drift = |t: f64, x: &SVector<f64, N>| model.f(x, &w(t)) + model.g1(x) * u;
@@ -210,7 +210,7 @@ where
             hd.d_window,
         );
         if let Some((lo, hi)) = hd.decided {
-            cert = cert.after_decided(hd.pre, Interval::new(lo, hi), hd.d_window);
+            cert = cert.after_decided(hd.pre, Interval::new(lo, hi), hd.d_window, Interval::ENTIRE);
         }
         let psi = cert.psi(hd.u);
         if !psi.is_finite() {

@@ -448,6 +448,7 @@ impl<E: Equations<N>, const N: usize> ControlAffine<N> for Derived<E> {
         &self,
         x: &SVector<f64, N>,
         w: &f64,
+        _u: Option<f64>,
         period: f64,
         d_max: f64,
         dd_max: f64,

@@ -89,6 +89,40 @@ pub trait ControlAffine<const N: usize> {
         move |u| self.hold_segment(start, duration, u, d)
     }
 
+    /// [`ControlAffine::hold_segment`] given what the observer forecasts of the disturbance's
+    /// rate over the segment, `d'` in `d_rate` (the exosystem's prediction with its certified
+    /// error where the disturbance follows it, the whole line where it does not): a model whose
+    /// bound pays for d' (a lagging actuator behind a command that compensates d) may use it
+    /// where its own parameters are exact (the observer's lumped disturbance is then d itself).
+    /// The default ignores it.
+    fn hold_segment_given(
+        &self,
+        start: &Self::Region,
+        duration: f64,
+        u: Interval,
+        d: Interval,
+        _d_rate: Interval,
+    ) -> HoldSegment<Self::Region> {
+        self.hold_segment(start, duration, u, d)
+    }
+
+    /// Whether [`ControlAffine::hold_segment_given`] uses the forecast of d' (the controller
+    /// forms it only then). The default: no.
+    fn uses_rate_forecast(&self) -> bool {
+        false
+    }
+
+    /// [`ControlAffine::hold_segments`] given the forecast of [`ControlAffine::hold_segment_given`].
+    fn hold_segments_given<'a>(
+        &'a self,
+        start: &'a Self::Region,
+        duration: f64,
+        d: Interval,
+        _d_rate: Interval,
+    ) -> impl Fn(Interval) -> HoldSegment<Self::Region> + 'a {
+        self.hold_segments(start, duration, d)
+    }
+
     /// False when the measured states contradict the model's response to the input the plant
     /// applied over the hold from sample 0 to sample 1 (`applied`; `None` when the controller
     /// does not know it, e.g. the commands in flight before its first sample): for an actuator
@@ -163,12 +197,15 @@ pub trait ControlAffine<const N: usize> {
         true
     }
 
-    /// Componentwise bound on |d^2/dt^2 (f(x(t)) + g1(x(t)) u)| along a hold from `x` with u
-    /// constant, |d| <= d_max, |d'| <= dd_max: the curvature that limits the observer's quadrature.
+    /// Componentwise bound on |d^2/dt^2 (f(x(t)) + g1(x(t)) u)| along a hold from `x` with the
+    /// input `u` held (what reaches the plant over the hold, after any dead time; `None`: any
+    /// input in the bounds), |d| <= d_max, |d'| <= dd_max: the curvature that limits the
+    /// observer's quadrature.
     fn drift_curvature_bound(
         &self,
         x: &SVector<f64, N>,
         w: &Self::Exo,
+        u: Option<f64>,
         period: f64,
         d_max: f64,
         dd_max: f64,

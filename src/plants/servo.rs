@@ -181,6 +181,7 @@ impl ControlAffine<2> for ServoModel {
         &self,
         x: &ServoState,
         _: &f64,
+        _u: Option<f64>,
         period: f64,
         d_max: f64,
         dd_max: f64,

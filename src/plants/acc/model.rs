@@ -454,6 +454,7 @@ impl ControlAffine<3> for AccModel {
         &self,
         x: &AccState,
         _v_l: &f64,
+        _u: Option<f64>,
         period: f64,
         d_max: f64,
         dd_max: f64,

@@ -122,15 +122,52 @@ impl ControlAffine<4> for PowertrainModel {
         u: Interval,
         d: Interval,
     ) -> HoldSegment<PowertrainRegion> {
-        match (self, start) {
+        self.hold_segment_given(start, duration, u, d, Interval::ENTIRE)
+    }
+    fn hold_segment_given(
+        &self,
+        start: &PowertrainRegion,
+        duration: f64,
+        u: Interval,
+        d: Interval,
+        d_rate: Interval,
+    ) -> HoldSegment<PowertrainRegion> {
+        self.hold_segments_given(start, duration, d, d_rate)(u)
+    }
+    fn uses_rate_forecast(&self) -> bool {
+        on!(self, m => m.uses_rate_forecast(), m.uses_rate_forecast())
+    }
+    fn hold_segments<'a>(
+        &'a self,
+        start: &'a PowertrainRegion,
+        duration: f64,
+        d: Interval,
+    ) -> impl Fn(Interval) -> HoldSegment<PowertrainRegion> + 'a {
+        self.hold_segments_given(start, duration, d, Interval::ENTIRE)
+    }
+    /// Each model's own search-shared bound ([`ControlAffine::hold_segments_given`]).
+    fn hold_segments_given<'a>(
+        &'a self,
+        start: &'a PowertrainRegion,
+        duration: f64,
+        d: Interval,
+        d_rate: Interval,
+    ) -> impl Fn(Interval) -> HoldSegment<PowertrainRegion> + 'a {
+        let lag = match (self, start) {
             (Self::Lag(m), PowertrainRegion::Lag(r)) => {
-                let s = m.hold_segment(r, duration, u, d);
+                Some((m, r, m.hold_shared(r, duration, d, d_rate)))
+            }
+            _ => None,
+        };
+        move |u| match (lag, self, start) {
+            (Some((m, r, shared)), _, _) => {
+                let s = m.segment(r, duration, u, &shared);
                 HoldSegment {
                     hdot_min: s.hdot_min,
                     reached: PowertrainRegion::Lag(s.reached),
                 }
             }
-            (Self::Instant(m), PowertrainRegion::Instant(r)) => {
+            (None, Self::Instant(m), PowertrainRegion::Instant(r)) => {
                 let s = m.hold_segment(r, duration, u, d);
                 HoldSegment {
                     hdot_min: s.hdot_min,
@@ -212,11 +249,12 @@ impl ControlAffine<4> for PowertrainModel {
         &self,
         x: &AccLagState,
         w: &f64,
+        u: Option<f64>,
         period: f64,
         d_max: f64,
         dd_max: f64,
     ) -> SVector<f64, 4> {
-        on!(self, m => m.drift_curvature_bound(x, w, period, d_max, dd_max),
-            four(m.drift_curvature_bound(&three(x), w, period, d_max, dd_max)))
+        on!(self, m => m.drift_curvature_bound(x, w, u, period, d_max, dd_max),
+            four(m.drift_curvature_bound(&three(x), w, u, period, d_max, dd_max)))
     }
 }

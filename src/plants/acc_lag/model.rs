@@ -206,9 +206,24 @@ impl AccLagModel {
         (force - drag + dist) * inv_m
     }
 
-    fn hold_shared(&self, start: &AccLagRegion, duration: f64, d: Interval) -> HoldShared {
+    pub(super) fn hold_shared(
+        &self,
+        start: &AccLagRegion,
+        duration: f64,
+        d: Interval,
+        d_rate: Interval,
+    ) -> HoldShared {
         let lead = self.a_lead_max;
+        let class_rate = Interval::new(-self.dd_max, self.dd_max);
+        // With an exactly known mass the observer's lumped disturbance is d, and its forecast
+        // of d' holds for the true one.
+        let rate = if self.m_min == self.m_max {
+            d_rate.clip(class_rate)
+        } else {
+            class_rate
+        };
         HoldShared {
+            dist_rate: rate.scale(self.g),
             inv_m: self.inverse_mass(),
             reach: if self.tau_min > 0.0 {
                 (-(-duration / self.tau_min).exp_m1() * (1.0 + 1e-12)).min(1.0)
@@ -426,7 +441,9 @@ pub fn faded_headway(v: f64, v_fade: f64) -> f64 {
 
 /// What a hold's bound shares across the inputs the certificate's search tries.
 #[derive(Clone, Copy, Debug)]
-struct HoldShared {
+pub(super) struct HoldShared {
+    /// `g d'` over the hold.
+    dist_rate: Interval,
     inv_m: Interval,
     /// 1 - exp(-T / tau_min), rounded up: the largest fraction of the way F moves.
     reach: f64,
@@ -587,18 +604,50 @@ impl ControlAffine<4> for AccLagModel {
         u: Interval,
         d: Interval,
     ) -> HoldSegment<AccLagRegion> {
-        self.segment(start, duration, u, &self.hold_shared(start, duration, d))
+        self.hold_segment_given(start, duration, u, d, Interval::ENTIRE)
     }
 
-    /// What does not depend on the input (the masses, the lag's reach, the speed bound, the
-    /// lead) once per window.
     fn hold_segments<'a>(
         &'a self,
         start: &'a AccLagRegion,
         duration: f64,
         d: Interval,
     ) -> impl Fn(Interval) -> HoldSegment<AccLagRegion> + 'a {
-        let shared = self.hold_shared(start, duration, d);
+        self.hold_segments_given(start, duration, d, Interval::ENTIRE)
+    }
+
+    /// The drift of a' is `g d' / m_true`: within the class's `|d'| <= dd_max`, and within the
+    /// observer's forecast of d' where the mass is known exactly (a harmonic class).
+    fn hold_segment_given(
+        &self,
+        start: &AccLagRegion,
+        duration: f64,
+        u: Interval,
+        d: Interval,
+        d_rate: Interval,
+    ) -> HoldSegment<AccLagRegion> {
+        self.segment(
+            start,
+            duration,
+            u,
+            &self.hold_shared(start, duration, d, d_rate),
+        )
+    }
+
+    fn uses_rate_forecast(&self) -> bool {
+        self.m_min == self.m_max
+    }
+
+    /// What does not depend on the input (the masses, the lag's reach, the speed bound, the
+    /// lead, the disturbance's rate) once per window.
+    fn hold_segments_given<'a>(
+        &'a self,
+        start: &'a AccLagRegion,
+        duration: f64,
+        d: Interval,
+        d_rate: Interval,
+    ) -> impl Fn(Interval) -> HoldSegment<AccLagRegion> + 'a {
+        let shared = self.hold_shared(start, duration, d, d_rate);
         move |u| self.segment(start, duration, u, &shared)
     }
 
@@ -754,21 +803,30 @@ impl ControlAffine<4> for AccLagModel {
     }
 
     /// Along a hold the observer reads `f_v = (F - F_r(v)) / m`:
-    /// `f_v'' = (F'' - F_r'' v'^2 - F_r' v'') / m`, `|F'| <= |u - F| / tau_min`,
-    /// `|F''| <= |u - F| / tau_min^2`.
+    /// `f_v'' = (F'' - F_r'' v'^2 - F_r' v'') / m`, `|F'| <= |sat(u) - F| / tau_min + f2_lag
+    /// v^2`, `|F''| <= |F'| / tau_min + 2 f2_lag v |v'|`. F moves from F_0 towards its target
+    /// `sat(u) - tau f2_lag v^2`, so `|sat(u) - F| <= |sat(u) - F_0| + tau_max f2_lag v^2` over
+    /// the hold (the whole force range for an unknown u).
     fn drift_curvature_bound(
         &self,
         x: &AccLagState,
         _v_l: &f64,
+        u: Option<f64>,
         period: f64,
         _d_max: f64,
         dd_max: f64,
     ) -> AccLagState {
         let a = self.accel_bound(x[V], period);
         let speed = x[V].abs() + a * period;
-        let span = self.force_range().width();
         let tau = self.tau_min.max(1e-6);
         let lag_drag = self.f2_lag * speed * speed;
+        let span = match u {
+            Some(u) => {
+                (self.saturated(Interval::point(u)) - Interval::point(x[F])).mag()
+                    + self.tau_max * lag_drag
+            }
+            None => self.force_range().width() + self.tau_max * lag_drag,
+        };
         let (f_rate, f_curv) = (
             span / tau + lag_drag,
             span / (tau * tau) + lag_drag / tau + 2.0 * self.f2_lag * speed * a,
@@ -782,7 +840,7 @@ impl ControlAffine<4> for AccLagModel {
 
 impl AccLagModel {
     /// [`ControlAffine::hold_segment`] with what the inputs share computed.
-    fn segment(
+    pub(super) fn segment(
         &self,
         start: &AccLagRegion,
         duration: f64,
@@ -810,7 +868,7 @@ impl AccLagModel {
         let force = (start.force + moved).clip(self.force_envelope(offset));
         // (sat(u) - F_0) / m_true, with the mass that saturates and the one that divides tied.
         let pull_0 = self.pull_over_masses(u, shifted(start.force));
-        let dist_rate = Interval::new(-self.dd_max, self.dd_max).scale(self.g);
+        let dist_rate = shared.dist_rate;
         let slope =
             |v: Interval| Interval::new(self.f1, self.f1) + v.max_with(0.0).scale(2.0 * self.f2);
         // Speeds first from the physical accelerations, then the observed one carried along:
@@ -864,7 +922,7 @@ impl AccLagModel {
                 + pull_base * (lag_ratio + -1.0)
                 + drift
         } else {
-            Interval::new(f64::NEG_INFINITY, f64::INFINITY)
+            Interval::ENTIRE
         };
         // tau_max s' = pull + (1 - phi'(u)) drift: phi follows the drift's share of u's change.
         let w = force * inv_m;
