@@ -533,6 +533,57 @@ fn a_seeded_sweep_of_in_class_runs_has_no_unsafe_and_no_uncertified_run() {
     }
 }
 
+/// The ACC's harmonic class with the mass known, where the hold bound takes d' from the
+/// observer's forecast instead of dd_max: a 200 kg harmonic at 1 Hz of any amplitude and phase
+/// on a grade within the 100 kg bias, any lag in the class, T_s and dead time drawn, leads
+/// braking, stopping and going. Every run certified at every sample, h >= 0 at every sub-step,
+/// the envelope and the decay of every certified hold as in the bounded-rate sweep.
+#[test]
+fn a_seeded_sweep_under_the_harmonic_class_with_a_known_mass_is_certified_and_safe() {
+    let mut rng = dobscc::model::check::Rng::new(77);
+    for i in 0..40 {
+        let t_s = [0.01, 0.05, 0.1][(rng.unit() * 3.0) as usize % 3];
+        let delay = [0.0, 0.1, 0.2, 0.5][(rng.unit() * 4.0) as usize % 4];
+        let (v0, v_l0) = (rng.range(5.0, 30.0), rng.range(5.0, 30.0));
+        let ctrl = AccLagControllerParams {
+            t_s,
+            input_delay: delay,
+            v_d: 35.0,
+            m_min: 1650.0,
+            m_max: 1650.0,
+            disturbance_model: 1.0,
+            d_max: 200.0,
+            d_bias_max: 100.0,
+            dd_max: 200.0 * std::f64::consts::TAU,
+            xi_err0_max: 200.0,
+            ..Default::default()
+        };
+        let veh = AccVehicleLagParams {
+            v0,
+            v_l0,
+            z0: 20.0 + 2.5 * v0 + (v0 * v0 / 15.0 - v_l0 * v_l0 / 18.0).max(0.0) + 50.0 * delay,
+            tau_act: rng.range(0.21, 0.49),
+            input_delay: delay,
+            m_min: 1650.0,
+            d_max: 300.0,
+            grade: rng.range(-0.06, 0.06),
+            dist_amp: rng.range(0.0, 200.0),
+            dist_phase: rng.range(0.0, std::f64::consts::TAU),
+            lead_profile: [1.0, 2.0, 3.0][(rng.unit() * 3.0) as usize % 3],
+            brake_t0: rng.range(1.0, 8.0),
+            brake_decel: rng.range(1.0, 9.0),
+            brake_ramp: rng.range(0.2, 2.0),
+            lead_accel: rng.range(0.5, 3.0),
+            lead_hold: rng.range(0.5, 4.0),
+            ..Default::default()
+        };
+        let what = format!("run {i}: {ctrl:?} {veh:?}");
+        let r = simulate_pair::<AccLagSetup, AccVehicleLag>(&ctrl, &veh, 25.0)
+            .unwrap_or_else(|e| panic!("{what}: {e}"));
+        assert_certified_and_safe(&what, &ctrl, &veh, &r);
+    }
+}
+
 #[test]
 fn without_a_lag_the_powertrain_controller_is_dobscc_acc() {
     use dobscc::plants::acc::{AccControllerParams, AccVehicle, AccVehicleParams};

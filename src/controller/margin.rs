@@ -102,12 +102,31 @@ impl<'a, M: ControlAffine<N>, const N: usize> HoldCertificate<'a, M, N> {
             self.d_window,
             self.d_rate,
         );
+        let bounds = self.model.input_bounds();
         move |u_bar: f64| {
-            let seg = segments(Interval::point(u_bar + self.compensation));
+            let applied = applied_input(u_bar, self.compensation, bounds);
+            let seg = segments(Interval::point(applied));
             let h_low = h_after(self.h_start, self.window, seg.hdot_min);
             let psi = add_down(seg.hdot_min, mul_down(self.beta_c, h_low));
             if psi.is_nan() { f64::NEG_INFINITY } else { psi }
         }
+    }
+}
+
+/// The input the plant gets for `u_bar`: `u_bar + k_d d_hat` in the input set, and an end of
+/// the set itself within four ulps of it. At the bottom of the search `(u_min - k_d d_hat) +
+/// k_d d_hat` may round just above u_min; the certificate's bound for the saturated input (full
+/// braking, exact for every true mass) would not recognise it, nor would the plant's
+/// saturation.
+pub fn applied_input(u_bar: f64, compensation: f64, (u_min, u_max): (f64, f64)) -> f64 {
+    let u = (u_bar + compensation).clamp(u_min, u_max);
+    let near = |end: f64| (u - end).abs() <= 4.0 * f64::EPSILON * end.abs();
+    if near(u_min) {
+        u_min
+    } else if near(u_max) {
+        u_max
+    } else {
+        u
     }
 }
 
@@ -458,6 +477,30 @@ fn certified_anchor<F: Fn(f64) -> f64>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The search's lower end `u_min - k_d d_hat` plus the compensation is the saturated input
+    /// itself for every compensation (it rounded 1.8e-12 N above full braking at k_d d_hat =
+    /// 847.22 N, and a certified set was lost there); inputs inside the set are unchanged.
+    #[test]
+    fn the_ends_of_the_search_apply_the_ends_of_the_input_set() {
+        let bounds = (-16186.5, 16186.5);
+        let mut rounded_inward = 0;
+        for i in 0..20_000 {
+            let comp = -3000.0 + 0.3 * i as f64 + 1e-3 * (i as f64).sin();
+            let (lo, hi) = (bounds.0 - comp, bounds.1 - comp);
+            if lo + comp != bounds.0 || hi + comp != bounds.1 {
+                rounded_inward += 1;
+            }
+            assert_eq!(applied_input(lo, comp, bounds), bounds.0, "comp {comp}");
+            assert_eq!(applied_input(hi, comp, bounds), bounds.1, "comp {comp}");
+            let inside = 0.5 * (lo + hi);
+            assert_eq!(applied_input(inside, comp, bounds), inside + comp);
+        }
+        assert!(
+            rounded_inward > 100,
+            "the rounding this guards against: {rounded_inward}"
+        );
+    }
 
     #[test]
     fn search_returns_a_certified_input_nearest_the_preferred_one() {

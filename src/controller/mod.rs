@@ -755,7 +755,7 @@ where
         }
         let u_command = held
             .fallback_command
-            .unwrap_or_else(|| (sol.u + compensation).clamp(u_min, u_max));
+            .unwrap_or_else(|| margin::applied_input(sol.u, compensation, (u_min, u_max)));
         let u = self.applied(u_command);
         let h_e = match c.mode {
             Mode::Scc => lie.h,
