@@ -777,50 +777,105 @@ fn in_class_runs_under_random_step_sequences_stay_certified_and_safe() {
             continue;
         }
         (ctrl.input_delay, veh.input_delay) = (0.0, 0.0);
-        let mut c = AccLagSetup::build(&ctrl).expect("valid controller");
-        let mut plant = AccVehicleLag::start(&veh, 0.0);
-        let outputs = AccVehicleLag::outputs();
-        let read = |p: &AccVehicleLag, name: &str| {
-            (outputs.iter().find(|o| o.name == name).unwrap().get)(p)
+        assert_safe_under_random_steps(runs, &ctrl, &veh, &mut rng);
+        runs += 1;
+    }
+}
+
+/// The same under the harmonic class with a known mass (the hold bound takes d' from the
+/// observer's forecast), with a latency of one sample: the window then starts anywhere in
+/// (0, T_s] after the sample, not at T_s.
+#[test]
+fn harmonic_runs_with_a_known_mass_under_random_steps_and_a_latency_stay_certified_and_safe() {
+    let mut rng = dobscc::model::check::Rng::new(78);
+    for run in 0..12 {
+        let (v0, v_l0) = (rng.range(5.0, 30.0), rng.range(5.0, 30.0));
+        let ctrl = AccLagControllerParams {
+            t_s: [0.01, 0.05, 0.1][run % 3],
+            latency_steps: (run % 2) as f64,
+            v_d: 35.0,
+            m_min: 1650.0,
+            m_max: 1650.0,
+            disturbance_model: 1.0,
+            d_max: 200.0,
+            d_bias_max: 100.0,
+            dd_max: 200.0 * std::f64::consts::TAU,
+            xi_err0_max: 200.0,
+            ..Default::default()
         };
-        let (mut t, mut min_h) = (0.0, f64::INFINITY);
-        while t < 20.0 {
-            let measured = ["v", "z", "v_l", "F"].map(|n| read(&plant, n));
-            let out = c
-                .step(t, &measured)
-                .unwrap_or_else(|e| panic!("run {runs} at t = {t}: {e}"));
-            assert!(
-                out.certified && out.qp_status == dobscc::qp::QpStatus::Solved,
-                "run {runs}: not certified at t = {t}: {ctrl:?} {veh:?}"
-            );
-            // The envelope around the disturbance the nominal mass sees.
-            let (v, f, d) = (measured[0], measured[3], plant.true_disturbance());
-            let a = (f - (veh.f0 + veh.f1 * v + veh.f2 * v * v) + veh.g * d) / veh.m;
-            let a = if v <= 0.0 && a < 0.0 { 0.0 } else { a };
-            let lumped = d + (ctrl.m - veh.m) * a / veh.g;
-            assert!(
-                (lumped - out.d_hat).abs() <= out.e_bound * (1.0 + 1e-9) + 1e-9,
-                "run {runs} at t = {t}: |d~ - d_hat| above e_bound {}",
-                out.e_bound
-            );
-            let dt = ctrl.t_s * rng.range(0.05, 1.0);
-            PlantSetup::advance(&mut plant, t, dt, out.u).unwrap();
-            // The hold keeps h' + beta_c h >= psi over the step that was taken (any part of
-            // the window): h above f(s) = h_cert e^(-beta_c s) + psi / beta_c (1 - e^(-beta_c s)).
-            let decay = (-ctrl.beta_c * dt).exp();
-            let f_end = out.h_cert * decay + out.psi / ctrl.beta_c * (1.0 - decay);
-            let tol = 1e-9 * (1.0 + out.h_cert.abs() + f_end.abs());
+        let veh = AccVehicleLagParams {
+            v0,
+            v_l0,
+            z0: 20.0 + 2.5 * v0 + (v0 * v0 / 15.0 - v_l0 * v_l0 / 18.0).max(0.0),
+            tau_act: rng.range(0.21, 0.49),
+            m_min: 1650.0,
+            d_max: 300.0,
+            grade: rng.range(-0.06, 0.06),
+            dist_amp: rng.range(0.0, 200.0),
+            dist_phase: rng.range(0.0, std::f64::consts::TAU),
+            lead_profile: [1.0, 2.0, 3.0][(rng.unit() * 3.0) as usize % 3],
+            brake_t0: rng.range(1.0, 8.0),
+            brake_decel: rng.range(1.0, 9.0),
+            brake_ramp: rng.range(0.2, 2.0),
+            lead_accel: rng.range(0.5, 3.0),
+            lead_hold: rng.range(0.5, 4.0),
+            ..Default::default()
+        };
+        assert_safe_under_random_steps(run, &ctrl, &veh, &mut rng);
+    }
+}
+
+/// A 20 s run whose master steps anywhere in (0.05, 1] T_s: certified at every sample, the
+/// envelope around the lumped disturbance, every step above its certificate's decay, h >= 0.
+fn assert_safe_under_random_steps(
+    run: usize,
+    ctrl: &AccLagControllerParams,
+    veh: &AccVehicleLagParams,
+    rng: &mut dobscc::model::check::Rng,
+) {
+    let mut c = AccLagSetup::build(ctrl).expect("valid controller");
+    let mut plant = AccVehicleLag::start(veh, 0.0);
+    let outputs = AccVehicleLag::outputs();
+    let read =
+        |p: &AccVehicleLag, name: &str| (outputs.iter().find(|o| o.name == name).unwrap().get)(p);
+    let (mut t, mut min_h) = (0.0, f64::INFINITY);
+    while t < 20.0 {
+        let measured = ["v", "z", "v_l", "F"].map(|n| read(&plant, n));
+        let out = c
+            .step(t, &measured)
+            .unwrap_or_else(|e| panic!("run {run} at t = {t}: {e}"));
+        assert!(
+            out.certified && out.qp_status == dobscc::qp::QpStatus::Solved,
+            "run {run}: not certified at t = {t}: {ctrl:?} {veh:?}"
+        );
+        // The envelope around the disturbance the nominal mass sees.
+        let (v, f, d) = (measured[0], measured[3], plant.true_disturbance());
+        let a = (f - (veh.f0 + veh.f1 * v + veh.f2 * v * v) + veh.g * d) / veh.m;
+        let a = if v <= 0.0 && a < 0.0 { 0.0 } else { a };
+        let lumped = d + (ctrl.m - veh.m) * a / veh.g;
+        assert!(
+            (lumped - out.d_hat).abs() <= out.e_bound * (1.0 + 1e-9) + 1e-9,
+            "run {run} at t = {t}: |d~ - d_hat| above e_bound {}",
+            out.e_bound
+        );
+        let dt = ctrl.t_s * rng.range(0.05, 1.0);
+        PlantSetup::advance(&mut plant, t, dt, out.u).unwrap();
+        // The hold keeps h' + beta_c h >= psi over the step that was taken (any part of the
+        // window): h above f(s) = h_cert e^(-beta_c s) + psi / beta_c (1 - e^(-beta_c s)).
+        let decay = (-ctrl.beta_c * dt).exp();
+        let f_end = out.h_cert * decay + out.psi / ctrl.beta_c * (1.0 - decay);
+        let tol = 1e-9 * (1.0 + out.h_cert.abs() + f_end.abs());
+        if ctrl.latency_steps == 0.0 {
             assert!(
                 read(&plant, "h") >= f_end - tol
                     && read(&plant, "h_min") >= out.h_cert.min(f_end) - tol,
-                "run {runs}: the step from t = {t} fell below its certificate's decay"
+                "run {run}: the step from t = {t} fell below its certificate's decay"
             );
-            min_h = min_h.min(read(&plant, "h_min"));
-            t += dt;
         }
-        assert!(min_h >= 0.0, "run {runs}: min h {min_h}");
-        runs += 1;
+        min_h = min_h.min(read(&plant, "h_min"));
+        t += dt;
     }
+    assert!(min_h >= 0.0, "run {run}: min h {min_h}");
 }
 
 #[test]

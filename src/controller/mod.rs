@@ -1385,12 +1385,18 @@ where
         // by the class alone lets a car held at standstill against a large disturbance drive
         // off in the bound, and refuses every input). Each hold is swept with its own input.
         let d_pre = Interval::around(d_hat, e_bound + c.dd_max * pre).clip(d_class);
-        // d' over each hold: the exosystem's forecast where there is one (hold i after the
-        // sample starts within i T HOLD_TOLERANCE of i T), the whole line (the model's class)
-        // where there is none.
+        // d' over each hold: the exosystem's forecast where there is one, the whole line (the
+        // model's class) where there is none. Hold i after the sample starts within i T
+        // HOLD_TOLERANCE of i T with a dead time (steps of exactly T_s); without one the steps
+        // before the window (the latency's) may be anything in (0, T_s], so anywhere in [0, i T].
+        let start_slack = if c.delay_steps > 0 {
+            c.period * HOLD_TOLERANCE
+        } else {
+            c.period * (1.0 + HOLD_TOLERANCE)
+        };
         let mut forecast = estimate.rate;
         let mut rate_over = |holds: usize, i: usize| match forecast.as_mut() {
-            Some(f) => f.next_hold(hold * holds as f64, c.period * HOLD_TOLERANCE * i as f64),
+            Some(f) => f.next_hold(hold * holds as f64, start_slack * i as f64),
             None => Interval::ENTIRE,
         };
         for j in k..first {
