@@ -15,6 +15,12 @@
 //! the proof's, built here from the model. A certificate that forgets a command in flight,
 //! covers part of a hold, drops a term of the bound or rounds the wrong way fails here,
 //! whatever the thresholds of the build checks.
+//!
+//! The same under the ACC's harmonic class with a known mass, where the bound takes d' from the
+//! observer's forecast: the true bias and harmonic drawn in the class, the estimate within (and
+//! in half the draws on the boundary of) an envelope of random block radii. A forecast that
+//! does not move with the holds or drops its curvature fails here; its error term is held to
+//! the envelope's by the forecast's own tests (src/observer.rs).
 
 mod common;
 use common::{Car, accel};
@@ -22,10 +28,11 @@ use dobscc::contract::DobsccController;
 use dobscc::controller::margin::HoldCertificate;
 use dobscc::controller::{Estimate, HOLD_TOLERANCE};
 use dobscc::interval::Interval;
-use dobscc::model::ControlAffine;
 use dobscc::model::check::Rng;
+use dobscc::model::{ControlAffine, HoldSegment};
+use dobscc::observer::{ErrorEnvelope, Exosystem};
 use dobscc::plants::acc_lag::{
-    AccLagController, AccLagControllerParams, AccLagModel, AccLagSetup, AccLagState,
+    AccLagController, AccLagControllerParams, AccLagModel, AccLagRegion, AccLagSetup, AccLagState,
     PowertrainModel, PowertrainRegion,
 };
 use dobscc::setup::ControllerSetup;
@@ -203,6 +210,8 @@ struct Report {
     with_dead_time: usize,
     violations: Vec<String>,
     min_window_slack: f64,
+    /// Windows whose forecast of d' is narrower than the class's (harmonic draws).
+    narrowed: usize,
 }
 
 /// Sub-steps per hold of the true vehicle (exact lag, Euler for v and z).
@@ -270,7 +279,7 @@ fn check(p: &AccLagControllerParams, period: f64, count: usize, seed: u64) -> Re
     let class = Interval::new(-m.d_max, m.d_max);
     for i in 0..count {
         let dr = draw(m, period, &mut rng);
-        let mut car = dr.car;
+        let car = dr.car;
         let x = vector![0.0, car.v, car.z, car.f];
         let estimate = Interval::around(dr.d_hat, dr.e_bound);
         let pre = hold * dr.in_flight.len() as f64;
@@ -298,72 +307,241 @@ fn check(p: &AccLagControllerParams, period: f64, count: usize, seed: u64) -> Re
         if !(psi.is_finite() && cert.h_start.is_finite() && window_seg.hdot_min.is_finite()) {
             continue;
         }
-        let fail = |what: String| format!("{i} (T {period}): {what} | {car:?}", car = dr.car);
-        let mut t = 0.0;
-        // Over the commands in flight, then over the window.
-        for (j, &len) in dr.lengths.iter().enumerate() {
-            let u = dr.in_flight.get(j).copied().unwrap_or(dr.u);
-            let (h0, seg) = chain.get(j).copied().unwrap_or((cert.h_start, window_seg));
-            let sub = len / SUBSTEPS as f64;
-            let mut previous = None;
-            for k in 0..=SUBSTEPS {
-                let s = k as f64 * sub;
-                let d = (dr.d)(t + s);
-                let h = h_lag(m, dr.m_true, &car, d);
-                let tol = 1e-3 * (1.0 + h.abs());
-                let floor = h0 + s * seg.hdot_min.min(0.0);
-                let r = &seg.reached;
-                let a = true_accel(m, dr.m_true, &car, d);
-                if !(holds(r.v, car.v) && holds(r.force, car.f) && holds(r.accel, a)) {
-                    report.violations.push(fail(format!(
-                        "hold {j} at {s}: v {} F {} a {a} outside {r:?}",
-                        car.v, car.f
-                    )));
-                }
-                if h < floor - tol {
-                    report.violations.push(fail(format!(
-                        "hold {j} at {s}: h_lag {h} below its bound {floor}"
-                    )));
-                }
-                // The controller's h_cert bounds the set up to the window's start.
-                if j < dr.in_flight.len() && h < cert.h_start - tol {
-                    report.violations.push(fail(format!(
-                        "hold {j} at {s}: h_lag {h} below the controller's h_cert {}",
-                        cert.h_start
-                    )));
-                }
-                if j == dr.in_flight.len() {
-                    let decay = (-beta_c * s).exp();
-                    let integrated = h0 * decay + psi / beta_c * (1.0 - decay);
-                    if h < integrated - tol {
-                        report.violations.push(fail(format!(
-                            "window at {s}: h_lag {h} below h' + beta_c h >= psi = {psi}'s {integrated}"
-                        )));
-                    }
-                    // h' + beta_c h - psi by the difference quotient over the sub-step.
-                    if let Some(h_prev) = previous {
-                        let slack = (h - h_prev) / sub + beta_c * h_prev - psi;
-                        report.min_window_slack = report.min_window_slack.min(slack);
-                        if slack < -1e-2 - 1e-3 * psi.abs() {
-                            report.violations.push(fail(format!(
-                                "window at {s}: h_lag' + beta_c h_lag - psi = {slack}"
-                            )));
-                        }
-                    }
-                    previous = Some(h);
-                }
-                if k < SUBSTEPS {
-                    advance(m, &dr, &mut car, u, d, sub);
-                }
-            }
-            t += len;
-        }
+        verify(
+            (m, beta_c, period, i),
+            &dr,
+            &chain,
+            (cert.h_start, window_seg, psi),
+            &mut report,
+        );
         report.holds += 1;
         if !dr.in_flight.is_empty() {
             report.with_dead_time += 1;
         }
     }
     report
+}
+
+/// The ACC's harmonic class with the mass known: the hold bound takes d' from the observer's
+/// forecast. The true disturbance is a bias within 100 kg plus a 1 Hz harmonic within 200 kg
+/// (of any amplitude and phase); the estimate lies within a fresh envelope of random block
+/// radii around it, on the envelope's boundary in half the draws (the forecast's error is then
+/// the largest the envelope allows). The controller forms the estimate and its forecast itself
+/// (`Controller::estimate`); the chain over the commands in flight takes each hold's d' from
+/// the same forecast, as the controller's does. With a dead time the steps are T_s (the
+/// controller refuses others).
+fn check_harmonic(p: &AccLagControllerParams, period: f64, count: usize, seed: u64) -> Report {
+    let (m, beta_c, omega) = (&p.lag_model(), p.beta_c, p.omega);
+    let exo = Exosystem::bias_harmonic(omega);
+    let mut controllers: HashMap<usize, AccLagController> = HashMap::new();
+    let mut rng = Rng::new(seed);
+    let mut report = Report {
+        min_window_slack: f64::INFINITY,
+        ..Default::default()
+    };
+    let hold = period * (1.0 + HOLD_TOLERANCE);
+    let class = Interval::new(-m.d_max, m.d_max);
+    for i in 0..count {
+        let base = draw(m, period, &mut rng);
+        let delay = base.in_flight.len();
+        let lengths = if delay == 0 {
+            base.lengths.clone()
+        } else {
+            (0..=delay)
+                .map(|_| if rng.unit() < 0.5 { hold } else { period })
+                .collect()
+        };
+        // The true exosystem state, then the estimate within the envelope's radii of it.
+        let bias = rng.range(-p.d_bias_max, p.d_bias_max);
+        let amp = if rng.unit() < 0.4 {
+            p.d_max
+        } else {
+            rng.range(0.0, p.d_max)
+        };
+        let phase = rng.range(0.0, std::f64::consts::TAU);
+        let xi = vector![bias, amp * phase.cos(), -omega * amp * phase.sin()];
+        let radii = [rng.range(0.0, 20.0), rng.range(0.0, 60.0)];
+        let on_boundary = rng.unit() < 0.5;
+        let share = |rng: &mut Rng| if on_boundary { 1.0 } else { rng.unit() };
+        // The error all in d' (its largest) in a third of the draws.
+        let dir = match rng.unit() {
+            p if p < 0.33 => {
+                std::f64::consts::FRAC_PI_2 * if rng.unit() < 0.5 { -1.0 } else { 1.0 }
+            }
+            _ => rng.range(0.0, std::f64::consts::TAU),
+        };
+        let harm = radii[1] * share(&mut rng);
+        let e = vector![
+            radii[0] * share(&mut rng) * if rng.unit() < 0.5 { -1.0 } else { 1.0 },
+            harm * dir.cos(),
+            omega * harm * dir.sin()
+        ];
+        let xi_hat = xi - e;
+        let envelope = ErrorEnvelope::<3>::new([radii[0], radii[1], 0.0, 0.0]);
+        let d = move |t: f64| xi[0] + xi[1] * (omega * t).cos() + xi[2] / omega * (omega * t).sin();
+        let mut car = base.car;
+        car.z = (car.z - h_lag(m, base.m_true, &car, d(0.0)) + rng.range(0.0, 5.0)).max(0.0);
+        let d_hat = xi_hat[0] + xi_hat[1];
+        let dr = Draw {
+            car,
+            d: Box::new(d),
+            lengths,
+            d_hat,
+            e_bound: envelope.bound(&exo),
+            ..base
+        };
+        let x = vector![0.0, car.v, car.z, car.f];
+        let c = controllers.entry(delay).or_insert_with(|| {
+            let q = AccLagControllerParams {
+                t_s: period,
+                input_delay: delay as f64 * period,
+                ..*p
+            };
+            AccLagSetup::build(&q).unwrap_or_else(|e| panic!("{q:?}: {e}"))
+        });
+        let DobsccController::BiasHarmonic(c) = c else {
+            panic!("the bias plus harmonic class");
+        };
+        let mut snap = c.snapshot();
+        let count = 100;
+        snap.last = Some((1.0 - period, x, car.v_l, dr.u));
+        snap.count = count;
+        snap.trust.exo_since = 0.0;
+        for (k, &u) in dr.in_flight.iter().enumerate() {
+            snap.commands[(count - delay + k) % snap.commands.len()] = u;
+        }
+        c.restore(&snap).expect("a valid history");
+        let c: &_ = c;
+        let estimate = c.estimate(d_hat, &xi_hat, &envelope);
+        let mut forecast = estimate.rate.expect("a known mass takes the forecast");
+        let around = Interval::around(d_hat, dr.e_bound);
+        let cert = c.hold_certificate(
+            &c.model,
+            (1.0, &x, &car.v_l),
+            c.model.h_lower_given(&x, &car.v_l, around),
+            0.0,
+            &estimate,
+            None,
+        );
+        // The chain over the commands in flight, each hold with its forecast of d'.
+        let pre = hold * delay as f64;
+        let d_pre = Interval::around(d_hat, dr.e_bound + m.dd_max * pre).clip(class);
+        let mut chain = Vec::new();
+        let (mut region, mut h_bound) = (
+            m.region_given(&x, &car.v_l, around),
+            m.h_lower_given(&x, &car.v_l, around),
+        );
+        for (j, &u) in dr.in_flight.iter().enumerate() {
+            let rate = forecast.next_hold(hold, period * HOLD_TOLERANCE * j as f64);
+            let seg = m.hold_segment_given(&region, hold, Interval::point(u), d_pre, rate);
+            chain.push((h_bound, seg));
+            h_bound += hold * seg.hdot_min.min(0.0);
+            region = seg.reached;
+        }
+        let psi = cert.psi(dr.u);
+        let PowertrainRegion::Lag(window_start) = cert.window_start else {
+            panic!("the lag model's certificate");
+        };
+        let window_seg = m.hold_segment_given(
+            &window_start,
+            hold,
+            Interval::point(dr.u),
+            cert.d_window,
+            cert.d_rate,
+        );
+        if !(psi.is_finite() && cert.h_start.is_finite() && window_seg.hdot_min.is_finite()) {
+            continue;
+        }
+        // The forecast narrows the class's rate (it is used, not only carried).
+        if cert.d_rate.width() < 2.0 * m.dd_max {
+            report.narrowed += 1;
+        }
+        verify(
+            (m, beta_c, period, i),
+            &dr,
+            &chain,
+            (cert.h_start, window_seg, psi),
+            &mut report,
+        );
+        report.holds += 1;
+        if delay > 0 {
+            report.with_dead_time += 1;
+        }
+    }
+    report
+}
+
+/// Integrates the true vehicle of `dr` over its commands in flight and the window and checks,
+/// at every sub-step, the chain's bounds and boxes, the controller's `h_start` over the commands
+/// in flight, and over the window the window's bound and what `h' + beta_c h >= psi` integrates
+/// to.
+fn verify(
+    (m, beta_c, period, i): (&AccLagModel, f64, f64, usize),
+    dr: &Draw,
+    chain: &[(f64, HoldSegment<AccLagRegion>)],
+    (h_start, window_seg, psi): (f64, HoldSegment<AccLagRegion>, f64),
+    report: &mut Report,
+) {
+    let fail = |what: String| format!("{i} (T {period}): {what} | {car:?}", car = dr.car);
+    let (mut car, mut t) = (dr.car, 0.0);
+    // Over the commands in flight, then over the window.
+    for (j, &len) in dr.lengths.iter().enumerate() {
+        let u = dr.in_flight.get(j).copied().unwrap_or(dr.u);
+        let (h0, seg) = chain.get(j).copied().unwrap_or((h_start, window_seg));
+        let sub = len / SUBSTEPS as f64;
+        let mut previous = None;
+        for k in 0..=SUBSTEPS {
+            let s = k as f64 * sub;
+            let d = (dr.d)(t + s);
+            let h = h_lag(m, dr.m_true, &car, d);
+            let tol = 1e-3 * (1.0 + h.abs());
+            let floor = h0 + s * seg.hdot_min.min(0.0);
+            let r = &seg.reached;
+            let a = true_accel(m, dr.m_true, &car, d);
+            if !(holds(r.v, car.v) && holds(r.force, car.f) && holds(r.accel, a)) {
+                report.violations.push(fail(format!(
+                    "hold {j} at {s}: v {} F {} a {a} outside {r:?}",
+                    car.v, car.f
+                )));
+            }
+            if h < floor - tol {
+                report.violations.push(fail(format!(
+                    "hold {j} at {s}: h_lag {h} below its bound {floor}"
+                )));
+            }
+            // The controller's h_cert bounds the set up to the window's start.
+            if j < dr.in_flight.len() && h < h_start - tol {
+                report.violations.push(fail(format!(
+                    "hold {j} at {s}: h_lag {h} below the controller's h_cert {}",
+                    h_start
+                )));
+            }
+            if j == dr.in_flight.len() {
+                let decay = (-beta_c * s).exp();
+                let integrated = h0 * decay + psi / beta_c * (1.0 - decay);
+                if h < integrated - tol {
+                    report.violations.push(fail(format!(
+                        "window at {s}: h_lag {h} below h' + beta_c h >= psi = {psi}'s {integrated}"
+                    )));
+                }
+                // h' + beta_c h - psi by the difference quotient over the sub-step.
+                if let Some(h_prev) = previous {
+                    let slack = (h - h_prev) / sub + beta_c * h_prev - psi;
+                    report.min_window_slack = report.min_window_slack.min(slack);
+                    if slack < -1e-2 - 1e-3 * psi.abs() {
+                        report.violations.push(fail(format!(
+                            "window at {s}: h_lag' + beta_c h_lag - psi = {slack}"
+                        )));
+                    }
+                }
+                previous = Some(h);
+            }
+            if k < SUBSTEPS {
+                advance(m, dr, &mut car, u, d, sub);
+            }
+        }
+        t += len;
+    }
 }
 
 /// One step of `dt` of the true vehicle (the lag exactly) and the lead.
@@ -426,6 +604,53 @@ fn the_powertrain_certificate_is_below_every_sampled_hold_with_its_commands_in_f
             );
             // The sampled worst cases come close to the bound: a certificate over part of the
             // holds, or one loose by far, would show here.
+            println!(
+                "{what}: {} holds, min window slack {}",
+                r.holds, r.min_window_slack
+            );
+            assert!(r.min_window_slack < 0.5, "{what}: loose, {r:?}");
+        }
+    }
+}
+
+#[test]
+fn under_the_harmonic_class_with_a_known_mass_the_forecast_certificate_is_below_every_sampled_hold()
+{
+    let known = AccLagControllerParams {
+        m: 1650.0,
+        m_min: 1650.0,
+        m_max: 1650.0,
+        disturbance_model: 1.0,
+        d_max: 200.0,
+        d_bias_max: 100.0,
+        dd_max: 200.0 * std::f64::consts::TAU,
+        xi_err0_max: 200.0,
+        ..Default::default()
+    };
+    let known_lag = AccLagControllerParams {
+        tau_min: 0.3,
+        tau_max: 0.3,
+        ..known
+    };
+    for (k, (name, p)) in [("lag interval", known), ("known lag", known_lag)]
+        .into_iter()
+        .enumerate()
+    {
+        for (j, period) in [0.01, 0.05, 0.1].into_iter().enumerate() {
+            let r = check_harmonic(&p, period, 600, 300 + 10 * k as u64 + j as u64);
+            let what = format!("harmonic, {name}, T_s {period}");
+            assert!(r.holds > 500 && r.with_dead_time > 300, "{what}: {r:?}");
+            assert!(
+                r.violations.is_empty(),
+                "{what}: {} violations, first: {:?}",
+                r.violations.len(),
+                &r.violations[..r.violations.len().min(5)]
+            );
+            assert!(
+                r.narrowed * 2 > r.holds,
+                "{what}: the forecast narrowed {}",
+                r.narrowed
+            );
             println!(
                 "{what}: {} holds, min window slack {}",
                 r.holds, r.min_window_slack

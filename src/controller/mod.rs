@@ -827,8 +827,9 @@ where
 
     /// The observer's estimate at a sample: d_hat, the envelope's bound on |d - d_hat| and, for
     /// a disturbance that follows the exosystem exactly (the harmonic classes), its forecast of
-    /// d' for a model that uses one (a bounded-rate class has none).
-    fn estimate(
+    /// d' for a model that uses one (a bounded-rate class has none). Public so that tests hold
+    /// the certificate to what the controller forms from an estimate and an envelope.
+    pub fn estimate(
         &self,
         d_hat: f64,
         xi_hat: &SVector<f64, Q>,
