@@ -104,29 +104,6 @@ PRESETS = {
                                     " + 50 * input_delay"},
         },
     },
-    # The same class with the mass known (1650 kg): the observer's estimate is the true
-    # disturbance, and the hold bound takes d' from the exosystem's forecast of it.
-    "acc-lag-harmonic-known": {
-        "model": "acc_lag", "modes": ["dobscc-sampled"], "t_end": 25.0, "chunk": 100,
-        "x": "ctrl.T_s", "y": "input_delay",
-        "fixed": {"ctrl.v_d": 35.0, "ctrl.disturbance_model": 1, "ctrl.d_max": 200,
-                  "ctrl.d_bias_max": 100, "ctrl.dd_max": 1256.6370614359173,
-                  "ctrl.xi_err0_max": 200, "plant.d_max": 300, "ctrl.m_min": 1650,
-                  "ctrl.m_max": 1650, "plant.m_min": 1650, "plant.m": 1650},
-        "sample": {
-            "n": 2000, "seed": 8,
-            "choice": {"ctrl.T_s": [0.01, 0.05, 0.1], "input_delay": [0.0, 0.1, 0.2],
-                       "plant.lead_profile": [1, 2, 3]},
-            "uniform": {"plant.tau_act": [0.21, 0.49],
-                        "plant.grade": [-0.06, 0.06], "plant.dist_amp": [0, 200],
-                        "plant.dist_phase": [0, 6.28], "plant.brake_t0": [1, 8],
-                        "plant.brake_decel": [1, 9], "plant.brake_ramp": [0.2, 2],
-                        "plant.lead_accel": [0.5, 3], "plant.lead_hold": [0.5, 4],
-                        "plant.v0": [5, 30], "plant.v_l0": [5, 30]},
-            "derived": {"plant.z0": "20 + 2.5 * v0 + max(v0 * v0 / 15 - v_l0 * v_l0 / 18, 0)"
-                                    " + 50 * input_delay"},
-        },
-    },
     # A model of the registry other than the ACC: the DC motor of docs/own-model.md.
     "dc-motor": {
         "model": "dc_motor", "h_unit": "rad/s", "modes": MODES, "t_end": 1.0, "chunk": 24,
@@ -140,6 +117,17 @@ PRESETS = {
                  "veh.v0": [10, 14, 18, 22, 26, 30]},
     },
 }
+
+# The ACC's harmonic class with the mass known (1650 kg): the observer's estimate is the true
+# disturbance, and the hold bound takes d' from the exosystem's forecast of it. The harmonic
+# preset with the mass fixed and the grade up to the bias bound at 1650 kg (0.06).
+_known = json.loads(json.dumps(PRESETS["acc-lag-harmonic"]))
+_known["fixed"].update({"ctrl.m_min": 1650, "ctrl.m_max": 1650, "plant.m_min": 1650,
+                        "plant.m": 1650})
+_known["sample"]["seed"] = 8
+del _known["sample"]["uniform"]["plant.m"]
+_known["sample"]["uniform"]["plant.grade"] = [-0.06, 0.06]
+PRESETS["acc-lag-harmonic-known"] = _known
 
 
 def scenarios(spec):

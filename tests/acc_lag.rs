@@ -549,33 +549,11 @@ fn a_seeded_sweep_under_the_harmonic_class_with_a_known_mass_is_certified_and_sa
             t_s,
             input_delay: delay,
             v_d: 35.0,
-            m_min: 1650.0,
-            m_max: 1650.0,
-            disturbance_model: 1.0,
-            d_max: 200.0,
-            d_bias_max: 100.0,
-            dd_max: 200.0 * std::f64::consts::TAU,
-            xi_err0_max: 200.0,
-            ..Default::default()
+            ..common::acc_class_known_mass()
         };
         let veh = AccVehicleLagParams {
-            v0,
-            v_l0,
-            z0: 20.0 + 2.5 * v0 + (v0 * v0 / 15.0 - v_l0 * v_l0 / 18.0).max(0.0) + 50.0 * delay,
-            tau_act: rng.range(0.21, 0.49),
             input_delay: delay,
-            m_min: 1650.0,
-            d_max: 300.0,
-            grade: rng.range(-0.06, 0.06),
-            dist_amp: rng.range(0.0, 200.0),
-            dist_phase: rng.range(0.0, std::f64::consts::TAU),
-            lead_profile: [1.0, 2.0, 3.0][(rng.unit() * 3.0) as usize % 3],
-            brake_t0: rng.range(1.0, 8.0),
-            brake_decel: rng.range(1.0, 9.0),
-            brake_ramp: rng.range(0.2, 2.0),
-            lead_accel: rng.range(0.5, 3.0),
-            lead_hold: rng.range(0.5, 4.0),
-            ..Default::default()
+            ..common::acc_class_vehicle(&mut rng, (v0, v_l0), 50.0 * delay)
         };
         let what = format!("run {i}: {ctrl:?} {veh:?}");
         let r = simulate_pair::<AccLagSetup, AccVehicleLag>(&ctrl, &veh, 25.0)
@@ -794,33 +772,9 @@ fn harmonic_runs_with_a_known_mass_under_random_steps_and_a_latency_stay_certifi
             t_s: [0.01, 0.05, 0.1][run % 3],
             latency_steps: (run % 2) as f64,
             v_d: 35.0,
-            m_min: 1650.0,
-            m_max: 1650.0,
-            disturbance_model: 1.0,
-            d_max: 200.0,
-            d_bias_max: 100.0,
-            dd_max: 200.0 * std::f64::consts::TAU,
-            xi_err0_max: 200.0,
-            ..Default::default()
+            ..common::acc_class_known_mass()
         };
-        let veh = AccVehicleLagParams {
-            v0,
-            v_l0,
-            z0: 20.0 + 2.5 * v0 + (v0 * v0 / 15.0 - v_l0 * v_l0 / 18.0).max(0.0),
-            tau_act: rng.range(0.21, 0.49),
-            m_min: 1650.0,
-            d_max: 300.0,
-            grade: rng.range(-0.06, 0.06),
-            dist_amp: rng.range(0.0, 200.0),
-            dist_phase: rng.range(0.0, std::f64::consts::TAU),
-            lead_profile: [1.0, 2.0, 3.0][(rng.unit() * 3.0) as usize % 3],
-            brake_t0: rng.range(1.0, 8.0),
-            brake_decel: rng.range(1.0, 9.0),
-            brake_ramp: rng.range(0.2, 2.0),
-            lead_accel: rng.range(0.5, 3.0),
-            lead_hold: rng.range(0.5, 4.0),
-            ..Default::default()
-        };
+        let veh = common::acc_class_vehicle(&mut rng, (v0, v_l0), 0.0);
         assert_safe_under_random_steps(run, &ctrl, &veh, &mut rng);
     }
 }
@@ -995,12 +949,9 @@ fn behind_a_14_m_s_lead_a_known_lag_costs_the_distance_driven_in_it_under_either
     };
     let harmonic = (
         AccLagControllerParams {
-            disturbance_model: 1.0,
-            d_max: 200.0,
-            d_bias_max: 100.0,
-            dd_max: 200.0 * std::f64::consts::TAU,
-            xi_err0_max: 200.0,
-            ..known
+            tau_min: 0.3,
+            tau_max: 0.3,
+            ..common::acc_class_known_mass()
         },
         AccVehicleLagParams {
             dist_amp: 200.0,

@@ -217,6 +217,23 @@ struct Report {
 /// Sub-steps per hold of the true vehicle (exact lag, Euler for v and z).
 const SUBSTEPS: usize = 400;
 
+/// Gives controller `$c` the history of a sample at t = 1 s of state `$x` (100 samples taken),
+/// the last commands those in flight of draw `$dr` (a macro: the controller's type depends on
+/// its disturbance class).
+macro_rules! with_history {
+    ($c:expr, $period:expr, $x:expr, $v_l:expr, $dr:expr) => {{
+        let mut snap = $c.snapshot();
+        let (count, delay) = (100, $dr.in_flight.len());
+        snap.last = Some((1.0 - $period, *$x, $v_l, $dr.u));
+        snap.count = count;
+        snap.trust.exo_since = 0.0;
+        for (i, &u) in $dr.in_flight.iter().enumerate() {
+            snap.commands[(count - delay + i) % snap.commands.len()] = u;
+        }
+        $c.restore(&snap).expect("a valid history");
+    }};
+}
+
 /// The controllers of one tuning, one per period and dead time (built once each).
 #[derive(Default)]
 struct Controllers(HashMap<(u64, usize), AccLagController>);
@@ -244,16 +261,7 @@ impl Controllers {
         let DobsccController::BoundedRate(c) = c else {
             panic!("the bounded-rate class");
         };
-        // Its history: 100 samples taken, the last `delay` commands the draw's.
-        let mut snap = c.snapshot();
-        let count = 100;
-        snap.last = Some((1.0 - period, *x, v_l, dr.u));
-        snap.count = count;
-        snap.trust.exo_since = 0.0;
-        for (i, &u) in dr.in_flight.iter().enumerate() {
-            snap.commands[(count - delay + i) % snap.commands.len()] = u;
-        }
-        c.restore(&snap).expect("a valid history");
+        with_history!(c, period, x, v_l, dr);
         let c: &'a _ = c;
         let estimate = Interval::around(dr.d_hat, dr.e_bound);
         c.hold_certificate(
@@ -402,15 +410,7 @@ fn check_harmonic(p: &AccLagControllerParams, period: f64, count: usize, seed: u
         let DobsccController::BiasHarmonic(c) = c else {
             panic!("the bias plus harmonic class");
         };
-        let mut snap = c.snapshot();
-        let count = 100;
-        snap.last = Some((1.0 - period, x, car.v_l, dr.u));
-        snap.count = count;
-        snap.trust.exo_since = 0.0;
-        for (k, &u) in dr.in_flight.iter().enumerate() {
-            snap.commands[(count - delay + k) % snap.commands.len()] = u;
-        }
-        c.restore(&snap).expect("a valid history");
+        with_history!(c, period, &x, car.v_l, dr);
         let c: &_ = c;
         let estimate = c.estimate(d_hat, &xi_hat, &envelope);
         let mut forecast = estimate.rate.expect("a known mass takes the forecast");
@@ -616,17 +616,7 @@ fn the_powertrain_certificate_is_below_every_sampled_hold_with_its_commands_in_f
 #[test]
 fn under_the_harmonic_class_with_a_known_mass_the_forecast_certificate_is_below_every_sampled_hold()
 {
-    let known = AccLagControllerParams {
-        m: 1650.0,
-        m_min: 1650.0,
-        m_max: 1650.0,
-        disturbance_model: 1.0,
-        d_max: 200.0,
-        d_bias_max: 100.0,
-        dd_max: 200.0 * std::f64::consts::TAU,
-        xi_err0_max: 200.0,
-        ..Default::default()
-    };
+    let known = common::acc_class_known_mass();
     let known_lag = AccLagControllerParams {
         tau_min: 0.3,
         tau_max: 0.3,

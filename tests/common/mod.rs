@@ -259,3 +259,44 @@ pub fn connected_truck(gap: f64) -> (AccLagControllerParams, AccVehicleLagParams
     };
     (ctrl, veh)
 }
+
+/// The ACC's own disturbance class through a powertrain with the mass known (1650 kg): a bias
+/// within 100 kg plus a 1 Hz harmonic within 200 kg, dd_max its largest rate. The hold bound
+/// then takes d' from the observer's forecast.
+pub fn acc_class_known_mass() -> AccLagControllerParams {
+    AccLagControllerParams {
+        m: 1650.0,
+        m_min: 1650.0,
+        m_max: 1650.0,
+        disturbance_model: 1.0,
+        d_max: 200.0,
+        d_bias_max: 100.0,
+        dd_max: 200.0 * std::f64::consts::TAU,
+        xi_err0_max: 200.0,
+        ..Default::default()
+    }
+}
+
+/// A 1650 kg vehicle of that class from (v0, v_l0) with the starting gap of the seeded sweeps
+/// (`extra` beyond it): lag, a grade within the bias, the harmonic's amplitude and phase, the
+/// lead's profile drawn.
+pub fn acc_class_vehicle(rng: &mut Rng, (v0, v_l0): (f64, f64), extra: f64) -> AccVehicleLagParams {
+    AccVehicleLagParams {
+        v0,
+        v_l0,
+        z0: 20.0 + 2.5 * v0 + (v0 * v0 / 15.0 - v_l0 * v_l0 / 18.0).max(0.0) + extra,
+        tau_act: rng.range(0.21, 0.49),
+        m_min: 1650.0,
+        d_max: 300.0,
+        grade: rng.range(-0.06, 0.06),
+        dist_amp: rng.range(0.0, 200.0),
+        dist_phase: rng.range(0.0, std::f64::consts::TAU),
+        lead_profile: [1.0, 2.0, 3.0][(rng.unit() * 3.0) as usize % 3],
+        brake_t0: rng.range(1.0, 8.0),
+        brake_decel: rng.range(1.0, 9.0),
+        brake_ramp: rng.range(0.2, 2.0),
+        lead_accel: rng.range(0.5, 3.0),
+        lead_hold: rng.range(0.5, 4.0),
+        ..Default::default()
+    }
+}
