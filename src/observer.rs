@@ -29,6 +29,7 @@
 
 use nalgebra::{Complex, DMatrix, RowSVector, SMatrix, SVector};
 
+use crate::interval::Interval;
 use crate::model::{ControlAffine, ObserverGain};
 
 /// Largest number of independently bounded blocks of an exosystem state.
@@ -600,7 +601,6 @@ impl<const Q: usize> ErrorEnvelope<Q> {
             .sum::<f64>()
             * self.log_scale.exp();
         let floor = cm.norm() * self.noise;
-
         // Rounding of the tracked products: a relative 1e-9 and an absolute 1e-12.
         (decaying + floor) * (1.0 + 1e-9) + 1e-12
     }
@@ -646,27 +646,27 @@ impl<const Q: usize> ErrorEnvelope<Q> {
 /// (kept along (7)) within the class radius and within `|W_b xi_hat_b| + r_b`, r_b the
 /// envelope's block radii.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RateForecast<const Q: usize> {
-    exo: Exosystem<Q>,
-    envelope: ErrorEnvelope<Q>,
-    /// `C A exp(A t)` at the nominal start t of the next hold.
-    row: RowSVector<f64, Q>,
+pub struct RateForecast<'a, const Q: usize> {
+    exo: &'a Exosystem<Q>,
+    envelope: &'a ErrorEnvelope<Q>,
+    /// `C A`.
+    rate_row: RowSVector<f64, Q>,
     /// The estimate at the sample.
-    xi_hat: SVector<f64, Q>,
+    xi_hat: &'a SVector<f64, Q>,
     /// `exp(A T)`, one nominal hold.
-    step: SMatrix<f64, Q, Q>,
+    step: &'a SMatrix<f64, Q, Q>,
     /// A bound on `|d''|`.
     curvature: f64,
 }
 
-impl<const Q: usize> RateForecast<Q> {
+impl<'a, const Q: usize> RateForecast<'a, Q> {
     /// The forecast from the estimate `xi_hat` at a sample, its envelope, the class radii of
     /// the blocks and `step = exp(A T)` for the nominal hold T.
     pub fn new(
-        exo: &Exosystem<Q>,
-        step: &SMatrix<f64, Q, Q>,
-        xi_hat: &SVector<f64, Q>,
-        envelope: &ErrorEnvelope<Q>,
+        exo: &'a Exosystem<Q>,
+        step: &'a SMatrix<f64, Q, Q>,
+        xi_hat: &'a SVector<f64, Q>,
+        envelope: &'a ErrorEnvelope<Q>,
         class_radii: &[f64; MAX_BLOCKS],
     ) -> Self {
         let row = exo.c * exo.a;
@@ -683,28 +683,46 @@ impl<const Q: usize> RateForecast<Q> {
             })
             .sum();
         Self {
-            exo: *exo,
-            envelope: *envelope,
-            row,
-            xi_hat: *xi_hat,
-            step: *step,
+            exo,
+            envelope,
+            rate_row: row,
+            xi_hat,
+            step,
             // Rounding of the products (a relative 1e-9, as the envelope's own bounds).
             curvature: curvature * (1.0 + 1e-9),
         }
     }
 
+    /// The holds after the sample, one after another ([`RateHolds::next_hold`]).
+    pub fn holds(&self) -> RateHolds<'_, 'a, Q> {
+        RateHolds {
+            forecast: self,
+            row: self.rate_row,
+        }
+    }
+}
+
+/// A walk through the holds of a [`RateForecast`]: `C A exp(A t)` at the nominal start t of
+/// the next hold.
+pub struct RateHolds<'f, 'a, const Q: usize> {
+    forecast: &'f RateForecast<'a, Q>,
+    row: RowSVector<f64, Q>,
+}
+
+impl<const Q: usize> RateHolds<'_, '_, Q> {
     /// d' over the next hold, which starts within `slack` seconds of its nominal start and
     /// lasts at most `duration`: `C A exp(A t) xi_hat +- (the envelope's bound on C A exp(A t)
-    /// e + curvature (duration + slack))`; the forecast then moves on by one nominal hold.
-    pub fn next_hold(&mut self, duration: f64, slack: f64) -> crate::interval::Interval {
-        let center = (self.row * self.xi_hat)[0];
-        let error = self.envelope.bound_row(&self.exo, &self.row);
+    /// e + curvature (duration + slack))`; the walk then moves on by one nominal hold.
+    pub fn next_hold(&mut self, duration: f64, slack: f64) -> Interval {
+        let f = self.forecast;
+        let center = (self.row * f.xi_hat)[0];
+        let error = f.envelope.bound_row(f.exo, &self.row);
         // The rounding of exp(A T) and of the row carried over the holds: a relative 1e-9 of
         // |row| |xi_hat|.
-        let rounding = 1e-9 * self.row.norm() * self.xi_hat.norm() + 1e-12;
-        let spread = (error + self.curvature * (duration + slack) + rounding) * (1.0 + 1e-12);
-        self.row *= self.step;
-        crate::interval::Interval::new(center - spread, center + spread)
+        let rounding = 1e-9 * self.row.norm() * f.xi_hat.norm() + 1e-12;
+        let spread = (error + f.curvature * (duration + slack) + rounding) * (1.0 + 1e-12);
+        self.row *= *f.step;
+        Interval::new(center - spread, center + spread)
     }
 }
 
@@ -874,11 +892,12 @@ mod tests {
                 env = env.advanced(&exo, &d.f, &d.k, (q, 0.0)).unwrap();
                 xi = d.phi * xi;
             }
-            let mut forecast = RateForecast::new(&exo, &d.phi, &obs.xi_hat, &env, &class);
+            let forecast = RateForecast::new(&exo, &d.phi, &obs.xi_hat, &env, &class);
+            let mut holds = forecast.holds();
             let hold = period * (1.0 + 1e-6);
             for i in 0..60 {
                 let slack = period * 1e-6 * i as f64;
-                let rate = forecast.next_hold(hold, slack);
+                let rate = holds.next_hold(hold, slack);
                 if i == 0 && rate.width() < 0.25 * (2.0 * dd_max) {
                     narrow += 1;
                 }
@@ -918,7 +937,7 @@ mod tests {
                 let xi = xi_hat + vector![0.0, 0.0, sign * omega * r_harm];
                 let forecast = RateForecast::new(&exo, &step, &xi_hat, &env, &class);
                 // At the sample itself (a hold of length 0) the bound is the error alone.
-                let at_sample = forecast.clone().next_hold(0.0, 0.0);
+                let at_sample = forecast.holds().next_hold(0.0, 0.0);
                 let true_rate = xi[2];
                 assert!(
                     at_sample.contains(true_rate),
@@ -934,7 +953,7 @@ mod tests {
                     "r = {r_harm}: the bound reaches {beyond} beyond the worst rate"
                 );
                 // Over the hold the true rate stays inside.
-                let over_hold = forecast.clone().next_hold(period, 0.0);
+                let over_hold = forecast.holds().next_hold(period, 0.0);
                 for k in 0..=8 {
                     let t = k as f64 / 8.0 * period;
                     let (c, s) = ((omega * t).cos(), (omega * t).sin());

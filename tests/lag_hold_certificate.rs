@@ -413,7 +413,8 @@ fn check_harmonic(p: &AccLagControllerParams, period: f64, count: usize, seed: u
         with_history!(c, period, &x, car.v_l, dr);
         let c: &_ = c;
         let estimate = c.estimate(d_hat, &xi_hat, &envelope);
-        let mut forecast = estimate.rate.expect("a known mass takes the forecast");
+        let forecast = estimate.rate.expect("a known mass takes the forecast");
+        let mut holds = forecast.holds();
         let around = Interval::around(d_hat, dr.e_bound);
         let cert = c.hold_certificate(
             &c.model,
@@ -432,7 +433,7 @@ fn check_harmonic(p: &AccLagControllerParams, period: f64, count: usize, seed: u
             m.h_lower_given(&x, &car.v_l, around),
         );
         for (j, &u) in dr.in_flight.iter().enumerate() {
-            let rate = forecast.next_hold(hold, period * HOLD_TOLERANCE * j as f64);
+            let rate = holds.next_hold(hold, period * HOLD_TOLERANCE * j as f64);
             let seg = m.hold_segment_given(&region, hold, Interval::point(u), d_pre, rate);
             chain.push((h_bound, seg));
             h_bound += hold * seg.hdot_min.min(0.0);

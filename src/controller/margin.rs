@@ -102,9 +102,9 @@ impl<'a, M: ControlAffine<N>, const N: usize> HoldCertificate<'a, M, N> {
             self.d_window,
             self.d_rate,
         );
-        let bounds = self.model.input_bounds();
+        let inputs = InputSet::new(self.model.input_bounds());
         move |u_bar: f64| {
-            let applied = applied_input(u_bar, self.compensation, bounds);
+            let applied = inputs.applied(u_bar, self.compensation);
             let seg = segments(Interval::point(applied));
             let h_low = h_after(self.h_start, self.window, seg.hdot_min);
             let psi = add_down(seg.hdot_min, mul_down(self.beta_c, h_low));
@@ -118,15 +118,41 @@ impl<'a, M: ControlAffine<N>, const N: usize> HoldCertificate<'a, M, N> {
 /// k_d d_hat` may round just above u_min; the certificate's bound for the saturated input (full
 /// braking, exact for every true mass) would not recognise it, nor would the plant's
 /// saturation.
-pub fn applied_input(u_bar: f64, compensation: f64, (u_min, u_max): (f64, f64)) -> f64 {
-    let u = (u_bar + compensation).clamp(u_min, u_max);
-    let near = |end: f64| (u - end).abs() <= 4.0 * f64::EPSILON * end.abs();
-    if near(u_min) {
-        u_min
-    } else if near(u_max) {
-        u_max
-    } else {
-        u
+pub fn applied_input(u_bar: f64, compensation: f64, bounds: (f64, f64)) -> f64 {
+    InputSet::new(bounds).applied(u_bar, compensation)
+}
+
+/// The input set with the thresholds within four ulps of its ends, formed once for the
+/// search's many evaluations ([`applied_input`]).
+#[derive(Clone, Copy, Debug)]
+struct InputSet {
+    u_min: f64,
+    u_max: f64,
+    /// Up to here an input is u_min, from here on u_max.
+    to_min: f64,
+    to_max: f64,
+}
+
+impl InputSet {
+    fn new((u_min, u_max): (f64, f64)) -> Self {
+        let ulps = 4.0 * f64::EPSILON;
+        Self {
+            u_min,
+            u_max,
+            to_min: u_min + ulps * u_min.abs(),
+            to_max: u_max - ulps * u_max.abs(),
+        }
+    }
+
+    fn applied(&self, u_bar: f64, compensation: f64) -> f64 {
+        let u = u_bar + compensation;
+        if u <= self.to_min {
+            self.u_min
+        } else if u >= self.to_max {
+            self.u_max
+        } else {
+            u
+        }
     }
 }
 

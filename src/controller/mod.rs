@@ -185,13 +185,13 @@ struct ObserverStep<const Q: usize> {
 /// What the observer knows of the disturbance at a sample: `|d - d_hat| <= e_bound`, and what
 /// its exosystem forecasts of d' (`None`: only the class's `|d'| <= dd_max`).
 #[derive(Clone, Copy, Debug)]
-pub struct Estimate<const Q: usize> {
+pub struct Estimate<'a, const Q: usize> {
     pub d_hat: f64,
     pub e_bound: f64,
-    pub rate: Option<RateForecast<Q>>,
+    pub rate: Option<RateForecast<'a, Q>>,
 }
 
-impl<const Q: usize> Estimate<Q> {
+impl<const Q: usize> Estimate<'_, Q> {
     /// An estimate without a forecast of d'.
     pub fn bounded(d_hat: f64, e_bound: f64) -> Self {
         Self {
@@ -829,12 +829,12 @@ where
     /// a disturbance that follows the exosystem exactly (the harmonic classes), its forecast of
     /// d' for a model that uses one (a bounded-rate class has none). Public so that tests hold
     /// the certificate to what the controller forms from an estimate and an envelope.
-    pub fn estimate(
-        &self,
+    pub fn estimate<'a>(
+        &'a self,
         d_hat: f64,
-        xi_hat: &SVector<f64, Q>,
-        envelope: &ErrorEnvelope<Q>,
-    ) -> Estimate<Q> {
+        xi_hat: &'a SVector<f64, Q>,
+        envelope: &'a ErrorEnvelope<Q>,
+    ) -> Estimate<'a, Q> {
         let exo = &self.observer.exo;
         Estimate {
             d_hat,
@@ -869,7 +869,7 @@ where
         &self,
         (t, x, w): (f64, &SVector<f64, N>, &M::Exo),
         (qp, solved, lie): (&CbfClfQp, crate::qp::QpSolution, &LieDerivatives),
-        (compensation, estimate): (f64, &Estimate<Q>),
+        (compensation, estimate): (f64, &Estimate<'_, Q>),
         carry: Option<CertifiedWindow>,
         kept: (CertifiedSet, bool),
     ) -> SampleResult {
@@ -1102,7 +1102,7 @@ where
         qp: &CbfClfQp,
         sol: &mut crate::qp::QpSolution,
         lie: &LieDerivatives,
-        (h_low, compensation, estimate): (f64, f64, &Estimate<Q>),
+        (h_low, compensation, estimate): (f64, f64, &Estimate<'_, Q>),
         (collision, carry): (Option<&M>, Option<CertifiedWindow>),
         (keeping, same_exo, collided): (CertifiedSet, bool, bool),
     ) -> Certified {
@@ -1357,7 +1357,7 @@ where
         (t, x, w): (f64, &SVector<f64, N>, &M::Exo),
         h: f64,
         compensation: f64,
-        estimate: &Estimate<Q>,
+        estimate: &Estimate<'_, Q>,
         carry: Option<CertifiedWindow>,
     ) -> HoldCertificate<'a, M, N> {
         let (d_hat, e_bound) = (estimate.d_hat, estimate.e_bound);
@@ -1395,7 +1395,7 @@ where
         } else {
             c.period * (1.0 + HOLD_TOLERANCE)
         };
-        let mut forecast = estimate.rate;
+        let mut forecast = estimate.rate.as_ref().map(RateForecast::holds);
         let mut rate_over = |holds: usize, i: usize| match forecast.as_mut() {
             Some(f) => f.next_hold(hold * holds as f64, start_slack * i as f64),
             None => Interval::ENTIRE,

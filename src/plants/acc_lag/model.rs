@@ -215,9 +215,7 @@ impl AccLagModel {
     ) -> HoldShared {
         let lead = self.a_lead_max;
         let class_rate = Interval::new(-self.dd_max, self.dd_max);
-        // With an exactly known mass the observer's lumped disturbance is d, and its forecast
-        // of d' holds for the true one.
-        let rate = if self.m_min == self.m_max {
+        let rate = if self.uses_rate_forecast() {
             d_rate.clip(class_rate)
         } else {
             class_rate
@@ -634,6 +632,8 @@ impl ControlAffine<4> for AccLagModel {
         )
     }
 
+    /// With an exactly known mass the observer's lumped d~ is d, and its forecast of d' holds
+    /// for the true one.
     fn uses_rate_forecast(&self) -> bool {
         self.m_min == self.m_max
     }
@@ -820,7 +820,7 @@ impl ControlAffine<4> for AccLagModel {
         let speed = x[V].abs() + a * period;
         let tau = self.tau_min.max(1e-6);
         let lag_drag = self.f2_lag * speed * speed;
-        let span = match u {
+        let pull = match u {
             Some(u) => {
                 (self.saturated(Interval::point(u)) - Interval::point(x[F])).mag()
                     + self.tau_max * lag_drag
@@ -828,8 +828,8 @@ impl ControlAffine<4> for AccLagModel {
             None => self.force_range().width() + self.tau_max * lag_drag,
         };
         let (f_rate, f_curv) = (
-            span / tau + lag_drag,
-            span / (tau * tau) + lag_drag / tau + 2.0 * self.f2_lag * speed * a,
+            pull / tau + lag_drag,
+            pull / (tau * tau) + lag_drag / tau + 2.0 * self.f2_lag * speed * a,
         );
         let drag_slope = self.f1 + 2.0 * self.f2 * speed;
         let jerk = (f_rate + drag_slope * a + self.g * dd_max) / self.m_min;
