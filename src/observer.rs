@@ -714,6 +714,14 @@ impl<const Q: usize> RateHolds<'_, '_, Q> {
     /// lasts at most `duration`: `C A exp(A t) xi_hat +- (the envelope's bound on C A exp(A t)
     /// e + curvature (duration + slack))`; the walk then moves on by one nominal hold.
     pub fn next_hold(&mut self, duration: f64, slack: f64) -> Interval {
+        self.next_holds(1, duration, slack)
+    }
+
+    /// d' over the next `count` nominal holds taken as one segment of at most `duration`
+    /// (starting within `slack` of its nominal start): the forecast at the segment's start,
+    /// its error, and the curvature over the whole segment; the walk then moves on by `count`
+    /// holds.
+    pub fn next_holds(&mut self, count: usize, duration: f64, slack: f64) -> Interval {
         let f = self.forecast;
         let center = (self.row * f.xi_hat)[0];
         let error = f.envelope.bound_row(f.exo, &self.row);
@@ -721,7 +729,9 @@ impl<const Q: usize> RateHolds<'_, '_, Q> {
         // |row| |xi_hat|.
         let rounding = 1e-9 * self.row.norm() * f.xi_hat.norm() + 1e-12;
         let spread = (error + f.curvature * (duration + slack) + rounding) * (1.0 + 1e-12);
-        self.row *= *f.step;
+        for _ in 0..count {
+            self.row *= *f.step;
+        }
         Interval::new(center - spread, center + spread)
     }
 }

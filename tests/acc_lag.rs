@@ -470,6 +470,17 @@ fn a_measured_force_beyond_the_saturation_is_refused() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("T_s"), "{e}");
+    // The bound over the commands in flight takes every hold to last T_s within the step
+    // tolerance: a step just beyond it either way is refused, one inside it is taken.
+    for (dt, taken) in [(0.01 * (1.0 + 2e-6), false), (0.01 * (1.0 - 2e-6), false)]
+        .into_iter()
+        .chain([(0.01 * (1.0 + 0.5e-6), true), (0.01 * (1.0 - 0.5e-6), true)])
+    {
+        let mut c = AccLagSetup::build(&p).unwrap();
+        c.step(0.0, &[20.0, 100.0, 14.0, 200.0]).unwrap();
+        let r = c.step(dt, &[20.0, 100.0, 14.0, 200.0]);
+        assert_eq!(r.is_ok(), taken, "a step of {dt} s: {:?}", r.err());
+    }
 }
 
 #[test]

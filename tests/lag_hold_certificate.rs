@@ -6,7 +6,8 @@
 //! extreme accelerations, and every hold up to `T_s (1 + 1e-6)` long. The true vehicle is
 //! integrated finely and, at every sub-step:
 //! - over the commands in flight, h_lag stays above the chain's bound and the state inside each
-//!   hold's reached box;
+//!   hold's reached box, and where the window starts the state lies in the region the
+//!   controller's own bound over them gives (`ControlAffine::decided_holds`);
 //! - over the window, h_lag stays above the window's hold bound `h_start + s min(I, 0)` and above
 //!   what `h' + beta_c h >= psi(u)` integrates to.
 //!
@@ -176,11 +177,14 @@ fn draw(m: &AccLagModel, period: f64, rng: &mut Rng) -> Draw {
     let in_flight: Vec<f64> = (0..delay_steps).map(|_| command(rng)).collect();
     let u = command(rng);
     let longest = period * (1.0 + HOLD_TOLERANCE);
+    // Without a dead time a step may be shorter than T_s; with one the controller refuses any
+    // step but T_s within HOLD_TOLERANCE (tests/acc_lag.rs), so its shortest is drawn there.
     let lengths = (0..=delay_steps)
         .map(|_| match rng.unit() {
             p if p < 0.6 => longest,
             p if p < 0.8 => period,
-            _ => rng.range(0.5, 1.0) * period,
+            _ if delay_steps == 0 => rng.range(0.5, 1.0) * period,
+            _ => period * (1.0 - HOLD_TOLERANCE),
         })
         .collect();
     let lumped = d(0.0) + (m.m - m_true) * accel(m, m_true, &car, d(0.0)) / m.g;
@@ -319,7 +323,7 @@ fn check(p: &AccLagControllerParams, period: f64, count: usize, seed: u64) -> Re
             (m, beta_c, period, i),
             &dr,
             &chain,
-            (cert.h_start, window_seg, psi),
+            (cert.h_start, window_start, window_seg, psi),
             &mut report,
         );
         report.holds += 1;
@@ -461,7 +465,7 @@ fn check_harmonic(p: &AccLagControllerParams, period: f64, count: usize, seed: u
             (m, beta_c, period, i),
             &dr,
             &chain,
-            (cert.h_start, window_seg, psi),
+            (cert.h_start, window_start, window_seg, psi),
             &mut report,
         );
         report.holds += 1;
@@ -480,7 +484,7 @@ fn verify(
     (m, beta_c, period, i): (&AccLagModel, f64, f64, usize),
     dr: &Draw,
     chain: &[(f64, HoldSegment<AccLagRegion>)],
-    (h_start, window_seg, psi): (f64, HoldSegment<AccLagRegion>, f64),
+    (h_start, window_start, window_seg, psi): (f64, AccLagRegion, HoldSegment<AccLagRegion>, f64),
     report: &mut Report,
 ) {
     let fail = |what: String| format!("{i} (T {period}): {what} | {car:?}", car = dr.car);
@@ -515,6 +519,18 @@ fn verify(
                 report.violations.push(fail(format!(
                     "hold {j} at {s}: h_lag {h} below the controller's h_cert {}",
                     h_start
+                )));
+            }
+            // The controller's own bound over the commands in flight: the state where the
+            // window starts lies in the region it starts from.
+            let r = &window_start;
+            if j == dr.in_flight.len()
+                && k == 0
+                && !(holds(r.v, car.v) && holds(r.force, car.f) && holds(r.accel, a))
+            {
+                report.violations.push(fail(format!(
+                    "window start: v {} F {} a {a} outside the controller's {r:?}",
+                    car.v, car.f
                 )));
             }
             if j == dr.in_flight.len() {

@@ -25,7 +25,7 @@
 //! input is checked, not assumed.
 
 use crate::interval::{Interval, add_down, mul_down};
-use crate::model::ControlAffine;
+use crate::model::{ControlAffine, DecidedHold, h_after};
 use nalgebra::SVector;
 
 /// The hold certificate psi of one sample.
@@ -74,16 +74,16 @@ impl<'a, M: ControlAffine<N>, const N: usize> HoldCertificate<'a, M, N> {
         }
     }
 
-    /// The window starts only after `duration` under inputs already decided (in `u`, with the
-    /// disturbance in `d` and its rate in `d_rate`): swept once, whatever input the search then
-    /// tries.
-    pub fn after_decided(self, duration: f64, u: Interval, d: Interval, d_rate: Interval) -> Self {
-        let seg = self
-            .model
-            .hold_segment_given(&self.window_start, duration, u, d, d_rate);
+    /// The window starts only after `holds` under inputs already decided (with the
+    /// disturbance in `d`): bounded once ([`ControlAffine::decided_holds`]), whatever input the
+    /// search then tries.
+    pub fn after_decided(self, holds: &[DecidedHold], d: Interval) -> Self {
+        let (window_start, h_start) =
+            self.model
+                .decided_holds(&self.window_start, self.h_start, holds, d);
         Self {
-            window_start: seg.reached,
-            h_start: h_after(self.h_start, duration, seg.hdot_min),
+            window_start,
+            h_start,
             ..self
         }
     }
@@ -154,12 +154,6 @@ impl InputSet {
             u
         }
     }
-}
-
-/// A lower bound on h after `duration` from `h0` with `h' >= hdot_min`: `h0 + duration
-/// min(hdot_min, 0)`, rounded down.
-fn h_after(h0: f64, duration: f64, hdot_min: f64) -> f64 {
-    add_down(h0, mul_down(duration, hdot_min.min(0.0)))
 }
 
 /// Where the search ended.
@@ -283,6 +277,19 @@ pub fn feasible_input(
     hi: f64,
     hint: Option<BoundaryHint>,
 ) -> Found {
+    feasible_input_within(psi, preferred, lo, hi, hint, BOUNDARY_TOL)
+}
+
+/// [`feasible_input`] with the boundary found to within `tolerance (hi - lo)` instead of
+/// [`BOUNDARY_TOL`] ([`crate::model::ControlAffine::boundary_tolerance`]).
+pub fn feasible_input_within(
+    psi: impl Fn(f64) -> f64,
+    preferred: f64,
+    lo: f64,
+    hi: f64,
+    hint: Option<BoundaryHint>,
+    tolerance: f64,
+) -> Found {
     let mut probe = Probe {
         psi,
         evaluations: 0,
@@ -305,7 +312,7 @@ pub fn feasible_input(
             &probe,
         );
     }
-    let tol = BOUNDARY_TOL * (hi - lo).max(preferred.abs()).max(f64::MIN_POSITIVE);
+    let tol = tolerance * (hi - lo).max(preferred.abs()).max(f64::MIN_POSITIVE);
     // The bracket: an uncertified end (`bad`, between preferred and `good`, nearest `good`) and
     // the certified end nearest to preferred found so far.
     let mut bad = (preferred, f_pref);

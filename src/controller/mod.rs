@@ -7,14 +7,14 @@ pub mod margin;
 use nalgebra::{Complex, SVector};
 
 use crate::interval::Interval;
-use crate::model::{ControlAffine, LieDerivatives, ObserverGain};
+use crate::model::{ControlAffine, DecidedHold, LieDerivatives, ObserverGain};
 use crate::observer::{
     DisturbanceObserver, ErrorEnvelope, Exosystem, MAX_BLOCKS, ObserverDesign, ObserverError,
     RateForecast,
 };
 use crate::qp::exact::ExactSolver;
 use crate::qp::{CbfClfQp, QpSolver, QpStatus};
-use margin::{BoundaryHint, HoldCertificate, Search, feasible_input};
+use margin::{BOUNDARY_TOL, BoundaryHint, HoldCertificate, Search, feasible_input_within};
 
 /// Which controller runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -1114,6 +1114,7 @@ where
             qp.u_ref.clamp(qp.u_lo, qp.u_hi)
         };
         let (d_hat, e_bound) = (estimate.d_hat, estimate.e_bound);
+        let tolerance = self.model.boundary_tolerance().unwrap_or(BOUNDARY_TOL);
         let carry_h = carry.filter(|w| w.set == CertifiedSet::Barrier);
         let h_cert = self.hold_certificate(
             &self.model,
@@ -1172,7 +1173,8 @@ where
         };
         let mut best = None;
         if h_window >= 0.0 || collision.is_none() {
-            let found = feasible_input(&psi_h, preferred, qp.u_lo, qp.u_hi, self.hint);
+            let found =
+                feasible_input_within(&psi_h, preferred, qp.u_lo, qp.u_hi, self.hint, tolerance);
             let u = match found.search {
                 Search::Preferred => Some(preferred),
                 Search::Boundary(u) => {
@@ -1218,7 +1220,7 @@ where
             let responding = preferred.clamp(lo, hi);
             // The input nearest the response's that certifies psi, spending at most its budget.
             let within = |psi: &dyn Fn(f64) -> f64| {
-                let found = feasible_input(psi, responding, lo, hi, None);
+                let found = feasible_input_within(psi, responding, lo, hi, None, tolerance);
                 match found.search {
                     Search::Preferred => Some((responding, found.psi)),
                     Search::Boundary(u) => Some((u, found.psi)),
@@ -1273,7 +1275,8 @@ where
                         }
                     };
                 }
-                let found = feasible_input(&psi_c, responding, qp.u_lo, qp.u_hi, None);
+                let found =
+                    feasible_input_within(&psi_c, responding, qp.u_lo, qp.u_hi, None, tolerance);
                 if let Search::Preferred | Search::Boundary(_) = found.search {
                     let u = match found.search {
                         Search::Boundary(u) => u,
@@ -1397,23 +1400,37 @@ where
         };
         let mut forecast = estimate.rate.as_ref().map(RateForecast::holds);
         let mut rate_over = |holds: usize, i: usize| match forecast.as_mut() {
-            Some(f) => f.next_hold(hold * holds as f64, start_slack * i as f64),
+            Some(f) => f.next_holds(holds, hold * holds as f64, start_slack * i as f64),
             None => Interval::ENTIRE,
         };
-        for j in k..first {
-            // Before the first command reaches the plant: its resting input.
-            let u = self
-                .applied_over(j)
-                .map(Interval::point)
-                .unwrap_or_else(|| match model.resting_input(x) {
-                    Some(u) => Interval::point(u),
-                    None => {
-                        let (lo, hi) = model.input_bounds();
-                        Interval::new(lo, hi)
-                    }
-                });
-            let d_rate = rate_over(1, j - k);
-            cert = cert.after_decided(hold, u, d_pre, d_rate);
+        if first > k {
+            // With a dead time a step is refused unless it is T_s within HOLD_TOLERANCE.
+            let shortest = if c.delay_steps > 0 {
+                c.period * (1.0 - HOLD_TOLERANCE)
+            } else {
+                0.0
+            };
+            let mut decided = [DecidedHold {
+                duration: hold,
+                shortest,
+                u: Interval::ENTIRE,
+                d_rate: Interval::ENTIRE,
+            }; MAX_LATENCY + MAX_DELAY_STEPS];
+            for (i, j) in (k..first).enumerate() {
+                // Before the first command reaches the plant: its resting input.
+                decided[i].u = self
+                    .applied_over(j)
+                    .map(Interval::point)
+                    .unwrap_or_else(|| match model.resting_input(x) {
+                        Some(u) => Interval::point(u),
+                        None => {
+                            let (lo, hi) = model.input_bounds();
+                            Interval::new(lo, hi)
+                        }
+                    });
+                decided[i].d_rate = rate_over(1, i);
+            }
+            cert = cert.after_decided(&decided[..first - k], d_pre);
         }
         cert.d_rate = rate_over(len, first - k);
         cert.start_time = t + pre;

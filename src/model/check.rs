@@ -210,7 +210,13 @@ where
             hd.d_window,
         );
         if let Some((lo, hi)) = hd.decided {
-            cert = cert.after_decided(hd.pre, Interval::new(lo, hi), hd.d_window, Interval::ENTIRE);
+            let hold = crate::model::DecidedHold {
+                duration: hd.pre,
+                shortest: 0.0,
+                u: Interval::new(lo, hi),
+                d_rate: Interval::ENTIRE,
+            };
+            cert = cert.after_decided(&[hold], hd.d_window);
         }
         let psi = cert.psi(hd.u);
         if !psi.is_finite() {

@@ -9,7 +9,7 @@ pub mod derived;
 
 use nalgebra::{SMatrix, SVector};
 
-use crate::interval::Interval;
+use crate::interval::{Interval, add_down, mul_down};
 
 /// Lie derivatives of `h` and `V` at one state (Section III).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -121,6 +121,34 @@ pub trait ControlAffine<const N: usize> {
         _d_rate: Interval,
     ) -> impl Fn(Interval) -> HoldSegment<Self::Region> + 'a {
         self.hold_segments(start, duration, d)
+    }
+
+    /// How closely the certificate's search finds the boundary of the certified inputs, as a
+    /// fraction of the input range; `None`: 2.5e-11 (0.45 mN over the ACC's 18 kN, where psi
+    /// is smooth and the secant converges in a few steps). A model whose psi jumps with the
+    /// input (a gate in its bound) pays about one evaluation per halving of the bracket there.
+    fn boundary_tolerance(&self) -> Option<f64> {
+        None
+    }
+
+    /// The holds between a sample and its window, under inputs already decided (the latency's
+    /// and the dead time's commands in flight, `holds` in their order): from anywhere in
+    /// `start` with h at least `h_start`, a region containing the state where the window
+    /// starts, and a lower bound on h there (rounded down). The default bounds each hold with
+    /// [`ControlAffine::hold_segment_given`] and starts the next from its region, one segment
+    /// per hold; a model may bound them together at a cost that does not grow with their
+    /// number (an actuator lag whose state follows the known commands).
+    fn decided_holds(
+        &self,
+        start: &Self::Region,
+        h_start: f64,
+        holds: &[DecidedHold],
+        d: Interval,
+    ) -> (Self::Region, f64) {
+        holds.iter().fold((*start, h_start), |(region, h), hold| {
+            let seg = self.hold_segment_given(&region, hold.duration, hold.u, d, hold.d_rate);
+            (seg.reached, h_after(h, hold.duration, seg.hdot_min))
+        })
     }
 
     /// False when the measured states contradict the model's response to the input the plant
@@ -320,6 +348,26 @@ pub trait ControlAffine<const N: usize> {
 pub trait ObserverGain<const N: usize, const Q: usize> {
     fn r(&self, x: &SVector<f64, N>) -> SVector<f64, Q>;
     fn s(&self, x: &SVector<f64, N>) -> SMatrix<f64, Q, N>;
+}
+
+/// One hold before the window under an input already decided ([`ControlAffine::decided_holds`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DecidedHold {
+    /// How long it lasts at most (s).
+    pub duration: f64,
+    /// How long it lasts at least (s): a sample period within the step tolerance where the
+    /// controller refuses other steps (a dead time), 0 where a step may be any length.
+    pub shortest: f64,
+    /// What the plant applies over it.
+    pub u: Interval,
+    /// Where d' lies over it ([`ControlAffine::hold_segment_given`]).
+    pub d_rate: Interval,
+}
+
+/// A lower bound on h after `duration` from `h0` with `h' >= hdot_min`: `h0 + duration
+/// min(hdot_min, 0)`, rounded down.
+pub fn h_after(h0: f64, duration: f64, hdot_min: f64) -> f64 {
+    add_down(h0, mul_down(duration, hdot_min.min(0.0)))
 }
 
 /// What [`ControlAffine::hold_segment`] returns.

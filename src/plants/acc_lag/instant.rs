@@ -7,7 +7,7 @@ use nalgebra::{SVector, vector};
 
 use super::model::{AccLagModel, AccLagRegion, AccLagState};
 use crate::interval::Interval;
-use crate::model::{ControlAffine, HoldSegment};
+use crate::model::{ControlAffine, DecidedHold, HoldSegment, h_after};
 use crate::plants::acc::{AccModel, AccRegion, AccState};
 
 /// The powertrain model the controller uses.
@@ -133,6 +133,29 @@ impl ControlAffine<4> for PowertrainModel {
         d_rate: Interval,
     ) -> HoldSegment<PowertrainRegion> {
         self.hold_segments_given(start, duration, d, d_rate)(u)
+    }
+    /// The lag's resolution; the ACC's without a lag (DobsccAccLag is then DobsccAcc).
+    fn boundary_tolerance(&self) -> Option<f64> {
+        on!(self, m => m.boundary_tolerance(), m.boundary_tolerance())
+    }
+    /// The lag's own bound over the commands in flight; one segment per hold without a lag.
+    fn decided_holds(
+        &self,
+        start: &PowertrainRegion,
+        h_start: f64,
+        holds: &[DecidedHold],
+        d: Interval,
+    ) -> (PowertrainRegion, f64) {
+        match (self, start) {
+            (Self::Lag(m), PowertrainRegion::Lag(r)) => {
+                let (r, h) = m.in_flight(r, h_start, holds, d);
+                (PowertrainRegion::Lag(r), h)
+            }
+            _ => holds.iter().fold((*start, h_start), |(region, h), hold| {
+                let seg = self.hold_segment_given(&region, hold.duration, hold.u, d, hold.d_rate);
+                (seg.reached, h_after(h, hold.duration, seg.hdot_min))
+            }),
+        }
     }
     fn uses_rate_forecast(&self) -> bool {
         on!(self, m => m.uses_rate_forecast(), m.uses_rate_forecast())

@@ -33,8 +33,8 @@
 use nalgebra::{Vector4, vector};
 
 use crate::elementary;
-use crate::interval::{Interval, add_down, add_up, mul_up};
-use crate::model::{ControlAffine, HoldSegment};
+use crate::interval::{Interval, add_down, add_up, mul_down, mul_up};
+use crate::model::{ControlAffine, DecidedHold, HoldSegment, h_after};
 use crate::plants::acc::response::{Approach, Response, new_lead};
 
 pub type AccLagState = Vector4<f64>;
@@ -169,6 +169,12 @@ impl AccLagModel {
             self.c_a * self.m_max * self.g,
         );
         Interval::new(u.lo.clamp(lo_d, lo_a), u.hi.clamp(hi_d, hi_a))
+    }
+
+    /// Whether no true mass saturates a command in `u` (`sat(u) = u` for every mass).
+    #[inline]
+    fn saturates_none(&self, u: Interval) -> bool {
+        -self.c_d * self.m_min * self.g <= u.lo && u.hi <= self.c_a * self.m_min * self.g
     }
 
     /// `(sat(u) - F_0) / m_true` over the true masses (sat depends on the mass): the extremes lie
@@ -632,6 +638,23 @@ impl ControlAffine<4> for AccLagModel {
         )
     }
 
+    /// [`BOUNDARY_TOLERANCE`]: psi jumps where the box of a first reaches above 0 (the
+    /// reaction term's a+), and the search halves its bracket there.
+    fn boundary_tolerance(&self) -> Option<f64> {
+        Some(BOUNDARY_TOLERANCE)
+    }
+
+    /// The commands in flight followed through the lag ([`AccLagModel::in_flight`]).
+    fn decided_holds(
+        &self,
+        start: &AccLagRegion,
+        h_start: f64,
+        holds: &[DecidedHold],
+        d: Interval,
+    ) -> (AccLagRegion, f64) {
+        self.in_flight(start, h_start, holds, d)
+    }
+
     /// With an exactly known mass the observer's lumped d~ is d, and its forecast of d' holds
     /// for the true one.
     fn uses_rate_forecast(&self) -> bool {
@@ -869,18 +892,9 @@ impl AccLagModel {
         // (sat(u) - F_0) / m_true, with the mass that saturates and the one that divides tied.
         let pull_0 = self.pull_over_masses(u, shifted(start.force));
         let dist_rate = shared.dist_rate;
-        let slope =
-            |v: Interval| Interval::new(self.f1, self.f1) + v.max_with(0.0).scale(2.0 * self.f2);
+        let slope = |v: Interval| self.drag_slope(v);
         // Speeds first from the physical accelerations, then the observed one carried along:
         // `a(t) = a_0 + (F(t) - F_0) / m_true + int (g d' - F_r' v') / m_true`.
-        // At v = 0 the brakes may hold the car: v' = 0 with any a <= 0.
-        let speed_rate = |v: Interval, accel: Interval| {
-            if v.lo <= 0.0 {
-                accel.hull(Interval::point(0.0))
-            } else {
-                accel
-            }
-        };
         let physical = self.physical_accel(crude, force, inv_m);
         let drift = (dist_rate - slope(crude) * speed_rate(crude, physical)) * inv_m;
         let accel = (start.accel
@@ -892,6 +906,60 @@ impl AccLagModel {
             .sweep(speed_rate(crude, accel), duration)
             .max_with(0.0)
             .clip(crude);
+        // Under a constant command sat(u) - F(t) lies between (1 - reach) and 1 times sat(u) -
+        // F_0: F moves towards the target, by at most the fraction `reach` of the way. (With
+        // the lag's drag the target moves, and a command that varies within u moves it too:
+        // the box of F instead.)
+        let pull_base = if self.f2_lag == 0.0 && u.lo == u.hi {
+            pull_0 * Interval::new(1.0 - reach, 1.0)
+        } else {
+            self.pull_over_masses(u, shifted(force))
+        };
+        let hdot_min = self.h_lag_rate(
+            &HoldBox {
+                v,
+                force,
+                accel,
+                crude,
+                offset,
+                pull: pull_base,
+            },
+            u,
+            shared,
+        );
+        HoldSegment {
+            hdot_min,
+            reached: AccLagRegion {
+                v,
+                force,
+                accel,
+                v_l: shared.v_l,
+            },
+        }
+    }
+
+    /// `F_r'(v) = f1 + 2 f2 v` over a box of speeds (v >= 0).
+    #[inline]
+    fn drag_slope(&self, v: Interval) -> Interval {
+        Interval::new(self.f1, self.f1) + v.max_with(0.0).scale(2.0 * self.f2)
+    }
+
+    /// A lower bound on h_lag' over a hold whose states lie in `b`, under a command in `u` (it
+    /// may vary within u over the hold) and what the hold shares ([`HoldShared`]): the
+    /// derivative of [`ControlAffine::hold_segment`]'s docs, bounded over the box.
+    #[inline(always)]
+    fn h_lag_rate(&self, b: &HoldBox, u: Interval, shared: &HoldShared) -> f64 {
+        let HoldBox {
+            v,
+            force,
+            accel,
+            crude,
+            offset,
+            pull: pull_base,
+        } = *b;
+        let (inv_m, dist_rate) = (shared.inv_m, shared.dist_rate);
+        let slope = |v: Interval| self.drag_slope(v);
+        let shifted = |x: Interval| if self.f2_lag == 0.0 { x } else { x + offset };
         let v_rate = speed_rate(v, accel);
         let lag_ratio = Interval::new(
             1.0,
@@ -901,14 +969,6 @@ impl AccLagModel {
                 f64::INFINITY
             },
         );
-        // sat(u) - F(t) lies between (1 - reach) and 1 times sat(u) - F_0: F moves towards the
-        // target, by at most the fraction `reach` of the way.
-        // (With the lag's drag the target moves: the box of F instead.)
-        let pull_base = if self.f2_lag == 0.0 {
-            pull_0 * Interval::new(1.0 - reach, 1.0)
-        } else {
-            self.pull_over_masses(u, shifted(force))
-        };
         let pull = pull_base * lag_ratio;
         let drift = ((dist_rate - slope(v) * v_rate) * inv_m).scale(self.tau_max);
         let tau_rate = pull + drift;
@@ -1016,23 +1076,203 @@ impl AccLagModel {
         } else {
             hdot
         };
-        HoldSegment {
-            // Full braking keeps h_lag' >= 0 at every state of the class's domain
-            // ([`AccLagModel::brakes_fully`]): the box's bound, loose by its width, is then
-            // replaced by that pointwise one.
-            hdot_min: if self.brakes_fully(u, crude, accel) {
-                hdot.max(0.0)
-            } else {
-                hdot
-            },
-            reached: AccLagRegion {
-                v,
-                force,
-                accel,
-                v_l: shared.v_l,
-            },
+        // Full braking keeps h_lag' >= 0 at every state of the class's domain
+        // ([`AccLagModel::brakes_fully`]): the box's bound, loose by its width, is then replaced
+        // by that pointwise one.
+        if self.brakes_fully(u, crude, accel) {
+            hdot.max(0.0)
+        } else {
+            hdot
         }
     }
+}
+
+impl AccLagModel {
+    /// [`ControlAffine::decided_holds`] for the powertrain: the commands in flight are known, so
+    /// the delivered force is followed hold by hold through the lag (its box at each hold's end,
+    /// exact for an interval of lags and masses up to rounding: `F_1 = F_0 + r (sat(u) - F_0)`,
+    /// `r = 1 - exp(-T / tau)`, is monotone in F_0 and sat(u) and linear in r), together with
+    /// the pull `(sat(u) - F) / m_true` over each hold. h_lag' is bounded over
+    /// [`IN_FLIGHT_BLOCKS`] blocks of consecutive holds, each over the box of its states: the
+    /// acceleration anchored at the sample, `a(t) = a_k + (F(t) - F_k) / m_true + int (g d' -
+    /// F_r' v') / m_true`, the speeds swept from block to block. The region the window starts
+    /// from holds the force and the acceleration at the window's start, not over the holds
+    /// before it. A few holds (at most one per block) are bounded one segment each.
+    pub(super) fn in_flight(
+        &self,
+        start: &AccLagRegion,
+        h_start: f64,
+        holds: &[DecidedHold],
+        d: Interval,
+    ) -> (AccLagRegion, f64) {
+        if holds.len() <= IN_FLIGHT_BLOCKS {
+            return holds.iter().fold((*start, h_start), |(region, h), hold| {
+                let shared = self.hold_shared(&region, hold.duration, d, hold.d_rate);
+                let seg = self.segment(&region, hold.duration, hold.u, &shared);
+                (seg.reached, h_after(h, hold.duration, seg.hdot_min))
+            });
+        }
+        let inv_m = self.inverse_mass();
+        let (f_k, a_k) = (start.force, start.accel);
+        let mut region = *start;
+        let mut drift_before = Interval::point(0.0);
+        let mut h = h_start;
+        let mut reach = LagReach::default();
+        let n = holds.len();
+        for b in 0..IN_FLIGHT_BLOCKS {
+            let block = &holds[n * b / IN_FLIGHT_BLOCKS..n * (b + 1) / IN_FLIGHT_BLOCKS];
+            let duration: f64 = block.iter().map(|hold| hold.duration).sum();
+            let d_rate = block
+                .iter()
+                .skip(1)
+                .fold(block[0].d_rate, |r, hold| r.hull(hold.d_rate));
+            let shared = self.hold_shared(&region, duration, d, d_rate);
+            let crude = region
+                .v
+                .sweep(Interval::new(-shared.a_bound, shared.a_bound), duration)
+                .max_with(0.0);
+            let offset = self.lag_drag(crude);
+            let shifted = |x: Interval| if self.f2_lag == 0.0 { x } else { x + offset };
+            let envelope = self.force_envelope(offset);
+            let (mut force_end, mut force) = (region.force, region.force);
+            // The pull over the holds: where no mass saturates the command, `u - F` over the
+            // holds divided by the masses at the end (the same hull, one division).
+            let mut pull: Option<Interval> = None;
+            let mut unsaturated: Option<Interval> = None;
+            let mut u_all = block[0].u;
+            for hold in block {
+                let target = if self.f2_lag == 0.0 {
+                    self.saturated(hold.u)
+                } else {
+                    self.saturated(hold.u) - offset
+                };
+                let r = reach.over(self, hold.shortest, hold.duration);
+                let next = lag_step(force_end, target, r).clip(envelope);
+                let over = shifted(force_end.hull(next));
+                if self.saturates_none(hold.u) {
+                    let gap = hold.u - over;
+                    unsaturated = Some(unsaturated.map_or(gap, |g| g.hull(gap)));
+                } else {
+                    let p = self.pull_over_masses(hold.u, over);
+                    pull = Some(pull.map_or(p, |q| q.hull(p)));
+                }
+                u_all = u_all.hull(hold.u);
+                force = force.hull(next);
+                force_end = next;
+            }
+            let over_masses = |gap: Interval| gap.div_pos(self.m_min).hull(gap.div_pos(self.m_max));
+            let pull = match (pull, unsaturated.map(over_masses)) {
+                (Some(p), Some(q)) => p.hull(q),
+                (Some(p), None) | (None, Some(p)) => p,
+                (None, None) => continue,
+            };
+            let u = u_all;
+            let physical = self.physical_accel(crude, force, inv_m);
+            let drift =
+                (shared.dist_rate - self.drag_slope(crude) * speed_rate(crude, physical)) * inv_m;
+            let accel =
+                (a_k + (force - f_k) * inv_m + drift_before + drift * Interval::new(0.0, duration))
+                    .clip(physical);
+            let v = region
+                .v
+                .sweep(speed_rate(crude, accel), duration)
+                .max_with(0.0)
+                .clip(crude);
+            let hdot = self.h_lag_rate(
+                &HoldBox {
+                    v,
+                    force,
+                    accel,
+                    crude,
+                    offset,
+                    pull,
+                },
+                u,
+                &shared,
+            );
+            h = h_after(h, duration, hdot);
+            drift_before = drift_before + drift.scale(duration);
+            region = AccLagRegion {
+                v,
+                force: force_end,
+                accel: (a_k + (force_end - f_k) * inv_m + drift_before).clip(physical),
+                v_l: shared.v_l,
+            };
+        }
+        (region, h)
+    }
+}
+
+/// The search's resolution of the certified inputs' boundary, a fraction of the input range:
+/// 41 mN over the default 41 kN, far below any powertrain's resolution.
+pub const BOUNDARY_TOLERANCE: f64 = 1e-6;
+
+/// Blocks the commands in flight are bounded in ([`AccLagModel::in_flight`]).
+pub const IN_FLIGHT_BLOCKS: usize = 2;
+
+/// `r = 1 - exp(-T / tau)` over the lags and the hold lengths `[shortest, longest]`, for the
+/// last lengths asked (the holds in flight all last one sample).
+#[derive(Clone, Copy, Debug, Default)]
+struct LagReach {
+    lengths: (f64, f64),
+    r: Option<Interval>,
+}
+
+impl LagReach {
+    fn over(&mut self, m: &AccLagModel, shortest: f64, longest: f64) -> Interval {
+        if let Some(r) = self.r.filter(|_| self.lengths == (shortest, longest)) {
+            return r;
+        }
+        let fraction = |t: f64, tau: f64| {
+            if tau > 0.0 { -(-t / tau).exp_m1() } else { 1.0 }
+        };
+        let r = Interval::new(
+            fraction(shortest, m.tau_max) * (1.0 - 1e-12),
+            (fraction(longest, m.tau_min) * (1.0 + 1e-12)).min(1.0),
+        );
+        *self = Self {
+            lengths: (shortest, longest),
+            r: Some(r),
+        };
+        r
+    }
+}
+
+/// The delivered force after a hold from anywhere in `f` towards a target in `target` with
+/// the fraction of the way in `r`: `F_1 = F_0 + r (target - F_0)` is nondecreasing in F_0 (r
+/// <= 1) and in the target, and linear in r, so its ends are at the boxes' ends and r's.
+fn lag_step(f: Interval, target: Interval, r: Interval) -> Interval {
+    // r >= 0: the lowest `r (t - f)` takes the smallest r where t - f >= 0, the largest below.
+    let way_down = add_down(target.lo, -f.lo);
+    let way_up = add_up(target.hi, -f.hi);
+    let lo = mul_down(way_down, if way_down >= 0.0 { r.lo } else { r.hi });
+    let hi = mul_up(way_up, if way_up >= 0.0 { r.hi } else { r.lo });
+    Interval::new(add_down(f.lo, lo), add_up(f.hi, hi))
+}
+
+/// v' over a box of speeds and accelerations: a, and at v = 0 also 0 (the brakes may hold the
+/// car: v' = 0 with any a <= 0).
+#[inline]
+fn speed_rate(v: Interval, accel: Interval) -> Interval {
+    if v.lo <= 0.0 {
+        accel.hull(Interval::point(0.0))
+    } else {
+        accel
+    }
+}
+
+/// The box of a hold's states that h_lag' is bounded over.
+#[derive(Clone, Copy, Debug)]
+struct HoldBox {
+    v: Interval,
+    force: Interval,
+    accel: Interval,
+    /// The speeds the crude acceleration bound allows (the lag's drag, full braking's domain).
+    crude: Interval,
+    /// The lag's drag `tau f2_lag v^2` over them.
+    offset: Interval,
+    /// `(sat(u) - F) / m_true` over the hold.
+    pull: Interval,
 }
 
 #[cfg(test)]
