@@ -1374,16 +1374,18 @@ where
         let window = hold * len as f64;
         let pre = hold * (first - k) as f64;
         let d_window = Interval::around(d_hat, e_bound + c.dd_max * (pre + window)).clip(d_class);
-        let mut cert = HoldCertificate::new(
+        // The window starts from the sample's state with the estimate's d.
+        let mut cert = HoldCertificate {
             model,
-            (x, w),
-            h,
-            c.rates.beta_c,
+            window_start: model.region_given(x, w, Interval::around(d_hat, e_bound)),
+            h_start: h,
+            beta_c: c.rates.beta_c,
             window,
             compensation,
             d_window,
-        );
-        cert.window_start = model.region_given(x, w, Interval::around(d_hat, e_bound));
+            d_rate: Interval::ENTIRE,
+            start_time: 0.0,
+        };
         // Over the holds before the window, |d(t) - d_hat_k| <= e_bar_k + dd_max (t - t_k)
         // too: the disturbance is as close to the estimate there as in the window (bounding it
         // by the class alone lets a car held at standstill against a large disturbance drive

@@ -923,6 +923,7 @@ impl AccLagModel {
                 crude,
                 offset,
                 pull: pull_base,
+                split: true,
             },
             u,
             shared,
@@ -956,6 +957,7 @@ impl AccLagModel {
             crude,
             offset,
             pull: pull_base,
+            split,
         } = *b;
         let (inv_m, dist_rate) = (shared.inv_m, shared.dist_rate);
         let slope = |v: Interval| self.drag_slope(v);
@@ -1049,7 +1051,7 @@ impl AccLagModel {
         const PARTS: usize = 3;
         const WIDE: f64 = 0.25;
         let step = accel.width() / PARTS as f64;
-        let distance_rate = if step.is_finite() && accel.width() > WIDE {
+        let distance_rate = if step.is_finite() && accel.width() > WIDE && split {
             // Consecutive parts share their ends: together they cover the box.
             let end = |k: usize| {
                 if k == PARTS {
@@ -1093,7 +1095,8 @@ impl AccLagModel {
     /// exact for an interval of lags and masses up to rounding: `F_1 = F_0 + r (sat(u) - F_0)`,
     /// `r = 1 - exp(-T / tau)`, is monotone in F_0 and sat(u) and linear in r), together with
     /// the pull `(sat(u) - F) / m_true` over each hold. h_lag' is bounded over
-    /// [`IN_FLIGHT_BLOCKS`] blocks of consecutive holds, each over the box of its states: the
+    /// [`IN_FLIGHT_BLOCKS`] blocks of consecutive holds, each over the box of its states (the
+    /// whole box of a: parts of it gain at most a centimetre of gap here): the
     /// acceleration anchored at the sample, `a(t) = a_k + (F(t) - F_k) / m_true + int (g d' -
     /// F_r' v') / m_true`, the speeds swept from block to block. The region the window starts
     /// from holds the force and the acceleration at the window's start, not over the holds
@@ -1186,6 +1189,8 @@ impl AccLagModel {
                     crude,
                     offset,
                     pull,
+                    // (Parts gain at most a centimetre of gap here, at three times the cost.)
+                    split: false,
                 },
                 u,
                 &shared,
@@ -1273,6 +1278,9 @@ struct HoldBox {
     offset: Interval,
     /// `(sat(u) - F) / m_true` over the hold.
     pull: Interval,
+    /// Whether the stopping distance's rate is bounded over three parts of a wide box of a
+    /// (tighter: L and v' + tau s' both grow with a) or over the whole box.
+    split: bool,
 }
 
 #[cfg(test)]
