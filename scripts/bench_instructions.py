@@ -8,6 +8,8 @@ For every model of the CLI and every configuration, in mode scc and dobscc-sampl
 - controller: the same run collecting only inside the controller's step (sample and commit), per step;
 - on the barrier: one sample whose certificate is active, evaluated 1,000 times (warm-started),
   per evaluation (examples/on_barrier.rs);
+- second half: a run of t_end minus a run of t_end / 2, per step of the second half (the steady
+  part of the run, without the start-up);
 and, per column, beyond SCC = dobscc-sampled minus scc. Then the FMU boundary: DobsccAcc's
 FMI 2.0 and 3.0 calls per sample (set the measurements, get u, step) from a C master
 (benches/c/fmu_calls.c) fed the default run's measurements, against the native controller step
@@ -80,17 +82,22 @@ def main():
                 barrier_cfg = "defaults" if model == "servo" else name
                 barrier = callgrind([ON_BARRIER, model, barrier_cfg, mode, str(COUNT)],
                                     "*on_barrier*measured*") / COUNT
-            counts[mode] = (run, ctrl, barrier)
+            # The steps of the second half alone: a run of t_end minus one of t_end / 2, per
+            # step (start-up and the first samples' searches drop out).
+            half = [BIN, "simulate", *args, "--mode", mode, "--t-end", str(t_end / 2), "--json"]
+            late = (callgrind(sim) - callgrind(half)) / (steps - round(steps / 2))
+            counts[mode] = (run, ctrl, barrier, late)
             print(f"{model} {name} {mode}: run {run:.0f}, controller {ctrl:.0f}, "
-                  f"on the barrier {barrier:.0f} instructions per step", flush=True)
+                  f"on the barrier {barrier:.0f}, second half {late:.0f} instructions per step",
+                  flush=True)
         dob = counts["dobscc-sampled"]
-        scc = counts.get("scc", (float("nan"),) * 3)
+        scc = counts.get("scc", (float("nan"),) * 4)
         rows.append((model, name, period, steps, dob, [d - s for d, s in zip(dob, scc)]))
     lines = [
         "| model | configuration | T_s (s) | whole run (per step, plant incl.) | "
         "controller along the run | controller on the barrier | beyond SCC: run | "
-        "beyond SCC: on the barrier |",
-        "|---|---|---|---|---|---|---|---|",
+        "beyond SCC: on the barrier | beyond SCC: second half (t_end minus t_end / 2) |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     def cell(x):
         return "-" if x != x else f"{x:,.0f}"
@@ -98,7 +105,8 @@ def main():
     for model, name, period, steps, dob, beyond in rows:
         lines.append(
             f"| {model} | {name} | {period:g} | {dob[0]:,.0f} ({dob[0] * steps / 1e6:.1f}M "
-            f"per run) | {dob[1]:,.0f} | {cell(dob[2])} | {cell(beyond[0])} | {cell(beyond[2])} |"
+            f"per run) | {dob[1]:,.0f} | {cell(dob[2])} | {cell(beyond[0])} | {cell(beyond[2])} "
+            f"| {cell(beyond[3])} |"
         )
     text = ("Instructions per step (callgrind), mode dobscc-sampled; beyond SCC = "
             "dobscc-sampled minus scc on the same plant.\n\n" + "\n".join(lines) + "\n")

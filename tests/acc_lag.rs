@@ -213,6 +213,7 @@ fn behind_an_emergency_stop_the_follower_is_at_rest_within_ten_seconds_of_the_le
         let what = format!("T_s {t_s}, lag {tau} s, dead time {delay} s, mass {m} kg");
         let (rest, gap) = at_rest_after(&ctrl, &veh);
         let rest = rest.unwrap_or_else(|| panic!("{what}: still moving at the end"));
+        println!("{what}: at rest {rest:.2} s after the lead, {gap:.2} m behind it");
         assert!(rest <= 10.0, "{what}: at rest {rest} s after the lead");
         assert!(
             gap >= ctrl.d_standstill && gap <= ctrl.d_standstill + 1.5,
