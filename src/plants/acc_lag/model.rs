@@ -1125,6 +1125,7 @@ impl AccLagModel {
         for b in 0..IN_FLIGHT_BLOCKS {
             let block = &holds[n * b / IN_FLIGHT_BLOCKS..n * (b + 1) / IN_FLIGHT_BLOCKS];
             let duration: f64 = block.iter().map(|hold| hold.duration).sum();
+            let shortest: f64 = block.iter().map(|hold| hold.shortest).sum();
             let d_rate = block
                 .iter()
                 .skip(1)
@@ -1196,7 +1197,8 @@ impl AccLagModel {
                 &shared,
             );
             h = h_after(h, duration, hdot);
-            drift_before = drift_before + drift.scale(duration);
+            // The block lasted between its shortest and its longest.
+            drift_before = drift_before + drift * Interval::new(shortest, duration);
             region = AccLagRegion {
                 v,
                 force: force_end,
