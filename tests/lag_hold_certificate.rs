@@ -27,7 +27,7 @@ mod common;
 use common::{Car, accel};
 use dobscc::contract::DobsccController;
 use dobscc::controller::margin::HoldCertificate;
-use dobscc::controller::{Estimate, HOLD_TOLERANCE};
+use dobscc::controller::{Estimate, HOLD_TOLERANCE, MAX_LATENCY};
 use dobscc::interval::Interval;
 use dobscc::model::check::Rng;
 use dobscc::model::{ControlAffine, HoldSegment};
@@ -100,12 +100,15 @@ struct Draw {
     u: f64,
     /// Each hold's length (in flight, then the window's).
     lengths: Vec<f64>,
+    /// The commands in flight are a latency's (a Jacobi master's, up to MAX_LATENCY samples,
+    /// steps of any length) rather than a dead time's.
+    latency: bool,
     /// The observer's estimate and its envelope at the sample.
     d_hat: f64,
     e_bound: f64,
 }
 
-fn draw(m: &AccLagModel, period: f64, rng: &mut Rng) -> Draw {
+fn draw(m: &AccLagModel, period: f64, rng: &mut Rng, latency: bool) -> Draw {
     let (u_lo, u_hi) = m.input_bounds();
     let m_true = match rng.unit() {
         p if p < 0.3 => m.m_min,
@@ -171,6 +174,7 @@ fn draw(m: &AccLagModel, period: f64, rng: &mut Rng) -> Draw {
         _ => rng.range(u_lo, u_hi),
     };
     let delay_steps = match rng.unit() {
+        _ if latency => (1 + (rng.unit() * MAX_LATENCY as f64) as usize).min(MAX_LATENCY),
         p if p < 0.3 => 0,
         _ => 1 + (rng.unit() * (0.5 / period).round()) as usize,
     };
@@ -183,7 +187,7 @@ fn draw(m: &AccLagModel, period: f64, rng: &mut Rng) -> Draw {
         .map(|_| match rng.unit() {
             p if p < 0.6 => longest,
             p if p < 0.8 => period,
-            _ if delay_steps == 0 => rng.range(0.5, 1.0) * period,
+            _ if delay_steps == 0 || latency => rng.range(0.5, 1.0) * period,
             _ => period * (1.0 - HOLD_TOLERANCE),
         })
         .collect();
@@ -198,6 +202,7 @@ fn draw(m: &AccLagModel, period: f64, rng: &mut Rng) -> Draw {
         in_flight,
         u,
         lengths,
+        latency,
         d_hat: if ramp != 0.0 && rng.unit() < 0.5 {
             lumped - ramp * e_bound
         } else {
@@ -240,7 +245,7 @@ macro_rules! with_history {
 
 /// The controllers of one tuning, one per period and dead time (built once each).
 #[derive(Default)]
-struct Controllers(HashMap<(u64, usize), AccLagController>);
+struct Controllers(HashMap<(u64, usize, bool), AccLagController>);
 
 impl Controllers {
     /// The certificate the controller of `p` at `period` builds at a sample (t = 1 s, 100
@@ -254,14 +259,25 @@ impl Controllers {
         v_l: f64,
     ) -> HoldCertificate<'a, PowertrainModel, 4> {
         let delay = dr.in_flight.len();
-        let c = self.0.entry((period.to_bits(), delay)).or_insert_with(|| {
-            let q = AccLagControllerParams {
-                t_s: period,
-                input_delay: delay as f64 * period,
-                ..*p
-            };
-            AccLagSetup::build(&q).unwrap_or_else(|e| panic!("{q:?}: {e}"))
-        });
+        let c = self
+            .0
+            .entry((period.to_bits(), delay, dr.latency))
+            .or_insert_with(|| {
+                let q = if dr.latency {
+                    AccLagControllerParams {
+                        t_s: period,
+                        latency_steps: delay as f64,
+                        ..*p
+                    }
+                } else {
+                    AccLagControllerParams {
+                        t_s: period,
+                        input_delay: delay as f64 * period,
+                        ..*p
+                    }
+                };
+                AccLagSetup::build(&q).unwrap_or_else(|e| panic!("{q:?}: {e}"))
+            });
         let DobsccController::BoundedRate(c) = c else {
             panic!("the bounded-rate class");
         };
@@ -279,7 +295,13 @@ impl Controllers {
     }
 }
 
-fn check(p: &AccLagControllerParams, period: f64, count: usize, seed: u64) -> Report {
+fn check(
+    p: &AccLagControllerParams,
+    period: f64,
+    count: usize,
+    seed: u64,
+    latency: bool,
+) -> Report {
     let (m, beta_c) = (&p.lag_model(), p.beta_c);
     let mut controllers = Controllers::default();
     let mut rng = Rng::new(seed);
@@ -290,7 +312,7 @@ fn check(p: &AccLagControllerParams, period: f64, count: usize, seed: u64) -> Re
     let hold = period * (1.0 + HOLD_TOLERANCE);
     let class = Interval::new(-m.d_max, m.d_max);
     for i in 0..count {
-        let dr = draw(m, period, &mut rng);
+        let dr = draw(m, period, &mut rng, latency);
         let car = dr.car;
         let x = vector![0.0, car.v, car.z, car.f];
         let estimate = Interval::around(dr.d_hat, dr.e_bound);
@@ -354,7 +376,7 @@ fn check_harmonic(p: &AccLagControllerParams, period: f64, count: usize, seed: u
     let hold = period * (1.0 + HOLD_TOLERANCE);
     let class = Interval::new(-m.d_max, m.d_max);
     for i in 0..count {
-        let base = draw(m, period, &mut rng);
+        let base = draw(m, period, &mut rng, false);
         let delay = base.in_flight.len();
         let lengths = if delay == 0 {
             base.lengths.clone()
@@ -609,7 +631,7 @@ fn models() -> Vec<(&'static str, AccLagControllerParams)> {
 fn the_powertrain_certificate_is_below_every_sampled_hold_with_its_commands_in_flight() {
     for (k, (name, p)) in models().into_iter().enumerate() {
         for (j, period) in [0.01, 0.05, 0.1].into_iter().enumerate() {
-            let r = check(&p, period, 600, 100 + 10 * k as u64 + j as u64);
+            let r = check(&p, period, 600, 100 + 10 * k as u64 + j as u64, false);
             let what = format!("{name}, T_s {period}");
             assert!(r.holds > 500, "{what}: {} holds", r.holds);
             assert!(r.with_dead_time > 300, "{what}: {r:?}");
@@ -626,6 +648,29 @@ fn the_powertrain_certificate_is_below_every_sampled_hold_with_its_commands_in_f
                 r.holds, r.min_window_slack
             );
             assert!(r.min_window_slack < 0.5, "{what}: loose, {r:?}");
+        }
+    }
+}
+
+/// The same with the commands in flight a latency's (1 to MAX_LATENCY samples, no dead time):
+/// steps of any length up to T_s (1 + 1e-6), so the bound over them takes the lag's reach from
+/// 0 (more than two of them are bounded together, `decided_holds`).
+#[test]
+fn the_powertrain_certificate_is_below_every_sampled_hold_with_a_latency() {
+    for (k, (name, p)) in models().into_iter().enumerate() {
+        for (j, period) in [0.01, 0.1].into_iter().enumerate() {
+            let r = check(&p, period, 400, 700 + 10 * k as u64 + j as u64, true);
+            let what = format!("{name}, T_s {period}, latency");
+            assert!(
+                r.holds > 300 && r.with_dead_time == r.holds,
+                "{what}: {r:?}"
+            );
+            assert!(
+                r.violations.is_empty(),
+                "{what}: {} violations, first: {:?}",
+                r.violations.len(),
+                &r.violations[..r.violations.len().min(5)]
+            );
         }
     }
 }
