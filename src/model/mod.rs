@@ -145,10 +145,7 @@ pub trait ControlAffine<const N: usize> {
         holds: &[DecidedHold],
         d: Interval,
     ) -> (Self::Region, f64) {
-        holds.iter().fold((*start, h_start), |(region, h), hold| {
-            let seg = self.hold_segment_given(&region, hold.duration, hold.u, d, hold.d_rate);
-            (seg.reached, h_after(h, hold.duration, seg.hdot_min))
-        })
+        hold_by_hold(self, start, h_start, holds, d)
     }
 
     /// False when the measured states contradict the model's response to the input the plant
@@ -362,6 +359,21 @@ pub struct DecidedHold {
     pub u: Interval,
     /// Where d' lies over it ([`ControlAffine::hold_segment_given`]).
     pub d_rate: Interval,
+}
+
+/// [`ControlAffine::decided_holds`] one [`ControlAffine::hold_segment_given`] per hold, each
+/// from the region the one before reached.
+pub fn hold_by_hold<const N: usize, M: ControlAffine<N> + ?Sized>(
+    model: &M,
+    start: &M::Region,
+    h_start: f64,
+    holds: &[DecidedHold],
+    d: Interval,
+) -> (M::Region, f64) {
+    holds.iter().fold((*start, h_start), |(region, h), hold| {
+        let seg = model.hold_segment_given(&region, hold.duration, hold.u, d, hold.d_rate);
+        (seg.reached, h_after(h, hold.duration, seg.hdot_min))
+    })
 }
 
 /// A lower bound on h after `duration` from `h0` with `h' >= hdot_min`: `h0 + duration

@@ -7,7 +7,7 @@ use nalgebra::{SVector, vector};
 
 use super::model::{AccLagModel, AccLagRegion, AccLagState};
 use crate::interval::Interval;
-use crate::model::{ControlAffine, DecidedHold, HoldSegment, h_after};
+use crate::model::{ControlAffine, DecidedHold, HoldSegment, hold_by_hold};
 use crate::plants::acc::{AccModel, AccRegion, AccState};
 
 /// The powertrain model the controller uses.
@@ -151,10 +151,7 @@ impl ControlAffine<4> for PowertrainModel {
                 let (r, h) = m.in_flight(r, h_start, holds, d);
                 (PowertrainRegion::Lag(r), h)
             }
-            _ => holds.iter().fold((*start, h_start), |(region, h), hold| {
-                let seg = self.hold_segment_given(&region, hold.duration, hold.u, d, hold.d_rate);
-                (seg.reached, h_after(h, hold.duration, seg.hdot_min))
-            }),
+            _ => hold_by_hold(self, start, h_start, holds, d),
         }
     }
     fn uses_rate_forecast(&self) -> bool {

@@ -34,7 +34,7 @@ use nalgebra::{Vector4, vector};
 
 use crate::elementary;
 use crate::interval::{Interval, add_down, add_up, mul_down, mul_up};
-use crate::model::{ControlAffine, DecidedHold, HoldSegment, h_after};
+use crate::model::{ControlAffine, DecidedHold, HoldSegment, h_after, hold_by_hold};
 use crate::plants::acc::response::{Approach, Response, new_lead};
 
 pub type AccLagState = Vector4<f64>;
@@ -1109,11 +1109,7 @@ impl AccLagModel {
         d: Interval,
     ) -> (AccLagRegion, f64) {
         if holds.len() <= IN_FLIGHT_BLOCKS {
-            return holds.iter().fold((*start, h_start), |(region, h), hold| {
-                let shared = self.hold_shared(&region, hold.duration, d, hold.d_rate);
-                let seg = self.segment(&region, hold.duration, hold.u, &shared);
-                (seg.reached, h_after(h, hold.duration, seg.hdot_min))
-            });
+            return hold_by_hold(self, start, h_start, holds, d);
         }
         let inv_m = self.inverse_mass();
         let (f_k, a_k) = (start.force, start.accel);
