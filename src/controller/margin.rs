@@ -290,13 +290,37 @@ pub fn feasible_input_within(
     hint: Option<BoundaryHint>,
     tolerance: f64,
 ) -> Found {
+    feasible_input_screened(psi, preferred, lo, hi, hint, tolerance, None)
+}
+
+/// [`feasible_input_within`] given `screen`, an upper bound on `psi(preferred)` known without
+/// evaluating it ([`crate::model::ControlAffine::hold_rate_above`]): when it is negative,
+/// preferred is known uncertified and is not evaluated (its bound stands in for its psi in the
+/// bracket, which only makes the secant's stopping test more careful). Every input returned as
+/// certified is still evaluated.
+pub fn feasible_input_screened(
+    psi: impl Fn(f64) -> f64,
+    preferred: f64,
+    lo: f64,
+    hi: f64,
+    hint: Option<BoundaryHint>,
+    tolerance: f64,
+    screen: Option<f64>,
+) -> Found {
     let mut probe = Probe {
         psi,
         evaluations: 0,
         last: (preferred, f64::NAN),
         before_last: None,
     };
-    let f_pref = probe.eval(preferred);
+    let screened = screen.filter(|&s| s < 0.0);
+    let f_pref = match screened {
+        Some(s) => {
+            probe.last = (preferred, s);
+            s
+        }
+        None => probe.eval(preferred),
+    };
     probe.before_last = None;
     let found = |search, psi, hint, probe: &Probe<_>| Found {
         search,
@@ -367,7 +391,8 @@ pub fn feasible_input_within(
                 g
             }
             Err(best) => {
-                let psi = if best == probe.last.0 {
+                // (A screened preferred has only its bound: evaluated here.)
+                let psi = if best == probe.last.0 && !(screened.is_some() && best == preferred) {
                     probe.last.1
                 } else {
                     probe.eval(best)
@@ -630,6 +655,42 @@ mod tests {
                 warm.evaluations
             );
         }
+    }
+
+    /// A valid screen (an upper bound on psi at the preferred input, below 0): the preferred
+    /// input is never evaluated, and the search reaches the same tolerance, warm or cold (the
+    /// bound in the secant may cost a step: the stopping test only gets more careful); an input
+    /// the search reports as infeasible has its own psi, not the screen's bound.
+    #[test]
+    fn a_screened_preferred_input_is_not_evaluated() {
+        use core::cell::Cell;
+        for (name, psi, root) in families() {
+            let cold = feasible_input(&psi, 5900.0, LO, HI, None);
+            // Any bound at or above psi(5900) and below 0.
+            let screen = Some(0.3 * psi(5900.0));
+            for hint in [None, cold.hint] {
+                let at_preferred = Cell::new(0);
+                let counted = |u: f64| {
+                    at_preferred.set(at_preferred.get() + (u == 5900.0) as u32);
+                    psi(u)
+                };
+                let found =
+                    feasible_input_screened(counted, 5900.0, LO, HI, hint, BOUNDARY_TOL, screen);
+                assert_boundary(&found, &psi, root, name);
+                assert_eq!(at_preferred.get(), 0, "{name}: preferred evaluated");
+            }
+        }
+        // Nothing certified and the preferred input the best found: its psi is evaluated.
+        let psi = |u: f64| -1.0 - 1e-6 * u * u;
+        let found = feasible_input_screened(psi, 0.0, -5.0, 5.0, None, BOUNDARY_TOL, Some(-0.5));
+        let Search::Infeasible(u) = found.search else {
+            panic!("{:?}", found.search)
+        };
+        assert_eq!(found.psi, psi(u), "{found:?}");
+        // A screen at or above 0 proves nothing: preferred is evaluated (and certified here).
+        let psi = |u: f64| 1.0 - u;
+        let found = feasible_input_screened(psi, 0.5, -5.0, 5.0, None, BOUNDARY_TOL, Some(0.0));
+        assert_eq!((found.search, found.evaluations), (Search::Preferred, 1));
     }
 
     #[test]

@@ -14,7 +14,10 @@ use crate::observer::{
 };
 use crate::qp::exact::ExactSolver;
 use crate::qp::{CbfClfQp, QpSolver, QpStatus};
-use margin::{BOUNDARY_TOL, BoundaryHint, HoldCertificate, Search, feasible_input_within};
+use margin::{
+    BOUNDARY_TOL, BoundaryHint, HoldCertificate, Search, feasible_input_screened,
+    feasible_input_within,
+};
 
 /// Which controller runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -1173,8 +1176,20 @@ where
         };
         let mut best = None;
         if h_window >= 0.0 || collision.is_none() {
-            let found =
-                feasible_input_within(&psi_h, preferred, qp.u_lo, qp.u_hi, self.hint, tolerance);
+            // With the window at the sample (no input in flight) and d' anywhere in the class
+            // (no forecast narrows it: the point's d' = 0 is one of them), the model may show
+            // the QP's optimum uncertified without the hold bound.
+            let at_sample = self.count > 0 && c.latency_steps == 0 && c.delay_steps == 0;
+            let screen = (at_sample && estimate.rate.is_none())
+                .then(|| {
+                    let u = margin::applied_input(preferred, compensation, (u_min, u_max));
+                    self.model.hold_rate_above(x, w, d_hat, u)
+                })
+                .flatten()
+                .map(|rate| rate + c.rates.beta_c * h_window.max(0.0));
+            let found = feasible_input_screened(
+                &psi_h, preferred, qp.u_lo, qp.u_hi, self.hint, tolerance, screen,
+            );
             let u = match found.search {
                 Search::Preferred => Some(preferred),
                 Search::Boundary(u) => {

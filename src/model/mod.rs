@@ -131,6 +131,22 @@ pub trait ControlAffine<const N: usize> {
         None
     }
 
+    /// An upper bound on h' at the start of a hold from the sample's state `x` (its
+    /// disturbance estimated at `d_hat`) under the applied input `u`, above every hold bound
+    /// from the sample's box with d' anywhere in the class: h' of one state of the class there
+    /// (d = d_hat, d' = 0). The certificate's search then
+    /// skips evaluating an input this shows uncertified (`psi <= it + beta_c h_start < 0`);
+    /// every input it returns as certified is evaluated. `None` (the default): no such bound.
+    fn hold_rate_above(
+        &self,
+        _x: &SVector<f64, N>,
+        _w: &Self::Exo,
+        _d_hat: f64,
+        _u: f64,
+    ) -> Option<f64> {
+        None
+    }
+
     /// The holds between a sample and its window, under inputs already decided (the latency's
     /// and the dead time's commands in flight, `holds` in their order): from anywhere in
     /// `start` with h at least `h_start`, a region containing the state where the window

@@ -134,6 +134,13 @@ impl ControlAffine<4> for PowertrainModel {
     ) -> HoldSegment<PowertrainRegion> {
         self.hold_segments_given(start, duration, d, d_rate)(u)
     }
+    /// The lag's point rate; none without a lag (DobsccAccLag is then DobsccAcc).
+    fn hold_rate_above(&self, x: &AccLagState, w: &f64, d_hat: f64, u: f64) -> Option<f64> {
+        match self {
+            Self::Lag(m) => m.hold_rate_above(x, w, d_hat, u),
+            Self::Instant(_) => None,
+        }
+    }
     /// The lag's resolution; the ACC's without a lag (DobsccAccLag is then DobsccAcc).
     fn boundary_tolerance(&self) -> Option<f64> {
         on!(self, m => m.boundary_tolerance(), m.boundary_tolerance())

@@ -171,6 +171,69 @@ impl AccLagModel {
         Interval::new(u.lo.clamp(lo_d, lo_a), u.hi.clamp(hi_d, hi_a))
     }
 
+    /// h_lag' at one state of the class the hold bound covers, at the start of a hold under
+    /// the command `u`: the car moving at the sample's `v` and `F`, the true mass the nominal
+    /// one, `d = d_hat` constant, the lead braking at a_lead_max, the lag at either end of its
+    /// interval (the smaller of the two). Every hold bound from the sample's box is at most
+    /// this, so `psi(u) <= this + beta_c h_start`: a cheap proof that an input is not
+    /// certified ([`ControlAffine::hold_rate_above`]). `None` where the car may stand, a is 0
+    /// (the reaction term's kink) or u is full braking (its bound is then raised to 0).
+    pub fn h_lag_rate_at(&self, x: &AccLagState, d_hat: f64, u: f64) -> Option<f64> {
+        let (v, f) = (x[V], x[F]);
+        let m = self.m;
+        let a = (f - self.drag(v) + self.g * d_hat) / m;
+        let full_braking = u <= -self.c_d * self.m_max * self.g;
+        let in_class = self.m_min <= m && m <= self.m_max && d_hat.abs() <= self.d_max;
+        if !(v > STANDSTILL_SPEED && a != 0.0 && a.is_finite() && in_class) || full_braking {
+            return None;
+        }
+        let (b, tau_x) = (self.b_e, self.tau_max);
+        let sat = u.clamp(-self.c_d * m * self.g, self.c_a * m * self.g);
+        let slope = self.f1 + 2.0 * self.f2 * v;
+        // d' = 0: the rate of (g d - F_r) / m is -F_r' v' / m.
+        let delta_rate = -slope * a / m;
+        let room = self.push_max() - a + f / m;
+        let reserve = self.rate_reserve();
+        let (used, share) = if reserve > 0.0 {
+            let x = room.clamp(0.0, reserve);
+            (
+                x - x * x / (2.0 * reserve),
+                (room / reserve).clamp(0.0, 1.0),
+            )
+        } else {
+            (0.0, 1.0)
+        };
+        let s = a + b + used;
+        let s_plus = s.max(0.0);
+        let e = (-v / (b * tau_x)).exp();
+        let kept = (1.0 - s_plus * e / b).max(0.0) * e;
+        let lever = (v + tau_x * s_plus - tau_x * b * (1.0 - kept)).max(0.0);
+        let shift = (tau_x * (b - kept * (b + s_plus))).clamp(0.0, tau_x * b);
+        let r = v + tau_x * a.max(0.0);
+        let psi_slope = self.headway_slope(Interval::point(r)).hi;
+        let at = |tau: f64| {
+            let force_rate = (sat - f) / tau - self.f2_lag * v * v;
+            let accel_rate = (force_rate - slope * a) / m;
+            let s_rate = force_rate / m + share * delta_rate;
+            let reaction = if a > 0.0 { a + tau_x * accel_rate } else { a };
+            let stopping = if s > 0.0 { a + tau_x * s_rate } else { a };
+            let distance = (lever * stopping + shift * a) / b;
+            let terms = [v, self.t_h * psi_slope * reaction, distance];
+            let magnitude: f64 = terms.iter().map(|t| t.abs()).sum::<f64>()
+                + (tau_x * accel_rate).abs()
+                + (tau_x * s_rate).abs();
+            // h' = -v - T_h psi' (v' + tau_max a' [a > 0]) - D', rounded up generously.
+            -(terms.iter().sum::<f64>()) + 1e-9 * (1.0 + magnitude)
+        };
+        let lags = [self.tau_min, self.tau_max];
+        let rate = lags
+            .iter()
+            .filter(|&&tau| tau > 0.0)
+            .map(|&tau| at(tau))
+            .fold(f64::INFINITY, f64::min);
+        rate.is_finite().then_some(rate)
+    }
+
     /// Whether no true mass saturates a command in `u` (`sat(u) = u` for every mass).
     #[inline]
     fn saturates_none(&self, u: Interval) -> bool {
@@ -642,6 +705,11 @@ impl ControlAffine<4> for AccLagModel {
     /// reaction term's a+), and the search halves its bracket there.
     fn boundary_tolerance(&self) -> Option<f64> {
         Some(BOUNDARY_TOLERANCE)
+    }
+
+    /// [`AccLagModel::h_lag_rate_at`].
+    fn hold_rate_above(&self, x: &AccLagState, _v_l: &f64, d_hat: f64, u: f64) -> Option<f64> {
+        self.h_lag_rate_at(x, d_hat, u)
     }
 
     /// The commands in flight followed through the lag ([`AccLagModel::in_flight`]).
@@ -1406,6 +1474,74 @@ mod tests {
                 assert_hold_bound_along(&m, &hold, i);
             }
         }
+    }
+
+    /// The point rate is above every psi the certificate forms from the sample's box (so a
+    /// negative one proves an input uncertified): random moving states, estimates, envelopes,
+    /// commands, periods, both mass classes and a lag-free drag.
+    #[test]
+    fn the_point_rate_is_above_psi_from_the_samples_box() {
+        use crate::controller::margin::HoldCertificate;
+        let mut rng = Rng::new(53);
+        let known_mass = AccLagControllerParams {
+            m_min: 1650.0,
+            m_max: 1650.0,
+            ..Default::default()
+        };
+        let lag_drag = AccLagControllerParams {
+            f2_lag: 3.0,
+            m: 1900.0,
+            ..Default::default()
+        };
+        let (mut checked, mut negative, mut tight) = (0, 0, f64::INFINITY);
+        for p in [AccLagControllerParams::default(), known_mass, lag_drag] {
+            let m = p.lag_model();
+            let (u_lo, u_hi) = m.input_bounds();
+            for i in 0..4000 {
+                let period = [0.01, 0.05, 0.1][i % 3];
+                let v = rng.range(0.1, 40.0);
+                let f = rng.range(-m.c_d * m.m_min * m.g, m.c_a * m.m_min * m.g);
+                let d_hat = rng.range(-0.95, 0.95) * m.d_max;
+                let e = rng.range(0.0, 40.0);
+                let u = match i % 4 {
+                    0 => f + rng.range(-300.0, 300.0),
+                    _ => rng.range(u_lo, u_hi),
+                };
+                let (x, v_l) = (
+                    vector![0.0, v, rng.range(5.0, 150.0), f],
+                    rng.range(0.0, 35.0),
+                );
+                let d_now = Interval::around(d_hat, e);
+                let h = m.h_lower_given(&x, &v_l, d_now);
+                let beta_c = p.beta_c;
+                let mut cert = HoldCertificate::new(
+                    &m,
+                    (&x, &v_l),
+                    h,
+                    beta_c,
+                    period * (1.0 + 1e-6),
+                    0.0,
+                    Interval::around(d_hat, e + m.dd_max * period),
+                );
+                cert.window_start = m.region_given(&x, &v_l, d_now);
+                let Some(rate) = m.h_lag_rate_at(&x, d_hat, u) else {
+                    continue;
+                };
+                let psi = cert.psi(u);
+                let above = rate + beta_c * h;
+                assert!(
+                    psi <= above,
+                    "{i}: psi {psi} above the point's {above} (v {v}, F {f}, d {d_hat}, u {u})"
+                );
+                checked += 1;
+                negative += (above < 0.0) as usize;
+                tight = tight.min(above - psi);
+            }
+        }
+        // Most draws are checked, many prove the input uncertified, and some come close.
+        assert!(checked > 9000 && negative > 1000, "{checked} {negative}");
+        assert!(tight < 0.2, "never closer than {tight}");
+        println!("{checked} checked, {negative} proved uncertified, closest {tight}");
     }
 
     /// Under a command equal to the delivered force (F holds still: no pull through the lag, the
