@@ -1478,7 +1478,7 @@ mod tests {
 
     /// The point rate is above every psi the certificate forms from the sample's box (so a
     /// negative one proves an input uncertified): random moving states, estimates, envelopes,
-    /// commands, periods, both mass classes and a lag-free drag.
+    /// commands, periods, both mass classes and the lag's own drag.
     #[test]
     fn the_point_rate_is_above_psi_from_the_samples_box() {
         use crate::controller::margin::HoldCertificate;
