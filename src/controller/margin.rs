@@ -277,23 +277,12 @@ pub fn feasible_input(
     hi: f64,
     hint: Option<BoundaryHint>,
 ) -> Found {
-    feasible_input_within(psi, preferred, lo, hi, hint, BOUNDARY_TOL)
+    feasible_input_screened(psi, preferred, lo, hi, hint, BOUNDARY_TOL, None)
 }
 
 /// [`feasible_input`] with the boundary found to within `tolerance (hi - lo)` instead of
-/// [`BOUNDARY_TOL`] ([`crate::model::ControlAffine::boundary_tolerance`]).
-pub fn feasible_input_within(
-    psi: impl Fn(f64) -> f64,
-    preferred: f64,
-    lo: f64,
-    hi: f64,
-    hint: Option<BoundaryHint>,
-    tolerance: f64,
-) -> Found {
-    feasible_input_screened(psi, preferred, lo, hi, hint, tolerance, None)
-}
-
-/// [`feasible_input_within`] given `screen`, an upper bound on `psi(preferred)` known without
+/// [`BOUNDARY_TOL`] ([`crate::model::ControlAffine::boundary_tolerance`]), given `screen`, an
+/// upper bound on `psi(preferred)` known without
 /// evaluating it ([`crate::model::ControlAffine::hold_rate_above`]): when it is negative,
 /// preferred is known uncertified and is not evaluated (its bound stands in for its psi in the
 /// bracket, which only makes the secant's stopping test more careful). Every input returned as

@@ -14,10 +14,7 @@ use crate::observer::{
 };
 use crate::qp::exact::ExactSolver;
 use crate::qp::{CbfClfQp, QpSolver, QpStatus};
-use margin::{
-    BOUNDARY_TOL, BoundaryHint, HoldCertificate, Search, feasible_input_screened,
-    feasible_input_within,
-};
+use margin::{BOUNDARY_TOL, BoundaryHint, HoldCertificate, Search, feasible_input_screened};
 
 /// Which controller runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -1235,7 +1232,7 @@ where
             let responding = preferred.clamp(lo, hi);
             // The input nearest the response's that certifies psi, spending at most its budget.
             let within = |psi: &dyn Fn(f64) -> f64| {
-                let found = feasible_input_within(psi, responding, lo, hi, None, tolerance);
+                let found = feasible_input_screened(psi, responding, lo, hi, None, tolerance, None);
                 match found.search {
                     Search::Preferred => Some((responding, found.psi)),
                     Search::Boundary(u) => Some((u, found.psi)),
@@ -1290,8 +1287,9 @@ where
                         }
                     };
                 }
-                let found =
-                    feasible_input_within(&psi_c, responding, qp.u_lo, qp.u_hi, None, tolerance);
+                let found = feasible_input_screened(
+                    &psi_c, responding, qp.u_lo, qp.u_hi, None, tolerance, None,
+                );
                 if let Search::Preferred | Search::Boundary(_) = found.search {
                     let u = match found.search {
                         Search::Boundary(u) => u,

@@ -188,25 +188,19 @@ impl AccLagModel {
             return None;
         }
         let (b, tau_x) = (self.b_e, self.tau_max);
+        // The set's functions at this one point (enclosures a few ulps wide: their midpoints,
+        // within the margin added below).
+        let mid = |x: Interval| 0.5 * (x.lo + x.hi);
+        let point = Interval::point;
         let sat = u.clamp(-self.c_d * m * self.g, self.c_a * m * self.g);
-        let slope = self.f1 + 2.0 * self.f2 * v;
+        let slope = mid(self.drag_slope(point(v)));
         // d' = 0: the rate of (g d - F_r) / m is -F_r' v' / m.
         let delta_rate = -slope * a / m;
-        let room = self.push_max() - a + f / m;
-        let reserve = self.rate_reserve();
-        let (used, share) = if reserve > 0.0 {
-            let x = room.clamp(0.0, reserve);
-            (
-                x - x * x / (2.0 * reserve),
-                (room / reserve).clamp(0.0, 1.0),
-            )
-        } else {
-            (0.0, 1.0)
-        };
-        let s = a + b + used;
+        let share = mid(self.drift_share(self.push_room(point(a), point(f / m))));
+        let s = mid(self.settling_at(a, f / m));
         let s_plus = s.max(0.0);
-        let e = (-v / (b * tau_x)).exp();
-        let kept = (1.0 - s_plus * e / b).max(0.0) * e;
+        let e = mid(self.settle_fraction(point(v)));
+        let kept = mid(self.credit_slope(point(s_plus * e))) * e;
         let lever = (v + tau_x * s_plus - tau_x * b * (1.0 - kept)).max(0.0);
         let shift = (tau_x * (b - kept * (b + s_plus))).clamp(0.0, tau_x * b);
         let r = v + tau_x * a.max(0.0);
@@ -1355,6 +1349,15 @@ mod tests {
     use crate::model::check::Rng;
     use crate::plants::acc_lag::AccLagControllerParams;
 
+    /// The defaults with the mass known exactly (the observer's d~ is then d).
+    fn known_mass() -> AccLagControllerParams {
+        AccLagControllerParams {
+            m_min: 1650.0,
+            m_max: 1650.0,
+            ..Default::default()
+        }
+    }
+
     /// One hold of the true vehicle: its mass, lag, disturbance `d0 + rate t` (clipped to
     /// |d| <= d_max), start state, lead acceleration and command.
     struct TrueHold {
@@ -1447,11 +1450,7 @@ mod tests {
     #[test]
     fn hold_bound_is_below_h_lag_dot_on_sampled_trajectories() {
         let mut rng = Rng::new(17);
-        let known_mass = AccLagControllerParams {
-            m_min: 1650.0,
-            m_max: 1650.0,
-            ..Default::default()
-        };
+        let known_mass = known_mass();
         for p in [AccLagControllerParams::default(), known_mass] {
             let m = p.lag_model();
             let (u_lo, u_hi) = m.input_bounds();
@@ -1483,11 +1482,7 @@ mod tests {
     fn the_point_rate_is_above_psi_from_the_samples_box() {
         use crate::controller::margin::HoldCertificate;
         let mut rng = Rng::new(53);
-        let known_mass = AccLagControllerParams {
-            m_min: 1650.0,
-            m_max: 1650.0,
-            ..Default::default()
-        };
+        let known_mass = known_mass();
         let lag_drag = AccLagControllerParams {
             f2_lag: 3.0,
             m: 1900.0,
